@@ -1,0 +1,227 @@
+//! Extremals of the Maximum Principle in switching-line coordinates (MATH.md §4).
+//!
+//! In a frame whose X axis is the switching line, wheel `i` runs at
+//! `v_i = −sign(φ_i)` with `φ_i(y, θ) = y − 2 sin(θ + a_i)`: the y coordinate of
+//! the switching point `S_i`, the body point at distance 2 opposite wheel `i`.
+//! Between switches the control is constant, so `S_i` moves on a circle about
+//! the instantaneous centre (or on a line) and its `y` is a sinusoid (or affine)
+//! in time: switch times are closed-form roots, no time stepping.
+//!
+//! A switch flips exactly one wheel: `φ̇_i` does not depend on `v_i` itself, so
+//! the switching function keeps its direction through its zero.
+
+use crate::model::{Controls, Pose, Twist, WHEEL_ANGLES};
+use std::f64::consts::{PI, TAU};
+
+/// The switching functions `φ_i = y − 2 sin(θ + a_i)` at a line-frame `(y, θ)`.
+pub fn switching_functions(y: f64, theta: f64) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = y - 2.0 * (theta + WHEEL_ANGLES[i]).sin();
+    }
+    out
+}
+
+/// `λ0 = |φ1| + |φ2| + |φ3|`, constant along an extremal (minus the Hamiltonian).
+pub fn lambda0(y: f64, theta: f64) -> f64 {
+    switching_functions(y, theta).iter().map(|p| p.abs()).sum()
+}
+
+/// `√3`-related constant: `2√3`, the tangent level of `λ0`.
+pub const LAMBDA_TANGENT: f64 = 3.464_101_615_137_754_6;
+
+/// Derivative of `φ_i` along the flow; it does not depend on `v_i`.
+fn phi_rate(i: usize, theta: f64, v: &Controls) -> f64 {
+    let ci = (theta + WHEEL_ANGLES[i]).cos();
+    let mut r = 0.0;
+    for j in 0..3 {
+        if j != i {
+            r += ((theta + WHEEL_ANGLES[j]).cos() - ci) * v[j];
+        }
+    }
+    2.0 / 3.0 * r
+}
+
+/// The extremal control at a line-frame `(y, θ)`; a zero switching function
+/// takes the sign its derivative gives.
+pub fn extremal_controls(y: f64, theta: f64) -> Controls {
+    let phi = switching_functions(y, theta);
+    let mut v = [0.0; 3];
+    for i in 0..3 {
+        v[i] = if phi[i] > 0.0 { -1.0 } else { 1.0 };
+    }
+    for i in 0..3 {
+        if phi[i].abs() < 1e-13 {
+            let r = phi_rate(i, theta, &v);
+            v[i] = if r > 0.0 { -1.0 } else { 1.0 };
+        }
+    }
+    v
+}
+
+/// A pose in the switching-line frame: `(X, y, θ)`.
+pub type LinePose = Pose;
+
+/// Time until wheel `i`'s switching function next crosses zero under the
+/// constant control `v` from line pose `p`, or `f64::INFINITY`.
+pub fn next_switch(p: &LinePose, v: &Controls, tw: &Twist, i: usize) -> f64 {
+    // Switching point in body and line coordinates.
+    let (sa, ca) = WHEEL_ANGLES[i].sin_cos();
+    let (bx, by) = (-2.0 * ca, -2.0 * sa);
+    let (st, ct) = p.theta.sin_cos();
+    let sx = p.x + ct * bx - st * by;
+    let sy = p.y + st * bx + ct * by;
+    // The crossing we look for goes from sign(−v_i) to sign(v_i).
+    let want = v[i];
+    if tw.omega.abs() < 1e-12 {
+        let rate = st * tw.ux + ct * tw.uy;
+        if rate * want <= 0.0 {
+            return f64::INFINITY;
+        }
+        let dt = -sy / rate;
+        return if dt >= 0.0 { dt } else { 0.0 };
+    }
+    // Instantaneous centre.
+    let icx = -tw.uy / tw.omega;
+    let icy = tw.ux / tw.omega;
+    let cx = p.x + ct * icx - st * icy;
+    let cy = p.y + st * icx + ct * icy;
+    let dx = sx - cx;
+    let dy = sy - cy;
+    let rho = dx.hypot(dy);
+    if rho < 1e-14 || cy.abs() >= rho {
+        return f64::INFINITY;
+    }
+    let alpha = dy.atan2(dx);
+    let s = (-cy / rho).asin();
+    let period = TAU / tw.omega.abs();
+    let mut best = f64::INFINITY;
+    for psi in [s, PI - s] {
+        // derivative sign of φ at that root: ρ ω cos ψ
+        if (tw.omega * psi.cos()) * want <= 0.0 {
+            continue;
+        }
+        let mut dt = ((psi - alpha) / tw.omega).rem_euclid(period);
+        if dt > period - 1e-13 {
+            dt = 0.0;
+        }
+        best = best.min(dt);
+    }
+    best
+}
+
+/// A constant-control piece of an extremal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    /// Wheel controls (each ±1).
+    pub controls: Controls,
+    /// Duration.
+    pub duration: f64,
+}
+
+/// Most pieces an extremal may have: beyond the 18-switch bound of optimal
+/// trajectories, with room for the near-`λ0 = 3` chatter the sweeps cap.
+pub const MAX_PIECES: usize = 24;
+
+/// Integrate the extremal from the identity with switching line `(θ0, y0)` for
+/// a total time `t_total`, writing its pieces into `out`. Returns the number
+/// of pieces (capped at [`MAX_PIECES`]; a capped extremal stops early and the
+/// return is negative-free: check [`total_time`]).
+pub fn integrate(theta0: f64, y0: f64, t_total: f64, out: &mut [Piece; MAX_PIECES]) -> usize {
+    let mut p = LinePose::new(0.0, y0, theta0);
+    let mut v = extremal_controls(y0, theta0);
+    let mut t = 0.0;
+    let mut n = 0;
+    while t < t_total && n < MAX_PIECES {
+        let tw = Twist::from_controls(&v);
+        let mut dt = f64::INFINITY;
+        let mut who = 3;
+        for i in 0..3 {
+            let d = next_switch(&p, &v, &tw, i);
+            if d < dt {
+                dt = d;
+                who = i;
+            }
+        }
+        let step = dt.min(t_total - t);
+        out[n] = Piece { controls: v, duration: step };
+        n += 1;
+        p = p.compose(&tw.exp(step));
+        t += step;
+        if who < 3 && step == dt {
+            v[who] = -v[who];
+        }
+    }
+    n
+}
+
+/// Sum of the pieces' durations.
+pub fn total_time(pieces: &[Piece]) -> f64 {
+    pieces.iter().map(|p| p.duration).sum()
+}
+
+/// The goal (relative pose from the identity) reached by pieces.
+pub fn pieces_end(pieces: &[Piece]) -> Pose {
+    let mut g = Pose::IDENTITY;
+    for pc in pieces {
+        g = g.compose(&Twist::from_controls(&pc.controls).exp(pc.duration));
+    }
+    g
+}
+
+/// The goal reached by the extremal `(θ0, y0)` after time `t`, or `None` if
+/// the extremal chatters past [`MAX_PIECES`] first.
+pub fn endpoint(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
+    let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
+    let n = integrate(theta0, y0, t, &mut buf);
+    let done = total_time(&buf[..n]);
+    if done < t - 1e-12 {
+        return None;
+    }
+    Some(pieces_end(&buf[..n]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Integrate the line-frame state and check v = −sign φ at every piece's middle
+    /// and λ0 constant at every switch.
+    #[test]
+    fn integrated_extremal_obeys_switching_law() {
+        let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
+        for (th, y0) in [(0.3, 0.4), (1.9, -1.2), (-0.7, 1.7), (2.5, 0.05)] {
+            let n = integrate(th, y0, 9.0, &mut buf);
+            let l0 = lambda0(y0, th);
+            let mut p = LinePose::new(0.0, y0, th);
+            for pc in &buf[..n] {
+                let tw = Twist::from_controls(&pc.controls);
+                let mid = p.compose(&tw.exp(pc.duration / 2.0));
+                let phi = switching_functions(mid.y, mid.theta);
+                for i in 0..3 {
+                    assert!(phi[i] * pc.controls[i] < 0.0, "wheel {i} law broken at ({th},{y0})");
+                }
+                p = p.compose(&tw.exp(pc.duration));
+                assert!((lambda0(p.y, p.theta) - l0).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn goal_map_matches_line_frame() {
+        // (goal_x, goal_y) = R(−θ0)·(X, y − y0), goal_θ = θ − θ0.
+        let (th, y0, t) = (0.8, -0.3, 5.0);
+        let g = endpoint(th, y0, t).unwrap();
+        let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
+        let n = integrate(th, y0, t, &mut buf);
+        let mut p = LinePose::new(0.0, y0, th);
+        for pc in &buf[..n] {
+            p = p.compose(&Twist::from_controls(&pc.controls).exp(pc.duration));
+        }
+        let (s, c) = (-th).sin_cos();
+        let gx = c * p.x - s * (p.y - y0);
+        let gy = s * p.x + c * (p.y - y0);
+        assert!((gx - g.x).abs() < 1e-12 && (gy - g.y).abs() < 1e-12);
+        assert!((crate::model::wrap_angle(p.theta - th - g.theta)).abs() < 1e-12);
+    }
+}

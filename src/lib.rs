@@ -1,0 +1,18 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod extremal;
+pub mod model;
+pub mod symmetry;
+pub mod tangent;
+pub mod trajectory;
+
+pub use error::{Error, Result};
+pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
+pub use trajectory::{Family, SwitchingLine, Trajectory};
+pub mod plot;
+pub mod solve;
+pub mod table;
+
+pub use solve::{solve, solve_relative};

@@ -1,0 +1,1 @@
+//! Pictures: the optimal path as SVG and the synthesis map as PNG.

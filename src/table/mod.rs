@@ -1,0 +1,1 @@
+//! Synthesis tables: grid, file format, builder and lookup.

@@ -1,0 +1,472 @@
+//! The tangent class as a graph (MATH.md §5).
+//!
+//! The level set `λ0 = 2√3` is a chain of six lobes on the `(y, θ)` cylinder,
+//! touching at six nodes `(0, kπ/3)`. Each lobe has an inner arc (one `C` of
+//! 60°, time π, ΔX = −4) and an outer arc (`C P C`, ΔX ≈ −2.532). At a node the
+//! robot may dwell on the singular control `S`, translating along −X at 2/√3.
+//! A tangent extremal is a walk through nodes: a partial first arc, full
+//! interior arcs, a partial last arc, and a total dwell `D ≥ 0`.
+//!
+//! Arcs are parametrised by heading progress `w ∈ [0, π/3]` from their start
+//! node, which makes the heading equation linear; the offset equation is a 1-D
+//! root search in the start's progress, and the along-line equation gives `D`.
+
+use crate::model::{Controls, Pose, Segment, Twist};
+use crate::trajectory::{Family, SwitchingLine, Trajectory};
+use std::f64::consts::{FRAC_PI_3, PI, TAU};
+use std::sync::OnceLock;
+
+/// Duration of each `C` of an outer arc: `3(π/3 − asin(1/√3))`.
+pub const OUTER_ARC_TC: f64 = 1.295_153_527_600_000_0;
+/// Duration of the spin inside an outer arc: `2 asin(1/√3) − π/3`.
+pub const OUTER_ARC_TP: f64 = 0.183_761_866_100_000_0;
+/// Translation speed on the singular control: `2/√3`.
+pub const DWELL_SPEED: f64 = 1.154_700_538_379_251_5;
+
+/// Exact values of the outer-arc durations (the constants above are their
+/// rounded decimal forms, kept for documentation; code uses these).
+pub fn outer_arc_times() -> (f64, f64) {
+    let a = (1.0 / 3f64.sqrt()).asin();
+    (3.0 * (FRAC_PI_3 - a), 2.0 * a - FRAC_PI_3)
+}
+
+/// Singular (dwell) controls at node `k mod 6`.
+pub const DWELL_CONTROLS: [Controls; 6] = [
+    [0.0, 1.0, -1.0],
+    [1.0, 0.0, -1.0],
+    [1.0, -1.0, 0.0],
+    [0.0, -1.0, 1.0],
+    [-1.0, 0.0, 1.0],
+    [-1.0, 1.0, 0.0],
+];
+
+/// One directed arc of the lobe graph.
+#[derive(Clone, Debug)]
+pub struct Arc {
+    /// Start node (0..6).
+    pub from: usize,
+    /// Direction of rotation: +1 (θ↑) or −1 (θ↓).
+    pub dir: i32,
+    /// Lobe index (0..6).
+    pub lobe: usize,
+    /// Inner (one `C`) or outer (`C P C`).
+    pub inner: bool,
+    /// Constant-control pieces.
+    pub segs: Vec<Segment>,
+    /// Cumulative heading progress at each piece's start (and the end, π/3).
+    cum_w: Vec<f64>,
+    /// Cumulative time at each piece's start (and the end).
+    cum_t: Vec<f64>,
+    /// Line-frame pose (node at X = 0) at each piece's start (and the end).
+    cum_pose: Vec<Pose>,
+}
+
+impl Arc {
+    fn new(from: usize, dir: i32, lobe: usize, inner: bool, segs: Vec<Segment>) -> Arc {
+        let mut cum_w = vec![0.0];
+        let mut cum_t = vec![0.0];
+        let mut cum_pose = vec![Pose::new(0.0, 0.0, from as f64 * FRAC_PI_3)];
+        for s in &segs {
+            let tw = s.twist();
+            cum_w.push(cum_w.last().unwrap() + tw.omega.abs() * s.duration);
+            cum_t.push(cum_t.last().unwrap() + s.duration);
+            let p = cum_pose.last().unwrap().compose(&tw.exp(s.duration));
+            cum_pose.push(p);
+        }
+        Arc { from, dir, lobe, inner, segs, cum_w, cum_t, cum_pose }
+    }
+
+    /// Duration of the whole arc.
+    pub fn time(&self) -> f64 {
+        *self.cum_t.last().unwrap()
+    }
+
+    /// X travelled along the whole arc.
+    pub fn delta_x(&self) -> f64 {
+        self.cum_pose.last().unwrap().x
+    }
+
+    /// End node (0..6).
+    pub fn to(&self) -> usize {
+        (self.from as i32 + self.dir).rem_euclid(6) as usize
+    }
+
+    fn piece_at(&self, w: f64) -> usize {
+        let mut k = 0;
+        while k + 1 < self.segs.len() && w > self.cum_w[k + 1] {
+            k += 1;
+        }
+        k
+    }
+
+    /// Time from the start node to progress `w`.
+    pub fn time_at(&self, w: f64) -> f64 {
+        let k = self.piece_at(w);
+        let om = self.segs[k].twist().omega.abs();
+        self.cum_t[k] + (w - self.cum_w[k]) / om
+    }
+
+    /// Line-frame pose at progress `w` (the start node at X = 0, heading `from·π/3`).
+    pub fn pose_at(&self, w: f64) -> Pose {
+        let k = self.piece_at(w);
+        let tw = self.segs[k].twist();
+        let dt = (w - self.cum_w[k]) / tw.omega.abs();
+        self.cum_pose[k].compose(&tw.exp(dt))
+    }
+
+    /// The pieces from progress `a` to progress `b` (`a ≤ b`).
+    pub fn pieces_between(&self, a: f64, b: f64, out: &mut Vec<Segment>) {
+        let (ta, tb) = (self.time_at(a), self.time_at(b));
+        for (k, s) in self.segs.iter().enumerate() {
+            let lo = self.cum_t[k].max(ta);
+            let hi = self.cum_t[k + 1].min(tb);
+            if hi > lo {
+                out.push(Segment::new(s.controls, hi - lo));
+            }
+        }
+    }
+}
+
+fn rot_controls(v: &Controls) -> Controls {
+    [v[1], v[2], v[0]]
+}
+
+fn shift_controls(v: &Controls) -> Controls {
+    [-v[2], -v[0], -v[1]]
+}
+
+/// The twelve arcs, indexed by `from * 2 + (dir > 0)`.
+pub fn arcs() -> &'static [Arc; 12] {
+    static ARCS: OnceLock<[Arc; 12]> = OnceLock::new();
+    ARCS.get_or_init(|| {
+        let (tc, tp) = outer_arc_times();
+        // Lobe 0, from MATH.md §5.
+        let inner0 = vec![Segment::new([1.0, 1.0, -1.0], PI)];
+        let outer0 = vec![
+            Segment::new([1.0, -1.0, -1.0], tc),
+            Segment::new([-1.0, -1.0, -1.0], tp),
+            Segment::new([-1.0, 1.0, -1.0], tc),
+        ];
+        // (lobe, inner, from, dir, segs)
+        let mut list: Vec<(usize, bool, usize, i32, Vec<Segment>)> = Vec::new();
+        for m in 0..3usize {
+            let rot = |segs: &Vec<Segment>| -> Vec<Segment> {
+                segs.iter()
+                    .map(|s| {
+                        let mut v = s.controls;
+                        for _ in 0..m {
+                            v = rot_controls(&v);
+                        }
+                        Segment::new(v, s.duration)
+                    })
+                    .collect()
+            };
+            let even = 2 * m;
+            list.push((even, true, even, 1, rot(&inner0)));
+            list.push((even, false, even + 1, -1, rot(&outer0)));
+            // Odd lobe: shift map with time reversal of the even one.
+            let shift = |segs: Vec<Segment>| -> Vec<Segment> {
+                segs.iter().rev().map(|s| Segment::new(shift_controls(&s.controls), s.duration)).collect()
+            };
+            let odd = even + 1;
+            // inner even runs even → even+1; its image runs (even+2) → (even+1).
+            list.push((odd, true, (even + 2) % 6, -1, shift(rot(&inner0))));
+            // outer even runs even+1 → even; its image runs (even+1) → (even+2).
+            list.push((odd, false, odd, 1, shift(rot(&outer0))));
+        }
+        let mut out: Vec<Option<Arc>> = (0..12).map(|_| None).collect();
+        for (lobe, inner, from, dir, segs) in list {
+            let idx = from * 2 + usize::from(dir > 0);
+            out[idx] = Some(Arc::new(from, dir, lobe, inner, segs));
+        }
+        let v: Vec<Arc> = out.into_iter().map(|a| a.expect("every (node, dir) has one arc")).collect();
+        v.try_into().unwrap()
+    })
+}
+
+/// The arc leaving `node` in direction `dir`.
+pub fn arc_from(node: usize, dir: i32) -> &'static Arc {
+    &arcs()[(node % 6) * 2 + usize::from(dir > 0)]
+}
+
+/// A tangent candidate found by the walk search.
+#[derive(Clone, Debug)]
+pub struct TangentRoot {
+    /// Total time (arcs plus dwell).
+    pub time: f64,
+    /// The dwell `D` (negative roots are kept as seeds, not solutions).
+    pub dwell: f64,
+    /// Switching line of the start.
+    pub line: SwitchingLine,
+    /// The walk (arc indices).
+    pub walk: Vec<usize>,
+    /// Start progress on the first arc and end progress on the last.
+    pub u0: f64,
+    /// End progress on the last arc.
+    pub w1: f64,
+}
+
+impl TangentRoot {
+    /// The trajectory (from the identity) of a root with `dwell ≥ 0`.
+    pub fn trajectory(&self) -> Trajectory {
+        let a = arcs();
+        let mut segs = Vec::new();
+        let n = self.walk.len();
+        let first = &a[self.walk[0]];
+        first.pieces_between(self.u0, FRAC_PI_3, &mut segs);
+        segs.push(Segment::new(DWELL_CONTROLS[first.to()], self.dwell.max(0.0)));
+        for &k in &self.walk[1..n - 1] {
+            segs.extend(a[k].segs.iter().copied());
+        }
+        a[self.walk[n - 1]].pieces_between(0.0, self.w1, &mut segs);
+        let mut t = Trajectory { start: Pose::IDENTITY, segments: segs, family: Family::Tangent, line: Some(self.line) };
+        t.normalize();
+        t
+    }
+}
+
+/// Search settings for the tangent walks.
+#[derive(Clone, Copy, Debug)]
+pub struct WalkSearch {
+    /// Most arcs in a walk, counting the partial first and last (2..=6).
+    pub max_arcs: usize,
+    /// Samples of the offset residual per admissible interval.
+    pub samples: usize,
+}
+
+impl Default for WalkSearch {
+    fn default() -> Self {
+        WalkSearch { max_arcs: 4, samples: 16 }
+    }
+}
+
+/// Solve every walk for goal `g` (relative pose from the identity). Roots with
+/// `D ≥ 0` that beat `best` lower it; all roots (also `D < 0`) go to `sink`.
+pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(TangentRoot)) {
+    let a = arcs();
+    let mut walk = Vec::with_capacity(opts.max_arcs);
+    for first in 0..12 {
+        walk.clear();
+        walk.push(first);
+        extend(g, a, &mut walk, 0.0, 0.0, 0.0, opts, best, sink);
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn extend(
+    g: &Pose,
+    a: &[Arc; 12],
+    walk: &mut Vec<usize>,
+    interior_t: f64,
+    interior_x: f64,
+    heading: f64,
+    opts: WalkSearch,
+    best: &mut f64,
+    sink: &mut dyn FnMut(TangentRoot),
+) {
+    // heading: unwrapped heading of the current last arc's start node minus the first's.
+    let last = &a[*walk.last().unwrap()];
+    let node = last.to();
+    let h_next = heading + last.dir as f64 * FRAC_PI_3;
+    for dir in [-1, 1] {
+        let next = node * 2 + usize::from(dir > 0);
+        walk.push(next);
+        // A walk [first, …, next]: solve it.
+        solve_walk(g, a, walk, interior_t, interior_x, h_next, opts, best, sink);
+        if walk.len() < opts.max_arcs {
+            // `next` becomes an interior arc of the longer walks.
+            let na = &a[next];
+            if interior_t + na.time() < *best {
+                extend(g, a, walk, interior_t + na.time(), interior_x + na.delta_x(), h_next, opts, best, sink);
+            }
+        }
+        walk.pop();
+    }
+}
+
+/// Solve one walk: `walk[0]` partial from `u0`, `walk[1..n-1]` full (their time
+/// and ΔX are `interior_t`, `interior_x`), `walk[n-1]` partial up to `w1`.
+#[allow(clippy::too_many_arguments)]
+fn solve_walk(
+    g: &Pose,
+    a: &[Arc; 12],
+    walk: &[usize],
+    interior_t: f64,
+    interior_x: f64,
+    h_last: f64,
+    opts: WalkSearch,
+    best: &mut f64,
+    sink: &mut dyn FnMut(TangentRoot),
+) {
+    let first = &a[walk[0]];
+    let last = &a[*walk.last().unwrap()];
+    if interior_t >= *best {
+        return;
+    }
+    let d0 = first.dir as f64;
+    let dn = last.dir as f64;
+    // Heading equation: (θ_from_n − θ_from_0) + dn·w1 − d0·u0 = gθ + 2πm.
+    // h_last = θ_from_n − θ_from_0 (unwrapped).
+    // x offset of the last arc's start node from the first's: X_first_full + interior_x.
+    let x_last_node = first.delta_x() + interior_x;
+    let t_first = first.time();
+    for m in -2..=2 {
+        let target = g.theta + TAU * m as f64 - h_last;
+        // w1 = dn·(target + d0·u0) = A + B·u0
+        let big_a = dn * target;
+        let big_b = dn * d0;
+        // admissible u0: [0, π/3] ∩ {0 ≤ A + B u0 ≤ π/3}
+        let (mut lo, mut hi) = (0.0f64, FRAC_PI_3);
+        let (c1, c2) = ((0.0 - big_a) / big_b, (FRAC_PI_3 - big_a) / big_b);
+        lo = lo.max(c1.min(c2));
+        hi = hi.min(c1.max(c2));
+        if lo > hi + 1e-12 {
+            continue;
+        }
+        let hi = hi.max(lo);
+        let resid = |u0: f64| -> (f64, f64, Pose, f64) {
+            let w1 = (big_a + big_b * u0).clamp(0.0, FRAC_PI_3);
+            let s = first.pose_at(u0);
+            let e = last.pose_at(w1);
+            let (st, ct) = s.theta.sin_cos();
+            let f = e.y - s.y - (g.x * st + g.y * ct);
+            (f, w1, s, e.x)
+        };
+        let mut emit = |u0: f64, best: &mut f64| {
+            let (f, w1, s, ex) = resid(u0);
+            if f.abs() > 1e-9 * (1.0 + g.x.abs() + g.y.abs()) {
+                return;
+            }
+            let (st, ct) = s.theta.sin_cos();
+            let dx_arcs = (x_last_node + ex) - s.x;
+            let along = g.x * ct - g.y * st;
+            let dwell = (dx_arcs - along) / DWELL_SPEED;
+            let t_arcs = (t_first - first.time_at(u0)) + interior_t + last.time_at(w1);
+            let time = t_arcs + dwell.max(0.0);
+            let root = TangentRoot {
+                time,
+                dwell,
+                line: SwitchingLine { theta0: s.theta, y0: s.y },
+                walk: walk.to_vec(),
+                u0,
+                w1,
+            };
+            if dwell >= -1e-12 && time < *best {
+                *best = time;
+            }
+            sink(root);
+        };
+        if hi - lo < 1e-12 {
+            emit(lo, best);
+            continue;
+        }
+        let n = opts.samples.max(2);
+        let mut prev_u = lo;
+        let mut prev_f = resid(lo).0;
+        if prev_f == 0.0 {
+            emit(lo, best);
+        }
+        for k in 1..=n {
+            let u = lo + (hi - lo) * k as f64 / n as f64;
+            let f = resid(u).0;
+            if f == 0.0 {
+                emit(u, best);
+            } else if prev_f != 0.0 && (f > 0.0) != (prev_f > 0.0) {
+                // bisection to machine precision
+                let (mut x0, mut x1, mut f0) = (prev_u, u, prev_f);
+                for _ in 0..200 {
+                    let xm = 0.5 * (x0 + x1);
+                    if xm <= x0 || xm >= x1 {
+                        break;
+                    }
+                    let fm = resid(xm).0;
+                    if fm == 0.0 {
+                        x0 = xm;
+                        x1 = xm;
+                        break;
+                    }
+                    if (fm > 0.0) == (f0 > 0.0) {
+                        x0 = xm;
+                        f0 = fm;
+                    } else {
+                        x1 = xm;
+                    }
+                }
+                let (fa, fb) = (resid(x0).0.abs(), resid(x1).0.abs());
+                emit(if fa <= fb { x0 } else { x1 }, best);
+            }
+            prev_u = u;
+            prev_f = f;
+        }
+    }
+}
+
+/// The optimal tangent trajectory to `g` (from the identity), if one exists
+/// within `opts`; also returns every root for seeding.
+pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<TangentRoot>) {
+    let mut best = f64::INFINITY;
+    let mut roots = Vec::new();
+    search(g, opts, &mut best, &mut |r| roots.push(r));
+    let winner = roots
+        .iter()
+        .filter(|r| r.dwell >= -1e-12)
+        .min_by(|x, y| x.time.total_cmp(&y.time))
+        .cloned();
+    (winner, roots)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::extremal::{lambda0, switching_functions, LAMBDA_TANGENT};
+
+    #[test]
+    fn constants_match_closed_forms() {
+        let (tc, tp) = outer_arc_times();
+        assert!((tc - OUTER_ARC_TC).abs() < 1e-9);
+        assert!((tp - OUTER_ARC_TP).abs() < 1e-9);
+        assert!((2.0 * tc + tp - 2.774_068_921_3).abs() < 1e-9);
+        assert!((DWELL_SPEED - 2.0 / 3f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn arcs_connect_nodes_and_obey_the_switching_law() {
+        for arc in arcs() {
+            let end = arc.cum_pose.last().unwrap();
+            assert!(end.y.abs() < 1e-12, "arc {}→{} ends off the line", arc.from, arc.to());
+            let want = arc.from as f64 * FRAC_PI_3 + arc.dir as f64 * FRAC_PI_3;
+            assert!((end.theta - want).abs() < 1e-12);
+            if arc.inner {
+                assert!((arc.time() - PI).abs() < 1e-12);
+                assert!((arc.delta_x() + 4.0).abs() < 1e-12, "{}", arc.delta_x());
+            } else {
+                assert!((arc.time() - 2.774_068_921_3).abs() < 1e-9);
+                assert!((arc.delta_x() + 2.531_972_647_4).abs() < 1e-9, "{}", arc.delta_x());
+            }
+            // even lobes above the line, odd below
+            let mid = arc.pose_at(FRAC_PI_3 / 2.0);
+            assert_eq!(mid.y > 0.0, arc.lobe % 2 == 0, "lobe {}", arc.lobe);
+            for k in 0..arc.segs.len() {
+                let tw = arc.segs[k].twist();
+                let p = arc.cum_pose[k].compose(&tw.exp(arc.segs[k].duration / 2.0));
+                let phi = switching_functions(p.y, p.theta);
+                for i in 0..3 {
+                    assert!(phi[i] * arc.segs[k].controls[i] < 0.0, "arc lobe {} piece {k} wheel {i}", arc.lobe);
+                }
+                assert!((lambda0(p.y, p.theta) - LAMBDA_TANGENT).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn dwell_moves_along_minus_x() {
+        for (k, v) in DWELL_CONTROLS.iter().enumerate() {
+            let node = Pose::new(0.0, 0.0, k as f64 * FRAC_PI_3);
+            let p = node.compose(&Twist::from_controls(v).exp(1.0));
+            assert!((p.x + DWELL_SPEED).abs() < 1e-12 && p.y.abs() < 1e-12, "node {k}");
+            let phi = switching_functions(0.0, node.theta);
+            let rest = v.iter().position(|c| *c == 0.0).unwrap();
+            assert!(phi[rest].abs() < 1e-12);
+        }
+    }
+}
