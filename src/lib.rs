@@ -12,6 +12,7 @@ pub use error::{Error, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
 pub mod plot;
+pub mod robot;
 pub mod solve;
 pub mod table;
 

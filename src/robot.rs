@@ -1,0 +1,1 @@
+//! Physical units: a robot description and the scaling of MATH.md §1.
