@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod atlas;
 pub mod error;
 pub mod extremal;
 pub mod model;
@@ -12,6 +13,7 @@ pub use error::{Error, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
 pub mod plot;
+pub mod search;
 pub mod robot;
 pub mod solve;
 pub mod table;

@@ -1,1 +1,248 @@
 //! Physical units: a robot description and the scaling of MATH.md §1.
+//!
+//! The solver works in a normalised model: the distance from the robot's
+//! centre to each wheel is 1 and every wheel's rim speed is bounded by 1. A
+//! real robot with centre-to-wheel distance `L` (metres) and rim-speed bound
+//! `V` (metres per second) is the same system with lengths scaled by `L` and
+//! time scaled by `L/V`:
+//!
+//! ```text
+//! T_phys(x, y, θ) = (L/V) · T(x/L, y/L, θ)
+//! ```
+//!
+//! Headings are angles and are not scaled. Wheel controls stay normalised:
+//! a control of `1.0` means "the wheel's rim turns at the full speed `V`".
+//!
+//! ```
+//! use omnisynth::{robot::Robot, Pose};
+//! let robot = Robot::new(0.2, 0.5).unwrap(); // wheels 20 cm from the centre, rims at most 0.5 m/s
+//! let traj = robot.solve(&Pose::IDENTITY, &Pose::new(0.0, 0.0, 0.3)).unwrap();
+//! // A pure rotation of 0.3 rad takes 0.3 model time units, i.e. 0.3 · 0.4 s.
+//! assert!((traj.time() - 0.12).abs() < 1e-12);
+//! ```
+
+use crate::error::{Error, Result};
+use crate::model::{Pose, Segment};
+use crate::trajectory::{SwitchingLine, Trajectory};
+
+/// A physical three-omniwheel robot: its size and the speed limit of its wheels.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Robot {
+    /// Distance from the robot's centre to the contact point of each wheel, in metres (`L`).
+    pub wheel_distance: f64,
+    /// Largest rim (ground-contact) speed of any wheel, in metres per second (`V`).
+    pub rim_speed: f64,
+}
+
+impl Robot {
+    /// The normalised robot of the model: `L = 1`, `V = 1` (physical units equal model units).
+    pub const UNIT: Robot = Robot { wheel_distance: 1.0, rim_speed: 1.0 };
+
+    /// A robot with centre-to-wheel distance `wheel_distance` (m) and rim-speed
+    /// bound `rim_speed` (m/s).
+    ///
+    /// Both must be finite and strictly positive; otherwise
+    /// [`Error::OutOfRange`] names the offending parameter.
+    pub fn new(wheel_distance: f64, rim_speed: f64) -> Result<Robot> {
+        check_positive("wheel distance (centre to wheel, metres)", wheel_distance)?;
+        check_positive("rim speed (wheel speed bound, metres per second)", rim_speed)?;
+        let r = Robot { wheel_distance, rim_speed };
+        let s = r.time_scale();
+        if !(s.is_finite() && s > 0.0) {
+            return Err(Error::OutOfRange(format!(
+                "time scale wheel distance / rim speed = {wheel_distance} / {rim_speed} is not a positive finite number"
+            )));
+        }
+        Ok(r)
+    }
+
+    /// Seconds per model time unit: `L / V`.
+    pub fn time_scale(&self) -> f64 {
+        self.wheel_distance / self.rim_speed
+    }
+
+    /// A pose in metres (heading in radians) expressed in model units: positions divided by `L`.
+    pub fn to_model(&self, p: &Pose) -> Pose {
+        Pose::new(p.x / self.wheel_distance, p.y / self.wheel_distance, p.theta)
+    }
+
+    /// A pose in model units expressed in metres: positions multiplied by `L`.
+    pub fn from_model(&self, p: &Pose) -> Pose {
+        Pose::new(p.x * self.wheel_distance, p.y * self.wheel_distance, p.theta)
+    }
+
+    /// The time-optimal trajectory from `start` to `goal`, both in metres and radians
+    /// (world frame).
+    ///
+    /// The result is in physical units: `start` is the given start (metres),
+    /// each segment's duration is in seconds, and the controls are the model's
+    /// normalised wheel speeds in `[-1, 1]`, i.e. fractions of the rim-speed bound.
+    /// The switching line's offset `y0`, when present, is in metres.
+    ///
+    /// Note that [`Trajectory::sample`] and [`Trajectory::end_pose`] integrate
+    /// the unit-robot kinematics; for a physical trajectory use
+    /// [`Robot::sample`] and [`Robot::end_pose`].
+    ///
+    /// Errors: those of [`crate::solve()`] (non-finite coordinates, goals the
+    /// solver does not support).
+    pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
+        crate::solve::check_pose(start, "start")?;
+        crate::solve::check_pose(goal, "goal")?;
+        let ms = self.to_model(start);
+        let mg = self.to_model(goal);
+        if !ms.is_finite() || !mg.is_finite() {
+            return Err(Error::OutOfRange(format!(
+                "pose out of range for a robot with wheel distance {} m: start ({}, {}), goal ({}, {})",
+                self.wheel_distance, start.x, start.y, goal.x, goal.y
+            )));
+        }
+        let t = crate::solve::solve(&ms, &mg)?;
+        Ok(self.trajectory_from_model(&t))
+    }
+
+    /// Convert a model-unit trajectory into physical units (start in metres,
+    /// durations in seconds, switching-line offset in metres; controls unchanged).
+    pub fn trajectory_from_model(&self, t: &Trajectory) -> Trajectory {
+        let s = self.time_scale();
+        Trajectory {
+            start: self.from_model(&t.start),
+            segments: t.segments.iter().map(|seg| Segment::new(seg.controls, seg.duration * s)).collect(),
+            family: t.family,
+            line: t.line.map(|l| SwitchingLine { theta0: l.theta0, y0: l.y0 * self.wheel_distance }),
+        }
+    }
+
+    /// Convert a physical trajectory (as returned by [`Robot::solve`]) back to model units.
+    pub fn trajectory_to_model(&self, t: &Trajectory) -> Trajectory {
+        let s = self.time_scale();
+        Trajectory {
+            start: self.to_model(&t.start),
+            segments: t.segments.iter().map(|seg| Segment::new(seg.controls, seg.duration / s)).collect(),
+            family: t.family,
+            line: t.line.map(|l| SwitchingLine { theta0: l.theta0, y0: l.y0 / self.wheel_distance }),
+        }
+    }
+
+    /// The pose (metres, radians) of a physical trajectory at time `t` seconds,
+    /// clamped to the trajectory's duration.
+    pub fn sample(&self, traj: &Trajectory, t: f64) -> Pose {
+        let m = self.trajectory_to_model(traj);
+        self.from_model(&m.sample(t / self.time_scale()))
+    }
+
+    /// The pose (metres, radians) reached at the end of a physical trajectory.
+    pub fn end_pose(&self, traj: &Trajectory) -> Pose {
+        self.from_model(&self.trajectory_to_model(traj).end_pose())
+    }
+}
+
+impl Default for Robot {
+    fn default() -> Self {
+        Robot::UNIT
+    }
+}
+
+fn check_positive(what: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::OutOfRange(format!("{what} must be a finite number greater than 0, got {v}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOALS: [(f64, f64, f64); 4] =
+        [(0.0, 0.0, 0.3), (0.0, 0.0, -2.5), (3.49, -5.91, 1.14), (1.0, 1.732_050_807_568_877_2, 0.0)];
+
+    #[test]
+    fn scaling_law_holds() {
+        for &(l, v) in &[(0.2, 0.5), (1.0, 1.0), (0.07, 3.0), (2.5, 0.1)] {
+            let r = Robot::new(l, v).unwrap();
+            assert!((r.time_scale() - l / v).abs() < 1e-15);
+            for &(x, y, th) in &GOALS {
+                let model = crate::solve(&Pose::IDENTITY, &Pose::new(x, y, th)).unwrap();
+                let phys = r.solve(&Pose::IDENTITY, &Pose::new(x * l, y * l, th)).unwrap();
+                let want = l / v * model.time();
+                assert!((phys.time() - want).abs() <= 1e-9 * want.max(1.0), "L={l} V={v} goal ({x},{y},{th})");
+                assert_eq!(phys.family, model.family);
+                assert_eq!(phys.segments.len(), model.segments.len());
+                for (a, b) in phys.segments.iter().zip(&model.segments) {
+                    assert_eq!(a.controls, b.controls);
+                }
+                let end = r.end_pose(&phys);
+                let goal = Pose::new(x * l, y * l, th);
+                assert!(end.distance(&goal) < 1e-7 * l.max(1.0), "end {end:?} goal {goal:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn start_is_kept_in_metres() {
+        let r = Robot::new(0.2, 0.5).unwrap();
+        let start = Pose::new(0.4, -0.2, 0.5);
+        let goal = Pose::new(0.4, -0.2, 1.0);
+        let t = r.solve(&start, &goal).unwrap();
+        assert_eq!(t.start, start);
+        assert!((t.time() - 0.5 * 0.4).abs() < 1e-12);
+        assert!(r.end_pose(&t).distance(&goal) < 1e-12);
+        assert!(r.sample(&t, 0.1).distance(&Pose::new(0.4, -0.2, 0.75)) < 1e-12);
+    }
+
+    #[test]
+    fn unit_robot_is_identity() {
+        let r = Robot::UNIT;
+        assert_eq!(Robot::default(), r);
+        let p = Pose::new(1.5, -2.0, 0.7);
+        assert_eq!(r.to_model(&p), p);
+        assert_eq!(r.from_model(&p), p);
+        let a = r.solve(&Pose::IDENTITY, &Pose::new(3.49, -5.91, 1.14)).unwrap();
+        let b = crate::solve(&Pose::IDENTITY, &Pose::new(3.49, -5.91, 1.14)).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn model_roundtrip() {
+        let r = Robot::new(0.3, 2.0).unwrap();
+        let p = Pose::new(0.9, -0.6, 2.0);
+        assert!(r.from_model(&r.to_model(&p)).distance(&p) < 1e-15);
+        assert!((r.to_model(&p).x - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        for (l, v) in [
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (-0.2, 0.5),
+            (0.2, -0.5),
+            (f64::NAN, 1.0),
+            (1.0, f64::NAN),
+            (f64::INFINITY, 1.0),
+            (1.0, f64::INFINITY),
+            (-0.0, 1.0),
+            (1e-300, 1e300), // time scale underflows to 0
+        ] {
+            match Robot::new(l, v) {
+                Err(Error::OutOfRange(msg)) => assert!(!msg.is_empty()),
+                other => panic!("Robot::new({l}, {v}) gave {other:?}"),
+            }
+        }
+        let msg = Robot::new(0.0, 1.0).unwrap_err().to_string();
+        assert!(msg.contains("wheel distance"), "{msg}");
+        let msg = Robot::new(1.0, f64::NAN).unwrap_err().to_string();
+        assert!(msg.contains("rim speed"), "{msg}");
+    }
+
+    #[test]
+    fn non_finite_poses_are_errors() {
+        let r = Robot::new(0.2, 0.5).unwrap();
+        assert!(r.solve(&Pose::IDENTITY, &Pose::new(f64::NAN, 0.0, 0.0)).is_err());
+        assert!(r.solve(&Pose::new(0.0, f64::INFINITY, 0.0), &Pose::IDENTITY).is_err());
+        // Finite in metres but overflowing in model units.
+        let tiny = Robot::new(1e-300, 1e-300).unwrap();
+        assert!(tiny.solve(&Pose::IDENTITY, &Pose::new(1e300, 0.0, 0.0)).is_err());
+    }
+}

@@ -13,6 +13,8 @@
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose, Segment};
 use crate::symmetry::{reverse_segments, Sym};
+use crate::atlas::Atlas;
+use crate::search;
 use crate::tangent::{self, WalkSearch};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 
@@ -92,20 +94,82 @@ pub(crate) fn inverse_sym(s: Sym) -> Sym {
     }
 }
 
+/// Seeds tried per goal direction, at most.
+const MAX_SEEDS: usize = 40;
+/// A seed is skipped when its duration exceeds the best time so far by this much.
+const SEED_SLACK: f64 = 1.0;
+
 /// Solve a canonical goal: best over tangent and generic candidates for the
 /// goal and its time reversal.
 fn solve_canonical(c: &Pose) -> Option<Trajectory> {
     let mut best: Option<Trajectory> = None;
-    let mut consider = |t: Trajectory, best: &mut Option<Trajectory>| {
+    let consider = |t: Trajectory, best: &mut Option<Trajectory>| {
         if best.as_ref().is_none_or(|b| t.time() < b.time()) {
             *best = Some(t);
         }
     };
     let opts = WalkSearch::default();
-    let (tan, _roots) = tangent::best_tangent(c, opts);
-    if let Some(r) = tan {
+    let (tan, roots) = tangent::best_tangent(c, opts);
+    if let Some(r) = &tan {
         consider(r.trajectory(), &mut best);
     }
-    let _ = reverse_segments;
+    if c.position().length() <= GENERIC_RADIUS {
+        let atlas = Atlas::global();
+        let mut seeds = Vec::new();
+        // The goal itself.
+        let mut direct: Vec<(f64, f64, f64)> = Vec::new();
+        atlas.seeds_for(c, &mut seeds);
+        direct.extend(seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)));
+        for r in &roots {
+            if r.dwell < 0.0 {
+                direct.push((r.line.theta0, r.line.y0, r.time));
+            }
+        }
+        run_seeds(c, &mut direct, &mut best, |t| t);
+        // Its time reversal.
+        let (sym_r, cr) = Sym::canonicalize(&c.inverse().wrapped());
+        seeds.clear();
+        atlas.seeds_for(&cr, &mut seeds);
+        let mut rev: Vec<(f64, f64, f64)> = seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
+        run_seeds(&cr, &mut rev, &mut best, |t| reverse(&unfold(&t, sym_r)));
+    }
     best
+}
+
+/// Refine seeds towards `target`, map each converged trajectory with `map`
+/// into the canonical goal's frame, and keep the best.
+fn run_seeds(
+    target: &Pose,
+    seeds: &mut Vec<(f64, f64, f64)>,
+    best: &mut Option<Trajectory>,
+    map: impl Fn(Trajectory) -> Trajectory,
+) {
+    seeds.sort_by(|a, b| a.2.total_cmp(&b.2));
+    let mut tried = 0;
+    for &(th, y0, t) in seeds.iter() {
+        let bound = best.as_ref().map_or(f64::INFINITY, |b| b.time());
+        if t > bound + SEED_SLACK || tried >= MAX_SEEDS {
+            break;
+        }
+        tried += 1;
+        if let Some(sol) = search::refine((th, y0, t), target, 40, bound + SEED_SLACK) {
+            if sol.t < bound {
+                let traj = map(sol.trajectory());
+                if best.as_ref().is_none_or(|b| traj.time() < b.time()) {
+                    *best = Some(traj);
+                }
+            }
+        }
+    }
+}
+
+/// Time reversal of a trajectory from the identity: it reaches the inverse goal.
+/// The switching line of the reversal is the same line with its direction
+/// flipped, seen from the old end.
+fn reverse(t: &Trajectory) -> Trajectory {
+    let line = t.line.map(|l| {
+        let end = Pose::new(0.0, l.y0, l.theta0).compose(&t.end_pose_from_identity());
+        SwitchingLine { theta0: wrap_angle(end.theta + std::f64::consts::PI), y0: -end.y }
+    });
+    Trajectory { start: Pose::IDENTITY, segments: reverse_segments(&t.segments), family: t.family, line }
 }

@@ -11,7 +11,7 @@
 //! node, which makes the heading equation linear; the offset equation is a 1-D
 //! root search in the start's progress, and the along-line equation gives `D`.
 
-use crate::model::{Controls, Pose, Segment, Twist};
+use crate::model::{Controls, Pose, Segment};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use std::f64::consts::{FRAC_PI_3, PI, TAU};
 use std::sync::OnceLock;

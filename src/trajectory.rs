@@ -129,6 +129,11 @@ impl Trajectory {
         out
     }
 
+    /// The end pose when the trajectory is started at the identity.
+    pub fn end_pose_from_identity(&self) -> Pose {
+        self.segments.iter().fold(Pose::IDENTITY, |p, s| p.compose(&s.displacement(s.duration)))
+    }
+
     /// The kind of each segment.
     pub fn kinds(&self) -> Vec<SegmentKind> {
         self.segments.iter().map(|s| s.kind()).collect()

@@ -1,0 +1,239 @@
+//! The extremal atlas (MATH.md §7): generic extremals integrated once on a grid
+//! of switching lines `(θ0, y0)`, their endpoints sampled along `T` and indexed
+//! by where they land in the canonical goal wedge. A query looks up its goal's
+//! bin and gets candidate `(θ0, y0, T)` seeds, one per basin, for the damped
+//! Newton refinement of [`crate::search`].
+//!
+//! The sweep covers one fundamental domain of the start parameters,
+//! `θ0 ∈ [0, π/3]`, `y0 ∈ [−2, 2]`: the D3 images of these extremals fold onto
+//! the same canonical goals. Three families of starts are swept:
+//! - a uniform grid,
+//! - starts just off the switching curves `y0 = 2 sin(θ0 + a_i) + δ` (the
+//!   first-switch degeneracy makes Newton stall on open sets there),
+//! - a log-polar fan around the double-switch point `(π/6, 1)` where `λ0 = 3`,
+//!   which short multi-switch extremals need (tiny goals).
+//!
+//! Bins are cubes of side 0.2 in `(x, y, θ)` beyond unit size and halve with
+//! each halving of the goal's size below it, so tiny goals get fine bins.
+
+use crate::extremal::{integrate, Piece, MAX_PIECES};
+use crate::model::{Pose, Twist, WHEEL_ANGLES};
+use crate::symmetry::Sym;
+use rayon::prelude::*;
+use std::f64::consts::FRAC_PI_3;
+use std::sync::OnceLock;
+
+/// Longest extremal swept (MATH.md §4: roll and shuffle searches must reach T ≈ 12).
+pub const T_MAX: f64 = 12.5;
+/// Bin side at unit scale and beyond.
+const BIN: f64 = 0.2;
+/// Seeds kept per bin.
+const PER_BIN: usize = 10;
+
+/// A candidate start for the Newton refinement: switching line and duration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Seed {
+    /// Start heading relative to the switching line.
+    pub theta0: f32,
+    /// Start offset from the switching line.
+    pub y0: f32,
+    /// Duration at which the extremal passed through the bin.
+    pub t: f32,
+}
+
+/// The atlas: sorted bin keys, and the seeds of bin `i` in `seeds[start[i]..start[i+1]]`.
+pub struct Atlas {
+    keys: Vec<u64>,
+    start: Vec<u32>,
+    seeds: Vec<Seed>,
+}
+
+/// The bin key of a canonical goal.
+pub fn bin_key(c: &Pose) -> u64 {
+    let r = c.x.hypot(c.y).max(c.theta.abs());
+    let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i64 + 1).clamp(1, 30) };
+    let s = BIN / (1u64 << level) as f64;
+    let q = |v: f64| -> u64 { (((v / s).floor() as i64).clamp(-30000, 30000) + 32768) as u64 };
+    ((level as u64) << 48) | (q(c.x) << 32) | (q(c.y) << 16) | q(c.theta)
+}
+
+/// The six face neighbours' keys of a canonical goal's bin (same level).
+fn neighbour_keys(c: &Pose) -> [u64; 6] {
+    let r = c.x.hypot(c.y).max(c.theta.abs());
+    let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i64 + 1).clamp(1, 30) };
+    let s = BIN / (1u64 << level) as f64;
+    let k = bin_key(c);
+    let _ = s;
+    let mut out = [0u64; 6];
+    for (n, (shift, d)) in [(32u32, 1i64), (32, -1), (16, 1), (16, -1), (0, 1), (0, -1)].iter().enumerate() {
+        let field = ((k >> shift) & 0xFFFF) as i64 + d;
+        out[n] = (k & !(0xFFFFu64 << shift)) | (((field as u64) & 0xFFFF) << shift);
+    }
+    out
+}
+
+/// A coarse cluster of the seed parameters, so a bin keeps one seed per basin.
+fn cluster(theta0: f64, y0: f64, pieces: usize) -> u32 {
+    let a = (theta0.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * 36.0) as u32;
+    let b = ((y0 + 2.5) / 5.0 * 20.0).clamp(0.0, 19.0) as u32;
+    (a * 20 + b) * 32 + pieces.min(31) as u32
+}
+
+/// Sample times along an extremal: geometric from 0.002 (tiny goals), then uniform.
+fn sample_times() -> &'static [f64] {
+    static TIMES: OnceLock<Vec<f64>> = OnceLock::new();
+    TIMES.get_or_init(|| {
+        let mut v = Vec::new();
+        let mut t = 0.002;
+        while t < 0.4 {
+            v.push(t);
+            t *= 1.1;
+        }
+        let mut t = 0.4;
+        while t <= T_MAX {
+            v.push(t);
+            t += 0.04;
+        }
+        v
+    })
+}
+
+/// The starts swept by the atlas.
+fn starts() -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let (nt, ny) = (72usize, 181usize);
+    for i in 0..=nt {
+        let th = FRAC_PI_3 * i as f64 / nt as f64;
+        for j in 0..ny {
+            out.push((th, -2.0 + 4.0 * j as f64 / (ny - 1) as f64));
+        }
+        for a in WHEEL_ANGLES {
+            let yc = 2.0 * (th + a).sin();
+            for d in [-0.03, -0.01, -0.003, 0.003, 0.01, 0.03] {
+                out.push((th, yc + d));
+            }
+        }
+    }
+    let (c_th, c_y) = (FRAC_PI_3 / 2.0, 1.0);
+    let mut r = 1e-4;
+    while r < 0.6 {
+        for k in 0..48 {
+            let a = std::f64::consts::TAU * (k as f64 + 0.5) / 48.0;
+            out.push((c_th + r * a.cos(), c_y + r * a.sin()));
+        }
+        r *= 1.5;
+    }
+    out
+}
+
+struct Entry {
+    key: u64,
+    cluster: u32,
+    seed: Seed,
+}
+
+fn sweep_one(theta0: f64, y0: f64, out: &mut Vec<Entry>) {
+    let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
+    let n = integrate(theta0, y0, T_MAX, &mut buf);
+    let mut k = 0;
+    let mut t0 = 0.0; // start time of piece k
+    let mut prefix = Pose::IDENTITY;
+    let mut last_key = u64::MAX;
+    for &t in sample_times() {
+        while k < n && t > t0 + buf[k].duration {
+            prefix = prefix.compose(&Twist::from_controls(&buf[k].controls).exp(buf[k].duration));
+            t0 += buf[k].duration;
+            k += 1;
+        }
+        if k >= n {
+            break;
+        }
+        let g = prefix.compose(&Twist::from_controls(&buf[k].controls).exp(t - t0)).wrapped();
+        if g.x == 0.0 && g.y == 0.0 {
+            continue;
+        }
+        let (sym, c) = Sym::canonicalize(&g);
+        let key = bin_key(&c);
+        if key == last_key {
+            continue;
+        }
+        last_key = key;
+        let (th, y) = sym.apply_line(theta0, y0);
+        out.push(Entry {
+            key,
+            cluster: cluster(th, y, k + 1),
+            seed: Seed { theta0: th as f32, y0: y as f32, t: t as f32 },
+        });
+    }
+}
+
+impl Atlas {
+    /// The process-wide atlas, built on first use (a fraction of a second on all cores).
+    pub fn global() -> &'static Atlas {
+        static ATLAS: OnceLock<Atlas> = OnceLock::new();
+        ATLAS.get_or_init(Atlas::build)
+    }
+
+    /// Sweep the extremals and index their endpoints.
+    pub fn build() -> Atlas {
+        let starts = starts();
+        let mut entries: Vec<Entry> = starts
+            .par_chunks(64)
+            .flat_map_iter(|chunk| {
+                let mut v = Vec::new();
+                for &(th, y) in chunk {
+                    sweep_one(th, y, &mut v);
+                }
+                v
+            })
+            .collect();
+        entries.par_sort_unstable_by(|a, b| {
+            a.key.cmp(&b.key).then(a.cluster.cmp(&b.cluster)).then(a.seed.t.total_cmp(&b.seed.t))
+        });
+        let mut keys = Vec::new();
+        let mut start = Vec::new();
+        let mut seeds = Vec::new();
+        let mut i = 0;
+        let mut bin: Vec<Seed> = Vec::new();
+        while i < entries.len() {
+            let key = entries[i].key;
+            bin.clear();
+            let mut last_cluster = u32::MAX;
+            while i < entries.len() && entries[i].key == key {
+                if entries[i].cluster != last_cluster {
+                    bin.push(entries[i].seed);
+                    last_cluster = entries[i].cluster;
+                }
+                i += 1;
+            }
+            bin.sort_by(|a, b| a.t.total_cmp(&b.t));
+            bin.truncate(PER_BIN);
+            keys.push(key);
+            start.push(seeds.len() as u32);
+            seeds.extend_from_slice(&bin);
+        }
+        start.push(seeds.len() as u32);
+        Atlas { keys, start, seeds }
+    }
+
+    /// Seeds of the bin with this key.
+    pub fn bin(&self, key: u64) -> &[Seed] {
+        match self.keys.binary_search(&key) {
+            Ok(i) => &self.seeds[self.start[i] as usize..self.start[i + 1] as usize],
+            Err(_) => &[],
+        }
+    }
+
+    /// Seeds for a canonical goal: its bin, then its face neighbours'.
+    pub fn seeds_for(&self, c: &Pose, out: &mut Vec<Seed>) {
+        out.extend_from_slice(self.bin(bin_key(c)));
+        for k in neighbour_keys(c) {
+            out.extend_from_slice(self.bin(k));
+        }
+    }
+
+    /// Number of bins and of seeds.
+    pub fn size(&self) -> (usize, usize) {
+        (self.keys.len(), self.seeds.len())
+    }
+}
