@@ -104,8 +104,11 @@ fn starts() -> Vec<(f64, f64)> {
     let (nt, ny) = (72usize, 181usize);
     for i in 0..=nt {
         let th = FRAC_PI_3 * i as f64 / nt as f64;
+        // Denser near |y0| = 2, where rolls have short arcs (λ0 → 6) and
+        // the endpoint map is steep: y0 = 2 sin(π/2 · s), s uniform.
         for j in 0..ny {
-            out.push((th, -2.0 + 4.0 * j as f64 / (ny - 1) as f64));
+            let s = -1.0 + 2.0 * j as f64 / (ny - 1) as f64;
+            out.push((th, 2.0 * (std::f64::consts::FRAC_PI_2 * s).sin()));
         }
         for a in WHEEL_ANGLES {
             let yc = 2.0 * (th + a).sin();

@@ -8,6 +8,7 @@ pub mod model;
 pub mod symmetry;
 pub mod tangent;
 pub mod trajectory;
+pub mod words;
 
 pub use error::{Error, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};

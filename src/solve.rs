@@ -15,6 +15,7 @@ use crate::model::{wrap_angle, Pose, Segment};
 use crate::symmetry::{reverse_segments, Sym};
 use crate::atlas::Atlas;
 use crate::search;
+use crate::words;
 use crate::tangent::{self, WalkSearch};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 
@@ -94,6 +95,8 @@ pub(crate) fn inverse_sym(s: Sym) -> Sym {
     }
 }
 
+/// Goals smaller than this (in |p| and |θ|) also try the two-switch words.
+const SHORT_GOAL: f64 = 1.5;
 /// Seeds tried per goal direction, at most.
 const MAX_SEEDS: usize = 40;
 /// A seed is skipped when its duration exceeds the best time so far by this much.
@@ -131,7 +134,18 @@ fn solve_canonical(c: &Pose) -> Option<Trajectory> {
         seeds.clear();
         atlas.seeds_for(&cr, &mut seeds);
         let mut rev: Vec<(f64, f64, f64)> = seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
+        let (_, roots_r) = tangent::best_tangent(&cr, opts);
+        rev.extend(roots_r.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)));
         run_seeds(&cr, &mut rev, &mut best, |t| reverse(&unfold(&t, sym_r)));
+        // Short goals: two-switch words solved in their durations.
+        if c.position().length().max(c.theta.abs()) < SHORT_GOAL {
+            let bound = best.as_ref().map_or(f64::INFINITY, |b| b.time());
+            let mut sols = Vec::new();
+            words::solve_short(c, bound, &mut sols);
+            for s in sols {
+                consider(s.trajectory(), &mut best);
+            }
+        }
     }
     best
 }

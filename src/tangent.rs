@@ -360,44 +360,79 @@ fn solve_walk(
             emit(lo, best);
             continue;
         }
-        let n = opts.samples.max(2);
+        let n = opts.samples.clamp(2, MAX_SAMPLES);
+        let f_of = |u: f64| resid(u).0;
+        // |df/du0| ≤ 4 + 4 + |p|: |dy/du| ≤ (4/3)/(1/3) on arcs (0 on spins),
+        // and the goal term turns with θ0 at rate |p|. An interval whose end
+        // values have one sign and sum to more than L·width holds no root.
+        let lip = 8.0 + g.x.hypot(g.y);
         let mut prev_u = lo;
-        let mut prev_f = resid(lo).0;
+        let mut prev_f = f_of(lo);
         if prev_f == 0.0 {
             emit(lo, best);
         }
         for k in 1..=n {
             let u = lo + (hi - lo) * k as f64 / n as f64;
-            let f = resid(u).0;
+            let f = f_of(u);
             if f == 0.0 {
                 emit(u, best);
-            } else if prev_f != 0.0 && (f > 0.0) != (prev_f > 0.0) {
-                // bisection to machine precision
-                let (mut x0, mut x1, mut f0) = (prev_u, u, prev_f);
-                for _ in 0..200 {
-                    let xm = 0.5 * (x0 + x1);
-                    if xm <= x0 || xm >= x1 {
-                        break;
-                    }
-                    let fm = resid(xm).0;
-                    if fm == 0.0 {
-                        x0 = xm;
-                        x1 = xm;
-                        break;
-                    }
-                    if (fm > 0.0) == (f0 > 0.0) {
-                        x0 = xm;
-                        f0 = fm;
-                    } else {
-                        x1 = xm;
-                    }
-                }
-                let (fa, fb) = (resid(x0).0.abs(), resid(x1).0.abs());
-                emit(if fa <= fb { x0 } else { x1 }, best);
             }
+            scan(&f_of, prev_u, u, prev_f, f, lip, 0, &mut |r| emit(r, best));
             prev_u = u;
             prev_f = f;
         }
+    }
+}
+
+/// Find the roots of `f` in `(a, b)` given the end values: bisect sign
+/// changes, split intervals the Lipschitz bound cannot exclude.
+#[allow(clippy::too_many_arguments)]
+fn scan(f: &dyn Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64, lip: f64, depth: u32, out: &mut dyn FnMut(f64)) {
+    if fa == 0.0 || fb == 0.0 {
+        return;
+    }
+    if (fa > 0.0) != (fb > 0.0) {
+        out(bisect(f, a, b, fa));
+        return;
+    }
+    if depth >= 18 || fa.abs() + fb.abs() > lip * (b - a) {
+        return;
+    }
+    let m = 0.5 * (a + b);
+    let fm = f(m);
+    if fm == 0.0 {
+        out(m);
+        return;
+    }
+    scan(f, a, m, fa, fm, lip, depth + 1, out);
+    scan(f, m, b, fm, fb, lip, depth + 1, out);
+}
+
+/// Most samples per admissible interval.
+const MAX_SAMPLES: usize = 64;
+
+/// Bisection to machine precision on a bracket `[x0, x1]` with `f(x0) = f0`.
+fn bisect(f: &dyn Fn(f64) -> f64, mut x0: f64, mut x1: f64, mut f0: f64) -> f64 {
+    for _ in 0..200 {
+        let xm = 0.5 * (x0 + x1);
+        if xm <= x0 || xm >= x1 {
+            break;
+        }
+        let fm = f(xm);
+        if fm == 0.0 {
+            return xm;
+        }
+        if (fm > 0.0) == (f0 > 0.0) {
+            x0 = xm;
+            f0 = fm;
+        } else {
+            x1 = xm;
+        }
+    }
+    if f(x0).abs() <= f(x1).abs() {
+        x0
+    } else {
+        x1
     }
 }
 
@@ -419,6 +454,7 @@ pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<Tan
 mod tests {
     use super::*;
     use crate::extremal::{lambda0, switching_functions, LAMBDA_TANGENT};
+    use crate::model::Twist;
 
     #[test]
     fn constants_match_closed_forms() {

@@ -1,0 +1,174 @@
+//! Short bang-bang words solved directly in their durations.
+//!
+//! An extremal with two switches is three constant-control segments; its
+//! durations `(t1, t2, t3)` map to the goal without the first-switch
+//! degeneracy that stalls Newton in `(θ0, y0, T)` (MATH.md §7, first trap).
+//! Short goals whose optimum has a very short first, middle or last segment
+//! are found this way. Each converged word is turned back into its switching
+//! line (the line through the two switching points), checked against the
+//! switching law, and handed to [`crate::search::refine`] so the result is a
+//! genuine extremal with its `(θ0, y0, T)`.
+
+use crate::extremal::switching_functions;
+use crate::model::{wrap_angle, Controls, Pose, Twist, WHEEL_ANGLES};
+use crate::search::{self, Solution};
+use std::sync::OnceLock;
+
+/// The 72 three-segment words whose consecutive controls differ in one wheel.
+fn words() -> &'static [([Controls; 3], [usize; 2])] {
+    static W: OnceLock<Vec<([Controls; 3], [usize; 2])>> = OnceLock::new();
+    W.get_or_init(|| {
+        let vert = |m: usize| -> Controls {
+            [0, 1, 2].map(|i| if m >> i & 1 == 1 { 1.0 } else { -1.0 })
+        };
+        let mut out = Vec::new();
+        for a in 0..8usize {
+            for i in 0..3 {
+                let b = a ^ (1 << i);
+                for j in 0..3 {
+                    let c = b ^ (1 << j);
+                    out.push(([vert(a), vert(b), vert(c)], [i, j]));
+                }
+            }
+        }
+        out
+    })
+}
+
+fn end(tw: &[Twist; 3], t: &[f64; 3]) -> Pose {
+    tw[0].exp(t[0]).compose(&tw[1].exp(t[1])).compose(&tw[2].exp(t[2]))
+}
+
+fn newton(tw: &[Twist; 3], g: &Pose, mut t: [f64; 3]) -> Option<[f64; 3]> {
+    for _ in 0..30 {
+        let e = end(tw, &t);
+        let r = [e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)];
+        let rn = r[0].abs().max(r[1].abs()).max(r[2].abs());
+        if rn < 1e-13 {
+            return Some(t);
+        }
+        let mut j = [[0.0; 3]; 3];
+        for k in 0..3 {
+            let mut tp = t;
+            let h = 1e-8 * (1.0 + t[k]);
+            tp[k] += h;
+            let ep = end(tw, &tp);
+            let rp = [ep.x - g.x, ep.y - g.y, wrap_angle(ep.theta - g.theta)];
+            for i in 0..3 {
+                j[i][k] = (rp[i] - r[i]) / h;
+            }
+        }
+        let d = search::solve3(j, [-r[0], -r[1], -r[2]])?;
+        for k in 0..3 {
+            t[k] = (t[k] + d[k]).max(0.0);
+        }
+        if t.iter().any(|x| !x.is_finite() || *x > 50.0) {
+            return None;
+        }
+    }
+    let e = end(tw, &t);
+    let err = (e.x - g.x).hypot(e.y - g.y).max(wrap_angle(e.theta - g.theta).abs());
+    (err < 1e-11).then_some(t)
+}
+
+/// Switching point of wheel `i` at pose `p` (start frame).
+fn switch_point(p: &Pose, i: usize) -> (f64, f64) {
+    let a = p.theta + WHEEL_ANGLES[i];
+    (p.x - 2.0 * a.cos(), p.y - 2.0 * a.sin())
+}
+
+/// The switching line `(θ0, y0)` through the two switching points of a
+/// three-segment word, oriented so the switching law holds, if it does.
+fn line_of(ctrl: &[Controls; 3], flips: [usize; 2], t: &[f64; 3]) -> Option<(f64, f64)> {
+    let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
+    let p1 = tw[0].exp(t[0]);
+    let p2 = p1.compose(&tw[1].exp(t[1]));
+    let s1 = switch_point(&p1, flips[0]);
+    let s2 = switch_point(&p2, flips[1]);
+    let (dx, dy) = (s2.0 - s1.0, s2.1 - s1.1);
+    if dx.hypot(dy) < 1e-9 {
+        return None;
+    }
+    for sign in [1.0, -1.0] {
+        let psi = (sign * dy).atan2(sign * dx); // line direction in the start frame
+        let theta0 = wrap_angle(-psi);
+        // signed distance of the origin from the line through s1 with direction psi
+        let (sp, cp) = psi.sin_cos();
+        // signed distance (left positive) of the origin from the directed line
+        let y0 = s1.0 * sp - s1.1 * cp;
+        let sol = (theta0, y0);
+        if law_holds(ctrl, t, sol) {
+            return Some(sol);
+        }
+    }
+    None
+}
+
+fn law_holds(ctrl: &[Controls; 3], t: &[f64; 3], (theta0, y0): (f64, f64)) -> bool {
+    let mut p = Pose::new(0.0, y0, theta0);
+    for k in 0..3 {
+        let tw = Twist::from_controls(&ctrl[k]);
+        if t[k] > 1e-9 {
+            let mid = p.compose(&tw.exp(t[k] / 2.0));
+            let phi = switching_functions(mid.y, mid.theta);
+            if (0..3).any(|i| phi[i] * ctrl[k][i] > 1e-9) {
+                return false;
+            }
+        }
+        p = p.compose(&tw.exp(t[k]));
+    }
+    true
+}
+
+/// Every two-switch extremal reaching `g` (relative goal) faster than `bound`.
+pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Solution>) {
+    let scale = g.x.hypot(g.y).max(g.theta.abs()).max(1e-3);
+    for (ctrl, flips) in words() {
+        let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
+        for start in [[0.3, 0.3, 0.3], [0.1, 0.8, 0.1], [0.6, 0.1, 0.3], [0.3, 0.1, 0.6]] {
+            let t0 = start.map(|s| s * scale);
+            let Some(t) = newton(&tw, g, t0) else { continue };
+            let total = t[0] + t[1] + t[2];
+            if total >= bound {
+                continue;
+            }
+            let Some((theta0, y0)) = line_of(ctrl, *flips, &t) else { continue };
+            if let Some(sol) = search::refine((theta0, y0, total), g, 10, bound) {
+                out.push(sol);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn debug_short_goal() {
+        let g = Pose::new(-0.09933548385712518, -0.20655544685204716, 0.006862787827143557);
+        let ctrl = [[-1.0, 1.0, -1.0], [-1.0, 1.0, 1.0], [-1.0, 1.0, -1.0]];
+        let t = [0.011776460253065694, 0.10929675464438639, 0.07693193090989003];
+        let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
+        let p1 = tw[0].exp(t[0]);
+        let p2 = p1.compose(&tw[1].exp(t[1]));
+        let s1 = switch_point(&p1, 2);
+        let s2 = switch_point(&p2, 2);
+        println!("s1 {s1:?} s2 {s2:?}");
+        for sign in [1.0, -1.0] {
+            let (dx, dy) = (s2.0 - s1.0, s2.1 - s1.1);
+            let psi = (sign * dy).atan2(sign * dx);
+            let (sp, cp) = psi.sin_cos();
+            let y0 = s1.0 * sp - s1.1 * cp;
+            let theta0 = wrap_angle(-psi);
+            let mut p = Pose::new(0.0, y0, theta0);
+            for k in 0..3 {
+                let mid = p.compose(&tw[k].exp(t[k] / 2.0));
+                println!("sign {sign} seg {k} phi {:?} v {:?}", switching_functions(mid.y, mid.theta), ctrl[k]);
+                p = p.compose(&tw[k].exp(t[k]));
+            }
+            println!("refine {:?}", search::refine((theta0, y0, t.iter().sum()), &g, 20, 10.0));
+        }
+        let _ = end(&tw, &t);
+    }
+}
