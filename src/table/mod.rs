@@ -1,1 +1,20 @@
 //! Synthesis tables: grid, file format, builder and lookup.
+//!
+//! * [`grid`]: the node grid over the canonical wedge of goals ([`GridSpec`]);
+//! * [`record`]: the 16-byte per-node payload ([`NodeRecord`]), also the GPU output;
+//! * [`header`]: the bincode-encoded file header ([`Header`]);
+//! * [`format`](mod@format): the `.omt` file layout, checksums, validated reading
+//!   ([`read`], [`TableData::from_bytes`], [`TableData::from_static`]) and atomic
+//!   writing ([`write_atomic`]).
+
+pub mod format;
+pub mod grid;
+pub mod header;
+pub mod record;
+
+pub use format::{
+    checksum, read, to_bytes, write_atomic, Aligned, Checksum, Records, TableData, FORMAT_VERSION, MAGIC,
+};
+pub use grid::GridSpec;
+pub use header::{Header, Normalisation, Provenance};
+pub use record::NodeRecord;

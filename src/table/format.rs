@@ -1,0 +1,667 @@
+//! The `.omt` table file.
+//!
+//! Layout (all integers little-endian):
+//!
+//! | offset        | size | contents                                                    |
+//! |---------------|------|-------------------------------------------------------------|
+//! | 0             | 8    | magic `b"OMNISYN\0"` ([`MAGIC`])                            |
+//! | 8             | 4    | format version, u32 ([`FORMAT_VERSION`] = 1)                |
+//! | 12            | 4    | endianness marker `0x01020304` written LE ([`ENDIAN_MARKER`]) |
+//! | 16            | 8    | header length `L`, u64 (1..=[`MAX_HEADER_LEN`])             |
+//! | 24            | 8    | [`checksum`] of the header bytes, u64                       |
+//! | 32            | L    | header ([`Header`], bincode; see [`header`]) |
+//! | 32 + L        | pad  | zero bytes up to the next multiple of 64 ([`PAYLOAD_ALIGN`]) |
+//! | P = ⌈(32+L)/64⌉·64 | 16·n | `n = node_count` [`NodeRecord`]s, each `time, theta0, y0, label` |
+//!
+//! and nothing after: the file is exactly `P + 16·n` bytes. The header's
+//! `payload_checksum` is the [`checksum`] of the payload bytes. Records are in
+//! grid index order ([`GridSpec::index`](super::grid::GridSpec::index)).
+//!
+//! The checksum is XXH64 with seed 0, implemented here ([`Checksum`]).
+//!
+//! Readers validate everything (magic, marker, version, lengths, both
+//! checksums, zero padding, the header's contents, every record) and report the
+//! first problem as [`Error::Table`] naming it; no input makes them panic.
+
+use super::header::{self, Header, MAX_HEADER_LEN};
+use super::record::{validate_records, NodeRecord};
+use crate::error::{Error, Result};
+use bytemuck::Zeroable;
+use std::borrow::Cow;
+use std::fs::File;
+use std::io::{BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The first eight bytes of every table file.
+pub const MAGIC: [u8; 8] = *b"OMNISYN\0";
+/// The format version this build reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+/// Endianness marker, stored little-endian (a file showing `0x04030201` is big-endian).
+pub const ENDIAN_MARKER: u32 = 0x0102_0304;
+/// Length of the fixed prelude before the header (magic, version, marker, header length, header checksum).
+pub const PRELUDE_LEN: usize = 32;
+/// The payload starts at a multiple of this many bytes.
+pub const PAYLOAD_ALIGN: usize = 64;
+
+/// A value aligned to 64 bytes, for embedding a table in the binary so that its
+/// records can be used in place:
+///
+/// ```ignore
+/// static BYTES: &Aligned<[u8]> = &Aligned(*include_bytes!("table.omt"));
+/// let table = TableData::from_static(&BYTES.0)?; // borrows, no copy
+/// ```
+#[repr(C, align(64))]
+#[derive(Debug)]
+pub struct Aligned<B: ?Sized>(pub B);
+
+/// A table's records: owned, or borrowed from a `'static` byte buffer
+/// (see [`TableData::from_static`]).
+#[derive(Clone, Debug)]
+pub enum Records {
+    /// Records read or copied into memory.
+    Owned(Vec<NodeRecord>),
+    /// Records used in place from static (embedded) bytes.
+    Static(&'static [NodeRecord]),
+}
+
+impl Records {
+    /// The records as a slice.
+    pub fn as_slice(&self) -> &[NodeRecord] {
+        match self {
+            Records::Owned(v) => v,
+            Records::Static(s) => s,
+        }
+    }
+
+    /// True when the records are borrowed in place (no copy was made).
+    pub fn is_borrowed(&self) -> bool {
+        matches!(self, Records::Static(_))
+    }
+
+    /// The records as an owned vector (copying if borrowed).
+    pub fn into_vec(self) -> Vec<NodeRecord> {
+        match self {
+            Records::Owned(v) => v,
+            Records::Static(s) => s.to_vec(),
+        }
+    }
+}
+
+impl std::ops::Deref for Records {
+    type Target = [NodeRecord];
+    fn deref(&self) -> &[NodeRecord] {
+        self.as_slice()
+    }
+}
+
+impl PartialEq for Records {
+    fn eq(&self, other: &Records) -> bool {
+        self.as_slice() == other.as_slice()
+    }
+}
+
+/// A validated table: its header and one record per grid node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TableData {
+    /// The header (its `node_count` and `payload_checksum` match the records).
+    pub header: Header,
+    /// The records, in grid index order.
+    pub records: Records,
+}
+
+impl TableData {
+    /// Parse and validate a table file's bytes; the records are copied.
+    pub fn from_bytes(bytes: &[u8]) -> Result<TableData> {
+        let (header, payload) = parse(bytes)?;
+        let records = records_from_le(payload);
+        validate_records(&records)?;
+        Ok(TableData { header, records: Records::Owned(records) })
+    }
+
+    /// Parse and validate static bytes (an embedded table, see [`Aligned`]).
+    /// On little-endian targets the records are borrowed in place when the
+    /// payload is 4-byte aligned; otherwise they are copied.
+    pub fn from_static(bytes: &'static [u8]) -> Result<TableData> {
+        let (header, payload) = parse(bytes)?;
+        let records = match bytemuck::try_cast_slice::<u8, NodeRecord>(payload) {
+            Ok(s) if cfg!(target_endian = "little") => Records::Static(s),
+            _ => Records::Owned(records_from_le(payload)),
+        };
+        validate_records(&records)?;
+        Ok(TableData { header, records })
+    }
+
+    /// The records, in grid index order.
+    pub fn records(&self) -> &[NodeRecord] {
+        self.records.as_slice()
+    }
+
+    /// The grid the records sample.
+    pub fn spec(&self) -> &super::grid::GridSpec {
+        &self.header.spec
+    }
+
+    /// The file bytes of this table (see [`to_bytes`]).
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        to_bytes(&self.header, self.records())
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Checksum: XXH64, seed 0.
+
+const P1: u64 = 0x9E37_79B1_85EB_CA87;
+const P2: u64 = 0xC2B2_AE3D_27D4_EB4F;
+const P3: u64 = 0x1656_67B1_9E37_79F9;
+const P4: u64 = 0x85EB_CA77_C2B2_AE63;
+const P5: u64 = 0x27D4_EB2F_1656_67C5;
+
+#[inline(always)]
+fn xxh_round(acc: u64, input: u64) -> u64 {
+    acc.wrapping_add(input.wrapping_mul(P2)).rotate_left(31).wrapping_mul(P1)
+}
+
+#[inline(always)]
+fn xxh_merge(h: u64, v: u64) -> u64 {
+    (h ^ xxh_round(0, v)).wrapping_mul(P1).wrapping_add(P4)
+}
+
+#[inline(always)]
+fn read_u64(b: &[u8]) -> u64 {
+    u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
+}
+
+/// Streaming XXH64 (seed 0), the checksum of `.omt` headers and payloads.
+/// Feeding the same bytes in any split gives the same [`Checksum::finish`].
+#[derive(Clone, Debug)]
+pub struct Checksum {
+    acc: [u64; 4],
+    buf: [u8; 32],
+    buf_len: usize,
+    total: u64,
+}
+
+impl Default for Checksum {
+    fn default() -> Self {
+        Checksum::new()
+    }
+}
+
+impl Checksum {
+    /// A fresh hasher.
+    pub fn new() -> Checksum {
+        Checksum {
+            acc: [P1.wrapping_add(P2), P2, 0, 0u64.wrapping_sub(P1)],
+            buf: [0; 32],
+            buf_len: 0,
+            total: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn stripe(acc: &mut [u64; 4], s: &[u8]) {
+        acc[0] = xxh_round(acc[0], read_u64(&s[0..8]));
+        acc[1] = xxh_round(acc[1], read_u64(&s[8..16]));
+        acc[2] = xxh_round(acc[2], read_u64(&s[16..24]));
+        acc[3] = xxh_round(acc[3], read_u64(&s[24..32]));
+    }
+
+    /// Feed bytes.
+    pub fn update(&mut self, mut data: &[u8]) {
+        self.total = self.total.wrapping_add(data.len() as u64);
+        if self.buf_len > 0 {
+            let take = (32 - self.buf_len).min(data.len());
+            self.buf[self.buf_len..self.buf_len + take].copy_from_slice(&data[..take]);
+            self.buf_len += take;
+            data = &data[take..];
+            if self.buf_len < 32 {
+                return;
+            }
+            let buf = self.buf;
+            Self::stripe(&mut self.acc, &buf);
+            self.buf_len = 0;
+        }
+        let mut chunks = data.chunks_exact(32);
+        for s in &mut chunks {
+            Self::stripe(&mut self.acc, s);
+        }
+        let rest = chunks.remainder();
+        self.buf[..rest.len()].copy_from_slice(rest);
+        self.buf_len = rest.len();
+    }
+
+    /// The hash of everything fed so far.
+    pub fn finish(&self) -> u64 {
+        let [v1, v2, v3, v4] = self.acc;
+        let mut h = if self.total >= 32 {
+            let mut h = v1
+                .rotate_left(1)
+                .wrapping_add(v2.rotate_left(7))
+                .wrapping_add(v3.rotate_left(12))
+                .wrapping_add(v4.rotate_left(18));
+            for v in [v1, v2, v3, v4] {
+                h = xxh_merge(h, v);
+            }
+            h
+        } else {
+            P5
+        };
+        h = h.wrapping_add(self.total);
+        let mut rest = &self.buf[..self.buf_len];
+        while rest.len() >= 8 {
+            h ^= xxh_round(0, read_u64(rest));
+            h = h.rotate_left(27).wrapping_mul(P1).wrapping_add(P4);
+            rest = &rest[8..];
+        }
+        if rest.len() >= 4 {
+            let w = u32::from_le_bytes([rest[0], rest[1], rest[2], rest[3]]) as u64;
+            h ^= w.wrapping_mul(P1);
+            h = h.rotate_left(23).wrapping_mul(P2).wrapping_add(P3);
+            rest = &rest[4..];
+        }
+        for &b in rest {
+            h ^= (b as u64).wrapping_mul(P5);
+            h = h.rotate_left(11).wrapping_mul(P1);
+        }
+        h ^= h >> 33;
+        h = h.wrapping_mul(P2);
+        h ^= h >> 29;
+        h = h.wrapping_mul(P3);
+        h ^= h >> 32;
+        h
+    }
+}
+
+/// XXH64 (seed 0) of `bytes`: the checksum used for headers and payloads.
+pub fn checksum(bytes: &[u8]) -> u64 {
+    let mut c = Checksum::new();
+    c.update(bytes);
+    c.finish()
+}
+
+// ---------------------------------------------------------------------------
+// Layout helpers.
+
+/// Offset of the payload for a header of `header_len` bytes.
+pub fn payload_offset(header_len: u64) -> u64 {
+    let end = PRELUDE_LEN as u64 + header_len;
+    end.div_ceil(PAYLOAD_ALIGN as u64) * PAYLOAD_ALIGN as u64
+}
+
+/// Exact file length for a header of `header_len` bytes and `node_count` records
+/// (`None` on overflow).
+pub fn file_len(header_len: u64, node_count: u64) -> Option<u64> {
+    node_count.checked_mul(NodeRecord::SIZE as u64)?.checked_add(payload_offset(header_len))
+}
+
+fn table_err(msg: impl Into<String>) -> Error {
+    Error::Table(msg.into())
+}
+
+/// Validate the 32-byte prelude (or as much of it as the file has) and return
+/// `(header_len, header_checksum)`.
+fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u64, u64)> {
+    let n = p.len().min(MAGIC.len());
+    if p[..n] != MAGIC[..n] {
+        return Err(table_err("not an omnisynth table (bad magic)"));
+    }
+    if p.len() < PRELUDE_LEN {
+        return Err(table_err(format!(
+            "truncated: expected at least {PRELUDE_LEN} bytes, file has {file_len}"
+        )));
+    }
+    let u32_at = |o: usize| u32::from_le_bytes([p[o], p[o + 1], p[o + 2], p[o + 3]]);
+    let marker = u32_at(12);
+    if marker == ENDIAN_MARKER.swap_bytes() {
+        return Err(table_err(
+            "big-endian file (endianness marker reads 0x04030201); this build reads little-endian tables",
+        ));
+    }
+    if marker != ENDIAN_MARKER {
+        return Err(table_err(format!(
+            "bad endianness marker 0x{marker:08x} (expected 0x{ENDIAN_MARKER:08x})"
+        )));
+    }
+    let version = u32_at(8);
+    if version != FORMAT_VERSION {
+        return Err(table_err(format!(
+            "format version {version} not supported (this build reads {FORMAT_VERSION})"
+        )));
+    }
+    let header_len = read_u64(&p[16..24]);
+    if header_len == 0 || header_len > MAX_HEADER_LEN as u64 {
+        return Err(table_err(format!(
+            "header length {header_len} out of range (1..={MAX_HEADER_LEN})"
+        )));
+    }
+    let needed = PRELUDE_LEN as u64 + header_len;
+    if file_len < needed {
+        return Err(table_err(format!(
+            "truncated: expected at least {needed} bytes (prelude and header), file has {file_len}"
+        )));
+    }
+    Ok((header_len, read_u64(&p[24..32])))
+}
+
+/// Check the header bytes and contents; return the header and the exact file length.
+fn parse_header(bytes: &[u8], stored_checksum: u64, file_len: u64) -> Result<(Header, u64)> {
+    let computed = checksum(bytes);
+    if computed != stored_checksum {
+        return Err(table_err(format!(
+            "header checksum mismatch (stored 0x{stored_checksum:016x}, computed 0x{computed:016x})"
+        )));
+    }
+    let header = header::decode(bytes)?;
+    if header.format_version != FORMAT_VERSION {
+        return Err(table_err(format!(
+            "header format version {} does not match the file's ({FORMAT_VERSION})",
+            header.format_version
+        )));
+    }
+    header.validate()?;
+    let expected = file_len_or_err(bytes.len() as u64, header.node_count)?;
+    if file_len < expected {
+        return Err(table_err(format!("truncated: expected {expected} bytes, file has {file_len}")));
+    }
+    if file_len > expected {
+        return Err(table_err(format!(
+            "{} trailing bytes after the payload (expected {expected} bytes, file has {file_len})",
+            file_len - expected
+        )));
+    }
+    Ok((header, expected))
+}
+
+fn file_len_or_err(header_len: u64, node_count: u64) -> Result<u64> {
+    file_len(header_len, node_count)
+        .ok_or_else(|| table_err(format!("file size overflows for {node_count} nodes")))
+}
+
+fn check_padding(pad: &[u8], start: u64) -> Result<()> {
+    match pad.iter().position(|&b| b != 0) {
+        Some(p) => Err(table_err(format!("nonzero padding byte at offset {}", start + p as u64))),
+        None => Ok(()),
+    }
+}
+
+fn check_payload(header: &Header, payload: &[u8]) -> Result<()> {
+    let computed = checksum(payload);
+    if computed != header.payload_checksum {
+        return Err(table_err(format!(
+            "payload checksum mismatch (stored 0x{:016x}, computed 0x{computed:016x})",
+            header.payload_checksum
+        )));
+    }
+    Ok(())
+}
+
+/// Validate a whole file image up to the payload checksum (not the records);
+/// return the header and the payload bytes.
+fn parse(bytes: &[u8]) -> Result<(Header, &[u8])> {
+    let flen = bytes.len() as u64;
+    let (hlen, hsum) = parse_prelude(&bytes[..bytes.len().min(PRELUDE_LEN)], flen)?;
+    let hend = PRELUDE_LEN + hlen as usize; // ≤ file length, checked above
+    let (header, _) = parse_header(&bytes[PRELUDE_LEN..hend], hsum, flen)?;
+    let poff = payload_offset(hlen) as usize; // ≤ file length, checked above
+    check_padding(&bytes[hend..poff], hend as u64)?;
+    let payload = &bytes[poff..];
+    check_payload(&header, payload)?;
+    Ok((header, payload))
+}
+
+/// Decode little-endian record bytes (length a multiple of 16) into a vector.
+fn records_from_le(payload: &[u8]) -> Vec<NodeRecord> {
+    if cfg!(target_endian = "little") {
+        let mut v = vec![NodeRecord::zeroed(); payload.len() / NodeRecord::SIZE];
+        bytemuck::cast_slice_mut::<NodeRecord, u8>(&mut v).copy_from_slice(payload);
+        v
+    } else {
+        payload
+            .chunks_exact(NodeRecord::SIZE)
+            .map(|c| {
+                let mut b = [0u8; 16];
+                b.copy_from_slice(c);
+                NodeRecord::from_le_bytes(&b)
+            })
+            .collect()
+    }
+}
+
+/// Convert records just read as raw little-endian bytes to native order (a no-op on LE targets).
+fn fix_endian_in_place(records: &mut [NodeRecord]) {
+    if cfg!(target_endian = "big") {
+        for r in records {
+            *r = NodeRecord::from_le_bytes(bytemuck::cast_ref(r));
+        }
+    }
+}
+
+/// The payload bytes of `records` (borrowed on little-endian targets).
+fn payload_bytes(records: &[NodeRecord]) -> Cow<'_, [u8]> {
+    if cfg!(target_endian = "little") {
+        Cow::Borrowed(bytemuck::cast_slice(records))
+    } else {
+        Cow::Owned(records.iter().flat_map(|r| r.to_le_bytes()).collect())
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Writing.
+
+/// Everything but the payload, ready to write.
+struct Prepared<'a> {
+    front: Vec<u8>,
+    payload: Cow<'a, [u8]>,
+}
+
+fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a>> {
+    if header.format_version != FORMAT_VERSION {
+        return Err(table_err(format!(
+            "header format version {} cannot be written (this build writes {FORMAT_VERSION})",
+            header.format_version
+        )));
+    }
+    header
+        .spec
+        .validate()
+        .map_err(|e| table_err(format!("grid spec invalid: {e}")))?;
+    let want = header.spec.node_count();
+    if records.len() as u64 != want {
+        return Err(table_err(format!(
+            "{} records given but the grid spec has {want} nodes",
+            records.len()
+        )));
+    }
+    validate_records(records)?;
+    let payload = payload_bytes(records);
+    let mut h = header.clone();
+    h.node_count = want;
+    h.payload_checksum = checksum(&payload);
+    h.validate()?;
+    let hbytes = header::encode(&h)?;
+    let hlen = hbytes.len() as u64;
+    let poff = payload_offset(hlen) as usize;
+    let mut front = Vec::with_capacity(poff);
+    front.extend_from_slice(&MAGIC);
+    front.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    front.extend_from_slice(&ENDIAN_MARKER.to_le_bytes());
+    front.extend_from_slice(&hlen.to_le_bytes());
+    front.extend_from_slice(&checksum(&hbytes).to_le_bytes());
+    front.extend_from_slice(&hbytes);
+    front.resize(poff, 0);
+    Ok(Prepared { front, payload })
+}
+
+/// The exact bytes [`write_atomic`] writes: `header` with `node_count` and
+/// `payload_checksum` filled in, followed by `records`. Fails (with
+/// [`Error::Table`]) when the header or records would not read back: bad
+/// format version or grid spec, a record count that does not match the spec,
+/// an invalid record, or an oversized header.
+pub fn to_bytes(header: &Header, records: &[NodeRecord]) -> Result<Vec<u8>> {
+    let p = prepare(header, records)?;
+    let mut out = Vec::with_capacity(p.front.len() + p.payload.len());
+    out.extend_from_slice(&p.front);
+    out.extend_from_slice(&p.payload);
+    Ok(out)
+}
+
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+fn io_err(path: &Path, source: std::io::Error) -> Error {
+    Error::Io { path: path.display().to_string(), source }
+}
+
+/// Write a table atomically: the bytes of [`to_bytes`] go to a temporary file
+/// `.<name>.<pid>.<counter>.tmp` in the target's directory, which is flushed,
+/// fsynced and renamed over `path`. On any failure the temporary file is
+/// removed and an existing `path` is left untouched. The header's
+/// `node_count` and `payload_checksum` are filled in here.
+///
+/// Errors: [`Error::Table`] for contents that cannot be written (see
+/// [`to_bytes`]), [`Error::Io`] with the path involved for I/O failures.
+pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeRecord]) -> Result<()> {
+    let path = path.as_ref();
+    let prepared = prepare(header, records)?;
+    let name = path.file_name().ok_or_else(|| {
+        io_err(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, "table path has no file name"))
+    })?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
+    let file = File::options()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)
+        .map_err(|e| io_err(&tmp, e))?;
+    let written = (|| -> std::io::Result<()> {
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        w.write_all(&prepared.front)?;
+        w.write_all(&prepared.payload)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io_err(&tmp, e));
+    }
+    if let Err(e) = std::fs::rename(&tmp, path) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io_err(path, e));
+    }
+    // Make the rename durable (best effort: not every platform can fsync a directory).
+    #[cfg(unix)]
+    if let Ok(d) = File::open(&dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------
+// Reading.
+
+/// Read as many bytes as possible into `buf` (stops early only at end of file).
+fn read_full(f: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match f.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
+}
+
+/// Read and validate a table file. The records are read straight into an
+/// aligned `Vec<NodeRecord>` (no second copy). Errors: [`Error::Io`] with the
+/// path for I/O failures, [`Error::Table`] (prefixed with the path) for
+/// malformed contents.
+pub fn read(path: impl AsRef<Path>) -> Result<TableData> {
+    let path = path.as_ref();
+    let with_path = |e: Error| match e {
+        Error::Table(m) => Error::Table(format!("{}: {m}", path.display())),
+        other => other,
+    };
+    let io = |e| io_err(path, e);
+    let mut f = File::open(path).map_err(io)?;
+    let flen = f.metadata().map_err(io)?.len();
+
+    let mut prelude = [0u8; PRELUDE_LEN];
+    let got = read_full(&mut f, &mut prelude).map_err(io)?;
+    let (hlen, hsum) = parse_prelude(&prelude[..got], flen).map_err(with_path)?;
+
+    let mut hbytes = vec![0u8; hlen as usize]; // ≤ MAX_HEADER_LEN
+    f.read_exact(&mut hbytes).map_err(io)?;
+    let (header, _) = parse_header(&hbytes, hsum, flen).map_err(with_path)?;
+
+    let hend = PRELUDE_LEN as u64 + hlen;
+    let poff = payload_offset(hlen);
+    let mut pad = vec![0u8; (poff - hend) as usize];
+    f.read_exact(&mut pad).map_err(io)?;
+    check_padding(&pad, hend).map_err(with_path)?;
+
+    let n = usize::try_from(header.node_count)
+        .ok()
+        .filter(|n| n.checked_mul(NodeRecord::SIZE).is_some())
+        .ok_or_else(|| with_path(table_err("table too large for this platform's address space")))?;
+    let mut records = vec![NodeRecord::zeroed(); n];
+    f.read_exact(bytemuck::cast_slice_mut(&mut records)).map_err(io)?;
+    let mut extra = [0u8; 1];
+    if read_full(&mut f, &mut extra).map_err(io)? != 0 {
+        return Err(with_path(table_err("file grew while being read (trailing bytes)")));
+    }
+    check_payload(&header, bytemuck::cast_slice(&records)).map_err(with_path)?;
+    fix_endian_in_place(&mut records);
+    validate_records(&records).map_err(with_path)?;
+    Ok(TableData { header, records: Records::Owned(records) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn xxh64_vectors() {
+        assert_eq!(checksum(b""), 0xEF46_DB37_51D8_E999);
+        assert_eq!(checksum(b"a"), 0xD24E_C4F1_A98C_6E5B);
+        assert_eq!(checksum(b"abc"), 0x44BC_2CF5_AD77_0999);
+        assert_eq!(checksum(b"Nobody inspects the spammish repetition"), 0xFBCE_A83C_8A37_8BF1);
+    }
+
+    #[test]
+    fn streaming_matches_one_shot() {
+        let data: Vec<u8> = (0..1000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+        for len in [0, 1, 3, 4, 7, 8, 31, 32, 33, 63, 64, 65, 100, 1000] {
+            let want = checksum(&data[..len]);
+            for split in [1usize, 3, 5, 17, 32, 33] {
+                let mut c = Checksum::new();
+                for chunk in data[..len].chunks(split) {
+                    c.update(chunk);
+                }
+                assert_eq!(c.finish(), want, "len {len} split {split}");
+            }
+        }
+    }
+
+    #[test]
+    fn layout_numbers() {
+        assert_eq!(payload_offset(1), 64);
+        assert_eq!(payload_offset(32), 64);
+        assert_eq!(payload_offset(33), 128);
+        assert_eq!(file_len(32, 10), Some(64 + 160));
+        assert_eq!(file_len(1, u64::MAX), None);
+    }
+
+    #[test]
+    fn aligned_coerces_and_aligns() {
+        static A: &Aligned<[u8]> = &Aligned([1, 2, 3, 4, 5]);
+        assert_eq!(A.0.len(), 5);
+        assert_eq!(A.0.as_ptr() as usize % 64, 0);
+        assert_eq!(std::mem::align_of::<Aligned<[u8; 3]>>(), 64);
+    }
+}

@@ -1,0 +1,336 @@
+//! The sampling grid of a synthesis table.
+//!
+//! A table stores the time-optimal cost (and a little more, see
+//! [`NodeRecord`](super::record::NodeRecord)) at the nodes of a regular grid over
+//! the *canonical* goals of MATH.md §3: positions in the 60° wedge (polar angle
+//! in `[0, π/3]`, `|p| ≤ R`) times all headings. Any goal is brought into the
+//! wedge with [`Sym::canonicalize`](crate::symmetry::Sym::canonicalize).
+//!
+//! The wedge is embedded in a rectangle of nodes so that trilinear
+//! interpolation works anywhere in it:
+//!
+//! * `h = R / N`, node `(i, j, k)` sits at `x = i·h`, `y = (j − 1)·h`,
+//!   `θ = −π + k·(2π/M)`;
+//! * `i ∈ 0..=N` (x from 0 to R);
+//! * `j ∈ 0..=J` with `J = ⌈N·√3/2⌉ + 1`: one row below `y = 0` (so goals with a
+//!   rounding-negative `y` still have a cell) and enough rows above to cover
+//!   `R·sin 60°`;
+//! * `k ∈ 0..M`, periodic in the heading (the cell after `k = M − 1` is `k = 0`).
+//!
+//! Nodes are stored in **heading-major** order, so that one heading slice is one
+//! contiguous block of `(N+1)·(J+1)` records:
+//!
+//! ```text
+//! index(i, j, k) = (k·(J+1) + j)·(N+1) + i
+//! ```
+
+use crate::error::{Error, Result};
+use crate::model::{wrap_angle, Pose};
+use std::f64::consts::{PI, TAU};
+use std::ops::Range;
+
+/// Largest `xy_cells` / `theta_cells` a grid may have.
+pub const MAX_CELLS: u32 = 65_535;
+
+/// Largest number of nodes a grid may have (`2^34`; 256 GiB of records).
+pub const MAX_NODES: u64 = 1 << 34;
+
+/// Cells are clamped into the rectangle when a goal lies outside it by less
+/// than this fraction of a cell (absorbs rounding in canonicalisation).
+const EDGE_SLACK: f64 = 1e-9;
+
+/// The shape of a table's grid: extent, position resolution and heading
+/// resolution. See the [module documentation](self) for the node layout.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GridSpec {
+    /// `R`: the largest `|p|` covered (model units).
+    pub extent: f64,
+    /// `N`: cells across `[0, R]` (in x; the same spacing `h = R/N` is used in y).
+    pub xy_cells: u32,
+    /// `M`: heading cells over the full turn `2π`.
+    pub theta_cells: u32,
+}
+
+impl GridSpec {
+    /// A validated grid spec (see [`GridSpec::validate`]).
+    pub fn new(extent: f64, xy_cells: u32, theta_cells: u32) -> Result<GridSpec> {
+        let s = GridSpec { extent, xy_cells, theta_cells };
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Check that the spec describes a usable grid: `extent` finite and
+    /// positive, `xy_cells` and `theta_cells` in `1..=65535`, and at most
+    /// `2^34` nodes. Returns [`Error::OutOfRange`] naming the problem.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.extent.is_finite() && self.extent > 0.0) {
+            return Err(Error::OutOfRange(format!(
+                "grid extent must be finite and > 0 (got {})",
+                self.extent
+            )));
+        }
+        if !(1..=MAX_CELLS).contains(&self.xy_cells) {
+            return Err(Error::OutOfRange(format!(
+                "grid xy_cells must be in 1..={MAX_CELLS} (got {})",
+                self.xy_cells
+            )));
+        }
+        if !(1..=MAX_CELLS).contains(&self.theta_cells) {
+            return Err(Error::OutOfRange(format!(
+                "grid theta_cells must be in 1..={MAX_CELLS} (got {})",
+                self.theta_cells
+            )));
+        }
+        let n = self.node_count();
+        if n > MAX_NODES {
+            return Err(Error::OutOfRange(format!(
+                "grid has {n} nodes ({} x {} x {}), more than the limit 2^34 = {MAX_NODES}",
+                self.nx(),
+                self.ny(),
+                self.nt()
+            )));
+        }
+        Ok(())
+    }
+
+    /// Node spacing in x and y, `h = R / N`.
+    #[inline]
+    pub fn h(&self) -> f64 {
+        self.extent / self.xy_cells as f64
+    }
+
+    /// Heading spacing, `2π / M`.
+    #[inline]
+    pub fn dtheta(&self) -> f64 {
+        TAU / self.theta_cells as f64
+    }
+
+    /// `J`: the largest row index, `⌈N·√3/2⌉ + 1` (computed exactly in integers).
+    pub fn j_max(&self) -> u32 {
+        let n = self.xy_cells as u128;
+        // smallest c with c ≥ N·√3/2, i.e. 4c² ≥ 3N²
+        let target = 3 * n * n;
+        let mut c = (self.xy_cells as f64 * 3f64.sqrt() / 2.0).ceil() as u128;
+        while c > 0 && 4 * (c - 1) * (c - 1) >= target {
+            c -= 1;
+        }
+        while 4 * c * c < target {
+            c += 1;
+        }
+        u32::try_from(c + 1).unwrap_or(u32::MAX)
+    }
+
+    /// Nodes along x: `N + 1`.
+    #[inline]
+    pub fn nx(&self) -> u32 {
+        self.xy_cells.saturating_add(1)
+    }
+
+    /// Nodes along y: `J + 1`.
+    #[inline]
+    pub fn ny(&self) -> u32 {
+        self.j_max().saturating_add(1)
+    }
+
+    /// Nodes along the heading: `M` (periodic).
+    #[inline]
+    pub fn nt(&self) -> u32 {
+        self.theta_cells
+    }
+
+    /// Nodes in one heading slice, `(N+1)·(J+1)`: the stride of `k` in the linear index.
+    #[inline]
+    pub fn slice_len(&self) -> u64 {
+        self.nx() as u64 * self.ny() as u64
+    }
+
+    /// Total number of nodes, `(N+1)·(J+1)·M` (saturating, for unvalidated specs).
+    pub fn node_count(&self) -> u64 {
+        let n = self.nx() as u128 * self.ny() as u128 * self.nt() as u128;
+        u64::try_from(n).unwrap_or(u64::MAX)
+    }
+
+    /// Linear index of node `(i, j, k)`: `(k·(J+1) + j)·(N+1) + i`.
+    /// Indices must be in range (checked in debug builds).
+    #[inline]
+    pub fn index(&self, i: u32, j: u32, k: u32) -> u64 {
+        debug_assert!(i < self.nx() && j < self.ny() && k < self.nt(), "node ({i},{j},{k}) outside {self:?}");
+        (k as u64 * self.ny() as u64 + j as u64) * self.nx() as u64 + i as u64
+    }
+
+    /// Inverse of [`GridSpec::index`]: the `(i, j, k)` of a linear index
+    /// (which must be below [`GridSpec::node_count`]; checked in debug builds).
+    #[inline]
+    pub fn ijk(&self, index: u64) -> (u32, u32, u32) {
+        debug_assert!(index < self.node_count(), "node index {index} outside {self:?}");
+        let nx = self.nx() as u64;
+        let ny = self.ny() as u64;
+        let i = index % nx;
+        let rest = index / nx;
+        let j = rest % ny;
+        let k = rest / ny;
+        (i as u32, j as u32, k as u32)
+    }
+
+    /// The goal at node `(i, j, k)`: `(i·h, (j − 1)·h, −π + k·2π/M)`.
+    #[inline]
+    pub fn node_pose_ijk(&self, i: u32, j: u32, k: u32) -> Pose {
+        let h = self.h();
+        Pose::new(i as f64 * h, (j as f64 - 1.0) * h, -PI + k as f64 * self.dtheta())
+    }
+
+    /// The goal at a linear node index (see [`GridSpec::node_pose_ijk`]).
+    #[inline]
+    pub fn node_pose(&self, index: u64) -> Pose {
+        let (i, j, k) = self.ijk(index);
+        self.node_pose_ijk(i, j, k)
+    }
+
+    /// The heading index after `k`, wrapping `M − 1 → 0`.
+    #[inline]
+    pub fn next_k(&self, k: u32) -> u32 {
+        if k + 1 >= self.theta_cells {
+            0
+        } else {
+            k + 1
+        }
+    }
+
+    /// The interpolation cell of a canonical goal: `(i0, j0, k0, fx, fy, ft)`
+    /// such that the goal lies in the cell spanned by nodes `i0..=i0+1`,
+    /// `j0..=j0+1` and headings `k0` and [`next_k(k0)`](GridSpec::next_k), at
+    /// fractional position `(fx, fy, ft) ∈ [0, 1]³` — the trilinear weights.
+    ///
+    /// The heading is wrapped, so any finite heading is accepted. Returns `None`
+    /// for non-finite goals and for positions outside the node rectangle
+    /// `[0, R] × [−h, (J−1)·h]` (positions outside by less than 1e-9 of a cell are
+    /// clamped onto its edge). On the far edges the last cell is used with a
+    /// fraction of 1.
+    pub fn cell_of(&self, goal: &Pose) -> Option<(u32, u32, u32, f64, f64, f64)> {
+        if !goal.is_finite() {
+            return None;
+        }
+        let h = self.h();
+        let (i0, fx) = axis_cell(goal.x / h, self.xy_cells)?;
+        let (j0, fy) = axis_cell(goal.y / h + 1.0, self.j_max())?;
+        let m = self.theta_cells as f64;
+        let mut t = (wrap_angle(goal.theta) + PI) / self.dtheta();
+        if !t.is_finite() {
+            return None;
+        }
+        if t >= m {
+            t -= m;
+        }
+        if t < 0.0 {
+            t = 0.0;
+        }
+        let k0 = (t.floor() as u32).min(self.theta_cells - 1);
+        let ft = (t - k0 as f64).clamp(0.0, 1.0);
+        Some((i0, j0, k0, fx, fy, ft))
+    }
+
+    /// True when a canonical goal is covered by the table: finite, with `|p| ≤ R`.
+    /// (The goal must already be in the wedge; see
+    /// [`Sym::canonicalize`](crate::symmetry::Sym::canonicalize).)
+    pub fn contains(&self, goal: &Pose) -> bool {
+        goal.is_finite() && goal.x.hypot(goal.y) <= self.extent
+    }
+
+    /// Shard `k` of `n`: the `k`-th of `n` contiguous, nearly equal ranges of
+    /// node indices (sizes differ by at most one) that together cover
+    /// `0..node_count()` in order, for distributed builds.
+    ///
+    /// # Panics
+    /// If `n == 0` or `k >= n`.
+    pub fn shard(&self, k: u64, n: u64) -> Range<u64> {
+        assert!(n > 0 && k < n, "shard {k} of {n}: need n > 0 and k < n");
+        let total = self.node_count() as u128;
+        let at = |s: u64| (total * s as u128 / n as u128) as u64;
+        at(k)..at(k + 1)
+    }
+}
+
+/// Cell index and fraction along one axis with nodes `0..=cells`, given the
+/// coordinate in cell units.
+fn axis_cell(u: f64, cells: u32) -> Option<(u32, f64)> {
+    let top = cells as f64;
+    let u = if u < 0.0 {
+        if u >= -EDGE_SLACK {
+            0.0
+        } else {
+            return None;
+        }
+    } else if u > top {
+        if u <= top + EDGE_SLACK {
+            top
+        } else {
+            return None;
+        }
+    } else {
+        u
+    };
+    let c = (u.floor() as u32).min(cells - 1);
+    Some((c, (u - c as f64).clamp(0.0, 1.0)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn j_max_matches_formula() {
+        for n in 1..=2000u32 {
+            let s = GridSpec { extent: 1.0, xy_cells: n, theta_cells: 1 };
+            let want = (n as f64 * 3f64.sqrt() / 2.0).ceil() as u32 + 1;
+            assert_eq!(s.j_max(), want, "N={n}");
+            // the top row reaches R·sin 60°
+            assert!((s.j_max() - 1) as f64 * s.h() >= s.extent * 3f64.sqrt() / 2.0);
+        }
+        let s = GridSpec { extent: 1.0, xy_cells: 4, theta_cells: 6 };
+        assert_eq!((s.nx(), s.ny(), s.nt(), s.node_count()), (5, 6, 6, 180));
+    }
+
+    #[test]
+    fn validate_rejects() {
+        let ok = GridSpec { extent: 2.0, xy_cells: 10, theta_cells: 12 };
+        assert!(ok.validate().is_ok());
+        for (s, word) in [
+            (GridSpec { extent: 0.0, ..ok }, "extent"),
+            (GridSpec { extent: -1.0, ..ok }, "extent"),
+            (GridSpec { extent: f64::NAN, ..ok }, "extent"),
+            (GridSpec { extent: f64::INFINITY, ..ok }, "extent"),
+            (GridSpec { xy_cells: 0, ..ok }, "xy_cells"),
+            (GridSpec { xy_cells: 65_536, ..ok }, "xy_cells"),
+            (GridSpec { xy_cells: u32::MAX, ..ok }, "xy_cells"),
+            (GridSpec { theta_cells: 0, ..ok }, "theta_cells"),
+            (GridSpec { theta_cells: u32::MAX, ..ok }, "theta_cells"),
+            (GridSpec { extent: 1.0, xy_cells: 65_535, theta_cells: 65_535 }, "2^34"),
+        ] {
+            match s.validate() {
+                Err(Error::OutOfRange(m)) => assert!(m.contains(word), "{m}"),
+                other => panic!("{s:?}: {other:?}"),
+            }
+        }
+        // the largest N with M = 1 fits
+        assert!(GridSpec { extent: 1.0, xy_cells: 65_535, theta_cells: 1 }.validate().is_ok());
+    }
+
+    #[test]
+    fn cell_edges() {
+        let s = GridSpec { extent: 2.0, xy_cells: 4, theta_cells: 6 };
+        let (i0, j0, k0, fx, fy, ft) = s.cell_of(&Pose::new(2.0, 0.0, PI)).unwrap();
+        assert_eq!((i0, j0, k0), (3, 1, 0));
+        assert!((fx - 1.0).abs() < 1e-12 && fy.abs() < 1e-12 && ft.abs() < 1e-12);
+        assert!(s.cell_of(&Pose::new(-1e-18, 0.0, 0.0)).is_some());
+        assert!(s.cell_of(&Pose::new(-0.01, 0.0, 0.0)).is_none());
+        assert!(s.cell_of(&Pose::new(2.01, 0.0, 0.0)).is_none());
+        assert!(s.cell_of(&Pose::new(1.0, -0.5, 0.0)).is_some());
+        assert!(s.cell_of(&Pose::new(1.0, -0.51, 0.0)).is_none());
+        assert!(s.cell_of(&Pose::new(1.0, 0.0, f64::NAN)).is_none());
+        // heading just below π lands in the last heading cell, wrapping to k = 0
+        let (_, _, k0, _, _, ft) = s.cell_of(&Pose::new(1.0, 0.0, PI - 1e-9)).unwrap();
+        assert_eq!(k0, 5);
+        assert!(ft > 0.99);
+        assert_eq!(s.next_k(5), 0);
+    }
+}

@@ -1,0 +1,232 @@
+//! The table header: grid, units, provenance and payload checksum, serialised
+//! with bincode 2 (serde mode, fixed-width little-endian integers). This is the
+//! only module that touches bincode; the rest of the file layout is in
+//! [`format`](super::format).
+
+use super::format::FORMAT_VERSION;
+use super::grid::GridSpec;
+use crate::error::{Error, Result};
+use bincode::config::{Configuration, Fixint, LittleEndian, Limit};
+
+/// Largest encoded header accepted or produced, in bytes. Decoding is limited
+/// to this many bytes, so a corrupt string length cannot allocate more.
+pub const MAX_HEADER_LEN: usize = 64 * 1024;
+
+/// The units the table's times and positions are expressed in.
+///
+/// Tables are built in model units (wheel distance 1, wheel speed bound 1,
+/// MATH.md §1); a robot with wheel distance `d` and wheel speed `v` scales
+/// positions by `d` and times by `d / v`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Normalisation {
+    /// Distance from the robot's centre to each wheel (model units: 1).
+    pub wheel_distance: f64,
+    /// Bound on each wheel's speed (model units: 1).
+    pub wheel_speed: f64,
+}
+
+impl Normalisation {
+    /// Model units: wheel distance 1, wheel speed 1.
+    pub const MODEL: Normalisation = Normalisation { wheel_distance: 1.0, wheel_speed: 1.0 };
+}
+
+impl Default for Normalisation {
+    fn default() -> Self {
+        Normalisation::MODEL
+    }
+}
+
+/// Where a table came from.
+#[derive(Clone, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Provenance {
+    /// The builder backend (e.g. `"cpu"`, `"gpu: <adapter name>"`).
+    pub backend: String,
+    /// The omnisynth version that built the table.
+    pub crate_version: String,
+    /// The command line (or other description) that built it.
+    pub command: String,
+    /// Build time, seconds since the Unix epoch.
+    pub created_unix: u64,
+}
+
+impl Provenance {
+    /// Provenance for a table built now by this crate version.
+    pub fn new(backend: impl Into<String>, command: impl Into<String>) -> Provenance {
+        let created_unix = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0);
+        Provenance {
+            backend: backend.into(),
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            command: command.into(),
+            created_unix,
+        }
+    }
+}
+
+/// Everything in a table file besides the node records.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Header {
+    /// The file format version ([`FORMAT_VERSION`]); repeated from the file's prelude.
+    pub format_version: u32,
+    /// The grid the records sample.
+    pub spec: GridSpec,
+    /// The units of positions and times.
+    pub normalisation: Normalisation,
+    /// Where the table came from.
+    pub provenance: Provenance,
+    /// Number of records in the payload (filled in by the writer).
+    pub node_count: u64,
+    /// Checksum of the payload bytes (filled in by the writer; see
+    /// [`format::checksum`](super::format::checksum)).
+    pub payload_checksum: u64,
+}
+
+impl Header {
+    /// A header for `spec` in model units, at the current format version, with
+    /// `node_count` set from the spec and a zero payload checksum (the writer
+    /// fills both in).
+    pub fn new(spec: GridSpec, provenance: Provenance) -> Header {
+        Header {
+            format_version: FORMAT_VERSION,
+            spec,
+            normalisation: Normalisation::MODEL,
+            provenance,
+            node_count: spec.node_count(),
+            payload_checksum: 0,
+        }
+    }
+
+    /// Check the header's contents (not the format version): the grid spec is
+    /// valid, `node_count` matches it, and the normalisation is finite and positive.
+    pub fn validate(&self) -> Result<()> {
+        self.spec.validate().map_err(|e| Error::Table(format!("grid spec invalid: {e}")))?;
+        let want = self.spec.node_count();
+        if self.node_count != want {
+            return Err(Error::Table(format!(
+                "node count in header ({}) does not match grid spec ({want})",
+                self.node_count
+            )));
+        }
+        let n = &self.normalisation;
+        for (name, v) in [("wheel_distance", n.wheel_distance), ("wheel_speed", n.wheel_speed)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::Table(format!("normalisation {name} must be finite and > 0 (got {v})")));
+            }
+        }
+        Ok(())
+    }
+}
+
+type Config = Configuration<LittleEndian, Fixint, Limit<MAX_HEADER_LEN>>;
+
+fn config() -> Config {
+    bincode::config::standard()
+        .with_little_endian()
+        .with_fixed_int_encoding()
+        .with_limit::<MAX_HEADER_LEN>()
+}
+
+/// Serialise a header (bincode 2, serde mode, fixed-int little-endian).
+/// Fails with [`Error::Table`] if the encoding exceeds [`MAX_HEADER_LEN`].
+pub fn encode(header: &Header) -> Result<Vec<u8>> {
+    let bytes = bincode::serde::encode_to_vec(header, config())
+        .map_err(|e| Error::Table(format!("cannot encode header: {e}")))?;
+    if bytes.len() > MAX_HEADER_LEN {
+        return Err(Error::Table(format!(
+            "header encodes to {} bytes, more than the {MAX_HEADER_LEN}-byte limit (provenance strings too long?)",
+            bytes.len()
+        )));
+    }
+    Ok(bytes)
+}
+
+/// Deserialise a header; every byte of `bytes` must be consumed. Does not
+/// [validate](Header::validate) the contents. Fails with [`Error::Table`].
+pub fn decode(bytes: &[u8]) -> Result<Header> {
+    if bytes.len() > MAX_HEADER_LEN {
+        return Err(Error::Table(format!(
+            "header length {} exceeds the {MAX_HEADER_LEN}-byte limit",
+            bytes.len()
+        )));
+    }
+    let (h, used): (Header, usize) = bincode::serde::decode_from_slice(bytes, config())
+        .map_err(|e| Error::Table(format!("cannot decode header: {e}")))?;
+    if used != bytes.len() {
+        return Err(Error::Table(format!(
+            "header has {} trailing bytes (decoded {used} of {})",
+            bytes.len() - used,
+            bytes.len()
+        )));
+    }
+    Ok(h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Header {
+        let spec = GridSpec { extent: 3.0, xy_cells: 8, theta_cells: 16 };
+        let mut h = Header::new(
+            spec,
+            Provenance {
+                backend: "cpu".into(),
+                crate_version: "0.1.0".into(),
+                command: "omnisynth table build".into(),
+                created_unix: 1_700_000_000,
+            },
+        );
+        h.payload_checksum = 0xDEAD_BEEF_0123_4567;
+        h
+    }
+
+    #[test]
+    fn roundtrip() {
+        let h = sample();
+        let b = encode(&h).unwrap();
+        assert_eq!(decode(&b).unwrap(), h);
+        assert!(h.validate().is_ok());
+        // fixed-int little-endian: the format version is the first four bytes
+        assert_eq!(&b[0..4], &FORMAT_VERSION.to_le_bytes());
+        assert_eq!(&b[4..12], &3.0f64.to_le_bytes());
+        assert_eq!(&b[12..16], &8u32.to_le_bytes());
+    }
+
+    #[test]
+    fn decode_rejects() {
+        let b = encode(&sample()).unwrap();
+        for n in 0..b.len() {
+            assert!(decode(&b[..n]).is_err(), "prefix {n}");
+        }
+        let mut long = b.clone();
+        long.push(0);
+        assert!(decode(&long).unwrap_err().to_string().contains("trailing"));
+        // a string length of 2^60 must fail cleanly, not allocate
+        let off = 4 + 8 + 4 + 4 + 16; // version, spec, normalisation → backend length
+        let mut huge = b.clone();
+        huge[off..off + 8].copy_from_slice(&(1u64 << 60).to_le_bytes());
+        assert!(decode(&huge).is_err());
+        let mut big = b.clone();
+        big[off..off + 8].copy_from_slice(&(60_000u64).to_le_bytes());
+        assert!(decode(&big).is_err());
+        assert!(decode(&vec![0u8; MAX_HEADER_LEN + 1]).is_err());
+    }
+
+    #[test]
+    fn encode_limit_and_validation() {
+        let mut h = sample();
+        h.provenance.command = "x".repeat(MAX_HEADER_LEN);
+        assert!(encode(&h).unwrap_err().to_string().contains("limit"));
+        let mut h = sample();
+        h.node_count += 1;
+        assert!(h.validate().unwrap_err().to_string().contains("does not match grid spec"));
+        let mut h = sample();
+        h.spec.xy_cells = 0;
+        assert!(h.validate().unwrap_err().to_string().contains("grid spec invalid"));
+        let mut h = sample();
+        h.normalisation.wheel_speed = f64::NAN;
+        assert!(h.validate().unwrap_err().to_string().contains("wheel_speed"));
+    }
+}
