@@ -34,10 +34,30 @@ pub fn check_pose(p: &Pose, what: &'static str) -> Result<()> {
     Ok(())
 }
 
+/// Goals farther than this are refused: f64 cannot place the end of a
+/// trajectory that long within the 1e-7 the solver promises.
+pub const MAX_DISTANCE: f64 = 1.0e6;
+
+/// Positions closer than this to the start are solved as pure rotations.
+const SPIN_RADIUS: f64 = 1e-12;
+
+/// A solved goal with how it was found (used by tables to re-solve fast).
+#[derive(Clone, Debug)]
+pub struct Solved {
+    /// The optimal trajectory (from the identity, to the relative goal).
+    pub trajectory: Trajectory,
+    /// For tangent trajectories: the walk id ([`tangent::walk_id`]) in the
+    /// canonical goal's frame.
+    pub walk: Option<u16>,
+    /// True when the winner came from solving the time-reversed goal.
+    pub reversed: bool,
+}
+
 /// The globally time-optimal trajectory from `start` to `goal`.
 ///
 /// Any finite heading is accepted and wrapped; NaN or ±∞ coordinates give
-/// [`Error::NonFinite`].
+/// [`Error::NonFinite`], goals farther than [`MAX_DISTANCE`] give
+/// [`Error::OutOfRange`].
 pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
     check_pose(start, "start")?;
     check_pose(goal, "goal")?;
@@ -49,14 +69,25 @@ pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
 
 /// The time-optimal trajectory from the identity to the relative goal `g`.
 pub fn solve_relative(g: &Pose) -> Result<Trajectory> {
+    Ok(solve_relative_detailed(g)?.trajectory)
+}
+
+/// [`solve_relative`] with the details of how the optimum was found.
+pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
     check_pose(g, "goal")?;
     let g = g.wrapped();
-    if g.x == 0.0 && g.y == 0.0 {
-        return Ok(spin(g.theta));
+    let dist = g.x.hypot(g.y);
+    if dist > MAX_DISTANCE {
+        return Err(Error::OutOfRange(format!(
+            "goal distance {dist:.3e} exceeds the solver's limit of {MAX_DISTANCE:.0e} model units"
+        )));
+    }
+    if dist <= SPIN_RADIUS {
+        return Ok(Solved { trajectory: spin(g.theta), walk: None, reversed: false });
     }
     let (sym, c) = Sym::canonicalize(&g);
     let best = solve_canonical(&c).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
-    Ok(unfold(&best, sym))
+    Ok(Solved { trajectory: unfold(&best.trajectory, sym), walk: best.walk, reversed: best.reversed })
 }
 
 /// The pure rotation by `theta` (wrapped): optimal for goals at the start's position.
@@ -74,7 +105,7 @@ pub fn spin(theta: f64) -> Trajectory {
 }
 
 /// Map a canonical-frame trajectory back through `sym`.
-fn unfold(t: &Trajectory, sym: Sym) -> Trajectory {
+pub(crate) fn unfold(t: &Trajectory, sym: Sym) -> Trajectory {
     let segments = t.segments.iter().map(|s| Segment::new(sym.invert_controls(&s.controls), s.duration)).collect();
     // The switching line maps with the inverse element.
     let line = t.line.map(|l| {
@@ -102,19 +133,25 @@ const MAX_SEEDS: usize = 40;
 /// A seed is skipped when its duration exceeds the best time so far by this much.
 const SEED_SLACK: f64 = 1.0;
 
+/// Keep `t` in `best` if it is faster.
+fn consider(best: &mut Option<Solved>, t: Trajectory, walk: Option<u16>, reversed: bool) {
+    if best.as_ref().is_none_or(|b| t.time() < b.trajectory.time()) {
+        *best = Some(Solved { trajectory: t, walk, reversed });
+    }
+}
+
+fn best_time(best: &Option<Solved>) -> f64 {
+    best.as_ref().map_or(f64::INFINITY, |b| b.trajectory.time())
+}
+
 /// Solve a canonical goal: best over tangent and generic candidates for the
 /// goal and its time reversal.
-fn solve_canonical(c: &Pose) -> Option<Trajectory> {
-    let mut best: Option<Trajectory> = None;
-    let consider = |t: Trajectory, best: &mut Option<Trajectory>| {
-        if best.as_ref().is_none_or(|b| t.time() < b.time()) {
-            *best = Some(t);
-        }
-    };
+pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
+    let mut best: Option<Solved> = None;
     let opts = WalkSearch::default();
     let (tan, roots) = tangent::best_tangent(c, opts);
     if let Some(r) = &tan {
-        consider(r.trajectory(), &mut best);
+        consider(&mut best, r.trajectory(), r.walk_id(), false);
     }
     if c.position().length() <= GENERIC_RADIUS {
         let atlas = Atlas::global();
@@ -123,27 +160,22 @@ fn solve_canonical(c: &Pose) -> Option<Trajectory> {
         let mut direct: Vec<(f64, f64, f64)> = Vec::new();
         atlas.seeds_for(c, &mut seeds);
         direct.extend(seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)));
-        for r in &roots {
-            if r.dwell < 0.0 {
-                direct.push((r.line.theta0, r.line.y0, r.time));
-            }
-        }
-        run_seeds(c, &mut direct, &mut best, |t| t);
-        // Its time reversal.
+        direct.extend(roots.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)));
+        run_seeds(c, &mut direct, &mut best, false, |t| t);
+        // Its time reversal (a very short last segment is a very short first one backwards).
         let (sym_r, cr) = Sym::canonicalize(&c.inverse().wrapped());
         seeds.clear();
         atlas.seeds_for(&cr, &mut seeds);
         let mut rev: Vec<(f64, f64, f64)> = seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
         let (_, roots_r) = tangent::best_tangent(&cr, opts);
         rev.extend(roots_r.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)));
-        run_seeds(&cr, &mut rev, &mut best, |t| reverse(&unfold(&t, sym_r)));
+        run_seeds(&cr, &mut rev, &mut best, true, |t| reverse(&unfold(&t, sym_r)));
         // Short goals: two-switch words solved in their durations.
         if c.position().length().max(c.theta.abs()) < SHORT_GOAL {
-            let bound = best.as_ref().map_or(f64::INFINITY, |b| b.time());
             let mut sols = Vec::new();
-            words::solve_short(c, bound, &mut sols);
+            words::solve_short(c, best_time(&best), &mut sols);
             for s in sols {
-                consider(s.trajectory(), &mut best);
+                consider(&mut best, s.trajectory(), None, false);
             }
         }
     }
@@ -154,24 +186,20 @@ fn solve_canonical(c: &Pose) -> Option<Trajectory> {
 /// into the canonical goal's frame, and keep the best.
 fn run_seeds(
     target: &Pose,
-    seeds: &mut Vec<(f64, f64, f64)>,
-    best: &mut Option<Trajectory>,
+    seeds: &mut [(f64, f64, f64)],
+    best: &mut Option<Solved>,
+    reversed: bool,
     map: impl Fn(Trajectory) -> Trajectory,
 ) {
     seeds.sort_by(|a, b| a.2.total_cmp(&b.2));
-    let mut tried = 0;
-    for &(th, y0, t) in seeds.iter() {
-        let bound = best.as_ref().map_or(f64::INFINITY, |b| b.time());
+    for (tried, &(th, y0, t)) in seeds.iter().enumerate() {
+        let bound = best_time(best);
         if t > bound + SEED_SLACK || tried >= MAX_SEEDS {
             break;
         }
-        tried += 1;
         if let Some(sol) = search::refine((th, y0, t), target, 40, bound + SEED_SLACK) {
             if sol.t < bound {
-                let traj = map(sol.trajectory());
-                if best.as_ref().is_none_or(|b| traj.time() < b.time()) {
-                    *best = Some(traj);
-                }
+                consider(best, map(sol.trajectory()), None, reversed);
             }
         }
     }

@@ -207,6 +207,13 @@ pub struct TangentRoot {
 }
 
 impl TangentRoot {
+    /// The compact id of this root's walk.
+    pub fn walk_id(&self) -> Option<u16> {
+        walk_id(&self.walk)
+    }
+}
+
+impl TangentRoot {
     /// The trajectory (from the identity) of a root with `dwell ≥ 0`.
     pub fn trajectory(&self) -> Trajectory {
         let a = arcs();
@@ -436,6 +443,65 @@ fn bisect(f: &dyn Fn(f64) -> f64, mut x0: f64, mut x1: f64, mut f0: f64) -> f64 
     }
 }
 
+/// A compact id of a walk (for table records): bits 0–3 the first arc,
+/// bits 4–5 the number of arcs minus two, bits 6.. one bit per later arc
+/// (1 = it keeps the direction of rotation of the arc before it).
+pub fn walk_id(walk: &[usize]) -> Option<u16> {
+    if walk.len() < 2 || walk.len() > 5 {
+        return None;
+    }
+    let a = arcs();
+    let mut id = walk[0] as u16 | ((walk.len() as u16 - 2) << 4);
+    for k in 1..walk.len() {
+        if a[walk[k]].dir == a[walk[k - 1]].dir {
+            id |= 1 << (6 + k - 1);
+        }
+    }
+    Some(id)
+}
+
+/// The walk of an id made by [`walk_id`].
+pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
+    let first = (id & 0xF) as usize;
+    if first >= 12 {
+        return None;
+    }
+    let len = ((id >> 4) & 0x3) as usize + 2;
+    let a = arcs();
+    let mut walk = vec![first];
+    for k in 1..len {
+        let prev = &a[walk[k - 1]];
+        let keep = id >> (6 + k - 1) & 1 == 1;
+        let dir = if keep { prev.dir } else { -prev.dir };
+        walk.push(prev.to() * 2 + usize::from(dir > 0));
+    }
+    Some(walk)
+}
+
+/// Solve the single walk `id` for goal `g`: the best root with `D ≥ 0`.
+pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
+    let walk = walk_of_id(id)?;
+    let a = arcs();
+    let mut interior_t = 0.0;
+    let mut interior_x = 0.0;
+    let mut heading = 0.0;
+    for k in 0..walk.len() - 1 {
+        heading += a[walk[k]].dir as f64 * FRAC_PI_3;
+        if k >= 1 {
+            interior_t += a[walk[k]].time();
+            interior_x += a[walk[k]].delta_x();
+        }
+    }
+    let mut best = f64::INFINITY;
+    let mut out: Option<TangentRoot> = None;
+    solve_walk(g, a, &walk, interior_t, interior_x, heading, WalkSearch::default(), &mut best, &mut |r| {
+        if r.dwell >= -1e-12 && out.as_ref().is_none_or(|o| r.time < o.time) {
+            out = Some(r);
+        }
+    });
+    out
+}
+
 /// The optimal tangent trajectory to `g` (from the identity), if one exists
 /// within `opts`; also returns every root for seeding.
 pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<TangentRoot>) {
@@ -490,6 +556,21 @@ mod tests {
                     assert!(phi[i] * arc.segs[k].controls[i] < 0.0, "arc lobe {} piece {k} wheel {i}", arc.lobe);
                 }
                 assert!((lambda0(p.y, p.theta) - LAMBDA_TANGENT).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn walk_ids_roundtrip() {
+        let a = arcs();
+        for first in 0..12 {
+            let mut w = vec![first];
+            for k in 0..4 {
+                let prev = &a[w[k]];
+                let dir = if k % 2 == 0 { prev.dir } else { -prev.dir };
+                w.push(prev.to() * 2 + usize::from(dir > 0));
+                let id = walk_id(&w).unwrap();
+                assert_eq!(walk_of_id(id).unwrap(), w);
             }
         }
     }

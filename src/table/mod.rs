@@ -7,9 +7,11 @@
 //!   ([`read`], [`TableData::from_bytes`], [`TableData::from_static`]) and atomic
 //!   writing ([`write_atomic`]).
 
+pub mod build;
 pub mod format;
 pub mod grid;
 pub mod header;
+pub mod lookup;
 pub mod record;
 
 pub use format::{
@@ -18,3 +20,5 @@ pub use format::{
 pub use grid::GridSpec;
 pub use header::{Header, Normalisation, Provenance};
 pub use record::NodeRecord;
+pub use build::{build_cpu, build_range, node_kernel, Backend};
+pub use lookup::Table;

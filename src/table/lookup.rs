@@ -1,0 +1,262 @@
+//! Constant-time cost-to-go queries on a synthesis table.
+//!
+//! A query `(start, goal)` is made relative (`start⁻¹ ∘ goal`), folded into the
+//! canonical wedge by the D3 symmetry (MATH.md §3: `T` is invariant), and
+//! located in the grid; the answer is the trilinear interpolation of the
+//! eight surrounding node times, periodic in the heading.
+//!
+//! **Outside the extent** (`|p| > R`) the lookup does not clamp: it answers
+//! with the exact solver, which beyond the roll/shuffle region is the
+//! tangent-walk search alone (MATH.md §4), tens of microseconds instead of
+//! nanoseconds. [`Table::covers`] tells which regime a query is in.
+//!
+//! **Admissible bound.** For any node `n` and query `q`, the triangle
+//! inequality gives `T(n) ≤ T(q) + T(q⁻¹∘n)`, so `T(q) ≥ T(n) − T(q⁻¹∘n)`.
+//! The robot translates at speed at least 1 in every direction without turning
+//! (each wheel's speed is `|cos|` of an angle times the speed, and the largest
+//! of three such cosines is at most 1) and turns at rate 1 in place, so
+//! `T(q⁻¹∘n) ≤ |p_n − p_q| + |wrap(θ_n − θ_q)|` (translate, then spin; the
+//! translation length is frame-independent). [`Table::lower_bound`] takes the
+//! largest such bound over the cell's eight nodes, less the f32 rounding of
+//! the stored times, and the global bounds `|θ|` and `(3/4)|p|` of MATH.md §2.
+//! It never exceeds the exact time, provided each node holds the exact
+//! optimum, which the builder guarantees and the tests check.
+
+use super::format::{read, Aligned, TableData};
+use super::grid::GridSpec;
+use super::record::NodeRecord;
+use crate::error::{Error, Result};
+use crate::model::{wrap_angle, Pose};
+use crate::search;
+use crate::solve::{self, check_pose};
+use crate::symmetry::Sym;
+use crate::tangent;
+use crate::trajectory::{Family, Trajectory};
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// A loaded synthesis table.
+pub struct Table {
+    data: TableData,
+    spec: GridSpec,
+}
+
+/// The default table shipped in `tables/default.omt`, embedded in the binary.
+static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("../../tables/default.omt"));
+
+/// Relative rounding of an f32 time (half an ulp, doubled for safety).
+const F32_REL: f64 = 1.2e-7;
+
+impl Table {
+    /// The default table embedded in the library (no file access).
+    pub fn embedded() -> &'static Table {
+        static T: OnceLock<Table> = OnceLock::new();
+        T.get_or_init(|| {
+            Table::from_data(TableData::from_static(&EMBEDDED.0).expect("the embedded default table is valid"))
+                .expect("the embedded default table is valid")
+        })
+    }
+
+    /// Wrap validated table data.
+    pub fn from_data(data: TableData) -> Result<Table> {
+        let spec = *data.spec();
+        spec.validate()?;
+        if data.records().len() as u64 != spec.node_count() {
+            return Err(Error::Table(format!(
+                "{} records for a grid of {} nodes",
+                data.records().len(),
+                spec.node_count()
+            )));
+        }
+        Ok(Table { data, spec })
+    }
+
+    /// Load and validate a `.omt` file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Table> {
+        Table::from_data(read(path)?)
+    }
+
+    /// The grid.
+    pub fn spec(&self) -> &GridSpec {
+        &self.spec
+    }
+
+    /// The underlying file data (header and records).
+    pub fn data(&self) -> &TableData {
+        &self.data
+    }
+
+    /// The records, in grid order.
+    pub fn records(&self) -> &[NodeRecord] {
+        self.data.records()
+    }
+
+    /// True when the relative goal `g` is inside the table's extent (answered by interpolation).
+    pub fn covers(&self, g: &Pose) -> bool {
+        g.x.hypot(g.y) <= self.spec.extent
+    }
+
+    #[inline]
+    fn time_at(&self, i: u32, j: u32, k: u32) -> f64 {
+        self.records()[self.spec.index(i, j, k) as usize].time as f64
+    }
+
+    /// Interpolated cost of a canonical goal inside the extent.
+    #[inline]
+    fn interpolate(&self, c: &Pose) -> Option<f64> {
+        let (i, j, k, fx, fy, ft) = self.spec.cell_of(c)?;
+        let k1 = self.spec.next_k(k);
+        let mut acc = 0.0;
+        for (kk, wt) in [(k, 1.0 - ft), (k1, ft)] {
+            let a = self.time_at(i, j, kk) * (1.0 - fx) + self.time_at(i + 1, j, kk) * fx;
+            let b = self.time_at(i, j + 1, kk) * (1.0 - fx) + self.time_at(i + 1, j + 1, kk) * fx;
+            acc += wt * (a * (1.0 - fy) + b * fy);
+        }
+        Some(acc)
+    }
+
+    /// Interpolated cost-to-go of a relative goal (no validation; NaN in gives NaN out).
+    #[inline]
+    pub fn cost_relative(&self, g: &Pose) -> f64 {
+        if self.covers(g) {
+            let (_, c) = Sym::canonicalize(g);
+            if let Some(t) = self.interpolate(&c) {
+                return t;
+            }
+        }
+        solve::solve_relative(g).map_or(f64::NAN, |t| t.time())
+    }
+
+    /// Cost-to-go from `start` to `goal`: interpolated inside the extent, exact outside.
+    pub fn cost(&self, start: &Pose, goal: &Pose) -> Result<f64> {
+        check_pose(start, "start")?;
+        check_pose(goal, "goal")?;
+        let g = start.relative(goal);
+        if !self.covers(&g) {
+            return Ok(solve::solve_relative(&g)?.time());
+        }
+        Ok(self.cost_relative(&g))
+    }
+
+    /// A lower bound on the exact time from `start` to `goal` (admissible for
+    /// A*; see the module documentation for the argument). Outside the extent
+    /// it is the global bound `max(|θ|, (3/4)|p|)`.
+    pub fn lower_bound(&self, start: &Pose, goal: &Pose) -> Result<f64> {
+        check_pose(start, "start")?;
+        check_pose(goal, "goal")?;
+        Ok(self.lower_bound_relative(&start.relative(goal)))
+    }
+
+    /// [`Table::lower_bound`] for a relative goal.
+    pub fn lower_bound_relative(&self, g: &Pose) -> f64 {
+        let g = g.wrapped();
+        let global = g.theta.abs().max(0.75 * g.x.hypot(g.y));
+        if !self.covers(&g) {
+            return global;
+        }
+        let (_, c) = Sym::canonicalize(&g);
+        let Some((i, j, k, _, _, _)) = self.spec.cell_of(&c) else { return global };
+        let k1 = self.spec.next_k(k);
+        let mut lb = global;
+        for kk in [k, k1] {
+            for (ii, jj) in [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)] {
+                let n = self.spec.node_pose_ijk(ii, jj, kk);
+                let tn = self.time_at(ii, jj, kk) * (1.0 - F32_REL);
+                let d = (n.x - c.x).hypot(n.y - c.y) + wrap_angle(n.theta - c.theta).abs();
+                lb = lb.max(tn - d);
+            }
+        }
+        lb
+    }
+
+    /// The exact optimal trajectory from `start` to `goal`, seeded from the
+    /// parameters stored at the surrounding nodes; falls back to the full
+    /// solver when no seed converges or outside the extent.
+    pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
+        check_pose(start, "start")?;
+        check_pose(goal, "goal")?;
+        let g = start.relative(goal);
+        let mut t = match self.solve_seeded(&g) {
+            Some(t) => t,
+            None => solve::solve_relative(&g)?,
+        };
+        t.start = *start;
+        Ok(t)
+    }
+
+    /// Seeded re-solve of a relative goal from the cell's stored parameters.
+    fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
+        let g = g.wrapped();
+        if !self.covers(&g) || g.x.hypot(g.y) <= 1e-12 {
+            return None;
+        }
+        let (sym, c) = Sym::canonicalize(&g);
+        let (i, j, k, fx, fy, ft) = self.spec.cell_of(&c)?;
+        // Nearest corner first.
+        let mut corners = Vec::with_capacity(8);
+        for (kk, dk) in [(k, ft), (self.spec.next_k(k), 1.0 - ft)] {
+            for (ii, di) in [(i, fx), (i + 1, 1.0 - fx)] {
+                for (jj, dj) in [(j, fy), (j + 1, 1.0 - fy)] {
+                    corners.push((di + dj + dk, ii, jj, kk));
+                }
+            }
+        }
+        corners.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let expected = self.interpolate(&c)?;
+        let mut best: Option<Trajectory> = None;
+        for &(_, ii, jj, kk) in corners.iter().take(4) {
+            let r = self.records()[self.spec.index(ii, jj, kk) as usize];
+            let cand = match r.family() {
+                Some(Family::Tangent) => tangent::solve_walk_id(&c, r.aux()).map(|root| root.trajectory()),
+                // Nodes solved through their reversal store the forward
+                // trajectory's own switching line, so both refine the same way.
+                Some(Family::Roll) | Some(Family::Shuffle) => {
+                    search::refine((r.theta0 as f64, r.y0 as f64, r.time as f64), &c, 20, f64::INFINITY)
+                        .map(|s| s.trajectory())
+                }
+                _ => None,
+            };
+            if let Some(t) = cand {
+                if best.as_ref().is_none_or(|b| t.time() < b.time()) {
+                    best = Some(t);
+                }
+            }
+            // Accept as soon as the seeded answer is as good as the table predicts.
+            if let Some(b) = &best {
+                if b.time() <= expected + 1e-3 * (1.0 + expected) {
+                    break;
+                }
+            }
+        }
+        let b = best?;
+        // A seeded answer much slower than the interpolation is a different basin.
+        if b.time() > expected + 0.05 * (1.0 + expected) {
+            return None;
+        }
+        Some(solve::unfold(&b, sym))
+    }
+
+    /// [`Table::cost`] for many pairs, on all cores.
+    pub fn cost_batch(&self, pairs: &[(Pose, Pose)]) -> Vec<Result<f64>> {
+        pairs.par_iter().map(|(s, g)| self.cost(s, g)).collect()
+    }
+
+    /// [`Table::cost_relative`] for many relative goals, on all cores, into `out`.
+    pub fn cost_slice(&self, goals: &[Pose], out: &mut [f64]) {
+        goals.par_iter().zip(out.par_iter_mut()).for_each(|(g, o)| *o = self.cost_relative(g));
+    }
+
+    /// The optimal family stored at the node nearest a relative goal (inside the extent).
+    pub fn family_at(&self, g: &Pose) -> Option<Family> {
+        if !g.is_finite() || !self.covers(g) {
+            return None;
+        }
+        let (_, c) = Sym::canonicalize(&g.wrapped());
+        let (i, j, k, fx, fy, ft) = self.spec.cell_of(&c)?;
+        let ii = if fx > 0.5 { i + 1 } else { i };
+        let jj = if fy > 0.5 { j + 1 } else { j };
+        let kk = if ft > 0.5 { self.spec.next_k(k) } else { k };
+        self.records()[self.spec.index(ii, jj, kk) as usize].family()
+    }
+}
