@@ -58,7 +58,7 @@ pub fn bin_key(c: &Pose) -> u64 {
 }
 
 /// The six face neighbours' keys of a canonical goal's bin (same level).
-fn neighbour_keys(c: &Pose) -> [u64; 6] {
+pub fn neighbour_keys(c: &Pose) -> [u64; 6] {
     let r = c.x.hypot(c.y).max(c.theta.abs());
     let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i64 + 1).clamp(1, 30) };
     let s = BIN / (1u64 << level) as f64;
@@ -233,6 +233,12 @@ impl Atlas {
         for k in neighbour_keys(c) {
             out.extend_from_slice(self.bin(k));
         }
+    }
+
+    /// The raw arrays (sorted bin keys, bin starts with a final end, seeds),
+    /// e.g. for uploading to a GPU.
+    pub fn raw(&self) -> (&[u64], &[u32], &[Seed]) {
+        (&self.keys, &self.start, &self.seeds)
     }
 
     /// Number of bins and of seeds.
