@@ -13,8 +13,8 @@ fn main() {
     for a in 0..8 { for b in 0..8 { for c in 0..8 {
         if a==b || b==c { continue; }
         let w = [verts[a], verts[b], verts[c]];
-        for s in [0.05, 0.2, 0.6, 1.5] {
-            let mut t = [s, s, s];
+        for st in [[0.05,0.05,0.05],[0.2,0.2,0.2],[0.6,0.6,0.6],[1.5,1.5,1.5],[1.3,0.01,1.3],[2.6,0.01,0.01],[0.01,0.01,2.6],[0.01,2.6,0.01]] {
+            let mut t = st;
             for _ in 0..60 {
                 let e = f(&w, &t);
                 let r = [e.x-g.x, e.y-g.y, omnisynth::model::wrap_angle(e.theta-g.theta)];

@@ -10,7 +10,7 @@
 //! A switch flips exactly one wheel: `φ̇_i` does not depend on `v_i` itself, so
 //! the switching function keeps its direction through its zero.
 
-use crate::model::{Controls, Pose, Twist, WHEEL_ANGLES};
+use crate::model::{Controls, Pose, Twist, WHEEL_ANGLES, WHEEL_COS, WHEEL_SIN};
 use std::f64::consts::{PI, TAU};
 
 /// The switching functions `φ_i = y − 2 sin(θ + a_i)` at a line-frame `(y, θ)`.
@@ -123,36 +123,126 @@ pub struct Piece {
 /// trajectories, with room for the near-`λ0 = 3` chatter the sweeps cap.
 pub const MAX_PIECES: usize = 24;
 
-/// Integrate the extremal from the identity with switching line `(θ0, y0)` for
-/// a total time `t_total`, writing its pieces into `out`. Returns the number
-/// of pieces (capped at [`MAX_PIECES`]; a capped extremal stops early and the
-/// return is negative-free: check [`total_time`]).
-pub fn integrate(theta0: f64, y0: f64, t_total: f64, out: &mut [Piece; MAX_PIECES]) -> usize {
-    let mut p = LinePose::new(0.0, y0, theta0);
+/// The earliest switch from line pose `(x, y)` with heading sine/cosine
+/// `(st, ct)` under control `v`: `(dt, wheel)`, or `(∞, 3)`.
+///
+/// With `ω ≠ 0` the switching point `S_i` turns about the instantaneous
+/// centre `c`: `φ_i(t) = c_y + A cos ωt + B sin ωt = c_y + ρ cos(ωt − β)`,
+/// so the crossings are `ωt = β ± acos(−c_y/ρ)`; the sign of `dφ/dt` picks
+/// the one that leaves the side `sign(−v_i)`.
+#[inline]
+fn earliest_switch(y: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, usize) {
+    let mut best = (f64::INFINITY, 3);
+    if tw.omega.abs() < 1e-12 {
+        let rate = st * tw.ux + ct * tw.uy;
+        for i in 0..3 {
+            let (bx, by) = (-2.0 * WHEEL_COS[i], -2.0 * WHEEL_SIN[i]);
+            let sy = y + st * bx + ct * by;
+            if rate * v[i] > 0.0 {
+                let dt = (-sy / rate).max(0.0);
+                if dt < best.0 {
+                    best = (dt, i);
+                }
+            }
+        }
+        return best;
+    }
+    let (icx, icy) = (-tw.uy / tw.omega, tw.ux / tw.omega);
+    let cy = y + st * icx + ct * icy;
+    let period = TAU / tw.omega.abs();
+    for i in 0..3 {
+        // e = b_i − ic in the body frame; d = R(θ)e in the line frame.
+        let ex = -2.0 * WHEEL_COS[i] - icx;
+        let ey = -2.0 * WHEEL_SIN[i] - icy;
+        let dx = ct * ex - st * ey;
+        let dy = st * ex + ct * ey;
+        let rho = dx.hypot(dy);
+        if rho < 1e-14 || cy.abs() >= rho {
+            continue;
+        }
+        let beta = dx.atan2(dy);
+        let gamma = (-cy / rho).acos();
+        // dφ/dt at ωt = β ± γ has the sign of ∓ω; we need the sign of v_i.
+        let x = if tw.omega * v[i] < 0.0 { beta + gamma } else { beta - gamma };
+        let mut dt = (x / tw.omega).rem_euclid(period);
+        if dt > period - 1e-13 {
+            dt = 0.0;
+        }
+        if dt < best.0 {
+            best = (dt, i);
+        }
+    }
+    best
+}
+
+/// Integrate the extremal with switching line `(θ0, y0)` for `t_total`,
+/// calling `piece` for each constant-control piece. Returns the final
+/// line-frame pose and the number of pieces; stops early (short of
+/// `t_total`) after [`MAX_PIECES`] pieces.
+#[inline]
+fn run(theta0: f64, y0: f64, t_total: f64, mut piece: impl FnMut(&Controls, f64)) -> (LinePose, usize, f64) {
+    let (mut st, mut ct) = theta0.sin_cos();
+    let (mut x, mut y, mut th) = (0.0, y0, theta0);
     let mut v = extremal_controls(y0, theta0);
     let mut t = 0.0;
     let mut n = 0;
     while t < t_total && n < MAX_PIECES {
         let tw = Twist::from_controls(&v);
-        let mut dt = f64::INFINITY;
-        let mut who = 3;
-        for i in 0..3 {
-            let d = next_switch(&p, &v, &tw, i);
-            if d < dt {
-                dt = d;
-                who = i;
-            }
-        }
+        let (dt, who) = earliest_switch(y, st, ct, &v, &tw);
         let step = dt.min(t_total - t);
-        out[n] = Piece { controls: v, duration: step };
+        piece(&v, step);
         n += 1;
-        p = p.compose(&tw.exp(step));
+        let d = tw.exp(step);
+        x += ct * d.x - st * d.y;
+        y += st * d.x + ct * d.y;
+        th += d.theta;
+        let (sw, cw) = d.theta.sin_cos();
+        (st, ct) = (st * cw + ct * sw, ct * cw - st * sw);
         t += step;
         if who < 3 && step == dt {
             v[who] = -v[who];
         }
     }
+    (LinePose::new(x, y, th), n, t)
+}
+
+/// Integrate the extremal from the identity with switching line `(θ0, y0)` for
+/// a total time `t_total`, writing its pieces into `out`. Returns the number
+/// of pieces (capped at [`MAX_PIECES`]; a capped extremal stops early: check
+/// [`total_time`]).
+pub fn integrate(theta0: f64, y0: f64, t_total: f64, out: &mut [Piece; MAX_PIECES]) -> usize {
+    let mut n = 0;
+    run(theta0, y0, t_total, |v, d| {
+        out[n] = Piece { controls: *v, duration: d };
+        n += 1;
+    });
     n
+}
+
+/// [`endpoint_of`] with the control of the last piece.
+pub fn endpoint_and_control(theta0: f64, y0: f64, t: f64) -> Option<(Pose, Controls)> {
+    let mut last = [0.0; 3];
+    let (end, _, done) = run(theta0, y0, t, |v, _| last = *v);
+    if done < t - 1e-12 {
+        return None;
+    }
+    let (s, c) = theta0.sin_cos();
+    let dy = end.y - y0;
+    Some((Pose::new(c * end.x + s * dy, -s * end.x + c * dy, end.theta - theta0), last))
+}
+
+/// The goal reached by the extremal `(θ0, y0)` after time `t` (no allocation),
+/// or `None` if it chatters past [`MAX_PIECES`] first:
+/// `goal_θ = θ − θ0`, `(goal_x, goal_y) = R(−θ0)·(X, y − y0)`.
+#[inline]
+pub fn endpoint_of(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
+    let (end, _, done) = run(theta0, y0, t, |_, _| {});
+    if done < t - 1e-12 {
+        return None;
+    }
+    let (s, c) = theta0.sin_cos();
+    let dy = end.y - y0;
+    Some(Pose::new(c * end.x + s * dy, -s * end.x + c * dy, end.theta - theta0))
 }
 
 /// Sum of the pieces' durations.

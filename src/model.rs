@@ -11,6 +11,11 @@ use std::f64::consts::{PI, TAU};
 /// Angular offsets `a_i` of the three wheels from the heading.
 pub const WHEEL_ANGLES: [f64; 3] = [0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0];
 
+/// `sin a_i` of the wheel offsets.
+pub const WHEEL_SIN: [f64; 3] = [0.0, 0.866_025_403_784_438_6, -0.866_025_403_784_438_6];
+/// `cos a_i` of the wheel offsets.
+pub const WHEEL_COS: [f64; 3] = [1.0, -0.5, -0.5];
+
 /// Wrap an angle to `(-π, π]`.
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
@@ -100,13 +105,13 @@ pub struct Twist {
 
 impl Twist {
     /// The body twist produced by wheel speeds `v` (MATH.md §1).
+    #[inline]
     pub fn from_controls(v: &Controls) -> Twist {
         let mut ux = 0.0;
         let mut uy = 0.0;
         for i in 0..3 {
-            let (s, c) = WHEEL_ANGLES[i].sin_cos();
-            ux -= 2.0 / 3.0 * s * v[i];
-            uy += 2.0 / 3.0 * c * v[i];
+            ux -= 2.0 / 3.0 * WHEEL_SIN[i] * v[i];
+            uy += 2.0 / 3.0 * WHEEL_COS[i] * v[i];
         }
         Twist { ux, uy, omega: (v[0] + v[1] + v[2]) / 3.0 }
     }
@@ -243,6 +248,14 @@ mod tests {
         let arc = Twist::from_controls(&[-1.0, 1.0, 1.0]);
         let d = arc.exp(3.0 * PI);
         assert!((d.position().length() - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wheel_constants() {
+        for i in 0..3 {
+            assert!((WHEEL_SIN[i] - WHEEL_ANGLES[i].sin()).abs() < 1e-15);
+            assert!((WHEEL_COS[i] - WHEEL_ANGLES[i].cos()).abs() < 1e-15);
+        }
     }
 
     #[test]

@@ -8,8 +8,8 @@
 //! damping keeps the step finite there and the least-squares step still makes
 //! progress along the directions that matter.
 
-use crate::extremal::{integrate, lambda0, total_time, Piece, LAMBDA_TANGENT, MAX_PIECES};
-use crate::model::{wrap_angle, Pose, Segment, Twist};
+use crate::extremal::{integrate, lambda0, Piece, LAMBDA_TANGENT, MAX_PIECES};
+use crate::model::{wrap_angle, Pose, Segment};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 
 /// A converged generic extremal.
@@ -32,22 +32,28 @@ fn residual(z: &[f64; 3], g: &Pose) -> Option<[f64; 3]> {
     Some([e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)])
 }
 
+/// The residual at `z` and d(goal)/dT there: the last piece's twist, turned
+/// into the start's frame (one integration for both).
+fn residual_and_rate(z: &[f64; 3], g: &Pose) -> Option<([f64; 3], [f64; 3])> {
+    if !(z[2] >= 0.0) {
+        return None;
+    }
+    let (e, v) = crate::extremal::endpoint_and_control(z[0], z[1], z[2])?;
+    let tw = crate::model::Twist::from_controls(&v);
+    let (s, c) = e.theta.sin_cos();
+    Some((
+        [e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)],
+        [c * tw.ux - s * tw.uy, s * tw.ux + c * tw.uy, tw.omega],
+    ))
+}
+
 /// Endpoint of the extremal `(θ0, y0)` after `t`, without allocating.
 #[inline]
 pub fn endpoint_fast(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     if !(t >= 0.0) {
         return None;
     }
-    let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
-    let n = integrate(theta0, y0, t, &mut buf);
-    if total_time(&buf[..n]) < t - 1e-12 {
-        return None;
-    }
-    let mut g = Pose::IDENTITY;
-    for pc in &buf[..n] {
-        g = g.compose(&Twist::from_controls(&pc.controls).exp(pc.duration));
-    }
-    Some(g)
+    crate::extremal::endpoint_of(theta0, y0, t)
 }
 
 fn norm(r: &[f64; 3]) -> f64 {
@@ -78,16 +84,26 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 /// exceed `t_cap`.
 pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> Option<Solution> {
     let mut z = [seed.0, seed.1, seed.2];
-    let mut r = residual(&z, g)?;
+    let (mut r, mut rate) = residual_and_rate(&z, g)?;
     let mut rn = norm(&r);
     let mut mu = 1e-3;
-    for _ in 0..max_iter {
+    let r0 = rn;
+    for it in 0..max_iter {
         if rn < TOL {
             break;
         }
-        // Forward-difference Jacobian.
+        // A seed that has not gained a factor 4 after five steps is in
+        // another basin or a degenerate region: give up early.
+        if it == 5 && rn > 0.25 * r0 && rn > 1e-6 {
+            return None;
+        }
+        // Jacobian: forward differences in θ0 and y0; the T column is the
+        // end velocity of the last piece.
         let mut jac = [[0.0; 3]; 3];
-        for c in 0..3 {
+        for row in 0..3 {
+            jac[row][2] = rate[row];
+        }
+        for c in 0..2 {
             let h = 1e-7 * (1.0 + z[c].abs());
             let mut zp = z;
             zp[c] += h;
@@ -121,11 +137,12 @@ pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> O
             if zn[2] > t_cap {
                 return None;
             }
-            if let Some(rn_vec) = residual(&zn, g) {
+            if let Some((rn_vec, rate_n)) = residual_and_rate(&zn, g) {
                 let nn = norm(&rn_vec);
                 if nn < rn {
                     z = zn;
                     r = rn_vec;
+                    rate = rate_n;
                     rn = nn;
                     mu = (mu * 0.3).max(1e-12);
                     improved = true;
@@ -139,6 +156,7 @@ pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> O
         }
     }
     if rn < 1e-10 {
+
         Some(Solution { theta0: z[0], y0: z[1], t: z[2] })
     } else {
         None

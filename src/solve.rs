@@ -126,12 +126,14 @@ pub(crate) fn inverse_sym(s: Sym) -> Sym {
     }
 }
 
-/// Goals smaller than this (in |p| and |θ|) also try the two-switch words.
+/// Goals nearer than this also try the two-switch words.
 const SHORT_GOAL: f64 = 1.5;
 /// Seeds tried per goal direction, at most.
 const MAX_SEEDS: usize = 40;
 /// A seed is skipped when its duration exceeds the best time so far by this much.
-const SEED_SLACK: f64 = 1.0;
+const SEED_SLACK: f64 = 0.6;
+/// Seeds this close (in θ0 and y0) to a converged solution share its basin.
+const BASIN: f64 = 0.03;
 
 /// Keep `t` in `best` if it is faster.
 fn consider(best: &mut Option<Solved>, t: Trajectory, walk: Option<u16>, reversed: bool) {
@@ -167,15 +169,19 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         seeds.clear();
         atlas.seeds_for(&cr, &mut seeds);
         let mut rev: Vec<(f64, f64, f64)> = seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
-        let (_, roots_r) = tangent::best_tangent(&cr, opts);
-        rev.extend(roots_r.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)));
+        // The goal's tangent roots, reversed, are the reversal's roots: their
+        // end, with the line's direction flipped, seeds the reversed search.
+        for r in roots.iter().filter(|r| r.dwell < 0.0) {
+            let (th, y) = sym_r.apply_line(wrap_angle(r.end_line.theta0 + std::f64::consts::PI), -r.end_line.y0);
+            rev.push((th, y, r.time));
+        }
         run_seeds(&cr, &mut rev, &mut best, true, |t| reverse(&unfold(&t, sym_r)));
         // Short goals: two-switch words solved in their durations.
-        if c.position().length().max(c.theta.abs()) < SHORT_GOAL {
+        if c.position().length() < SHORT_GOAL {
             let mut sols = Vec::new();
             words::solve_short(c, best_time(&best), &mut sols);
-            for s in sols {
-                consider(&mut best, s.trajectory(), None, false);
+            for t in sols {
+                consider(&mut best, t, None, false);
             }
         }
     }
@@ -192,12 +198,24 @@ fn run_seeds(
     map: impl Fn(Trajectory) -> Trajectory,
 ) {
     seeds.sort_by(|a, b| a.2.total_cmp(&b.2));
-    for (tried, &(th, y0, t)) in seeds.iter().enumerate() {
+    // Converged solutions so far: a seed next to one of them (in θ0, y0 and T)
+    // lies in the same basin and is skipped.
+    let mut found: Vec<(f64, f64, f64)> = Vec::new();
+    let mut tried = 0;
+    for &(th, y0, t) in seeds.iter() {
         let bound = best_time(best);
         if t > bound + SEED_SLACK || tried >= MAX_SEEDS {
             break;
         }
-        if let Some(sol) = search::refine((th, y0, t), target, 40, bound + SEED_SLACK) {
+        let near = |&(a, b, c): &(f64, f64, f64)| {
+            wrap_angle(a - th).abs() < BASIN && (b - y0).abs() < BASIN && (c - t).abs() < 2.0 * BASIN
+        };
+        if found.iter().any(near) {
+            continue;
+        }
+        tried += 1;
+        if let Some(sol) = search::refine((th, y0, t), target, 30, bound + SEED_SLACK) {
+            found.push((sol.theta0, sol.y0, sol.t));
             if sol.t < bound {
                 consider(best, map(sol.trajectory()), None, reversed);
             }

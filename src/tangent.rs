@@ -204,6 +204,9 @@ pub struct TangentRoot {
     pub u0: f64,
     /// End progress on the last arc.
     pub w1: f64,
+    /// Line-frame heading and offset at the end (the time reversal's start,
+    /// with the line's direction flipped: `(θ + π, −y)`).
+    pub end_line: SwitchingLine,
 }
 
 impl TangentRoot {
@@ -249,45 +252,35 @@ impl Default for WalkSearch {
 
 /// Solve every walk for goal `g` (relative pose from the identity). Roots with
 /// `D ≥ 0` that beat `best` lower it; all roots (also `D < 0`) go to `sink`.
+///
+/// Walks are taken shortest first, so the time bound found by short walks
+/// prunes the longer ones (a walk whose full interior arcs alone take longer
+/// than the best time cannot win).
 pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(TangentRoot)) {
     let a = arcs();
     let mut walk = Vec::with_capacity(opts.max_arcs);
-    for first in 0..12 {
-        walk.clear();
-        walk.push(first);
-        extend(g, a, &mut walk, 0.0, 0.0, 0.0, opts, best, sink);
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn extend(
-    g: &Pose,
-    a: &[Arc; 12],
-    walk: &mut Vec<usize>,
-    interior_t: f64,
-    interior_x: f64,
-    heading: f64,
-    opts: WalkSearch,
-    best: &mut f64,
-    sink: &mut dyn FnMut(TangentRoot),
-) {
-    // heading: unwrapped heading of the current last arc's start node minus the first's.
-    let last = &a[*walk.last().unwrap()];
-    let node = last.to();
-    let h_next = heading + last.dir as f64 * FRAC_PI_3;
-    for dir in [-1, 1] {
-        let next = node * 2 + usize::from(dir > 0);
-        walk.push(next);
-        // A walk [first, …, next]: solve it.
-        solve_walk(g, a, walk, interior_t, interior_x, h_next, opts, best, sink);
-        if walk.len() < opts.max_arcs {
-            // `next` becomes an interior arc of the longer walks.
-            let na = &a[next];
-            if interior_t + na.time() < *best {
-                extend(g, a, walk, interior_t + na.time(), interior_x + na.delta_x(), h_next, opts, best, sink);
+    for len in 2..=opts.max_arcs.clamp(2, 5) {
+        for first in 0..12 {
+            for dirs in 0..(1u32 << (len - 1)) {
+                walk.clear();
+                walk.push(first);
+                let (mut interior_t, mut interior_x, mut heading) = (0.0, 0.0, 0.0);
+                for k in 1..len {
+                    let prev = &a[walk[k - 1]];
+                    heading += prev.dir as f64 * FRAC_PI_3;
+                    if k >= 2 {
+                        interior_t += prev.time();
+                        interior_x += prev.delta_x();
+                    }
+                    let dir = if dirs >> (k - 1) & 1 == 1 { prev.dir } else { -prev.dir };
+                    walk.push(prev.to() * 2 + usize::from(dir > 0));
+                }
+                if interior_t >= *best {
+                    continue;
+                }
+                solve_walk(g, a, &walk, interior_t, interior_x, heading, opts, best, sink);
             }
         }
-        walk.pop();
     }
 }
 
@@ -331,16 +324,17 @@ fn solve_walk(
             continue;
         }
         let hi = hi.max(lo);
-        let resid = |u0: f64| -> (f64, f64, Pose, f64) {
+        let resid = |u0: f64| -> (f64, f64, Pose, Pose) {
             let w1 = (big_a + big_b * u0).clamp(0.0, FRAC_PI_3);
             let s = first.pose_at(u0);
             let e = last.pose_at(w1);
             let (st, ct) = s.theta.sin_cos();
             let f = e.y - s.y - (g.x * st + g.y * ct);
-            (f, w1, s, e.x)
+            (f, w1, s, e)
         };
         let mut emit = |u0: f64, best: &mut f64| {
-            let (f, w1, s, ex) = resid(u0);
+            let (f, w1, s, e) = resid(u0);
+            let ex = e.x;
             if f.abs() > 1e-9 * (1.0 + g.x.abs() + g.y.abs()) {
                 return;
             }
@@ -357,6 +351,7 @@ fn solve_walk(
                 walk: walk.to_vec(),
                 u0,
                 w1,
+                end_line: SwitchingLine { theta0: e.theta, y0: e.y },
             };
             if dwell >= -1e-12 && time < *best {
                 *best = time;
@@ -369,25 +364,70 @@ fn solve_walk(
         }
         let n = opts.samples.clamp(2, MAX_SAMPLES);
         let f_of = |u: f64| resid(u).0;
-        // |df/du0| ≤ 4 + 4 + |p|: |dy/du| ≤ (4/3)/(1/3) on arcs (0 on spins),
-        // and the goal term turns with θ0 at rate |p|. An interval whose end
-        // values have one sign and sum to more than L·width holds no root.
-        let lip = 8.0 + g.x.hypot(g.y);
-        let mut prev_u = lo;
-        let mut prev_f = f_of(lo);
-        if prev_f == 0.0 {
-            emit(lo, best);
-        }
-        for k in 1..=n {
-            let u = lo + (hi - lo) * k as f64 / n as f64;
-            let f = f_of(u);
-            if f == 0.0 {
-                emit(u, best);
+        for (lo, hi) in offset_windows(g, first, d0, lo, hi) {
+            if hi - lo < 1e-12 {
+                emit(lo, best);
+                continue;
             }
-            scan(&f_of, prev_u, u, prev_f, f, lip, 0, &mut |r| emit(r, best));
-            prev_u = u;
-            prev_f = f;
+            scan_interval(&f_of, lo, hi, n, g, &mut |u| emit(u, best));
         }
+    }
+}
+
+/// The parts of `[lo, hi]` (start progress `u0` on the first arc) where the
+/// offset equation can hold at all: `|Δy| ≤ Y_SPAN` forces
+/// `|g_x sin θ0 + g_y cos θ0| = |p|·|sin(θ0 + β)| ≤ Y_SPAN`, two narrow windows
+/// of `θ0` for far goals. Near goals get the whole interval.
+fn offset_windows(g: &Pose, first: &Arc, d0: f64, lo: f64, hi: f64) -> impl Iterator<Item = (f64, f64)> {
+    let r = g.x.hypot(g.y);
+    let mut out = [(0.0, -1.0); 4];
+    if r <= 4.0 * Y_SPAN {
+        out[0] = (lo, hi);
+    } else {
+        let alpha = (Y_SPAN / r).asin();
+        let beta = g.y.atan2(g.x);
+        let th_from = first.from as f64 * FRAC_PI_3;
+        let mut k = 0;
+        for centre in [-beta, PI - beta] {
+            // u0 with θ0 = th_from + d0·u0 ∈ centre ± α (mod 2π)
+            let u_c = (d0 * (centre - th_from)).rem_euclid(TAU);
+            for shift in [0.0, -TAU] {
+                let (a, b) = (u_c + shift - alpha, u_c + shift + alpha);
+                let (a, b) = (a.max(lo), b.min(hi));
+                if a <= b && k < 4 {
+                    out[k] = (a, b);
+                    k += 1;
+                }
+            }
+        }
+    }
+    out.into_iter().filter(|(a, b)| a <= b)
+}
+
+/// Largest change of the line offset `y_end − y_start` along a walk: each end
+/// lies within the outer arcs' peak distance `2/√3` of the line.
+const Y_SPAN: f64 = 2.0 * 1.154_700_538_379_251_5 + 1e-6;
+
+/// Sample `[lo, hi]` and report every root found.
+fn scan_interval(f_of: &dyn Fn(f64) -> f64, lo: f64, hi: f64, n: usize, g: &Pose, emit: &mut dyn FnMut(f64)) {
+    // |df/du0| ≤ 4 + 4 + |p|: |dy/du| ≤ (4/3)/(1/3) on arcs (0 on spins),
+    // and the goal term turns with θ0 at rate |p|. An interval whose end
+    // values have one sign and sum to more than L·width holds no root.
+    let lip = 8.0 + g.x.hypot(g.y);
+    let mut prev_u = lo;
+    let mut prev_f = f_of(lo);
+    if prev_f == 0.0 {
+        emit(lo);
+    }
+    for k in 1..=n {
+        let u = lo + (hi - lo) * k as f64 / n as f64;
+        let f = f_of(u);
+        if f == 0.0 {
+            emit(u);
+        }
+        scan(f_of, prev_u, u, prev_f, f, lip, 0, emit);
+        prev_u = u;
+        prev_f = f;
     }
 }
 

@@ -11,7 +11,10 @@
 
 use crate::extremal::switching_functions;
 use crate::model::{wrap_angle, Controls, Pose, Twist, WHEEL_ANGLES};
-use crate::search::{self, Solution};
+use crate::extremal::{lambda0, LAMBDA_TANGENT};
+use crate::search;
+use crate::trajectory::{Family, SwitchingLine, Trajectory};
+use crate::model::Segment;
 use std::sync::OnceLock;
 
 /// The 72 three-segment words whose consecutive controls differ in one wheel.
@@ -35,28 +38,41 @@ fn words() -> &'static [([Controls; 3], [usize; 2])] {
     })
 }
 
-fn end(tw: &[Twist; 3], t: &[f64; 3]) -> Pose {
-    tw[0].exp(t[0]).compose(&tw[1].exp(t[1])).compose(&tw[2].exp(t[2]))
+/// End pose of the word and its Jacobian in the durations. Lengthening
+/// segment `k` turns everything after it about that segment's instantaneous
+/// centre `c_k` at rate `ω_k`: `∂p/∂t_k = ω_k·J(p − c_k)`, `∂θ/∂t_k = ω_k`.
+fn end_and_jacobian(tw: &[Twist; 3], t: &[f64; 3]) -> (Pose, [[f64; 3]; 3]) {
+    let mut p = Pose::IDENTITY;
+    let mut centres = [(0.0, 0.0); 3];
+    for k in 0..3 {
+        let (s, c) = p.theta.sin_cos();
+        let (icx, icy) = (-tw[k].uy / tw[k].omega, tw[k].ux / tw[k].omega);
+        centres[k] = (p.x + c * icx - s * icy, p.y + s * icx + c * icy);
+        p = p.compose(&tw[k].exp(t[k]));
+    }
+    let mut j = [[0.0; 3]; 3];
+    for k in 0..3 {
+        let w = tw[k].omega;
+        j[0][k] = -w * (p.y - centres[k].1);
+        j[1][k] = w * (p.x - centres[k].0);
+        j[2][k] = w;
+    }
+    (p, j)
 }
 
 fn newton(tw: &[Twist; 3], g: &Pose, mut t: [f64; 3]) -> Option<[f64; 3]> {
-    for _ in 0..30 {
-        let e = end(tw, &t);
+    let mut first = f64::INFINITY;
+    for it in 0..30 {
+        let (e, j) = end_and_jacobian(tw, &t);
         let r = [e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)];
         let rn = r[0].abs().max(r[1].abs()).max(r[2].abs());
         if rn < 1e-13 {
             return Some(t);
         }
-        let mut j = [[0.0; 3]; 3];
-        for k in 0..3 {
-            let mut tp = t;
-            let h = 1e-8 * (1.0 + t[k]);
-            tp[k] += h;
-            let ep = end(tw, &tp);
-            let rp = [ep.x - g.x, ep.y - g.y, wrap_angle(ep.theta - g.theta)];
-            for i in 0..3 {
-                j[i][k] = (rp[i] - r[i]) / h;
-            }
+        if it == 0 {
+            first = rn;
+        } else if it == 6 && rn > 1e-2 * first && rn > 1e-8 {
+            return None;
         }
         let d = search::solve3(j, [-r[0], -r[1], -r[2]])?;
         for k in 0..3 {
@@ -66,7 +82,7 @@ fn newton(tw: &[Twist; 3], g: &Pose, mut t: [f64; 3]) -> Option<[f64; 3]> {
             return None;
         }
     }
-    let e = end(tw, &t);
+    let (e, _) = end_and_jacobian(tw, &t);
     let err = (e.x - g.x).hypot(e.y - g.y).max(wrap_angle(e.theta - g.theta).abs());
     (err < 1e-11).then_some(t)
 }
@@ -121,11 +137,15 @@ fn law_holds(ctrl: &[Controls; 3], t: &[f64; 3], (theta0, y0): (f64, f64)) -> bo
 }
 
 /// Every two-switch extremal reaching `g` (relative goal) faster than `bound`.
-pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Solution>) {
+/// The trajectories come straight from the duration-space Newton (which stays
+/// well conditioned where `(θ0, y0, T)` is not, e.g. rolls whose arc is a few
+/// milliseconds long and whose start lies within 1e-6 of `|y0| = 2`), with the
+/// switching line that certifies them as extremals.
+pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
     let scale = g.x.hypot(g.y).max(g.theta.abs()).max(1e-3);
     for (ctrl, flips) in words() {
         let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
-        for start in [[0.3, 0.3, 0.3], [0.1, 0.8, 0.1], [0.6, 0.1, 0.3], [0.3, 0.1, 0.6]] {
+        for start in STARTS {
             let t0 = start.map(|s| s * scale);
             let Some(t) = newton(&tw, g, t0) else { continue };
             let total = t[0] + t[1] + t[2];
@@ -133,42 +153,37 @@ pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Solution>) {
                 continue;
             }
             let Some((theta0, y0)) = line_of(ctrl, *flips, &t) else { continue };
-            if let Some(sol) = search::refine((theta0, y0, total), g, 10, bound) {
-                out.push(sol);
-            }
+            let family = if lambda0(y0, theta0) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
+            let mut traj = Trajectory {
+                start: Pose::IDENTITY,
+                segments: (0..3).map(|k| Segment::new(ctrl[k], t[k])).collect(),
+                family,
+                line: Some(SwitchingLine { theta0, y0 }),
+            };
+            traj.normalize();
+            out.push(traj);
         }
     }
 }
+
+/// Newton starts, as fractions of the goal's size.
+const STARTS: [[f64; 3]; 6] =
+    [[0.3, 0.3, 0.3], [0.1, 0.8, 0.1], [0.6, 0.1, 0.3], [0.3, 0.1, 0.6], [0.5, 0.02, 0.5], [0.02, 0.5, 0.5]];
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// A roll whose arc lasts 7 ms and whose start is 1.4e-6 from |y0| = 2:
+    /// Newton in (θ0, y0, T) cannot hold it, the duration-space word can.
     #[test]
-    fn debug_short_goal() {
-        let g = Pose::new(-0.09933548385712518, -0.20655544685204716, 0.006862787827143557);
-        let ctrl = [[-1.0, 1.0, -1.0], [-1.0, 1.0, 1.0], [-1.0, 1.0, -1.0]];
-        let t = [0.011776460253065694, 0.10929675464438639, 0.07693193090989003];
-        let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
-        let p1 = tw[0].exp(t[0]);
-        let p2 = p1.compose(&tw[1].exp(t[1]));
-        let s1 = switch_point(&p1, 2);
-        let s2 = switch_point(&p2, 2);
-        println!("s1 {s1:?} s2 {s2:?}");
-        for sign in [1.0, -1.0] {
-            let (dx, dy) = (s2.0 - s1.0, s2.1 - s1.1);
-            let psi = (sign * dy).atan2(sign * dx);
-            let (sp, cp) = psi.sin_cos();
-            let y0 = s1.0 * sp - s1.1 * cp;
-            let theta0 = wrap_angle(-psi);
-            let mut p = Pose::new(0.0, y0, theta0);
-            for k in 0..3 {
-                let mid = p.compose(&tw[k].exp(t[k] / 2.0));
-                println!("sign {sign} seg {k} phi {:?} v {:?}", switching_functions(mid.y, mid.theta), ctrl[k]);
-                p = p.compose(&tw[k].exp(t[k]));
-            }
-            println!("refine {:?}", search::refine((theta0, y0, t.iter().sum()), &g, 20, 10.0));
-        }
-        let _ = end(&tw, &t);
+    fn near_spin_roll_is_found_as_a_word() {
+        let g = Pose::new(0.00816732269622154, -0.004778283122313665, -2.6634051988407395);
+        let mut out = Vec::new();
+        solve_short(&g, f64::INFINITY, &mut out);
+        let best = out.iter().min_by(|a, b| a.time().total_cmp(&b.time())).unwrap();
+        assert!((best.time() - 2.668136404).abs() < 1e-8, "{}", best.time());
+        assert!(best.end_pose_from_identity().wrapped().distance(&g) < 1e-11);
+        assert_eq!(best.structure(), "PCP");
     }
 }
