@@ -164,6 +164,18 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         direct.extend(seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)));
         direct.extend(roots.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)));
         run_seeds(c, &mut direct, &mut best, false, |t| t);
+        // Walks a hair short of feasible (small negative dwell): their shuffle
+        // or roll neighbour, refined in duration space when it has three segments.
+        for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -0.5) {
+            if r.time >= best_time(&best) {
+                continue;
+            }
+            let mut walk = r.clone();
+            walk.dwell = 0.0;
+            if let Some(t) = words::refine_word(&walk.trajectory().segments, c) {
+                consider(&mut best, t, None, false);
+            }
+        }
         // Its time reversal (a very short last segment is a very short first one backwards).
         let (sym_r, cr) = Sym::canonicalize(&c.inverse().wrapped());
         seeds.clear();
@@ -184,6 +196,25 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
                 consider(&mut best, t, None, false);
             }
         }
+    }
+    if best.is_none() {
+        best = thorough(c);
+    }
+    best
+}
+
+/// Last resort when the regular candidates found nothing: longer walks and the
+/// two-switch words at any distance.
+fn thorough(c: &Pose) -> Option<Solved> {
+    let mut best: Option<Solved> = None;
+    let (tan, _) = tangent::best_tangent(c, WalkSearch { max_arcs: 5, samples: 48 });
+    if let Some(r) = &tan {
+        consider(&mut best, r.trajectory(), r.walk_id(), false);
+    }
+    let mut sols = Vec::new();
+    words::solve_short(c, best_time(&best), &mut sols);
+    for t in sols {
+        consider(&mut best, t, None, false);
     }
     best
 }

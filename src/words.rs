@@ -152,18 +152,47 @@ pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
             if total >= bound {
                 continue;
             }
-            let Some((theta0, y0)) = line_of(ctrl, *flips, &t) else { continue };
-            let family = if lambda0(y0, theta0) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
-            let mut traj = Trajectory {
-                start: Pose::IDENTITY,
-                segments: (0..3).map(|k| Segment::new(ctrl[k], t[k])).collect(),
-                family,
-                line: Some(SwitchingLine { theta0, y0 }),
-            };
-            traj.normalize();
-            out.push(traj);
+            if let Some(traj) = certified(ctrl, *flips, t) {
+                out.push(traj);
+            }
         }
     }
+}
+
+/// Refine a three-segment trajectory (e.g. a tangent walk whose dwell came
+/// out slightly negative: its neighbouring shuffle or roll, with `λ0` a hair
+/// off `2√3`, has a basin far too thin for Newton in `(θ0, y0, T)`) to an
+/// exact extremal reaching `g`, in duration space.
+pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
+    if segs.len() != 3 {
+        return None;
+    }
+    let ctrl = [segs[0].controls, segs[1].controls, segs[2].controls];
+    if ctrl.iter().flatten().any(|v| v.abs() != 1.0) {
+        return None;
+    }
+    let flip = |a: &Controls, b: &Controls| -> Option<usize> {
+        let d: Vec<usize> = (0..3).filter(|&i| a[i] != b[i]).collect();
+        (d.len() == 1).then(|| d[0])
+    };
+    let flips = [flip(&ctrl[0], &ctrl[1])?, flip(&ctrl[1], &ctrl[2])?];
+    let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
+    let t = newton(&tw, g, [segs[0].duration, segs[1].duration, segs[2].duration])?;
+    certified(&ctrl, flips, t)
+}
+
+/// The trajectory of a solved word, if its switching line certifies it.
+fn certified(ctrl: &[Controls; 3], flips: [usize; 2], t: [f64; 3]) -> Option<Trajectory> {
+    let (theta0, y0) = line_of(ctrl, flips, &t)?;
+    let family = if lambda0(y0, theta0) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
+    let mut traj = Trajectory {
+        start: Pose::IDENTITY,
+        segments: (0..3).map(|k| Segment::new(ctrl[k], t[k])).collect(),
+        family,
+        line: Some(SwitchingLine { theta0, y0 }),
+    };
+    traj.normalize();
+    Some(traj)
 }
 
 /// Newton starts, as fractions of the goal's size.
@@ -185,5 +214,20 @@ mod tests {
         assert!((best.time() - 2.668136404).abs() < 1e-8, "{}", best.time());
         assert!(best.end_pose_from_identity().wrapped().distance(&g) < 1e-11);
         assert_eq!(best.structure(), "PCP");
+    }
+}
+
+#[cfg(test)]
+mod near_tangent {
+    use super::*;
+
+    /// A shuffle with λ0 = 2√3 − 1.3e-7 next to a tangent walk whose dwell is
+    /// −0.0016: found by refining the walk's three segments.
+    #[test]
+    fn near_tangent_shuffle_from_a_walk() {
+        let g = Pose::new(3.625, 2.875, 0.3926990816987237);
+        let t = crate::solve_relative(&g).unwrap();
+        assert!((t.time() - 3.874062907).abs() < 1e-8, "{} {}", t.time(), t.structure());
+        assert!(t.end_pose_from_identity().wrapped().distance(&g) < 1e-10);
     }
 }

@@ -1,0 +1,109 @@
+//! The shipped default table against the exact solver: node values, the
+//! admissible lower bound, interpolation accuracy and the seeded re-solve.
+
+mod common;
+use common::Rng;
+use omnisynth::table::Table;
+use omnisynth::{solve_relative, Pose};
+use rayon::prelude::*;
+
+fn table() -> &'static Table {
+    Table::embedded()
+}
+
+#[test]
+fn node_values_equal_solve() {
+    let t = table();
+    let spec = *t.spec();
+    let mut rng = Rng(0x7AB1_0001);
+    let idx: Vec<u64> = (0..2000).map(|_| rng.next_u64() % spec.node_count()).collect();
+    let bad: Vec<String> = idx
+        .par_iter()
+        .filter_map(|&i| {
+            let rec = t.records()[i as usize];
+            let exact = solve_relative(&spec.node_pose(i)).unwrap().time();
+            let tol = 1e-6 * exact + f32::EPSILON as f64 * exact.max(1e-3);
+            ((rec.time as f64 - exact).abs() > tol).then(|| format!("node {i}: table {} vs solve {exact}", rec.time))
+        })
+        .collect();
+    assert!(bad.is_empty(), "{} of 2000 nodes differ:\n{}", bad.len(), bad.join("\n"));
+}
+
+/// 100,000 seeded random queries inside the extent: the lower bound never
+/// exceeds the exact time, and the interpolation error is reported.
+#[test]
+fn lower_bound_is_admissible_and_interpolation_error() {
+    let t = table();
+    let r = t.spec().extent;
+    let mut rng = Rng(0x7AB1_0002);
+    let goals: Vec<Pose> = (0..100_000)
+        .map(|_| {
+            // uniform in the disc of radius r, uniform heading
+            let rad = r * rng.unit().sqrt();
+            let a = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
+            Pose::new(rad * a.cos(), rad * a.sin(), rng.range(-std::f64::consts::PI, std::f64::consts::PI))
+        })
+        .collect();
+    let rows: Vec<(f64, f64, f64, f64)> = goals
+        .par_iter()
+        .map(|g| {
+            let exact = solve_relative(g).unwrap().time();
+            (g.x.hypot(g.y), exact, t.cost_relative(g), t.lower_bound_relative(g))
+        })
+        .collect();
+    let violations: Vec<&(f64, f64, f64, f64)> = rows.iter().filter(|r| r.3 > r.1 + 1e-9).collect();
+    for (name, near) in [("|p| < 0.5", true), ("|p| >= 0.5", false)] {
+        let mut rel: Vec<f64> =
+            rows.iter().filter(|r| (r.0 < 0.5) == near).map(|r| (r.2 - r.1).abs() / r.1.max(1e-9)).collect();
+        rel.sort_by(|a, b| a.total_cmp(b));
+        let n = rel.len();
+        let mean = rel.iter().sum::<f64>() / n as f64;
+        println!(
+            "interpolation error {name}: n = {n}, max {:.3}%, p99 {:.3}%, mean {:.3}%",
+            100.0 * rel[n - 1],
+            100.0 * rel[(n * 99) / 100],
+            100.0 * mean
+        );
+        if !near {
+            assert!(rel[(n * 99) / 100] <= 0.01, "p99 relative error above 1% for |p| >= 0.5");
+        }
+    }
+    let gap: f64 = rows.iter().map(|r| (r.1 - r.3) / r.1.max(1e-9)).sum::<f64>() / rows.len() as f64;
+    println!("lower bound: 0 violations required, {} found; mean relative gap {:.2}%", violations.len(), 100.0 * gap);
+    assert!(violations.is_empty(), "lower_bound > solve on {} queries, e.g. {:?}", violations.len(), violations.first());
+}
+
+#[test]
+fn seeded_solve_matches_the_exact_solver() {
+    let t = table();
+    let mut rng = Rng(0x7AB1_0003);
+    let r = t.spec().extent * 0.95;
+    let goals: Vec<Pose> =
+        (0..2000).map(|_| Pose::new(rng.range(-r, r) * 0.7, rng.range(-r, r) * 0.7, rng.range(-3.1, 3.1))).collect();
+    let res: Vec<(f64, f64, f64)> = goals
+        .par_iter()
+        .map(|g| {
+            let a = t.solve(&Pose::IDENTITY, g).unwrap();
+            let e = a.end_pose().wrapped().distance(&g.wrapped());
+            (a.time(), solve_relative(g).unwrap().time(), e)
+        })
+        .collect();
+    let worse = res.iter().filter(|r| r.0 > r.1 + 1e-9).count();
+    let better = res.iter().filter(|r| r.0 < r.1 - 1e-9).count();
+    let off = res.iter().filter(|r| r.2 > 1e-7).count();
+    println!("Table::solve vs solve on 2000 goals: {worse} slower, {better} faster, {off} off-goal");
+    assert_eq!(off, 0, "Table::solve trajectories must reach their goals");
+    assert!(better == 0, "the seeded solve beat the exact solver on {better} goals: the exact solver missed them");
+    assert!(worse * 100 <= res.len(), "seeded solve slower than exact on {worse} of {} goals", res.len());
+}
+
+#[test]
+fn outside_the_extent_is_exact_not_clamped() {
+    let t = table();
+    let g = Pose::new(t.spec().extent + 5.0, 1.0, 0.4);
+    let c = t.cost(&Pose::IDENTITY, &g).unwrap();
+    let exact = solve_relative(&g).unwrap().time();
+    assert!((c - exact).abs() < 1e-12);
+    assert!(t.lower_bound(&Pose::IDENTITY, &g).unwrap() <= exact);
+    assert!(t.cost(&Pose::IDENTITY, &Pose::new(f64::NAN, 0.0, 0.0)).is_err());
+}
