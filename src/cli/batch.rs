@@ -1,4 +1,4 @@
-//! `omnisynth solve --batch FILE`: CSV goals in, JSON lines out.
+//! `omnisynth solve --batch FILE` and `omnisynth lookup --batch FILE`: CSV goals in, JSON lines out.
 //!
 //! Input: lines `x,y,theta`; blank lines and `#` comments are skipped, and so
 //! is a header line (three names such as `x,y,theta`) if it is the first line
@@ -144,6 +144,16 @@ fn read_lines(source: Source, tx: mpsc::SyncSender<Msg>) {
 
 /// Run a batch: every goal from `path` solved from `start`.
 pub fn run(path: &OsString, start: Pose, units: Units) -> Result<ExitCode> {
+    run_each(path, |n, goal| solve_one(&start, goal, units).map(|s| json::solution(&s, units, Some(n))))
+}
+
+/// Run a batch with any per-goal answer: `answer(line, goal)` gives the JSON
+/// object printed for the goal on input line `line` (an error becomes
+/// `{"error": "line N: ...", "line": N}` and makes the exit status 2).
+pub fn run_each(
+    path: &OsString,
+    answer: impl Fn(usize, &Pose) -> Result<serde_json::Value> + Sync,
+) -> Result<ExitCode> {
     let source = open(path)?;
     let shown = if path == "-" { "stdin".to_string() } else { path.to_string_lossy().into_owned() };
     let (tx, rx) = mpsc::sync_channel::<Msg>(4 * CHUNK);
@@ -191,8 +201,8 @@ pub fn run(path: &OsString, start: Pose, units: Units) -> Result<ExitCode> {
         let results: Vec<(bool, serde_json::Value)> = jobs
             .par_iter()
             .map(|(n, line)| match line {
-                Line::Goal(goal) => match solve_one(&start, goal, units) {
-                    Ok(s) => (true, json::solution(&s, units, Some(*n))),
+                Line::Goal(goal) => match answer(*n, goal) {
+                    Ok(v) => (true, v),
                     Err(e) => (false, json::line_error(*n, &format!("{e:#}"))),
                 },
                 Line::Bad(msg) => (false, json::line_error(*n, msg)),

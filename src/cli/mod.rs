@@ -9,8 +9,15 @@
 //! `error: ...` line); 2 a usage error, or a batch in which some lines failed.
 
 pub mod batch;
+pub mod build;
+pub mod diff;
+pub mod info;
 pub mod json;
+pub mod lookup;
+pub mod merge;
+pub mod plot;
 pub mod solve;
+pub mod tables;
 
 use clap::{error::ErrorKind, Parser, Subcommand};
 use std::io::Write;
@@ -56,6 +63,27 @@ pub enum Command {
         override_usage = solve::USAGE
     )]
     Solve(solve::SolveArgs),
+    /// Look up the minimum time to a goal in a synthesis table (or every goal of a CSV file)
+    #[command(
+        long_about = lookup::LONG_ABOUT,
+        after_long_help = lookup::AFTER_LONG_HELP,
+        override_usage = lookup::USAGE
+    )]
+    Lookup(lookup::LookupArgs),
+    /// Build a synthesis table (or one shard of it) and write it as an .omt file
+    #[command(long_about = build::LONG_ABOUT, after_long_help = build::AFTER_LONG_HELP)]
+    Build(build::BuildArgs),
+    /// Merge the shards of a distributed build into one table
+    #[command(long_about = merge::LONG_ABOUT)]
+    Merge(merge::MergeArgs),
+    /// Describe a table file: grid, provenance, checksums, families, times
+    #[command(long_about = info::LONG_ABOUT)]
+    Info(info::InfoArgs),
+    /// Compare two tables of the same grid node by node
+    #[command(long_about = diff::LONG_ABOUT)]
+    Diff(diff::DiffArgs),
+    /// Draw an optimal path (SVG) or a synthesis map (PNG)
+    Plot(plot::PlotArgs),
 }
 
 /// Parse the command line, run the subcommand and turn its outcome into an exit status.
@@ -66,6 +94,12 @@ pub fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Solve(args) => solve::run(args),
+        Command::Lookup(args) => lookup::run(args),
+        Command::Build(args) => build::run(args),
+        Command::Merge(args) => merge::run(args),
+        Command::Info(args) => info::run(args),
+        Command::Diff(args) => diff::run(args),
+        Command::Plot(args) => plot::run(args),
     };
     match result {
         Ok(code) => code,
