@@ -127,7 +127,7 @@ pub(crate) fn inverse_sym(s: Sym) -> Sym {
 }
 
 /// Goals nearer than this also try the two-switch words.
-const SHORT_GOAL: f64 = 1.5;
+const SHORT_GOAL: f64 = 3.0;
 /// Seeds tried per goal direction, at most.
 const MAX_SEEDS: usize = 40;
 /// A seed is skipped when its duration exceeds the best time so far by this much.
@@ -172,8 +172,16 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
             }
             let mut walk = r.clone();
             walk.dwell = 0.0;
-            if let Some(t) = words::refine_word(&walk.trajectory().segments, c) {
+            let segs = walk.trajectory().segments;
+            if let Some(t) = words::refine_word(&segs, c) {
                 consider(&mut best, t, None, false);
+            } else if segs.len() > 3 {
+                // The neighbour may have lost a vanishing end segment.
+                for range in [0..segs.len() - 1, 1..segs.len()] {
+                    if let Some(t) = words::refine_word(&segs[range], c) {
+                        consider(&mut best, t, None, false);
+                    }
+                }
             }
         }
         // Its time reversal (a very short last segment is a very short first one backwards).

@@ -93,48 +93,7 @@ fn switch_point(p: &Pose, i: usize) -> (f64, f64) {
     (p.x - 2.0 * a.cos(), p.y - 2.0 * a.sin())
 }
 
-/// The switching line `(θ0, y0)` through the two switching points of a
-/// three-segment word, oriented so the switching law holds, if it does.
-fn line_of(ctrl: &[Controls; 3], flips: [usize; 2], t: &[f64; 3]) -> Option<(f64, f64)> {
-    let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
-    let p1 = tw[0].exp(t[0]);
-    let p2 = p1.compose(&tw[1].exp(t[1]));
-    let s1 = switch_point(&p1, flips[0]);
-    let s2 = switch_point(&p2, flips[1]);
-    let (dx, dy) = (s2.0 - s1.0, s2.1 - s1.1);
-    if dx.hypot(dy) < 1e-9 {
-        return None;
-    }
-    for sign in [1.0, -1.0] {
-        let psi = (sign * dy).atan2(sign * dx); // line direction in the start frame
-        let theta0 = wrap_angle(-psi);
-        // signed distance of the origin from the line through s1 with direction psi
-        let (sp, cp) = psi.sin_cos();
-        // signed distance (left positive) of the origin from the directed line
-        let y0 = s1.0 * sp - s1.1 * cp;
-        let sol = (theta0, y0);
-        if law_holds(ctrl, t, sol) {
-            return Some(sol);
-        }
-    }
-    None
-}
 
-fn law_holds(ctrl: &[Controls; 3], t: &[f64; 3], (theta0, y0): (f64, f64)) -> bool {
-    let mut p = Pose::new(0.0, y0, theta0);
-    for k in 0..3 {
-        let tw = Twist::from_controls(&ctrl[k]);
-        if t[k] > 1e-9 {
-            let mid = p.compose(&tw.exp(t[k] / 2.0));
-            let phi = switching_functions(mid.y, mid.theta);
-            if (0..3).any(|i| phi[i] * ctrl[k][i] > 1e-9) {
-                return false;
-            }
-        }
-        p = p.compose(&tw.exp(t[k]));
-    }
-    true
-}
 
 /// Every two-switch extremal reaching `g` (relative goal) faster than `bound`.
 /// The trajectories come straight from the duration-space Newton (which stays
@@ -159,40 +118,172 @@ pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
     }
 }
 
-/// Refine a three-segment trajectory (e.g. a tangent walk whose dwell came
-/// out slightly negative: its neighbouring shuffle or roll, with `λ0` a hair
-/// off `2√3`, has a basin far too thin for Newton in `(θ0, y0, T)`) to an
-/// exact extremal reaching `g`, in duration space.
+/// Refine a bang-bang word of `n ≥ 3` segments to an exact extremal reaching
+/// `g`, in duration space: the unknowns are the `n` durations, the equations
+/// the three goal coordinates and the `n − 3` collinearity conditions of the
+/// switching points (every switch happens on the one switching line, so the
+/// `n − 1` switching points are collinear). A tangent walk whose dwell came out
+/// slightly negative seeds its neighbouring shuffle or roll, whose `λ0` is a
+/// hair off `2√3` and whose basin in `(θ0, y0, T)` is far too thin for Newton.
 pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
-    if segs.len() != 3 {
+    let n = segs.len();
+    if !(3..=MAX_WORD).contains(&n) {
         return None;
     }
-    let ctrl = [segs[0].controls, segs[1].controls, segs[2].controls];
+    let ctrl: Vec<Controls> = segs.iter().map(|s| s.controls).collect();
     if ctrl.iter().flatten().any(|v| v.abs() != 1.0) {
         return None;
     }
-    let flip = |a: &Controls, b: &Controls| -> Option<usize> {
-        let d: Vec<usize> = (0..3).filter(|&i| a[i] != b[i]).collect();
-        (d.len() == 1).then(|| d[0])
+    let mut flips = Vec::with_capacity(n - 1);
+    for k in 1..n {
+        let d: Vec<usize> = (0..3).filter(|&i| ctrl[k - 1][i] != ctrl[k][i]).collect();
+        if d.len() != 1 {
+            return None;
+        }
+        flips.push(d[0]);
+    }
+    let tw: Vec<Twist> = ctrl.iter().map(Twist::from_controls).collect();
+    let mut t: Vec<f64> = segs.iter().map(|s| s.duration).collect();
+    let resid = |t: &[f64], out: &mut [f64]| {
+        let mut p = Pose::IDENTITY;
+        let mut pts = [(0.0, 0.0); MAX_WORD];
+        for k in 0..n {
+            p = p.compose(&tw[k].exp(t[k]));
+            if k + 1 < n {
+                pts[k] = switch_point(&p, flips[k]);
+            }
+        }
+        out[0] = p.x - g.x;
+        out[1] = p.y - g.y;
+        out[2] = wrap_angle(p.theta - g.theta);
+        let (ax, ay) = pts[0];
+        let (dx, dy) = (pts[1].0 - ax, pts[1].1 - ay);
+        let len = dx.hypot(dy).max(1e-12);
+        for k in 2..n - 1 {
+            out[k + 1] = (dx * (pts[k].1 - ay) - dy * (pts[k].0 - ax)) / len;
+        }
     };
-    let flips = [flip(&ctrl[0], &ctrl[1])?, flip(&ctrl[1], &ctrl[2])?];
-    let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
-    let t = newton(&tw, g, [segs[0].duration, segs[1].duration, segs[2].duration])?;
-    certified(&ctrl, flips, t)
+    let mut r = vec![0.0; n];
+    let mut rp = vec![0.0; n];
+    let mut jac = vec![0.0; n * n];
+    for _ in 0..30 {
+        resid(&t, &mut r);
+        let rn = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if rn < 1e-13 {
+            break;
+        }
+        for c in 0..n {
+            let h = 1e-8 * (1.0 + t[c]);
+            let old = t[c];
+            t[c] += h;
+            resid(&t, &mut rp);
+            t[c] = old;
+            for row in 0..n {
+                jac[row * n + c] = (rp[row] - r[row]) / h;
+            }
+        }
+        let d = solve_dense(&mut jac, &mut r.iter().map(|v| -v).collect::<Vec<_>>(), n)?;
+        for k in 0..n {
+            t[k] = (t[k] + d[k]).max(0.0);
+        }
+        if t.iter().any(|x| !x.is_finite() || *x > 50.0) {
+            return None;
+        }
+    }
+    resid(&t, &mut r);
+    if r.iter().fold(0.0f64, |m, v| m.max(v.abs())) > 1e-11 {
+        return None;
+    }
+    certify(&ctrl, &flips, &t)
 }
 
-/// The trajectory of a solved word, if its switching line certifies it.
+/// Longest word [`refine_word`] takes.
+const MAX_WORD: usize = 12;
+
+/// Gaussian elimination with partial pivoting on an `n × n` row-major matrix.
+fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
+    for col in 0..n {
+        let piv = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
+        if a[piv * n + col].abs() < 1e-14 {
+            return None;
+        }
+        if piv != col {
+            for k in 0..n {
+                a.swap(piv * n + k, col * n + k);
+            }
+            b.swap(piv, col);
+        }
+        for row in col + 1..n {
+            let f = a[row * n + col] / a[col * n + col];
+            for k in col..n {
+                a[row * n + k] -= f * a[col * n + k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for row in (0..n).rev() {
+        let mut s = b[row];
+        for k in row + 1..n {
+            s -= a[row * n + k] * x[k];
+        }
+        x[row] = s / a[row * n + row];
+    }
+    Some(x)
+}
+
+/// A solved word as a trajectory, if the line through its first two switching
+/// points makes it an extremal (the switching law holds on every segment).
+fn certify(ctrl: &[Controls], flips: &[usize], t: &[f64]) -> Option<Trajectory> {
+    let tw: Vec<Twist> = ctrl.iter().map(Twist::from_controls).collect();
+    let p1 = tw[0].exp(t[0]);
+    let p2 = p1.compose(&tw[1].exp(t[1]));
+    let s1 = switch_point(&p1, flips[0]);
+    let s2 = switch_point(&p2, flips[1]);
+    let (dx, dy) = (s2.0 - s1.0, s2.1 - s1.1);
+    if dx.hypot(dy) < 1e-9 {
+        return None;
+    }
+    for sign in [1.0, -1.0] {
+        let psi = (sign * dy).atan2(sign * dx);
+        let (sp, cp) = psi.sin_cos();
+        let (theta0, y0) = (wrap_angle(-psi), s1.0 * sp - s1.1 * cp);
+        if law_holds_all(ctrl, t, (theta0, y0)) {
+            let family = if lambda0(y0, theta0) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
+            let mut traj = Trajectory {
+                start: Pose::IDENTITY,
+                segments: ctrl.iter().zip(t).map(|(c, d)| Segment::new(*c, *d)).collect(),
+                family,
+                line: Some(SwitchingLine { theta0, y0 }),
+            };
+            traj.normalize();
+            return Some(traj);
+        }
+    }
+    None
+}
+
+fn law_holds_all(ctrl: &[Controls], t: &[f64], (theta0, y0): (f64, f64)) -> bool {
+    let mut p = Pose::new(0.0, y0, theta0);
+    for (c, &d) in ctrl.iter().zip(t) {
+        let tw = Twist::from_controls(c);
+        if d > 1e-9 {
+            for f in [0.25, 0.5, 0.75] {
+                let m = p.compose(&tw.exp(d * f));
+                let phi = switching_functions(m.y, m.theta);
+                if (0..3).any(|i| phi[i] * c[i] > 1e-9) {
+                    return false;
+                }
+            }
+        }
+        p = p.compose(&tw.exp(d));
+    }
+    true
+}
+
+/// The trajectory of a solved three-segment word, if its switching line certifies it.
 fn certified(ctrl: &[Controls; 3], flips: [usize; 2], t: [f64; 3]) -> Option<Trajectory> {
-    let (theta0, y0) = line_of(ctrl, flips, &t)?;
-    let family = if lambda0(y0, theta0) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
-    let mut traj = Trajectory {
-        start: Pose::IDENTITY,
-        segments: (0..3).map(|k| Segment::new(ctrl[k], t[k])).collect(),
-        family,
-        line: Some(SwitchingLine { theta0, y0 }),
-    };
-    traj.normalize();
-    Some(traj)
+    certify(ctrl, &flips, &t)
 }
 
 /// Newton starts, as fractions of the goal's size.

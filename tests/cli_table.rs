@@ -275,8 +275,7 @@ fn diff_sees_a_changed_node() {
 }
 
 /// Shards: merged, they must equal a single build (records byte for byte, the
-/// header but for the provenance). With a format that holds only whole tables,
-/// `--shard K/N` with N > 1 must fail cleanly instead.
+/// header but for the provenance).
 #[test]
 fn shards_merge_to_the_single_build() {
     let single = table::read(tiny()).unwrap();
@@ -301,21 +300,18 @@ fn shards_merge_to_the_single_build() {
     same_as_single(&merged);
 
     let o0 = build("part0.omt", &["--shard", "0/2"]);
-    if o0.status.success() {
-        let o1 = build("part1.omt", &["--shard", "1/2"]);
-        assert!(o1.status.success(), "{}", stderr(&o1));
-        // given out of order: sorted by the recorded shard index
-        let merged = path_in("merged2.omt");
-        ok(&run(&["merge", &path_in("part1.omt"), &path_in("part0.omt"), "--out", &merged]), "merge");
-        same_as_single(&merged);
-        let o = run(&["merge", &path_in("part1.omt"), "--out", &path_in("merged3.omt")]);
-        assert!(!o.status.success() && stderr(&o).contains("missing"), "{}", stderr(&o));
-    } else {
-        let err = stderr(&o0);
-        assert!(err.starts_with("error: ") && err.contains("whole tables"), "{err}");
-        assert!(!err.contains("panicked"));
-        assert!(!Path::new(&path_in("part0.omt")).exists());
-    }
+    assert!(o0.status.success(), "{}", stderr(&o0));
+    let o1 = build("part1.omt", &["--shard", "1/2"]);
+    assert!(o1.status.success(), "{}", stderr(&o1));
+    // a shard alone is not a table for lookups
+    let o = run(&["lookup", "0.5", "0.2", "0.1", "--table", &path_in("part0.omt")]);
+    assert!(!o.status.success() && stderr(&o).contains("shard"), "{}", stderr(&o));
+    // given out of order: sorted by the recorded node range
+    let merged = path_in("merged2.omt");
+    ok(&run(&["merge", &path_in("part1.omt"), &path_in("part0.omt"), "--out", &merged]), "merge");
+    same_as_single(&merged);
+    let o = run(&["merge", &path_in("part1.omt"), "--out", &path_in("merged3.omt")]);
+    assert!(!o.status.success() && stderr(&o).contains("missing"), "{}", stderr(&o));
 }
 
 #[test]

@@ -292,7 +292,7 @@ fn merge_with_missing_parts() {
     assert!(stderr(&o).starts_with("error: "));
     // the same whole table twice holds every node twice
     let e = fails(&["merge", small(), small(), "--out", &path_in("m.omt")]);
-    assert!(e.contains("too many"), "{e}");
+    assert!(e.contains("overlaps"), "{e}");
     assert!(!Path::new(&path_in("m.omt")).exists());
 }
 
@@ -313,4 +313,51 @@ fn bad_plot_arguments() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!stderr(&o).contains("panicked") && stderr(&o).contains("Usage"));
     assert!(!Path::new(&out).exists() && !Path::new(&svg).exists());
+}
+
+/// A seeded fuzz of the batch parser: random lines built from numbers,
+/// separators, signs, exponents, NaN/inf spellings, letters and raw bytes.
+/// Every line gets a JSON answer (a result or an error object), in order, and
+/// nothing panics. (Found while writing it: nothing; kept as a regression net.)
+#[test]
+fn batch_parser_fuzz() {
+    let mut state = 0x0F0F_F00Du64;
+    let mut next = move || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let atoms: [&[u8]; 24] = [
+        b"0", b"1.5", b"-2", b"1e3", b"-1e-300", b"1e309", b"nan", b"NaN", b"inf", b"-inf", b",", b",", b",", b" ", b"\t",
+        b"x", b"theta", b"0x10", b"+", b"-", b".", b"e", b"\xff\xfe", b"3.14159",
+    ];
+    let mut input = Vec::new();
+    let mut lines = 0;
+    for _ in 0..400 {
+        let n = (next() % 8) as usize;
+        let mut line = Vec::new();
+        for _ in 0..n {
+            line.extend_from_slice(atoms[(next() % atoms.len() as u64) as usize]);
+        }
+        // keep lines non-blank so each one must be answered
+        line.push(b'9');
+        input.extend_from_slice(&line);
+        input.push(b'\n');
+        lines += 1;
+    }
+    // a header line first would be skipped; start with a number line instead
+    let mut all = b"1,2,0.5\n".to_vec();
+    all.extend_from_slice(&input);
+    let o = run_stdin(&["solve", "--batch", "-"], &all);
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(matches!(o.status.code(), Some(0) | Some(2)), "{:?}", o.status);
+    let out = String::from_utf8_lossy(&o.stdout);
+    let answers: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).expect("each answer is JSON")).collect();
+    assert_eq!(answers.len(), lines + 1, "one answer per line");
+    for a in &answers {
+        assert!(a.get("time").is_some() || a.get("error").is_some(), "{a}");
+    }
 }

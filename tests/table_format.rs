@@ -294,17 +294,24 @@ fn content_errors_with_valid_checksums() {
     h.spec.xy_cells = 0;
     let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&recs))));
     assert!(e.contains("grid spec invalid") && e.contains("xy_cells"), "{e}");
-    // node count disagrees with the spec
+    // node count disagrees with the payload
     let mut h = filled_header(&recs);
     h.node_count = 179;
     let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&recs))));
-    assert!(e.contains("node count in header (179) does not match grid spec (180)"), "{e}");
-    // header and payload consistent with each other but not with the spec
+    assert!(e.contains("trailing bytes"), "{e}");
+    // header and payload consistent with each other but past the spec's end
     let short = &recs[..179];
     let mut h = filled_header(short);
     h.node_count = 179;
+    h.first_node = 2;
     let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(short))));
-    assert!(e.contains("does not match grid spec"), "{e}");
+    assert!(e.contains("node count in header (179 from node 2) does not match grid spec (180)"), "{e}");
+    // a consistent shard reads back as one
+    let mut h = filled_header(short);
+    h.node_count = 179;
+    h.first_node = 1;
+    let d = TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(short))).unwrap();
+    assert!(!d.header.is_whole() && d.header.node_range() == (1..180));
     // header format version disagrees with the prelude
     let mut h = filled_header(&recs);
     h.format_version = 2;
@@ -351,7 +358,9 @@ fn writer_refuses_unreadable_contents() {
     let mut bad = recs.clone();
     bad[3].time = f32::NAN;
     assert!(to_bytes(&small_header(), &bad).unwrap_err().to_string().contains("record 3"));
-    assert!(to_bytes(&small_header(), &recs[..10]).unwrap_err().to_string().contains("10 records"));
+    let mut past_end = small_header();
+    past_end.first_node = 175;
+    assert!(to_bytes(&past_end, &recs[..10]).unwrap_err().to_string().contains("10 records"));
     let mut h = small_header();
     h.format_version = 9;
     assert!(to_bytes(&h, &recs).is_err());
@@ -380,7 +389,7 @@ fn write_atomic_failures_leave_nothing() {
     let mut bad = recs.clone();
     bad[100].time = f32::NAN;
     assert!(write_atomic(&target, &small_header(), &bad).is_err());
-    assert!(write_atomic(&target, &small_header(), &recs[..5]).is_err());
+    assert!(write_atomic(&target, &small_header(), &[]).is_err());
     assert_eq!(std::fs::read(&target).unwrap(), v1);
     assert!(tmp_files(&dir).is_empty());
 

@@ -29,6 +29,45 @@ fn node_values_equal_solve() {
     assert!(bad.is_empty(), "{} of 2000 nodes differ:\n{}", bad.len(), bad.join("\n"));
 }
 
+/// A global check of every node: the triangle inequality with a translate-
+/// then-spin path gives `T(n) ≤ T(m) + |p_n − p_m| + |θ_n − θ_m|` for any two
+/// nodes, so a node that the solver got wrong (a missed optimum) stands out
+/// against its six neighbours.
+#[test]
+fn every_node_is_lipschitz_consistent_with_its_neighbours() {
+    let t = table();
+    let s = *t.spec();
+    let (nx, ny, nt) = (s.nx(), s.ny(), s.nt());
+    let time = |i: u32, j: u32, k: u32| t.records()[s.index(i, j, k) as usize].time as f64;
+    let bad: Vec<String> = (0..nt)
+        .into_par_iter()
+        .flat_map_iter(|k| {
+            let mut out = Vec::new();
+            for j in 0..ny {
+                for i in 0..nx {
+                    let a = s.node_pose_ijk(i, j, k);
+                    let ta = time(i, j, k);
+                    for (di, dj, dk) in [(1i32, 0i32, 0i32), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)] {
+                        let (ii, jj) = (i as i32 + di, j as i32 + dj);
+                        if ii < 0 || jj < 0 || ii >= nx as i32 || jj >= ny as i32 {
+                            continue;
+                        }
+                        let kk = (k as i32 + dk).rem_euclid(nt as i32) as u32;
+                        let b = s.node_pose_ijk(ii as u32, jj as u32, kk);
+                        let d = (a.x - b.x).hypot(a.y - b.y) + omnisynth::model::wrap_angle(a.theta - b.theta).abs();
+                        let tb = time(ii as u32, jj as u32, kk);
+                        if ta > tb + d + 1e-5 {
+                            out.push(format!("node {a:?}: T = {ta} > {tb} + {d}"));
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    assert!(bad.is_empty(), "{} node/neighbour pairs break the bound:\n{}", bad.len(), bad[..bad.len().min(20)].join("\n"));
+}
+
 /// 100,000 seeded random queries inside the extent: the lower bound never
 /// exceeds the exact time, and the interpolation error is reported.
 #[test]

@@ -4,7 +4,7 @@ use super::tables::{check_output_path, command_line, describe_spec, parse_shard,
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use omnisynth::table::{self, GridSpec, Header, NodeRecord, Provenance};
+use omnisynth::table::{self, GridSpec};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -93,9 +93,6 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
         None => 0..spec.node_count(),
     };
     let count = range.end - range.start;
-    if let Some((k, n)) = args.shard {
-        check_shard_writable(&spec, count, &command).with_context(|| format!("--shard {k}/{n}"))?;
-    }
     check_output_path(&args.out, "table file")?;
 
     let note = |msg: &str| {
@@ -184,24 +181,3 @@ fn choose_backend(backend: BackendArg, note: &dyn Fn(&str)) -> Result<Chosen> {
     }
 }
 
-/// Fail before computing anything when a shard of `count` nodes cannot be
-/// stored: the table format must accept a file holding only part of a grid.
-/// (Probed on a tiny grid, so that the check costs nothing.)
-fn check_shard_writable(spec: &GridSpec, count: u64, command: &str) -> Result<()> {
-    if count == spec.node_count() {
-        return Ok(()); // shard 0/1: a whole table
-    }
-    let tiny = GridSpec::new(1.0, 1, 2)?;
-    let half = tiny.shard(0, 2);
-    let mut header = Header::new(tiny, Provenance::new("cpu", command));
-    header.node_count = half.end - half.start;
-    let probe = vec![NodeRecord::new(0.0, omnisynth::Family::Spin, false, 0, 0.0, 0.0); header.node_count as usize];
-    table::to_bytes(&header, &probe).map(|_| ()).map_err(|_| {
-        anyhow!(
-            "this version's .omt format holds only whole tables (a file's node count must equal its grid's), \
-             so this shard ({count} of the grid's {} nodes) cannot be written; build the whole table \
-             (or --shard 0/1) instead",
-            spec.node_count()
-        )
-    })
-}

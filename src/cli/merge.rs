@@ -94,53 +94,22 @@ pub fn run(args: MergeArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Sort the parts by their recorded shard index and check that they are the
-/// shards 0..N of one sharding, each of the right size. Parts that record no
-/// shard at all keep the order given.
+/// Sort the parts by the node range their headers record and check that the
+/// ranges tile the grid: the first starts at node 0, each starts where the
+/// previous ended, and (checked by the caller) the last ends at the grid's end.
 fn order_parts(parts: &mut [Part], spec: &table::GridSpec) -> Result<()> {
-    if parts.iter().all(|p| p.shard.is_none()) {
-        return Ok(());
-    }
-    if let Some(p) = parts.iter().find(|p| p.shard.is_none()) {
-        bail!("table part {} records no --shard K/N in its provenance, but other parts do", p.name);
-    }
-    let n = parts[0].shard.map_or(0, |s| s.1);
-    if let Some(p) = parts.iter().find(|p| p.shard.is_some_and(|s| s.1 != n)) {
-        let (k1, _) = parts[0].shard.unwrap_or_default();
-        let (k2, n2) = p.shard.unwrap_or_default();
-        bail!(
-            "table parts come from different shardings: {} is shard {k1}/{n}, {} is shard {k2}/{n2}",
-            parts[0].name,
-            p.name
-        );
-    }
-    parts.sort_by_key(|p| p.shard.map_or(0, |s| s.0));
-    for w in parts.windows(2) {
-        if w[0].shard == w[1].shard {
-            let (k, n) = w[0].shard.unwrap_or_default();
-            bail!("shard {k}/{n} given twice: {} and {}", w[0].name, w[1].name);
-        }
-    }
-    let missing: Vec<String> = (0..n)
-        .filter(|k| !parts.iter().any(|p| p.shard.is_some_and(|s| s.0 == *k)))
-        .map(|k| format!("{k}/{n}"))
-        .collect();
-    if !missing.is_empty() {
-        bail!("missing shard(s) {} of the grid ({})", missing.join(", "), describe_spec(spec));
-    }
+    parts.sort_by_key(|p| p.data.header.first_node);
+    let mut next = 0u64;
     for p in parts.iter() {
-        let (k, n) = p.shard.unwrap_or_default();
-        let r = spec.shard(k, n);
-        let have = p.data.records().len() as u64;
-        if have != r.end - r.start {
-            bail!(
-                "table part {} (shard {k}/{n}) holds {have} nodes, but shard {k}/{n} of the grid has {} (nodes {}..{})",
-                p.name,
-                r.end - r.start,
-                r.start,
-                r.end
-            );
+        let r = p.data.header.node_range();
+        if r.start != next {
+            let which = p.shard.map(|(k, n)| format!(" (shard {k}/{n})")).unwrap_or_default();
+            if r.start < next {
+                bail!("table part {}{which} overlaps another part: it starts at node {} but nodes up to {next} are already covered", p.name, r.start);
+            }
+            bail!("nodes {next}..{} of the grid ({}) are in no part: a shard is missing", r.start, describe_spec(spec));
         }
+        next = r.end;
     }
     Ok(())
 }

@@ -96,8 +96,11 @@ pub fn build_cpu(spec: &GridSpec, shard: Option<(u64, u64)>, command: &str, prog
         }
         None => 0..spec.node_count(),
     };
+    let first = range.start;
     let records = build_range(spec, range, progress)?;
     let mut header = Header::new(*spec, Provenance::new("cpu", command));
     header.provenance.created_unix = 0; // reproducible bytes: the build time is not recorded
+    header.first_node = first;
+    header.node_count = records.len() as u64;
     Ok((header, records))
 }

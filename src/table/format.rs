@@ -467,16 +467,17 @@ fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a
         .validate()
         .map_err(|e| table_err(format!("grid spec invalid: {e}")))?;
     let want = header.spec.node_count();
-    if records.len() as u64 != want {
+    let n = records.len() as u64;
+    if header.first_node.checked_add(n).is_none_or(|e| e > want) || n == 0 {
         return Err(table_err(format!(
-            "{} records given but the grid spec has {want} nodes",
-            records.len()
+            "{n} records from node {} given but the grid spec has {want} nodes",
+            header.first_node
         )));
     }
     validate_records(records)?;
     let payload = payload_bytes(records);
     let mut h = header.clone();
-    h.node_count = want;
+    h.node_count = n;
     h.payload_checksum = checksum(&payload);
     h.validate()?;
     let hbytes = header::encode(&h)?;

@@ -76,6 +76,10 @@ pub struct Header {
     pub normalisation: Normalisation,
     /// Where the table came from.
     pub provenance: Provenance,
+    /// Grid index of the first record: 0 for a whole table; a shard built
+    /// with `--shard K/N` stores the contiguous node range
+    /// `first_node .. first_node + node_count`.
+    pub first_node: u64,
     /// Number of records in the payload (filled in by the writer).
     pub node_count: u64,
     /// Checksum of the payload bytes (filled in by the writer; see
@@ -93,20 +97,33 @@ impl Header {
             spec,
             normalisation: Normalisation::MODEL,
             provenance,
+            first_node: 0,
             node_count: spec.node_count(),
             payload_checksum: 0,
         }
     }
 
+    /// True when the records cover the whole grid (not a shard).
+    pub fn is_whole(&self) -> bool {
+        self.first_node == 0 && self.node_count == self.spec.node_count()
+    }
+
+    /// The grid index range the records cover.
+    pub fn node_range(&self) -> std::ops::Range<u64> {
+        self.first_node..self.first_node.saturating_add(self.node_count)
+    }
+
     /// Check the header's contents (not the format version): the grid spec is
-    /// valid, `node_count` matches it, and the normalisation is finite and positive.
+    /// valid, the record range `first_node .. first_node + node_count` lies
+    /// inside it, and the normalisation is finite and positive.
     pub fn validate(&self) -> Result<()> {
         self.spec.validate().map_err(|e| Error::Table(format!("grid spec invalid: {e}")))?;
         let want = self.spec.node_count();
-        if self.node_count != want {
+        let end = self.first_node.checked_add(self.node_count);
+        if self.node_count == 0 || end.is_none_or(|e| e > want) {
             return Err(Error::Table(format!(
-                "node count in header ({}) does not match grid spec ({want})",
-                self.node_count
+                "node count in header ({} from node {}) does not match grid spec ({want})",
+                self.node_count, self.first_node
             )));
         }
         let n = &self.normalisation;

@@ -62,6 +62,14 @@ impl Table {
     pub fn from_data(data: TableData) -> Result<Table> {
         let spec = *data.spec();
         spec.validate()?;
+        if !data.header.is_whole() {
+            return Err(Error::Table(format!(
+                "this file is a shard (nodes {}..{} of {}): merge the shards with `omnisynth merge` before lookups",
+                data.header.first_node,
+                data.header.first_node + data.header.node_count,
+                spec.node_count()
+            )));
+        }
         if data.records().len() as u64 != spec.node_count() {
             return Err(Error::Table(format!(
                 "{} records for a grid of {} nodes",

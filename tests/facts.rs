@@ -1,0 +1,111 @@
+//! Facts of the paper and of MATH.md: pure rotations, the 120° roll period,
+//! switch-count bounds, far goals, physical bounds and bad input.
+
+mod common;
+use common::{angle_diff, integrate_independent, Rng};
+use omnisynth::extremal::{integrate, lambda0, Piece, LAMBDA_TANGENT, MAX_PIECES};
+use omnisynth::{solve, solve_relative, Error, Family, Pose};
+use std::f64::consts::PI;
+
+#[test]
+fn pure_rotations_are_single_spins() {
+    for k in -20..=20 {
+        let th = PI * k as f64 / 20.0;
+        let t = solve_relative(&Pose::new(0.0, 0.0, th)).unwrap();
+        assert!((t.time() - th.abs()).abs() < 1e-12, "θ = {th}: {}", t.time());
+        if th != 0.0 {
+            assert_eq!(t.family(), Family::Spin);
+            assert_eq!(t.structure(), "P");
+        }
+    }
+    // headings are wrapped: 2π + 0.3 is 0.3
+    let t = solve_relative(&Pose::new(0.0, 0.0, 2.0 * PI + 0.3)).unwrap();
+    assert!((t.time() - 0.3).abs() < 1e-12);
+    // and from any start
+    let s = Pose::new(0.5, 0.5, 0.2);
+    let t = solve(&s, &Pose::new(0.5, 0.5, 1.2)).unwrap();
+    assert!((t.time() - 1.0).abs() < 1e-12, "{}", t.time());
+}
+
+/// Every full arc plus full spin of a roll turns the heading by 120°.
+#[test]
+fn roll_period_turns_the_heading_by_120_degrees() {
+    let mut rng = Rng(0xF4C7_0001);
+    let mut checked = 0;
+    while checked < 200 {
+        let th = rng.range(-PI, PI);
+        let y0 = rng.range(-2.0, 2.0);
+        let l = lambda0(y0, th);
+        if !(l > LAMBDA_TANGENT + 0.05 && l < 5.9) {
+            continue;
+        }
+        let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
+        let n = integrate(th, y0, 30.0, &mut buf);
+        // interior pieces (skip the partial first and last): consecutive arc + spin pairs
+        let turn = |p: &Piece| p.duration * (p.controls.iter().sum::<f64>() / 3.0);
+        let is_spin = |p: &Piece| p.controls.iter().all(|v| *v == p.controls[0]);
+        let mut pairs = 0;
+        for k in 1..n.saturating_sub(2) {
+            if !is_spin(&buf[k]) && is_spin(&buf[k + 1]) {
+                let d = turn(&buf[k]) + turn(&buf[k + 1]);
+                assert!((d.abs() - 2.0 * PI / 3.0).abs() < 1e-9, "λ0 {l}: arc + spin turn {d}");
+                pairs += 1;
+            }
+        }
+        assert!(pairs >= 1, "a roll over 30 s has full periods");
+        checked += 1;
+    }
+}
+
+/// Switch counts of returned trajectories respect the paper's bounds: at most
+/// 18 in all, rolls at most 8, shuffles at most 7 (MATH.md §4).
+#[test]
+fn switch_count_bounds() {
+    let mut rng = Rng(0xF4C7_0002);
+    let mut worst = [0usize; 4];
+    for _ in 0..1500 {
+        let g = Pose::new(rng.range(-9.0, 9.0), rng.range(-9.0, 9.0), rng.range(-PI, PI));
+        let t = solve_relative(&g).unwrap();
+        let f = t.family().label() as usize;
+        worst[f] = worst[f].max(t.switches());
+    }
+    println!("most switches seen: spin {}, roll {}, shuffle {}, tangent {}", worst[0], worst[1], worst[2], worst[3]);
+    assert!(worst[0] == 0);
+    assert!(worst[1] <= 8, "roll with {} switches", worst[1]);
+    assert!(worst[2] <= 7, "shuffle with {} switches", worst[2]);
+    assert!(worst[3] <= 18, "tangent with {} switches", worst[3]);
+}
+
+/// Far goals (|p| up to 1000) are solved exactly: the endpoint is within 1e-7
+/// and time reversal and the bounds agree.
+#[test]
+fn far_goals_stay_exact() {
+    let mut rng = Rng(0xF4C7_0003);
+    for &r in &[20.0, 100.0, 300.0, 1000.0] {
+        for _ in 0..25 {
+            let a = rng.range(-PI, PI);
+            let g = Pose::new(r * a.cos(), r * a.sin(), rng.range(-PI, PI));
+            let t = solve_relative(&g).unwrap();
+            assert_eq!(t.family(), Family::Tangent, "far goals are tangent-only");
+            let e = integrate_independent(&t.segments);
+            let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
+            assert!(err < 1e-7, "|p| = {r}: endpoint off by {err:e}");
+            assert!(t.time() >= 0.75 * r - 1e-9 && t.time() <= r * 0.9 + 10.0, "{}", t.time());
+            let back = solve_relative(&g.inverse()).unwrap().time();
+            assert!((back - t.time()).abs() <= 1e-9 * t.time().max(1.0), "{back} vs {}", t.time());
+        }
+    }
+}
+
+#[test]
+fn bad_poses_are_errors_not_panics() {
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for p in [Pose::new(bad, 0.0, 0.0), Pose::new(0.0, bad, 0.0), Pose::new(0.0, 0.0, bad)] {
+            assert!(matches!(solve(&Pose::IDENTITY, &p), Err(Error::NonFinite { .. })));
+            assert!(matches!(solve(&p, &Pose::IDENTITY), Err(Error::NonFinite { .. })));
+        }
+    }
+    assert!(matches!(solve_relative(&Pose::new(1e300, 1e300, 0.0)), Err(Error::OutOfRange(_))));
+    let e = solve_relative(&Pose::new(f64::NAN, 0.0, 0.0)).unwrap_err().to_string();
+    assert!(e.contains("x") && e.contains("not finite"), "{e}");
+}
