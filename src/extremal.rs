@@ -131,7 +131,7 @@ pub const MAX_PIECES: usize = 24;
 /// so the crossings are `ωt = β ± acos(−c_y/ρ)`; the sign of `dφ/dt` picks
 /// the one that leaves the side `sign(−v_i)`.
 #[inline]
-fn earliest_switch(y: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, usize) {
+fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, usize) {
     let mut best = (f64::INFINITY, 3);
     if tw.omega.abs() < 1e-12 {
         let rate = st * tw.ux + ct * tw.uy;
@@ -147,20 +147,17 @@ fn earliest_switch(y: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, 
         }
         return best;
     }
-    let (icx, icy) = (-tw.uy / tw.omega, tw.ux / tw.omega);
-    let cy = y + st * icx + ct * icy;
+    let vd = vertex(v);
+    let cy = y + st * vd.icx + ct * vd.icy;
     let period = TAU / tw.omega.abs();
     for i in 0..3 {
-        // e = b_i − ic in the body frame; d = R(θ)e in the line frame.
-        let ex = -2.0 * WHEEL_COS[i] - icx;
-        let ey = -2.0 * WHEEL_SIN[i] - icy;
-        let dx = ct * ex - st * ey;
-        let dy = st * ex + ct * ey;
-        let rho = dx.hypot(dy);
+        // d = R(θ)·e with e = b_i − ic fixed in the body: |d| = ρ_i and the
+        // angle of d from the y axis is β = π/2 − θ − α_i.
+        let rho = vd.rho[i];
         if rho < 1e-14 || cy.abs() >= rho {
             continue;
         }
-        let beta = dx.atan2(dy);
+        let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
         let gamma = (-cy / rho).acos();
         // dφ/dt at ωt = β ± γ has the sign of ∓ω; we need the sign of v_i.
         let x = if tw.omega * v[i] < 0.0 { beta + gamma } else { beta - gamma };
@@ -173,6 +170,38 @@ fn earliest_switch(y: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, 
         }
     }
     best
+}
+
+/// Body-frame constants of a bang-bang control: its instantaneous centre and,
+/// per wheel, the polar form `(ρ_i, α_i)` of `b_i − ic` (switching point
+/// relative to the centre).
+struct Vertex {
+    icx: f64,
+    icy: f64,
+    rho: [f64; 3],
+    alpha: [f64; 3],
+}
+
+fn vertex(v: &Controls) -> &'static Vertex {
+    static TABLE: std::sync::OnceLock<[Vertex; 8]> = std::sync::OnceLock::new();
+    let t = TABLE.get_or_init(|| {
+        std::array::from_fn(|m| {
+            let c: Controls = [0, 1, 2].map(|i| if m >> i & 1 == 1 { 1.0 } else { -1.0 });
+            let tw = Twist::from_controls(&c);
+            let (icx, icy) = (-tw.uy / tw.omega, tw.ux / tw.omega);
+            let mut rho = [0.0; 3];
+            let mut alpha = [0.0; 3];
+            for i in 0..3 {
+                let ex = -2.0 * WHEEL_COS[i] - icx;
+                let ey = -2.0 * WHEEL_SIN[i] - icy;
+                rho[i] = ex.hypot(ey);
+                alpha[i] = ey.atan2(ex);
+            }
+            Vertex { icx, icy, rho, alpha }
+        })
+    });
+    let m = usize::from(v[0] > 0.0) | usize::from(v[1] > 0.0) << 1 | usize::from(v[2] > 0.0) << 2;
+    &t[m]
 }
 
 /// Integrate the extremal with switching line `(θ0, y0)` for `t_total`,
@@ -188,7 +217,7 @@ fn run(theta0: f64, y0: f64, t_total: f64, mut piece: impl FnMut(&Controls, f64)
     let mut n = 0;
     while t < t_total && n < MAX_PIECES {
         let tw = Twist::from_controls(&v);
-        let (dt, who) = earliest_switch(y, st, ct, &v, &tw);
+        let (dt, who) = earliest_switch(y, th, st, ct, &v, &tw);
         let step = dt.min(t_total - t);
         piece(&v, step);
         n += 1;

@@ -11,7 +11,7 @@
 //! node, which makes the heading equation linear; the offset equation is a 1-D
 //! root search in the start's progress, and the along-line equation gives `D`.
 
-use crate::model::{Controls, Pose, Segment};
+use crate::model::{Controls, Pose, Segment, Twist};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use std::f64::consts::{FRAC_PI_3, PI, TAU};
 use std::sync::OnceLock;
@@ -59,6 +59,9 @@ pub struct Arc {
     cum_t: Vec<f64>,
     /// Line-frame pose (node at X = 0) at each piece's start (and the end).
     cum_pose: Vec<Pose>,
+    /// `(sin, cos)` of each piece's start heading, and each piece's twist.
+    cum_trig: Vec<(f64, f64)>,
+    twists: Vec<Twist>,
 }
 
 impl Arc {
@@ -73,7 +76,9 @@ impl Arc {
             let p = cum_pose.last().unwrap().compose(&tw.exp(s.duration));
             cum_pose.push(p);
         }
-        Arc { from, dir, lobe, inner, segs, cum_w, cum_t, cum_pose }
+        let cum_trig = cum_pose.iter().map(|p| p.theta.sin_cos()).collect();
+        let twists = segs.iter().map(|s| s.twist()).collect();
+        Arc { from, dir, lobe, inner, segs, cum_w, cum_t, cum_pose, cum_trig, twists }
     }
 
     /// Duration of the whole arc.
@@ -108,10 +113,24 @@ impl Arc {
 
     /// Line-frame pose at progress `w` (the start node at X = 0, heading `from·π/3`).
     pub fn pose_at(&self, w: f64) -> Pose {
+        self.state_at(w).0
+    }
+
+    /// [`Arc::pose_at`] with `(sin θ, cos θ)` of the pose's heading, from one
+    /// `sin_cos` (the piece starts' trigonometry is precomputed).
+    #[inline]
+    pub fn state_at(&self, w: f64) -> (Pose, f64, f64) {
         let k = self.piece_at(w);
-        let tw = self.segs[k].twist();
+        let tw = &self.twists[k];
         let dt = (w - self.cum_w[k]) / tw.omega.abs();
-        self.cum_pose[k].compose(&tw.exp(dt))
+        let a = tw.omega * dt;
+        let (sa, ca) = a.sin_cos();
+        // displacement of the piece in its start frame (ω ≠ 0 on every arc piece)
+        let (dx, dy) = ((sa * tw.ux - (1.0 - ca) * tw.uy) / tw.omega, ((1.0 - ca) * tw.ux + sa * tw.uy) / tw.omega);
+        let p0 = &self.cum_pose[k];
+        let (s0, c0) = self.cum_trig[k];
+        let pose = Pose::new(p0.x + c0 * dx - s0 * dy, p0.y + s0 * dx + c0 * dy, p0.theta + a);
+        (pose, s0 * ca + c0 * sa, c0 * ca - s0 * sa)
     }
 
     /// The pieces from progress `a` to progress `b` (`a ≤ b`).
@@ -326,9 +345,8 @@ fn solve_walk(
         let hi = hi.max(lo);
         let resid = |u0: f64| -> (f64, f64, Pose, Pose) {
             let w1 = (big_a + big_b * u0).clamp(0.0, FRAC_PI_3);
-            let s = first.pose_at(u0);
+            let (s, st, ct) = first.state_at(u0);
             let e = last.pose_at(w1);
-            let (st, ct) = s.theta.sin_cos();
             let f = e.y - s.y - (g.x * st + g.y * ct);
             (f, w1, s, e)
         };
@@ -560,7 +578,6 @@ pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<Tan
 mod tests {
     use super::*;
     use crate::extremal::{lambda0, switching_functions, LAMBDA_TANGENT};
-    use crate::model::Twist;
 
     #[test]
     fn constants_match_closed_forms() {
