@@ -20,3 +20,5 @@ pub mod solve;
 pub mod table;
 
 pub use solve::{solve, solve_relative};
+pub mod kernels;
+#[cfg(feature = "gpu")] pub mod gpu;

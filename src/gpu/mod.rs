@@ -1,0 +1,80 @@
+//! The GPU table builder (feature `gpu`): the WGSL kernels of
+//! `shaders/table.wgsl` dispatched through wgpu, tile by tile.
+//!
+//! The kernels evaluate every node in f32 (see [`crate::kernels`] for the
+//! algorithm and its CPU twins): spin, the tangent walks, and the
+//! roll/shuffle search from atlas and tangent seeds, for the goal and its
+//! time reversal. They skip the exact solver's "short words" step and accept
+//! Newton at an f32 residual, so a GPU table can be slightly worse (larger
+//! times) than a CPU-exact one, mostly at tiny goals; `omnisynth diff` of the
+//! two tables measures it. All wgpu code is in [`device`].
+
+pub mod device;
+
+use crate::error::{Error, Result};
+use crate::table::grid::GridSpec;
+use crate::table::header::{Header, Provenance};
+use crate::table::record::NodeRecord;
+pub use device::{GpuBuilder, Kernels};
+use std::ops::Range;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Run `f`, turning a panic inside wgpu into [`Error::Gpu`].
+fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(Error::Gpu(format!("{what}: {msg}")))
+        }
+    }
+}
+
+/// Name (with backend and device type) of the GPU adapter the builder would
+/// use, or `None` when there is none.
+pub fn adapter_name() -> Option<String> {
+    guarded("probing adapters", || device::probe_adapter().map_err(Error::Gpu)).ok()
+}
+
+/// Evaluate the nodes `range` of `spec` on the GPU with `kernels`
+/// (`Kernels::Full` gives table records; the others are for tests).
+pub fn run_range(
+    spec: &GridSpec,
+    range: Range<u64>,
+    kernels: Kernels,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<NodeRecord>> {
+    guarded("GPU build", || GpuBuilder::new(None)?.run(spec, range, kernels, progress))
+}
+
+/// Build a whole table (or shard `k` of `n`) on the GPU: the header (backend
+/// `"gpu: <adapter>"`, `created_unix = 0`) and the records. Without an
+/// adapter this returns [`Error::Gpu`] ("no GPU adapter found (…)").
+pub fn build_gpu(
+    spec: &GridSpec,
+    shard: Option<(u64, u64)>,
+    command: &str,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Header, Vec<NodeRecord>)> {
+    spec.validate()?;
+    let range = match shard {
+        Some((k, n)) => {
+            if n == 0 || k >= n {
+                return Err(Error::OutOfRange(format!("shard {k}/{n}: need 0 ≤ K < N")));
+            }
+            spec.shard(k, n)
+        }
+        None => 0..spec.node_count(),
+    };
+    guarded("GPU build", || {
+        let b = GpuBuilder::new(None)?;
+        let records = b.run(spec, range, Kernels::Full, progress)?;
+        let mut header = Header::new(*spec, Provenance::new(format!("gpu: {}", b.name()), command));
+        header.provenance.created_unix = 0;
+        Ok((header, records))
+    })
+}
