@@ -4,21 +4,21 @@
 pub mod atlas;
 pub mod error;
 pub mod extremal;
+#[cfg(feature = "gpu")]
+pub mod gpu;
+pub mod kernels;
 pub mod model;
+pub mod plot;
+pub mod robot;
+pub mod search;
+pub mod solve;
 pub mod symmetry;
+pub mod table;
 pub mod tangent;
 pub mod trajectory;
 pub mod words;
 
 pub use error::{Error, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
-pub use trajectory::{Family, SwitchingLine, Trajectory};
-pub mod plot;
-pub mod search;
-pub mod robot;
-pub mod solve;
-pub mod table;
-
 pub use solve::{solve, solve_relative};
-pub mod kernels;
-#[cfg(feature = "gpu")] pub mod gpu;
+pub use trajectory::{Family, SwitchingLine, Trajectory};
