@@ -48,6 +48,8 @@ pub struct Diff {
     pub record_mismatches: u64,
     /// The node index of the largest |ΔT| (with the largest |ΔT| > 0).
     pub worst: Option<u64>,
+    /// Nodes whose time is finite in one table and not in the other.
+    pub nonfinite: u64,
 }
 
 /// |a − b| with equal infinities counting as equal.
@@ -76,7 +78,8 @@ pub fn compare(a: &Table, b: &Table) -> Diff {
         let rank = ((0.99 * n as f64).ceil() as usize).clamp(1, n) - 1;
         *dts.select_nth_unstable_by(rank, f64::total_cmp).1
     };
-    Diff { nodes: n as u64, max_abs_dt, p99_abs_dt, label_mismatches, record_mismatches, worst }
+    let nonfinite = ra.iter().zip(rb).filter(|(x, y)| x.time.is_finite() != y.time.is_finite()).count() as u64;
+    Diff { nodes: n as u64, max_abs_dt, p99_abs_dt, label_mismatches, record_mismatches, worst, nonfinite }
 }
 
 /// True when two records differ in any bit.
@@ -104,7 +107,10 @@ pub fn run(args: DiffArgs) -> Result<ExitCode> {
             &mut out,
             &json!({
                 "nodes": d.nodes,
+                // JSON has no infinity: a node finite in one table and not in
+                // the other makes this null, and `nonfinite_nodes` counts them.
                 "max_abs_dt": d.max_abs_dt,
+                "nonfinite_nodes": d.nonfinite,
                 "p99_abs_dt": d.p99_abs_dt,
                 "label_mismatches": d.label_mismatches,
             }),

@@ -70,11 +70,37 @@ pub fn build_gpu(
         }
         None => 0..spec.node_count(),
     };
+    let first = range.start;
     guarded("GPU build", || {
         let b = GpuBuilder::new(None)?;
-        let records = b.run(spec, range, Kernels::Full, progress)?;
-        let mut header = Header::new(*spec, Provenance::new(format!("gpu: {}", b.name()), command));
+        let mut records = b.run(spec, range, Kernels::Full, progress)?;
+        // Nodes the f32 kernels could not solve (no converged candidate: the
+        // kernels skip the exact solver's duration-space words) are solved
+        // exactly on the CPU, so a GPU table has no holes.
+        let fixed = resolve_unsolved(spec, first, &mut records)?;
+        let mut backend = format!("gpu: {}", b.name());
+        if fixed > 0 {
+            backend.push_str(&format!(" (+ exact cpu for {fixed} suspect nodes)"));
+        }
+        let mut header = Header::new(*spec, Provenance::new(backend, command));
         header.provenance.created_unix = 0;
+        header.first_node = first;
+        header.node_count = records.len() as u64;
         Ok((header, records))
     })
+}
+
+/// Replace suspect records — non-finite (the GPU found no trajectory) or
+/// breaking the triangle-inequality bound against a neighbour (a missed
+/// basin; see [`suspect_nodes`](crate::table::build::suspect_nodes)) — by the
+/// exact CPU solver's; returns how many there were.
+fn resolve_unsolved(spec: &GridSpec, first: u64, records: &mut [NodeRecord]) -> Result<usize> {
+    use rayon::prelude::*;
+    let bad = crate::table::build::suspect_nodes(spec, first, records);
+    let fixed: Result<Vec<NodeRecord>> =
+        bad.par_iter().map(|&i| crate::table::build::node_kernel(spec, first + i as u64)).collect();
+    for (&i, r) in bad.iter().zip(fixed?) {
+        records[i] = r;
+    }
+    Ok(bad.len())
 }

@@ -104,3 +104,40 @@ pub fn build_cpu(spec: &GridSpec, shard: Option<(u64, u64)>, command: &str, prog
     header.node_count = records.len() as u64;
     Ok((header, records))
 }
+
+/// Records (indices into `records`, which hold nodes `first..`) whose time
+/// breaks the triangle-inequality bound `T(n) ≤ T(m) + |p_n − p_m| + |θ_n − θ_m|`
+/// against a grid neighbour `m` in the same range, or is not finite: nodes
+/// where a solver missed the optimum. Approximate builders (the GPU kernels)
+/// re-solve these exactly.
+pub fn suspect_nodes(spec: &GridSpec, first: u64, records: &[NodeRecord]) -> Vec<usize> {
+    let end = first + records.len() as u64;
+    (0..records.len())
+        .into_par_iter()
+        .filter(|&r| {
+            let t = records[r].time as f64;
+            if !t.is_finite() {
+                return true;
+            }
+            let idx = first + r as u64;
+            let (i, j, k) = spec.ijk(idx);
+            let a = spec.node_pose_ijk(i, j, k);
+            let (nx, ny, nt) = (spec.nx() as i64, spec.ny() as i64, spec.nt() as i64);
+            [(1i64, 0i64, 0i64), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)].iter().any(|&(di, dj, dk)| {
+                let (ii, jj) = (i as i64 + di, j as i64 + dj);
+                if ii < 0 || jj < 0 || ii >= nx || jj >= ny {
+                    return false;
+                }
+                let kk = (k as i64 + dk).rem_euclid(nt);
+                let m = spec.index(ii as u32, jj as u32, kk as u32);
+                if m < first || m >= end {
+                    return false;
+                }
+                let tm = records[(m - first) as usize].time as f64;
+                let b = spec.node_pose_ijk(ii as u32, jj as u32, kk as u32);
+                let d = (a.x - b.x).hypot(a.y - b.y) + crate::model::wrap_angle(a.theta - b.theta).abs();
+                t > tm + d + 1e-4 * (1.0 + t)
+            })
+        })
+        .collect()
+}
