@@ -33,6 +33,20 @@ fn bench(c: &mut Criterion) {
     let _ = solve_relative(&Pose::new(1.0, 1.0, 1.0));
     let near = goals(11, 1000, 0.0, 8.0);
     let far = goals(12, 1000, 20.0, 100.0);
+    // Criterion reports the mean over the cycled goal set; the figure
+    // is the median per goal, measured here in one pass over each set.
+    for (name, set) in [("near |p| <= 8", &near), ("far |p| in [20, 100]", &far)] {
+        let mut us: Vec<f64> = set
+            .iter()
+            .map(|g| {
+                let t0 = std::time::Instant::now();
+                black_box(solve_relative(g).unwrap());
+                t0.elapsed().as_secs_f64() * 1e6
+            })
+            .collect();
+        us.sort_by(|a, b| a.total_cmp(b));
+        println!("solve {name}: median {:.1} µs, p90 {:.1} µs, max {:.1} µs per goal", us[500], us[900], us[999]);
+    }
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);
     for (name, set) in [("near_p_le_8", &near), ("far_p_20_100", &far)] {

@@ -1,4 +1,5 @@
-//! Developer aid: show the atlas seeds and Newton outcomes for one goal.
+//! Developer aid: show the atlas seeds and Newton outcomes for one goal
+//! (`cargo run --release --example diagnose_goal -- X Y THETA`).
 use omnisynth::atlas::Atlas;
 use omnisynth::search::refine;
 use omnisynth::symmetry::Sym;
