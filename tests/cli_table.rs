@@ -69,7 +69,7 @@ fn path_in(name: &str) -> String {
 /// Build a table with the tiny grid plus `extra` arguments into `name`.
 fn build(name: &str, extra: &[&str]) -> Output {
     let out = path_in(name);
-    let mut args = vec!["build", "--out", out.as_str()];
+    let mut args = vec!["build", "--out", out.as_str(), "--backend", "cpu"];
     args.extend_from_slice(&TINY);
     args.extend_from_slice(extra);
     run(&args)

@@ -61,7 +61,7 @@ fn small() -> &'static str {
     static T: OnceLock<String> = OnceLock::new();
     T.get_or_init(|| {
         let out = path_in("small.omt");
-        let o = run(&["build", "--out", &out, "--extent", "2", "--xy-cells", "4", "--theta-cells", "6", "--quiet"]);
+        let o = run(&["build", "--out", &out, "--extent", "2", "--xy-cells", "4", "--theta-cells", "6", "--backend", "cpu", "--quiet"]);
         assert!(o.status.success(), "build: {}", stderr(&o));
         out
     })

@@ -72,7 +72,7 @@ pub struct BuildArgs {
     pub theta_cells: u32,
 
     /// Where the nodes are computed
-    #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,
 
     /// Build only shard K of N (contiguous node ranges, numbered from 0), for `merge`

@@ -27,6 +27,7 @@ use super::grid::GridSpec;
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
+use std::f64::consts::PI;
 use crate::search;
 use crate::solve::{self, check_pose};
 use crate::symmetry::Sym;
@@ -40,6 +41,67 @@ use std::sync::OnceLock;
 pub struct Table {
     data: TableData,
     spec: GridSpec,
+    geo: Geometry,
+    /// The node times alone, contiguous (a quarter of the records' bytes, so
+    /// four times as many cells per cache line on the interpolation path).
+    times: Vec<f32>,
+}
+
+/// Grid constants precomputed for the interpolation hot path.
+#[derive(Clone, Copy, Debug)]
+struct Geometry {
+    inv_h: f64,
+    inv_dtheta: f64,
+    extent2: f64,
+    /// Cells along x (N), along y (J) and in heading (M).
+    cells_x: usize,
+    cells_y: usize,
+    cells_t: usize,
+    /// Index strides of y and heading.
+    stride_y: usize,
+    stride_t: usize,
+}
+
+impl Geometry {
+    fn new(s: &GridSpec) -> Geometry {
+        Geometry {
+            inv_h: 1.0 / s.h(),
+            inv_dtheta: 1.0 / s.dtheta(),
+            extent2: s.extent * s.extent,
+            cells_x: s.xy_cells as usize,
+            cells_y: s.j_max() as usize,
+            cells_t: s.theta_cells as usize,
+            stride_y: s.nx() as usize,
+            stride_t: s.slice_len() as usize,
+        }
+    }
+}
+
+/// `sin 120°`.
+const S120: f64 = 0.866_025_403_784_438_6;
+
+/// Fold a relative goal into the canonical wedge without trigonometry: of the
+/// three 120° rotations, the one with the largest x puts the polar angle in
+/// `[−60°, 60°]`; a reflection then makes `y ≥ 0` (the heading flips with it).
+#[inline]
+fn fold(x: f64, y: f64, theta: f64) -> (f64, f64, f64) {
+    let (x1, y1) = (-0.5 * x - S120 * y, S120 * x - 0.5 * y); // +120°
+    let (x2, y2) = (-0.5 * x + S120 * y, -S120 * x - 0.5 * y); // −120°
+    // Written as selects so random queries cost no branch mispredictions.
+    let a = x1 > x;
+    let (cx, cy) = (if a { x1 } else { x }, if a { y1 } else { y });
+    let b = x2 > cx;
+    let (cx, cy) = (if b { x2 } else { cx }, if b { y2 } else { cy });
+    // Reflect into y ≥ 0 (on y = 0 either heading sign is the same goal by symmetry).
+    (cx, cy.abs(), theta.copysign(theta * cy))
+}
+
+/// Cell index and fraction along an axis with `cells` cells, `u` in cell units.
+#[inline]
+fn axis(u: f64, cells: usize) -> (usize, f64) {
+    let u = u.clamp(0.0, cells as f64);
+    let i = (u as usize).min(cells - 1);
+    (i, u - i as f64)
 }
 
 /// The default table shipped in `tables/default.omt`, embedded in the binary.
@@ -77,7 +139,9 @@ impl Table {
                 spec.node_count()
             )));
         }
-        Ok(Table { data, spec })
+        let geo = Geometry::new(&spec);
+        let times = data.records().iter().map(|r| r.time).collect();
+        Ok(Table { data, spec, geo, times })
     }
 
     /// Load and validate a `.omt` file.
@@ -105,33 +169,65 @@ impl Table {
         g.x.hypot(g.y) <= self.spec.extent
     }
 
-    #[inline]
-    fn time_at(&self, i: u32, j: u32, k: u32) -> f64 {
-        self.records()[self.spec.index(i, j, k) as usize].time as f64
-    }
 
     /// Interpolated cost of a canonical goal inside the extent.
     #[inline]
     fn interpolate(&self, c: &Pose) -> Option<f64> {
-        let (i, j, k, fx, fy, ft) = self.spec.cell_of(c)?;
-        let k1 = self.spec.next_k(k);
-        let mut acc = 0.0;
-        for (kk, wt) in [(k, 1.0 - ft), (k1, ft)] {
-            let a = self.time_at(i, j, kk) * (1.0 - fx) + self.time_at(i + 1, j, kk) * fx;
-            let b = self.time_at(i, j + 1, kk) * (1.0 - fx) + self.time_at(i + 1, j + 1, kk) * fx;
-            acc += wt * (a * (1.0 - fy) + b * fy);
+        if !c.is_finite() {
+            return None;
         }
-        Some(acc)
+        Some(self.trilinear(c.x, c.y, c.theta))
+    }
+
+    /// The cell of a canonical goal: the record indices of its two heading
+    /// slices' `(i, j)` corners and the fractions `(fx, fy, ft)`.
+    #[inline]
+    fn cell(&self, x: f64, y: f64, theta: f64) -> (usize, usize, f64, f64, f64) {
+        let g = &self.geo;
+        let (i, fx) = axis(x * g.inv_h, g.cells_x);
+        let (j, fy) = axis(y * g.inv_h + 1.0, g.cells_y);
+        let th = if (-PI..=PI).contains(&theta) { theta } else { wrap_angle(theta) };
+        let mut w = (th + PI) * g.inv_dtheta;
+        if w >= g.cells_t as f64 {
+            w -= g.cells_t as f64;
+        }
+        let w = w.max(0.0);
+        let k = (w as usize).min(g.cells_t - 1);
+        let k1 = if k + 1 == g.cells_t { 0 } else { k + 1 };
+        let base = j * g.stride_y + i;
+        (k * g.stride_t + base, k1 * g.stride_t + base, fx, fy, w - k as f64)
+    }
+
+    /// The four `(i, j)` corner times of a heading slice starting at record `b`.
+    #[inline]
+    fn corners(&self, b: usize) -> [f64; 4] {
+        let sy = self.geo.stride_y;
+        let t = &self.times[b..b + sy + 2];
+        [t[0] as f64, t[1] as f64, t[sy] as f64, t[sy + 1] as f64]
+    }
+
+    /// Trilinear interpolation of a canonical goal (any finite heading).
+    #[inline]
+    fn trilinear(&self, x: f64, y: f64, theta: f64) -> f64 {
+        let (b0, b1, fx, fy, ft) = self.cell(x, y, theta);
+        let bilinear = |t: [f64; 4]| {
+            let a = t[0] + (t[1] - t[0]) * fx;
+            let c = t[2] + (t[3] - t[2]) * fx;
+            a + (c - a) * fy
+        };
+        let (a, b) = (bilinear(self.corners(b0)), bilinear(self.corners(b1)));
+        a + (b - a) * ft
     }
 
     /// Interpolated cost-to-go of a relative goal (no validation; NaN in gives NaN out).
     #[inline]
     pub fn cost_relative(&self, g: &Pose) -> f64 {
-        if self.covers(g) {
-            let (_, c) = Sym::canonicalize(g);
-            if let Some(t) = self.interpolate(&c) {
-                return t;
+        if g.x * g.x + g.y * g.y <= self.geo.extent2 {
+            let (x, y, th) = fold(g.x, g.y, g.theta);
+            if th.is_finite() {
+                return self.trilinear(x, y, th);
             }
+            return f64::NAN;
         }
         solve::solve_relative(g).map_or(f64::NAN, |t| t.time())
     }
@@ -158,21 +254,25 @@ impl Table {
 
     /// [`Table::lower_bound`] for a relative goal.
     pub fn lower_bound_relative(&self, g: &Pose) -> f64 {
-        let g = g.wrapped();
-        let global = g.theta.abs().max(0.75 * g.x.hypot(g.y));
-        if !self.covers(&g) {
+        let th = wrap_angle(g.theta);
+        let r2 = g.x * g.x + g.y * g.y;
+        let global = th.abs().max(0.75 * r2.sqrt());
+        if !(r2 <= self.geo.extent2) || !th.is_finite() {
             return global;
         }
-        let (_, c) = Sym::canonicalize(&g);
-        let Some((i, j, k, _, _, _)) = self.spec.cell_of(&c) else { return global };
-        let k1 = self.spec.next_k(k);
+        let (x, y, th) = fold(g.x, g.y, th);
+        let (b0, b1, fx, fy, ft) = self.cell(x, y, th);
+        let h = 1.0 / self.geo.inv_h;
+        let dt = 1.0 / self.geo.inv_dtheta;
+        // Offsets from the query to the corners: the query sits at fraction f
+        // of its cell, so the low corner is f·h away and the high one (1 − f)·h.
+        let (dx0, dx1, dy0, dy1) = (fx * h, (1.0 - fx) * h, fy * h, (1.0 - fy) * h);
+        let dp = [(dx0 * dx0 + dy0 * dy0).sqrt(), (dx1 * dx1 + dy0 * dy0).sqrt(), (dx0 * dx0 + dy1 * dy1).sqrt(), (dx1 * dx1 + dy1 * dy1).sqrt()];
         let mut lb = global;
-        for kk in [k, k1] {
-            for (ii, jj) in [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)] {
-                let n = self.spec.node_pose_ijk(ii, jj, kk);
-                let tn = self.time_at(ii, jj, kk) * (1.0 - F32_REL);
-                let d = (n.x - c.x).hypot(n.y - c.y) + wrap_angle(n.theta - c.theta).abs();
-                lb = lb.max(tn - d);
+        for (b, dth) in [(b0, ft * dt), (b1, (1.0 - ft) * dt)] {
+            let t = self.corners(b);
+            for c in 0..4 {
+                lb = lb.max(t[c] * (1.0 - F32_REL) - dp[c] - dth);
             }
         }
         lb
