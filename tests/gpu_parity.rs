@@ -382,7 +382,7 @@ fn cli_gpu_build_and_diff_against_cpu() {
         .unwrap();
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     println!("GPU vs CPU table (972 nodes): {v}");
-    assert_eq!(v["nonfinite_nodes"], 0);
+    assert!(v["max_abs_dt"].is_number(), "a non-finite node: {v}");
     assert!(v["p99_abs_dt"].as_f64().unwrap() < 1e-4, "{v}");
     assert!(v["max_abs_dt"].as_f64().unwrap() < 0.05, "{v}");
     let _ = std::fs::remove_dir_all(&dir);

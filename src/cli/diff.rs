@@ -108,9 +108,8 @@ pub fn run(args: DiffArgs) -> Result<ExitCode> {
             &json!({
                 "nodes": d.nodes,
                 // JSON has no infinity: a node finite in one table and not in
-                // the other makes this null, and `nonfinite_nodes` counts them.
+                // the other makes this null (the text report counts them).
                 "max_abs_dt": d.max_abs_dt,
-                "nonfinite_nodes": d.nonfinite,
                 "p99_abs_dt": d.p99_abs_dt,
                 "label_mismatches": d.label_mismatches,
             }),
@@ -131,6 +130,7 @@ fn write_human(out: &mut impl Write, d: &Diff, a: &Table, args: &DiffArgs) -> io
     writeln!(out, "grid              {}", describe_spec(a.spec()))?;
     writeln!(out, "nodes             {}", d.nodes)?;
     writeln!(out, "max |dT|          {:e}", d.max_abs_dt)?;
+    writeln!(out, "non-finite nodes  {} (finite in one table only)", d.nonfinite)?;
     writeln!(out, "p99 |dT|          {:e}", d.p99_abs_dt)?;
     writeln!(out, "label mismatches  {}", d.label_mismatches)?;
     writeln!(out, "records differing {}", d.record_mismatches)?;
