@@ -286,14 +286,7 @@ impl GpuBuilder {
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Vec<NodeRecord>> {
         spec.validate()?;
-        if range.end > spec.node_count() || range.start > range.end {
-            return Err(Error::OutOfRange(format!(
-                "node range {}..{} is outside the grid's {} nodes",
-                range.start,
-                range.end,
-                spec.node_count()
-            )));
-        }
+        spec.check_range(&range)?;
         if spec.slice_len() > u32::MAX as u64 - crate::kernels::tile::MAX_TILE_NODES {
             return Err(Error::OutOfRange(format!(
                 "grid heading slices of {} nodes are too large for the GPU builder",

@@ -61,15 +61,7 @@ pub fn build_gpu(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Header, Vec<NodeRecord>)> {
     spec.validate()?;
-    let range = match shard {
-        Some((k, n)) => {
-            if n == 0 || k >= n {
-                return Err(Error::OutOfRange(format!("shard {k}/{n}: need 0 ≤ K < N")));
-            }
-            spec.shard(k, n)
-        }
-        None => 0..spec.node_count(),
-    };
+    let range = spec.shard_range(shard)?;
     let first = range.start;
     guarded("GPU build", || {
         let b = GpuBuilder::new(None)?;

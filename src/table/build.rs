@@ -62,14 +62,7 @@ pub fn node_kernel(spec: &GridSpec, index: u64) -> Result<NodeRecord> {
 /// of nodes finished since its last call.
 pub fn build_range(spec: &GridSpec, range: Range<u64>, progress: &(dyn Fn(u64) + Sync)) -> Result<Vec<NodeRecord>> {
     spec.validate()?;
-    if range.end > spec.node_count() || range.start > range.end {
-        return Err(Error::OutOfRange(format!(
-            "node range {}..{} is outside the grid's {} nodes",
-            range.start,
-            range.end,
-            spec.node_count()
-        )));
-    }
+    spec.check_range(&range)?;
     let idx: Vec<u64> = range.collect();
     let done = AtomicU64::new(0);
     let out: Result<Vec<Vec<NodeRecord>>> = idx
@@ -87,15 +80,7 @@ pub fn build_range(spec: &GridSpec, range: Range<u64>, progress: &(dyn Fn(u64) +
 /// Build a whole table (or one shard `k` of `n`) on the CPU: the header and the records.
 pub fn build_cpu(spec: &GridSpec, shard: Option<(u64, u64)>, command: &str, progress: &(dyn Fn(u64) + Sync)) -> Result<(Header, Vec<NodeRecord>)> {
     spec.validate()?;
-    let range = match shard {
-        Some((k, n)) => {
-            if n == 0 || k >= n {
-                return Err(Error::OutOfRange(format!("shard {k}/{n}: need 0 ≤ K < N")));
-            }
-            spec.shard(k, n)
-        }
-        None => 0..spec.node_count(),
-    };
+    let range = spec.shard_range(shard)?;
     let first = range.start;
     let records = build_range(spec, range, progress)?;
     let mut header = Header::new(*spec, Provenance::new("cpu", command));

@@ -236,6 +236,29 @@ impl GridSpec {
         goal.is_finite() && goal.x.hypot(goal.y) <= self.extent
     }
 
+    /// The node range of an optional shard `(k, n)` ([`GridSpec::shard`]), or
+    /// the whole grid for `None`; a bad shard is an error, not a panic.
+    pub fn shard_range(&self, shard: Option<(u64, u64)>) -> Result<Range<u64>> {
+        match shard {
+            Some((k, n)) if n == 0 || k >= n => Err(Error::OutOfRange(format!("shard {k}/{n}: need 0 ≤ K < N"))),
+            Some((k, n)) => Ok(self.shard(k, n)),
+            None => Ok(0..self.node_count()),
+        }
+    }
+
+    /// Check that a node range lies inside the grid.
+    pub fn check_range(&self, range: &Range<u64>) -> Result<()> {
+        if range.end > self.node_count() || range.start > range.end {
+            return Err(Error::OutOfRange(format!(
+                "node range {}..{} is outside the grid's {} nodes",
+                range.start,
+                range.end,
+                self.node_count()
+            )));
+        }
+        Ok(())
+    }
+
     /// Shard `k` of `n`: the `k`-th of `n` contiguous, nearly equal ranges of
     /// node indices (sizes differ by at most one) that together cover
     /// `0..node_count()` in order, for distributed builds.
