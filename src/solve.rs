@@ -126,6 +126,9 @@ pub(crate) fn inverse_sym(s: Sym) -> Sym {
     }
 }
 
+/// A negative-dwell walk is refined unless its arcs alone, less its missing
+/// dwell and this margin, are already slower than the best time.
+const WORD_SLACK: f64 = 0.2;
 /// Goals nearer than this also try the two-switch words.
 const SHORT_GOAL: f64 = 3.0;
 /// Seeds tried per goal direction, at most.
@@ -167,21 +170,34 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         // Walks a hair short of feasible (small negative dwell): their shuffle
         // or roll neighbour, refined in duration space when it has three segments.
         for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -0.5) {
-            if r.time >= best_time(&best) {
+            // The neighbour can be faster than the walk's arcs (the missing
+            // dwell is negative), so prune only with that slack.
+            if r.time + r.dwell - WORD_SLACK >= best_time(&best) {
                 continue;
             }
             let mut walk = r.clone();
             walk.dwell = 0.0;
             let segs = walk.trajectory().segments;
-            if let Some(t) = words::refine_word(&segs, c) {
-                consider(&mut best, t, None, false);
-            } else if segs.len() > 3 {
-                // The neighbour may have lost a vanishing end segment.
-                for range in [0..segs.len() - 1, 1..segs.len()] {
-                    if let Some(t) = words::refine_word(&segs[range], c) {
-                        consider(&mut best, t, None, false);
-                    }
+            // Newton from the word and from its reversal (towards c⁻¹) can land
+            // on different neighbours; trying both keeps T(q) = T(q⁻¹).
+            let c_inv = c.inverse().wrapped();
+            let mut try_word = |w: &[crate::model::Segment]| {
+                let mut found = false;
+                if let Some(t) = words::refine_word(w, c) {
+                    consider(&mut best, t, None, false);
+                    found = true;
                 }
+                if let Some(t) = words::refine_word(&reverse_segments(w), &c_inv) {
+                    consider(&mut best, reverse(&t), None, true);
+                    found = true;
+                }
+                found
+            };
+            if !try_word(&segs) && segs.len() > 3 {
+                // The neighbour may have lost a vanishing end segment.
+                let n = segs.len();
+                try_word(&segs[..n - 1]);
+                try_word(&segs[1..]);
             }
         }
         // Its time reversal (a very short last segment is a very short first one backwards).
@@ -196,12 +212,18 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
             rev.push((th, y, r.time));
         }
         run_seeds(&cr, &mut rev, &mut best, true, |t| reverse(&unfold(&t, sym_r)));
-        // Short goals: two-switch words solved in their durations.
+        // Short goals: two-switch words solved in their durations, for the
+        // goal and for its reversal (Newton's starts land on different
+        // solutions of the two; trying both keeps T(q) = T(q⁻¹)).
         if c.position().length() < SHORT_GOAL {
             let mut sols = Vec::new();
             words::solve_short(c, best_time(&best), &mut sols);
-            for t in sols {
+            for t in sols.drain(..) {
                 consider(&mut best, t, None, false);
+            }
+            words::solve_short(&cr, best_time(&best), &mut sols);
+            for t in sols {
+                consider(&mut best, reverse(&unfold(&t, sym_r)), None, true);
             }
         }
     }
