@@ -226,3 +226,35 @@ fn writes_files() {
     assert!(write_path_svg(&bad, &hand_trajectory(), &PathPlotOptions::default()).is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The synthesis map of the real default table at heading 3.0 shows the
+/// families that the table says are optimal there, each in its colour.
+#[test]
+fn map_of_the_default_table_shows_each_family_present() {
+    use omnisynth::plot::{family_colour, render_map, MapOptions};
+    use omnisynth::table::Table;
+    let table = Table::embedded();
+    let theta = 3.0;
+    let opts = MapOptions { extent: 12.0, size: 160, theta, ..MapOptions::default() };
+    let eval = |x: f64, y: f64| {
+        let g = omnisynth::Pose::new(x, y, theta);
+        table.covers(&g).then(|| (table.cost_relative(&g), table.family_at(&g).unwrap()))
+    };
+    let img = render_map(&opts, eval);
+    // which families do the plotted pixels' goals have, by the table itself?
+    let mut expected = std::collections::HashSet::new();
+    for j in 0..opts.size {
+        for i in 0..opts.size {
+            let (x, y) = opts.pixel_centre(i, j);
+            let g = omnisynth::Pose::new(x, y, theta);
+            if table.covers(&g) {
+                expected.insert(table.family_at(&g).unwrap());
+            }
+        }
+    }
+    assert!(expected.contains(&Family::Roll) && expected.contains(&Family::Tangent), "{expected:?}");
+    for f in expected {
+        let n = img.count_colour(img.plot, family_colour(f));
+        assert!(n > 0, "{f} is optimal somewhere on the map but has no {f} pixels");
+    }
+}
