@@ -17,9 +17,9 @@ use std::f64::consts::{FRAC_PI_3, PI, TAU};
 use std::sync::OnceLock;
 
 /// Duration of each `C` of an outer arc: `3(π/3 − asin(1/√3))`.
-pub const OUTER_ARC_TC: f64 = 1.295_153_527_600_000_0;
+pub const OUTER_ARC_TC: f64 = 1.295_153_527_6;
 /// Duration of the spin inside an outer arc: `2 asin(1/√3) − π/3`.
-pub const OUTER_ARC_TP: f64 = 0.183_761_866_100_000_0;
+pub const OUTER_ARC_TP: f64 = 0.183_761_866_1;
 /// Translation speed on the singular control: `2/√3`.
 pub const DWELL_SPEED: f64 = 1.154_700_538_379_251_5;
 
