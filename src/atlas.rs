@@ -59,11 +59,7 @@ pub fn bin_key(c: &Pose) -> u64 {
 
 /// The six face neighbours' keys of a canonical goal's bin (same level).
 pub fn neighbour_keys(c: &Pose) -> [u64; 6] {
-    let r = c.x.hypot(c.y).max(c.theta.abs());
-    let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i64 + 1).clamp(1, 30) };
-    let s = BIN / (1u64 << level) as f64;
     let k = bin_key(c);
-    let _ = s;
     let mut out = [0u64; 6];
     for (n, (shift, d)) in [(32u32, 1i64), (32, -1), (16, 1), (16, -1), (0, 1), (0, -1)].iter().enumerate() {
         let field = ((k >> shift) & 0xFFFF) as i64 + d;

@@ -11,7 +11,7 @@
 //! the switching function keeps its direction through its zero.
 
 use crate::model::{Controls, Pose, Twist, WHEEL_ANGLES, WHEEL_COS, WHEEL_SIN};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 /// The switching functions `φ_i = y − 2 sin(θ + a_i)` at a line-frame `(y, θ)`.
 pub fn switching_functions(y: f64, theta: f64) -> [f64; 3] {
@@ -61,54 +61,6 @@ pub fn extremal_controls(y: f64, theta: f64) -> Controls {
 
 /// A pose in the switching-line frame: `(X, y, θ)`.
 pub type LinePose = Pose;
-
-/// Time until wheel `i`'s switching function next crosses zero under the
-/// constant control `v` from line pose `p`, or `f64::INFINITY`.
-pub fn next_switch(p: &LinePose, v: &Controls, tw: &Twist, i: usize) -> f64 {
-    // Switching point in body and line coordinates.
-    let (sa, ca) = WHEEL_ANGLES[i].sin_cos();
-    let (bx, by) = (-2.0 * ca, -2.0 * sa);
-    let (st, ct) = p.theta.sin_cos();
-    let sx = p.x + ct * bx - st * by;
-    let sy = p.y + st * bx + ct * by;
-    // The crossing we look for goes from sign(−v_i) to sign(v_i).
-    let want = v[i];
-    if tw.omega.abs() < 1e-12 {
-        let rate = st * tw.ux + ct * tw.uy;
-        if rate * want <= 0.0 {
-            return f64::INFINITY;
-        }
-        let dt = -sy / rate;
-        return if dt >= 0.0 { dt } else { 0.0 };
-    }
-    // Instantaneous centre.
-    let icx = -tw.uy / tw.omega;
-    let icy = tw.ux / tw.omega;
-    let cx = p.x + ct * icx - st * icy;
-    let cy = p.y + st * icx + ct * icy;
-    let dx = sx - cx;
-    let dy = sy - cy;
-    let rho = dx.hypot(dy);
-    if rho < 1e-14 || cy.abs() >= rho {
-        return f64::INFINITY;
-    }
-    let alpha = dy.atan2(dx);
-    let s = (-cy / rho).asin();
-    let period = TAU / tw.omega.abs();
-    let mut best = f64::INFINITY;
-    for psi in [s, PI - s] {
-        // derivative sign of φ at that root: ρ ω cos ψ
-        if (tw.omega * psi.cos()) * want <= 0.0 {
-            continue;
-        }
-        let mut dt = ((psi - alpha) / tw.omega).rem_euclid(period);
-        if dt > period - 1e-13 {
-            dt = 0.0;
-        }
-        best = best.min(dt);
-    }
-    best
-}
 
 /// A constant-control piece of an extremal.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -86,8 +86,8 @@ impl Robot {
     /// Errors: those of [`crate::solve()`] (non-finite coordinates, goals the
     /// solver does not support).
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
-        crate::solve::check_pose(start, "start")?;
-        crate::solve::check_pose(goal, "goal")?;
+        crate::solve::check_pose(start)?;
+        crate::solve::check_pose(goal)?;
         let ms = self.to_model(start);
         let mg = self.to_model(goal);
         if !ms.is_finite() || !mg.is_finite() {

@@ -24,8 +24,7 @@ use crate::trajectory::{Family, SwitchingLine, Trajectory};
 pub const GENERIC_RADIUS: f64 = 12.0;
 
 /// Reject NaN and ±∞ coordinates with an error naming the coordinate.
-pub fn check_pose(p: &Pose, what: &'static str) -> Result<()> {
-    let _ = what;
+pub fn check_pose(p: &Pose) -> Result<()> {
     for (name, value) in [("x", p.x), ("y", p.y), ("theta", p.theta)] {
         if !value.is_finite() {
             return Err(Error::NonFinite { name, value });
@@ -59,8 +58,8 @@ pub struct Solved {
 /// [`Error::NonFinite`], goals farther than [`MAX_DISTANCE`] give
 /// [`Error::OutOfRange`].
 pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
-    check_pose(start, "start")?;
-    check_pose(goal, "goal")?;
+    check_pose(start)?;
+    check_pose(goal)?;
     let g = start.relative(goal);
     let mut t = solve_relative(&g)?;
     t.start = Pose::new(start.x, start.y, start.theta);
@@ -74,7 +73,7 @@ pub fn solve_relative(g: &Pose) -> Result<Trajectory> {
 
 /// [`solve_relative`] with the details of how the optimum was found.
 pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
-    check_pose(g, "goal")?;
+    check_pose(g)?;
     let g = g.wrapped();
     let dist = g.x.hypot(g.y);
     if dist > MAX_DISTANCE {

@@ -111,7 +111,7 @@ pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
             if total >= bound {
                 continue;
             }
-            if let Some(traj) = certified(ctrl, *flips, t) {
+            if let Some(traj) = certify(ctrl, flips, &t) {
                 out.push(traj);
             }
         }
@@ -279,11 +279,6 @@ fn law_holds_all(ctrl: &[Controls], t: &[f64], (theta0, y0): (f64, f64)) -> bool
         p = p.compose(&tw.exp(d));
     }
     true
-}
-
-/// The trajectory of a solved three-segment word, if its switching line certifies it.
-fn certified(ctrl: &[Controls; 3], flips: [usize; 2], t: [f64; 3]) -> Option<Trajectory> {
-    certify(ctrl, &flips, &t)
 }
 
 /// Newton starts, as fractions of the goal's size.

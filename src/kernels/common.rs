@@ -170,7 +170,7 @@ pub fn extremal_controls(y: f32, st: f32, ct: f32) -> [f32; 3] {
     v
 }
 
-/// [`crate::extremal::next_switch`] in f32: time until wheel `i`'s switching
+/// The switch-time root of [`crate::extremal::integrate`] in f32: time until wheel `i`'s switching
 /// function next crosses zero in the direction that flips `v_i`, from line
 /// offset `y` and heading `θ` (as `sin θ`, `cos θ`); [`BIG`] when never.
 pub fn next_switch(y: f32, st: f32, ct: f32, v: [f32; 3], tw: [f32; 3], i: usize) -> f32 {

@@ -234,8 +234,8 @@ impl Table {
 
     /// Cost-to-go from `start` to `goal`: interpolated inside the extent, exact outside.
     pub fn cost(&self, start: &Pose, goal: &Pose) -> Result<f64> {
-        check_pose(start, "start")?;
-        check_pose(goal, "goal")?;
+        check_pose(start)?;
+        check_pose(goal)?;
         let g = start.relative(goal);
         if !self.covers(&g) {
             return Ok(solve::solve_relative(&g)?.time());
@@ -247,8 +247,8 @@ impl Table {
     /// A*; see the module documentation for the argument). Outside the extent
     /// it is the global bound `max(|θ|, (3/4)|p|)`.
     pub fn lower_bound(&self, start: &Pose, goal: &Pose) -> Result<f64> {
-        check_pose(start, "start")?;
-        check_pose(goal, "goal")?;
+        check_pose(start)?;
+        check_pose(goal)?;
         Ok(self.lower_bound_relative(&start.relative(goal)))
     }
 
@@ -282,8 +282,8 @@ impl Table {
     /// parameters stored at the surrounding nodes; falls back to the full
     /// solver when no seed converges or outside the extent.
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
-        check_pose(start, "start")?;
-        check_pose(goal, "goal")?;
+        check_pose(start)?;
+        check_pose(goal)?;
         let g = start.relative(goal);
         let mut t = match self.solve_seeded(&g) {
             Some(t) => t,
