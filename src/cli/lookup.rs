@@ -1,11 +1,11 @@
 //! `omnisynth lookup`: the cost-to-go (and an admissible lower bound) from a synthesis table.
 
 use super::json::{self, Units};
-use super::solve::{check_finite, num};
+use super::solve::{check_finite, num, start_of, units_of};
 use super::tables::TableRef;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use omnisynth::{robot::Robot, table::Table, Pose};
+use omnisynth::{table::Table, Pose};
 use serde_json::{json, Value};
 use std::ffi::OsString;
 use std::io::{self, Write};
@@ -170,22 +170,8 @@ fn answer_json(a: &Answer, start: &Pose, goal: &Pose, units: Units, table: &str,
 
 /// Run `omnisynth lookup`.
 pub fn run(args: LookupArgs) -> Result<ExitCode> {
-    let units = match (args.wheel_distance, args.rim_speed) {
-        (Some(l), Some(v)) => Units::Si(Robot::new(l, v)?),
-        (None, None) => Units::Model,
-        _ => bail!("--wheel-distance and --rim-speed must be given together"),
-    };
-    let start = match &args.from {
-        None => Pose::IDENTITY,
-        Some(v) => {
-            let &[x, y, theta] = v.as_slice() else {
-                bail!("--from takes three numbers: X0 Y0 THETA0");
-            };
-            let p = Pose::new(x, y, theta);
-            check_finite("start", &p)?;
-            p
-        }
-    };
+    let units = units_of(args.wheel_distance, args.rim_speed)?;
+    let start = start_of(&args.from)?;
     // Check the single goal before loading a table, so that bad input fails fast.
     let goal = match (&args.batch, args.x, args.y, args.theta) {
         (Some(_), ..) => None,

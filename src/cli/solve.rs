@@ -93,23 +93,8 @@ pub struct SolveArgs {
 
 /// Run `omnisynth solve`.
 pub fn run(args: SolveArgs) -> Result<ExitCode> {
-    let units = match (args.wheel_distance, args.rim_speed) {
-        (Some(l), Some(v)) => Units::Si(Robot::new(l, v)?),
-        (None, None) => Units::Model,
-        // clap's `requires` makes these unreachable; keep a clear message anyway.
-        _ => bail!("--wheel-distance and --rim-speed must be given together"),
-    };
-    let start = match &args.from {
-        None => Pose::IDENTITY,
-        Some(v) => {
-            let &[x, y, theta] = v.as_slice() else {
-                bail!("--from takes three numbers: X0 Y0 THETA0");
-            };
-            let p = Pose::new(x, y, theta);
-            check_finite("start", &p)?;
-            p
-        }
-    };
+    let units = units_of(args.wheel_distance, args.rim_speed)?;
+    let start = start_of(&args.from)?;
     if let Some(path) = &args.batch {
         return super::batch::run(path, start, units);
     }
@@ -131,6 +116,27 @@ pub fn run(args: SolveArgs) -> Result<ExitCode> {
         Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
         Err(e) => Err(anyhow!(e).context("writing to stdout")),
     }
+}
+
+/// The units of `--wheel-distance L --rim-speed V` (model units without them).
+pub fn units_of(wheel_distance: Option<f64>, rim_speed: Option<f64>) -> Result<Units> {
+    match (wheel_distance, rim_speed) {
+        (Some(l), Some(v)) => Ok(Units::Si(Robot::new(l, v)?)),
+        (None, None) => Ok(Units::Model),
+        // clap's `requires` makes this unreachable; keep a clear message anyway.
+        _ => bail!("--wheel-distance and --rim-speed must be given together"),
+    }
+}
+
+/// The start pose of `--from X0 Y0 THETA0` (the origin, heading 0, without it).
+pub fn start_of(from: &Option<Vec<f64>>) -> Result<Pose> {
+    let Some(v) = from else { return Ok(Pose::IDENTITY) };
+    let &[x, y, theta] = v.as_slice() else {
+        bail!("--from takes three numbers: X0 Y0 THETA0");
+    };
+    let p = Pose::new(x, y, theta);
+    check_finite("start", &p)?;
+    Ok(p)
 }
 
 /// Reject NaN and infinite coordinates with a message naming them.
