@@ -49,7 +49,9 @@ fn bench(c: &mut Criterion) {
     let mut out = vec![0.0; big.len()];
     g.throughput(Throughput::Elements(big.len() as u64));
     g.sample_size(10);
-    g.bench_function("cost_slice_all_cores_1M", |b| b.iter(|| table.cost_slice(black_box(&big), &mut out)));
+    g.bench_function("cost_slice_all_cores_1M", |b| {
+        b.iter(|| table.cost_slice(black_box(&big), &mut out))
+    });
     g.finish();
 
     let mut g = c.benchmark_group("table_solve");
@@ -67,7 +69,9 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     let spec = GridSpec::new(12.0, 24, 12).unwrap();
     g.throughput(Throughput::Elements(spec.node_count()));
-    g.bench_function("cpu_build_12_24_12_all_cores", |b| b.iter(|| build_range(&spec, 0..spec.node_count(), &|_| {}).unwrap()));
+    g.bench_function("cpu_build_12_24_12_all_cores", |b| {
+        b.iter(|| build_range(&spec, 0..spec.node_count(), &|_| {}).unwrap())
+    });
     g.finish();
 }
 

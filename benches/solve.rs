@@ -45,7 +45,10 @@ fn bench(c: &mut Criterion) {
             })
             .collect();
         us.sort_by(|a, b| a.total_cmp(b));
-        println!("solve {name}: median {:.1} µs, p90 {:.1} µs, max {:.1} µs per goal", us[500], us[900], us[999]);
+        println!(
+            "solve {name}: median {:.1} µs, p90 {:.1} µs, max {:.1} µs per goal",
+            us[500], us[900], us[999]
+        );
     }
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);

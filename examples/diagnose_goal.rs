@@ -31,13 +31,23 @@ fn words_report(c: &Pose) {
     let mut v = Vec::new();
     omnisynth::words::solve_short(c, f64::INFINITY, &mut v);
     v.sort_by(|a, b| a.time().total_cmp(&b.time()));
-    println!("words for {c:?}: {:?}", v.iter().take(3).map(|t| (t.time(), t.structure())).collect::<Vec<_>>());
-    let (best, roots) = omnisynth::tangent::best_tangent(c, omnisynth::tangent::WalkSearch::default());
+    println!(
+        "words for {c:?}: {:?}",
+        v.iter().take(3).map(|t| (t.time(), t.structure())).collect::<Vec<_>>()
+    );
+    let (best, roots) =
+        omnisynth::tangent::best_tangent(c, omnisynth::tangent::WalkSearch::default());
     println!("tangent best {:?}", best.map(|b| b.time));
     for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -0.5) {
         let mut w = r.clone();
         w.dwell = 0.0;
         let segs = w.trajectory().segments;
-        println!("  root D={:.4} T={:.4} {} -> {:?}", r.dwell, r.time, w.trajectory().structure(), omnisynth::words::refine_word(&segs, c).map(|t| t.time()));
+        println!(
+            "  root D={:.4} T={:.4} {} -> {:?}",
+            r.dwell,
+            r.time,
+            w.trajectory().structure(),
+            omnisynth::words::refine_word(&segs, c).map(|t| t.time())
+        );
     }
 }

@@ -253,7 +253,15 @@ struct Tree {
 
 impl Tree {
     fn new(root: Pose) -> Tree {
-        Tree { nodes: vec![Node { pose: root, parent: None, edge: 0.0, cost: 0.0, children: Vec::new() }] }
+        Tree {
+            nodes: vec![Node {
+                pose: root,
+                parent: None,
+                edge: 0.0,
+                cost: 0.0,
+                children: Vec::new(),
+            }],
+        }
     }
 
     fn add(&mut self, pose: Pose, parent: usize, edge: f64) -> usize {
@@ -316,7 +324,9 @@ impl Tree {
     /// slowly, with the exact solver).
     fn nearest(&self, metric: &dyn Metric, q: &Pose) -> (usize, f64) {
         let prefilter = |i: usize| metric.prefilter(&self.nodes[i].pose, q);
-        let seed = (0..self.nodes.len()).min_by(|&a, &b| prefilter(a).total_cmp(&prefilter(b))).unwrap_or(0);
+        let seed = (0..self.nodes.len())
+            .min_by(|&a, &b| prefilter(a).total_cmp(&prefilter(b)))
+            .unwrap_or(0);
         let mut best = (seed, metric.eval(&self.nodes[seed].pose, q));
         for i in 0..self.nodes.len() {
             if i == seed || prefilter(i) > best.1 {
@@ -382,7 +392,11 @@ impl Steer<'_> {
 
 /// The pose a fraction `s` of the way from `a` to `b` (heading the short way round).
 fn interpolate(a: &Pose, b: &Pose, s: f64) -> Pose {
-    Pose::new(a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), wrap_angle(a.theta + s * wrap_angle(b.theta - a.theta)))
+    Pose::new(
+        a.x + s * (b.x - a.x),
+        a.y + s * (b.y - a.y),
+        wrap_angle(a.theta + s * wrap_angle(b.theta - a.theta)),
+    )
 }
 
 /// Move from `from` towards `to` until the metric reaches `STEER` (bisection).
@@ -408,7 +422,11 @@ fn sample_free(rng: &mut SplitMix64, world: &World, goal: &Pose) -> Pose {
         return *goal;
     }
     loop {
-        let p = Pose::new(rng.range(0.0, world.width), rng.range(0.0, world.height), rng.range(-PI, PI));
+        let p = Pose::new(
+            rng.range(0.0, world.width),
+            rng.range(0.0, world.height),
+            rng.range(-PI, PI),
+        );
         if world.pose_free(&p) {
             return p;
         }
@@ -435,7 +453,8 @@ fn choose_parent(
     near: &[(usize, f64)],
     tried: &mut Tried,
 ) -> Option<(usize, f64)> {
-    let mut ranked: Vec<(usize, f64)> = near.iter().map(|&(i, d)| (i, tree.nodes[i].cost + d)).collect();
+    let mut ranked: Vec<(usize, f64)> =
+        near.iter().map(|&(i, d)| (i, tree.nodes[i].cost + d)).collect();
     ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut best: Option<(usize, f64, f64)> = None; // (parent, edge, total)
     for (i, estimate) in ranked {
@@ -455,7 +474,13 @@ fn choose_parent(
 }
 
 /// Re-hang near nodes under `new` where that is faster (filtered by the metric).
-fn rewire_near(tree: &mut Tree, steer: &mut Steer, new: usize, near: &[(usize, f64)], tried: &Tried) {
+fn rewire_near(
+    tree: &mut Tree,
+    steer: &mut Steer,
+    new: usize,
+    near: &[(usize, f64)],
+    tried: &Tried,
+) {
     for &(x, d) in near {
         if Some(x) == tree.nodes[new].parent || tree.nodes[new].cost + d >= tree.nodes[x].cost {
             continue;
@@ -473,7 +498,13 @@ fn rewire_near(tree: &mut Tree, steer: &mut Steer, new: usize, near: &[(usize, f
 }
 
 /// Run RRT* with the given metric.
-fn plan(world: &World, start: &Pose, goal: &Pose, metric: &dyn Metric, seed: u64) -> Result<Outcome> {
+fn plan(
+    world: &World,
+    start: &Pose,
+    goal: &Pose,
+    metric: &dyn Metric,
+    seed: u64,
+) -> Result<Outcome> {
     let clock = Instant::now();
     let mut rng = SplitMix64(seed);
     let mut tree = Tree::new(*start);
@@ -495,7 +526,9 @@ fn plan(world: &World, start: &Pose, goal: &Pose, metric: &dyn Metric, seed: u64
             near.push((nearest, metric.eval(&tree.nodes[nearest].pose, &q)));
         }
         let mut tried = Tried::new();
-        let Some((parent, edge)) = choose_parent(&tree, &mut steer, &q, &near, &mut tried) else { continue };
+        let Some((parent, edge)) = choose_parent(&tree, &mut steer, &q, &near, &mut tried) else {
+            continue;
+        };
         let new = tree.add(q, parent, edge);
         rewire_near(&mut tree, &mut steer, new, &near, &tried);
 
@@ -533,7 +566,14 @@ fn plan(world: &World, start: &Pose, goal: &Pose, metric: &dyn Metric, seed: u64
 }
 
 /// Link node `n` to the goal when it is within reach and could improve the best path.
-fn try_goal(tree: &Tree, steer: &mut Steer, metric: &dyn Metric, n: usize, goal: &Pose, links: &mut Vec<(usize, f64)>) {
+fn try_goal(
+    tree: &Tree,
+    steer: &mut Steer,
+    metric: &dyn Metric,
+    n: usize,
+    goal: &Pose,
+    links: &mut Vec<(usize, f64)>,
+) {
     let pose = tree.nodes[n].pose;
     if pose.distance(goal) < 1e-12 {
         links.push((n, 0.0));
@@ -616,7 +656,10 @@ fn main() -> Result<()> {
         world.obstacles.len()
     );
     println!("start {}  goal {}", fmt_pose(&start), fmt_pose(&goal));
-    println!("table: extent {}, {} xy cells, {} heading cells", spec.extent, spec.xy_cells, spec.theta_cells);
+    println!(
+        "table: extent {}, {} xy cells, {} heading cells",
+        spec.extent, spec.xy_cells, spec.theta_cells
+    );
     println!(
         "samples {SAMPLES}, seed {seed:#x}, goal bias {GOAL_BIAS}, steer {STEER}, connect radius {CONNECT_RADIUS}, k = ceil({K_RRT} ln n)"
     );
@@ -676,7 +719,10 @@ fn main() -> Result<()> {
         _ => println!("comparison: not both metrics found a path"),
     }
     if let Some((poses, _)) = &a.path {
-        println!("table path waypoints: {}", poses.iter().map(fmt_pose).collect::<Vec<_>>().join(" -> "));
+        println!(
+            "table path waypoints: {}",
+            poses.iter().map(fmt_pose).collect::<Vec<_>>().join(" -> ")
+        );
     }
     Ok(())
 }

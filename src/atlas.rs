@@ -61,7 +61,9 @@ pub fn bin_key(c: &Pose) -> u64 {
 pub fn neighbour_keys(c: &Pose) -> [u64; 6] {
     let k = bin_key(c);
     let mut out = [0u64; 6];
-    for (n, (shift, d)) in [(32u32, 1i64), (32, -1), (16, 1), (16, -1), (0, 1), (0, -1)].iter().enumerate() {
+    for (n, (shift, d)) in
+        [(32u32, 1i64), (32, -1), (16, 1), (16, -1), (0, 1), (0, -1)].iter().enumerate()
+    {
         let field = ((k >> shift) & 0xFFFF) as i64 + d;
         out[n] = (k & !(0xFFFFu64 << shift)) | (((field as u64) & 0xFFFF) << shift);
     }

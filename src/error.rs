@@ -3,19 +3,38 @@
 use thiserror::Error;
 
 /// Everything that can go wrong in omnisynth's library calls.
+///
+/// Variants carry the values a caller may branch on; their `Display` text is a
+/// complete sentence fragment suitable for an `error:` line. New variants may
+/// be added in minor releases.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A pose coordinate was NaN or infinite.
     #[error("pose coordinate `{name}` is not finite ({value})")]
     NonFinite {
-        /// Which coordinate.
+        /// Which coordinate (`x`, `y` or `theta`, possibly prefixed by the pose).
         name: &'static str,
         /// Its value.
         value: f64,
     },
-    /// A value was out of the range the operation supports.
-    #[error("{0}")]
-    OutOfRange(String),
+    /// The goal is farther from the start than the solver supports.
+    #[error("goal distance {distance:.3e} exceeds the solver's limit of {limit:.0e} model units")]
+    TooFar {
+        /// Distance from start to goal (model units).
+        distance: f64,
+        /// The limit, [`MAX_DISTANCE`](crate::solve::MAX_DISTANCE).
+        limit: f64,
+    },
+    /// A parameter (grid size, shard, robot dimension, backend name, …) was
+    /// outside the range the operation supports.
+    #[error("{message}")]
+    InvalidArgument {
+        /// The parameter, e.g. `"extent"`, `"xy_cells"`, `"shard"`, `"wheel_distance"`.
+        name: &'static str,
+        /// What is wrong with it, as a full message.
+        message: String,
+    },
     /// No candidate family reached the goal (a solver bug: please report the goal).
     #[error("no trajectory found to goal ({x}, {y}, {theta}); please report this goal")]
     NoSolution {
@@ -26,9 +45,42 @@ pub enum Error {
         /// Goal heading.
         theta: f64,
     },
-    /// A table file is malformed.
-    #[error("table file: {0}")]
-    Table(String),
+    /// A table file (or table bytes) is malformed: bad magic, checksum,
+    /// truncation, invalid header or records.
+    #[error("{}table file: {message}", path_prefix(path))]
+    InvalidTable {
+        /// The file, when the table came from one.
+        path: Option<String>,
+        /// The first problem found.
+        message: String,
+    },
+    /// A table file of a format version this build does not read.
+    #[error(
+        "{}table file: format version {found} not supported (this build reads {supported})",
+        path_prefix(path)
+    )]
+    UnsupportedVersion {
+        /// The file, when the table came from one.
+        path: Option<String>,
+        /// The version in the file.
+        found: u32,
+        /// The version this build reads and writes.
+        supported: u32,
+    },
+    /// The table is one shard of a larger grid; lookups need the whole grid
+    /// (merge the shards first, see [`table::format`](crate::table::format)).
+    #[error(
+        "table is a shard (nodes {first_node}..{} of {total}); merge all shards into one table before lookups",
+        first_node + node_count
+    )]
+    IsShard {
+        /// First node the shard holds.
+        first_node: u64,
+        /// How many nodes it holds.
+        node_count: u64,
+        /// Nodes in the whole grid.
+        total: u64,
+    },
     /// An I/O error, with the path involved.
     #[error("{path}: {source}")]
     Io {
@@ -38,10 +90,51 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
-    /// The GPU backend could not run.
-    #[error("gpu: {0}")]
-    Gpu(String),
+}
+
+fn path_prefix(path: &Option<String>) -> String {
+    path.as_ref().map(|p| format!("{p}: ")).unwrap_or_default()
+}
+
+impl Error {
+    /// An [`Error::InvalidArgument`] for parameter `name`.
+    pub(crate) fn invalid(name: &'static str, message: impl Into<String>) -> Error {
+        Error::InvalidArgument { name, message: message.into() }
+    }
+
+    /// An [`Error::InvalidTable`] without a path (the reader adds it).
+    pub(crate) fn table(message: impl Into<String>) -> Error {
+        Error::InvalidTable { path: None, message: message.into() }
+    }
+
+    /// The same error with the table's file path attached (table errors only).
+    pub(crate) fn with_path(self, p: &std::path::Path) -> Error {
+        let p = Some(p.display().to_string());
+        match self {
+            Error::InvalidTable { path: None, message } => Error::InvalidTable { path: p, message },
+            Error::UnsupportedVersion { path: None, found, supported } => {
+                Error::UnsupportedVersion { path: p, found, supported }
+            }
+            other => other,
+        }
+    }
 }
 
 /// Result alias.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_errors_name_their_file() {
+        let e = Error::table("bad magic").with_path(std::path::Path::new("/x/t.omt"));
+        assert_eq!(e.to_string(), "/x/t.omt: table file: bad magic");
+        let e = Error::UnsupportedVersion { path: None, found: 2, supported: 1 };
+        assert_eq!(
+            e.to_string(),
+            "table file: format version 2 not supported (this build reads 1)"
+        );
+    }
+}

@@ -161,7 +161,12 @@ fn vertex(v: &Controls) -> &'static Vertex {
 /// line-frame pose and the number of pieces; stops early (short of
 /// `t_total`) after [`MAX_PIECES`] pieces.
 #[inline]
-fn run(theta0: f64, y0: f64, t_total: f64, mut piece: impl FnMut(&Controls, f64)) -> (LinePose, usize, f64) {
+fn run(
+    theta0: f64,
+    y0: f64,
+    t_total: f64,
+    mut piece: impl FnMut(&Controls, f64),
+) -> (LinePose, usize, f64) {
     let (mut st, mut ct) = theta0.sin_cos();
     let (mut x, mut y, mut th) = (0.0, y0, theta0);
     let mut v = extremal_controls(y0, theta0);

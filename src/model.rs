@@ -137,7 +137,11 @@ impl Twist {
             let (s, c) = a.sin_cos();
             (s / self.omega, (1.0 - c) / self.omega)
         };
-        Pose { x: s_over * self.ux - c_over * self.uy, y: c_over * self.ux + s_over * self.uy, theta: a }
+        Pose {
+            x: s_over * self.ux - c_over * self.uy,
+            y: c_over * self.ux + s_over * self.uy,
+            theta: a,
+        }
     }
 }
 

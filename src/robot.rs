@@ -42,14 +42,18 @@ impl Robot {
     /// bound `rim_speed` (m/s).
     ///
     /// Both must be finite and strictly positive; otherwise
-    /// [`Error::OutOfRange`] names the offending parameter.
+    /// [`Error::InvalidArgument`] names the offending parameter.
     pub fn new(wheel_distance: f64, rim_speed: f64) -> Result<Robot> {
-        check_positive("wheel distance (centre to wheel, metres)", wheel_distance)?;
-        check_positive("rim speed (wheel speed bound, metres per second)", rim_speed)?;
+        check_positive(
+            "wheel_distance",
+            "wheel distance (centre to wheel, metres)",
+            wheel_distance,
+        )?;
+        check_positive("rim_speed", "rim speed (wheel speed bound, metres per second)", rim_speed)?;
         let r = Robot { wheel_distance, rim_speed };
         let s = r.time_scale();
         if !(s.is_finite() && s > 0.0) {
-            return Err(Error::OutOfRange(format!(
+            return Err(Error::invalid("time_scale", format!(
                 "time scale wheel distance / rim speed = {wheel_distance} / {rim_speed} is not a positive finite number"
             )));
         }
@@ -91,7 +95,7 @@ impl Robot {
         let ms = self.to_model(start);
         let mg = self.to_model(goal);
         if !ms.is_finite() || !mg.is_finite() {
-            return Err(Error::OutOfRange(format!(
+            return Err(Error::invalid("pose", format!(
                 "pose out of range for a robot with wheel distance {} m: start ({}, {}), goal ({}, {})",
                 self.wheel_distance, start.x, start.y, goal.x, goal.y
             )));
@@ -106,9 +110,15 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.from_model(&t.start),
-            segments: t.segments.iter().map(|seg| Segment::new(seg.controls, seg.duration * s)).collect(),
+            segments: t
+                .segments
+                .iter()
+                .map(|seg| Segment::new(seg.controls, seg.duration * s))
+                .collect(),
             family: t.family,
-            line: t.line.map(|l| SwitchingLine { theta0: l.theta0, y0: l.y0 * self.wheel_distance }),
+            line: t
+                .line
+                .map(|l| SwitchingLine { theta0: l.theta0, y0: l.y0 * self.wheel_distance }),
         }
     }
 
@@ -117,9 +127,15 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.to_model(&t.start),
-            segments: t.segments.iter().map(|seg| Segment::new(seg.controls, seg.duration / s)).collect(),
+            segments: t
+                .segments
+                .iter()
+                .map(|seg| Segment::new(seg.controls, seg.duration / s))
+                .collect(),
             family: t.family,
-            line: t.line.map(|l| SwitchingLine { theta0: l.theta0, y0: l.y0 / self.wheel_distance }),
+            line: t
+                .line
+                .map(|l| SwitchingLine { theta0: l.theta0, y0: l.y0 / self.wheel_distance }),
         }
     }
 
@@ -142,11 +158,11 @@ impl Default for Robot {
     }
 }
 
-fn check_positive(what: &str, v: f64) -> Result<()> {
+fn check_positive(name: &'static str, what: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(Error::OutOfRange(format!("{what} must be a finite number greater than 0, got {v}")))
+        Err(Error::invalid(name, format!("{what} must be a finite number greater than 0, got {v}")))
     }
 }
 
@@ -154,8 +170,12 @@ fn check_positive(what: &str, v: f64) -> Result<()> {
 mod tests {
     use super::*;
 
-    const GOALS: [(f64, f64, f64); 4] =
-        [(0.0, 0.0, 0.3), (0.0, 0.0, -2.5), (3.49, -5.91, 1.14), (1.0, 1.732_050_807_568_877_2, 0.0)];
+    const GOALS: [(f64, f64, f64); 4] = [
+        (0.0, 0.0, 0.3),
+        (0.0, 0.0, -2.5),
+        (3.49, -5.91, 1.14),
+        (1.0, 1.732_050_807_568_877_2, 0.0),
+    ];
 
     #[test]
     fn scaling_law_holds() {
@@ -166,7 +186,10 @@ mod tests {
                 let model = crate::solve(&Pose::IDENTITY, &Pose::new(x, y, th)).unwrap();
                 let phys = r.solve(&Pose::IDENTITY, &Pose::new(x * l, y * l, th)).unwrap();
                 let want = l / v * model.time();
-                assert!((phys.time() - want).abs() <= 1e-9 * want.max(1.0), "L={l} V={v} goal ({x},{y},{th})");
+                assert!(
+                    (phys.time() - want).abs() <= 1e-9 * want.max(1.0),
+                    "L={l} V={v} goal ({x},{y},{th})"
+                );
                 assert_eq!(phys.family, model.family);
                 assert_eq!(phys.segments.len(), model.segments.len());
                 for (a, b) in phys.segments.iter().zip(&model.segments) {
@@ -226,7 +249,7 @@ mod tests {
             (1e-300, 1e300), // time scale underflows to 0
         ] {
             match Robot::new(l, v) {
-                Err(Error::OutOfRange(msg)) => assert!(!msg.is_empty()),
+                Err(Error::InvalidArgument { message, .. }) => assert!(!message.is_empty()),
                 other => panic!("Robot::new({l}, {v}) gave {other:?}"),
             }
         }

@@ -61,7 +61,8 @@ fn norm(r: &[f64; 3]) -> f64 {
 }
 
 pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+        - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
         + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
     if det.abs() < 1e-300 || !det.is_finite() {
         return None;
@@ -72,7 +73,8 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
         for r in 0..3 {
             m[r][c] = b[r];
         }
-        *xc = (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        *xc = (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]))
             / det;
     }
@@ -133,7 +135,11 @@ pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> O
             };
             // Limit the step so a seed stays near its basin.
             let scale = (0.5 / norm(&d)).min(1.0);
-            let zn = [z[0] + d[0] * scale, (z[1] + d[1] * scale).clamp(-2.2, 2.2), (z[2] + d[2] * scale).max(0.0)];
+            let zn = [
+                z[0] + d[0] * scale,
+                (z[1] + d[1] * scale).clamp(-2.2, 2.2),
+                (z[2] + d[2] * scale).max(0.0),
+            ];
             if zn[2] > t_cap {
                 return None;
             }
@@ -156,7 +162,6 @@ pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> O
         }
     }
     if rn < 1e-10 {
-
         Some(Solution { theta0: z[0], y0: z[1], t: z[2] })
     } else {
         None

@@ -10,14 +10,14 @@
 //!
 //! and map the winner back to the caller's frame.
 
+use crate::atlas::Atlas;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose, Segment};
-use crate::symmetry::{reverse_segments, Sym};
-use crate::atlas::Atlas;
 use crate::search;
-use crate::words;
+use crate::symmetry::{reverse_segments, Sym};
 use crate::tangent::{self, WalkSearch};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
+use crate::words;
 
 /// Beyond this distance only tangent trajectories are optimal (MATH.md §4:
 /// rolls were found out to |p| ≈ 10.5; we keep a margin).
@@ -56,7 +56,7 @@ pub struct Solved {
 ///
 /// Any finite heading is accepted and wrapped; NaN or ±∞ coordinates give
 /// [`Error::NonFinite`], goals farther than [`MAX_DISTANCE`] give
-/// [`Error::OutOfRange`].
+/// [`Error::TooFar`].
 pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
     check_pose(start)?;
     check_pose(goal)?;
@@ -77,16 +77,18 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
     let g = g.wrapped();
     let dist = g.x.hypot(g.y);
     if dist > MAX_DISTANCE {
-        return Err(Error::OutOfRange(format!(
-            "goal distance {dist:.3e} exceeds the solver's limit of {MAX_DISTANCE:.0e} model units"
-        )));
+        return Err(Error::TooFar { distance: dist, limit: MAX_DISTANCE });
     }
     if dist <= SPIN_RADIUS {
         return Ok(Solved { trajectory: spin(g.theta), walk: None, reversed: false });
     }
     let (sym, c) = Sym::canonicalize(&g);
     let best = solve_canonical(&c).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
-    Ok(Solved { trajectory: unfold(&best.trajectory, sym), walk: best.walk, reversed: best.reversed })
+    Ok(Solved {
+        trajectory: unfold(&best.trajectory, sym),
+        walk: best.walk,
+        reversed: best.reversed,
+    })
 }
 
 /// The pure rotation by `theta` (wrapped): optimal for goals at the start's position.
@@ -105,24 +107,18 @@ pub fn spin(theta: f64) -> Trajectory {
 
 /// Map a canonical-frame trajectory back through `sym`.
 pub(crate) fn unfold(t: &Trajectory, sym: Sym) -> Trajectory {
-    let segments = t.segments.iter().map(|s| Segment::new(sym.invert_controls(&s.controls), s.duration)).collect();
+    let segments = t
+        .segments
+        .iter()
+        .map(|s| Segment::new(sym.invert_controls(&s.controls), s.duration))
+        .collect();
     // The switching line maps with the inverse element.
     let line = t.line.map(|l| {
-        let inv = inverse_sym(sym);
+        let inv = sym.inverse();
         let (theta0, y0) = inv.apply_line(l.theta0, l.y0);
         SwitchingLine { theta0, y0 }
     });
     Trajectory { start: t.start, segments, family: t.family, line }
-}
-
-/// The inverse element of D3.
-pub(crate) fn inverse_sym(s: Sym) -> Sym {
-    // (refl ∘ rot^k)⁻¹ = rot^{-k} ∘ refl = refl ∘ rot^{k} when reflecting.
-    if s.reflect {
-        s
-    } else {
-        Sym { rot: (3 - s.rot) % 3, reflect: false }
-    }
 }
 
 /// A negative-dwell walk is refined unless its arcs alone, less its missing
@@ -164,7 +160,9 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         let mut direct: Vec<(f64, f64, f64)> = Vec::new();
         atlas.seeds_for(c, &mut seeds);
         direct.extend(seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)));
-        direct.extend(roots.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)));
+        direct.extend(
+            roots.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)),
+        );
         run_seeds(c, &mut direct, &mut best, false, |t| t);
         // Walks a hair short of feasible (small negative dwell): their shuffle
         // or roll neighbour, refined in duration space when it has three segments.
@@ -203,11 +201,13 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         let (sym_r, cr) = Sym::canonicalize(&c.inverse().wrapped());
         seeds.clear();
         atlas.seeds_for(&cr, &mut seeds);
-        let mut rev: Vec<(f64, f64, f64)> = seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
+        let mut rev: Vec<(f64, f64, f64)> =
+            seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
         // The goal's tangent roots, reversed, are the reversal's roots: their
         // end, with the line's direction flipped, seeds the reversed search.
         for r in roots.iter().filter(|r| r.dwell < 0.0) {
-            let (th, y) = sym_r.apply_line(wrap_angle(r.end_line.theta0 + std::f64::consts::PI), -r.end_line.y0);
+            let (th, y) = sym_r
+                .apply_line(wrap_angle(r.end_line.theta0 + std::f64::consts::PI), -r.end_line.y0);
             rev.push((th, y, r.time));
         }
         run_seeds(&cr, &mut rev, &mut best, true, |t| reverse(&unfold(&t, sym_r)));
@@ -268,7 +268,9 @@ fn run_seeds(
             break;
         }
         let near = |&(a, b, c): &(f64, f64, f64)| {
-            wrap_angle(a - th).abs() < BASIN && (b - y0).abs() < BASIN && (c - t).abs() < 2.0 * BASIN
+            wrap_angle(a - th).abs() < BASIN
+                && (b - y0).abs() < BASIN
+                && (c - t).abs() < 2.0 * BASIN
         };
         if found.iter().any(near) {
             continue;
@@ -291,5 +293,10 @@ fn reverse(t: &Trajectory) -> Trajectory {
         let end = Pose::new(0.0, l.y0, l.theta0).compose(&t.end_pose_from_identity());
         SwitchingLine { theta0: wrap_angle(end.theta + std::f64::consts::PI), y0: -end.y }
     });
-    Trajectory { start: Pose::IDENTITY, segments: reverse_segments(&t.segments), family: t.family, line }
+    Trajectory {
+        start: Pose::IDENTITY,
+        segments: reverse_segments(&t.segments),
+        family: t.family,
+        line,
+    }
 }

@@ -23,6 +23,17 @@ impl Sym {
     /// The identity element.
     pub const IDENTITY: Sym = Sym { rot: 0, reflect: false };
 
+    /// The inverse element of D3.
+    #[must_use]
+    pub fn inverse(self) -> Sym {
+        // (refl ∘ rot^k)⁻¹ = rot^{-k} ∘ refl = refl ∘ rot^{k} when reflecting.
+        if self.reflect {
+            self
+        } else {
+            Sym { rot: (3 - self.rot) % 3, reflect: false }
+        }
+    }
+
     /// Apply to a goal (relative pose).
     pub fn apply_goal(&self, g: &Pose) -> Pose {
         let p = rotate(g.position(), THIRD_TURN * self.rot as f64);
@@ -72,7 +83,7 @@ impl Sym {
     /// position in `[0, π/3]`), and the canonical goal.
     pub fn canonicalize(g: &Pose) -> (Sym, Pose) {
         let ang = g.y.atan2(g.x); // (-π, π]
-        // rotation bringing the polar angle into [-π/3, π/3)
+                                  // rotation bringing the polar angle into [-π/3, π/3)
         let k = ((-(ang) + PI / 3.0) / THIRD_TURN).floor().rem_euclid(3.0) as u8;
         let mut s = Sym { rot: k, reflect: false };
         let mut c = s.apply_goal(g);
@@ -108,7 +119,9 @@ pub fn reverse_goal(g: &Pose) -> Pose {
 pub fn reverse_segments(segs: &[crate::model::Segment]) -> Vec<crate::model::Segment> {
     segs.iter()
         .rev()
-        .map(|s| crate::model::Segment::new([-s.controls[0], -s.controls[1], -s.controls[2]], s.duration))
+        .map(|s| {
+            crate::model::Segment::new([-s.controls[0], -s.controls[1], -s.controls[2]], s.duration)
+        })
         .collect()
 }
 
@@ -135,8 +148,10 @@ mod tests {
         let segs = sample_segments();
         let g = end(&segs);
         for s in Sym::all() {
-            let mapped: Vec<Segment> =
-                segs.iter().map(|x| Segment::new(s.apply_controls(&x.controls), x.duration)).collect();
+            let mapped: Vec<Segment> = segs
+                .iter()
+                .map(|x| Segment::new(s.apply_controls(&x.controls), x.duration))
+                .collect();
             let want = s.apply_goal(&g);
             assert!(end(&mapped).wrapped().distance(&want.wrapped()) < 1e-12, "{s:?}");
             for x in &segs {

@@ -126,7 +126,10 @@ impl Arc {
         let a = tw.omega * dt;
         let (sa, ca) = a.sin_cos();
         // displacement of the piece in its start frame (ω ≠ 0 on every arc piece)
-        let (dx, dy) = ((sa * tw.ux - (1.0 - ca) * tw.uy) / tw.omega, ((1.0 - ca) * tw.ux + sa * tw.uy) / tw.omega);
+        let (dx, dy) = (
+            (sa * tw.ux - (1.0 - ca) * tw.uy) / tw.omega,
+            ((1.0 - ca) * tw.ux + sa * tw.uy) / tw.omega,
+        );
         let p0 = &self.cum_pose[k];
         let (s0, c0) = self.cum_trig[k];
         let pose = Pose::new(p0.x + c0 * dx - s0 * dy, p0.y + s0 * dx + c0 * dy, p0.theta + a);
@@ -185,7 +188,10 @@ pub fn arcs() -> &'static [Arc; 12] {
             list.push((even, false, even + 1, -1, rot(&outer0)));
             // Odd lobe: shift map with time reversal of the even one.
             let shift = |segs: Vec<Segment>| -> Vec<Segment> {
-                segs.iter().rev().map(|s| Segment::new(shift_controls(&s.controls), s.duration)).collect()
+                segs.iter()
+                    .rev()
+                    .map(|s| Segment::new(shift_controls(&s.controls), s.duration))
+                    .collect()
             };
             let odd = even + 1;
             // inner even runs even → even+1; its image runs (even+2) → (even+1).
@@ -198,7 +204,8 @@ pub fn arcs() -> &'static [Arc; 12] {
             let idx = from * 2 + usize::from(dir > 0);
             out[idx] = Some(Arc::new(from, dir, lobe, inner, segs));
         }
-        let v: Vec<Arc> = out.into_iter().map(|a| a.expect("every (node, dir) has one arc")).collect();
+        let v: Vec<Arc> =
+            out.into_iter().map(|a| a.expect("every (node, dir) has one arc")).collect();
         v.try_into().unwrap()
     })
 }
@@ -248,7 +255,12 @@ impl TangentRoot {
             segs.extend(a[k].segs.iter().copied());
         }
         a[self.walk[n - 1]].pieces_between(0.0, self.w1, &mut segs);
-        let mut t = Trajectory { start: Pose::IDENTITY, segments: segs, family: Family::Tangent, line: Some(self.line) };
+        let mut t = Trajectory {
+            start: Pose::IDENTITY,
+            segments: segs,
+            family: Family::Tangent,
+            line: Some(self.line),
+        };
         t.normalize();
         t
     }
@@ -396,7 +408,13 @@ fn solve_walk(
 /// offset equation can hold at all: `|Δy| ≤ Y_SPAN` forces
 /// `|g_x sin θ0 + g_y cos θ0| = |p|·|sin(θ0 + β)| ≤ Y_SPAN`, two narrow windows
 /// of `θ0` for far goals. Near goals get the whole interval.
-fn offset_windows(g: &Pose, first: &Arc, d0: f64, lo: f64, hi: f64) -> impl Iterator<Item = (f64, f64)> {
+fn offset_windows(
+    g: &Pose,
+    first: &Arc,
+    d0: f64,
+    lo: f64,
+    hi: f64,
+) -> impl Iterator<Item = (f64, f64)> {
     let r = g.x.hypot(g.y);
     let mut out = [(0.0, -1.0); 4];
     if r <= 4.0 * Y_SPAN {
@@ -427,7 +445,14 @@ fn offset_windows(g: &Pose, first: &Arc, d0: f64, lo: f64, hi: f64) -> impl Iter
 const Y_SPAN: f64 = 2.0 * 1.154_700_538_379_251_5 + 1e-6;
 
 /// Sample `[lo, hi]` and report every root found.
-fn scan_interval(f_of: &dyn Fn(f64) -> f64, lo: f64, hi: f64, n: usize, g: &Pose, emit: &mut dyn FnMut(f64)) {
+fn scan_interval(
+    f_of: &dyn Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    n: usize,
+    g: &Pose,
+    emit: &mut dyn FnMut(f64),
+) {
     // |df/du0| ≤ 4 + 4 + |p|: |dy/du| ≤ (4/3)/(1/3) on arcs (0 on spins),
     // and the goal term turns with θ0 at rate |p|. An interval whose end
     // values have one sign and sum to more than L·width holds no root.
@@ -452,7 +477,16 @@ fn scan_interval(f_of: &dyn Fn(f64) -> f64, lo: f64, hi: f64, n: usize, g: &Pose
 /// Find the roots of `f` in `(a, b)` given the end values: bisect sign
 /// changes, split intervals the Lipschitz bound cannot exclude.
 #[allow(clippy::too_many_arguments)]
-fn scan(f: &dyn Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64, lip: f64, depth: u32, out: &mut dyn FnMut(f64)) {
+fn scan(
+    f: &dyn Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    fa: f64,
+    fb: f64,
+    lip: f64,
+    depth: u32,
+    out: &mut dyn FnMut(f64),
+) {
     if fa == 0.0 || fb == 0.0 {
         return;
     }
@@ -552,11 +586,21 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
     }
     let mut best = f64::INFINITY;
     let mut out: Option<TangentRoot> = None;
-    solve_walk(g, a, &walk, interior_t, interior_x, heading, WalkSearch::default(), &mut best, &mut |r| {
-        if r.dwell >= -1e-12 && out.as_ref().is_none_or(|o| r.time < o.time) {
-            out = Some(r);
-        }
-    });
+    solve_walk(
+        g,
+        a,
+        &walk,
+        interior_t,
+        interior_x,
+        heading,
+        WalkSearch::default(),
+        &mut best,
+        &mut |r| {
+            if r.dwell >= -1e-12 && out.as_ref().is_none_or(|o| r.time < o.time) {
+                out = Some(r);
+            }
+        },
+    );
     out
 }
 
@@ -610,7 +654,11 @@ mod tests {
                 let p = arc.cum_pose[k].compose(&tw.exp(arc.segs[k].duration / 2.0));
                 let phi = switching_functions(p.y, p.theta);
                 for i in 0..3 {
-                    assert!(phi[i] * arc.segs[k].controls[i] < 0.0, "arc lobe {} piece {k} wheel {i}", arc.lobe);
+                    assert!(
+                        phi[i] * arc.segs[k].controls[i] < 0.0,
+                        "arc lobe {} piece {k} wheel {i}",
+                        arc.lobe
+                    );
                 }
                 assert!((lambda0(p.y, p.theta) - LAMBDA_TANGENT).abs() < 1e-9);
             }

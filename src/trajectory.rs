@@ -166,7 +166,10 @@ mod tests {
     fn sample_and_end_agree() {
         let t = Trajectory {
             start: Pose::new(1.0, 2.0, 0.3),
-            segments: vec![Segment::new([1.0, 1.0, -1.0], 1.5), Segment::new([0.0, 1.0, -1.0], 2.0)],
+            segments: vec![
+                Segment::new([1.0, 1.0, -1.0], 1.5),
+                Segment::new([0.0, 1.0, -1.0], 2.0),
+            ],
             family: Family::Tangent,
             line: None,
         };

@@ -10,20 +10,19 @@
 //! genuine extremal with its `(θ0, y0, T)`.
 
 use crate::extremal::switching_functions;
-use crate::model::{wrap_angle, Controls, Pose, Twist, WHEEL_ANGLES};
 use crate::extremal::{lambda0, LAMBDA_TANGENT};
+use crate::model::Segment;
+use crate::model::{wrap_angle, Controls, Pose, Twist, WHEEL_ANGLES};
 use crate::search;
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
-use crate::model::Segment;
 use std::sync::OnceLock;
 
 /// The 72 three-segment words whose consecutive controls differ in one wheel.
 fn words() -> &'static [([Controls; 3], [usize; 2])] {
     static W: OnceLock<Vec<([Controls; 3], [usize; 2])>> = OnceLock::new();
     W.get_or_init(|| {
-        let vert = |m: usize| -> Controls {
-            [0, 1, 2].map(|i| if m >> i & 1 == 1 { 1.0 } else { -1.0 })
-        };
+        let vert =
+            |m: usize| -> Controls { [0, 1, 2].map(|i| if m >> i & 1 == 1 { 1.0 } else { -1.0 }) };
         let mut out = Vec::new();
         for a in 0..8usize {
             for i in 0..3 {
@@ -92,8 +91,6 @@ fn switch_point(p: &Pose, i: usize) -> (f64, f64) {
     let a = p.theta + WHEEL_ANGLES[i];
     (p.x - 2.0 * a.cos(), p.y - 2.0 * a.sin())
 }
-
-
 
 /// Every two-switch extremal reaching `g` (relative goal) faster than `bound`.
 /// The trajectories come straight from the duration-space Newton (which stays
@@ -203,7 +200,8 @@ const MAX_WORD: usize = 12;
 /// Gaussian elimination with partial pivoting on an `n × n` row-major matrix.
 fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
     for col in 0..n {
-        let piv = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
+        let piv =
+            (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
         if a[piv * n + col].abs() < 1e-14 {
             return None;
         }
@@ -249,7 +247,8 @@ fn certify(ctrl: &[Controls], flips: &[usize], t: &[f64]) -> Option<Trajectory> 
         let (sp, cp) = psi.sin_cos();
         let (theta0, y0) = (wrap_angle(-psi), s1.0 * sp - s1.1 * cp);
         if law_holds_all(ctrl, t, (theta0, y0)) {
-            let family = if lambda0(y0, theta0) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
+            let family =
+                if lambda0(y0, theta0) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
             let mut traj = Trajectory {
                 start: Pose::IDENTITY,
                 segments: ctrl.iter().zip(t).map(|(c, d)| Segment::new(*c, *d)).collect(),
@@ -282,8 +281,14 @@ fn law_holds_all(ctrl: &[Controls], t: &[f64], (theta0, y0): (f64, f64)) -> bool
 }
 
 /// Newton starts, as fractions of the goal's size.
-const STARTS: [[f64; 3]; 6] =
-    [[0.3, 0.3, 0.3], [0.1, 0.8, 0.1], [0.6, 0.1, 0.3], [0.3, 0.1, 0.6], [0.5, 0.02, 0.5], [0.02, 0.5, 0.5]];
+const STARTS: [[f64; 3]; 6] = [
+    [0.3, 0.3, 0.3],
+    [0.1, 0.8, 0.1],
+    [0.6, 0.1, 0.3],
+    [0.3, 0.1, 0.6],
+    [0.5, 0.02, 0.5],
+    [0.02, 0.5, 0.5],
+];
 
 #[cfg(test)]
 mod tests {

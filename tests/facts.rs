@@ -69,7 +69,10 @@ fn switch_count_bounds() {
         let f = t.family().label() as usize;
         worst[f] = worst[f].max(t.switches());
     }
-    println!("most switches seen: spin {}, roll {}, shuffle {}, tangent {}", worst[0], worst[1], worst[2], worst[3]);
+    println!(
+        "most switches seen: spin {}, roll {}, shuffle {}, tangent {}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
     assert!(worst[0] == 0);
     assert!(worst[1] <= 8, "roll with {} switches", worst[1]);
     assert!(worst[2] <= 7, "shuffle with {} switches", worst[2]);
@@ -105,7 +108,7 @@ fn bad_poses_are_errors_not_panics() {
             assert!(matches!(solve(&p, &Pose::IDENTITY), Err(Error::NonFinite { .. })));
         }
     }
-    assert!(matches!(solve_relative(&Pose::new(1e300, 1e300, 0.0)), Err(Error::OutOfRange(_))));
+    assert!(matches!(solve_relative(&Pose::new(1e300, 1e300, 0.0)), Err(Error::TooFar { .. })));
     let e = solve_relative(&Pose::new(f64::NAN, 0.0, 0.0)).unwrap_err().to_string();
     assert!(e.contains("x") && e.contains("not finite"), "{e}");
 }

@@ -36,8 +36,21 @@ fn oracle_vectors_are_matched_or_beaten() {
                 r.structure
             ));
         } else if time < r.t_best * (1.0 - 1e-6) {
-            println!("finding: id {} time {time:.9} beats T_best {:.9} by {:.3e} ({} {})", r.id, r.t_best, r.t_best - time, t.family, t.structure());
+            println!(
+                "finding: id {} time {time:.9} beats T_best {:.9} by {:.3e} ({} {})",
+                r.id,
+                r.t_best,
+                r.t_best - time,
+                t.family,
+                t.structure()
+            );
         }
     }
-    assert!(failures.is_empty(), "{} of {} oracle goals failed:\n{}", failures.len(), rows.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} oracle goals failed:\n{}",
+        failures.len(),
+        rows.len(),
+        failures.join("\n")
+    );
 }

@@ -35,7 +35,11 @@ fn extremal_check(t: &Trajectory) -> (f64, usize) {
         let mid = p.compose(&tw.exp(s.duration / 2.0));
         let phi = switching_functions(mid.y, mid.theta);
         for i in 0..3 {
-            let ok = if s.controls[i] == 0.0 { phi[i].abs() < 1e-6 } else { phi[i] * s.controls[i] <= 1e-9 };
+            let ok = if s.controls[i] == 0.0 {
+                phi[i].abs() < 1e-6
+            } else {
+                phi[i] * s.controls[i] <= 1e-9
+            };
             if !ok {
                 broken += 1;
             }
@@ -85,16 +89,31 @@ fn ten_thousand_random_goals() {
             if t.family != Family::Spin {
                 let (dl, broken) = extremal_check(&t);
                 if dl > 1e-7 || broken > 0 {
-                    errs.push(format!("extremal: Δλ0 {dl:e}, {broken} law breaks ({})", t.structure()));
+                    errs.push(format!(
+                        "extremal: Δλ0 {dl:e}, {broken} law breaks ({})",
+                        t.structure()
+                    ));
                 }
             }
             if t.switches() > 18 {
                 errs.push(format!("{} switches", t.switches()));
             }
-            (!errs.is_empty()).then(|| format!("goal {k} {g:?} T={time:.9} {} {}: {}", t.family, t.structure(), errs.join("; ")))
+            (!errs.is_empty()).then(|| {
+                format!(
+                    "goal {k} {g:?} T={time:.9} {} {}: {}",
+                    t.family,
+                    t.structure(),
+                    errs.join("; ")
+                )
+            })
         })
         .collect();
-    assert!(report.is_empty(), "{} of 10000 goals failed:\n{}", report.len(), report.iter().take(40).cloned().collect::<Vec<_>>().join("\n"));
+    assert!(
+        report.is_empty(),
+        "{} of 10000 goals failed:\n{}",
+        report.len(),
+        report.iter().take(40).cloned().collect::<Vec<_>>().join("\n")
+    );
 }
 
 #[test]
@@ -122,7 +141,9 @@ fn triangle_inequality_on_random_pairs() {
         let a = Pose::new(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0), rng.range(-3.0, 3.0));
         let b = Pose::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
         let ab = a.compose(&b);
-        let gap = solve_relative(&ab).unwrap().time() - solve_relative(&a).unwrap().time() - solve_relative(&b).unwrap().time();
+        let gap = solve_relative(&ab).unwrap().time()
+            - solve_relative(&a).unwrap().time()
+            - solve_relative(&b).unwrap().time();
         worst = worst.max(gap);
         assert!(gap <= 1e-9, "{a:?} ∘ {b:?}: gap {gap}");
     }

@@ -21,7 +21,7 @@ fn physical_time_is_scaled_model_time() {
 #[test]
 fn invalid_robots_are_out_of_range_errors() {
     for (l, v) in [(0.0, 1.0), (1.0, -1.0), (f64::NAN, 1.0), (1.0, f64::INFINITY)] {
-        assert!(matches!(Robot::new(l, v), Err(Error::OutOfRange(_))), "L={l} V={v}");
+        assert!(matches!(Robot::new(l, v), Err(Error::InvalidArgument { .. })), "L={l} V={v}");
     }
     let r = Robot::UNIT;
     assert_eq!((r.wheel_distance, r.rim_speed), (1.0, 1.0));

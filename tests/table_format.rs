@@ -3,7 +3,9 @@
 
 use omnisynth::table::format::{self, file_len, payload_offset, ENDIAN_MARKER, PRELUDE_LEN};
 use omnisynth::table::header;
-use omnisynth::table::{read, to_bytes, write_atomic, Aligned, GridSpec, Header, NodeRecord, Provenance, TableData};
+use omnisynth::table::{
+    read, to_bytes, write_atomic, Aligned, GridSpec, Header, NodeRecord, Provenance, TableData,
+};
 use omnisynth::{Error, Family, Pose};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -66,7 +68,8 @@ fn small_bytes() -> Vec<u8> {
 
 /// A fresh, empty scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("omnisynth-table-test-{}-{name}", std::process::id()));
+    let d =
+        std::env::temp_dir().join(format!("omnisynth-table-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -222,17 +225,31 @@ fn random_byte_flips() {
         match TableData::from_bytes(&b) {
             Ok(t) => {
                 oks += 1;
-                assert_eq!(t.records(), good.records(), "flip at {at:?} accepted with different records");
+                assert_eq!(
+                    t.records(),
+                    good.records(),
+                    "flip at {at:?} accepted with different records"
+                );
             }
             Err(e) => {
                 errs += 1;
                 let msg = e.to_string();
-                let key = ["bad magic", "big-endian", "endianness", "format version", "header length",
-                    "truncated", "trailing", "header checksum", "payload checksum", "padding"]
-                    .iter()
-                    .find(|k| msg.contains(*k))
-                    .map(|k| k.to_string())
-                    .unwrap_or(msg);
+                let key = [
+                    "bad magic",
+                    "big-endian",
+                    "endianness",
+                    "format version",
+                    "header length",
+                    "truncated",
+                    "trailing",
+                    "header checksum",
+                    "payload checksum",
+                    "padding",
+                ]
+                .iter()
+                .find(|k| msg.contains(*k))
+                .map(|k| k.to_string())
+                .unwrap_or(msg);
                 *kinds.entry(key).or_default() += 1;
             }
         }
@@ -292,48 +309,67 @@ fn content_errors_with_valid_checksums() {
     // invalid grid spec
     let mut h = filled_header(&recs);
     h.spec.xy_cells = 0;
-    let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&recs))));
+    let e = err_text(TableData::from_bytes(&assemble(
+        &header::encode(&h).unwrap(),
+        &payload_of(&recs),
+    )));
     assert!(e.contains("grid spec invalid") && e.contains("xy_cells"), "{e}");
     // node count disagrees with the payload
     let mut h = filled_header(&recs);
     h.node_count = 179;
-    let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&recs))));
+    let e = err_text(TableData::from_bytes(&assemble(
+        &header::encode(&h).unwrap(),
+        &payload_of(&recs),
+    )));
     assert!(e.contains("trailing bytes"), "{e}");
     // header and payload consistent with each other but past the spec's end
     let short = &recs[..179];
     let mut h = filled_header(short);
     h.node_count = 179;
     h.first_node = 2;
-    let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(short))));
-    assert!(e.contains("node count in header (179 from node 2) does not match grid spec (180)"), "{e}");
+    let e = err_text(TableData::from_bytes(&assemble(
+        &header::encode(&h).unwrap(),
+        &payload_of(short),
+    )));
+    assert!(
+        e.contains("node count in header (179 from node 2) does not match grid spec (180)"),
+        "{e}"
+    );
     // a consistent shard reads back as one
     let mut h = filled_header(short);
     h.node_count = 179;
     h.first_node = 1;
-    let d = TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(short))).unwrap();
+    let d =
+        TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(short))).unwrap();
     assert!(!d.header.is_whole() && d.header.node_range() == (1..180));
     // header format version disagrees with the prelude
     let mut h = filled_header(&recs);
     h.format_version = 2;
-    let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&recs))));
+    let e = err_text(TableData::from_bytes(&assemble(
+        &header::encode(&h).unwrap(),
+        &payload_of(&recs),
+    )));
     assert!(e.contains("header format version 2"), "{e}");
     // a NaN time, checksummed correctly
     let mut bad = recs.clone();
     bad[77].time = f32::NAN;
     let h = filled_header(&bad);
-    let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&bad))));
+    let e =
+        err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&bad))));
     assert!(e.contains("record 77") && e.contains("NaN"), "{e}");
     // a negative time
     let mut bad = recs.clone();
     bad[5].time = -0.5;
     let h = filled_header(&bad);
-    let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&bad))));
+    let e =
+        err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&bad))));
     assert!(e.contains("record 5") && e.contains("negative"), "{e}");
     // an unknown family label
     let mut bad = recs.clone();
     bad[9].label = 7;
     let h = filled_header(&bad);
-    let e = err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&bad))));
+    let e =
+        err_text(TableData::from_bytes(&assemble(&header::encode(&h).unwrap(), &payload_of(&bad))));
     assert!(e.contains("record 9") && e.contains("family"), "{e}");
     // nonzero padding
     let h = filled_header(&recs);
@@ -482,11 +518,11 @@ fn from_static_borrows_when_aligned() {
 
 #[test]
 fn grid_index_and_poses() {
-    for spec in [small_spec(), GridSpec { extent: 1.5, xy_cells: 7, theta_cells: 1 }, GridSpec {
-        extent: 3.0,
-        xy_cells: 1,
-        theta_cells: 5,
-    }] {
+    for spec in [
+        small_spec(),
+        GridSpec { extent: 1.5, xy_cells: 7, theta_cells: 1 },
+        GridSpec { extent: 3.0, xy_cells: 1, theta_cells: 5 },
+    ] {
         spec.validate().unwrap();
         let (nx, ny, nt) = (spec.nx(), spec.ny(), spec.nt());
         assert_eq!(nx, spec.xy_cells + 1);
@@ -593,7 +629,7 @@ fn shards_cover_disjointly() {
 #[test]
 fn grid_validation_errors() {
     let bad = GridSpec { extent: f64::NAN, xy_cells: 4, theta_cells: 6 };
-    assert!(matches!(bad.validate(), Err(Error::OutOfRange(m)) if m.contains("extent")));
+    assert!(matches!(bad.validate(), Err(Error::InvalidArgument { name: "extent", message: m }) if m.contains("extent")));
     assert!(GridSpec::new(1.0, 0, 6).is_err());
     assert!(GridSpec::new(1.0, 4, 70_000).is_err());
     assert!(GridSpec::new(1.0, 65_535, 65_535).unwrap_err().to_string().contains("2^34"));

@@ -23,7 +23,8 @@ fn node_values_equal_solve() {
             let rec = t.records()[i as usize];
             let exact = solve_relative(&spec.node_pose(i)).unwrap().time();
             let tol = 1e-6 * exact + f32::EPSILON as f64 * exact.max(1e-3);
-            ((rec.time as f64 - exact).abs() > tol).then(|| format!("node {i}: table {} vs solve {exact}", rec.time))
+            ((rec.time as f64 - exact).abs() > tol)
+                .then(|| format!("node {i}: table {} vs solve {exact}", rec.time))
         })
         .collect();
     assert!(bad.is_empty(), "{} of 2000 nodes differ:\n{}", bad.len(), bad.join("\n"));
@@ -47,14 +48,22 @@ fn every_node_is_lipschitz_consistent_with_its_neighbours() {
                 for i in 0..nx {
                     let a = s.node_pose_ijk(i, j, k);
                     let ta = time(i, j, k);
-                    for (di, dj, dk) in [(1i32, 0i32, 0i32), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)] {
+                    for (di, dj, dk) in [
+                        (1i32, 0i32, 0i32),
+                        (0, 1, 0),
+                        (0, 0, 1),
+                        (-1, 0, 0),
+                        (0, -1, 0),
+                        (0, 0, -1),
+                    ] {
                         let (ii, jj) = (i as i32 + di, j as i32 + dj);
                         if ii < 0 || jj < 0 || ii >= nx as i32 || jj >= ny as i32 {
                             continue;
                         }
                         let kk = (k as i32 + dk).rem_euclid(nt as i32) as u32;
                         let b = s.node_pose_ijk(ii as u32, jj as u32, kk);
-                        let d = (a.x - b.x).hypot(a.y - b.y) + omnisynth::model::wrap_angle(a.theta - b.theta).abs();
+                        let d = (a.x - b.x).hypot(a.y - b.y)
+                            + omnisynth::model::wrap_angle(a.theta - b.theta).abs();
                         let tb = time(ii as u32, jj as u32, kk);
                         if ta > tb + d + 1e-5 {
                             out.push(format!("node {a:?}: T = {ta} > {tb} + {d}"));
@@ -65,7 +74,12 @@ fn every_node_is_lipschitz_consistent_with_its_neighbours() {
             out
         })
         .collect();
-    assert!(bad.is_empty(), "{} node/neighbour pairs break the bound:\n{}", bad.len(), bad[..bad.len().min(20)].join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} node/neighbour pairs break the bound:\n{}",
+        bad.len(),
+        bad[..bad.len().min(20)].join("\n")
+    );
 }
 
 /// 100,000 seeded random queries inside the extent: the lower bound never
@@ -80,7 +94,11 @@ fn lower_bound_is_admissible_and_interpolation_error() {
             // uniform in the disc of radius r, uniform heading
             let rad = r * rng.unit().sqrt();
             let a = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
-            Pose::new(rad * a.cos(), rad * a.sin(), rng.range(-std::f64::consts::PI, std::f64::consts::PI))
+            Pose::new(
+                rad * a.cos(),
+                rad * a.sin(),
+                rng.range(-std::f64::consts::PI, std::f64::consts::PI),
+            )
         })
         .collect();
     let rows: Vec<(f64, f64, f64, f64)> = goals
@@ -92,8 +110,11 @@ fn lower_bound_is_admissible_and_interpolation_error() {
         .collect();
     let violations: Vec<&(f64, f64, f64, f64)> = rows.iter().filter(|r| r.3 > r.1 + 1e-9).collect();
     for (name, near) in [("|p| < 0.5", true), ("|p| >= 0.5", false)] {
-        let mut rel: Vec<f64> =
-            rows.iter().filter(|r| (r.0 < 0.5) == near).map(|r| (r.2 - r.1).abs() / r.1.max(1e-9)).collect();
+        let mut rel: Vec<f64> = rows
+            .iter()
+            .filter(|r| (r.0 < 0.5) == near)
+            .map(|r| (r.2 - r.1).abs() / r.1.max(1e-9))
+            .collect();
         rel.sort_by(|a, b| a.total_cmp(b));
         let n = rel.len();
         let mean = rel.iter().sum::<f64>() / n as f64;
@@ -107,9 +128,19 @@ fn lower_bound_is_admissible_and_interpolation_error() {
             assert!(rel[(n * 99) / 100] <= 0.01, "p99 relative error above 1% for |p| >= 0.5");
         }
     }
-    let gap: f64 = rows.iter().map(|r| (r.1 - r.3) / r.1.max(1e-9)).sum::<f64>() / rows.len() as f64;
-    println!("lower bound: 0 violations required, {} found; mean relative gap {:.2}%", violations.len(), 100.0 * gap);
-    assert!(violations.is_empty(), "lower_bound > solve on {} queries, e.g. {:?}", violations.len(), violations.first());
+    let gap: f64 =
+        rows.iter().map(|r| (r.1 - r.3) / r.1.max(1e-9)).sum::<f64>() / rows.len() as f64;
+    println!(
+        "lower bound: 0 violations required, {} found; mean relative gap {:.2}%",
+        violations.len(),
+        100.0 * gap
+    );
+    assert!(
+        violations.is_empty(),
+        "lower_bound > solve on {} queries, e.g. {:?}",
+        violations.len(),
+        violations.first()
+    );
 }
 
 #[test]
@@ -117,8 +148,9 @@ fn seeded_solve_matches_the_exact_solver() {
     let t = table();
     let mut rng = Rng(0x7AB1_0003);
     let r = t.spec().extent * 0.95;
-    let goals: Vec<Pose> =
-        (0..2000).map(|_| Pose::new(rng.range(-r, r) * 0.7, rng.range(-r, r) * 0.7, rng.range(-3.1, 3.1))).collect();
+    let goals: Vec<Pose> = (0..2000)
+        .map(|_| Pose::new(rng.range(-r, r) * 0.7, rng.range(-r, r) * 0.7, rng.range(-3.1, 3.1)))
+        .collect();
     let res: Vec<(f64, f64, f64)> = goals
         .par_iter()
         .map(|g| {
@@ -130,10 +162,19 @@ fn seeded_solve_matches_the_exact_solver() {
     let worse = res.iter().filter(|r| r.0 > r.1 + 1e-9).count();
     let better = res.iter().filter(|r| r.0 < r.1 - 1e-9).count();
     let off = res.iter().filter(|r| r.2 > 1e-7).count();
-    println!("Table::solve vs solve on 2000 goals: {worse} slower, {better} faster, {off} off-goal");
+    println!(
+        "Table::solve vs solve on 2000 goals: {worse} slower, {better} faster, {off} off-goal"
+    );
     assert_eq!(off, 0, "Table::solve trajectories must reach their goals");
-    assert!(better == 0, "the seeded solve beat the exact solver on {better} goals: the exact solver missed them");
-    assert!(worse * 100 <= res.len(), "seeded solve slower than exact on {worse} of {} goals", res.len());
+    assert!(
+        better == 0,
+        "the seeded solve beat the exact solver on {better} goals: the exact solver missed them"
+    );
+    assert!(
+        worse * 100 <= res.len(),
+        "seeded solve slower than exact on {worse} of {} goals",
+        res.len()
+    );
 }
 
 #[test]

@@ -34,7 +34,10 @@ impl std::str::FromStr for Backend {
             "cpu" => Ok(Backend::Cpu),
             "gpu" => Ok(Backend::Gpu),
             "auto" => Ok(Backend::Auto),
-            other => Err(Error::OutOfRange(format!("unknown backend `{other}` (expected cpu, gpu or auto)"))),
+            other => Err(Error::invalid(
+                "backend",
+                format!("unknown backend `{other}` (expected cpu, gpu or auto)"),
+            )),
         }
     }
 }
@@ -60,7 +63,11 @@ pub fn node_kernel(spec: &GridSpec, index: u64) -> Result<NodeRecord> {
 
 /// Solve the nodes `range` on all cores; `progress` is called with the number
 /// of nodes finished since its last call.
-pub fn build_range(spec: &GridSpec, range: Range<u64>, progress: &(dyn Fn(u64) + Sync)) -> Result<Vec<NodeRecord>> {
+pub fn build_range(
+    spec: &GridSpec,
+    range: Range<u64>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<NodeRecord>> {
     spec.validate()?;
     spec.check_range(&range)?;
     let idx: Vec<u64> = range.collect();
@@ -78,7 +85,12 @@ pub fn build_range(spec: &GridSpec, range: Range<u64>, progress: &(dyn Fn(u64) +
 }
 
 /// Build a whole table (or one shard `k` of `n`) on the CPU: the header and the records.
-pub fn build_cpu(spec: &GridSpec, shard: Option<(u64, u64)>, command: &str, progress: &(dyn Fn(u64) + Sync)) -> Result<(Header, Vec<NodeRecord>)> {
+pub fn build_cpu(
+    spec: &GridSpec,
+    shard: Option<(u64, u64)>,
+    command: &str,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Header, Vec<NodeRecord>)> {
     spec.validate()?;
     let range = spec.shard_range(shard)?;
     let first = range.start;
@@ -108,21 +120,24 @@ pub fn suspect_nodes(spec: &GridSpec, first: u64, records: &[NodeRecord]) -> Vec
             let (i, j, k) = spec.ijk(idx);
             let a = spec.node_pose_ijk(i, j, k);
             let (nx, ny, nt) = (spec.nx() as i64, spec.ny() as i64, spec.nt() as i64);
-            [(1i64, 0i64, 0i64), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)].iter().any(|&(di, dj, dk)| {
-                let (ii, jj) = (i as i64 + di, j as i64 + dj);
-                if ii < 0 || jj < 0 || ii >= nx || jj >= ny {
-                    return false;
-                }
-                let kk = (k as i64 + dk).rem_euclid(nt);
-                let m = spec.index(ii as u32, jj as u32, kk as u32);
-                if m < first || m >= end {
-                    return false;
-                }
-                let tm = records[(m - first) as usize].time as f64;
-                let b = spec.node_pose_ijk(ii as u32, jj as u32, kk as u32);
-                let d = (a.x - b.x).hypot(a.y - b.y) + crate::model::wrap_angle(a.theta - b.theta).abs();
-                t > tm + d + 1e-4 * (1.0 + t)
-            })
+            [(1i64, 0i64, 0i64), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+                .iter()
+                .any(|&(di, dj, dk)| {
+                    let (ii, jj) = (i as i64 + di, j as i64 + dj);
+                    if ii < 0 || jj < 0 || ii >= nx || jj >= ny {
+                        return false;
+                    }
+                    let kk = (k as i64 + dk).rem_euclid(nt);
+                    let m = spec.index(ii as u32, jj as u32, kk as u32);
+                    if m < first || m >= end {
+                        return false;
+                    }
+                    let tm = records[(m - first) as usize].time as f64;
+                    let b = spec.node_pose_ijk(ii as u32, jj as u32, kk as u32);
+                    let d = (a.x - b.x).hypot(a.y - b.y)
+                        + crate::model::wrap_angle(a.theta - b.theta).abs();
+                    t > tm + d + 1e-4 * (1.0 + t)
+                })
         })
         .collect()
 }

@@ -21,7 +21,7 @@
 //!
 //! Readers validate everything (magic, marker, version, lengths, both
 //! checksums, zero padding, the header's contents, every record) and report the
-//! first problem as [`Error::Table`] naming it; no input makes them panic.
+//! first problem as [`Error::InvalidTable`] naming it; no input makes them panic.
 
 use super::header::{self, Header, MAX_HEADER_LEN};
 use super::record::{validate_records, NodeRecord};
@@ -296,7 +296,7 @@ pub fn file_len(header_len: u64, node_count: u64) -> Option<u64> {
 }
 
 fn table_err(msg: impl Into<String>) -> Error {
-    Error::Table(msg.into())
+    Error::table(msg)
 }
 
 /// Validate the 32-byte prelude (or as much of it as the file has) and return
@@ -325,9 +325,11 @@ fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u64, u64)> {
     }
     let version = u32_at(8);
     if version != FORMAT_VERSION {
-        return Err(table_err(format!(
-            "format version {version} not supported (this build reads {FORMAT_VERSION})"
-        )));
+        return Err(Error::UnsupportedVersion {
+            path: None,
+            found: version,
+            supported: FORMAT_VERSION,
+        });
     }
     let header_len = read_u64(&p[16..24]);
     if header_len == 0 || header_len > MAX_HEADER_LEN as u64 {
@@ -362,7 +364,9 @@ fn parse_header(bytes: &[u8], stored_checksum: u64, file_len: u64) -> Result<(He
     header.validate()?;
     let expected = file_len_or_err(bytes.len() as u64, header.node_count)?;
     if file_len < expected {
-        return Err(table_err(format!("truncated: expected {expected} bytes, file has {file_len}")));
+        return Err(table_err(format!(
+            "truncated: expected {expected} bytes, file has {file_len}"
+        )));
     }
     if file_len > expected {
         return Err(table_err(format!(
@@ -462,10 +466,7 @@ fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a
             header.format_version
         )));
     }
-    header
-        .spec
-        .validate()
-        .map_err(|e| table_err(format!("grid spec invalid: {e}")))?;
+    header.spec.validate().map_err(|e| table_err(format!("grid spec invalid: {e}")))?;
     let want = header.spec.node_count();
     let n = records.len() as u64;
     if header.first_node.checked_add(n).is_none_or(|e| e > want) || n == 0 {
@@ -496,7 +497,7 @@ fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a
 
 /// The exact bytes [`write_atomic`] writes: `header` with `node_count` and
 /// `payload_checksum` filled in, followed by `records`. Fails (with
-/// [`Error::Table`]) when the header or records would not read back: bad
+/// [`Error::InvalidTable`]) when the header or records would not read back: bad
 /// format version or grid spec, a record count that does not match the spec,
 /// an invalid record, or an oversized header.
 pub fn to_bytes(header: &Header, records: &[NodeRecord]) -> Result<Vec<u8>> {
@@ -519,13 +520,16 @@ fn io_err(path: &Path, source: std::io::Error) -> Error {
 /// removed and an existing `path` is left untouched. The header's
 /// `node_count` and `payload_checksum` are filled in here.
 ///
-/// Errors: [`Error::Table`] for contents that cannot be written (see
+/// Errors: [`Error::InvalidTable`] for contents that cannot be written (see
 /// [`to_bytes`]), [`Error::Io`] with the path involved for I/O failures.
 pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeRecord]) -> Result<()> {
     let path = path.as_ref();
     let prepared = prepare(header, records)?;
     let name = path.file_name().ok_or_else(|| {
-        io_err(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, "table path has no file name"))
+        io_err(
+            path,
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, "table path has no file name"),
+        )
     })?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -533,11 +537,8 @@ pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeReco
     };
     let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
     let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
-    let file = File::options()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
-        .map_err(|e| io_err(&tmp, e))?;
+    let file =
+        File::options().write(true).create_new(true).open(&tmp).map_err(|e| io_err(&tmp, e))?;
     let written = (|| -> std::io::Result<()> {
         let mut w = BufWriter::with_capacity(1 << 20, file);
         w.write_all(&prepared.front)?;
@@ -580,14 +581,11 @@ fn read_full(f: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
 
 /// Read and validate a table file. The records are read straight into an
 /// aligned `Vec<NodeRecord>` (no second copy). Errors: [`Error::Io`] with the
-/// path for I/O failures, [`Error::Table`] (prefixed with the path) for
+/// path for I/O failures, [`Error::InvalidTable`] (prefixed with the path) for
 /// malformed contents.
 pub fn read(path: impl AsRef<Path>) -> Result<TableData> {
     let path = path.as_ref();
-    let with_path = |e: Error| match e {
-        Error::Table(m) => Error::Table(format!("{}: {m}", path.display())),
-        other => other,
-    };
+    let with_path = |e: Error| e.with_path(path);
     let io = |e| io_err(path, e);
     let mut f = File::open(path).map_err(io)?;
     let flen = f.metadata().map_err(io)?.len();
@@ -636,7 +634,8 @@ mod tests {
 
     #[test]
     fn streaming_matches_one_shot() {
-        let data: Vec<u8> = (0..1000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+        let data: Vec<u8> =
+            (0..1000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
         for len in [0, 1, 3, 4, 7, 8, 31, 32, 33, 63, 64, 65, 100, 1000] {
             let want = checksum(&data[..len]);
             for split in [1usize, 3, 5, 17, 32, 33] {

@@ -61,34 +61,37 @@ impl GridSpec {
 
     /// Check that the spec describes a usable grid: `extent` finite and
     /// positive, `xy_cells` and `theta_cells` in `1..=65535`, and at most
-    /// `2^34` nodes. Returns [`Error::OutOfRange`] naming the problem.
+    /// `2^34` nodes. Returns [`Error::InvalidArgument`] naming the problem.
     pub fn validate(&self) -> Result<()> {
         if !(self.extent.is_finite() && self.extent > 0.0) {
-            return Err(Error::OutOfRange(format!(
-                "grid extent must be finite and > 0 (got {})",
-                self.extent
-            )));
+            return Err(Error::invalid(
+                "extent",
+                format!("grid extent must be finite and > 0 (got {})", self.extent),
+            ));
         }
         if !(1..=MAX_CELLS).contains(&self.xy_cells) {
-            return Err(Error::OutOfRange(format!(
-                "grid xy_cells must be in 1..={MAX_CELLS} (got {})",
-                self.xy_cells
-            )));
+            return Err(Error::invalid(
+                "xy_cells",
+                format!("grid xy_cells must be in 1..={MAX_CELLS} (got {})", self.xy_cells),
+            ));
         }
         if !(1..=MAX_CELLS).contains(&self.theta_cells) {
-            return Err(Error::OutOfRange(format!(
-                "grid theta_cells must be in 1..={MAX_CELLS} (got {})",
-                self.theta_cells
-            )));
+            return Err(Error::invalid(
+                "theta_cells",
+                format!("grid theta_cells must be in 1..={MAX_CELLS} (got {})", self.theta_cells),
+            ));
         }
         let n = self.node_count();
         if n > MAX_NODES {
-            return Err(Error::OutOfRange(format!(
-                "grid has {n} nodes ({} x {} x {}), more than the limit 2^34 = {MAX_NODES}",
-                self.nx(),
-                self.ny(),
-                self.nt()
-            )));
+            return Err(Error::invalid(
+                "node_count",
+                format!(
+                    "grid has {n} nodes ({} x {} x {}), more than the limit 2^34 = {MAX_NODES}",
+                    self.nx(),
+                    self.ny(),
+                    self.nt()
+                ),
+            ));
         }
         Ok(())
     }
@@ -154,7 +157,10 @@ impl GridSpec {
     /// Indices must be in range (checked in debug builds).
     #[inline]
     pub fn index(&self, i: u32, j: u32, k: u32) -> u64 {
-        debug_assert!(i < self.nx() && j < self.ny() && k < self.nt(), "node ({i},{j},{k}) outside {self:?}");
+        debug_assert!(
+            i < self.nx() && j < self.ny() && k < self.nt(),
+            "node ({i},{j},{k}) outside {self:?}"
+        );
         (k as u64 * self.ny() as u64 + j as u64) * self.nx() as u64 + i as u64
     }
 
@@ -240,7 +246,9 @@ impl GridSpec {
     /// the whole grid for `None`; a bad shard is an error, not a panic.
     pub fn shard_range(&self, shard: Option<(u64, u64)>) -> Result<Range<u64>> {
         match shard {
-            Some((k, n)) if n == 0 || k >= n => Err(Error::OutOfRange(format!("shard {k}/{n}: need 0 ≤ K < N"))),
+            Some((k, n)) if n == 0 || k >= n => {
+                Err(Error::invalid("shard", format!("shard {k}/{n}: need 0 ≤ K < N")))
+            }
             Some((k, n)) => Ok(self.shard(k, n)),
             None => Ok(0..self.node_count()),
         }
@@ -249,12 +257,15 @@ impl GridSpec {
     /// Check that a node range lies inside the grid.
     pub fn check_range(&self, range: &Range<u64>) -> Result<()> {
         if range.end > self.node_count() || range.start > range.end {
-            return Err(Error::OutOfRange(format!(
-                "node range {}..{} is outside the grid's {} nodes",
-                range.start,
-                range.end,
-                self.node_count()
-            )));
+            return Err(Error::invalid(
+                "range",
+                format!(
+                    "node range {}..{} is outside the grid's {} nodes",
+                    range.start,
+                    range.end,
+                    self.node_count()
+                ),
+            ));
         }
         Ok(())
     }
@@ -330,7 +341,7 @@ mod tests {
             (GridSpec { extent: 1.0, xy_cells: 65_535, theta_cells: 65_535 }, "2^34"),
         ] {
             match s.validate() {
-                Err(Error::OutOfRange(m)) => assert!(m.contains(word), "{m}"),
+                Err(Error::InvalidArgument { message: m, .. }) => assert!(m.contains(word), "{m}"),
                 other => panic!("{s:?}: {other:?}"),
             }
         }

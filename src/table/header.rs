@@ -6,7 +6,7 @@
 use super::format::FORMAT_VERSION;
 use super::grid::GridSpec;
 use crate::error::{Error, Result};
-use bincode::config::{Configuration, Fixint, LittleEndian, Limit};
+use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
 /// Largest encoded header accepted or produced, in bytes. Decoding is limited
 /// to this many bytes, so a corrupt string length cannot allocate more.
@@ -117,11 +117,11 @@ impl Header {
     /// valid, the record range `first_node .. first_node + node_count` lies
     /// inside it, and the normalisation is finite and positive.
     pub fn validate(&self) -> Result<()> {
-        self.spec.validate().map_err(|e| Error::Table(format!("grid spec invalid: {e}")))?;
+        self.spec.validate().map_err(|e| Error::table(format!("grid spec invalid: {e}")))?;
         let want = self.spec.node_count();
         let end = self.first_node.checked_add(self.node_count);
         if self.node_count == 0 || end.is_none_or(|e| e > want) {
-            return Err(Error::Table(format!(
+            return Err(Error::table(format!(
                 "node count in header ({} from node {}) does not match grid spec ({want})",
                 self.node_count, self.first_node
             )));
@@ -129,7 +129,9 @@ impl Header {
         let n = &self.normalisation;
         for (name, v) in [("wheel_distance", n.wheel_distance), ("wheel_speed", n.wheel_speed)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(Error::Table(format!("normalisation {name} must be finite and > 0 (got {v})")));
+                return Err(Error::table(format!(
+                    "normalisation {name} must be finite and > 0 (got {v})"
+                )));
             }
         }
         Ok(())
@@ -146,12 +148,12 @@ fn config() -> Config {
 }
 
 /// Serialise a header (bincode 2, serde mode, fixed-int little-endian).
-/// Fails with [`Error::Table`] if the encoding exceeds [`MAX_HEADER_LEN`].
+/// Fails with [`Error::InvalidTable`] if the encoding exceeds [`MAX_HEADER_LEN`].
 pub fn encode(header: &Header) -> Result<Vec<u8>> {
     let bytes = bincode::serde::encode_to_vec(header, config())
-        .map_err(|e| Error::Table(format!("cannot encode header: {e}")))?;
+        .map_err(|e| Error::table(format!("cannot encode header: {e}")))?;
     if bytes.len() > MAX_HEADER_LEN {
-        return Err(Error::Table(format!(
+        return Err(Error::table(format!(
             "header encodes to {} bytes, more than the {MAX_HEADER_LEN}-byte limit (provenance strings too long?)",
             bytes.len()
         )));
@@ -160,18 +162,18 @@ pub fn encode(header: &Header) -> Result<Vec<u8>> {
 }
 
 /// Deserialise a header; every byte of `bytes` must be consumed. Does not
-/// [validate](Header::validate) the contents. Fails with [`Error::Table`].
+/// [validate](Header::validate) the contents. Fails with [`Error::InvalidTable`].
 pub fn decode(bytes: &[u8]) -> Result<Header> {
     if bytes.len() > MAX_HEADER_LEN {
-        return Err(Error::Table(format!(
+        return Err(Error::table(format!(
             "header length {} exceeds the {MAX_HEADER_LEN}-byte limit",
             bytes.len()
         )));
     }
     let (h, used): (Header, usize) = bincode::serde::decode_from_slice(bytes, config())
-        .map_err(|e| Error::Table(format!("cannot decode header: {e}")))?;
+        .map_err(|e| Error::table(format!("cannot decode header: {e}")))?;
     if used != bytes.len() {
-        return Err(Error::Table(format!(
+        return Err(Error::table(format!(
             "header has {} trailing bytes (decoded {used} of {})",
             bytes.len() - used,
             bytes.len()

@@ -27,13 +27,13 @@ use super::grid::GridSpec;
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
-use std::f64::consts::PI;
 use crate::search;
 use crate::solve::{self, check_pose};
 use crate::symmetry::Sym;
 use crate::tangent;
 use crate::trajectory::{Family, Trajectory};
 use rayon::prelude::*;
+use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -87,7 +87,7 @@ const S120: f64 = 0.866_025_403_784_438_6;
 fn fold(x: f64, y: f64, theta: f64) -> (f64, f64, f64) {
     let (x1, y1) = (-0.5 * x - S120 * y, S120 * x - 0.5 * y); // +120°
     let (x2, y2) = (-0.5 * x + S120 * y, -S120 * x - 0.5 * y); // −120°
-    // Written as selects so random queries cost no branch mispredictions.
+                                                               // Written as selects so random queries cost no branch mispredictions.
     let a = x1 > x;
     let (cx, cy) = (if a { x1 } else { x }, if a { y1 } else { y });
     let b = x2 > cx;
@@ -105,18 +105,23 @@ fn axis(u: f64, cells: usize) -> (usize, f64) {
 }
 
 /// The default table shipped in `tables/default.omt`, embedded in the binary.
+#[cfg(feature = "embedded-table")]
 static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("../../tables/default.omt"));
 
 /// Relative rounding of an f32 time (half an ulp, doubled for safety).
 const F32_REL: f64 = 1.2e-7;
 
 impl Table {
-    /// The default table embedded in the library (no file access).
+    /// The default table embedded in the library (no file access; feature
+    /// `embedded-table`, on by default).
+    #[cfg(feature = "embedded-table")]
     pub fn embedded() -> &'static Table {
         static T: OnceLock<Table> = OnceLock::new();
         T.get_or_init(|| {
-            Table::from_data(TableData::from_static(&EMBEDDED.0).expect("the embedded default table is valid"))
-                .expect("the embedded default table is valid")
+            Table::from_data(
+                TableData::from_static(&EMBEDDED.0).expect("the embedded default table is valid"),
+            )
+            .expect("the embedded default table is valid")
         })
     }
 
@@ -125,15 +130,14 @@ impl Table {
         let spec = *data.spec();
         spec.validate()?;
         if !data.header.is_whole() {
-            return Err(Error::Table(format!(
-                "this file is a shard (nodes {}..{} of {}): merge the shards with `omnisynth merge` before lookups",
-                data.header.first_node,
-                data.header.first_node + data.header.node_count,
-                spec.node_count()
-            )));
+            return Err(Error::IsShard {
+                first_node: data.header.first_node,
+                node_count: data.header.node_count,
+                total: spec.node_count(),
+            });
         }
         if data.records().len() as u64 != spec.node_count() {
-            return Err(Error::Table(format!(
+            return Err(Error::table(format!(
                 "{} records for a grid of {} nodes",
                 data.records().len(),
                 spec.node_count()
@@ -168,7 +172,6 @@ impl Table {
     pub fn covers(&self, g: &Pose) -> bool {
         g.x.hypot(g.y) <= self.spec.extent
     }
-
 
     /// Interpolated cost of a canonical goal inside the extent.
     #[inline]
@@ -267,7 +270,12 @@ impl Table {
         // Offsets from the query to the corners: the query sits at fraction f
         // of its cell, so the low corner is f·h away and the high one (1 − f)·h.
         let (dx0, dx1, dy0, dy1) = (fx * h, (1.0 - fx) * h, fy * h, (1.0 - fy) * h);
-        let dp = [(dx0 * dx0 + dy0 * dy0).sqrt(), (dx1 * dx1 + dy0 * dy0).sqrt(), (dx0 * dx0 + dy1 * dy1).sqrt(), (dx1 * dx1 + dy1 * dy1).sqrt()];
+        let dp = [
+            (dx0 * dx0 + dy0 * dy0).sqrt(),
+            (dx1 * dx1 + dy0 * dy0).sqrt(),
+            (dx0 * dx0 + dy1 * dy1).sqrt(),
+            (dx1 * dx1 + dy1 * dy1).sqrt(),
+        ];
         let mut lb = global;
         for (b, dth) in [(b0, ft * dt), (b1, (1.0 - ft) * dt)] {
             let t = self.corners(b);
@@ -316,13 +324,18 @@ impl Table {
         for &(_, ii, jj, kk) in corners.iter().take(4) {
             let r = self.records()[self.spec.index(ii, jj, kk) as usize];
             let cand = match r.family() {
-                Some(Family::Tangent) => tangent::solve_walk_id(&c, r.aux()).map(|root| root.trajectory()),
+                Some(Family::Tangent) => {
+                    tangent::solve_walk_id(&c, r.aux()).map(|root| root.trajectory())
+                }
                 // Nodes solved through their reversal store the forward
                 // trajectory's own switching line, so both refine the same way.
-                Some(Family::Roll) | Some(Family::Shuffle) => {
-                    search::refine((r.theta0 as f64, r.y0 as f64, r.time as f64), &c, 20, f64::INFINITY)
-                        .map(|s| s.trajectory())
-                }
+                Some(Family::Roll) | Some(Family::Shuffle) => search::refine(
+                    (r.theta0 as f64, r.y0 as f64, r.time as f64),
+                    &c,
+                    20,
+                    f64::INFINITY,
+                )
+                .map(|s| s.trajectory()),
                 _ => None,
             };
             if let Some(t) = cand {

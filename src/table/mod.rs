@@ -14,11 +14,12 @@ pub mod header;
 pub mod lookup;
 pub mod record;
 
+pub use build::{build_cpu, build_range, node_kernel, Backend};
 pub use format::{
-    checksum, read, to_bytes, write_atomic, Aligned, Checksum, Records, TableData, FORMAT_VERSION, MAGIC,
+    checksum, read, to_bytes, write_atomic, Aligned, Checksum, Records, TableData, FORMAT_VERSION,
+    MAGIC,
 };
 pub use grid::GridSpec;
 pub use header::{Header, Normalisation, Provenance};
-pub use record::NodeRecord;
-pub use build::{build_cpu, build_range, node_kernel, Backend};
 pub use lookup::Table;
+pub use record::NodeRecord;

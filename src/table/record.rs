@@ -47,13 +47,22 @@ impl NodeRecord {
     pub const SIZE: usize = 16;
 
     /// A record from its parts.
-    pub fn new(time: f32, family: Family, reversed: bool, aux: u16, theta0: f32, y0: f32) -> NodeRecord {
+    pub fn new(
+        time: f32,
+        family: Family,
+        reversed: bool,
+        aux: u16,
+        theta0: f32,
+        y0: f32,
+    ) -> NodeRecord {
         NodeRecord { time, theta0, y0, label: Self::pack_label(family, reversed, aux) }
     }
 
     /// The packed `label` word for these parts.
     pub fn pack_label(family: Family, reversed: bool, aux: u16) -> u32 {
-        family.label() as u32 | if reversed { LABEL_REVERSED } else { 0 } | (aux as u32) << LABEL_AUX_SHIFT
+        family.label() as u32
+            | if reversed { LABEL_REVERSED } else { 0 }
+            | (aux as u32) << LABEL_AUX_SHIFT
     }
 
     /// The raw family label (bits 0..8), whether or not it names a family.
@@ -99,19 +108,22 @@ impl NodeRecord {
 
     /// Check the record can be stored: time not NaN and not negative, a known
     /// family label, reserved label bits zero. `index` is the node index used
-    /// in the error message ([`Error::Table`]).
+    /// in the error message ([`Error::InvalidTable`]).
     pub fn validate(&self, index: u64) -> Result<()> {
         if self.time.is_nan() {
-            return Err(Error::Table(format!("record {index}: time is NaN")));
+            return Err(Error::table(format!("record {index}: time is NaN")));
         }
         if self.time < 0.0 {
-            return Err(Error::Table(format!("record {index}: time {} is negative", self.time)));
+            return Err(Error::table(format!("record {index}: time {} is negative", self.time)));
         }
         if self.family().is_none() {
-            return Err(Error::Table(format!("record {index}: unknown family label {}", self.family_label())));
+            return Err(Error::table(format!(
+                "record {index}: unknown family label {}",
+                self.family_label()
+            )));
         }
         if self.label & LABEL_RESERVED_MASK != 0 {
-            return Err(Error::Table(format!(
+            return Err(Error::table(format!(
                 "record {index}: reserved label bits set (label 0x{:08x})",
                 self.label
             )));

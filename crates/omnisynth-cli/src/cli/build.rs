@@ -1,0 +1,190 @@
+//! `omnisynth build`: compute a synthesis table (or one shard of it) and write it.
+
+use super::tables::{check_output_path, command_line, describe_spec, parse_shard, write_error};
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use omnisynth::table::{self, GridSpec};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Long description of `build`.
+pub const LONG_ABOUT: &str = "\
+Build a synthesis table: the exact optimal time (and family, and seeds for
+re-solving) at every node of a grid over the canonical goals, written as an
+.omt file that `lookup`, `info`, `diff` and `plot map` read.
+
+The grid covers goal positions |p| <= R (model units) in the 60-degree wedge
+that the robot's symmetries fold every goal into, with node spacing
+h = R/N in x and y, and all headings with spacing 2*pi/M. It has
+(N+1) * (ceil(N*sqrt(3)/2)+2) * M nodes.
+
+The file is written atomically (a temporary file renamed over FILE). The
+command line is recorded in the file's provenance; CPU builds record no
+build time, so rebuilding with the same command gives the same bytes.";
+
+/// Extra help after the options of `build --help`.
+pub const AFTER_LONG_HELP: &str = "\
+Examples:
+  omnisynth build --out tables/default.omt --extent 12 --xy-cells 96 --theta-cells 48 --backend cpu
+  omnisynth build --out small.omt --extent 2 --xy-cells 4 --theta-cells 6 --quiet";
+
+/// Which backend computes the nodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// The exact f64 solver on all CPU cores
+    Cpu,
+    /// The GPU compute kernels (builds with feature `gpu` only)
+    Gpu,
+    /// A GPU adapter if one is found, the CPU otherwise
+    Auto,
+}
+
+impl From<BackendArg> for table::Backend {
+    fn from(b: BackendArg) -> table::Backend {
+        match b {
+            BackendArg::Cpu => table::Backend::Cpu,
+            BackendArg::Gpu => table::Backend::Gpu,
+            BackendArg::Auto => table::Backend::Auto,
+        }
+    }
+}
+
+/// Arguments of `omnisynth build`.
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub struct BuildArgs {
+    /// The table file to write (.omt)
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+
+    /// R: the largest goal distance |p| the table covers (model units)
+    #[arg(long, value_name = "R", default_value_t = 12.0, allow_hyphen_values = true)]
+    pub extent: f64,
+
+    /// N: grid cells across the position extent (node spacing h = R/N)
+    #[arg(long, value_name = "N", default_value_t = 96)]
+    pub xy_cells: u32,
+
+    /// M: heading cells over the full turn 2*pi
+    #[arg(long, value_name = "M", default_value_t = 48)]
+    pub theta_cells: u32,
+
+    /// Where the nodes are computed
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+
+    /// Build only shard K of N (contiguous node ranges, numbered from 0), for `merge`
+    #[arg(long, value_name = "K/N", value_parser = parse_shard, allow_hyphen_values = true)]
+    pub shard: Option<(u64, u64)>,
+
+    /// No progress bar, notes or summary on stderr
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Run `omnisynth build`.
+pub fn run(args: BuildArgs) -> Result<ExitCode> {
+    let spec =
+        GridSpec::new(args.extent, args.xy_cells, args.theta_cells).context("invalid grid")?;
+    let command = command_line();
+    let range = match args.shard {
+        Some((k, n)) => spec.shard(k, n),
+        None => 0..spec.node_count(),
+    };
+    let count = range.end - range.start;
+    check_output_path(&args.out, "table file")?;
+
+    let note = |msg: &str| {
+        if !args.quiet {
+            eprintln!("{msg}");
+        }
+    };
+    let backend = choose_backend(args.backend, &note)?;
+
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::with_draw_target(Some(count), ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template(
+            "{elapsed_precise} [{wide_bar}] {human_pos}/{human_len} nodes  {per_sec}  ETA {eta}",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar
+    };
+    let progress = |n: u64| bar.inc(n);
+
+    let started = Instant::now();
+    let (header, records) = match backend {
+        Chosen::Cpu => {
+            table::build_cpu(&spec, args.shard, &command, &progress).map_err(|e| e.to_string())
+        }
+        #[cfg(feature = "gpu")]
+        Chosen::Gpu => omnisynth_gpu::build_gpu(&spec, args.shard, &command, &progress)
+            .map_err(|e| e.to_string()),
+    }
+    .map_err(|e| anyhow!("building the table ({}): {e}", describe_spec(&spec)))?;
+    bar.finish_and_clear();
+    let secs = started.elapsed().as_secs_f64();
+    if records.len() as u64 != count {
+        bail!(
+            "the builder returned {} records for {count} nodes; please report this",
+            records.len()
+        );
+    }
+
+    table::write_atomic(&args.out, &header, &records)
+        .map_err(|e| write_error(&args.out, "table file", e))?;
+    if !args.quiet {
+        let rate = if secs > 0.0 { count as f64 / secs } else { f64::INFINITY };
+        eprintln!(
+            "built {count} nodes in {secs:.2} s ({rate:.0} nodes/s, {}) -> {}",
+            header.provenance.backend,
+            args.out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The backend that will run.
+enum Chosen {
+    Cpu,
+    #[cfg(feature = "gpu")]
+    Gpu,
+}
+
+/// Resolve `--backend`: `gpu` needs the feature, `auto` falls back to the CPU.
+fn choose_backend(backend: BackendArg, note: &dyn Fn(&str)) -> Result<Chosen> {
+    match backend {
+        BackendArg::Cpu => Ok(Chosen::Cpu),
+        BackendArg::Gpu => {
+            #[cfg(feature = "gpu")]
+            {
+                if let Some(name) = omnisynth_gpu::adapter_name() {
+                    note(&format!("using GPU adapter {name}"));
+                }
+                Ok(Chosen::Gpu)
+            }
+            #[cfg(not(feature = "gpu"))]
+            {
+                let _ = note;
+                bail!("this build has no GPU support (feature `gpu`); rebuild with it or use --backend cpu")
+            }
+        }
+        BackendArg::Auto => {
+            #[cfg(feature = "gpu")]
+            {
+                if let Some(name) = omnisynth_gpu::adapter_name() {
+                    note(&format!("using GPU adapter {name}"));
+                    return Ok(Chosen::Gpu);
+                }
+                note("no GPU adapter found; building on the CPU");
+            }
+            #[cfg(not(feature = "gpu"))]
+            note("this build has no GPU support (feature `gpu`); building on the CPU");
+            Ok(Chosen::Cpu)
+        }
+    }
+}

@@ -1,0 +1,263 @@
+//! `omnisynth solve`: one goal from the command line, or a CSV batch of goals.
+
+use super::json::{self, Solved, Units};
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use omnisynth::{model::wrap_angle, robot::Robot, Pose};
+use std::ffi::OsString;
+use std::io::{self, Write};
+use std::process::ExitCode;
+
+/// Long description of `solve` (shown by `omnisynth solve --help`).
+pub const LONG_ABOUT: &str = "\
+Compute the time-optimal trajectory to a goal pose.
+
+The goal X Y THETA is given in the world frame (THETA in radians, any value;
+it is wrapped to (-pi, pi]). The robot starts at the origin with heading 0,
+or at the pose given by --from. The answer is globally optimal: the fastest
+of all spin, roll, shuffle and tangent trajectories (the four families of
+Balkcom, Kavathekar & Mason).
+
+Output: the minimum time, the family, the segment structure (P = spin in
+place, C = circular arc, S = straight translation) and, per segment, the
+three wheel speeds (fractions of the rim-speed bound, in [-1, 1]) and how long
+to hold them. Playing the segments one after another, open loop, drives the
+robot exactly from the start to the goal.
+
+With --batch FILE every line `x,y,theta` of FILE is a goal; the answers are
+printed as JSON, one object per goal, in input order.";
+
+/// Usage lines of `solve` (clap's generated one hides that X Y THETA are required without --batch).
+pub const USAGE: &str = "omnisynth solve [OPTIONS] <X> <Y> <THETA>
+       omnisynth solve [OPTIONS] --batch <FILE>";
+
+/// Extra help after the options of `solve --help`.
+pub const AFTER_LONG_HELP: &str = "\
+Batch input: CSV lines `x,y,theta`. A header line (e.g. `x,y,theta`) at the
+top, blank lines and lines starting with `#` are skipped. A bad line (not
+three finite numbers, or no solution) gives {\"error\": \"line N: ...\"} in
+its place and the batch goes on; the exit status is then 2.
+
+JSON fields: time, family (spin|roll|shuffle|tangent), structure,
+segments [{controls: [v1, v2, v3], duration}], start, goal and end as
+[x, y, theta], units (model|SI), robot (SI only) and, in batch mode, line.
+
+Exit status: 0 success; 1 error (one `error: ...` line on stderr);
+2 usage error, or some batch lines failed.
+
+Examples:
+  omnisynth solve 3.49 -5.91 1.14
+  omnisynth solve -1 -2 -0.5 --json
+  omnisynth solve 1 0 0 --from 0.5 0.5 1.57
+  omnisynth solve 0.7 -1.2 1.14 --wheel-distance 0.2 --rim-speed 0.5
+  printf 'x,y,theta\\n1,2,0.5\\n0,0,3\\n' | omnisynth solve --batch -";
+
+/// Arguments of `omnisynth solve`.
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub struct SolveArgs {
+    /// Goal x (model units, or metres with --wheel-distance/--rim-speed)
+    #[arg(
+        value_name = "X",
+        allow_hyphen_values = true,
+        required_unless_present = "batch",
+        conflicts_with = "batch"
+    )]
+    pub x: Option<f64>,
+    /// Goal y (model units, or metres)
+    #[arg(value_name = "Y", allow_hyphen_values = true, required_unless_present = "batch")]
+    pub y: Option<f64>,
+    /// Goal heading theta in radians: angle of the ray from the centre to wheel 1
+    #[arg(value_name = "THETA", allow_hyphen_values = true, required_unless_present = "batch")]
+    pub theta: Option<f64>,
+
+    /// Start pose, world frame (default: the origin, heading 0); also for every batch goal
+    #[arg(long, num_args = 3, value_names = ["X0", "Y0", "THETA0"], allow_hyphen_values = true)]
+    pub from: Option<Vec<f64>>,
+
+    /// Solve every `x,y,theta` line of a CSV file (`-`: stdin); prints JSON lines
+    #[arg(long, value_name = "FILE")]
+    pub batch: Option<OsString>,
+
+    /// Print one JSON object instead of the human-readable report
+    #[arg(long)]
+    pub json: bool,
+
+    /// Physical units: distance from the robot's centre to each wheel, in metres (L)
+    #[arg(long, value_name = "L", requires = "rim_speed", allow_hyphen_values = true)]
+    pub wheel_distance: Option<f64>,
+
+    /// Physical units: the wheels' rim-speed bound, in metres per second (V)
+    ///
+    /// With --wheel-distance and --rim-speed all positions (goal, --from,
+    /// output) are in metres and all times in seconds; one model time unit is
+    /// L/V seconds. Wheel speeds stay fractions of V.
+    #[arg(long, value_name = "V", requires = "wheel_distance", allow_hyphen_values = true)]
+    pub rim_speed: Option<f64>,
+}
+
+/// Run `omnisynth solve`.
+pub fn run(args: SolveArgs) -> Result<ExitCode> {
+    let units = units_of(args.wheel_distance, args.rim_speed)?;
+    let start = start_of(&args.from)?;
+    if let Some(path) = &args.batch {
+        return super::batch::run(path, start, units);
+    }
+    let (Some(x), Some(y), Some(theta)) = (args.x, args.y, args.theta) else {
+        bail!("a goal X Y THETA (or --batch FILE) is required");
+    };
+    let goal = Pose::new(x, y, theta);
+    let solved = solve_one(&start, &goal, units)?;
+    let mut out = io::stdout().lock();
+    let written = if args.json {
+        json::write_line(&mut out, &json::solution(&solved, units, None))
+    } else {
+        write_human(&mut out, &solved, units)
+    }
+    .and_then(|_| out.flush());
+    match written {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        // A closed pipe (`| head`) is not worth a message.
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
+        Err(e) => Err(anyhow!(e).context("writing to stdout")),
+    }
+}
+
+/// The units of `--wheel-distance L --rim-speed V` (model units without them).
+pub fn units_of(wheel_distance: Option<f64>, rim_speed: Option<f64>) -> Result<Units> {
+    match (wheel_distance, rim_speed) {
+        (Some(l), Some(v)) => Ok(Units::Si(Robot::new(l, v)?)),
+        (None, None) => Ok(Units::Model),
+        // clap's `requires` makes this unreachable; keep a clear message anyway.
+        _ => bail!("--wheel-distance and --rim-speed must be given together"),
+    }
+}
+
+/// The start pose of `--from X0 Y0 THETA0` (the origin, heading 0, without it).
+pub fn start_of(from: &Option<Vec<f64>>) -> Result<Pose> {
+    let Some(v) = from else { return Ok(Pose::IDENTITY) };
+    let &[x, y, theta] = v.as_slice() else {
+        bail!("--from takes three numbers: X0 Y0 THETA0");
+    };
+    let p = Pose::new(x, y, theta);
+    check_finite("start", &p)?;
+    Ok(p)
+}
+
+/// Reject NaN and infinite coordinates with a message naming them.
+pub fn check_finite(what: &str, p: &Pose) -> Result<()> {
+    for (name, v) in [("x", p.x), ("y", p.y), ("theta", p.theta)] {
+        if !v.is_finite() {
+            bail!("{what} {name} is not a finite number ({v})");
+        }
+    }
+    Ok(())
+}
+
+/// Solve one goal in the given units and check that the answer reaches it.
+pub fn solve_one(start: &Pose, goal: &Pose, units: Units) -> Result<Solved> {
+    check_finite("start", start)?;
+    check_finite("goal", goal)?;
+    let robot = units.robot();
+    let traj = robot
+        .solve(start, goal)
+        .with_context(|| format!("goal {} from {}", tuple(goal), tuple(start)))?;
+    let end = robot.end_pose(&traj);
+    // Guard against a solver bug: never hand a robot a trajectory that misses.
+    // Positions are compared relative to the distance travelled (model units),
+    // headings absolutely. hypot, not DVec2::length: squares of huge coordinates overflow.
+    let (ms, mg, me) = (robot.to_model(start), robot.to_model(goal), robot.to_model(&end));
+    let scale = 1.0 + (mg.x - ms.x).hypot(mg.y - ms.y);
+    let pos_miss = (me.x - mg.x).hypot(me.y - mg.y);
+    let th_miss = wrap_angle(me.theta - mg.theta).abs();
+    let reached = pos_miss <= 1e-6 * scale && th_miss <= 1e-6; // false for NaN
+    if !traj.time().is_finite() || !reached {
+        bail!(
+            "the solver's trajectory to goal {} from {} ends at {} (off by {} in position, model units, and {} rad in heading); please report this goal",
+            tuple(goal),
+            tuple(start),
+            tuple(&end),
+            num(pos_miss),
+            num(th_miss)
+        );
+    }
+    Ok(Solved {
+        start: *start,
+        goal: *goal,
+        traj,
+        end: Pose::new(end.x, end.y, wrap_angle(end.theta)),
+    })
+}
+
+/// The human-readable report of one solution.
+fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()> {
+    let (tu, lu) = match units {
+        Units::Model => ("", ""),
+        Units::Si(_) => (" s", " m"),
+    };
+    let pose = |p: &Pose| format!("({}{lu}, {}{lu}, {} rad)", num(p.x), num(p.y), num(p.theta));
+    writeln!(out, "goal       {}", pose(&s.goal))?;
+    writeln!(out, "start      {}", pose(&s.start))?;
+    if let Units::Si(r) = units {
+        writeln!(
+            out,
+            "robot      wheel distance {} m, rim speed {} m/s (time scale {} s)",
+            num(r.wheel_distance),
+            num(r.rim_speed),
+            num(r.time_scale())
+        )?;
+    } else {
+        writeln!(out, "units      model (wheel distance 1, rim speed 1)")?;
+    }
+    writeln!(out, "time       {}{tu}", fixed(s.traj.time()))?;
+    writeln!(out, "family     {}", s.traj.family.name())?;
+    writeln!(
+        out,
+        "structure  {} ({} segments, {} switches)",
+        s.traj.structure(),
+        s.traj.segments.len(),
+        s.traj.switches()
+    )?;
+    writeln!(out, "end        {}", pose(&s.end))?;
+    writeln!(out, "segments   (wheel speeds as fractions of the rim-speed bound)")?;
+    writeln!(out, "  #  kind      v1         v2         v3      duration")?;
+    for (i, seg) in s.traj.segments.iter().enumerate() {
+        let kind = match seg.kind() {
+            omnisynth::SegmentKind::Spin => "P spin",
+            omnisynth::SegmentKind::Arc => "C arc",
+            omnisynth::SegmentKind::Line => "S line",
+        };
+        // `+ 0.0` prints -0 as +0.
+        let [v1, v2, v3] = seg.controls.map(|c| c + 0.0);
+        writeln!(
+            out,
+            "{:>3}  {kind:<6} {v1:>+10.6} {v2:>+10.6} {v3:>+10.6}  {}{tu}",
+            i + 1,
+            fixed(seg.duration)
+        )?;
+    }
+    Ok(())
+}
+
+/// `(x, y, theta)` with [`num`].
+fn tuple(p: &Pose) -> String {
+    format!("({}, {}, {})", num(p.x), num(p.y), num(p.theta))
+}
+
+/// A number as Rust prints it, in exponent form when very large or small.
+pub fn num(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e9).contains(&v.abs()) {
+        format!("{}", v + 0.0)
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A duration with nine decimals, in exponent form when huge.
+fn fixed(v: f64) -> String {
+    if v.abs() < 1e9 {
+        format!("{v:.9}")
+    } else {
+        format!("{v:.9e}")
+    }
+}

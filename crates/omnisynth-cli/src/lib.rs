@@ -1,0 +1,9 @@
+//! The pictures behind `omnisynth plot`, as a library for the binary and its
+//! tests: the optimal path as SVG ([`plot::path_svg`]) and the synthesis map
+//! as PNG ([`plot::map_png`]).
+//!
+//! The command-line reference is `omnisynth --help` and the README's CLI
+//! section.
+#![deny(missing_docs)]
+
+pub mod plot;

@@ -1,0 +1,48 @@
+//! Criterion bench: nodes/s of the GPU table builder, of its CPU twin and of
+//! the exact CPU builder on the same small grid, in one run
+//! (`cargo bench --bench gpu_build`). Without an adapter the
+//! GPU case is skipped with a note.
+
+mod bench {
+    use criterion::{BenchmarkId, Criterion, Throughput};
+    use omnisynth::table::{build_range, GridSpec};
+    use omnisynth_gpu::kernels::{
+        build_twin,
+        layout::{ArcTable, AtlasTables},
+    };
+    use omnisynth_gpu::{GpuBuilder, Kernels};
+    use std::hint::black_box;
+    use std::time::Duration;
+
+    pub fn gpu_build(c: &mut Criterion) {
+        // 240 nodes: |p| ≤ 4, 8 headings.
+        let spec = GridSpec::new(4.0, 4, 8).unwrap();
+        let n = spec.node_count();
+        let _ = (ArcTable::global(), AtlasTables::global(), omnisynth::atlas::Atlas::global());
+        let mut g = c.benchmark_group("table_build");
+        g.sample_size(10)
+            .warm_up_time(Duration::from_secs(1))
+            .measurement_time(Duration::from_secs(10));
+        g.throughput(Throughput::Elements(n));
+        match GpuBuilder::new(None) {
+            Ok(b) => {
+                eprintln!("GPU adapter: {}", b.name());
+                g.bench_function(BenchmarkId::new("gpu", n), |bch| {
+                    bch.iter(|| black_box(b.run(&spec, 0..n, Kernels::Full, &|_| {}).unwrap()))
+                });
+            }
+            Err(e) => eprintln!("skipping the GPU case: {e}"),
+        }
+        g.bench_function(BenchmarkId::new("twin", n), |bch| {
+            bch.iter(|| black_box(build_twin(&spec, 0..n)))
+        });
+        g.bench_function(BenchmarkId::new("exact_cpu", n), |bch| {
+            bch.iter(|| black_box(build_range(&spec, 0..n, &|_| {}).unwrap()))
+        });
+        g.finish();
+    }
+}
+
+criterion::criterion_group!(benches, bench::gpu_build);
+
+criterion::criterion_main!(benches);

@@ -1,0 +1,340 @@
+//! The structs the host shares with the WGSL kernels (`shaders/table.wgsl`):
+//! `#[repr(C)]`, [`bytemuck::Pod`], laid out by WGSL's uniform/storage rules
+//! (every struct a multiple of 16 bytes where it sits in a uniform buffer).
+//! Their contents are computed here, on the host, once, so that the GPU and
+//! the CPU twins read the very same numbers.
+
+use bytemuck::{Pod, Zeroable};
+use omnisynth::atlas::Atlas;
+use omnisynth::model::{Pose, Twist};
+use omnisynth::table::grid::GridSpec;
+use omnisynth::tangent;
+use std::f64::consts::FRAC_PI_3;
+use std::ops::Range;
+use std::sync::OnceLock;
+
+/// Per-dispatch grid parameters (WGSL `GridParams`, a uniform, 64 bytes).
+///
+/// A dispatch evaluates the `count` nodes `first .. first + count` of the
+/// grid. The node of local index `l` has
+/// `r = rem_base + l`, `k = k_base + r / slice_len`, `s = r % slice_len`,
+/// `j = s / nx`, `i = s % nx` — all in `u32` (a slice has at most
+/// 65 536 · 56 757 < 2³² nodes and a tile at most 2²⁸, see
+/// [`super::tile::tile_plan`]). The local index of invocation `gid` is
+/// `gid.x + gid.y · row_stride` (2-D dispatches).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GridParams {
+    /// Node spacing `h = R / N`.
+    pub h: f32,
+    /// Heading spacing `2π / M`.
+    pub dtheta: f32,
+    /// `R` (informational).
+    pub extent: f32,
+    /// Canonical goals farther than this get no roll/shuffle search.
+    pub generic_radius: f32,
+    /// Nodes along x, `N + 1`.
+    pub nx: u32,
+    /// Nodes along y, `J + 1`.
+    pub ny: u32,
+    /// Nodes along the heading, `M`.
+    pub nt: u32,
+    /// `nx · ny`.
+    pub slice_len: u32,
+    /// Heading index of the dispatch's first node.
+    pub k_base: u32,
+    /// The first node's index within its heading slice.
+    pub rem_base: u32,
+    /// Nodes in this dispatch.
+    pub count: u32,
+    /// Invocations per row of a 2-D dispatch (`groups_x · workgroup size`).
+    pub row_stride: u32,
+    /// Low word of the first node's global index (informational).
+    pub first_lo: u32,
+    /// High word of the first node's global index (informational).
+    pub first_hi: u32,
+    /// Padding to 64 bytes.
+    pub pad0: u32,
+    /// Padding to 64 bytes.
+    pub pad1: u32,
+}
+
+/// Roll/shuffle searches stop at this canonical distance (as the exact
+/// solver's [`omnisynth::solve::GENERIC_RADIUS`]).
+pub const GENERIC_RADIUS: f32 = omnisynth::solve::GENERIC_RADIUS as f32;
+
+impl GridParams {
+    /// Parameters for the nodes `range` of `spec` (at most `2²⁸` nodes)
+    /// dispatched with rows of `row_stride` invocations.
+    pub fn for_range(spec: &GridSpec, range: Range<u64>, row_stride: u32) -> GridParams {
+        let slice = spec.slice_len();
+        assert!(slice <= u32::MAX as u64, "heading slice too large for u32 indexing");
+        let count = range.end - range.start;
+        assert!(count <= 1 << 28, "tile of {count} nodes is larger than 2^28");
+        GridParams {
+            h: spec.h() as f32,
+            dtheta: spec.dtheta() as f32,
+            extent: spec.extent as f32,
+            generic_radius: GENERIC_RADIUS,
+            nx: spec.nx(),
+            ny: spec.ny(),
+            nt: spec.nt(),
+            slice_len: slice as u32,
+            k_base: (range.start / slice) as u32,
+            rem_base: (range.start % slice) as u32,
+            count: count as u32,
+            row_stride,
+            first_lo: range.start as u32,
+            first_hi: (range.start >> 32) as u32,
+            pad0: 0,
+            pad1: 0,
+        }
+    }
+}
+
+/// One directed arc of the lobe graph (WGSL `ArcEntry`, 192 bytes), from
+/// [`tangent::arcs`]. Cumulative arrays hold the value at each piece's start
+/// and, at index `npieces`, at the arc's end.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct ArcEntry {
+    /// Per piece: body twist `(ux, uy, ω)` and duration; unused pieces zero.
+    pub piece: [[f32; 4]; 3],
+    /// Heading progress at piece starts (the end is π/3).
+    pub cum_w: [f32; 4],
+    /// Time at piece starts.
+    pub cum_t: [f32; 4],
+    /// Line-frame X at piece starts (start node at X = 0).
+    pub cum_x: [f32; 4],
+    /// Line-frame y at piece starts.
+    pub cum_y: [f32; 4],
+    /// Line-frame heading at piece starts (the start node's is `from · π/3`).
+    pub cum_th: [f32; 4],
+    /// `sin` of `cum_th`.
+    pub cum_sin: [f32; 4],
+    /// `cos` of `cum_th`.
+    pub cum_cos: [f32; 4],
+    /// `(dir, time, delta_x, 0)`: direction ±1, duration and X travelled of the whole arc.
+    pub info: [f32; 4],
+    /// `(from, to, npieces, inner)`.
+    pub link: [u32; 4],
+}
+
+/// The twelve arcs (WGSL `ArcTable`, a uniform, 2304 bytes), indexed by
+/// `from · 2 + (dir > 0)` as [`tangent::arcs`].
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct ArcTable {
+    /// The arcs.
+    pub arcs: [ArcEntry; 12],
+}
+
+impl ArcTable {
+    /// The table computed (in f64, then rounded) from [`tangent::arcs`].
+    pub fn global() -> &'static ArcTable {
+        static T: OnceLock<ArcTable> = OnceLock::new();
+        T.get_or_init(ArcTable::build)
+    }
+
+    fn build() -> ArcTable {
+        let mut out = ArcTable::zeroed();
+        for (n, arc) in tangent::arcs().iter().enumerate() {
+            let e = &mut out.arcs[n];
+            let np = arc.segs.len();
+            assert!(np <= 3);
+            let mut w = 0.0;
+            let mut t = 0.0;
+            let mut pose = Pose::new(0.0, 0.0, arc.from as f64 * FRAC_PI_3);
+            for k in 0..=np {
+                e.cum_w[k] = w as f32;
+                e.cum_t[k] = t as f32;
+                e.cum_x[k] = pose.x as f32;
+                e.cum_y[k] = pose.y as f32;
+                e.cum_th[k] = pose.theta as f32;
+                e.cum_sin[k] = pose.theta.sin() as f32;
+                e.cum_cos[k] = pose.theta.cos() as f32;
+                if k < np {
+                    let s = &arc.segs[k];
+                    let tw = Twist::from_controls(&s.controls);
+                    e.piece[k] = [tw.ux as f32, tw.uy as f32, tw.omega as f32, s.duration as f32];
+                    w += tw.omega.abs() * s.duration;
+                    t += s.duration;
+                    pose = pose.compose(&tw.exp(s.duration));
+                }
+            }
+            // The last progress is π/3 exactly (up to rounding of the durations).
+            e.cum_w[np] = FRAC_PI_3 as f32;
+            e.info = [arc.dir as f32, arc.time() as f32, arc.delta_x() as f32, 0.0];
+            e.link = [arc.from as u32, arc.to() as u32, np as u32, arc.inner as u32];
+        }
+        out
+    }
+}
+
+/// An atlas seed as the GPU reads it (WGSL `Seed`, 12 bytes, storage only).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuSeed {
+    /// Switching-line angle.
+    pub theta0: f32,
+    /// Switching-line offset.
+    pub y0: f32,
+    /// Duration.
+    pub t: f32,
+}
+
+/// A tangent root with negative dwell, kept as a seed for the generic search
+/// (WGSL `TanSeed`, 32 bytes, storage only; [`super::TAN_SEEDS`] per node,
+/// unused ones with `t = BIG`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct TanSeed {
+    /// Start line angle (canonical frame).
+    pub theta0: f32,
+    /// Start line offset.
+    pub y0: f32,
+    /// Arc time of the walk.
+    pub t: f32,
+    /// Line-frame heading at the walk's end.
+    pub end_theta: f32,
+    /// Line-frame offset at the walk's end.
+    pub end_y: f32,
+    /// Padding.
+    pub pad: [f32; 3],
+}
+
+/// The atlas flattened for upload: sorted bin keys as `(lo, hi)` words, bin
+/// starts (with a final end), seeds. Each array has at least one element
+/// (WGSL storage bindings cannot be empty); `bins` is the real bin count.
+pub struct AtlasTables {
+    /// Sorted keys, `[lo, hi]`.
+    pub keys: Vec<[u32; 2]>,
+    /// `seeds[starts[b]..starts[b + 1]]` are bin `b`'s.
+    pub starts: Vec<u32>,
+    /// The seeds.
+    pub seeds: Vec<GpuSeed>,
+    /// Number of bins.
+    pub bins: u32,
+}
+
+impl AtlasTables {
+    /// The process-wide atlas ([`Atlas::global`]) flattened.
+    pub fn global() -> &'static AtlasTables {
+        static T: OnceLock<AtlasTables> = OnceLock::new();
+        T.get_or_init(|| AtlasTables::from_atlas(Atlas::global()))
+    }
+
+    /// Flatten an atlas.
+    pub fn from_atlas(a: &Atlas) -> AtlasTables {
+        let (keys, starts, seeds) = a.raw();
+        let mut k: Vec<[u32; 2]> = keys.iter().map(|&x| [x as u32, (x >> 32) as u32]).collect();
+        let bins = k.len() as u32;
+        let mut s = starts.to_vec();
+        let mut sd: Vec<GpuSeed> =
+            seeds.iter().map(|x| GpuSeed { theta0: x.theta0, y0: x.y0, t: x.t }).collect();
+        if k.is_empty() {
+            k.push([u32::MAX, u32::MAX]);
+        }
+        if s.is_empty() {
+            s.push(0);
+        }
+        if sd.is_empty() {
+            sd.push(GpuSeed::zeroed());
+        }
+        AtlasTables { keys: k, starts: s, seeds: sd, bins }
+    }
+
+    /// A borrowed view, as the twins take it.
+    pub fn view(&self) -> AtlasView<'_> {
+        AtlasView {
+            keys: &self.keys[..self.bins as usize],
+            starts: &self.starts,
+            seeds: &self.seeds,
+        }
+    }
+}
+
+/// Borrowed atlas arrays (the twin of the three storage bindings).
+#[derive(Clone, Copy)]
+pub struct AtlasView<'a> {
+    /// Sorted keys, `[lo, hi]` (exactly the bins, no padding).
+    pub keys: &'a [[u32; 2]],
+    /// Bin starts with a final end.
+    pub starts: &'a [u32],
+    /// Seeds.
+    pub seeds: &'a [GpuSeed],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn grid_params_layout() {
+        assert_eq!(size_of::<GridParams>(), 64);
+        assert_eq!(offset_of!(GridParams, h), 0);
+        assert_eq!(offset_of!(GridParams, dtheta), 4);
+        assert_eq!(offset_of!(GridParams, extent), 8);
+        assert_eq!(offset_of!(GridParams, generic_radius), 12);
+        assert_eq!(offset_of!(GridParams, nx), 16);
+        assert_eq!(offset_of!(GridParams, ny), 20);
+        assert_eq!(offset_of!(GridParams, nt), 24);
+        assert_eq!(offset_of!(GridParams, slice_len), 28);
+        assert_eq!(offset_of!(GridParams, k_base), 32);
+        assert_eq!(offset_of!(GridParams, rem_base), 36);
+        assert_eq!(offset_of!(GridParams, count), 40);
+        assert_eq!(offset_of!(GridParams, row_stride), 44);
+        assert_eq!(offset_of!(GridParams, first_lo), 48);
+        assert_eq!(offset_of!(GridParams, first_hi), 52);
+        assert_eq!(offset_of!(GridParams, pad0), 56);
+        assert_eq!(offset_of!(GridParams, pad1), 60);
+    }
+
+    #[test]
+    fn arc_table_layout() {
+        assert_eq!(size_of::<ArcEntry>(), 192);
+        assert_eq!(offset_of!(ArcEntry, piece), 0);
+        assert_eq!(offset_of!(ArcEntry, cum_w), 48);
+        assert_eq!(offset_of!(ArcEntry, cum_t), 64);
+        assert_eq!(offset_of!(ArcEntry, cum_x), 80);
+        assert_eq!(offset_of!(ArcEntry, cum_y), 96);
+        assert_eq!(offset_of!(ArcEntry, cum_th), 112);
+        assert_eq!(offset_of!(ArcEntry, cum_sin), 128);
+        assert_eq!(offset_of!(ArcEntry, cum_cos), 144);
+        assert_eq!(offset_of!(ArcEntry, info), 160);
+        assert_eq!(offset_of!(ArcEntry, link), 176);
+        assert_eq!(size_of::<ArcTable>(), 12 * 192);
+        assert_eq!(size_of::<GpuSeed>(), 12);
+        assert_eq!(size_of::<TanSeed>(), 32);
+        assert_eq!(offset_of!(TanSeed, theta0), 0);
+        assert_eq!(offset_of!(TanSeed, y0), 4);
+        assert_eq!(offset_of!(TanSeed, t), 8);
+        assert_eq!(offset_of!(TanSeed, end_theta), 12);
+        assert_eq!(offset_of!(TanSeed, end_y), 16);
+        assert_eq!(offset_of!(TanSeed, pad), 20);
+        assert_eq!(offset_of!(GpuSeed, theta0), 0);
+        assert_eq!(offset_of!(GpuSeed, y0), 4);
+        assert_eq!(offset_of!(GpuSeed, t), 8);
+    }
+
+    #[test]
+    fn arc_table_matches_tangent_arcs() {
+        let t = ArcTable::global();
+        for (n, arc) in tangent::arcs().iter().enumerate() {
+            let e = &t.arcs[n];
+            let np = e.link[2] as usize;
+            assert_eq!(np, arc.segs.len());
+            assert_eq!(e.link[1] as usize, arc.to());
+            assert!((e.info[1] as f64 - arc.time()).abs() < 1e-6);
+            assert!((e.cum_x[np] as f64 - arc.delta_x()).abs() < 1e-5);
+            assert!(e.cum_y[np].abs() < 1e-6);
+            for k in 0..=np {
+                let p = arc.pose_at(e.cum_w[k] as f64);
+                assert!((p.x - e.cum_x[k] as f64).abs() < 1e-5, "arc {n} piece {k}");
+                assert!((p.y - e.cum_y[k] as f64).abs() < 1e-5);
+                assert!((arc.time_at(e.cum_w[k] as f64) - e.cum_t[k] as f64).abs() < 1e-5);
+            }
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! CPU twins of the GPU table builder's WGSL kernels (`shaders/table.wgsl`).
+//!
+//! The GPU builder (feature `gpu`, module `crate::gpu`) evaluates every table
+//! node with two compute kernels, in f32:
+//!
+//! * `tangent_node` — the spin closed form for goals at the origin, otherwise
+//!   the tangent-walk search of [`omnisynth::tangent`] on the canonical goal:
+//!   walks of 2..=4 arcs enumerated by walk-id code (no recursion), the
+//!   heading equation for `m ∈ −2..=2`, a 16-sample scan of the offset
+//!   residual with bisection of every sign change, dwell `D ≥ 0`; it also
+//!   keeps the [`TAN_SEEDS`] shortest roots with `D < 0` as seeds;
+//! * `refine_node` — the roll/shuffle search of [`omnisynth::search`]: the
+//!   [`MAX_SEEDS`] shortest atlas seeds of the canonical goal's bin and its
+//!   six face neighbours, then the negative-dwell tangent roots, then the
+//!   same for the time-reversed goal, each refined by damped Newton
+//!   (Levenberg–Marquardt) on `(θ0, y0, T)`; the extremal is integrated in
+//!   closed form piece by piece (switch times by `asin`/`atan2`) together
+//!   with its exact Jacobian (the SE(2) flow's derivative through each piece
+//!   and the saltation matrix at each switch) — f32 forward differences are
+//!   too coarse for the steep maps next to `λ0 = 2√3`. The better of this and
+//!   the tangent result is the node's [`NodeRecord`] (family tangent, or roll
+//!   when `λ0 > 2√3`, shuffle otherwise; bit 8 for the reversal).
+//!
+//! Each kernel has a twin here with the same name, the same structure and the
+//! same constants ([`tangent::tangent_node`], [`refine::refine_node`];
+//! `tests/wgsl.rs` checks the constants): a pure per-node function that
+//! [`build_twin`]'s rayon loop and the parity tests call. Shared tables (the
+//! twelve arcs, the atlas) are computed on the host once ([`layout`]) and
+//! read by both. The elementary functions are the polynomial ones of
+//! [`fmath`] on both sides.
+//!
+//! **Differences from the exact CPU builder** ([`omnisynth::table::node_kernel`]):
+//! f32 arithmetic; Newton accepted at a residual of [`ACCEPT`] rather than
+//! 1e-10; no Lipschitz subdivision of the tangent root scan; at most
+//! [`TAN_SEEDS`] negative-dwell roots as seeds and no duration-space
+//! refinement of near-tangent walks; no "short words" step
+//! ([`omnisynth::words`]) and no fallback search. GPU tables can therefore be
+//! slightly worse (larger times) than CPU-exact tables, mostly at small goals
+//! where the short words matter (e.g. the goal (0, 1, 0): 0.97575 against the
+//! exact 0.97237); `omnisynth diff` between a GPU and a CPU table measures it.
+
+pub mod common;
+pub mod fmath;
+pub mod layout;
+pub mod refine;
+pub mod tangent;
+pub mod tile;
+
+use layout::{ArcTable, AtlasTables, GridParams};
+use omnisynth::table::grid::GridSpec;
+use omnisynth::table::record::NodeRecord;
+use rayon::prelude::*;
+use std::ops::Range;
+
+pub use refine::refine_node;
+pub use tangent::tangent_node;
+pub use tile::{tile_plan, Tile, TileLimits};
+
+/// "No candidate" time inside the kernels (WGSL cannot write `inf` as a
+/// constant); [`finish`] turns it into `+∞`.
+pub const BIG: f32 = 1.0e30;
+/// Most constant-control pieces of an integrated extremal (as [`omnisynth::extremal::MAX_PIECES`]).
+pub const MAX_PIECES: u32 = 24;
+/// A switch found less than this before a full period is taken as "now".
+pub const SWITCH_EPS: f32 = 1.0e-4;
+/// Goals with `|p|` at most this are pure rotations.
+pub const SPIN_EPS: f32 = 1.0e-6;
+
+/// Tangent: admissible intervals narrower than this are single points.
+pub const INTERVAL_EPS: f32 = 4.0e-6;
+/// Tangent: samples of the offset residual per admissible interval.
+pub const SAMPLES: u32 = 16;
+/// Tangent: bisection steps per sign change.
+pub const BISECT_ITERS: u32 = 40;
+/// Tangent: a bracketed root must have `|f| ≤ ROOT_TOL · (1 + |x| + |y|)`.
+pub const ROOT_TOL: f32 = 1.0e-4;
+/// Tangent: dwell accepted down to `−DWELL_TOL · (1 + |x| + |y|)` (f32 rounding of a zero dwell).
+pub const DWELL_TOL: f32 = 4.0e-6;
+/// Tangent: `2/√3`.
+pub const DWELL_SPEED: f32 = 1.154_700_5;
+
+/// Tangent: negative-dwell roots kept per node as generic seeds.
+pub const TAN_SEEDS: u32 = 4;
+
+/// Newton: seeds tried per goal direction, at most (the best by duration).
+pub const MAX_SEEDS: u32 = 24;
+/// Newton: seeds longer than the best time plus this are skipped.
+pub const SEED_SLACK: f32 = 1.0;
+/// Newton: iterations per seed.
+pub const NEWTON_ITERS: u32 = 20;
+/// Newton: a seed that has not reduced its residual fourfold by this
+/// iteration is dropped.
+pub const GIVE_UP_ITER: u32 = 5;
+/// Newton: damping tries per iteration.
+pub const LM_TRIES: u32 = 8;
+/// Newton: stop iterating below this residual.
+pub const POLISH: f32 = 2.0e-6;
+/// Newton: a seed has converged when its final residual is below this.
+pub const ACCEPT: f32 = 2.0e-4;
+/// Newton: a solution of the time-reversed goal replaces the best one only
+/// when it is faster by more than this.
+pub const REVERSE_MARGIN: f32 = 1.0e-5;
+/// `2√3`, the tangent level of `λ0` (roll above, shuffle below).
+pub const LAMBDA_TANGENT: f32 = 3.464_101_6;
+
+/// The constants the WGSL source must define with the same values
+/// (checked by `tests/wgsl.rs`): name and value as f64.
+pub const SHARED_CONSTANTS: &[(&str, f64)] = &[
+    ("BIG", BIG as f64),
+    ("MAX_PIECES", MAX_PIECES as f64),
+    ("SWITCH_EPS", SWITCH_EPS as f64),
+    ("SPIN_EPS", SPIN_EPS as f64),
+    ("INTERVAL_EPS", INTERVAL_EPS as f64),
+    ("SAMPLES", SAMPLES as f64),
+    ("BISECT_ITERS", BISECT_ITERS as f64),
+    ("ROOT_TOL", ROOT_TOL as f64),
+    ("DWELL_TOL", DWELL_TOL as f64),
+    ("DWELL_SPEED", DWELL_SPEED as f64),
+    ("MAX_SEEDS", MAX_SEEDS as f64),
+    ("TAN_SEEDS", TAN_SEEDS as f64),
+    ("SEED_SLACK", SEED_SLACK as f64),
+    ("NEWTON_ITERS", NEWTON_ITERS as f64),
+    ("LM_TRIES", LM_TRIES as f64),
+    ("GIVE_UP_ITER", GIVE_UP_ITER as f64),
+    ("POLISH", POLISH as f64),
+    ("ACCEPT", ACCEPT as f64),
+    ("LAMBDA_TANGENT", LAMBDA_TANGENT as f64),
+    ("REVERSE_MARGIN", REVERSE_MARGIN as f64),
+    ("BIN", refine::BIN as f64),
+    ("PI", fmath::PI as f64),
+    ("TWO_PI", fmath::TWO_PI as f64),
+    ("HALF_PI", fmath::HALF_PI as f64),
+    ("THIRD_PI", fmath::THIRD_PI as f64),
+    ("QUARTER_PI", fmath::QUARTER_PI as f64),
+    ("TWO_OVER_PI", fmath::TWO_OVER_PI as f64),
+    ("DP1", fmath::DP1 as f64),
+    ("DP2", fmath::DP2 as f64),
+    ("DP3", fmath::DP3 as f64),
+    ("INV_SQRT3", common::INV_SQRT3 as f64),
+    ("SIN_120", common::WHEEL_SIN[1] as f64),
+    ("WORKGROUP_SIZE", tile::WORKGROUP_SIZE as f64),
+];
+
+/// The stored form of a kernel's record: the "no candidate" time [`BIG`]
+/// becomes `+∞`.
+#[inline]
+pub fn finish(mut r: NodeRecord) -> NodeRecord {
+    if r.time >= BIG {
+        r.time = f32::INFINITY;
+    }
+    r
+}
+
+/// The probe kernel's twin (`goal_node`): the node's goal in the record's
+/// float fields and the local index in `label` (host-plumbing checks).
+pub fn goal_node(p: &GridParams, l: u32) -> NodeRecord {
+    let g = common::node_goal(p, l);
+    NodeRecord { time: g.x, theta0: g.y, y0: g.th, label: l }
+}
+
+/// One node through both twins: what the GPU writes for it.
+pub fn node_twin(
+    p: &GridParams,
+    arcs: &ArcTable,
+    atlas: &layout::AtlasView<'_>,
+    l: u32,
+) -> NodeRecord {
+    let t = tangent_node(p, arcs, l);
+    finish(refine_node(p, atlas, l, &t))
+}
+
+/// The GPU builder's result computed on the CPU: the nodes `range` of
+/// `spec` through the twins, in parallel, tiled exactly as the GPU dispatches.
+pub fn build_twin(spec: &GridSpec, range: Range<u64>) -> Vec<NodeRecord> {
+    let arcs = ArcTable::global();
+    let atlas = AtlasTables::global();
+    let view = atlas.view();
+    let mut out = Vec::with_capacity((range.end - range.start) as usize);
+    for tile in tile_plan(spec, range, &TileLimits::default()) {
+        let p = tile.params(spec);
+        let v: Vec<NodeRecord> =
+            (0..p.count).into_par_iter().map(|l| node_twin(&p, arcs, &view, l)).collect();
+        out.extend(v);
+    }
+    out
+}
