@@ -206,6 +206,34 @@ impl Segment {
     }
 }
 
+/// The first-order time of a goal: the optimal time of the linearised problem,
+/// where the body twist is any point of the image of the control cube and the
+/// heading does not turn the translation. It is the gauge of that
+/// parallelepiped, `max_i |v_i|` with `v` the inverse kinematics of the goal
+/// at the start's heading (`v_i = −sin a_i·x + cos a_i·y + θ`), i.e. the time
+/// of the single constant-control segment that would reach the goal to first
+/// order.
+///
+/// It is homogeneous of degree 1, and `T(s·q)/s → first_order_time(q)` as
+/// `s → 0` (the exact time of tiny goals). It is *not* a lower bound at
+/// larger scales (arcs beat straight lines).
+///
+/// ```
+/// use omnisynth::model::{first_order_time, Pose};
+/// assert_eq!(first_order_time(&Pose::new(0.0, 0.0, 0.5)), 0.5);
+/// let t = first_order_time(&Pose::new(1e-7, 0.0, 0.0));
+/// assert!((t - 3f64.sqrt() / 2.0 * 1e-7).abs() < 1e-20);
+/// ```
+#[must_use]
+#[inline]
+pub fn first_order_time(q: &Pose) -> f64 {
+    let mut m: f64 = 0.0;
+    for i in 0..3 {
+        m = m.max((-WHEEL_SIN[i] * q.x + WHEEL_COS[i] * q.y + q.theta).abs());
+    }
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -629,7 +629,9 @@ fn shards_cover_disjointly() {
 #[test]
 fn grid_validation_errors() {
     let bad = GridSpec { extent: f64::NAN, xy_cells: 4, theta_cells: 6 };
-    assert!(matches!(bad.validate(), Err(Error::InvalidArgument { name: "extent", message: m }) if m.contains("extent")));
+    assert!(
+        matches!(bad.validate(), Err(Error::InvalidArgument { name: "extent", message: m }) if m.contains("extent"))
+    );
     assert!(GridSpec::new(1.0, 0, 6).is_err());
     assert!(GridSpec::new(1.0, 4, 70_000).is_err());
     assert!(GridSpec::new(1.0, 65_535, 65_535).unwrap_err().to_string().contains("2^34"));

@@ -240,7 +240,8 @@ mod gpu {
         assert_eq!(omnisynth_gpu::adapter_name(), None);
         let spec = GridSpec::new(1.0, 2, 4).unwrap();
         match omnisynth_gpu::build_gpu(&spec, None, "test", &|_| {}) {
-            Err(omnisynth_gpu::Error::NoAdapter { reason: m }) => {
+            Err(e @ omnisynth_gpu::Error::NoAdapter { .. }) => {
+                let m = e.to_string();
                 assert!(m.contains("no GPU adapter found ("), "{m}");
                 eprintln!("as expected: {m}");
             }
