@@ -6,7 +6,7 @@
 //! [`robot::Robot`] for physical units). This crate is the lean core a motion
 //! planner links:
 //!
-//! * [`solve`] — the globally time-optimal [`Trajectory`] between two poses:
+//! * [`solve()`] — the globally time-optimal [`Trajectory`] between two poses:
 //!   segments of constant wheel speeds, its time and its [`Family`] (spin,
 //!   roll, shuffle or tangent);
 //! * [`table::Table`] — a gridded table of optimal times (the default one is

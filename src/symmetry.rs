@@ -176,7 +176,7 @@ mod tests {
             let g = Pose::new(2.0 * a.cos(), 2.0 * a.sin(), 0.3);
             let (s, c) = Sym::canonicalize(&g);
             let ang = c.y.atan2(c.x);
-            assert!(ang >= -1e-12 && ang <= PI / 3.0 + 1e-12, "{i} {ang}");
+            assert!((-1e-12..=PI / 3.0 + 1e-12).contains(&ang), "{i} {ang}");
             assert!(s.apply_goal(&g).distance(&c) < 1e-12);
         }
     }

@@ -7,7 +7,9 @@
 //! time reversal. They skip the exact solver's "short words" step and accept
 //! Newton at an f32 residual, so a GPU table can be slightly worse (larger
 //! times) than a CPU-exact one, mostly at tiny goals; `omnisynth diff` of the
-//! two tables measures it. All wgpu code is in [`device`].
+//! two tables measures it. All wgpu code is in one private module, `device`.
+
+#![deny(missing_docs)]
 
 mod device;
 pub mod error;
