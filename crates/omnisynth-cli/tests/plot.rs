@@ -279,3 +279,87 @@ fn map_of_the_default_table_shows_each_family_present() {
         assert!(n > 0, "{f} is optimal somewhere on the map but has no {f} pixels");
     }
 }
+
+/// FNV-1a (64 bit) of `bytes`: a stable fingerprint for the golden test below.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// A second hand-made trajectory: a non-identity start, arcs turning both
+/// ways, a translation and a spin, so every drawing branch is exercised.
+fn second_trajectory() -> Trajectory {
+    Trajectory {
+        start: Pose::new(-1.5, 0.75, 2.0),
+        segments: vec![
+            Segment::new([1.0, 1.0, 1.0], 0.4),
+            Segment::new([-1.0, 1.0, 1.0], 1.2),
+            Segment::new([1.0, -1.0, 0.0], 0.8),
+            Segment::new([1.0, 1.0, -1.0], 2.1),
+        ],
+        family: Family::Shuffle,
+        line: None,
+    }
+}
+
+/// The pictures are pinned byte for byte: `path_svg` for two trajectories
+/// (default options, and grid off / custom title / custom robot spacing and
+/// margin) and `render_map`'s raster and layout for two small maps (with
+/// contours and the default font scale; without contours, scale 1, no origin
+/// mark). The fingerprints were captured from the code before `path_svg` and
+/// `render_map` were split into named steps, so the split is proven
+/// behaviour-preserving; any deliberate change to the pictures must update
+/// them (and say why in its commit).
+#[test]
+fn pictures_are_pinned_byte_for_byte() {
+    let svg_a = path_svg(&hand_trajectory(), &PathPlotOptions::default());
+    let svg_b = path_svg(
+        &second_trajectory(),
+        &PathPlotOptions {
+            width: 640.0,
+            robot_every: Some(0.7),
+            margin: 1.25,
+            arc_max_step: 3f64.to_radians(),
+            grid: false,
+            title: Some("pinned <b> & 'q'".into()),
+        },
+    );
+    let map = |opts: &MapOptions| {
+        let img = render_map(opts, synthetic);
+        let mut bytes = img.rgb.clone();
+        for v in [img.width, img.height, img.plot.x, img.plot.y, img.plot.w, img.plot.h]
+            .into_iter()
+            .chain([img.legend.x, img.legend.y, img.legend.w, img.legend.h])
+        {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        fnv1a(&bytes)
+    };
+    let map_a = map(&MapOptions {
+        extent: 6.0,
+        size: 64,
+        theta: 1.25,
+        contour_step: 0.75,
+        ..MapOptions::default()
+    });
+    let map_b = map(&MapOptions {
+        extent: 3.5,
+        size: 37,
+        theta: -2.0,
+        contour_step: 0.0,
+        font_scale: 1,
+        mark_origin: false,
+    });
+    let got = [fnv1a(svg_a.as_bytes()), fnv1a(svg_b.as_bytes()), map_a, map_b];
+    let want: [u64; 4] = [
+        0x0231_4af6_acb0_a291,
+        0x3541_df96_12b4_371f,
+        0x3682_9243_9aae_ecb6,
+        0xe545_a236_f8fe_a707,
+    ];
+    assert_eq!(got, want, "the pictures changed: {got:#018x?}");
+}
