@@ -204,70 +204,165 @@ pub fn contour_colour(c: [u8; 3]) -> [u8; 3] {
     [c[0] / 2, c[1] / 2, c[2] / 2]
 }
 
-/// Render the synthesis map: evaluate `eval(x, y)` at every plot pixel centre
-/// (in parallel with rayon) and draw the map, contours, axes, legend and title.
-/// `eval` returns the optimal time and family, or `None` where it has no answer.
-pub fn render_map(
-    opts: &MapOptions,
-    eval: impl Fn(f64, f64) -> Option<(f64, Family)> + Sync,
-) -> Image {
-    let size = opts.size.max(1);
-    let s = opts.font_scale.max(1);
-    let extent = if opts.extent.is_finite() && opts.extent > 0.0 { opts.extent } else { 1.0 };
-    let o = MapOptions { extent, size, font_scale: s, ..opts.clone() };
+/// One evaluation per plot pixel, row-major from the top-left.
+type Values = Vec<Option<(f64, Family)>>;
 
-    // Evaluate.
-    let n = size as usize;
-    let values: Vec<Option<(f64, Family)>> = (0..n * n)
+/// About this many tick intervals along each axis.
+const TICK_TARGET_INTERVALS: f64 = 6.0;
+
+/// A legend row: its text, its colour, and whether the swatch is a line
+/// (the contour entry) rather than a filled square.
+type LegendEntry = (String, [u8; 3], bool);
+
+/// Where everything goes: the margins around the plot area, the ticks and
+/// their labels, the legend's rows and place, and the image size. All sizes
+/// in pixels scale with the font scale `s`.
+struct Layout {
+    /// Font and margin scale (≥ 1).
+    s: u32,
+    /// Side of the plot area in pixels.
+    size: u32,
+    /// Height of a line of text.
+    th: u32,
+    /// The basic gap.
+    pad: u32,
+    /// Length of a tick mark.
+    tick: u32,
+    /// Tick positions in model units, on both axes.
+    tick_vals: Vec<f64>,
+    /// Their labels.
+    labels: Vec<String>,
+    /// Columns left of the plot area.
+    left: u32,
+    /// Rows above the plot area.
+    top: u32,
+    /// The legend's rows.
+    entries: Vec<LegendEntry>,
+    /// Side of a legend swatch.
+    sw: u32,
+    /// Height of a legend row.
+    row_h: u32,
+    /// Left column of the legend.
+    legend_x: u32,
+    /// Width of the legend.
+    legend_w: u32,
+    /// Height of the legend.
+    legend_h: u32,
+    /// The title text.
+    title: String,
+    /// Image width.
+    width: u32,
+    /// Image height.
+    height: u32,
+}
+
+impl Layout {
+    /// The layout for the (already normalised) options `o`.
+    fn new(o: &MapOptions) -> Layout {
+        let (s, size, extent) = (o.font_scale, o.size, o.extent);
+        let th = font::text_height(s);
+        let pad = 4 * s;
+        let tick = 3 * s;
+        let step = super::nice_step(2.0 * extent, TICK_TARGET_INTERVALS);
+        let tick_vals = super::ticks(-extent, extent, step);
+        let labels: Vec<String> = tick_vals.iter().map(|&v| super::tick_label(v, step)).collect();
+        let max_label = labels.iter().map(|l| font::text_width(l, s)).max().unwrap_or(0);
+        let left = pad + max_label + 2 * s + tick + 1;
+        let top = pad + th + pad + th + pad;
+        let bottom = 1 + tick + 2 * s + th + pad;
+
+        let entries = legend_entries(o.contour_step);
+        let sw = th + s;
+        let row_h = sw + 3 * s;
+        let legend_text_w = entries.iter().map(|e| font::text_width(&e.0, s)).max().unwrap_or(0);
+        let legend_w = sw + 2 * s + legend_text_w;
+        let legend_h = entries.len() as u32 * row_h - 3 * s;
+        // Clear of the last x tick label and the "x" axis name beside it.
+        let legend_gap = 3 * pad + max_label / 2;
+        let legend_x = left + size + 1 + legend_gap;
+        let right = 1 + legend_gap + legend_w + pad;
+        let title = format!("heading θ = {:.3} rad ({:.1}°)", o.theta, o.theta.to_degrees());
+        let width = (left + size + right).max(pad + font::text_width(&title, s) + pad);
+        let height = top + size.max(legend_h) + bottom;
+        Layout {
+            s,
+            size,
+            th,
+            pad,
+            tick,
+            tick_vals,
+            labels,
+            left,
+            top,
+            entries,
+            sw,
+            row_h,
+            legend_x,
+            legend_w,
+            legend_h,
+            title,
+            width,
+            height,
+        }
+    }
+
+    /// The frame's corners: one pixel outside the plot area on every side.
+    fn frame(&self) -> (i64, i64, i64, i64) {
+        let (l, t) = (self.left as i64, self.top as i64);
+        (l - 1, t - 1, l + self.size as i64, t + self.size as i64)
+    }
+}
+
+/// The options with every out-of-range value replaced: size and font scale
+/// at least 1, a non-positive or non-finite extent 1.
+fn normalised(opts: &MapOptions) -> MapOptions {
+    let extent = if opts.extent.is_finite() && opts.extent > 0.0 { opts.extent } else { 1.0 };
+    MapOptions {
+        extent,
+        size: opts.size.max(1),
+        font_scale: opts.font_scale.max(1),
+        ..opts.clone()
+    }
+}
+
+/// `eval` at every plot pixel centre, in parallel.
+fn evaluate(o: &MapOptions, eval: impl Fn(f64, f64) -> Option<(f64, Family)> + Sync) -> Values {
+    let n = o.size as usize;
+    (0..n * n)
         .into_par_iter()
         .map(|k| {
             let (x, y) = o.pixel_centre((k % n) as u32, (k / n) as u32);
             eval(x, y)
         })
-        .collect();
+        .collect()
+}
 
-    // Layout.
-    let th = font::text_height(s);
-    let pad = 4 * s;
-    let tick = 3 * s;
-    let step = super::nice_step(2.0 * extent, 6.0);
-    let tick_vals = super::ticks(-extent, extent, step);
-    let labels: Vec<String> = tick_vals.iter().map(|&v| super::tick_label(v, step)).collect();
-    let max_label = labels.iter().map(|l| font::text_width(l, s)).max().unwrap_or(0);
-    let left = pad + max_label + 2 * s + tick + 1;
-    let top = pad + th + pad + th + pad;
-    let bottom = 1 + tick + 2 * s + th + pad;
-
-    let cstep = opts.contour_step;
-    let contours = cstep.is_finite() && cstep > 0.0;
-    let mut entries: Vec<(String, [u8; 3], bool)> =
+/// The legend's rows: each family, "no answer", and the contour step when
+/// contours are drawn.
+fn legend_entries(contour_step: f64) -> Vec<LegendEntry> {
+    let mut entries: Vec<LegendEntry> =
         Family::ALL.iter().map(|&f| (f.name().to_string(), family_colour(f), false)).collect();
     entries.push(("no answer".to_string(), NONE_COLOUR, false));
-    if contours {
+    if draws_contours(contour_step) {
         entries.push((
-            format!("T step {}", trim_num(cstep)),
+            format!("T step {}", trim_num(contour_step)),
             contour_colour([200, 200, 200]),
             true,
         ));
     }
-    let sw = th + s; // swatch side
-    let row_h = sw + 3 * s;
-    let legend_text_w = entries.iter().map(|e| font::text_width(&e.0, s)).max().unwrap_or(0);
-    let legend_w = sw + 2 * s + legend_text_w;
-    let legend_h = entries.len() as u32 * row_h - 3 * s;
-    // Clear of the last x tick label and the "x" axis name beside it.
-    let legend_gap = 3 * pad + max_label / 2;
-    let legend_x = left + size + 1 + legend_gap;
-    let right = 1 + legend_gap + legend_w + pad;
-    let title = format!("heading θ = {:.3} rad ({:.1}°)", opts.theta, opts.theta.to_degrees());
-    let width = (left + size + right).max(pad + font::text_width(&title, s) + pad);
-    let height = top + size.max(legend_h) + bottom;
+    entries
+}
 
-    let mut img = Image::new(width, height, BACKGROUND);
-    img.plot = PixelRect { x: left, y: top, w: size, h: size };
-    img.legend = PixelRect { x: legend_x, y: top, w: legend_w, h: legend_h };
+/// Whether `contour_step` asks for contours (positive and finite).
+fn draws_contours(contour_step: f64) -> bool {
+    contour_step.is_finite() && contour_step > 0.0
+}
 
-    // Map and contours.
+/// Colour the plot area: each pixel by its family, darkened where its
+/// contour level differs from the right or lower neighbour's; `None` grey.
+fn rasterise_families(img: &mut Image, l: &Layout, values: &[Option<(f64, Family)>], cstep: f64) {
+    let n = l.size as usize;
+    let contours = draws_contours(cstep);
     let level = |v: &Option<(f64, Family)>| -> Option<i64> {
         match v {
             Some((t, _)) if contours && t.is_finite() => Some((t / cstep).floor() as i64),
@@ -294,25 +389,26 @@ pub fn render_map(
                     }
                 }
             };
-            img.set((left as usize + i) as i64, (top as usize + j) as i64, colour);
+            img.set((l.left as usize + i) as i64, (l.top as usize + j) as i64, colour);
         }
     }
+}
 
-    // Origin marker.
-    if opts.mark_origin {
-        if let Some((ci, cj)) = o.model_to_pixel(0.0, 0.0) {
-            let (cx, cy) = ((left + ci) as i64, (top + cj) as i64);
-            let r = 3 * s as i64;
-            for d in -r..=r {
-                img.set(cx + d, cy, INK);
-                img.set(cx, cy + d, INK);
-            }
+/// A small cross at the origin (the start), when it lies on the map.
+fn origin_marker(img: &mut Image, l: &Layout, o: &MapOptions) {
+    if let Some((ci, cj)) = o.model_to_pixel(0.0, 0.0) {
+        let (cx, cy) = ((l.left + ci) as i64, (l.top + cj) as i64);
+        let r = 3 * l.s as i64;
+        for d in -r..=r {
+            img.set(cx + d, cy, INK);
+            img.set(cx, cy + d, INK);
         }
     }
+}
 
-    // Frame (one pixel outside the plot area).
-    let (fx0, fy0) = (left as i64 - 1, top as i64 - 1);
-    let (fx1, fy1) = ((left + size) as i64, (top + size) as i64);
+/// The one-pixel frame around the plot area.
+fn frame(img: &mut Image, l: &Layout) {
+    let (fx0, fy0, fx1, fy1) = l.frame();
     for x in fx0..=fx1 {
         img.set(x, fy0, INK);
         img.set(x, fy1, INK);
@@ -321,79 +417,87 @@ pub fn render_map(
         img.set(fx0, y, INK);
         img.set(fx1, y, INK);
     }
+}
 
-    // Ticks and labels.
-    for (v, label) in tick_vals.iter().zip(&labels) {
-        let lw = font::text_width(label, s) as i64;
-        // x axis (bottom).
+/// Tick marks and labels on the bottom (x) and left (y) edges, and the axis
+/// names "x" (bottom right) and "y" (above the top left), clear of the
+/// corner labels.
+fn axes(img: &mut Image, l: &Layout, o: &MapOptions) {
+    let (fx0, _, fx1, fy1) = l.frame();
+    let (s, tick, th, extent) = (l.s as i64, l.tick as i64, l.th as i64, o.extent);
+    for (v, label) in l.tick_vals.iter().zip(&l.labels) {
+        let lw = font::text_width(label, l.s) as i64;
         let (i, _) =
             o.model_to_pixel(v.clamp(-extent, extent * (1.0 - 1e-12)), 0.0).unwrap_or((0, 0));
-        let px = (left + i) as i64;
-        for d in 1..=tick as i64 {
+        let px = (l.left + i) as i64;
+        for d in 1..=tick {
             img.set(px, fy1 + d, INK);
         }
-        draw(&mut img, label, px - lw / 2, fy1 + 1 + tick as i64 + 2 * s as i64, s, INK);
-        // y axis (left).
+        draw(img, label, px - lw / 2, fy1 + 1 + tick + 2 * s, l.s, INK);
         let (_, j) =
             o.model_to_pixel(0.0, v.clamp(-extent * (1.0 - 1e-12), extent)).unwrap_or((0, 0));
-        let py = (top + j) as i64;
-        for d in 1..=tick as i64 {
+        let py = (l.top + j) as i64;
+        for d in 1..=tick {
             img.set(fx0 - d, py, INK);
         }
-        draw(&mut img, label, fx0 - tick as i64 - 2 * s as i64 - lw, py - th as i64 / 2, s, INK);
+        draw(img, label, fx0 - tick - 2 * s - lw, py - th / 2, l.s, INK);
     }
-    // Axis names: "x" at the bottom right, "y" above the top left.
-    // Both sit clear of the corner tick labels.
-    let last_w = labels.last().map(|l| font::text_width(l, s)).unwrap_or(0) as i64;
-    draw(
-        &mut img,
-        "x",
-        fx1 + last_w / 2 + 3 * s as i64,
-        fy1 + 1 + tick as i64 + 2 * s as i64,
-        s,
-        INK,
-    );
-    let y_label_top = top as i64 - th as i64 / 2 - 2 * s as i64 - th as i64;
-    draw(
-        &mut img,
-        "y",
-        fx0 - tick as i64 - 2 * s as i64 - font::text_width("y", s) as i64,
-        y_label_top,
-        s,
-        INK,
-    );
+    let last_w = l.labels.last().map(|t| font::text_width(t, l.s)).unwrap_or(0) as i64;
+    draw(img, "x", fx1 + last_w / 2 + 3 * s, fy1 + 1 + tick + 2 * s, l.s, INK);
+    let y_label_top = l.top as i64 - th / 2 - 2 * s - th;
+    draw(img, "y", fx0 - tick - 2 * s - font::text_width("y", l.s) as i64, y_label_top, l.s, INK);
+}
 
-    // Title.
-    draw(&mut img, &title, left as i64, pad as i64, s, INK);
-
-    // Legend.
-    for (k, (name, colour, is_line)) in entries.iter().enumerate() {
-        let y = (top + k as u32 * row_h) as i64;
-        let x = legend_x as i64;
+/// The legend: per row an outlined swatch (a filled square, or a line on
+/// white for the contours) and its name.
+fn legend(img: &mut Image, l: &Layout) {
+    let (s, sw, th) = (l.s as i64, l.sw as i64, l.th as i64);
+    for (k, (name, colour, is_line)) in l.entries.iter().enumerate() {
+        let y = (l.top + k as u32 * l.row_h) as i64;
+        let x = l.legend_x as i64;
         if *is_line {
-            img.fill_rect(x, y, sw as i64, sw as i64, BACKGROUND);
-            img.fill_rect(
-                x,
-                y + sw as i64 / 2 - (s as i64 + 1) / 2,
-                sw as i64,
-                s.max(1) as i64,
-                *colour,
-            );
+            img.fill_rect(x, y, sw, sw, BACKGROUND);
+            img.fill_rect(x, y + sw / 2 - (s + 1) / 2, sw, s.max(1), *colour);
         } else {
-            img.fill_rect(x, y, sw as i64, sw as i64, *colour);
+            img.fill_rect(x, y, sw, sw, *colour);
         }
-        // Thin outline around each swatch.
-        for d in -1..=sw as i64 {
+        for d in -1..=sw {
             img.set(x + d, y - 1, INK);
-            img.set(x + d, y + sw as i64, INK);
+            img.set(x + d, y + sw, INK);
             img.set(x - 1, y + d, INK);
-            img.set(x + sw as i64, y + d, INK);
+            img.set(x + sw, y + d, INK);
         }
-        draw(&mut img, name, x + (sw + 2 * s) as i64, y + (sw as i64 - th as i64) / 2, s, INK);
+        draw(img, name, x + sw + 2 * s, y + (sw - th) / 2, l.s, INK);
     }
+}
+
+/// Render the synthesis map: evaluate `eval(x, y)` at every plot pixel centre
+/// (in parallel with rayon) and draw the map, contours, axes, legend and title.
+/// `eval` returns the optimal time and family, or `None` where it has no answer.
+#[must_use]
+pub fn render_map(
+    opts: &MapOptions,
+    eval: impl Fn(f64, f64) -> Option<(f64, Family)> + Sync,
+) -> Image {
+    let o = normalised(opts);
+    let values = evaluate(&o, eval);
+    let l = Layout::new(&o);
+
+    let mut img = Image::new(l.width, l.height, BACKGROUND);
+    img.plot = PixelRect { x: l.left, y: l.top, w: l.size, h: l.size };
+    img.legend = PixelRect { x: l.legend_x, y: l.top, w: l.legend_w, h: l.legend_h };
+    rasterise_families(&mut img, &l, &values, o.contour_step);
+    if o.mark_origin {
+        origin_marker(&mut img, &l, &o);
+    }
+    frame(&mut img, &l);
+    axes(&mut img, &l, &o);
+    draw(&mut img, &l.title, l.left as i64, l.pad as i64, l.s, INK);
+    legend(&mut img, &l);
     img
 }
 
+/// Draw `text` with the built-in font, top-left corner at `(x, y)`.
 fn draw(img: &mut Image, text: &str, x: i64, y: i64, scale: u32, colour: [u8; 3]) {
     font::draw_text(text, x, y, scale, |px, py| img.set(px, py, colour));
 }
