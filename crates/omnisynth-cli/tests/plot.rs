@@ -197,7 +197,7 @@ fn map_raster_and_png() {
     assert!(dark > 50, "{dark} text pixels");
 
     // The PNG decodes to the same raster.
-    let bytes = map_png(&opts, synthetic);
+    let bytes = map_png(&opts, synthetic).expect("a drawn map encodes");
     let dec = png::Decoder::new(std::io::Cursor::new(&bytes));
     let mut reader = dec.read_info().expect("PNG header");
     let mut buf = vec![0; reader.output_buffer_size()];
@@ -219,6 +219,24 @@ fn map_without_contours_and_all_none() {
     // Everything grey but the origin cross.
     let grey = blank.count_colour(blank.plot, NONE_COLOUR);
     assert!(grey >= 40 * 40 - 20, "{grey}");
+}
+
+/// An `Image` whose public fields disagree is an error to encode, not a panic.
+#[test]
+fn malformed_image_is_an_error() {
+    use omnisynth_cli::plot::Image;
+    let mut img = Image::new(4, 3, [1, 2, 3]);
+    assert!(img.to_png().is_ok());
+    img.rgb.pop();
+    let e = img.to_png().expect_err("short raster");
+    assert!(
+        matches!(&e, omnisynth::Error::InvalidArgument { name: "image", message } if message.contains("36 bytes")),
+        "{e}"
+    );
+    let empty = Image::new(0, 5, [0, 0, 0]);
+    assert!(empty.to_png().is_err(), "a zero-width PNG is refused");
+    let dir = std::env::temp_dir().join(format!("omnisynth-plot-bad-{}", std::process::id()));
+    assert!(img.write_png(dir.join("never.png")).is_err());
 }
 
 #[test]

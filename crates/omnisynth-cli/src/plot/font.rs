@@ -110,17 +110,20 @@ fn rows_to_bits(rows: &[&str; 7]) -> [u8; 7] {
 }
 
 /// True when the font has a glyph for `c` (others are drawn as a box).
+#[must_use]
 pub fn has_glyph(c: char) -> bool {
     GLYPHS.iter().any(|(g, _)| *g == c)
 }
 
 /// The bitmap of `c`: seven rows, top first; bit 4 is the leftmost column.
 /// Characters the font lacks give a hollow box.
+#[must_use]
 pub fn glyph(c: char) -> [u8; 7] {
     GLYPHS.iter().find(|(g, _)| *g == c).map(|(_, rows)| rows_to_bits(rows)).unwrap_or(MISSING)
 }
 
 /// Width in image pixels of `text` drawn at `scale` (no trailing spacing).
+#[must_use]
 pub fn text_width(text: &str, scale: u32) -> u32 {
     let n = text.chars().count() as u32;
     if n == 0 {
@@ -131,6 +134,7 @@ pub fn text_width(text: &str, scale: u32) -> u32 {
 }
 
 /// Height in image pixels of a line of text drawn at `scale`.
+#[must_use]
 pub fn text_height(scale: u32) -> u32 {
     GLYPH_HEIGHT * scale.max(1)
 }

@@ -48,6 +48,7 @@ impl Default for MapOptions {
 impl MapOptions {
     /// The model coordinates `(x, y)` of the centre of plot pixel `(i, j)`
     /// (column `i` from the left, row `j` from the top).
+    #[must_use]
     pub fn pixel_centre(&self, i: u32, j: u32) -> (f64, f64) {
         let size = self.size.max(1) as f64;
         let d = 2.0 * self.extent / size;
@@ -55,6 +56,7 @@ impl MapOptions {
     }
 
     /// The plot pixel `(column, row)` containing the model point `(x, y)`, if inside.
+    #[must_use]
     pub fn model_to_pixel(&self, x: f64, y: f64) -> Option<(u32, u32)> {
         let size = self.size.max(1) as f64;
         let d = 2.0 * self.extent / size;
@@ -83,6 +85,7 @@ pub struct PixelRect {
 
 impl PixelRect {
     /// True when pixel `(px, py)` lies inside.
+    #[must_use]
     pub fn contains(&self, px: u32, py: u32) -> bool {
         px >= self.x && py >= self.y && px < self.x + self.w && py < self.y + self.h
     }
@@ -105,6 +108,7 @@ pub struct Image {
 
 impl Image {
     /// A `width × height` image filled with `colour` (empty layout rectangles).
+    #[must_use]
     pub fn new(width: u32, height: u32, colour: [u8; 3]) -> Image {
         let mut rgb = Vec::with_capacity(width as usize * height as usize * 3);
         for _ in 0..width as usize * height as usize {
@@ -113,7 +117,12 @@ impl Image {
         Image { width, height, rgb, plot: PixelRect::default(), legend: PixelRect::default() }
     }
 
-    /// The colour of pixel `(x, y)`. Panics outside the image.
+    /// The colour of pixel `(x, y)`.
+    ///
+    /// # Panics
+    ///
+    /// When `(x, y)` lies outside the image (like indexing a slice).
+    #[must_use]
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
         assert!(
             x < self.width && y < self.height,
@@ -143,6 +152,7 @@ impl Image {
     }
 
     /// Number of pixels of exactly `colour` inside `rect` (clipped to the image).
+    #[must_use]
     pub fn count_colour(&self, rect: PixelRect, colour: [u8; 3]) -> usize {
         let mut c = 0;
         for y in rect.y..(rect.y + rect.h).min(self.height) {
@@ -156,28 +166,46 @@ impl Image {
     }
 
     /// The whole image as a rectangle.
+    #[must_use]
     pub fn bounds(&self) -> PixelRect {
         PixelRect { x: 0, y: 0, w: self.width, h: self.height }
     }
 
     /// Encode as a PNG (8-bit RGB).
-    pub fn to_png(&self) -> Vec<u8> {
+    ///
+    /// # Errors
+    ///
+    /// [`omnisynth::Error::InvalidArgument`] (name `"image"`) when `rgb` does
+    /// not hold `width × height × 3` bytes, or a side is zero or too large
+    /// for PNG.
+    pub fn to_png(&self) -> omnisynth::Result<Vec<u8>> {
+        let bad = |message: String| omnisynth::Error::InvalidArgument { name: "image", message };
+        let want = self.width as u64 * self.height as u64 * 3;
+        if self.rgb.len() as u64 != want {
+            return Err(bad(format!(
+                "a {}x{} RGB image needs {want} bytes, it holds {}",
+                self.width,
+                self.height,
+                self.rgb.len()
+            )));
+        }
+        let encoding = |e: png::EncodingError| bad(format!("PNG encoding failed: {e}"));
         let mut buf = Vec::new();
         {
             let mut enc = png::Encoder::new(&mut buf, self.width, self.height);
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);
-            let mut w = enc.write_header().expect("PNG header into memory");
-            w.write_image_data(&self.rgb).expect("PNG data into memory");
-            w.finish().expect("PNG end into memory");
+            let mut w = enc.write_header().map_err(encoding)?;
+            w.write_image_data(&self.rgb).map_err(encoding)?;
+            w.finish().map_err(encoding)?;
         }
-        buf
+        Ok(buf)
     }
 
     /// Write the image as a PNG file.
     pub fn write_png(&self, path: impl AsRef<Path>) -> omnisynth::Result<()> {
         let path = path.as_ref();
-        std::fs::write(path, self.to_png())
+        std::fs::write(path, self.to_png()?)
             .map_err(|source| omnisynth::Error::Io { path: path.display().to_string(), source })
     }
 }
@@ -190,6 +218,7 @@ const INK: [u8; 3] = [20, 20, 20];
 
 /// The fill colour of each family (Okabe–Ito palette, colour-blind friendly):
 /// spin reddish purple, roll sky blue, shuffle orange, tangent bluish green.
+#[must_use]
 pub fn family_colour(f: Family) -> [u8; 3] {
     match f {
         Family::Spin => [204, 121, 167],
@@ -200,6 +229,7 @@ pub fn family_colour(f: Family) -> [u8; 3] {
 }
 
 /// The darker shade used for iso-time contour pixels over a fill colour (half brightness).
+#[must_use]
 pub fn contour_colour(c: [u8; 3]) -> [u8; 3] {
     [c[0] / 2, c[1] / 2, c[2] / 2]
 }
@@ -512,10 +542,14 @@ fn trim_num(v: f64) -> String {
 }
 
 /// [`render_map`] encoded as a PNG file's bytes (8-bit RGB).
+///
+/// # Errors
+///
+/// As [`Image::to_png`] (which cannot fail for an image [`render_map`] drew).
 pub fn map_png(
     opts: &MapOptions,
     eval: impl Fn(f64, f64) -> Option<(f64, Family)> + Sync,
-) -> Vec<u8> {
+) -> omnisynth::Result<Vec<u8>> {
     render_map(opts, eval).to_png()
 }
 

@@ -58,6 +58,7 @@ impl Default for PathPlotOptions {
 
 /// The stroke colour used for a segment kind (Okabe–Ito palette, colour-blind
 /// friendly): arc blue, translation vermillion, spin reddish purple.
+#[must_use]
 pub fn kind_colour(kind: SegmentKind) -> &'static str {
     match kind {
         SegmentKind::Arc => "#0072b2",
@@ -106,6 +107,7 @@ fn n(v: f64) -> String {
     s
 }
 
+/// The kind's name in tooltips and legend `data-kind` attributes.
 fn kind_name(kind: SegmentKind) -> &'static str {
     match kind {
         SegmentKind::Arc => "arc",
@@ -114,6 +116,7 @@ fn kind_name(kind: SegmentKind) -> &'static str {
     }
 }
 
+/// The CSS class of a segment element of this kind.
 fn kind_class(kind: SegmentKind) -> &'static str {
     match kind {
         SegmentKind::Arc => "seg-arc",
@@ -122,6 +125,7 @@ fn kind_class(kind: SegmentKind) -> &'static str {
     }
 }
 
+/// A pose as `(x, y, theta)` with 3 decimals, for titles and tooltips.
 fn fmt_pose(p: &Pose) -> String {
     format!("({:.3}, {:.3}, {:.3})", p.x, p.y, p.theta)
 }
@@ -136,6 +140,10 @@ struct SegGeom {
     points: Vec<(f64, f64)>,
 }
 
+/// Every segment of positive duration with its centre points: one point for
+/// a spin, two for a translation, and for an arc a polyline with at most
+/// `arc_max_step` radians of heading change per step (clamped to 4..=20000
+/// steps; a non-finite or tiny step means 1°).
 fn segment_geometry(traj: &Trajectory, arc_max_step: f64) -> Vec<SegGeom> {
     let step = if arc_max_step.is_finite() && arc_max_step > 1e-4 {
         arc_max_step
