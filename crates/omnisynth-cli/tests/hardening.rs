@@ -435,3 +435,43 @@ fn batch_parser_fuzz() {
         assert!(a.get("time").is_some() || a.get("error").is_some(), "{a}");
     }
 }
+
+/// `omnisynth --help` points to the crate README, and the README documents
+/// every subcommand and every long flag that `--help` lists (so the reference
+/// cannot silently fall behind the binary).
+#[test]
+fn help_points_to_a_reference_that_covers_every_flag() {
+    let readme_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
+    let readme = std::fs::read_to_string(&readme_path).expect("crates/omnisynth-cli/README.md");
+    let top = run(&["--help"]);
+    assert!(top.status.success());
+    let top = String::from_utf8(top.stdout).unwrap();
+    assert!(top.contains("crates/omnisynth-cli/README.md"), "--help lacks the pointer: {top}");
+    let commands: &[&[&str]] = &[
+        &["solve"],
+        &["lookup"],
+        &["build"],
+        &["merge"],
+        &["info"],
+        &["diff"],
+        &["plot", "path"],
+        &["plot", "map"],
+    ];
+    for cmd in commands {
+        let title = format!("## `omnisynth {}`", cmd.join(" "));
+        assert!(readme.contains(&title), "README lacks the section {title:?}");
+        let mut args = cmd.to_vec();
+        args.push("--help");
+        let o = run(&args);
+        assert!(o.status.success(), "{args:?}");
+        let help = String::from_utf8(o.stdout).unwrap();
+        let flags: Vec<&str> = help
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+            .filter(|w| w.starts_with("--") && w.len() > 2 && *w != "--help")
+            .collect();
+        assert!(!flags.is_empty(), "{args:?}: no flags found in --help");
+        for flag in flags {
+            assert!(readme.contains(flag), "README does not document {flag} of {cmd:?}");
+        }
+    }
+}

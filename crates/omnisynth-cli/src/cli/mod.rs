@@ -42,7 +42,13 @@ Conventions:
     fraction of the bound V, in [-1, 1]. A positive speed pushes the robot
     counter-clockwise about its centre: (1, 1, 1) spins it in place CCW.
   * Without --wheel-distance/--rim-speed everything is in model units
-    (L = 1, V = 1): distances in wheel distances, times in L/V.";
+    (L = 1, V = 1): distances in wheel distances, times in L/V.
+
+Exit status: 0 success; 1 an error (one `error: ...` line on stderr);
+2 a usage error, or a batch in which some lines failed.
+
+Full reference (every command, flag, JSON field and exit status, with
+examples): crates/omnisynth-cli/README.md in the source repository.";
 
 /// `omnisynth`: the command-line interface.
 #[derive(Parser, Debug)]
