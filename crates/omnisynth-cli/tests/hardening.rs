@@ -475,3 +475,57 @@ fn help_points_to_a_reference_that_covers_every_flag() {
         }
     }
 }
+
+/// A shard is not a table for the commands that need a whole one, a merge
+/// with a shard missing in the middle names the hole, and odd output paths
+/// (empty, a directory, below a regular file) fail before any work: each one
+/// `error:` line, nothing written.
+#[test]
+fn shards_gaps_and_odd_output_paths() {
+    let grid = ["--extent", "1", "--xy-cells", "2", "--theta-cells", "3", "--quiet"];
+    let shard = |k: u32| {
+        let out = path_in(&format!("gap-{k}of3.omt"));
+        let mut args = vec!["build", "--out", out.as_str(), "--backend", "cpu"];
+        let spec = format!("{k}/3");
+        args.extend_from_slice(&grid);
+        args.extend_from_slice(&["--shard", spec.as_str()]);
+        let o = run(&args);
+        assert!(o.status.success(), "build shard {k}: {}", stderr(&o));
+        out
+    };
+    let (s0, s2) = (shard(0), shard(2));
+    let png = path_in("shard.png");
+    for args in [
+        vec!["lookup", "0.5", "0", "0", "--table", s0.as_str()],
+        vec!["lookup", "--batch", "-", "--table", s0.as_str()],
+        vec!["info", s0.as_str()],
+        vec!["diff", s0.as_str(), s2.as_str()],
+        vec!["plot", "map", "--theta", "0", "--table", s0.as_str(), "--out", png.as_str()],
+    ] {
+        let e = fails(&args);
+        assert!(e.contains(&s0) && e.contains("is a shard"), "{args:?}: {e}");
+    }
+    assert!(!Path::new(&png).exists());
+
+    let merged = path_in("gap-merged.omt");
+    let e = fails(&["merge", &s2, &s0, "--out", &merged]);
+    assert!(e.contains("are in no part") && e.contains("a shard is missing"), "{e}");
+    assert!(!Path::new(&merged).exists());
+
+    let dir = scratch().display().to_string();
+    let below_file = format!("{}/x.svg", small());
+    for (args, word) in [
+        (vec!["plot", "path", "1", "0", "0", "--out", ""], "a value is required"),
+        (vec!["plot", "path", "1", "0", "0", "--out", dir.as_str()], "is a directory"),
+        (vec!["plot", "path", "1", "0", "0", "--out", below_file.as_str()], "not a directory"),
+        (vec!["plot", "map", "--theta", "0", "--size", "8", "--out", ""], "a value is required"),
+        (vec!["plot", "map", "--theta", "0", "--contour-step", "-1", "--out", &png], "contour"),
+        (vec!["plot", "path", "1", "0", "0", "--from", "0", "nan", "0", "--out", &png], "finite"),
+        (vec!["merge", small(), "--out", ""], "a value is required"),
+        (vec!["merge", small(), "--out", dir.as_str()], "is a directory"),
+    ] {
+        let e = fails(&args);
+        assert!(e.contains(word), "{args:?}: message lacks {word:?}: {e}");
+    }
+    assert!(!Path::new(&png).exists());
+}

@@ -52,7 +52,9 @@ pub fn run(args: MergeArgs) -> Result<ExitCode> {
         let shard = shard_in_command(&data.header.provenance.command);
         parts.push(Part { name: p.display().to_string(), data, shard });
     }
-    let first = &parts[0];
+    let Some(first) = parts.first() else {
+        bail!("merge needs at least one table part");
+    };
     let spec = *first.data.spec();
     for p in &parts[1..] {
         if *p.data.spec() != spec {
