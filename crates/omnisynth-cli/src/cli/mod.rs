@@ -122,6 +122,7 @@ pub fn report_error(e: &anyhow::Error) {
 }
 
 /// Collapse a possibly multi-line message into one line.
+#[must_use]
 pub fn one_line(msg: &str) -> String {
     msg.split(['\n', '\r']).map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
 }

@@ -91,6 +91,7 @@ pub fn read_data(path: &Path, what: &str) -> Result<TableData> {
 /// arguments, quoted for a POSIX shell where needed. The program path is not
 /// recorded, so the same build run through `cargo run` or an installed binary
 /// records the same command (and writes the same bytes).
+#[must_use]
 pub fn command_line() -> String {
     let mut out = String::from("omnisynth");
     for a in std::env::args_os().skip(1) {
@@ -101,6 +102,7 @@ pub fn command_line() -> String {
 }
 
 /// `arg` as a POSIX shell word.
+#[must_use]
 pub fn shell_quote(arg: &OsString) -> String {
     let s = arg.to_string_lossy();
     let plain = |c: char| c.is_ascii_alphanumeric() || "_-./=:,+@%".contains(c);
@@ -112,6 +114,7 @@ pub fn shell_quote(arg: &OsString) -> String {
 }
 
 /// A grid in words: `extent 2, 4 xy cells, 6 heading cells (180 nodes)`.
+#[must_use]
 pub fn describe_spec(s: &GridSpec) -> String {
     format!(
         "extent {}, {} xy cells, {} heading cells ({} nodes)",
@@ -167,6 +170,7 @@ pub fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
 }
 
 /// The `--shard K/N` recorded in a provenance command line, if any.
+#[must_use]
 pub fn shard_in_command(command: &str) -> Option<(u64, u64)> {
     let mut words = command.split_whitespace().map(|w| w.trim_matches('\''));
     while let Some(w) = words.next() {
