@@ -435,3 +435,97 @@ fn batch_parser_fuzz() {
         assert!(a.get("time").is_some() || a.get("error").is_some(), "{a}");
     }
 }
+
+/// `omnisynth --help` points to the crate README, and the README documents
+/// every subcommand and every long flag that `--help` lists (so the reference
+/// cannot silently fall behind the binary).
+#[test]
+fn help_points_to_a_reference_that_covers_every_flag() {
+    let readme_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
+    let readme = std::fs::read_to_string(&readme_path).expect("crates/omnisynth-cli/README.md");
+    let top = run(&["--help"]);
+    assert!(top.status.success());
+    let top = String::from_utf8(top.stdout).unwrap();
+    assert!(top.contains("crates/omnisynth-cli/README.md"), "--help lacks the pointer: {top}");
+    let commands: &[&[&str]] = &[
+        &["solve"],
+        &["lookup"],
+        &["build"],
+        &["merge"],
+        &["info"],
+        &["diff"],
+        &["plot", "path"],
+        &["plot", "map"],
+    ];
+    for cmd in commands {
+        let title = format!("## `omnisynth {}`", cmd.join(" "));
+        assert!(readme.contains(&title), "README lacks the section {title:?}");
+        let mut args = cmd.to_vec();
+        args.push("--help");
+        let o = run(&args);
+        assert!(o.status.success(), "{args:?}");
+        let help = String::from_utf8(o.stdout).unwrap();
+        let flags: Vec<&str> = help
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+            .filter(|w| w.starts_with("--") && w.len() > 2 && *w != "--help")
+            .collect();
+        assert!(!flags.is_empty(), "{args:?}: no flags found in --help");
+        for flag in flags {
+            assert!(readme.contains(flag), "README does not document {flag} of {cmd:?}");
+        }
+    }
+}
+
+/// A shard is not a table for the commands that need a whole one, a merge
+/// with a shard missing in the middle names the hole, and odd output paths
+/// (empty, a directory, below a regular file) fail before any work: each one
+/// `error:` line, nothing written.
+#[test]
+fn shards_gaps_and_odd_output_paths() {
+    let grid = ["--extent", "1", "--xy-cells", "2", "--theta-cells", "3", "--quiet"];
+    let shard = |k: u32| {
+        let out = path_in(&format!("gap-{k}of3.omt"));
+        let mut args = vec!["build", "--out", out.as_str(), "--backend", "cpu"];
+        let spec = format!("{k}/3");
+        args.extend_from_slice(&grid);
+        args.extend_from_slice(&["--shard", spec.as_str()]);
+        let o = run(&args);
+        assert!(o.status.success(), "build shard {k}: {}", stderr(&o));
+        out
+    };
+    let (s0, s2) = (shard(0), shard(2));
+    let png = path_in("shard.png");
+    for args in [
+        vec!["lookup", "0.5", "0", "0", "--table", s0.as_str()],
+        vec!["lookup", "--batch", "-", "--table", s0.as_str()],
+        vec!["info", s0.as_str()],
+        vec!["diff", s0.as_str(), s2.as_str()],
+        vec!["plot", "map", "--theta", "0", "--table", s0.as_str(), "--out", png.as_str()],
+    ] {
+        let e = fails(&args);
+        assert!(e.contains(&s0) && e.contains("is a shard"), "{args:?}: {e}");
+    }
+    assert!(!Path::new(&png).exists());
+
+    let merged = path_in("gap-merged.omt");
+    let e = fails(&["merge", &s2, &s0, "--out", &merged]);
+    assert!(e.contains("are in no part") && e.contains("a shard is missing"), "{e}");
+    assert!(!Path::new(&merged).exists());
+
+    let dir = scratch().display().to_string();
+    let below_file = format!("{}/x.svg", small());
+    for (args, word) in [
+        (vec!["plot", "path", "1", "0", "0", "--out", ""], "a value is required"),
+        (vec!["plot", "path", "1", "0", "0", "--out", dir.as_str()], "is a directory"),
+        (vec!["plot", "path", "1", "0", "0", "--out", below_file.as_str()], "not a directory"),
+        (vec!["plot", "map", "--theta", "0", "--size", "8", "--out", ""], "a value is required"),
+        (vec!["plot", "map", "--theta", "0", "--contour-step", "-1", "--out", &png], "contour"),
+        (vec!["plot", "path", "1", "0", "0", "--from", "0", "nan", "0", "--out", &png], "finite"),
+        (vec!["merge", small(), "--out", ""], "a value is required"),
+        (vec!["merge", small(), "--out", dir.as_str()], "is a directory"),
+    ] {
+        let e = fails(&args);
+        assert!(e.contains(word), "{args:?}: message lacks {word:?}: {e}");
+    }
+    assert!(!Path::new(&png).exists());
+}
