@@ -26,6 +26,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
+use crate::symmetry::Sym;
 use std::f64::consts::{PI, TAU};
 use std::ops::Range;
 
@@ -211,28 +212,22 @@ impl GridSpec {
     /// for non-finite goals and for positions outside the node rectangle
     /// `[0, R] × [−h, (J−1)·h]` (positions outside by less than 1e-9 of a cell are
     /// clamped onto its edge). On the far edges the last cell is used with a
-    /// fraction of 1.
+    /// fraction of 1. The arithmetic is [`Locator::locate`]'s, the one cell
+    /// locator of the crate.
+    #[must_use]
     pub fn cell_of(&self, goal: &Pose) -> Option<(u32, u32, u32, f64, f64, f64)> {
         if !goal.is_finite() {
             return None;
         }
-        let h = self.h();
-        let (i0, fx) = axis_cell(goal.x / h, self.xy_cells)?;
-        let (j0, fy) = axis_cell(goal.y / h + 1.0, self.j_max())?;
-        let m = self.theta_cells as f64;
-        let mut t = (wrap_angle(goal.theta) + PI) / self.dtheta();
-        if !t.is_finite() {
+        let loc = Locator::new(self);
+        let inside = |u: f64, cells: u32| (-EDGE_SLACK..=cells as f64 + EDGE_SLACK).contains(&u);
+        if !inside(goal.x * loc.inv_h, self.xy_cells)
+            || !inside(goal.y * loc.inv_h + 1.0, self.j_max())
+        {
             return None;
         }
-        if t >= m {
-            t -= m;
-        }
-        if t < 0.0 {
-            t = 0.0;
-        }
-        let k0 = (t.floor() as u32).min(self.theta_cells - 1);
-        let ft = (t - k0 as f64).clamp(0.0, 1.0);
-        Some((i0, j0, k0, fx, fy, ft))
+        let c = loc.locate(goal.x, goal.y, goal.theta);
+        Some((c.i, c.j, c.k, c.fx, c.fy, c.ft))
     }
 
     /// True when a canonical goal is covered by the table: finite, with `|p| ≤ R`.
@@ -284,27 +279,139 @@ impl GridSpec {
     }
 }
 
-/// Cell index and fraction along one axis with nodes `0..=cells`, given the
-/// coordinate in cell units.
-fn axis_cell(u: f64, cells: u32) -> Option<(u32, f64)> {
-    let top = cells as f64;
-    let u = if u < 0.0 {
-        if u >= -EDGE_SLACK {
-            0.0
-        } else {
-            return None;
+/// `sin 120°`.
+const SIN_120: f64 = 0.866_025_403_784_438_6;
+
+/// Fold a relative goal into the canonical wedge (MATH.md §3) without
+/// trigonometry: of the three 120° rotations of the position, the one with the
+/// largest x puts the polar angle in `[−60°, 60°]`; a reflection then makes
+/// `y ≥ 0` (the heading flips with it). Returns the element `s` of D3 used and
+/// the canonical goal `s.apply_goal(g)`, with the heading as given (not wrapped).
+///
+/// This is the crate's one fold for table lookups; it agrees with
+/// [`Sym::canonicalize`] (the solver's, via `atan2`) up to rounding, except on
+/// the wedge's edges, where both answers are canonical goals with the same
+/// optimal time (tested on random goals in `tests/table_lookup.rs`).
+///
+/// # Examples
+/// ```
+/// use omnisynth::table::grid::fold;
+/// use omnisynth::Pose;
+/// let (sym, c) = fold(&Pose::new(-1.0, -0.5, 0.3));
+/// let ang = c.y.atan2(c.x);
+/// assert!((0.0..=std::f64::consts::FRAC_PI_3 + 1e-12).contains(&ang));
+/// assert!(sym.apply_goal(&Pose::new(-1.0, -0.5, 0.3)).distance(&c) < 1e-12);
+/// ```
+#[inline]
+#[must_use]
+pub fn fold(g: &Pose) -> (Sym, Pose) {
+    let (x, y) = (g.x, g.y);
+    let (x1, y1) = (-0.5 * x - SIN_120 * y, SIN_120 * x - 0.5 * y); // +120°
+    let (x2, y2) = (-0.5 * x + SIN_120 * y, -SIN_120 * x - 0.5 * y); // −120°
+                                                                     // Written as selects so random queries cost no branch mispredictions.
+    let a = x1 > x;
+    let (cx, cy, rot) = if a { (x1, y1, 1) } else { (x, y, 0) };
+    let b = x2 > cx;
+    let (cx, cy, rot) = if b { (x2, y2, 2) } else { (cx, cy, rot) };
+    // Reflect into y ≥ 0 (on y = 0 either heading sign is the same goal by symmetry).
+    let reflect = cy < 0.0;
+    let theta = if reflect { -g.theta } else { g.theta };
+    (Sym { rot, reflect }, Pose::new(cx, cy.abs(), theta))
+}
+
+/// A grid cell located by [`Locator::locate`]: the low corner `(i, j, k)`,
+/// the next heading index `k1` (periodic) and the trilinear weights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cell {
+    /// Low corner's x index (`0..N`).
+    pub i: u32,
+    /// Low corner's y index (`0..J`).
+    pub j: u32,
+    /// Low corner's heading index (`0..M`).
+    pub k: u32,
+    /// The heading index after `k` (`k + 1`, or 0 after `M − 1`).
+    pub k1: u32,
+    /// Fraction along x in `[0, 1]`.
+    pub fx: f64,
+    /// Fraction along y in `[0, 1]`.
+    pub fy: f64,
+    /// Fraction along the heading in `[0, 1]`.
+    pub ft: f64,
+}
+
+/// The constants of a grid that locating a goal needs, precomputed (no
+/// division on the lookup path). The crate's one cell locator: the table
+/// lookup, the seeded re-solve and [`GridSpec::cell_of`] all use it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Locator {
+    inv_h: f64,
+    inv_dtheta: f64,
+    cells_x: u32,
+    cells_y: u32,
+    cells_t: u32,
+    stride_y: usize,
+    stride_t: usize,
+}
+
+impl Locator {
+    /// The locator of a grid.
+    #[must_use]
+    pub fn new(s: &GridSpec) -> Locator {
+        Locator {
+            inv_h: 1.0 / s.h(),
+            inv_dtheta: 1.0 / s.dtheta(),
+            cells_x: s.xy_cells,
+            cells_y: s.j_max(),
+            cells_t: s.theta_cells,
+            stride_y: s.nx() as usize,
+            stride_t: s.slice_len() as usize,
         }
-    } else if u > top {
-        if u <= top + EDGE_SLACK {
-            top
-        } else {
-            return None;
+    }
+
+    /// The cell of a canonical goal `(x, y, θ)`: positions are clamped into
+    /// the node rectangle, any finite heading is wrapped (a NaN lands in cell 0;
+    /// callers check finiteness first).
+    #[inline]
+    #[must_use]
+    pub fn locate(&self, x: f64, y: f64, theta: f64) -> Cell {
+        let (i, fx) = axis(x * self.inv_h, self.cells_x);
+        let (j, fy) = axis(y * self.inv_h + 1.0, self.cells_y);
+        let th = if (-PI..=PI).contains(&theta) { theta } else { wrap_angle(theta) };
+        let m = self.cells_t as f64;
+        let mut w = (th + PI) * self.inv_dtheta;
+        if w >= m {
+            w -= m;
         }
-    } else {
-        u
-    };
-    let c = (u.floor() as u32).min(cells - 1);
-    Some((c, (u - c as f64).clamp(0.0, 1.0)))
+        let w = w.max(0.0);
+        let k = (w as u32).min(self.cells_t - 1);
+        let k1 = if k + 1 == self.cells_t { 0 } else { k + 1 };
+        Cell { i, j, k, k1, fx, fy, ft: (w - k as f64).min(1.0) }
+    }
+
+    /// Record indices of the cell's low `(i, j)` corner in its two heading
+    /// slices `k` and `k1`; the other corners are `+1` (x) and `+ stride_y()` (y).
+    #[inline]
+    #[must_use]
+    pub fn bases(&self, c: &Cell) -> (usize, usize) {
+        let base = c.j as usize * self.stride_y + c.i as usize;
+        (c.k as usize * self.stride_t + base, c.k1 as usize * self.stride_t + base)
+    }
+
+    /// The index stride of `j` (nodes per row, `N + 1`).
+    #[inline]
+    #[must_use]
+    pub fn stride_y(&self) -> usize {
+        self.stride_y
+    }
+}
+
+/// Cell index and fraction along an axis with nodes `0..=cells`, `u` in cell
+/// units, clamped into `[0, cells]`.
+#[inline]
+fn axis(u: f64, cells: u32) -> (u32, f64) {
+    let u = u.clamp(0.0, cells as f64);
+    let i = (u as u32).min(cells - 1);
+    (i, u - i as f64)
 }
 
 #[cfg(test)]

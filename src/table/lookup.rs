@@ -1,120 +1,181 @@
 //! Constant-time cost-to-go queries on a synthesis table.
 //!
 //! A query `(start, goal)` is made relative (`start⁻¹ ∘ goal`), folded into the
-//! canonical wedge by the D3 symmetry (MATH.md §3: `T` is invariant), and
-//! located in the grid; the answer is the trilinear interpolation of the
-//! eight surrounding node times, periodic in the heading.
+//! canonical wedge by the D3 symmetry ([`fold`]; MATH.md §3: `T` is invariant),
+//! and located in the grid ([`Locator`]).
+//!
+//! **Interpolation.** `T` has a cone at the start (`T(s·q)/s → F(q)` as
+//! `s → 0`, with `F` = [`first_order_time`]), which trilinear interpolation of
+//! `T` itself cannot follow on a grid of `h = 0.125`. The lookup therefore
+//! interpolates the *ratio* `T / B` at the eight surrounding nodes (periodic
+//! in the heading) and multiplies by `B` at the query, where `B` is a cheap
+//! closed-form normaliser: the time of the single constant-control segment
+//! that reaches the goal (`F` of the goal's SE(2) logarithm, which carries the
+//! cone), faded to a constant far from the start
+//! (`B = Fseg / √(1 + (Fseg/c)²)`, `c` = [`CONE_SCALE`]) so that its own kinks
+//! (planes through the origin) do not spoil the smooth far field. The ratios
+//! are computed when a table is loaded, from the stored times and the node
+//! poses: no build-time cost and no format change.
 //!
 //! **Outside the extent** (`|p| > R`) the lookup does not clamp: it answers
 //! with the exact solver, which beyond the roll/shuffle region is the
 //! tangent-walk search alone (MATH.md §4), tens of microseconds instead of
 //! nanoseconds. [`Table::covers`] tells which regime a query is in.
 //!
-//! **Admissible bound.** For any node `n` and query `q`, the triangle
-//! inequality gives `T(n) ≤ T(q) + T(q⁻¹∘n)`, so `T(q) ≥ T(n) − T(q⁻¹∘n)`.
-//! The robot translates at speed at least 1 in every direction without turning
-//! (each wheel's speed is `|cos|` of an angle times the speed, and the largest
-//! of three such cosines is at most 1) and turns at rate 1 in place, so
-//! `T(q⁻¹∘n) ≤ |p_n − p_q| + |wrap(θ_n − θ_q)|` (translate, then spin; the
-//! translation length is frame-independent). [`Table::lower_bound`] takes the
-//! largest such bound over the cell's eight nodes, less the f32 rounding of
-//! the stored times, and the global bounds `|θ|` and `(3/4)|p|` of MATH.md §2.
-//! It never exceeds the exact time, provided each node holds the exact
-//! optimum, which the builder guarantees and the tests check.
+//! **Admissible bound.** For any node `n` and canonical query `q`, with
+//! `δ = q⁻¹ ∘ n` (so `n = q ∘ δ`: reach `q`, then make the motion `δ` in
+//! its frame), the triangle inequality gives `T(n) ≤ T(q) + T(δ)`, so
+//! `T(q) ≥ T(n) − T(δ)`. Any trajectory that reaches
+//! `δ` bounds `T(δ)` from above; the single constant-control segment along
+//! the SE(2) logarithm of `δ` (twist `u = log δ`, wheel speeds `v(u)/t`, time
+//! `t = max_i |v_i(u)|` = `F(log δ)`) is one, and for the small offsets to a
+//! cell's corners it is far tighter than translating and then spinning.
+//! [`Table::lower_bound`] takes the largest such bound over the cell's eight
+//! nodes, less the f32 rounding of the stored times and a rounding slack, and
+//! the global bounds `|θ|` and `(3/4)|p|` of MATH.md §2. It never exceeds the
+//! exact time, provided each node holds the exact optimum, which the builder
+//! guarantees and the tests check.
 
 use super::format::{read, Aligned, TableData};
-use super::grid::GridSpec;
+use super::grid::{fold, Cell, GridSpec, Locator};
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
-use crate::model::{wrap_angle, Pose};
+use crate::model::{first_order_time, wrap_angle, Pose};
 use crate::search;
 use crate::solve::{self, check_pose};
-use crate::symmetry::Sym;
 use crate::tangent;
 use crate::trajectory::{Family, Trajectory};
 use rayon::prelude::*;
-use std::f64::consts::PI;
 use std::path::Path;
+#[cfg(feature = "embedded-table")]
 use std::sync::OnceLock;
 
-/// A loaded synthesis table.
-pub struct Table {
-    data: TableData,
-    spec: GridSpec,
-    geo: Geometry,
-    /// The node times alone, contiguous (a quarter of the records' bytes, so
-    /// four times as many cells per cache line on the interpolation path).
-    times: Vec<f32>,
-}
+/// The time scale `c` (model seconds) beyond which the interpolation's
+/// normaliser fades to a constant: `B = Fseg / √(1 + (Fseg/c)²)`. Chosen on
+/// the default table by a scan of `c ∈ [0.25, 2]` against `solve` (smaller
+/// values lose the cone near the start, larger ones let the normaliser's
+/// kinks into the far field).
+pub const CONE_SCALE: f64 = 1.0;
 
-/// Grid constants precomputed for the interpolation hot path.
-#[derive(Clone, Copy, Debug)]
-struct Geometry {
-    inv_h: f64,
-    inv_dtheta: f64,
-    extent2: f64,
-    /// Cells along x (N), along y (J) and in heading (M).
-    cells_x: usize,
-    cells_y: usize,
-    cells_t: usize,
-    /// Index strides of y and heading.
-    stride_y: usize,
-    stride_t: usize,
-}
+/// Relative rounding of an f32 time (half an ulp, doubled for safety).
+const F32_REL: f64 = 1.2e-7;
 
-impl Geometry {
-    fn new(s: &GridSpec) -> Geometry {
-        Geometry {
-            inv_h: 1.0 / s.h(),
-            inv_dtheta: 1.0 / s.dtheta(),
-            extent2: s.extent * s.extent,
-            cells_x: s.xy_cells as usize,
-            cells_y: s.j_max() as usize,
-            cells_t: s.theta_cells as usize,
-            stride_y: s.nx() as usize,
-            stride_t: s.slice_len() as usize,
-        }
-    }
-}
+/// Absolute slack of the lower bound for the f64 rounding of the offsets to
+/// the corners and of the series below (each far below 1e-13 on tables of
+/// extent up to 10^3).
+const LB_SLACK: f64 = 1e-12;
 
-/// `sin 120°`.
-const S120: f64 = 0.866_025_403_784_438_6;
+/// Heading spacings up to this use the short series for `sin`, `cos` and
+/// `(φ/2)·cot(φ/2)` in the lower bound (truncation below 1e-14 there);
+/// coarser grids call the library functions.
+const SERIES_MAX_ANGLE: f64 = 0.25;
 
-/// Fold a relative goal into the canonical wedge without trigonometry: of the
-/// three 120° rotations, the one with the largest x puts the polar angle in
-/// `[−60°, 60°]`; a reflection then makes `y ≥ 0` (the heading flips with it).
-#[inline]
-fn fold(x: f64, y: f64, theta: f64) -> (f64, f64, f64) {
-    let (x1, y1) = (-0.5 * x - S120 * y, S120 * x - 0.5 * y); // +120°
-    let (x2, y2) = (-0.5 * x + S120 * y, -S120 * x - 0.5 * y); // −120°
-                                                               // Written as selects so random queries cost no branch mispredictions.
-    let a = x1 > x;
-    let (cx, cy) = (if a { x1 } else { x }, if a { y1 } else { y });
-    let b = x2 > cx;
-    let (cx, cy) = (if b { x2 } else { cx }, if b { y2 } else { cy });
-    // Reflect into y ≥ 0 (on y = 0 either heading sign is the same goal by symmetry).
-    (cx, cy.abs(), theta.copysign(theta * cy))
-}
+/// Goals nearer the start than this are left to the full solver by
+/// [`Table::solve`] (its spin and short-word cases).
+const SEEDED_MIN_RADIUS: f64 = 1e-9;
 
-/// Cell index and fraction along an axis with `cells` cells, `u` in cell units.
-#[inline]
-fn axis(u: f64, cells: usize) -> (usize, f64) {
-    let u = u.clamp(0.0, cells as f64);
-    let i = (u as usize).min(cells - 1);
-    (i, u - i as f64)
-}
+/// Newton iterations for a roll/shuffle seed taken from a corner node.
+const SEEDED_MAX_ITER: usize = 20;
+
+/// Corner seeds `(θ0, y0, T)` closer than this in every coordinate to one
+/// already tried are taken to share its basin and skipped.
+const SEEDED_BASIN: f64 = 0.05;
+
+/// A seeded answer slower than the interpolated cost by more than this
+/// fraction is taken to be in the wrong basin (the full solver is used).
+const SEEDED_ACCEPT_REL: f64 = 0.05;
 
 /// The default table shipped in `tables/default.omt`, embedded in the binary.
 #[cfg(feature = "embedded-table")]
 static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("../../tables/default.omt"));
 
-/// Relative rounding of an f32 time (half an ulp, doubled for safety).
-const F32_REL: f64 = 1.2e-7;
+/// A loaded synthesis table: validated records plus the arrays the lookups
+/// read (node times, and node times divided by the normaliser).
+pub struct Table {
+    data: TableData,
+    spec: GridSpec,
+    loc: Locator,
+    extent2: f64,
+    h: f64,
+    dtheta: f64,
+    /// The lower bound may use the short series (see [`SERIES_MAX_ANGLE`]).
+    series: bool,
+    /// The node times alone, contiguous (a quarter of the records' bytes, so
+    /// four times as many cells per cache line), for the lower bound.
+    times: Vec<f32>,
+    /// `T / B` at every node (`B` the normaliser), for the interpolation.
+    ratio: Vec<f32>,
+    /// `(sin θ_k, cos θ_k)` of every heading slice.
+    trig: Vec<(f64, f64)>,
+}
+
+impl std::fmt::Debug for Table {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let p = &self.data.header.provenance;
+        f.debug_struct("Table")
+            .field("spec", &self.spec)
+            .field("nodes", &self.spec.node_count())
+            .field("backend", &p.backend)
+            .field("crate_version", &p.crate_version)
+            .field("command", &p.command)
+            .finish_non_exhaustive()
+    }
+}
+
+/// `(φ/2)·cot(φ/2)` (1 at 0), the diagonal of the inverse of the SE(2)
+/// exponential's translation part.
+#[inline]
+fn half_cot(phi: f64, series: bool) -> f64 {
+    if series {
+        let p2 = phi * phi;
+        1.0 - p2 * (1.0 / 12.0 + p2 * (1.0 / 720.0 + p2 * (1.0 / 30_240.0 + p2 / 1_209_600.0)))
+    } else if phi == 0.0 {
+        1.0
+    } else {
+        0.5 * phi / (0.5 * phi).tan()
+    }
+}
+
+/// `(sin φ, cos φ)`, by series for small angles.
+#[inline]
+fn sin_cos(phi: f64, series: bool) -> (f64, f64) {
+    if series {
+        let p2 = phi * phi;
+        let s = phi * (1.0 - p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0))));
+        let c = 1.0 - p2 / 2.0 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0)));
+        (s, c)
+    } else {
+        phi.sin_cos()
+    }
+}
+
+/// The time of the single constant-control segment that reaches `(x, y, φ)`:
+/// [`first_order_time`] of the twist `u = log(x, y, φ)` (`ω = φ`,
+/// `(u_x, u_y) = V(φ)⁻¹·(x, y)`), an upper bound on the optimal time.
+#[inline]
+fn segment_time(x: f64, y: f64, phi: f64, series: bool) -> f64 {
+    let a = half_cot(phi, series);
+    let b = 0.5 * phi;
+    first_order_time(&Pose::new(a * x + b * y, -b * x + a * y, phi))
+}
+
+/// The interpolation's normaliser at a canonical goal with heading in
+/// `[−π, π]`: [`segment_time`] faded to the constant [`CONE_SCALE`] far from
+/// the start. Positive except at the identity, where it is 0.
+#[inline]
+#[must_use]
+fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
+    // The series is accurate enough for any heading here: B is a fixed
+    // function used identically at nodes and queries, not a bound.
+    let f = segment_time(x, y, theta, true);
+    f / (1.0 + f * f * (1.0 / (CONE_SCALE * CONE_SCALE))).sqrt()
+}
 
 impl Table {
     /// The default table embedded in the library (no file access; feature
     /// `embedded-table`, on by default).
     #[cfg(feature = "embedded-table")]
+    #[must_use]
     pub fn embedded() -> &'static Table {
         static T: OnceLock<Table> = OnceLock::new();
         T.get_or_init(|| {
@@ -143,99 +204,140 @@ impl Table {
                 spec.node_count()
             )));
         }
-        let geo = Geometry::new(&spec);
-        let times = data.records().iter().map(|r| r.time).collect();
-        Ok(Table { data, spec, geo, times })
+        let times: Vec<f32> = data.records().iter().map(|r| r.time).collect();
+        let ratio = times
+            .par_iter()
+            .enumerate()
+            .map(|(n, &t)| {
+                let p = spec.node_pose(n as u64);
+                let b = normaliser(p.x, p.y, p.theta);
+                // At the identity T = B = 0; the ratio's limit there is 1.
+                if b > 0.0 {
+                    (t as f64 / b) as f32
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        Ok(Table {
+            loc: Locator::new(&spec),
+            extent2: spec.extent * spec.extent,
+            h: spec.h(),
+            dtheta: spec.dtheta(),
+            series: spec.dtheta() <= SERIES_MAX_ANGLE,
+            trig: (0..spec.theta_cells)
+                .map(|k| spec.node_pose_ijk(0, 0, k).theta.sin_cos())
+                .collect(),
+            data,
+            spec,
+            times,
+            ratio,
+        })
     }
 
     /// Load and validate a `.omt` file.
+    ///
+    /// # Examples
+    /// ```
+    /// use omnisynth::table::{build_cpu, to_bytes, GridSpec, Table};
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// // A small table, written to a temporary directory and read back.
+    /// let spec = GridSpec::new(2.0, 4, 8)?;
+    /// let (header, records) = build_cpu(&spec, None, "doctest", &|_| {})?;
+    /// let path = std::env::temp_dir().join(format!("omnisynth-doc-{}.omt", std::process::id()));
+    /// std::fs::write(&path, to_bytes(&header, &records)?)?;
+    /// let table = Table::load(&path)?;
+    /// assert_eq!(table.spec(), &spec);
+    /// std::fs::remove_file(&path)?;
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn load(path: impl AsRef<Path>) -> Result<Table> {
         Table::from_data(read(path)?)
     }
 
     /// The grid.
+    #[must_use]
     pub fn spec(&self) -> &GridSpec {
         &self.spec
     }
 
     /// The underlying file data (header and records).
+    #[must_use]
     pub fn data(&self) -> &TableData {
         &self.data
     }
 
     /// The records, in grid order.
+    #[must_use]
     pub fn records(&self) -> &[NodeRecord] {
         self.data.records()
     }
 
     /// True when the relative goal `g` is inside the table's extent (answered by interpolation).
+    #[must_use]
     pub fn covers(&self, g: &Pose) -> bool {
         g.x.hypot(g.y) <= self.spec.extent
     }
 
-    /// Interpolated cost of a canonical goal inside the extent.
+    /// The four `(i, j)` corner values of a heading slice starting at index `b`.
     #[inline]
-    fn interpolate(&self, c: &Pose) -> Option<f64> {
-        if !c.is_finite() {
-            return None;
-        }
-        Some(self.trilinear(c.x, c.y, c.theta))
-    }
-
-    /// The cell of a canonical goal: the record indices of its two heading
-    /// slices' `(i, j)` corners and the fractions `(fx, fy, ft)`.
-    #[inline]
-    fn cell(&self, x: f64, y: f64, theta: f64) -> (usize, usize, f64, f64, f64) {
-        let g = &self.geo;
-        let (i, fx) = axis(x * g.inv_h, g.cells_x);
-        let (j, fy) = axis(y * g.inv_h + 1.0, g.cells_y);
-        let th = if (-PI..=PI).contains(&theta) { theta } else { wrap_angle(theta) };
-        let mut w = (th + PI) * g.inv_dtheta;
-        if w >= g.cells_t as f64 {
-            w -= g.cells_t as f64;
-        }
-        let w = w.max(0.0);
-        let k = (w as usize).min(g.cells_t - 1);
-        let k1 = if k + 1 == g.cells_t { 0 } else { k + 1 };
-        let base = j * g.stride_y + i;
-        (k * g.stride_t + base, k1 * g.stride_t + base, fx, fy, w - k as f64)
-    }
-
-    /// The four `(i, j)` corner times of a heading slice starting at record `b`.
-    #[inline]
-    fn corners(&self, b: usize) -> [f64; 4] {
-        let sy = self.geo.stride_y;
-        let t = &self.times[b..b + sy + 2];
+    fn corners(&self, v: &[f32], b: usize) -> [f64; 4] {
+        let sy = self.loc.stride_y();
+        let t = &v[b..b + sy + 2];
         [t[0] as f64, t[1] as f64, t[sy] as f64, t[sy + 1] as f64]
     }
 
-    /// Trilinear interpolation of a canonical goal (any finite heading).
+    /// Trilinear interpolation of the node values `v` in a located cell.
     #[inline]
-    fn trilinear(&self, x: f64, y: f64, theta: f64) -> f64 {
-        let (b0, b1, fx, fy, ft) = self.cell(x, y, theta);
+    fn trilinear(&self, v: &[f32], c: &Cell) -> f64 {
+        let (b0, b1) = self.loc.bases(c);
         let bilinear = |t: [f64; 4]| {
-            let a = t[0] + (t[1] - t[0]) * fx;
-            let c = t[2] + (t[3] - t[2]) * fx;
-            a + (c - a) * fy
+            let a = t[0] + (t[1] - t[0]) * c.fx;
+            let d = t[2] + (t[3] - t[2]) * c.fx;
+            a + (d - a) * c.fy
         };
-        let (a, b) = (bilinear(self.corners(b0)), bilinear(self.corners(b1)));
-        a + (b - a) * ft
+        let (a, b) = (bilinear(self.corners(v, b0)), bilinear(self.corners(v, b1)));
+        a + (b - a) * c.ft
     }
 
     /// Interpolated cost-to-go of a relative goal (no validation; NaN in gives NaN out).
     #[inline]
+    #[must_use]
     pub fn cost_relative(&self, g: &Pose) -> f64 {
-        if g.x * g.x + g.y * g.y <= self.geo.extent2 {
-            let (x, y, th) = fold(g.x, g.y, g.theta);
-            if th.is_finite() {
-                return self.trilinear(x, y, th);
+        if g.x * g.x + g.y * g.y <= self.extent2 {
+            let th = if (-std::f64::consts::PI..=std::f64::consts::PI).contains(&g.theta) {
+                g.theta
+            } else {
+                wrap_angle(g.theta)
+            };
+            if !th.is_finite() {
+                return f64::NAN;
             }
-            return f64::NAN;
+            let (_, c) = fold(&Pose::new(g.x, g.y, th));
+            let cell = self.loc.locate(c.x, c.y, c.theta);
+            return normaliser(c.x, c.y, c.theta) * self.trilinear(&self.ratio, &cell);
         }
         solve::solve_relative(g).map_or(f64::NAN, |t| t.time())
     }
 
     /// Cost-to-go from `start` to `goal`: interpolated inside the extent, exact outside.
+    ///
+    /// # Examples
+    /// ```
+    /// use omnisynth::table::Table;
+    /// use omnisynth::{solve, Pose};
+    /// # fn main() -> Result<(), omnisynth::Error> {
+    /// let table = Table::embedded();
+    /// let (a, b) = (Pose::new(1.0, 2.0, 0.3), Pose::new(2.5, 1.0, -0.4));
+    /// let cost = table.cost(&a, &b)?;
+    /// let exact = solve(&a, &b)?.time();
+    /// assert!((cost - exact).abs() <= 0.02 * exact);
+    /// // Symmetric by time reversal, up to the interpolation error.
+    /// assert!((table.cost(&b, &a)? - cost).abs() <= 0.02 * exact);
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn cost(&self, start: &Pose, goal: &Pose) -> Result<f64> {
         check_pose(start)?;
         check_pose(goal)?;
@@ -249,6 +351,20 @@ impl Table {
     /// A lower bound on the exact time from `start` to `goal` (admissible for
     /// A*; see the module documentation for the argument). Outside the extent
     /// it is the global bound `max(|θ|, (3/4)|p|)`.
+    ///
+    /// # Examples
+    /// ```
+    /// use omnisynth::table::Table;
+    /// use omnisynth::{solve, Pose};
+    /// # fn main() -> Result<(), omnisynth::Error> {
+    /// let table = Table::embedded();
+    /// let (a, b) = (Pose::new(0.0, 0.0, 0.0), Pose::new(3.0, -1.0, 2.0));
+    /// let bound = table.lower_bound(&a, &b)?;
+    /// let exact = solve(&a, &b)?.time();
+    /// assert!(bound <= exact && bound >= 0.98 * exact);
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn lower_bound(&self, start: &Pose, goal: &Pose) -> Result<f64> {
         check_pose(start)?;
         check_pose(goal)?;
@@ -256,39 +372,66 @@ impl Table {
     }
 
     /// [`Table::lower_bound`] for a relative goal.
+    #[must_use]
     pub fn lower_bound_relative(&self, g: &Pose) -> f64 {
         let th = wrap_angle(g.theta);
         let r2 = g.x * g.x + g.y * g.y;
         let global = th.abs().max(0.75 * r2.sqrt());
-        if !(r2 <= self.geo.extent2) || !th.is_finite() {
+        if !(r2 <= self.extent2) || !th.is_finite() {
             return global;
         }
-        let (x, y, th) = fold(g.x, g.y, th);
-        let (b0, b1, fx, fy, ft) = self.cell(x, y, th);
-        let h = 1.0 / self.geo.inv_h;
-        let dt = 1.0 / self.geo.inv_dtheta;
-        // Offsets from the query to the corners: the query sits at fraction f
-        // of its cell, so the low corner is f·h away and the high one (1 − f)·h.
-        let (dx0, dx1, dy0, dy1) = (fx * h, (1.0 - fx) * h, fy * h, (1.0 - fy) * h);
-        let dp = [
-            (dx0 * dx0 + dy0 * dy0).sqrt(),
-            (dx1 * dx1 + dy0 * dy0).sqrt(),
-            (dx0 * dx0 + dy1 * dy1).sqrt(),
-            (dx1 * dx1 + dy1 * dy1).sqrt(),
-        ];
+        let (_, q) = fold(&Pose::new(g.x, g.y, th));
+        let cell = self.loc.locate(q.x, q.y, q.theta);
+        let (b0, b1) = self.loc.bases(&cell);
+        let h = self.h;
+        let x0 = cell.i as f64 * h - q.x;
+        let y0 = (cell.j as f64 - 1.0) * h - q.y;
+        // (sin θ_q, cos θ_q): the slice's stored values turned by ft·dθ.
+        let (sk, ck) = self.trig[cell.k as usize];
+        let (se, ce) = sin_cos(cell.ft * self.dtheta, self.series);
+        let (sq, cq) = (sk * ce + ck * se, ck * ce - sk * se);
+        // Corner offsets p_n − p_q in the query's frame: R(−θ_q)·(dx, dy).
+        let turn = |dx: f64, dy: f64| (cq * dx + sq * dy, cq * dy - sq * dx);
+        let offsets = [turn(x0, y0), turn(x0 + h, y0), turn(x0, y0 + h), turn(x0 + h, y0 + h)];
         let mut lb = global;
-        for (b, dth) in [(b0, ft * dt), (b1, (1.0 - ft) * dt)] {
-            let t = self.corners(b);
-            for c in 0..4 {
-                lb = lb.max(t[c] * (1.0 - F32_REL) - dp[c] - dth);
+        // Heading offsets φ = θ_n − θ_q of the two slices.
+        for (b, phi) in [(b0, -cell.ft * self.dtheta), (b1, (1.0 - cell.ft) * self.dtheta)] {
+            let phi = if self.series { phi } else { wrap_angle(phi) };
+            let t = self.corners(&self.times, b);
+            for (tn, &(dx, dy)) in t.iter().zip(&offsets) {
+                // δ = q⁻¹ ∘ n = (R(−θ_q)·(p_n − p_q), φ)
+                let v = tn * (1.0 - F32_REL) - segment_time(dx, dy, phi, self.series) - LB_SLACK;
+                // An infinite node time (allowed by the format) bounds nothing.
+                if tn.is_finite() {
+                    lb = lb.max(v);
+                }
             }
         }
         lb
     }
 
-    /// The exact optimal trajectory from `start` to `goal`, seeded from the
-    /// parameters stored at the surrounding nodes; falls back to the full
-    /// solver when no seed converges or outside the extent.
+    /// The exact optimal trajectory from `start` to `goal`, re-solved from the
+    /// parameters stored at the surrounding nodes: every distinct candidate
+    /// of the cell's eight corners (each tangent walk id, each roll/shuffle
+    /// basin) is solved and the fastest kept. Falls back to the full solver
+    /// ([`solve`](crate::solve())) outside the extent, at the start's
+    /// position, and when no candidate converges or the best is slower than
+    /// the table predicts; so the answer is never slower than `solve`'s
+    /// except where a stored family's region is thinner than a cell.
+    ///
+    /// # Examples
+    /// ```
+    /// use omnisynth::table::Table;
+    /// use omnisynth::{solve, Pose};
+    /// # fn main() -> Result<(), omnisynth::Error> {
+    /// let table = Table::embedded();
+    /// let (a, b) = (Pose::new(0.5, 0.0, 1.0), Pose::new(4.0, 2.0, -0.5));
+    /// let seeded = table.solve(&a, &b)?;
+    /// assert!((seeded.time() - solve(&a, &b)?.time()).abs() <= 1e-9);
+    /// assert!(seeded.end_pose().distance(&b) < 1e-7);
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
         check_pose(start)?;
         check_pose(goal)?;
@@ -304,38 +447,58 @@ impl Table {
     /// Seeded re-solve of a relative goal from the cell's stored parameters.
     fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
         let g = g.wrapped();
-        if !self.covers(&g) || g.x.hypot(g.y) <= 1e-12 {
+        if !self.covers(&g) || g.x.hypot(g.y) <= SEEDED_MIN_RADIUS {
             return None;
         }
-        let (sym, c) = Sym::canonicalize(&g);
-        let (i, j, k, fx, fy, ft) = self.spec.cell_of(&c)?;
-        // Nearest corner first.
-        let mut corners = Vec::with_capacity(8);
-        for (kk, dk) in [(k, ft), (self.spec.next_k(k), 1.0 - ft)] {
-            for (ii, di) in [(i, fx), (i + 1, 1.0 - fx)] {
-                for (jj, dj) in [(j, fy), (j + 1, 1.0 - fy)] {
-                    corners.push((di + dj + dk, ii, jj, kk));
+        let (sym, c) = fold(&g);
+        let cell = self.loc.locate(c.x, c.y, c.theta);
+        let (b0, b1) = self.loc.bases(&cell);
+        let sy = self.loc.stride_y();
+        // The eight corners, nearest first (L1 distance in cell units).
+        let mut corners = [(0.0f64, 0usize); 8];
+        let mut n = 0;
+        for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
+            for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
+                for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
+                    corners[n] = (dx + dy + dk, base + di + dj);
+                    n += 1;
                 }
             }
         }
-        corners.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let expected = self.interpolate(&c)?;
+        corners.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let mut walks: [u16; 8] = [0; 8];
+        let mut n_walks = 0;
+        let mut seeds = [(0.0f64, 0.0f64, 0.0f64); 8];
+        let mut n_seeds = 0;
         let mut best: Option<Trajectory> = None;
-        for &(_, ii, jj, kk) in corners.iter().take(4) {
-            let r = self.records()[self.spec.index(ii, jj, kk) as usize];
+        for &(_, idx) in &corners {
+            let r = self.records()[idx];
             let cand = match r.family() {
                 Some(Family::Tangent) => {
-                    tangent::solve_walk_id(&c, r.aux()).map(|root| root.trajectory())
+                    let id = r.aux();
+                    if walks[..n_walks].contains(&id) {
+                        continue;
+                    }
+                    walks[n_walks] = id;
+                    n_walks += 1;
+                    tangent::solve_walk_id(&c, id).map(|root| root.trajectory())
                 }
                 // Nodes solved through their reversal store the forward
                 // trajectory's own switching line, so both refine the same way.
-                Some(Family::Roll) | Some(Family::Shuffle) => search::refine(
-                    (r.theta0 as f64, r.y0 as f64, r.time as f64),
-                    &c,
-                    20,
-                    f64::INFINITY,
-                )
-                .map(|s| s.trajectory()),
+                Some(Family::Roll) | Some(Family::Shuffle) => {
+                    let seed = (r.theta0 as f64, r.y0 as f64, r.time as f64);
+                    let same = |s: &(f64, f64, f64)| {
+                        wrap_angle(s.0 - seed.0).abs() < SEEDED_BASIN
+                            && (s.1 - seed.1).abs() < SEEDED_BASIN
+                            && (s.2 - seed.2).abs() < SEEDED_BASIN
+                    };
+                    if seeds[..n_seeds].iter().any(same) {
+                        continue;
+                    }
+                    seeds[n_seeds] = seed;
+                    n_seeds += 1;
+                    search::refine(seed, &c, SEEDED_MAX_ITER, f64::INFINITY).map(|s| s.trajectory())
+                }
                 _ => None,
             };
             if let Some(t) = cand {
@@ -343,16 +506,11 @@ impl Table {
                     best = Some(t);
                 }
             }
-            // Accept as soon as the seeded answer is as good as the table predicts.
-            if let Some(b) = &best {
-                if b.time() <= expected + 1e-3 * (1.0 + expected) {
-                    break;
-                }
-            }
         }
         let b = best?;
         // A seeded answer much slower than the interpolation is a different basin.
-        if b.time() > expected + 0.05 * (1.0 + expected) {
+        let expected = normaliser(c.x, c.y, c.theta) * self.trilinear(&self.ratio, &cell);
+        if b.time() > expected * (1.0 + SEEDED_ACCEPT_REL) {
             return None;
         }
         Some(solve::unfold(&b, sym))
@@ -369,15 +527,16 @@ impl Table {
     }
 
     /// The optimal family stored at the node nearest a relative goal (inside the extent).
+    #[must_use]
     pub fn family_at(&self, g: &Pose) -> Option<Family> {
         if !g.is_finite() || !self.covers(g) {
             return None;
         }
-        let (_, c) = Sym::canonicalize(&g.wrapped());
-        let (i, j, k, fx, fy, ft) = self.spec.cell_of(&c)?;
-        let ii = if fx > 0.5 { i + 1 } else { i };
-        let jj = if fy > 0.5 { j + 1 } else { j };
-        let kk = if ft > 0.5 { self.spec.next_k(k) } else { k };
+        let (_, c) = fold(&g.wrapped());
+        let cell = self.loc.locate(c.x, c.y, c.theta);
+        let ii = cell.i + u32::from(cell.fx > 0.5);
+        let jj = cell.j + u32::from(cell.fy > 0.5);
+        let kk = if cell.ft > 0.5 { cell.k1 } else { cell.k };
         self.records()[self.spec.index(ii, jj, kk) as usize].family()
     }
 }

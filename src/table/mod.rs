@@ -19,7 +19,7 @@ pub use format::{
     checksum, read, to_bytes, write_atomic, Aligned, Checksum, Records, TableData, FORMAT_VERSION,
     MAGIC,
 };
-pub use grid::GridSpec;
+pub use grid::{fold, Cell, GridSpec, Locator};
 pub use header::{Header, Normalisation, Provenance};
 pub use lookup::Table;
 pub use record::NodeRecord;
