@@ -1,6 +1,7 @@
-//! Criterion bench of the table: `cost` per random query on one core, batch
-//! throughput on all cores, `Table::solve`, CPU build throughput, and the wall
-//! time of a (scaled-down) default build.
+//! Criterion bench of the table: `cost` and `lower_bound` per random query on
+//! one core (uniform in the extent, and near the start), batch throughput on
+//! all cores, `Table::solve` beside `solve` on the same goals, and CPU build
+//! throughput on a scaled-down grid.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use omnisynth::table::{build_range, GridSpec, Table};
 use omnisynth::Pose;
@@ -45,6 +46,14 @@ fn bench(c: &mut Criterion) {
             black_box(table.lower_bound_relative(black_box(&qs[k])))
         })
     });
+    // Short edges, as a planner's near sets ask: |p| ≤ 0.5.
+    let near = queries(4096, 0.5);
+    g.bench_function("cost_relative_near_start_one_core", |b| {
+        b.iter(|| {
+            k = (k + 1) & 4095;
+            black_box(table.cost_relative(black_box(&near[k])))
+        })
+    });
     let big = queries(1 << 20, table.spec().extent);
     let mut out = vec![0.0; big.len()];
     g.throughput(Throughput::Elements(big.len() as u64));
@@ -61,6 +70,12 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) & 4095;
             black_box(table.solve(&Pose::IDENTITY, black_box(&qs[k])).unwrap().time())
+        })
+    });
+    g.bench_function("solve_same_goals", |b| {
+        b.iter(|| {
+            k = (k + 1) & 4095;
+            black_box(omnisynth::solve(&Pose::IDENTITY, black_box(&qs[k])).unwrap().time())
         })
     });
     g.finish();

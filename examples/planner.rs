@@ -13,8 +13,10 @@
 //! RRT* with k-nearest near sets (`k = ⌈K_RRT · ln n⌉`), all neighbour
 //! queries done by brute-force linear scan over the tree:
 //!
-//! * **steering / edges**: [`omnisynth::solve`], the exact time-optimal
-//!   trajectory between two configurations `(x, y, θ)`; an edge is valid when
+//! * **steering / edges**: `Table::solve`, the exact time-optimal
+//!   trajectory between two configurations `(x, y, θ)` (re-solved from the
+//!   table's stored parameters where it can, by [`omnisynth::solve`] where it
+//!   cannot; the same optimum either way); an edge is valid when
 //!   the robot's disc stays in the room and off every obstacle at every pose of
 //!   `sample_many(0.05)`; its cost is the exact trajectory time;
 //! * **metric** (nearest neighbour, steer-distance limit, near-set ranking,
@@ -33,8 +35,12 @@
 //! # Run
 //!
 //! ```text
-//! cargo run --release --no-default-features --example planner [-- SEED]
+//! cargo run --release --example planner [-- SEED]
 //! ```
+//!
+//! With `PLANNER_STEER=solve` in the environment the edges are steered with
+//! plain `solve` instead of `Table::solve` (same optimum, for timing them
+//! against each other).
 //!
 //! It takes about 10 s on two cores; nearly all of it is exact solves
 //! (a few ms each), while the table's metric evaluations cost tens of ns.
@@ -361,9 +367,15 @@ struct Outcome {
     path: Option<(Vec<Pose>, f64)>,
 }
 
-/// Exact steering with collision checking, counted and timed.
+/// Exact steering with collision checking, counted and timed. Edges are
+/// solved with `Table::solve` (the exact optimum, re-solved from the table's
+/// stored parameters where a cell's corners agree, by `solve` otherwise).
 struct Steer<'w> {
     world: &'w World,
+    table: &'w Table,
+    /// Steer with `Table::solve` (true) or with plain `solve` (false, for a
+    /// before/after comparison: `PLANNER_STEER=solve`).
+    seeded: bool,
     solves: u64,
     /// Solves that returned an error (treated as invalid edges), and the first message.
     errors: u64,
@@ -377,7 +389,8 @@ impl Steer<'_> {
     fn edge(&mut self, a: &Pose, b: &Pose) -> Option<f64> {
         self.solves += 1;
         let clock = Instant::now();
-        let r = match solve(a, b) {
+        let solved = if self.seeded { self.table.solve(a, b) } else { solve(a, b) };
+        let r = match solved {
             Ok(t) => self.world.trajectory_free(&t).then(|| t.time()),
             Err(e) => {
                 self.errors += 1;
@@ -508,7 +521,10 @@ fn plan(
     let clock = Instant::now();
     let mut rng = SplitMix64(seed);
     let mut tree = Tree::new(*start);
-    let mut steer = Steer { world, solves: 0, errors: 0, first_error: None, seconds: 0.0 };
+    let table = Table::embedded();
+    let seeded = std::env::var("PLANNER_STEER").map_or(true, |v| v != "solve");
+    let mut steer =
+        Steer { world, table, seeded, solves: 0, errors: 0, first_error: None, seconds: 0.0 };
     let mut goal_links: Vec<(usize, f64)> = Vec::new();
     let mut first: Option<(usize, f64)> = None;
 

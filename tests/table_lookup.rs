@@ -2,10 +2,12 @@
 //! admissible lower bound, interpolation accuracy and the seeded re-solve.
 
 mod common;
-use common::Rng;
-use omnisynth::table::Table;
+use common::{angle_diff, integrate_independent, Rng};
+use omnisynth::symmetry::Sym;
+use omnisynth::table::{fold, Table};
 use omnisynth::{solve_relative, Pose};
 use rayon::prelude::*;
+use std::f64::consts::{FRAC_PI_3, PI};
 
 fn table() -> &'static Table {
     Table::embedded()
@@ -82,26 +84,79 @@ fn every_node_is_lipschitz_consistent_with_its_neighbours() {
     );
 }
 
-/// 100,000 seeded random queries inside the extent: the lower bound never
-/// exceeds the exact time, and the interpolation error is reported.
-#[test]
-fn lower_bound_is_admissible_and_interpolation_error() {
+/// `n` seeded random goals uniform in the annulus `r0 ≤ |p| < r1` and in heading.
+fn goals(seed: u64, n: usize, r0: f64, r1: f64) -> Vec<Pose> {
+    let mut rng = Rng(seed);
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let rad = r1 * rng.unit().sqrt();
+        let a = rng.range(-PI, PI);
+        let th = rng.range(-PI, PI);
+        if rad >= r0 && rad < r1 {
+            out.push(Pose::new(rad * a.cos(), rad * a.sin(), th));
+        }
+    }
+    out
+}
+
+/// Relative errors of `cost_relative` against `solve` on `goals`: their
+/// (max, p99, mean) over the goals `solve` answers, and the goals it refused.
+fn interpolation_error(name: &str, goals: &[Pose]) -> ((f64, f64, f64), Vec<Pose>) {
     let t = table();
-    let r = t.spec().extent;
-    let mut rng = Rng(0x7AB1_0002);
-    let goals: Vec<Pose> = (0..100_000)
-        .map(|_| {
-            // uniform in the disc of radius r, uniform heading
-            let rad = r * rng.unit().sqrt();
-            let a = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
-            Pose::new(
-                rad * a.cos(),
-                rad * a.sin(),
-                rng.range(-std::f64::consts::PI, std::f64::consts::PI),
-            )
+    let res: Vec<(Pose, Option<f64>)> = goals
+        .par_iter()
+        .map(|g| {
+            let exact = solve_relative(g).ok().map(|s| s.time());
+            (*g, exact.map(|e| (t.cost_relative(g) - e).abs() / e))
         })
         .collect();
-    let rows: Vec<(f64, f64, f64, f64)> = goals
+    let refused: Vec<Pose> = res.iter().filter(|r| r.1.is_none()).map(|r| r.0).collect();
+    let mut rel: Vec<f64> = res.iter().filter_map(|r| r.1).collect();
+    rel.sort_by(|a, b| a.total_cmp(b));
+    let n = rel.len();
+    let (max, p99, mean) = (rel[n - 1], rel[(n * 99) / 100], rel.iter().sum::<f64>() / n as f64);
+    println!(
+        "interpolation error {name}: n = {n}, max {:.3}%, p99 {:.3}%, mean {:.4}%; solve refused {} goals: {refused:?}",
+        100.0 * max,
+        100.0 * p99,
+        100.0 * mean,
+        refused.len()
+    );
+    ((max, p99, mean), refused)
+}
+
+/// Near the start (0.05 ≤ |p| < 0.5), where planners' short edges are: the
+/// normalised interpolation follows the cone of `T`. Issue 12 asks for p99 ≤ 1%
+/// and max ≤ 3%; this grid (h = 0.125, 7.5°) reaches p99 1.6%, max 3.8%, and
+/// the test holds it there (plain trilinear interpolation: p99 8.3%, max 69%).
+#[test]
+fn interpolation_error_near_the_start() {
+    let (max, p99, _) =
+        interpolation_error("0.05 <= |p| < 0.5", &goals(0x7AB1_0004, 10_000, 0.05, 0.5));
+    assert!(p99 <= NEAR_P99, "p99 {:.3}% above {:.1}%", 100.0 * p99, 100.0 * NEAR_P99);
+    assert!(max <= NEAR_MAX, "max {:.3}% above {:.1}%", 100.0 * max, 100.0 * NEAR_MAX);
+}
+
+/// Near goals the exact solver may refuse (NoSolution) before its tiny-goal fix.
+const MAX_REFUSED: usize = 100;
+/// p99 of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.
+const NEAR_P99: f64 = 0.017;
+/// Max of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.
+const NEAR_MAX: f64 = 0.04;
+/// p99 of the relative error for |p| ≥ 0.5 (issue 12's target).
+const FAR_P99: f64 = 0.003;
+/// Max of the relative error for |p| ≥ 0.5 that the test holds (target 2%).
+const FAR_MAX: f64 = 0.022;
+
+/// 100,000 seeded random queries uniform in the disc of the extent and in
+/// heading: the lower bound never exceeds the exact time and its mean gap is
+/// below 0.5%; the interpolation error for |p| ≥ 0.5 is asserted.
+#[test]
+fn lower_bound_is_admissible_and_interpolation_error_beyond_half() {
+    let t = table();
+    let r = t.spec().extent;
+    let all = goals(0x7AB1_0002, 100_000, 0.0, r);
+    let rows: Vec<(f64, f64, f64, f64)> = all
         .par_iter()
         .map(|g| {
             let exact = solve_relative(g).unwrap().time();
@@ -109,29 +164,21 @@ fn lower_bound_is_admissible_and_interpolation_error() {
         })
         .collect();
     let violations: Vec<&(f64, f64, f64, f64)> = rows.iter().filter(|r| r.3 > r.1 + 1e-9).collect();
-    for (name, near) in [("|p| < 0.5", true), ("|p| >= 0.5", false)] {
-        let mut rel: Vec<f64> = rows
-            .iter()
-            .filter(|r| (r.0 < 0.5) == near)
-            .map(|r| (r.2 - r.1).abs() / r.1.max(1e-9))
-            .collect();
-        rel.sort_by(|a, b| a.total_cmp(b));
-        let n = rel.len();
-        let mean = rel.iter().sum::<f64>() / n as f64;
-        println!(
-            "interpolation error {name}: n = {n}, max {:.3}%, p99 {:.3}%, mean {:.3}%",
-            100.0 * rel[n - 1],
-            100.0 * rel[(n * 99) / 100],
-            100.0 * mean
-        );
-        if !near {
-            assert!(rel[(n * 99) / 100] <= 0.01, "p99 relative error above 1% for |p| >= 0.5");
-        }
-    }
+    let mut rel: Vec<f64> =
+        rows.iter().filter(|r| r.0 >= 0.5).map(|r| (r.2 - r.1).abs() / r.1).collect();
+    rel.sort_by(|a, b| a.total_cmp(b));
+    let n = rel.len();
+    let (max, p99) = (rel[n - 1], rel[(n * 99) / 100]);
+    println!(
+        "interpolation error |p| >= 0.5: n = {n}, max {:.3}%, p99 {:.3}%, mean {:.4}%",
+        100.0 * max,
+        100.0 * p99,
+        100.0 * rel.iter().sum::<f64>() / n as f64
+    );
     let gap: f64 =
         rows.iter().map(|r| (r.1 - r.3) / r.1.max(1e-9)).sum::<f64>() / rows.len() as f64;
     println!(
-        "lower bound: 0 violations required, {} found; mean relative gap {:.2}%",
+        "lower bound: 0 violations required, {} found; mean relative gap {:.3}%",
         violations.len(),
         100.0 * gap
     );
@@ -141,40 +188,77 @@ fn lower_bound_is_admissible_and_interpolation_error() {
         violations.len(),
         violations.first()
     );
+    assert!(gap < 0.005, "mean lower-bound gap {:.3}% not below 0.5%", 100.0 * gap);
+    assert!(p99 <= FAR_P99, "p99 {:.3}% above {:.1}% for |p| >= 0.5", 100.0 * p99, 100.0 * FAR_P99);
+    assert!(max <= FAR_MAX, "max {:.3}% above {:.1}% for |p| >= 0.5", 100.0 * max, 100.0 * FAR_MAX);
 }
 
+/// The lookup's fold and the solver's `Sym::canonicalize` agree: the same
+/// canonical goal up to rounding off the wedge's edges, and in every case a
+/// goal in the wedge that the returned element maps the input to.
+#[test]
+fn fold_matches_sym_canonicalize() {
+    let mut rng = Rng(0x7AB1_0005);
+    for _ in 0..100_000 {
+        let g = Pose::new(rng.range(-20.0, 20.0), rng.range(-20.0, 20.0), rng.range(-PI, PI));
+        let (s, c) = fold(&g);
+        let (s2, c2) = Sym::canonicalize(&g);
+        assert!(s.apply_goal(&g).distance(&c) < 1e-12, "{g:?}: {s:?} does not give {c:?}");
+        let ang = c.y.atan2(c.x);
+        assert!((-1e-12..=FRAC_PI_3 + 1e-12).contains(&ang), "{g:?} folds to {c:?}");
+        let edge = c.y.abs() < 1e-9 || (ang - FRAC_PI_3).abs() < 1e-9;
+        if !edge {
+            assert_eq!(s, s2, "{g:?}");
+            assert!(c.distance(&c2) < 1e-12, "{g:?}: {c:?} vs {c2:?}");
+        }
+    }
+    // On the edges both are canonical goals with the same optimal time.
+    for g in
+        [Pose::new(2.0, 0.0, -0.7), Pose::new(-1.0, 3f64.sqrt(), 0.4), Pose::new(-1.0, 0.0, 1.1)]
+    {
+        let (a, b) = (fold(&g).1, Sym::canonicalize(&g).1);
+        let (ta, tb) = (solve_relative(&a).unwrap().time(), solve_relative(&b).unwrap().time());
+        assert!((ta - tb).abs() < 1e-9, "{g:?}: {a:?} {ta} vs {b:?} {tb}");
+    }
+}
+
+/// Goals on which an earlier `Table::solve` (trying each corner's candidate
+/// and keeping the best) returned a slower local optimum than `solve`: a
+/// shuffle basin 7e-5 slower, and walks 70/5 at the corners of cells where
+/// walk 6 (or another) is optimal on a sliver.
+const SEEDED_REGRESSIONS: [(f64, f64, f64); 8] = [
+    (0.08452945925834003, -2.356216715630192, 0.11068183636907797),
+    (-5.033514623343531, -7.769944271025353, 0.9700439717323011),
+    (-5.314634797136953, 8.09440536389963, -0.988229553241374),
+    (-6.418641519974787, -9.393100958911594, 3.102757558627028),
+    (-3.6810472341543474, 9.323414351971365, 3.1354275790044825),
+    (5.725577942247741, 9.226195875574017, 0.9869693517193986),
+    (-11.333075953176731, -0.45865613055940424, -0.9933597404221401),
+    (-4.877370623025979, -7.195884262255402, -3.0972967652937924),
+];
+
+/// `Table::solve` is exact: the same time as `solve` (relative 1e-9) on 10^4
+/// seeded random goals uniform in the extent and on the regression goals,
+/// every trajectory reaching its goal under the independent integrator.
 #[test]
 fn seeded_solve_matches_the_exact_solver() {
     let t = table();
-    let mut rng = Rng(0x7AB1_0003);
-    let r = t.spec().extent * 0.95;
-    let goals: Vec<Pose> = (0..2000)
-        .map(|_| Pose::new(rng.range(-r, r) * 0.7, rng.range(-r, r) * 0.7, rng.range(-3.1, 3.1)))
-        .collect();
-    let res: Vec<(f64, f64, f64)> = goals
+    let mut all = goals(0x7AB1_0003, 10_000, 0.0, t.spec().extent);
+    all.extend(SEEDED_REGRESSIONS.iter().map(|&(x, y, th)| Pose::new(x, y, th)));
+    let bad: Vec<String> = all
         .par_iter()
-        .map(|g| {
+        .filter_map(|g| {
             let a = t.solve(&Pose::IDENTITY, g).unwrap();
-            let e = a.end_pose().wrapped().distance(&g.wrapped());
-            (a.time(), solve_relative(g).unwrap().time(), e)
+            let exact = solve_relative(g).unwrap().time();
+            let (x, y, th) = integrate_independent(&a.segments);
+            let off = (x - g.x).hypot(y - g.y) + angle_diff(th, g.theta).abs();
+            ((a.time() - exact).abs() > 1e-9 * exact.max(1.0) || off > 1e-7).then(|| {
+                format!("{g:?}: Table::solve {} vs solve {exact}, off by {off:e}", a.time())
+            })
         })
         .collect();
-    let worse = res.iter().filter(|r| r.0 > r.1 + 1e-9).count();
-    let better = res.iter().filter(|r| r.0 < r.1 - 1e-9).count();
-    let off = res.iter().filter(|r| r.2 > 1e-7).count();
-    println!(
-        "Table::solve vs solve on 2000 goals: {worse} slower, {better} faster, {off} off-goal"
-    );
-    assert_eq!(off, 0, "Table::solve trajectories must reach their goals");
-    assert!(
-        better == 0,
-        "the seeded solve beat the exact solver on {better} goals: the exact solver missed them"
-    );
-    assert!(
-        worse * 100 <= res.len(),
-        "seeded solve slower than exact on {worse} of {} goals",
-        res.len()
-    );
+    println!("Table::solve vs solve on {} goals: {} differ", all.len(), bad.len());
+    assert!(bad.is_empty(), "{} goals differ:\n{}", bad.len(), bad.join("\n"));
 }
 
 #[test]

@@ -77,9 +77,9 @@ const SEEDED_MIN_RADIUS: f64 = 1e-9;
 /// Newton iterations for a roll/shuffle seed taken from a corner node.
 const SEEDED_MAX_ITER: usize = 20;
 
-/// Corner seeds `(θ0, y0, T)` closer than this in every coordinate to one
-/// already tried are taken to share its basin and skipped.
-const SEEDED_BASIN: f64 = 0.05;
+/// Roll/shuffle corners agree (share one basin) when their stored `θ0`, `y0`
+/// and `T` are all within this of the nearest corner's.
+const SEEDED_AGREE: f64 = 0.1;
 
 /// A seeded answer slower than the interpolated cost by more than this
 /// fraction is taken to be in the wrong basin (the full solver is used).
@@ -411,13 +411,12 @@ impl Table {
     }
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
-    /// parameters stored at the surrounding nodes: every distinct candidate
-    /// of the cell's eight corners (each tangent walk id, each roll/shuffle
-    /// basin) is solved and the fastest kept. Falls back to the full solver
-    /// ([`solve`](crate::solve())) outside the extent, at the start's
-    /// position, and when no candidate converges or the best is slower than
-    /// the table predicts; so the answer is never slower than `solve`'s
-    /// except where a stored family's region is thinner than a cell.
+    /// parameters stored at the surrounding nodes when the cell's eight
+    /// corners agree on one candidate (one tangent walk, or one roll/shuffle
+    /// basin), with the full solver ([`solve`](crate::solve())) otherwise:
+    /// outside the extent, at the start's position, where the corners
+    /// disagree, and when the seeded candidate fails or is slower than the
+    /// table predicts.
     ///
     /// # Examples
     /// ```
@@ -444,7 +443,18 @@ impl Table {
         Ok(t)
     }
 
-    /// Seeded re-solve of a relative goal from the cell's stored parameters.
+    /// Seeded re-solve of a relative goal from the cell's stored parameters;
+    /// `None` sends the goal to the full solver.
+    ///
+    /// Only cells whose eight corners agree are re-solved from the table: all
+    /// tangent with one walk id, or all roll (or all shuffle) with switching
+    /// lines and times within [`SEEDED_AGREE`] of the nearest corner's. Where
+    /// the corners disagree, the optimum's family can change inside the cell,
+    /// and trying each corner's candidate is not enough: a third walk can be
+    /// optimal on a sliver thinner than a cell between two others (seen on
+    /// random goals: walk 6 between the regions of walks 70 and 5 at
+    /// |p| ≈ 9.5), and two shuffle basins can differ by 1e-4 in time. Those
+    /// cells go to the full solver, which is exact by definition.
     fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
         let g = g.wrapped();
         if !self.covers(&g) || g.x.hypot(g.y) <= SEEDED_MIN_RADIUS {
@@ -454,60 +464,51 @@ impl Table {
         let cell = self.loc.locate(c.x, c.y, c.theta);
         let (b0, b1) = self.loc.bases(&cell);
         let sy = self.loc.stride_y();
-        // The eight corners, nearest first (L1 distance in cell units).
-        let mut corners = [(0.0f64, 0usize); 8];
+        // The eight corners and the nearest one (L1 distance in cell units).
+        let mut corners = [0usize; 8];
+        let (mut nearest, mut near_d) = (0, f64::INFINITY);
         let mut n = 0;
         for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
             for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
                 for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
-                    corners[n] = (dx + dy + dk, base + di + dj);
+                    corners[n] = base + di + dj;
+                    if dx + dy + dk < near_d {
+                        (nearest, near_d) = (corners[n], dx + dy + dk);
+                    }
                     n += 1;
                 }
             }
         }
-        corners.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let mut walks: [u16; 8] = [0; 8];
-        let mut n_walks = 0;
-        let mut seeds = [(0.0f64, 0.0f64, 0.0f64); 8];
-        let mut n_seeds = 0;
-        let mut best: Option<Trajectory> = None;
-        for &(_, idx) in &corners {
-            let r = self.records()[idx];
-            let cand = match r.family() {
-                Some(Family::Tangent) => {
-                    let id = r.aux();
-                    if walks[..n_walks].contains(&id) {
-                        continue;
+        let recs = self.records();
+        let r = recs[nearest];
+        let family = r.family()?;
+        let agree = |o: &NodeRecord| {
+            o.family() == Some(family)
+                && match family {
+                    Family::Tangent => o.aux() == r.aux(),
+                    _ => {
+                        wrap_angle((o.theta0 - r.theta0) as f64).abs() < SEEDED_AGREE
+                            && ((o.y0 - r.y0) as f64).abs() < SEEDED_AGREE
+                            && ((o.time - r.time) as f64).abs() < SEEDED_AGREE
                     }
-                    walks[n_walks] = id;
-                    n_walks += 1;
-                    tangent::solve_walk_id(&c, id).map(|root| root.trajectory())
                 }
-                // Nodes solved through their reversal store the forward
-                // trajectory's own switching line, so both refine the same way.
-                Some(Family::Roll) | Some(Family::Shuffle) => {
-                    let seed = (r.theta0 as f64, r.y0 as f64, r.time as f64);
-                    let same = |s: &(f64, f64, f64)| {
-                        wrap_angle(s.0 - seed.0).abs() < SEEDED_BASIN
-                            && (s.1 - seed.1).abs() < SEEDED_BASIN
-                            && (s.2 - seed.2).abs() < SEEDED_BASIN
-                    };
-                    if seeds[..n_seeds].iter().any(same) {
-                        continue;
-                    }
-                    seeds[n_seeds] = seed;
-                    n_seeds += 1;
-                    search::refine(seed, &c, SEEDED_MAX_ITER, f64::INFINITY).map(|s| s.trajectory())
-                }
-                _ => None,
-            };
-            if let Some(t) = cand {
-                if best.as_ref().is_none_or(|b| t.time() < b.time()) {
-                    best = Some(t);
-                }
-            }
+        };
+        if !corners.iter().all(|&i| agree(&recs[i])) {
+            return None;
         }
-        let b = best?;
+        let b = match family {
+            Family::Tangent => tangent::solve_walk_id(&c, r.aux())?.trajectory(),
+            // Nodes solved through their reversal store the forward
+            // trajectory's own switching line, so both refine the same way.
+            Family::Roll | Family::Shuffle => search::refine(
+                (r.theta0 as f64, r.y0 as f64, r.time as f64),
+                &c,
+                SEEDED_MAX_ITER,
+                f64::INFINITY,
+            )?
+            .trajectory(),
+            _ => return None,
+        };
         // A seeded answer much slower than the interpolation is a different basin.
         let expected = normaliser(c.x, c.y, c.theta) * self.trilinear(&self.ratio, &cell);
         if b.time() > expected * (1.0 + SEEDED_ACCEPT_REL) {
