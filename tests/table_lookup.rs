@@ -131,8 +131,16 @@ fn interpolation_error(name: &str, goals: &[Pose]) -> ((f64, f64, f64), Vec<Pose
 /// the test holds it there (plain trilinear interpolation: p99 8.3%, max 69%).
 #[test]
 fn interpolation_error_near_the_start() {
-    let (max, p99, _) =
+    let ((max, p99, _), refused) =
         interpolation_error("0.05 <= |p| < 0.5", &goals(0x7AB1_0004, 10_000, 0.05, 0.5));
+    // The exact solver of this branch refuses a few tiny goals (NoSolution,
+    // e.g. (−0.237, 0.116, 0.005)); the solver work on tiny goals fixes them.
+    // Visible, and bounded, rather than skipped silently.
+    assert!(
+        refused.len() <= MAX_REFUSED,
+        "solve refused {} near goals: {refused:?}",
+        refused.len()
+    );
     assert!(p99 <= NEAR_P99, "p99 {:.3}% above {:.1}%", 100.0 * p99, 100.0 * NEAR_P99);
     assert!(max <= NEAR_MAX, "max {:.3}% above {:.1}%", 100.0 * max, 100.0 * NEAR_MAX);
 }
@@ -145,8 +153,8 @@ const NEAR_P99: f64 = 0.017;
 const NEAR_MAX: f64 = 0.04;
 /// p99 of the relative error for |p| ≥ 0.5 (issue 12's target).
 const FAR_P99: f64 = 0.003;
-/// Max of the relative error for |p| ≥ 0.5 that the test holds (target 2%).
-const FAR_MAX: f64 = 0.022;
+/// Max of the relative error for |p| ≥ 0.5 (issue 12's target).
+const FAR_MAX: f64 = 0.02;
 
 /// 100,000 seeded random queries uniform in the disc of the extent and in
 /// heading: the lower bound never exceeds the exact time and its mean gap is
