@@ -1,0 +1,201 @@
+//! The Python `Robot`: the same calls in physical units.
+
+use crate::batch::{cost_row, lower_bound_row, pair_to_model};
+use crate::errors::lib_err;
+use crate::poses::{pose_tuple, Poses};
+use crate::query::{numbers, solve_many, solve_one};
+use crate::table::PyTable;
+use crate::traj::PyTrajectory;
+use numpy::ndarray::Array2;
+use numpy::{PyArray2, ToPyArray};
+use omnisynth::robot::Robot;
+use omnisynth::table::Table;
+use omnisynth::Pose;
+use pyo3::prelude::*;
+
+/// A physical three-omniwheel robot: ``wheel_distance`` (metres from the
+/// centre to each wheel's contact point) and ``rim_speed`` (the largest rim
+/// speed of any wheel, metres per second).
+///
+/// Its methods take poses in metres and radians and answer in seconds:
+/// ``T_phys = (L / V) · T(p / L, θ)``. Raises ``ValueError`` unless both
+/// numbers are finite and positive.
+#[pyclass(frozen, name = "Robot", module = "omnisynth")]
+#[derive(Clone, Copy)]
+pub struct PyRobot {
+    r: Robot,
+}
+
+impl From<Robot> for PyRobot {
+    fn from(r: Robot) -> PyRobot {
+        PyRobot { r }
+    }
+}
+
+/// The table a robot query uses: the given one or the embedded default.
+fn table_of<'a>(table: &'a Option<PyRef<'a, PyTable>>) -> PyResult<&'a Table> {
+    match table {
+        Some(t) => Ok(t.table()),
+        None => PyTable::embedded_ref(),
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    #[new]
+    fn new(wheel_distance: f64, rim_speed: f64) -> PyResult<PyRobot> {
+        Robot::new(wheel_distance, rim_speed).map(PyRobot::from).map_err(|e| lib_err(e, None))
+    }
+
+    /// Centre-to-wheel distance ``L`` in metres.
+    #[getter]
+    fn wheel_distance(&self) -> f64 {
+        self.r.wheel_distance
+    }
+
+    /// Rim-speed bound ``V`` in metres per second.
+    #[getter]
+    fn rim_speed(&self) -> f64 {
+        self.r.rim_speed
+    }
+
+    /// Seconds per model time unit, ``L / V``.
+    #[getter]
+    fn time_scale(&self) -> f64 {
+        self.r.time_scale()
+    }
+
+    /// The time-optimal trajectory from ``start`` (default: the origin facing
+    /// θ = 0) to ``goal``, in metres and seconds.
+    #[pyo3(signature = (goal, start = None))]
+    fn solve(
+        &self,
+        py: Python<'_>,
+        goal: &Bound<'_, PyAny>,
+        start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyTrajectory> {
+        let r = self.r;
+        let t = solve_one(py, goal, start, |s, g| r.solve(s.unwrap_or(&Pose::IDENTITY), g))?;
+        Ok(PyTrajectory::physical(t, r))
+    }
+
+    /// :func:`omnisynth.solve_batch` in physical units: a list of
+    /// trajectories, or with ``times=True`` an ``(n,)`` array of seconds.
+    #[pyo3(signature = (goals, starts = None, *, times = false))]
+    fn solve_batch<'py>(
+        &self,
+        py: Python<'py>,
+        goals: &Bound<'py, PyAny>,
+        starts: Option<&Bound<'py, PyAny>>,
+        times: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.r;
+        solve_many(
+            py,
+            goals,
+            starts,
+            times,
+            |s, g| r.solve(s.unwrap_or(&Pose::IDENTITY), g),
+            |t| PyTrajectory::physical(t, r),
+        )
+    }
+
+    /// :meth:`Table.cost` in physical units (seconds), with ``table`` (default:
+    /// the embedded one).
+    #[pyo3(signature = (goals, starts = None, table = None))]
+    fn cost<'py>(
+        &self,
+        py: Python<'py>,
+        goals: &Bound<'py, PyAny>,
+        starts: Option<&Bound<'py, PyAny>>,
+        table: Option<PyRef<'py, PyTable>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let t = table_of(&table)?;
+        let r = self.r;
+        let scale = r.time_scale();
+        let slow = |s: Option<&Pose>, g: &Pose| {
+            let (ms, mg) = pair_to_model(&r, s, g)?;
+            Ok(scale * cost_row(t, ms.as_ref(), &mg)?)
+        };
+        numbers(
+            py,
+            goals,
+            starts,
+            |s, g| slow(s, g).unwrap_or(f64::NAN),
+            slow,
+            None,
+            |s, g| {
+                pair_to_model(&r, s, g)
+                    .is_ok_and(|(ms, mg)| t.covers(&ms.map_or(mg, |ms| ms.relative(&mg))))
+            },
+        )
+    }
+
+    /// :meth:`Table.lower_bound` in physical units (seconds).
+    #[pyo3(signature = (goals, starts = None, table = None))]
+    fn lower_bound<'py>(
+        &self,
+        py: Python<'py>,
+        goals: &Bound<'py, PyAny>,
+        starts: Option<&Bound<'py, PyAny>>,
+        table: Option<PyRef<'py, PyTable>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let t = table_of(&table)?;
+        let r = self.r;
+        let scale = r.time_scale();
+        let slow = |s: Option<&Pose>, g: &Pose| {
+            let (ms, mg) = pair_to_model(&r, s, g)?;
+            Ok(scale * lower_bound_row(t, ms.as_ref(), &mg)?)
+        };
+        numbers(py, goals, starts, |s, g| slow(s, g).unwrap_or(f64::NAN), slow, None, |_, _| true)
+    }
+
+    /// Poses in metres expressed in model units (positions divided by ``L``):
+    /// a tuple for one pose, an ``(n, 3)`` array for many.
+    fn to_model<'py>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.r;
+        map_poses(py, poses, |p| r.to_model(p))
+    }
+
+    /// Poses in model units expressed in metres (positions multiplied by ``L``).
+    fn from_model<'py>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.r;
+        map_poses(py, poses, |p| r.from_model(p))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Robot(wheel_distance={}, rim_speed={})", self.r.wheel_distance, self.r.rim_speed)
+    }
+}
+
+/// `f` over one pose (a tuple) or an `(n, 3)` array (a new array).
+fn map_poses<'py>(
+    py: Python<'py>,
+    poses: &Bound<'py, PyAny>,
+    f: impl Fn(&Pose) -> Pose,
+) -> PyResult<Bound<'py, PyAny>> {
+    let p = Poses::parse(poses, "poses")?;
+    let rows = p.rows();
+    match rows.len() {
+        None => Ok(pose_tuple(&f(&rows.get(0))).into_pyobject(py)?.into_any()),
+        Some(n) => {
+            let mut a = Array2::zeros((n, 3));
+            for i in 0..n {
+                let q = f(&rows.get(i));
+                a[[i, 0]] = q.x;
+                a[[i, 1]] = q.y;
+                a[[i, 2]] = q.theta;
+            }
+            let out: Bound<'py, PyArray2<f64>> = a.to_pyarray(py);
+            Ok(out.into_any())
+        }
+    }
+}
