@@ -85,39 +85,3 @@ pub fn _bench_solve_batch(
             .collect()
     })
 }
-
-/// Experiment: sequential loops (a) over a pose copy, (b) over the array itself.
-#[pyfunction]
-pub fn _bench_experiment(py: Python<'_>, goals: PyReadonlyArray2<'_, f64>) -> (f64, f64, f64) {
-    let g = poses(&goals);
-    let flat = goals.as_slice().unwrap();
-    let t = Table::embedded();
-    py.detach(|| {
-        let mut out = vec![0.0; g.len()];
-        let s = Instant::now();
-        for (p, o) in g.iter().zip(out.iter_mut()) {
-            *o = t.cost_relative(p);
-        }
-        black_box(&out);
-        let a = s.elapsed().as_secs_f64();
-        let mut out = vec![0.0; g.len()];
-        let s = Instant::now();
-        for (p, o) in flat.chunks_exact(3).zip(out.iter_mut()) {
-            *o = t.cost_relative(&Pose::new(p[0], p[1], p[2]));
-        }
-        black_box(&out);
-        let b = s.elapsed().as_secs_f64();
-        let rows = crate::poses::Rows::Flat(flat);
-        let s = Instant::now();
-        let out = crate::batch::map_f64(
-            &rows,
-            None,
-            g.len(),
-            |s, g| crate::batch::cost_fast(t, s, g),
-            |s, g| crate::batch::cost_row(t, s, g),
-            None,
-        );
-        black_box(&out.is_ok());
-        (a, b, s.elapsed().as_secs_f64())
-    })
-}

@@ -93,7 +93,6 @@ fn _omnisynth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::_bench_cost_slice, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_bench_cost_scalar, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_bench_solve_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(bench::_bench_experiment, m)?)?;
     m.add_class::<PyTrajectory>()?;
     m.add_class::<table::PyTable>()?;
     m.add_class::<table::PyGridSpec>()?;

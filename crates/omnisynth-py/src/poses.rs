@@ -76,9 +76,10 @@ impl<'py> Poses<'py> {
     pub fn rows(&self) -> Rows<'_> {
         match self {
             Poses::One(p) => Rows::One(*p),
+            // `as_slice` also accepts Fortran order: only C order is row-major.
             Poses::F64(a) => match a.as_slice() {
-                Ok(flat) => Rows::Flat(flat),
-                Err(_) => Rows::F64(a.as_array()),
+                Ok(flat) if a.is_c_contiguous() => Rows::Flat(flat),
+                _ => Rows::F64(a.as_array()),
             },
             Poses::F32(a) => Rows::F32(a.as_array()),
         }
