@@ -61,7 +61,7 @@ pub fn map_f64(
     n: usize,
     fast: impl FastFn,
     slow: impl SlowFn,
-    bulk: Option<&(dyn Fn(&[Pose], &mut [f64]) + Sync)>,
+    bulk: Option<BulkFn<'_>>,
 ) -> Result<Vec<f64>, RowFailure> {
     let mut out = vec![0.0; n];
     if let (Some(bulk), None) = (bulk, starts) {
@@ -136,6 +136,10 @@ fn checked_pass(
     }
 }
 
+/// A whole-slice function (the library's own batch loop, e.g.
+/// `Table::cost_slice`) writing one number per pose.
+pub type BulkFn<'a> = &'a (dyn Fn(&[Pose], &mut [f64]) + Sync);
+
 /// A flat `x0, y0, θ0, x1, …` slice seen as poses, in place, when `Pose` is
 /// laid out as three consecutive f64 (checked here, at compile time in
 /// effect) and the slice is aligned for it.
@@ -146,7 +150,10 @@ fn as_poses(flat: &[f64]) -> Option<&[Pose]> {
         && offset_of!(Pose, x) == 0
         && offset_of!(Pose, y) == size_of::<f64>()
         && offset_of!(Pose, theta) == 2 * size_of::<f64>();
-    if !layout_ok || flat.len() % 3 != 0 || (flat.as_ptr() as usize) % align_of::<Pose>() != 0 {
+    if !layout_ok
+        || !flat.len().is_multiple_of(3)
+        || !(flat.as_ptr() as usize).is_multiple_of(align_of::<Pose>())
+    {
         return None;
     }
     // SAFETY: `Pose` is three f64 at offsets 0, 8, 16 with size 24 and the

@@ -22,7 +22,7 @@ pub fn numbers<'py>(
     starts: Option<&Bound<'py, PyAny>>,
     fast: impl FastFn,
     slow: impl SlowFn,
-    bulk: Option<&(dyn Fn(&[Pose], &mut [f64]) + Sync)>,
+    bulk: Option<batch::BulkFn<'_>>,
     cheap: impl Fn(Option<&Pose>, &Pose) -> bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let g = Poses::parse(goals, "goals")?;

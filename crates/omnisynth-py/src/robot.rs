@@ -152,7 +152,8 @@ impl PyRobot {
 
     /// Poses in metres expressed in model units (positions divided by ``L``):
     /// a tuple for one pose, an ``(n, 3)`` array for many.
-    fn to_model<'py>(
+    #[pyo3(name = "to_model")]
+    fn py_to_model<'py>(
         &self,
         py: Python<'py>,
         poses: &Bound<'py, PyAny>,
@@ -162,7 +163,8 @@ impl PyRobot {
     }
 
     /// Poses in model units expressed in metres (positions multiplied by ``L``).
-    fn from_model<'py>(
+    #[pyo3(name = "from_model")]
+    fn py_from_model<'py>(
         &self,
         py: Python<'py>,
         poses: &Bound<'py, PyAny>,

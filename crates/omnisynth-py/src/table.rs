@@ -340,7 +340,10 @@ impl Progress {
 /// Raises ``ValueError`` for an invalid grid or backend name, ``TableError``
 /// when the file cannot be written, ``RuntimeError`` when the GPU fails.
 #[pyfunction]
-#[pyo3(signature = (path, extent, xy_cells, theta_cells, backend = "auto", progress = None))]
+#[pyo3(
+    signature = (path, extent, xy_cells, theta_cells, backend = "auto", progress = None),
+    text_signature = "(path, extent, xy_cells, theta_cells, backend='auto', progress=True)"
+)]
 pub fn build_table(
     py: Python<'_>,
     path: PathBuf,
