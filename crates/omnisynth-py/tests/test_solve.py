@@ -207,7 +207,7 @@ def test_gil_is_released_during_batches(rng):
     assert d > 0.05, f"batch too short to tell ({d:.3f} s)"
     assert gap < 0.5 * d, f"main thread stalled {gap:.3f} s of a {d:.3f} s batch"
     table = omnisynth.Table.embedded()
-    many = np.tile(goals, (4000, 1))
+    many = np.tile(goals, (10000, 1))
     d, gap = _main_thread_gaps(lambda: table.cost(many))
     assert d > 0.02, f"batch too short to tell ({d:.3f} s)"
     assert gap < 0.5 * d, f"main thread stalled {gap:.3f} s of a {d:.3f} s table batch"
