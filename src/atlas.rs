@@ -20,7 +20,7 @@ use crate::extremal::{integrate, Piece, MAX_PIECES};
 use crate::model::{Pose, Twist, WHEEL_ANGLES};
 use crate::symmetry::Sym;
 use rayon::prelude::*;
-use std::f64::consts::FRAC_PI_3;
+use std::f64::consts::{FRAC_PI_3, FRAC_PI_6};
 use std::sync::OnceLock;
 
 /// Longest extremal swept (MATH.md §4: roll and shuffle searches must reach T ≈ 12).
@@ -29,6 +29,12 @@ pub const T_MAX: f64 = 12.5;
 const BIN: f64 = 0.2;
 /// Seeds kept per bin.
 const PER_BIN: usize = 10;
+/// Goals smaller than this (`max(|p|, |θ|)`) also take the seeds of the same
+/// goal scaled up to this size ([`Atlas::seeds_scaled`]).
+pub const REFERENCE_SIZE: f64 = 1e-2;
+/// Seeds of a scaled goal this close to a double-switch point (in `(θ0, y0)`)
+/// are scaled down with the goal.
+pub const DOUBLE_POINT_RADIUS: f64 = 0.1;
 
 /// A candidate start for the Newton refinement: switching line and duration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -230,6 +236,39 @@ impl Atlas {
         out.extend_from_slice(self.bin(bin_key(c)));
         for k in neighbour_keys(c) {
             out.extend_from_slice(self.bin(k));
+        }
+    }
+
+    /// Seeds for a canonical goal as `(θ0, y0, T)`, for goals of any size:
+    /// [`Atlas::seeds_for`], and for goals smaller than [`REFERENCE_SIZE`] also
+    /// the seeds of the same goal scaled up to that size, scaled back down.
+    ///
+    /// Short extremals with two or more switches start next to a double-switch
+    /// point `D_k = (π/6 + kπ/3, (−1)^k)` (MATH.md §7), and near it the map
+    /// from `(D_k + ρ·d, T)` to the goal is homogeneous to first order: the
+    /// goal of size `s` is reached from `(D_k + (s/S)·δ, (s/S)·T)` when the
+    /// goal scaled to size `S` is reached from `(D_k + δ, T)`. Seeds of the
+    /// scaled goal within [`DOUBLE_POINT_RADIUS`] of a double point are mapped
+    /// so; the atlas itself needs no bins below the reference size.
+    pub fn seeds_scaled(&self, c: &Pose, out: &mut Vec<(f64, f64, f64)>) {
+        let mut tmp = Vec::new();
+        self.seeds_for(c, &mut tmp);
+        out.extend(tmp.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)));
+        let size = crate::model::goal_size(c);
+        if !(size < REFERENCE_SIZE) || size == 0.0 {
+            return;
+        }
+        let k = REFERENCE_SIZE / size;
+        tmp.clear();
+        self.seeds_for(&Pose::new(c.x * k, c.y * k, c.theta * k), &mut tmp);
+        for s in &tmp {
+            let (th, y) = (s.theta0 as f64, s.y0 as f64);
+            let m = ((th - FRAC_PI_6) / FRAC_PI_3).round();
+            let (td, yd) = (FRAC_PI_6 + m * FRAC_PI_3, if (m as i64) % 2 == 0 { 1.0 } else { -1.0 });
+            let (dt, dy) = (th - td, y - yd);
+            if dt.hypot(dy) <= DOUBLE_POINT_RADIUS {
+                out.push((td + dt / k, yd + dy / k, s.t as f64 / k));
+            }
         }
     }
 

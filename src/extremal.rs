@@ -231,6 +231,91 @@ pub fn endpoint_of(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     Some(Pose::new(c * end.x + s * dy, -s * end.x + c * dy, end.theta - theta0))
 }
 
+/// Smallest `|∇φ·f⁻|` (the rate at which a switching function crosses zero)
+/// for which the saltation of a switch is applied to the sensitivities: a
+/// switch met tangentially has no well-defined jump.
+pub const SALTATION_MIN_RATE: f64 = 1e-12;
+
+/// The goal reached by the extremal `(θ0, y0)` after time `t`, with its exact
+/// Jacobian: `jac[row][col]`, rows the goal's `(x, y, θ)`, columns `θ0`, `y0`
+/// and `T`. The line-frame state's sensitivities to `(θ0, y0)` are carried
+/// through every piece (the SE(2) flow of a constant control) and through
+/// every switch (the saltation `S ← S + (f⁺ − f⁻)(∇φ·S)/(∇φ·f⁻)`, with
+/// `∇φ_i = (0, 1, −2 cos(θ + a_i))` in `(X, y, θ)`); the `T` column is the
+/// last piece's velocity. `None` if the extremal chatters past
+/// [`MAX_PIECES`] before `t`, or `t` is negative or NaN. The f32 twin is
+/// `omnisynth_gpu::kernels::common::extremal_end`.
+#[must_use]
+pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose, [[f64; 3]; 3])> {
+    if !(t_total >= 0.0) {
+        return None;
+    }
+    let line_velocity = |tw: &Twist, st: f64, ct: f64| -> [f64; 3] {
+        [ct * tw.ux - st * tw.uy, st * tw.ux + ct * tw.uy, tw.omega]
+    };
+    let (s0, c0) = theta0.sin_cos();
+    let (mut st, mut ct) = (s0, c0);
+    let (mut x, mut y, mut th) = (0.0, y0, theta0);
+    let mut v = extremal_controls(y0, theta0);
+    // Sensitivities of the line-frame (X, y, θ) to (θ0, y0).
+    let mut sx = [0.0, 0.0];
+    let mut sy = [0.0, 1.0];
+    let mut sth = [1.0, 0.0];
+    let mut t = 0.0;
+    let mut n = 0;
+    let mut tw = Twist::from_controls(&v);
+    while t < t_total && n < MAX_PIECES {
+        tw = Twist::from_controls(&v);
+        let (dt, who) = earliest_switch(y, th, st, ct, &v, &tw);
+        let step = dt.min(t_total - t);
+        n += 1;
+        let d = tw.exp(step);
+        let dx = ct * d.x - st * d.y;
+        let dy = st * d.x + ct * d.y;
+        x += dx;
+        y += dy;
+        th += d.theta;
+        // A change of the piece's start heading turns its displacement.
+        for c in 0..2 {
+            sx[c] -= dy * sth[c];
+            sy[c] += dx * sth[c];
+        }
+        let (sw, cw) = d.theta.sin_cos();
+        (st, ct) = (st * cw + ct * sw, ct * cw - st * sw);
+        t += step;
+        if who < 3 && step == dt {
+            let fm = line_velocity(&tw, st, ct);
+            v[who] = -v[who];
+            tw = Twist::from_controls(&v);
+            let fp = line_velocity(&tw, st, ct);
+            let gth = -2.0 * (ct * WHEEL_COS[who] - st * WHEEL_SIN[who]);
+            let den = fm[1] + gth * fm[2];
+            if den.abs() > SALTATION_MIN_RATE {
+                for c in 0..2 {
+                    let k = (sy[c] + gth * sth[c]) / den;
+                    sx[c] += (fp[0] - fm[0]) * k;
+                    sy[c] += (fp[1] - fm[1]) * k;
+                    sth[c] += (fp[2] - fm[2]) * k;
+                }
+            }
+        }
+    }
+    if t < t_total - 1e-12 {
+        return None;
+    }
+    let yy = y - y0;
+    let g = Pose::new(c0 * x + s0 * yy, -s0 * x + c0 * yy, th - theta0);
+    let (sg, cg) = g.theta.sin_cos();
+    let rate = [cg * tw.ux - sg * tw.uy, sg * tw.ux + cg * tw.uy, tw.omega];
+    let d_theta0 = [c0 * sx[0] + s0 * sy[0] + g.y, -s0 * sx[0] + c0 * sy[0] - g.x, sth[0] - 1.0];
+    let d_y0 = [c0 * sx[1] + s0 * (sy[1] - 1.0), -s0 * sx[1] + c0 * (sy[1] - 1.0), sth[1]];
+    let mut jac = [[0.0; 3]; 3];
+    for row in 0..3 {
+        jac[row] = [d_theta0[row], d_y0[row], rate[row]];
+    }
+    Some((g, jac))
+}
+
 /// Sum of the pieces' durations.
 pub fn total_time(pieces: &[Piece]) -> f64 {
     pieces.iter().map(|p| p.duration).sum()
@@ -281,6 +366,36 @@ mod tests {
                 assert!((lambda0(p.y, p.theta) - l0).abs() < 1e-9);
             }
         }
+    }
+
+    #[test]
+    fn exact_jacobian_matches_differences() {
+        let mut worst: f64 = 0.0;
+        for (th, y0) in [(0.3, 0.4), (1.9, -1.2), (-0.7, 1.7), (2.5, 0.05), (0.52, 1.0)] {
+            for t in [0.01, 0.3, 1.7, 3.6, 6.0, 9.0] {
+                let Some((g, jac)) = endpoint_and_jacobian(th, y0, t) else { continue };
+                let e0 = endpoint(th, y0, t).unwrap();
+                assert!(g.distance(&e0) < 1e-12);
+                let h = 1e-6;
+                for (col, (da, db, dc)) in
+                    [(h, 0.0, 0.0), (0.0, h, 0.0), (0.0, 0.0, h)].into_iter().enumerate()
+                {
+                    let Some(ep) = endpoint(th + da, y0 + db, t + dc) else { continue };
+                    let Some(em) = endpoint(th - da, y0 - db, t - dc) else { continue };
+                    let want = [
+                        (ep.x - em.x) / (2.0 * h),
+                        (ep.y - em.y) / (2.0 * h),
+                        crate::model::wrap_angle(ep.theta - em.theta) / (2.0 * h),
+                    ];
+                    for row in 0..3 {
+                        let err = (jac[row][col] - want[row]).abs() / (1.0 + want[row].abs());
+                        worst = worst.max(err);
+                        assert!(err < 1e-4, "({th},{y0},{t}) [{row}][{col}]: {jac:?} vs {want:?}");
+                    }
+                }
+            }
+        }
+        eprintln!("exact Jacobian: worst relative gap to central differences {worst:e}");
     }
 
     #[test]

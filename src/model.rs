@@ -16,9 +16,14 @@ pub const WHEEL_SIN: [f64; 3] = [0.0, 0.866_025_403_784_438_6, -0.866_025_403_78
 /// `cos a_i` of the wheel offsets.
 pub const WHEEL_COS: [f64; 3] = [1.0, -0.5, -0.5];
 
-/// Wrap an angle to `(-π, π]`.
+/// Wrap an angle to `(-π, π]`. Angles already in range are returned as
+/// they are (bit for bit), so tiny angles keep their relative precision.
+#[must_use]
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
+    if a > -PI && a <= PI {
+        return a;
+    }
     let mut r = a.rem_euclid(TAU);
     if r > PI {
         r -= TAU;
@@ -234,6 +239,14 @@ pub fn first_order_time(q: &Pose) -> f64 {
     m
 }
 
+/// The size of a goal, `max(|p|, |wrap(θ)|)`: the scale every tolerance of
+/// the solver is relative to (a goal of size `s` is reached within `1e-10·s`).
+#[must_use]
+#[inline]
+pub fn goal_size(q: &Pose) -> f64 {
+    q.x.hypot(q.y).max(wrap_angle(q.theta).abs())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -295,5 +308,9 @@ mod tests {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(0.5) - 0.5).abs() < 1e-15);
+        // Tiny angles keep their relative precision, negative ones too.
+        assert_eq!(wrap_angle(-1e-20), -1e-20);
+        assert_eq!(wrap_angle(1e-300), 1e-300);
+        assert!((wrap_angle(TAU - 1e-9) + 1e-9).abs() < 1e-15);
     }
 }

@@ -23,31 +23,53 @@ pub struct Solution {
     pub t: f64,
 }
 
-/// Residual tolerance for convergence (position and heading).
+/// Newton stops when the residual is below this fraction of the goal's size
+/// ([`crate::model::goal_size`]).
 pub const TOL: f64 = 1e-11;
+/// A refinement is accepted when its residual is below this fraction of the
+/// goal's size.
+pub const ACCEPT_REL: f64 = 1e-10;
+/// Absolute floor of the stopping tolerance: the `(θ0, y0, T)`
+/// parametrisation places an end no better than a few ulps of the
+/// line-frame offsets (which are of order 1 whatever the goal's size).
+pub const PRECISION_FLOOR: f64 = 4e-15;
+/// Absolute floor of the acceptance tolerance. Tiny goals accepted at this
+/// floor are polished in duration space ([`crate::words::polish`]) by the
+/// solver, which never returns a trajectory that misses by more than
+/// [`crate::solve::ENDPOINT_REL`] of the goal's size.
+pub const ACCEPT_FLOOR: f64 = 1e-13;
+/// Largest Newton step (norm in `(θ0, y0, T)`), so a seed stays near its basin.
+pub const STEP_MAX: f64 = 0.5;
+/// The step is also at most this multiple of the goal's size (or of the
+/// seed's duration, if longer): the extremals that reach a goal of size `s`
+/// start within `O(s)` of where its seeds do.
+pub const STEP_PER_SIZE: f64 = 8.0;
+/// Bound of `|y0|` during the search (a little beyond the `|y0| ≤ 2` of
+/// non-spin extremals, so rolls near `λ0 = 6` can converge from either side).
+pub const Y0_CLAMP: f64 = 2.2;
+/// Iteration after which a seed that has not gained [`GIVE_UP_GAIN`] is dropped.
+pub const GIVE_UP_ITER: usize = 5;
+/// Required residual reduction factor by [`GIVE_UP_ITER`].
+pub const GIVE_UP_GAIN: f64 = 0.25;
+/// Levenberg–Marquardt damping at the start, and its bounds and factors.
+pub const LM_MU0: f64 = 1e-3;
+/// Smallest damping.
+pub const LM_MU_MIN: f64 = 1e-12;
+/// Damping factor after an accepted step.
+pub const LM_MU_DOWN: f64 = 0.3;
+/// Damping factor after a rejected step.
+pub const LM_MU_UP: f64 = 8.0;
+/// Damped solves tried per Newton iteration.
+pub const LM_TRIES: usize = 8;
 
 #[inline]
-fn residual(z: &[f64; 3], g: &Pose) -> Option<[f64; 3]> {
-    let e = endpoint_fast(z[0], z[1], z[2])?;
-    Some([e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)])
-}
-
-/// The residual at `z` and d(goal)/dT there: the last piece's twist, turned
-/// into the start's frame (one integration for both).
-fn residual_and_rate(z: &[f64; 3], g: &Pose) -> Option<([f64; 3], [f64; 3])> {
-    if !(z[2] >= 0.0) {
-        return None;
-    }
-    let (e, v) = crate::extremal::endpoint_and_control(z[0], z[1], z[2])?;
-    let tw = crate::model::Twist::from_controls(&v);
-    let (s, c) = e.theta.sin_cos();
-    Some((
-        [e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)],
-        [c * tw.ux - s * tw.uy, s * tw.ux + c * tw.uy, tw.omega],
-    ))
+fn residual_and_jacobian(z: &[f64; 3], g: &Pose) -> Option<([f64; 3], [[f64; 3]; 3])> {
+    let (e, jac) = crate::extremal::endpoint_and_jacobian(z[0], z[1], z[2])?;
+    Some(([e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)], jac))
 }
 
 /// Endpoint of the extremal `(θ0, y0)` after `t`, without allocating.
+#[must_use]
 #[inline]
 pub fn endpoint_fast(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     if !(t >= 0.0) {
@@ -60,6 +82,8 @@ fn norm(r: &[f64; 3]) -> f64 {
     (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
 }
 
+/// `a x = b` by Cramer's rule; `None` when singular or not finite.
+#[must_use]
 pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
         - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
@@ -82,49 +106,42 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// Refine a seed to an exact solution for goal `g` (relative pose from the
-/// identity). Gives up after `max_iter` iterations or when the duration would
-/// exceed `t_cap`.
+/// identity): damped Newton (Levenberg–Marquardt) with the exact Jacobian of
+/// [`crate::extremal::endpoint_and_jacobian`]. Tolerances are relative to the
+/// goal's size ([`TOL`], [`ACCEPT_REL`], floored at [`PRECISION_FLOOR`]).
+/// Gives up after `max_iter` iterations or when the duration would exceed
+/// `t_cap`.
+#[must_use]
 pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> Option<Solution> {
+    let size = crate::model::goal_size(g);
+    let tol = (TOL * size).max(PRECISION_FLOOR);
+    let accept = (ACCEPT_REL * size).max(ACCEPT_FLOOR);
+    let step_max = STEP_MAX.min(STEP_PER_SIZE * size.max(seed.2.abs()));
     let mut z = [seed.0, seed.1, seed.2];
-    let (mut r, mut rate) = residual_and_rate(&z, g)?;
+    let (mut r, mut jac) = residual_and_jacobian(&z, g)?;
     let mut rn = norm(&r);
-    let mut mu = 1e-3;
+    let mut mu = LM_MU0;
     let r0 = rn;
     for it in 0..max_iter {
-        if rn < TOL {
+        if rn < tol {
             break;
         }
         // A seed that has not gained a factor 4 after five steps is in
         // another basin or a degenerate region: give up early.
-        if it == 5 && rn > 0.25 * r0 && rn > 1e-6 {
+        if it == GIVE_UP_ITER && rn > GIVE_UP_GAIN * r0 && rn > 1e4 * accept {
             return None;
-        }
-        // Jacobian: forward differences in θ0 and y0; the T column is the
-        // end velocity of the last piece.
-        let mut jac = [[0.0; 3]; 3];
-        for row in 0..3 {
-            jac[row][2] = rate[row];
-        }
-        for c in 0..2 {
-            let h = 1e-7 * (1.0 + z[c].abs());
-            let mut zp = z;
-            zp[c] += h;
-            let rp = residual(&zp, g)?;
-            for row in 0..3 {
-                jac[row][c] = (rp[row] - r[row]) / h;
-            }
         }
         // JᵀJ and Jᵀr
         let mut jtj = [[0.0; 3]; 3];
         let mut jtr = [0.0; 3];
         for i in 0..3 {
             for j in 0..3 {
-                jtj[i][j] = (0..3).map(|k| jac[k][i] * jac[k][j]).sum();
+                jtj[i][j] = jac[0][i] * jac[0][j] + jac[1][i] * jac[1][j] + jac[2][i] * jac[2][j];
             }
-            jtr[i] = (0..3).map(|k| jac[k][i] * r[k]).sum();
+            jtr[i] = jac[0][i] * r[0] + jac[1][i] * r[1] + jac[2][i] * r[2];
         }
         let mut improved = false;
-        for _ in 0..8 {
+        for _ in 0..LM_TRIES {
             let mut a = jtj;
             for (i, row) in a.iter_mut().enumerate() {
                 row[i] += mu * (jtj[i][i] + 1e-9);
@@ -133,35 +150,34 @@ pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> O
                 mu *= 10.0;
                 continue;
             };
-            // Limit the step so a seed stays near its basin.
-            let scale = (0.5 / norm(&d)).min(1.0);
+            let scale = (step_max / norm(&d)).min(1.0);
             let zn = [
                 z[0] + d[0] * scale,
-                (z[1] + d[1] * scale).clamp(-2.2, 2.2),
+                (z[1] + d[1] * scale).clamp(-Y0_CLAMP, Y0_CLAMP),
                 (z[2] + d[2] * scale).max(0.0),
             ];
             if zn[2] > t_cap {
                 return None;
             }
-            if let Some((rn_vec, rate_n)) = residual_and_rate(&zn, g) {
+            if let Some((rn_vec, jac_n)) = residual_and_jacobian(&zn, g) {
                 let nn = norm(&rn_vec);
                 if nn < rn {
                     z = zn;
                     r = rn_vec;
-                    rate = rate_n;
+                    jac = jac_n;
                     rn = nn;
-                    mu = (mu * 0.3).max(1e-12);
+                    mu = (mu * LM_MU_DOWN).max(LM_MU_MIN);
                     improved = true;
                     break;
                 }
             }
-            mu *= 8.0;
+            mu *= LM_MU_UP;
         }
         if !improved {
             break;
         }
     }
-    if rn < 1e-10 {
+    if rn < accept {
         Some(Solution { theta0: z[0], y0: z[1], t: z[2] })
     } else {
         None
@@ -170,6 +186,7 @@ pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> O
 
 impl Solution {
     /// The family of the extremal: roll above the tangent level of `λ0`, shuffle below.
+    #[must_use]
     pub fn family(&self) -> Family {
         if self.y0.abs() > 2.0 {
             return Family::Spin;
@@ -182,6 +199,7 @@ impl Solution {
     }
 
     /// The trajectory from the identity.
+    #[must_use]
     pub fn trajectory(&self) -> Trajectory {
         let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
         let n = integrate(self.theta0, self.y0, self.t, &mut buf);

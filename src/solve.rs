@@ -12,7 +12,7 @@
 
 use crate::atlas::Atlas;
 use crate::error::{Error, Result};
-use crate::model::{wrap_angle, Pose, Segment};
+use crate::model::{goal_size, wrap_angle, Pose, Segment};
 use crate::search;
 use crate::symmetry::{reverse_segments, Sym};
 use crate::tangent::{self, WalkSearch};
@@ -37,8 +37,31 @@ pub fn check_pose(p: &Pose) -> Result<()> {
 /// trajectory that long within the 1e-7 the solver promises.
 pub const MAX_DISTANCE: f64 = 1.0e6;
 
-/// Positions closer than this to the start are solved as pure rotations.
-const SPIN_RADIUS: f64 = 1e-12;
+/// Goals smaller than this (`max(|p|, |θ|)`, [`goal_size`]) are the
+/// identity: the answer is "no motion", a trajectory without segments and of
+/// time 0 (it ends within 1e-12 of such a goal).
+pub const IDENTITY_SIZE: f64 = 1e-12;
+
+/// Positions closer to the start than this fraction of the heading are solved
+/// as pure rotations: the spin ends within `1e-12·|θ|` of the goal, and the
+/// optimal time exceeds `|θ|` by less than the position.
+pub const SPIN_REL: f64 = 1e-12;
+
+/// Every returned trajectory, composed from the identity, ends within this
+/// fraction of the goal's size ([`goal_size`]); a candidate that misses by
+/// more is polished in its durations ([`words::polish`]) or dropped.
+pub const ENDPOINT_REL: f64 = 1e-10;
+
+/// Relative margin on the upper bound `|p| + |θ|` of the optimal time (spin,
+/// then translate at speed at least 1), so a candidate that ties it is kept.
+pub const UPPER_BOUND_MARGIN: f64 = 1e-9;
+
+/// The upper bound `|p| + |wrap θ|` of the optimal time to a relative goal
+/// (a spin, then a translation at speed ≥ 1), with [`UPPER_BOUND_MARGIN`].
+#[must_use]
+pub fn time_upper_bound(g: &Pose) -> f64 {
+    (g.x.hypot(g.y) + wrap_angle(g.theta).abs()) * (1.0 + UPPER_BOUND_MARGIN)
+}
 
 /// A solved goal with how it was found (used by tables to re-solve fast).
 #[derive(Clone, Debug)]
@@ -79,7 +102,10 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
     if dist > MAX_DISTANCE {
         return Err(Error::TooFar { distance: dist, limit: MAX_DISTANCE });
     }
-    if dist <= SPIN_RADIUS {
+    if goal_size(&g) < IDENTITY_SIZE {
+        return Ok(Solved { trajectory: identity(), walk: None, reversed: false });
+    }
+    if dist <= SPIN_REL * g.theta.abs() {
         return Ok(Solved { trajectory: spin(g.theta), walk: None, reversed: false });
     }
     let (sym, c) = Sym::canonicalize(&g);
@@ -91,7 +117,14 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
     })
 }
 
+/// No motion: the answer for goals smaller than [`IDENTITY_SIZE`].
+#[must_use]
+pub fn identity() -> Trajectory {
+    Trajectory { start: Pose::IDENTITY, segments: Vec::new(), family: Family::Spin, line: None }
+}
+
 /// The pure rotation by `theta` (wrapped): optimal for goals at the start's position.
+#[must_use]
 pub fn spin(theta: f64) -> Trajectory {
     let th = wrap_angle(theta);
     let v = if th >= 0.0 { 1.0 } else { -1.0 };
@@ -132,44 +165,66 @@ const MAX_SEEDS: usize = 40;
 const SEED_SLACK: f64 = 0.6;
 /// Seeds this close (in θ0 and y0) to a converged solution share its basin.
 const BASIN: f64 = 0.03;
+/// Newton iterations per atlas or tangent seed.
+const NEWTON_ITERS: usize = 30;
 
-/// Keep `t` in `best` if it is faster.
-fn consider(best: &mut Option<Solved>, t: Trajectory, walk: Option<u16>, reversed: bool) {
-    if best.as_ref().is_none_or(|b| t.time() < b.trajectory.time()) {
+/// Keep `t` in `best` if it is faster and reaches `goal` within
+/// [`ENDPOINT_REL`] of its size (polished in its durations if it misses).
+fn consider(
+    best: &mut Option<Solved>,
+    mut t: Trajectory,
+    walk: Option<u16>,
+    reversed: bool,
+    goal: &Pose,
+) {
+    let faster = |t: &Trajectory, best: &Option<Solved>, margin: f64| {
+        best.as_ref().is_none_or(|b| t.time() < b.trajectory.time() + margin)
+    };
+    // A miss of `m` can change the time by about `m` once polished.
+    let miss = t.end_pose_from_identity().distance(goal);
+    if !faster(&t, best, 2.0 * miss) {
+        return;
+    }
+    if !(miss <= ENDPOINT_REL * goal_size(goal)) {
+        let Some(segs) = words::polish(&t.segments, goal) else { return };
+        t.segments = segs;
+        t.normalize();
+    }
+    if faster(&t, best, 0.0) {
         *best = Some(Solved { trajectory: t, walk, reversed });
     }
 }
 
-fn best_time(best: &Option<Solved>) -> f64 {
-    best.as_ref().map_or(f64::INFINITY, |b| b.trajectory.time())
+/// The best time so far, or the upper bound `ub` if lower.
+fn best_time(best: &Option<Solved>, ub: f64) -> f64 {
+    best.as_ref().map_or(ub, |b| b.trajectory.time().min(ub))
 }
 
 /// Solve a canonical goal: best over tangent and generic candidates for the
 /// goal and its time reversal.
 pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
     let mut best: Option<Solved> = None;
+    let ub = time_upper_bound(c);
     let opts = WalkSearch::default();
     let (tan, roots) = tangent::best_tangent(c, opts);
     if let Some(r) = &tan {
-        consider(&mut best, r.trajectory(), r.walk_id(), false);
+        consider(&mut best, r.trajectory(), r.walk_id(), false, c);
     }
     if c.position().length() <= GENERIC_RADIUS {
         let atlas = Atlas::global();
-        let mut seeds = Vec::new();
         // The goal itself.
         let mut direct: Vec<(f64, f64, f64)> = Vec::new();
-        atlas.seeds_for(c, &mut seeds);
-        direct.extend(seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)));
+        atlas.seeds_scaled(c, &mut direct);
         direct.extend(
             roots.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)),
         );
-        run_seeds(c, &mut direct, &mut best, false, |t| t);
+        run_seeds(c, c, &mut direct, &mut best, ub, false, |t| t);
         // Walks a hair short of feasible (small negative dwell): their shuffle
         // or roll neighbour, refined in duration space when it has three segments.
         for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -0.5) {
             // The neighbour can be faster than the walk's arcs (the missing
             // dwell is negative), so prune only with that slack.
-            if r.time + r.dwell - WORD_SLACK >= best_time(&best) {
+            if r.time + r.dwell - WORD_SLACK >= best_time(&best, ub) {
                 continue;
             }
             let mut walk = r.clone();
@@ -181,11 +236,11 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
             let mut try_word = |w: &[crate::model::Segment]| {
                 let mut found = false;
                 if let Some(t) = words::refine_word(w, c) {
-                    consider(&mut best, t, None, false);
+                    consider(&mut best, t, None, false, c);
                     found = true;
                 }
                 if let Some(t) = words::refine_word(&reverse_segments(w), &c_inv) {
-                    consider(&mut best, reverse(&t), None, true);
+                    consider(&mut best, reverse(&t), None, true, c);
                     found = true;
                 }
                 found
@@ -199,10 +254,8 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         }
         // Its time reversal (a very short last segment is a very short first one backwards).
         let (sym_r, cr) = Sym::canonicalize(&c.inverse().wrapped());
-        seeds.clear();
-        atlas.seeds_for(&cr, &mut seeds);
-        let mut rev: Vec<(f64, f64, f64)> =
-            seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
+        let mut rev: Vec<(f64, f64, f64)> = Vec::new();
+        atlas.seeds_scaled(&cr, &mut rev);
         // The goal's tangent roots, reversed, are the reversal's roots: their
         // end, with the line's direction flipped, seeds the reversed search.
         for r in roots.iter().filter(|r| r.dwell < 0.0) {
@@ -210,20 +263,34 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
                 .apply_line(wrap_angle(r.end_line.theta0 + std::f64::consts::PI), -r.end_line.y0);
             rev.push((th, y, r.time));
         }
-        run_seeds(&cr, &mut rev, &mut best, true, |t| reverse(&unfold(&t, sym_r)));
+        run_seeds(&cr, c, &mut rev, &mut best, ub, true, |t| reverse(&unfold(&t, sym_r)));
         // Short goals: two-switch words solved in their durations, for the
         // goal and for its reversal (Newton's starts land on different
         // solutions of the two; trying both keeps T(q) = T(q⁻¹)).
         if c.position().length() < SHORT_GOAL {
             let mut sols = Vec::new();
-            words::solve_short(c, best_time(&best), &mut sols);
+            words::solve_short(c, best_time(&best, ub), &mut sols);
             for t in sols.drain(..) {
-                consider(&mut best, t, None, false);
+                consider(&mut best, t, None, false, c);
             }
-            words::solve_short(&cr, best_time(&best), &mut sols);
+            words::solve_short(&cr, best_time(&best, ub), &mut sols);
             for t in sols {
-                consider(&mut best, reverse(&unfold(&t, sym_r)), None, true);
+                consider(&mut best, reverse(&unfold(&t, sym_r)), None, true, c);
             }
+        }
+    }
+    // Tiny goals: the optimum of the same goal scaled up to TINY_SIZE, its
+    // durations scaled back (the optimal word is homogeneous to first order,
+    // and the time is flat along the word's free directions at the optimum).
+    let size = goal_size(c);
+    if size < TINY_SIZE {
+        let k = TINY_SIZE / size;
+        if let Some(big) = solve_canonical(&Pose::new(c.x * k, c.y * k, c.theta * k)) {
+            let mut t = big.trajectory;
+            for s in &mut t.segments {
+                s.duration /= k;
+            }
+            consider(&mut best, t, None, big.reversed, c);
         }
     }
     if best.is_none() {
@@ -232,28 +299,37 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
     best
 }
 
+/// Goals smaller than this (`max(|p|, |θ|)`) also try the optimum of the same
+/// goal scaled up to this size, scaled back down and polished: below it the
+/// `(θ0, y0, T)` parametrisation (whose offsets are of order 1) cannot place
+/// the switches to the goal's relative precision.
+pub const TINY_SIZE: f64 = 1e-7;
+
 /// Last resort when the regular candidates found nothing: longer walks and the
 /// two-switch words at any distance.
 fn thorough(c: &Pose) -> Option<Solved> {
     let mut best: Option<Solved> = None;
     let (tan, _) = tangent::best_tangent(c, WalkSearch { max_arcs: 5, samples: 48 });
     if let Some(r) = &tan {
-        consider(&mut best, r.trajectory(), r.walk_id(), false);
+        consider(&mut best, r.trajectory(), r.walk_id(), false, c);
     }
     let mut sols = Vec::new();
-    words::solve_short(c, best_time(&best), &mut sols);
+    words::solve_short(c, f64::INFINITY, &mut sols);
     for t in sols {
-        consider(&mut best, t, None, false);
+        consider(&mut best, t, None, false, c);
     }
     best
 }
 
 /// Refine seeds towards `target`, map each converged trajectory with `map`
-/// into the canonical goal's frame, and keep the best.
+/// into the frame of the canonical goal `c`, and keep the best.
+#[allow(clippy::too_many_arguments)]
 fn run_seeds(
     target: &Pose,
+    c: &Pose,
     seeds: &mut [(f64, f64, f64)],
     best: &mut Option<Solved>,
+    ub: f64,
     reversed: bool,
     map: impl Fn(Trajectory) -> Trajectory,
 ) {
@@ -262,24 +338,29 @@ fn run_seeds(
     // lies in the same basin and is skipped.
     let mut found: Vec<(f64, f64, f64)> = Vec::new();
     let mut tried = 0;
+    // Below the atlas's reference size, seeds are scaled with the goal
+    // (Atlas::seeds_scaled), and so are the slack and the basins.
+    let shrink = (goal_size(target) / crate::atlas::REFERENCE_SIZE).min(1.0);
+    let (slack, basin) = (SEED_SLACK * shrink, BASIN * shrink);
     for &(th, y0, t) in seeds.iter() {
-        let bound = best_time(best);
-        if t > bound + SEED_SLACK || tried >= MAX_SEEDS {
+        let bound = best_time(best, ub);
+        if t > bound + slack || tried >= MAX_SEEDS {
             break;
         }
         let near = |&(a, b, c): &(f64, f64, f64)| {
-            wrap_angle(a - th).abs() < BASIN
-                && (b - y0).abs() < BASIN
-                && (c - t).abs() < 2.0 * BASIN
+            wrap_angle(a - th).abs() < basin
+                && (b - y0).abs() < basin
+                && (c - t).abs() < 2.0 * basin
         };
         if found.iter().any(near) {
             continue;
         }
         tried += 1;
-        if let Some(sol) = search::refine((th, y0, t), target, 30, bound + SEED_SLACK) {
+        if let Some(sol) = search::refine((th, y0, t), target, NEWTON_ITERS, bound + slack) {
             found.push((sol.theta0, sol.y0, sol.t));
-            if sol.t < bound {
-                consider(best, map(sol.trajectory()), None, reversed);
+            // Tiny goals converge to an absolute floor (polished in consider).
+            if sol.t < bound + 2.0 * search::ACCEPT_FLOOR {
+                consider(best, map(sol.trajectory()), None, reversed, c);
             }
         }
     }

@@ -341,6 +341,8 @@ fn solve_walk(
     // x offset of the last arc's start node from the first's: X_first_full + interior_x.
     let x_last_node = first.delta_x() + interior_x;
     let t_first = first.time();
+    let root_tol = root_tolerance(g);
+    let dwell_tol = dwell_tolerance(g);
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
         // w1 = dn·(target + d0·u0) = A + B·u0
@@ -365,7 +367,7 @@ fn solve_walk(
         let mut emit = |u0: f64, best: &mut f64| {
             let (f, w1, s, e) = resid(u0);
             let ex = e.x;
-            if f.abs() > 1e-9 * (1.0 + g.x.abs() + g.y.abs()) {
+            if f.abs() > root_tol {
                 return;
             }
             let (st, ct) = s.theta.sin_cos();
@@ -383,7 +385,7 @@ fn solve_walk(
                 w1,
                 end_line: SwitchingLine { theta0: e.theta, y0: e.y },
             };
-            if dwell >= -1e-12 && time < *best {
+            if dwell >= -dwell_tol && time < *best {
                 *best = time;
             }
             sink(root);
@@ -507,6 +509,28 @@ fn scan(
     scan(f, m, b, fm, fb, lip, depth + 1, out);
 }
 
+/// A root of the offset equation is kept when its residual is below this,
+/// relative to the goal's size (at most 1) plus its position's extent: it
+/// rejects sign changes at discontinuities.
+pub const ROOT_TOL: f64 = 1e-9;
+/// Relative dwell tolerance: a root whose dwell is above `−DWELL_TOL` times
+/// the goal's size is a tangent trajectory (dwell clamped to 0).
+pub const DWELL_TOL: f64 = 1e-12;
+
+/// The offset-equation tolerance of goal `g` ([`ROOT_TOL`]); its floor is
+/// the precision of line-frame offsets of order 1.
+#[must_use]
+fn root_tolerance(g: &Pose) -> f64 {
+    let size = crate::model::goal_size(g);
+    ROOT_TOL * (size.min(1.0) + g.x.abs() + g.y.abs()) + crate::search::PRECISION_FLOOR
+}
+
+/// The dwell tolerance of goal `g` ([`DWELL_TOL`]).
+#[must_use]
+fn dwell_tolerance(g: &Pose) -> f64 {
+    DWELL_TOL * crate::model::goal_size(g).min(1.0) + crate::search::PRECISION_FLOOR
+}
+
 /// Most samples per admissible interval.
 const MAX_SAMPLES: usize = 64;
 
@@ -586,6 +610,7 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
     }
     let mut best = f64::INFINITY;
     let mut out: Option<TangentRoot> = None;
+    let dwell_tol = dwell_tolerance(g);
     solve_walk(
         g,
         a,
@@ -596,7 +621,7 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
         WalkSearch::default(),
         &mut best,
         &mut |r| {
-            if r.dwell >= -1e-12 && out.as_ref().is_none_or(|o| r.time < o.time) {
+            if r.dwell >= -dwell_tol && out.as_ref().is_none_or(|o| r.time < o.time) {
                 out = Some(r);
             }
         },
@@ -605,14 +630,17 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
 }
 
 /// The optimal tangent trajectory to `g` (from the identity), if one exists
-/// within `opts`; also returns every root for seeding.
+/// within `opts`; also returns every root for seeding. Walks whose full
+/// interior arcs alone take longer than the upper bound `|p| + |θ|` of the
+/// optimal time ([`crate::solve::time_upper_bound`]) are not solved.
 pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<TangentRoot>) {
-    let mut best = f64::INFINITY;
+    let mut best = crate::solve::time_upper_bound(g);
     let mut roots = Vec::new();
     search(g, opts, &mut best, &mut |r| roots.push(r));
+    let dwell_tol = dwell_tolerance(g);
     let winner = roots
         .iter()
-        .filter(|r| r.dwell >= -1e-12)
+        .filter(|r| r.dwell >= -dwell_tol)
         .min_by(|x, y| x.time.total_cmp(&y.time))
         .cloned();
     (winner, roots)

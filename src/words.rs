@@ -59,31 +59,59 @@ fn end_and_jacobian(tw: &[Twist; 3], t: &[f64; 3]) -> (Pose, [[f64; 3]; 3]) {
     (p, j)
 }
 
+/// Newton in durations stops below this fraction of the goal's size
+/// ([`crate::model::goal_size`]): the word's end is composed from the
+/// identity, so its precision is relative whatever the size.
+pub const WORD_TOL: f64 = 1e-13;
+/// A word is accepted when it ends within this fraction of the goal's size.
+pub const WORD_ACCEPT: f64 = 1e-11;
+/// Newton iterations per start.
+pub const WORD_ITERS: usize = 30;
+/// Iteration by which the residual must have dropped by [`WORD_GIVE_UP_GAIN`].
+pub const WORD_GIVE_UP_ITER: usize = 6;
+/// Required residual reduction by [`WORD_GIVE_UP_ITER`].
+pub const WORD_GIVE_UP_GAIN: f64 = 1e-2;
+/// Durations beyond this are not a short word any more: give up.
+pub const WORD_T_MAX: f64 = 50.0;
+
 fn newton(tw: &[Twist; 3], g: &Pose, mut t: [f64; 3]) -> Option<[f64; 3]> {
+    let size = crate::model::goal_size(g);
     let mut first = f64::INFINITY;
-    for it in 0..30 {
+    for it in 0..WORD_ITERS {
         let (e, j) = end_and_jacobian(tw, &t);
         let r = [e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)];
         let rn = r[0].abs().max(r[1].abs()).max(r[2].abs());
-        if rn < 1e-13 {
+        if rn < WORD_TOL * size {
             return Some(t);
         }
         if it == 0 {
             first = rn;
-        } else if it == 6 && rn > 1e-2 * first && rn > 1e-8 {
+        } else if it == WORD_GIVE_UP_ITER && rn > WORD_GIVE_UP_GAIN * first && rn > 1e-8 * size {
             return None;
         }
         let d = search::solve3(j, [-r[0], -r[1], -r[2]])?;
         for k in 0..3 {
             t[k] = (t[k] + d[k]).max(0.0);
         }
-        if t.iter().any(|x| !x.is_finite() || *x > 50.0) {
+        if t.iter().any(|x| !x.is_finite() || *x > WORD_T_MAX) {
             return None;
         }
     }
     let (e, _) = end_and_jacobian(tw, &t);
     let err = (e.x - g.x).hypot(e.y - g.y).max(wrap_angle(e.theta - g.theta).abs());
-    (err < 1e-11).then_some(t)
+    (err < WORD_ACCEPT * size).then_some(t)
+}
+
+/// The durations of a word reaching `g` to first order: the twists as the
+/// columns of `A`, `A t = g` (exact as the goal's size goes to 0, where the
+/// heading does not turn the translation). `None` if `A` is singular.
+fn first_order_durations(tw: &[Twist; 3], g: &Pose) -> Option<[f64; 3]> {
+    let a = [
+        [tw[0].ux, tw[1].ux, tw[2].ux],
+        [tw[0].uy, tw[1].uy, tw[2].uy],
+        [tw[0].omega, tw[1].omega, tw[2].omega],
+    ];
+    search::solve3(a, [g.x, g.y, g.theta])
 }
 
 /// Switching point of wheel `i` at pose `p` (start frame).
@@ -97,12 +125,20 @@ fn switch_point(p: &Pose, i: usize) -> (f64, f64) {
 /// well conditioned where `(θ0, y0, T)` is not, e.g. rolls whose arc is a few
 /// milliseconds long and whose start lies within 1e-6 of `|y0| = 2`), with the
 /// switching line that certifies them as extremals.
+///
+/// Newton starts from the word's first-order durations (exact in the limit of
+/// tiny goals, [`first_order_durations`]) when they are all non-negative,
+/// then from [`STARTS`] scaled with the goal's size.
 pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
-    let scale = g.x.hypot(g.y).max(g.theta.abs()).max(1e-3);
+    let scale = crate::model::goal_size(g);
     for (ctrl, flips) in words() {
         let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
-        for start in STARTS {
-            let t0 = start.map(|s| s * scale);
+        let linear = first_order_durations(&tw, g)
+            .filter(|t| t.iter().all(|&x| x >= -FIRST_ORDER_SLACK * scale))
+            .map(|t| t.map(|x| x.max(0.0)));
+        let near_spin = near_spin_durations(&tw, g);
+        let starts = STARTS.iter().map(|s| s.map(|f| f * scale));
+        for t0 in linear.into_iter().chain(near_spin).chain(starts) {
             let Some(t) = newton(&tw, g, t0) else { continue };
             let total = t[0] + t[1] + t[2];
             if total >= bound {
@@ -122,6 +158,7 @@ pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
 /// `n − 1` switching points are collinear). A tangent walk whose dwell came out
 /// slightly negative seeds its neighbouring shuffle or roll, whose `λ0` is a
 /// hair off `2√3` and whose basin in `(θ0, y0, T)` is far too thin for Newton.
+#[must_use]
 pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
     let n = segs.len();
     if !(3..=MAX_WORD).contains(&n) {
@@ -155,7 +192,7 @@ pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
         out[2] = wrap_angle(p.theta - g.theta);
         let (ax, ay) = pts[0];
         let (dx, dy) = (pts[1].0 - ax, pts[1].1 - ay);
-        let len = dx.hypot(dy).max(1e-12);
+        let len = dx.hypot(dy).max(f64::MIN_POSITIVE);
         for k in 2..n - 1 {
             out[k + 1] = (dx * (pts[k].1 - ay) - dy * (pts[k].0 - ax)) / len;
         }
@@ -163,14 +200,19 @@ pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
     let mut r = vec![0.0; n];
     let mut rp = vec![0.0; n];
     let mut jac = vec![0.0; n * n];
-    for _ in 0..30 {
+    // Collinearity rows are distances of body points 2 from the centre:
+    // their precision is absolute, hence the floor.
+    let unit = crate::model::goal_size(g).min(1.0);
+    let tol = (WORD_TOL * unit).max(crate::search::PRECISION_FLOOR);
+    let total: f64 = t.iter().sum();
+    for _ in 0..WORD_ITERS {
         resid(&t, &mut r);
         let rn = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if rn < 1e-13 {
+        if rn < tol {
             break;
         }
         for c in 0..n {
-            let h = 1e-8 * (1.0 + t[c]);
+            let h = FD_STEP * (t[c] + total.min(1.0));
             let old = t[c];
             t[c] += h;
             resid(&t, &mut rp);
@@ -183,16 +225,109 @@ pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
         for k in 0..n {
             t[k] = (t[k] + d[k]).max(0.0);
         }
-        if t.iter().any(|x| !x.is_finite() || *x > 50.0) {
+        if t.iter().any(|x| !x.is_finite() || *x > WORD_T_MAX) {
             return None;
         }
     }
     resid(&t, &mut r);
-    if r.iter().fold(0.0f64, |m, v| m.max(v.abs())) > 1e-11 {
+    if r.iter().fold(0.0f64, |m, v| m.max(v.abs())) > (WORD_ACCEPT * unit).max(10.0 * tol) {
         return None;
     }
     certify(&ctrl, &flips, &t)
 }
+
+/// Relative forward-difference step of [`refine_word`]'s Jacobian.
+const FD_STEP: f64 = 1e-8;
+
+/// Newton (Gauss–Newton, minimum-norm where the word has more than three
+/// segments) on the durations of `segs` so that they reach `g` exactly, with
+/// the exact Jacobian: lengthening segment `k` applies its world twist at the
+/// switch `F_k` to everything after it, `∂p/∂t_k = R(θ_k)·u_k + ω_k·J(p − F_k)`,
+/// `∂θ/∂t_k = ω_k`. Controls are kept (singular `S` segments included).
+/// Returns the segments with the corrected durations if they end within
+/// [`WORD_ACCEPT`] of the goal's size. Used on candidates whose end, composed
+/// from the identity, misses a tiny goal by more than its relative tolerance
+/// (their durations came from line-frame quantities of order 1).
+#[must_use]
+pub fn polish(segs: &[Segment], g: &Pose) -> Option<Vec<Segment>> {
+    let n = segs.len();
+    if n == 0 {
+        return None;
+    }
+    let size = crate::model::goal_size(g);
+    let tw: Vec<Twist> = segs.iter().map(Segment::twist).collect();
+    let mut t: Vec<f64> = segs.iter().map(|s| s.duration).collect();
+    let mut frames = vec![Pose::IDENTITY; n];
+    let mut jac = vec![[0.0; 3]; n];
+    let residual = |t: &[f64], frames: &mut [Pose]| -> [f64; 3] {
+        let mut p = Pose::IDENTITY;
+        for k in 0..n {
+            p = p.compose(&tw[k].exp(t[k]));
+            frames[k] = p;
+        }
+        [p.x - g.x, p.y - g.y, wrap_angle(p.theta - g.theta)]
+    };
+    let err = |r: &[f64; 3]| r[0].hypot(r[1]).max(r[2].abs());
+    let mut r = residual(&t, &mut frames);
+    for _ in 0..POLISH_ITERS {
+        if err(&r) < WORD_TOL * size {
+            break;
+        }
+        let e = frames[n - 1];
+        for k in 0..n {
+            let f = frames[k];
+            let (s, c) = f.theta.sin_cos();
+            let w = tw[k].omega;
+            jac[k] = [
+                c * tw[k].ux - s * tw[k].uy - w * (e.y - f.y),
+                s * tw[k].ux + c * tw[k].uy + w * (e.x - f.x),
+                w,
+            ];
+        }
+        let d: Vec<f64> = if n >= 3 {
+            // d = −Jᵀ (J Jᵀ)⁻¹ r
+            let mut m = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[i][j] = jac.iter().map(|col| col[i] * col[j]).sum();
+                }
+            }
+            let y = search::solve3(m, r)?;
+            jac.iter().map(|col| -(col[0] * y[0] + col[1] * y[1] + col[2] * y[2])).collect()
+        } else {
+            // d = −(JᵀJ)⁻¹ Jᵀ r
+            let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            let b: Vec<f64> = jac.iter().map(|col| -dot(col, &r)).collect();
+            if n == 1 {
+                let a = dot(&jac[0], &jac[0]);
+                if !(a > 0.0) {
+                    return None;
+                }
+                vec![b[0] / a]
+            } else {
+                let (a, bb, c) =
+                    (dot(&jac[0], &jac[0]), dot(&jac[0], &jac[1]), dot(&jac[1], &jac[1]));
+                let det = a * c - bb * bb;
+                if !(det.abs() > 0.0) {
+                    return None;
+                }
+                vec![(c * b[0] - bb * b[1]) / det, (a * b[1] - bb * b[0]) / det]
+            }
+        };
+        for k in 0..n {
+            t[k] = (t[k] + d[k]).max(0.0);
+        }
+        if t.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        r = residual(&t, &mut frames);
+    }
+    (err(&r) < WORD_ACCEPT * size)
+        .then(|| segs.iter().zip(&t).map(|(s, &d)| Segment::new(s.controls, d)).collect())
+}
+
+/// Gauss–Newton iterations of [`polish`] (it starts next to the solution).
+const POLISH_ITERS: usize = 12;
 
 /// Longest word [`refine_word`] takes.
 const MAX_WORD: usize = 12;
@@ -239,7 +374,8 @@ fn certify(ctrl: &[Controls], flips: &[usize], t: &[f64]) -> Option<Trajectory> 
     let s1 = switch_point(&p1, flips[0]);
     let s2 = switch_point(&p2, flips[1]);
     let (dx, dy) = (s2.0 - s1.0, s2.1 - s1.1);
-    if dx.hypot(dy) < 1e-9 {
+    let total: f64 = t.iter().sum();
+    if !(dx.hypot(dy) >= LINE_SPAN_MIN * total.min(1.0)) {
         return None;
     }
     for sign in [1.0, -1.0] {
@@ -262,15 +398,24 @@ fn certify(ctrl: &[Controls], flips: &[usize], t: &[f64]) -> Option<Trajectory> 
     None
 }
 
+/// Two switching points closer than this (relative to the word's duration,
+/// at most 1) do not fix a line.
+const LINE_SPAN_MIN: f64 = 1e-9;
+/// Tolerance of the switching law (`φ_i·v_i ≤ tol`), relative to the word's
+/// duration (at most 1): switching functions change at a rate of order 1.
+const LAW_TOL: f64 = 1e-9;
+
 fn law_holds_all(ctrl: &[Controls], t: &[f64], (theta0, y0): (f64, f64)) -> bool {
+    let unit: f64 = t.iter().sum::<f64>().min(1.0);
+    let tol = LAW_TOL * unit + crate::search::PRECISION_FLOOR;
     let mut p = Pose::new(0.0, y0, theta0);
     for (c, &d) in ctrl.iter().zip(t) {
         let tw = Twist::from_controls(c);
-        if d > 1e-9 {
+        if d > LAW_TOL * unit {
             for f in [0.25, 0.5, 0.75] {
                 let m = p.compose(&tw.exp(d * f));
                 let phi = switching_functions(m.y, m.theta);
-                if (0..3).any(|i| phi[i] * c[i] > 1e-9) {
+                if (0..3).any(|i| phi[i] * c[i] > tol) {
                     return false;
                 }
             }
@@ -279,6 +424,35 @@ fn law_holds_all(ctrl: &[Controls], t: &[f64], (theta0, y0): (f64, f64)) -> bool
     }
     true
 }
+
+/// The durations of a spin–arc–spin word `P C P` reaching a goal whose
+/// position is small beside its heading, to first order in the position: the
+/// arc of length `ε = |p| / |u_C|` placed at the heading `a` where its
+/// direction is the goal's bearing, and the second spin makes up the rest of
+/// the heading. `None` for other words, or when the arc cannot be placed
+/// within the turn.
+fn near_spin_durations(tw: &[Twist; 3], g: &Pose) -> Option<[f64; 3]> {
+    let (p0, c, p1) = (&tw[0], &tw[1], &tw[2]);
+    let spin = |t: &Twist| t.ux == 0.0 && t.uy == 0.0;
+    if !(spin(p0) && spin(p1) && p0.omega == p1.omega) || spin(c) || c.omega == 0.0 {
+        return None;
+    }
+    let th = wrap_angle(g.theta);
+    if th * p0.omega <= 0.0 {
+        return None;
+    }
+    let speed = c.ux.hypot(c.uy);
+    let eps = g.x.hypot(g.y) / speed;
+    let turn = th / p0.omega; // total spin time if the arc took none
+    let a = (g.y.atan2(g.x) - c.uy.atan2(c.ux)) * p0.omega.signum();
+    let a = a.rem_euclid(std::f64::consts::TAU);
+    let b = turn - a - c.omega * eps / p0.omega;
+    (a <= turn && b >= 0.0).then_some([a, eps, b])
+}
+
+/// A first-order duration this far below zero (relative to the goal's size)
+/// still starts Newton (clamped to 0): second-order terms may make it positive.
+pub const FIRST_ORDER_SLACK: f64 = 0.05;
 
 /// Newton starts, as fractions of the goal's size.
 const STARTS: [[f64; 3]; 6] = [
