@@ -56,6 +56,15 @@ pub const ENDPOINT_REL: f64 = 1e-10;
 /// then translate at speed at least 1), so a candidate that ties it is kept.
 pub const UPPER_BOUND_MARGIN: f64 = 1e-9;
 
+/// The factor applied to the solver's time slacks (seeds, words, tangent
+/// roots) for a goal: 1 from the atlas's reference size up, proportional to
+/// the goal's size below it, where every candidate's time is of the order of
+/// the goal's size and seeds are scaled with it ([`Atlas::seeds_scaled`]).
+#[must_use]
+pub fn slack_scale(g: &Pose) -> f64 {
+    (goal_size(g) / crate::atlas::REFERENCE_SIZE).min(1.0)
+}
+
 /// The upper bound `|p| + |wrap θ|` of the optimal time to a relative goal
 /// (a spin, then a translation at speed ≥ 1), with [`UPPER_BOUND_MARGIN`].
 #[must_use]
@@ -79,7 +88,19 @@ pub struct Solved {
 ///
 /// Any finite heading is accepted and wrapped; NaN or ±∞ coordinates give
 /// [`Error::NonFinite`], goals farther than [`MAX_DISTANCE`] give
-/// [`Error::TooFar`].
+/// [`Error::TooFar`]. Goals of any size are solved: the trajectory ends
+/// within [`ENDPOINT_REL`] of the relative goal's size `max(|p|, |θ|)`;
+/// relative goals smaller than [`IDENTITY_SIZE`] are the identity (no
+/// segments, time 0).
+///
+/// ```
+/// use omnisynth::{solve, Pose};
+/// let t = solve(&Pose::IDENTITY, &Pose::new(1e-9, 0.0, 0.0)).unwrap();
+/// // A tiny pure translation along a wheel-at-rest direction: one straight
+/// // segment at speed 2/√3.
+/// assert!((t.time() - 3f64.sqrt() / 2.0 * 1e-9).abs() < 1e-20);
+/// assert_eq!(solve(&Pose::IDENTITY, &Pose::IDENTITY).unwrap().time(), 0.0);
+/// ```
 pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
     check_pose(start)?;
     check_pose(goal)?;
@@ -87,6 +108,25 @@ pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
     let mut t = solve_relative(&g)?;
     t.start = Pose::new(start.x, start.y, start.theta);
     Ok(t)
+}
+
+/// [`solve`] for many `(start, goal)` pairs, on all cores (rayon): one result
+/// per pair, in input order; a bad pair gives its own error and the others
+/// are still solved.
+///
+/// ```
+/// use omnisynth::{solve::solve_batch, Pose};
+/// let pairs = [
+///     (Pose::IDENTITY, Pose::new(1.0, 0.5, 0.3)),
+///     (Pose::IDENTITY, Pose::new(f64::NAN, 0.0, 0.0)),
+/// ];
+/// let out = solve_batch(&pairs);
+/// assert!(out[0].is_ok() && out[1].is_err());
+/// ```
+#[must_use]
+pub fn solve_batch(pairs: &[(Pose, Pose)]) -> Vec<Result<Trajectory>> {
+    use rayon::prelude::*;
+    pairs.par_iter().map(|(s, g)| solve(s, g)).collect()
 }
 
 /// The time-optimal trajectory from the identity to the relative goal `g`.
@@ -157,6 +197,9 @@ pub(crate) fn unfold(t: &Trajectory, sym: Sym) -> Trajectory {
 /// A negative-dwell walk is refined unless its arcs alone, less its missing
 /// dwell and this margin, are already slower than the best time.
 const WORD_SLACK: f64 = 0.2;
+/// Walks whose dwell came out negative by less than this are refined as
+/// words ([`words::refine_word`]).
+const WORD_DWELL: f64 = 0.5;
 /// Goals nearer than this also try the two-switch words.
 const SHORT_GOAL: f64 = 3.0;
 /// Seeds tried per goal direction, at most.
@@ -221,10 +264,11 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         run_seeds(c, c, &mut direct, &mut best, ub, false, |t| t);
         // Walks a hair short of feasible (small negative dwell): their shuffle
         // or roll neighbour, refined in duration space when it has three segments.
-        for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -0.5) {
+        let shrink = slack_scale(c);
+        for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -WORD_DWELL * shrink) {
             // The neighbour can be faster than the walk's arcs (the missing
             // dwell is negative), so prune only with that slack.
-            if r.time + r.dwell - WORD_SLACK >= best_time(&best, ub) {
+            if r.time + r.dwell - WORD_SLACK * shrink >= best_time(&best, ub) {
                 continue;
             }
             let mut walk = r.clone();
@@ -340,7 +384,7 @@ fn run_seeds(
     let mut tried = 0;
     // Below the atlas's reference size, seeds are scaled with the goal
     // (Atlas::seeds_scaled), and so are the slack and the basins.
-    let shrink = (goal_size(target) / crate::atlas::REFERENCE_SIZE).min(1.0);
+    let shrink = slack_scale(target);
     let (slack, basin) = (SEED_SLACK * shrink, BASIN * shrink);
     for &(th, y0, t) in seeds.iter() {
         let bound = best_time(best, ub);

@@ -343,6 +343,10 @@ fn solve_walk(
     let t_first = first.time();
     let root_tol = root_tolerance(g);
     let dwell_tol = dwell_tolerance(g);
+    // Roots slower than the best by more than this cannot seed anything the
+    // solver keeps (its seed and word slacks are smaller, and shrink with
+    // the goal below the atlas's reference size, as this does).
+    let scan_slack = SCAN_SLACK * crate::solve::slack_scale(g);
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
         // w1 = dn·(target + d0·u0) = A + B·u0
@@ -391,17 +395,30 @@ fn solve_walk(
             sink(root);
         };
         if hi - lo < 1e-12 {
-            emit(lo, best);
+            if !(t_first - first.time_at(lo) + interior_t > *best + scan_slack) {
+                emit(lo, best);
+            }
             continue;
         }
         let n = opts.samples.clamp(2, MAX_SAMPLES);
         let f_of = |u: f64| resid(u).0;
+        // A lower bound of the arc time over start progress in [a, b]: the
+        // rest of the first arc is shortest at b, the last arc's part at the
+        // smaller of its ends (w1 is affine in u0).
+        let threshold = *best + scan_slack;
+        let hopeless = |a: f64, b: f64| {
+            let w = (big_a + big_b * a).min(big_a + big_b * b).clamp(0.0, FRAC_PI_3);
+            t_first - first.time_at(b) + interior_t + last.time_at(w) > threshold
+        };
         for (lo, hi) in offset_windows(g, first, d0, lo, hi) {
+            if hopeless(lo, hi) {
+                continue;
+            }
             if hi - lo < 1e-12 {
                 emit(lo, best);
                 continue;
             }
-            scan_interval(&f_of, lo, hi, n, g, &mut |u| emit(u, best));
+            scan_interval(&f_of, &hopeless, lo, hi, n, g, &mut |u| emit(u, best));
         }
     }
 }
@@ -446,9 +463,15 @@ fn offset_windows(
 /// lies within the outer arcs' peak distance `2/√3` of the line.
 const Y_SPAN: f64 = 2.0 * 1.154_700_538_379_251_5 + 1e-6;
 
-/// Sample `[lo, hi]` and report every root found.
+/// Roots whose arcs alone take longer than the best time plus this (times
+/// [`crate::solve::slack_scale`]) are not searched for.
+pub const SCAN_SLACK: f64 = 0.75;
+
+/// Sample `[lo, hi]` and report every root found, skipping the parts where
+/// `hopeless(a, b)`.
 fn scan_interval(
     f_of: &dyn Fn(f64) -> f64,
+    hopeless: &dyn Fn(f64, f64) -> bool,
     lo: f64,
     hi: f64,
     n: usize,
@@ -470,7 +493,9 @@ fn scan_interval(
         if f == 0.0 {
             emit(u);
         }
-        scan(f_of, prev_u, u, prev_f, f, lip, 0, emit);
+        if !hopeless(prev_u, u) {
+            scan(f_of, hopeless, prev_u, u, prev_f, f, lip, 0, emit);
+        }
         prev_u = u;
         prev_f = f;
     }
@@ -481,6 +506,7 @@ fn scan_interval(
 #[allow(clippy::too_many_arguments)]
 fn scan(
     f: &dyn Fn(f64) -> f64,
+    hopeless: &dyn Fn(f64, f64) -> bool,
     a: f64,
     b: f64,
     fa: f64,
@@ -505,8 +531,12 @@ fn scan(
         out(m);
         return;
     }
-    scan(f, a, m, fa, fm, lip, depth + 1, out);
-    scan(f, m, b, fm, fb, lip, depth + 1, out);
+    if !hopeless(a, m) {
+        scan(f, hopeless, a, m, fa, fm, lip, depth + 1, out);
+    }
+    if !hopeless(m, b) {
+        scan(f, hopeless, m, b, fm, fb, lip, depth + 1, out);
+    }
 }
 
 /// A root of the offset equation is kept when its residual is below this,
