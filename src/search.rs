@@ -111,11 +111,38 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 /// goal's size ([`TOL`], [`ACCEPT_REL`], floored at [`PRECISION_FLOOR`]).
 /// Gives up after `max_iter` iterations or when the duration would exceed
 /// `t_cap`.
+///
+/// The solution's end is within [`ACCEPT_REL`] of the goal's size: goals so
+/// small that the parametrisation cannot place them that well (below about
+/// 1e-5) get `None` (the solver polishes [`refine_rough`]'s answers instead).
 #[must_use]
 pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> Option<Solution> {
+    let accept = ACCEPT_REL * crate::model::goal_size(g);
+    refine_with(seed, g, max_iter, t_cap, accept)
+}
+
+/// [`refine`] accepting ends within [`ACCEPT_FLOOR`] (absolute) of tiny
+/// goals, for the solver to polish in duration space.
+#[must_use]
+pub(crate) fn refine_rough(
+    seed: (f64, f64, f64),
+    g: &Pose,
+    max_iter: usize,
+    t_cap: f64,
+) -> Option<Solution> {
+    let accept = (ACCEPT_REL * crate::model::goal_size(g)).max(ACCEPT_FLOOR);
+    refine_with(seed, g, max_iter, t_cap, accept)
+}
+
+fn refine_with(
+    seed: (f64, f64, f64),
+    g: &Pose,
+    max_iter: usize,
+    t_cap: f64,
+    accept: f64,
+) -> Option<Solution> {
     let size = crate::model::goal_size(g);
     let tol = (TOL * size).max(PRECISION_FLOOR);
-    let accept = (ACCEPT_REL * size).max(ACCEPT_FLOOR);
     let step_max = STEP_MAX.min(STEP_PER_SIZE * size.max(seed.2.abs()));
     let mut z = [seed.0, seed.1, seed.2];
     let (mut r, mut jac) = residual_and_jacobian(&z, g)?;
@@ -128,7 +155,7 @@ pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> O
         }
         // A seed that has not gained a factor 4 after five steps is in
         // another basin or a degenerate region: give up early.
-        if it == GIVE_UP_ITER && rn > GIVE_UP_GAIN * r0 && rn > 1e4 * accept {
+        if it == GIVE_UP_ITER && rn > GIVE_UP_GAIN * r0 && rn > 1e4 * accept.max(tol) {
             return None;
         }
         // JᵀJ and Jᵀr

@@ -39,8 +39,10 @@ pub const MAX_DISTANCE: f64 = 1.0e6;
 
 /// Goals smaller than this (`max(|p|, |θ|)`, [`goal_size`]) are the
 /// identity: the answer is "no motion", a trajectory without segments and of
-/// time 0 (it ends within 1e-12 of such a goal).
-pub const IDENTITY_SIZE: f64 = 1e-12;
+/// time 0 (it ends within this of such a goal). Every goal of size 1e-12 or
+/// more is solved: the threshold sits below, so the rounding of a goal's
+/// inverse or of a change of frame never makes such a goal vanish.
+pub const IDENTITY_SIZE: f64 = 5e-13;
 
 /// Positions closer to the start than this fraction of the heading are solved
 /// as pure rotations: the spin ends within `1e-12·|θ|` of the goal, and the
@@ -200,6 +202,9 @@ const WORD_SLACK: f64 = 0.2;
 /// Walks whose dwell came out negative by less than this are refined as
 /// words ([`words::refine_word`]).
 const WORD_DWELL: f64 = 0.5;
+/// The best word is re-solved without an end segment when it has at most
+/// this many segments.
+const MAX_DROP_WORD: usize = 8;
 /// Goals nearer than this also try the two-switch words.
 const SHORT_GOAL: f64 = 3.0;
 /// Seeds tried per goal direction, at most.
@@ -323,6 +328,20 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
             }
         }
     }
+    // The best word without its first or last segment, re-solved: two
+    // mirror-image shuffles can tie the symmetric one they bracket, and the
+    // seeds may find only that one (goals on the symmetry axes).
+    if let Some(b) = &best {
+        let segs = b.trajectory.segments.clone();
+        let n = segs.len();
+        if (4..=MAX_DROP_WORD).contains(&n) && b.trajectory.family != Family::Tangent {
+            for w in [&segs[1..], &segs[..n - 1]] {
+                if let Some(t) = words::refine_word(w, c) {
+                    consider(&mut best, t, None, false, c);
+                }
+            }
+        }
+    }
     // Tiny goals: the optimum of the same goal scaled up to TINY_SIZE, its
     // durations scaled back (the optimal word is homogeneous to first order,
     // and the time is flat along the word's free directions at the optimum).
@@ -400,7 +419,7 @@ fn run_seeds(
             continue;
         }
         tried += 1;
-        if let Some(sol) = search::refine((th, y0, t), target, NEWTON_ITERS, bound + slack) {
+        if let Some(sol) = search::refine_rough((th, y0, t), target, NEWTON_ITERS, bound + slack) {
             found.push((sol.theta0, sol.y0, sol.t));
             // Tiny goals converge to an absolute floor (polished in consider).
             if sol.t < bound + 2.0 * search::ACCEPT_FLOOR {

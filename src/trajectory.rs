@@ -72,9 +72,11 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// Total duration.
+    /// Total duration (`+0` for a trajectory without segments).
+    #[must_use]
     pub fn time(&self) -> f64 {
-        self.segments.iter().map(|s| s.duration).sum()
+        // A float sum starts at −0; `+ 0.0` makes "no motion" print as 0.
+        self.segments.iter().map(|s| s.duration).sum::<f64>() + 0.0
     }
 
     /// The family label.

@@ -183,7 +183,7 @@ fn tiny_goals_are_solved_exactly_at_every_scale() {
 
 #[test]
 fn below_the_identity_size_is_no_motion() {
-    for g in [Pose::new(5e-13, -5e-13, 0.0), Pose::new(0.0, 0.0, 9e-13), Pose::IDENTITY] {
+    for g in [Pose::new(3e-13, -3e-13, 0.0), Pose::new(0.0, 0.0, 4.9e-13), Pose::IDENTITY] {
         let t = solve_relative(&g).unwrap();
         assert!(t.segments.is_empty(), "{g:?}: {:?}", t.segments);
         assert_eq!(t.time(), 0.0);
