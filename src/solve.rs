@@ -54,6 +54,10 @@ pub const SPIN_REL: f64 = 1e-12;
 /// more is polished in its durations ([`words::polish`]) or dropped.
 pub const ENDPOINT_REL: f64 = 1e-10;
 
+/// Candidates whose times differ by less than this fraction of the goal's
+/// size tie; the one with fewer segments is kept.
+pub const TIE_REL: f64 = 1e-12;
+
 /// Relative margin on the upper bound `|p| + |θ|` of the optimal time (spin,
 /// then translate at speed at least 1), so a candidate that ties it is kept.
 pub const UPPER_BOUND_MARGIN: f64 = 1e-9;
@@ -238,7 +242,14 @@ fn consider(
         t.segments = segs;
         t.normalize();
     }
-    if faster(&t, best, 0.0) {
+    // Within TIE_REL of the best time, the simpler trajectory wins (a
+    // chattering word can tie a singular translation to rounding).
+    let tie = TIE_REL * goal_size(goal);
+    let better = best.as_ref().is_none_or(|b| {
+        let (tb, nb) = (b.trajectory.time(), b.trajectory.segments.len());
+        t.time() < tb - tie || (t.time() < tb + tie && t.segments.len() < nb)
+    });
+    if better {
         *best = Some(Solved { trajectory: t, walk, reversed });
     }
 }

@@ -507,3 +507,64 @@ fn help_texts_explain_the_conventions() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("Usage"));
 }
+
+#[test]
+fn identity_goal_is_no_motion() {
+    let o = run(&["solve", "0", "0", "0"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("time       0\n"), "{text}");
+    assert!(text.contains("no motion") || text.contains("none"), "{text}");
+    assert!(!text.contains("-0.0"), "{text}");
+    assert!(!text.contains("structure"), "no empty structure line: {text}");
+    let v = solve_json(&strs(&[&"solve", &0, &0, &0, &"--json"]));
+    assert_eq!(f(&v["time"]), 0.0);
+    assert_eq!(v["family"], "none");
+    assert_eq!(v["segments"].as_array().map(Vec::len), Some(0));
+}
+
+#[test]
+fn tiny_goals_solve_and_batch_keeps_order() {
+    // Tiny goals (issue 13) among ordinary and bad lines: every answer in
+    // input order, errors per line, each trajectory reaching its goal.
+    let goals: [[f64; 3]; 5] = [
+        [1e-9, 0.0, 0.0],
+        [1.0, 2.0, 0.5],
+        [-4.189e-4, 1.034e-4, 0.0],
+        [3e-7, 1e-7, -2e-7],
+        [0.0, 1e-6, 0.0],
+    ];
+    let mut input = String::from("x,y,theta\n");
+    for (k, g) in goals.iter().enumerate() {
+        input.push_str(&format!("{:e},{:e},{:e}\n", g[0], g[1], g[2]));
+        if k == 1 {
+            input.push_str("nan,0,0\n");
+        }
+    }
+    let o = run_stdin(&["solve", "--batch", "-"], &input);
+    let lines = json_lines(&o);
+    assert_eq!(lines.len(), goals.len() + 1);
+    let mut k = 0;
+    for (i, v) in lines.iter().enumerate() {
+        assert_eq!(v["line"].as_u64(), Some(i as u64 + 2), "{v}");
+        if i == 2 {
+            assert!(v["error"].as_str().unwrap().contains("not a finite"), "{v}");
+            continue;
+        }
+        let g = goals[k];
+        k += 1;
+        let segs: Vec<([f64; 3], f64)> = v["segments"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| (triple(&s["controls"]), f(&s["duration"])))
+            .collect();
+        let end = integrate([0.0, 0.0, 0.0], &segs);
+        let size = g[0].hypot(g[1]).max(g[2].abs());
+        let miss = (end[0] - g[0]).hypot(end[1] - g[1]).max(wrap(end[2] - g[2]).abs());
+        // This integrator turns about instantaneous centres 4 away: its
+        // precision is absolute, hence the 1e-14.
+        assert!(miss <= 1e-6 * size + 1e-14, "goal {g:?}: end {end:?}");
+    }
+    assert_eq!(o.status.code(), Some(2), "a bad line makes the exit status 2");
+}

@@ -7,7 +7,7 @@
 //! answers), and printed in input order, flushed after every chunk.
 
 use super::json::{self, Units};
-use super::solve::solve_one;
+use super::solve::solve_many;
 use anyhow::{anyhow, Context, Result};
 use omnisynth::Pose;
 use rayon::prelude::*;
@@ -144,10 +144,16 @@ fn read_lines(source: Source, tx: mpsc::SyncSender<Msg>) {
     }
 }
 
-/// Run a batch: every goal from `path` solved from `start`.
+/// Run a batch: every goal from `path` solved from `start`, each chunk with
+/// the library's batch solver on all cores ([`solve_many`]).
 pub fn run(path: &OsString, start: Pose, units: Units) -> Result<ExitCode> {
-    run_each(path, |n, goal| {
-        solve_one(&start, goal, units).map(|s| json::solution(&s, units, Some(n)))
+    run_chunked(path, |jobs| {
+        let goals: Vec<Pose> = jobs.iter().map(|(_, g)| *g).collect();
+        solve_many(&start, &goals, units)
+            .into_iter()
+            .zip(jobs)
+            .map(|(r, (n, _))| r.map(|s| json::solution(&s, units, Some(*n))))
+            .collect()
     })
 }
 
@@ -157,6 +163,15 @@ pub fn run(path: &OsString, start: Pose, units: Units) -> Result<ExitCode> {
 pub fn run_each(
     path: &OsString,
     answer: impl Fn(usize, &Pose) -> Result<serde_json::Value> + Sync,
+) -> Result<ExitCode> {
+    run_chunked(path, |jobs| jobs.par_iter().map(|(n, g)| answer(*n, g)).collect())
+}
+
+/// Run a batch with a per-chunk answer: `answer(jobs)` gets the `(line, goal)`
+/// pairs of a chunk and gives one JSON object (or error) per pair, in order.
+pub fn run_chunked(
+    path: &OsString,
+    answer: impl Fn(&[(usize, Pose)]) -> Vec<Result<serde_json::Value>>,
 ) -> Result<ExitCode> {
     let source = open(path)?;
     let shown = if path == "-" { "stdin".to_string() } else { path.to_string_lossy().into_owned() };
@@ -202,12 +217,21 @@ pub fn run_each(
                 }
             })
             .collect();
+        let goals: Vec<(usize, Pose)> = jobs
+            .iter()
+            .filter_map(|(n, line)| match line {
+                Line::Goal(g) => Some((*n, *g)),
+                _ => None,
+            })
+            .collect();
+        let mut answers = answer(&goals).into_iter();
         let results: Vec<(bool, serde_json::Value)> = jobs
-            .par_iter()
+            .iter()
             .map(|(n, line)| match line {
-                Line::Goal(goal) => match answer(*n, goal) {
-                    Ok(v) => (true, v),
-                    Err(e) => (false, json::line_error(*n, &format!("{e:#}"))),
+                Line::Goal(_) => match answers.next() {
+                    Some(Ok(v)) => (true, v),
+                    Some(Err(e)) => (false, json::line_error(*n, &format!("{e:#}"))),
+                    None => (false, json::line_error(*n, "no answer")),
                 },
                 Line::Bad(msg) => (false, json::line_error(*n, msg)),
                 Line::Skip | Line::Header => unreachable!("filtered out above"),

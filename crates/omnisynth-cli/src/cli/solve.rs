@@ -158,10 +158,42 @@ pub fn check_finite(what: &str, p: &Pose) -> Result<()> {
 pub fn solve_one(start: &Pose, goal: &Pose, units: Units) -> Result<Solved> {
     check_finite("start", start)?;
     check_finite("goal", goal)?;
+    let traj = units.robot().solve(start, goal);
+    finish_one(start, goal, units, traj)
+}
+
+/// Solve many goals from one start with the library's batch entry point
+/// ([`omnisynth::solve::solve_batch`], all cores), each checked as by
+/// [`solve_one`]; one result per goal, in order.
+pub fn solve_many(start: &Pose, goals: &[Pose], units: Units) -> Vec<Result<Solved>> {
     let robot = units.robot();
-    let traj = robot
-        .solve(start, goal)
-        .with_context(|| format!("goal {} from {}", tuple(goal), tuple(start)))?;
+    let ms = robot.to_model(start);
+    let pairs: Vec<(Pose, Pose)> = goals.iter().map(|g| (ms, robot.to_model(g))).collect();
+    let solved = omnisynth::solve::solve_batch(&pairs);
+    goals
+        .iter()
+        .zip(pairs.iter().zip(solved))
+        .map(|(goal, ((ms, mg), traj))| {
+            if !(ms.is_finite() && mg.is_finite()) {
+                // Out of range in model units: the robot's own message.
+                return solve_one(start, goal, units);
+            }
+            let traj = traj.map(|t| robot.trajectory_from_model(&t));
+            finish_one(start, goal, units, traj)
+        })
+        .collect()
+}
+
+/// Check a solver answer for `goal` from `start`: the error in context, or
+/// the trajectory checked to reach the goal.
+fn finish_one(
+    start: &Pose,
+    goal: &Pose,
+    units: Units,
+    traj: omnisynth::Result<omnisynth::Trajectory>,
+) -> Result<Solved> {
+    let robot = units.robot();
+    let traj = traj.with_context(|| format!("goal {} from {}", tuple(goal), tuple(start)))?;
     let end = robot.end_pose(&traj);
     // Guard against a solver bug: never hand a robot a trajectory that misses.
     // Positions are compared relative to the distance travelled (model units),
@@ -209,6 +241,13 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
     } else {
         writeln!(out, "units      model (wheel distance 1, rim speed 1)")?;
     }
+    if s.traj.segments.is_empty() {
+        // The goal is the start (or closer to it than the solver resolves).
+        writeln!(out, "time       0{tu}")?;
+        writeln!(out, "motion     none: the goal is the start (no segments)")?;
+        writeln!(out, "end        {}", pose(&s.end))?;
+        return Ok(());
+    }
     writeln!(out, "time       {}{tu}", fixed(s.traj.time()))?;
     writeln!(out, "family     {}", s.traj.family.name())?;
     writeln!(
@@ -253,9 +292,12 @@ pub fn num(v: f64) -> String {
     }
 }
 
-/// A duration with nine decimals, in exponent form when huge.
+/// A duration with nine decimals, in exponent form when huge or tiny (ten
+/// significant digits for goals near the start).
 fn fixed(v: f64) -> String {
-    if v.abs() < 1e9 {
+    if v != 0.0 && v.abs() < 1e-3 {
+        format!("{v:.9e}")
+    } else if v.abs() < 1e9 {
         format!("{v:.9}")
     } else {
         format!("{v:.9e}")
