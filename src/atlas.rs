@@ -48,6 +48,7 @@ pub struct Seed {
 }
 
 /// The atlas: sorted bin keys, and the seeds of bin `i` in `seeds[start[i]..start[i+1]]`.
+#[derive(Debug, PartialEq)]
 pub struct Atlas {
     keys: Vec<u64>,
     start: Vec<u32>,
@@ -174,11 +175,114 @@ fn sweep_one(theta0: f64, y0: f64, out: &mut Vec<Entry>) {
     }
 }
 
+/// The atlas computed by [`Atlas::build`] and stored by [`Atlas::to_bytes`]
+/// in `tables/atlas.bin` (regenerate with `cargo run --release --example
+/// gen_atlas`; `tests/atlas.rs` checks that it is current). Decoding it takes
+/// a few milliseconds, building it most of a second.
+static EMBEDDED: &[u8] = include_bytes!("../tables/atlas.bin");
+
+/// First bytes of the stored atlas (format version 1).
+const MAGIC: &[u8; 8] = b"OMNIATL1";
+
 impl Atlas {
-    /// The process-wide atlas, built on first use (a fraction of a second on all cores).
+    /// The process-wide atlas: the embedded one ([`Atlas::embedded`]), or, if
+    /// that cannot be read, one built on first use.
     pub fn global() -> &'static Atlas {
         static ATLAS: OnceLock<Atlas> = OnceLock::new();
-        ATLAS.get_or_init(Atlas::build)
+        ATLAS.get_or_init(|| Atlas::embedded().unwrap_or_else(Atlas::build))
+    }
+
+    /// The atlas stored in the library (`tables/atlas.bin`), decoded; `None`
+    /// if the stored bytes are not a valid atlas.
+    #[must_use]
+    pub fn embedded() -> Option<Atlas> {
+        Atlas::from_bytes(EMBEDDED)
+    }
+
+    /// The compact stored form: [`MAGIC`], the bin and seed counts (u32 LE),
+    /// the sorted bin keys as LEB128 varints of their differences, one byte
+    /// per bin with its number of seeds (at most [`PER_BIN`]), then the seeds
+    /// as `(θ0, y0, t)` f32 LE.
+    #[must_use]
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(16 + self.keys.len() * 3 + self.seeds.len() * 12);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&(self.keys.len() as u32).to_le_bytes());
+        out.extend_from_slice(&(self.seeds.len() as u32).to_le_bytes());
+        let mut prev = 0u64;
+        for &k in &self.keys {
+            let mut d = k - prev;
+            prev = k;
+            loop {
+                let byte = (d & 0x7f) as u8;
+                d >>= 7;
+                if d == 0 {
+                    out.push(byte);
+                    break;
+                }
+                out.push(byte | 0x80);
+            }
+        }
+        for w in self.start.windows(2) {
+            out.push((w[1] - w[0]) as u8);
+        }
+        for s in &self.seeds {
+            for v in [s.theta0, s.y0, s.t] {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out
+    }
+
+    /// Decode [`Atlas::to_bytes`]; `None` on any inconsistency.
+    #[must_use]
+    pub fn from_bytes(b: &[u8]) -> Option<Atlas> {
+        let rest = b.strip_prefix(MAGIC.as_slice())?;
+        let u32_at = |b: &[u8], i: usize| -> Option<usize> {
+            Some(u32::from_le_bytes(b.get(i..i + 4)?.try_into().ok()?) as usize)
+        };
+        let (nb, ns) = (u32_at(rest, 0)?, u32_at(rest, 4)?);
+        let mut pos = 8;
+        let mut keys = Vec::with_capacity(nb);
+        let mut prev = 0u64;
+        for _ in 0..nb {
+            let (mut d, mut shift) = (0u64, 0u32);
+            loop {
+                let byte = *rest.get(pos)?;
+                pos += 1;
+                if shift > 63 {
+                    return None;
+                }
+                d |= u64::from(byte & 0x7f) << shift;
+                shift += 7;
+                if byte & 0x80 == 0 {
+                    break;
+                }
+            }
+            let k = prev.checked_add(d)?;
+            if !keys.is_empty() && k <= prev {
+                return None;
+            }
+            keys.push(k);
+            prev = k;
+        }
+        let counts = rest.get(pos..pos + nb)?;
+        pos += nb;
+        let mut start = Vec::with_capacity(nb + 1);
+        let mut total = 0u32;
+        start.push(0);
+        for &c in counts {
+            total += u32::from(c);
+            start.push(total);
+        }
+        let body = rest.get(pos..)?;
+        if total as usize != ns || body.len() != ns * 12 {
+            return None;
+        }
+        let f = |i: usize| f32::from_le_bytes([body[i], body[i + 1], body[i + 2], body[i + 3]]);
+        let seeds =
+            (0..ns).map(|k| Seed { theta0: f(12 * k), y0: f(12 * k + 4), t: f(12 * k + 8) }).collect();
+        Some(Atlas { keys, start, seeds })
     }
 
     /// Sweep the extremals and index their endpoints.
