@@ -1,5 +1,7 @@
 //! Criterion bench: median time per exact solve on fixed seeded goal sets,
-//! 1,000 goals with |p| ≤ 8 and 1,000 with |p| in [20, 100].
+//! 1,000 goals with |p| ≤ 8 and 1,000 with |p| in [20, 100], and a scale
+//! sweep of goals near the start (issue 13): per decade s = 1e-12 … 1, goals
+//! of size s in random directions with heading 0, tiny (|θ| ≤ s) or random.
 use criterion::{criterion_group, criterion_main, Criterion};
 use omnisynth::{solve_relative, Pose};
 use std::hint::black_box;
@@ -26,6 +28,56 @@ pub fn goals(seed: u64, n: usize, r0: f64, r1: f64) -> Vec<Pose> {
             Pose::new(r * a.cos(), r * a.sin(), th)
         })
         .collect()
+}
+
+/// Goals of size `s`: random bearing, heading 0, tiny (≤ s) or random, in turn.
+pub fn scale_goals(seed: u64, n: usize, s: f64) -> Vec<Pose> {
+    let mut rng = Rng(seed);
+    (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * rng.unit();
+            let u = 2.0 * rng.unit() - 1.0;
+            let th = match k % 3 {
+                0 => 0.0,
+                1 => s * u,
+                _ => std::f64::consts::PI * u,
+            };
+            Pose::new(s * a.cos(), s * a.sin(), th)
+        })
+        .collect()
+}
+
+fn scale_sweep(c: &mut Criterion) {
+    let _ = solve_relative(&Pose::new(1.0, 1.0, 1.0));
+    println!("scale sweep (90 goals per decade): median and max per goal");
+    let mut sets = Vec::new();
+    for e in 0..=12 {
+        let s = 10f64.powi(-e);
+        let set = scale_goals(0x5CA1E + e as u64, 90, s);
+        let mut us: Vec<f64> = set
+            .iter()
+            .map(|g| {
+                let t0 = std::time::Instant::now();
+                black_box(solve_relative(g).unwrap());
+                t0.elapsed().as_secs_f64() * 1e6
+            })
+            .collect();
+        us.sort_by(|a, b| a.total_cmp(b));
+        println!("  s = 1e-{e:<2}: median {:>7.1} µs, max {:>8.1} µs", us[us.len() / 2], us[us.len() - 1]);
+        sets.push((e, set));
+    }
+    let mut g = c.benchmark_group("solve_scale");
+    g.sample_size(10);
+    for (e, set) in sets.iter().filter(|(e, _)| e % 3 == 0) {
+        let mut k = 0;
+        g.bench_function(format!("size_1e-{e}"), |b| {
+            b.iter(|| {
+                k = (k + 1) % set.len();
+                black_box(solve_relative(black_box(&set[k])).unwrap().time())
+            })
+        });
+    }
+    g.finish();
 }
 
 fn bench(c: &mut Criterion) {
@@ -64,5 +116,5 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, scale_sweep);
 criterion_main!(benches);

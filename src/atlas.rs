@@ -25,8 +25,38 @@ use std::sync::OnceLock;
 
 /// Longest extremal swept (MATH.md §4: roll and shuffle searches must reach T ≈ 12).
 pub const T_MAX: f64 = 12.5;
-/// Bin side at unit scale and beyond.
-const BIN: f64 = 0.2;
+/// Bin side at unit scale and beyond (the f32 twin's `BIN` must agree).
+pub const BIN: f64 = 0.2;
+/// Deepest bin level: bins halve with each halving of the goal's size below
+/// 1, down to `BIN / 2^MAX_LEVEL` (the twin's `bin_level` clamps the same).
+pub const MAX_LEVEL: i64 = 30;
+/// Bound of a key field `⌊v / side⌋` (clamped to ±this), and the offset that
+/// makes it a 16-bit field (the twin's `key_field` uses both).
+pub const KEY_FIELD_CLAMP: i64 = 30_000;
+/// Offset of a key field (see [`KEY_FIELD_CLAMP`]).
+pub const KEY_FIELD_OFFSET: i64 = 32_768;
+/// First sample time along an extremal (geometric up to [`SAMPLE_SWITCH`]).
+const SAMPLE_T0: f64 = 0.002;
+/// Ratio of consecutive geometric sample times.
+const SAMPLE_RATIO: f64 = 1.1;
+/// From this time on, samples are uniform.
+const SAMPLE_SWITCH: f64 = 0.4;
+/// Step of the uniform samples.
+const SAMPLE_STEP: f64 = 0.04;
+/// Uniform start grid: headings θ0 over [0, π/3] …
+const GRID_THETA: usize = 72;
+/// … times offsets y0 over [−2, 2] (denser near ±2).
+const GRID_Y: usize = 181;
+/// Offsets of the starts just off each switching curve.
+const CURVE_OFFSETS: [f64; 6] = [-0.03, -0.01, -0.003, 0.003, 0.01, 0.03];
+/// Radii of the log-polar fan around the double-switch point: from this …
+const FAN_R0: f64 = 1e-4;
+/// … up to this, …
+const FAN_R1: f64 = 0.6;
+/// … in this ratio, …
+const FAN_RATIO: f64 = 1.5;
+/// … with this many directions per radius.
+const FAN_DIRECTIONS: usize = 48;
 /// Seeds kept per bin.
 const PER_BIN: usize = 10;
 /// Goals smaller than this (`max(|p|, |θ|)`) also take the seeds of the same
@@ -56,15 +86,20 @@ pub struct Atlas {
 }
 
 /// The bin key of a canonical goal.
+#[must_use]
 pub fn bin_key(c: &Pose) -> u64 {
     let r = c.x.hypot(c.y).max(c.theta.abs());
-    let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i64 + 1).clamp(1, 30) };
+    let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i64 + 1).clamp(1, MAX_LEVEL) };
     let s = BIN / (1u64 << level) as f64;
-    let q = |v: f64| -> u64 { (((v / s).floor() as i64).clamp(-30000, 30000) + 32768) as u64 };
+    let q = |v: f64| -> u64 {
+        (((v / s).floor() as i64).clamp(-KEY_FIELD_CLAMP, KEY_FIELD_CLAMP) + KEY_FIELD_OFFSET)
+            as u64
+    };
     ((level as u64) << 48) | (q(c.x) << 32) | (q(c.y) << 16) | q(c.theta)
 }
 
 /// The six face neighbours' keys of a canonical goal's bin (same level).
+#[must_use]
 pub fn neighbour_keys(c: &Pose) -> [u64; 6] {
     let k = bin_key(c);
     let mut out = [0u64; 6];
@@ -79,25 +114,31 @@ pub fn neighbour_keys(c: &Pose) -> [u64; 6] {
 
 /// A coarse cluster of the seed parameters, so a bin keeps one seed per basin.
 fn cluster(theta0: f64, y0: f64, pieces: usize) -> u32 {
-    let a = (theta0.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * 36.0) as u32;
-    let b = ((y0 + 2.5) / 5.0 * 20.0).clamp(0.0, 19.0) as u32;
-    (a * 20 + b) * 32 + pieces.min(31) as u32
+    let a = (theta0.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * CLUSTER_THETA)
+        as u32;
+    let b = ((y0 + 2.5) / 5.0 * CLUSTER_Y).clamp(0.0, CLUSTER_Y - 1.0) as u32;
+    (a * CLUSTER_Y as u32 + b) * 32 + pieces.min(31) as u32
 }
+
+/// Cells of the seed clusters in θ0 (over a full turn) …
+const CLUSTER_THETA: f64 = 36.0;
+/// … and in y0 (over [−2.5, 2.5]); one seed per cluster and piece count.
+const CLUSTER_Y: f64 = 20.0;
 
 /// Sample times along an extremal: geometric from 0.002 (tiny goals), then uniform.
 fn sample_times() -> &'static [f64] {
     static TIMES: OnceLock<Vec<f64>> = OnceLock::new();
     TIMES.get_or_init(|| {
         let mut v = Vec::new();
-        let mut t = 0.002;
-        while t < 0.4 {
+        let mut t = SAMPLE_T0;
+        while t < SAMPLE_SWITCH {
             v.push(t);
-            t *= 1.1;
+            t *= SAMPLE_RATIO;
         }
-        let mut t = 0.4;
+        let mut t = SAMPLE_SWITCH;
         while t <= T_MAX {
             v.push(t);
-            t += 0.04;
+            t += SAMPLE_STEP;
         }
         v
     })
@@ -106,7 +147,7 @@ fn sample_times() -> &'static [f64] {
 /// The starts swept by the atlas.
 fn starts() -> Vec<(f64, f64)> {
     let mut out = Vec::new();
-    let (nt, ny) = (72usize, 181usize);
+    let (nt, ny) = (GRID_THETA, GRID_Y);
     for i in 0..=nt {
         let th = FRAC_PI_3 * i as f64 / nt as f64;
         // Denser near |y0| = 2, where rolls have short arcs (λ0 → 6) and
@@ -117,19 +158,19 @@ fn starts() -> Vec<(f64, f64)> {
         }
         for a in WHEEL_ANGLES {
             let yc = 2.0 * (th + a).sin();
-            for d in [-0.03, -0.01, -0.003, 0.003, 0.01, 0.03] {
+            for d in CURVE_OFFSETS {
                 out.push((th, yc + d));
             }
         }
     }
     let (c_th, c_y) = (FRAC_PI_3 / 2.0, 1.0);
-    let mut r = 1e-4;
-    while r < 0.6 {
-        for k in 0..48 {
-            let a = std::f64::consts::TAU * (k as f64 + 0.5) / 48.0;
+    let mut r = FAN_R0;
+    while r < FAN_R1 {
+        for k in 0..FAN_DIRECTIONS {
+            let a = std::f64::consts::TAU * (k as f64 + 0.5) / FAN_DIRECTIONS as f64;
             out.push((c_th + r * a.cos(), c_y + r * a.sin()));
         }
-        r *= 1.5;
+        r *= FAN_RATIO;
     }
     out
 }

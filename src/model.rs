@@ -131,7 +131,29 @@ impl Twist {
         v
     }
 
+    /// [`Twist::exp`] with `(sin, cos)` of the turn `ω·t`, from one `sin_cos`
+    /// (callers that compose many segments rotate their frame with it).
+    #[must_use]
+    #[inline]
+    pub fn exp_trig(&self, t: f64) -> (Pose, f64, f64) {
+        let a = self.omega * t;
+        let (sa, ca) = a.sin_cos();
+        let (s_over, c_over) = if a.abs() < 1e-4 {
+            let a2 = a * a;
+            (t * (1.0 - a2 / 6.0 + a2 * a2 / 120.0), t * a * (0.5 - a2 / 24.0 + a2 * a2 / 720.0))
+        } else {
+            (sa / self.omega, (1.0 - ca) / self.omega)
+        };
+        let d = Pose {
+            x: s_over * self.ux - c_over * self.uy,
+            y: c_over * self.ux + s_over * self.uy,
+            theta: a,
+        };
+        (d, sa, ca)
+    }
+
     /// The SE(2) exponential: the displacement, in the start's frame, after moving for `t`.
+    #[must_use]
     pub fn exp(&self, t: f64) -> Pose {
         let a = self.omega * t;
         // sin(a)/ω and (1 - cos a)/ω, with series near zero.

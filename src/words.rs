@@ -42,12 +42,15 @@ fn words() -> &'static [([Controls; 3], [usize; 2])] {
 /// centre `c_k` at rate `ω_k`: `∂p/∂t_k = ω_k·J(p − c_k)`, `∂θ/∂t_k = ω_k`.
 fn end_and_jacobian(tw: &[Twist; 3], t: &[f64; 3]) -> (Pose, [[f64; 3]; 3]) {
     let mut p = Pose::IDENTITY;
+    let (mut s, mut c) = (0.0, 1.0);
     let mut centres = [(0.0, 0.0); 3];
     for k in 0..3 {
-        let (s, c) = p.theta.sin_cos();
         let (icx, icy) = (-tw[k].uy / tw[k].omega, tw[k].ux / tw[k].omega);
         centres[k] = (p.x + c * icx - s * icy, p.y + s * icx + c * icy);
-        p = p.compose(&tw[k].exp(t[k]));
+        // Compose with the segment, rotating the frame by angle addition.
+        let (d, sa, ca) = tw[k].exp_trig(t[k]);
+        p = Pose::new(p.x + c * d.x - s * d.y, p.y + s * d.x + c * d.y, p.theta + d.theta);
+        (s, c) = (s * ca + c * sa, c * ca - s * sa);
     }
     let mut j = [[0.0; 3]; 3];
     for k in 0..3 {
