@@ -27,6 +27,19 @@ pub fn lambda0(y: f64, theta: f64) -> f64 {
     switching_functions(y, theta).iter().map(|p| p.abs()).sum()
 }
 
+/// A switching function this close to 0 is on its switch: the wheel takes
+/// the sign its derivative gives.
+pub const ZERO_PHI: f64 = 1e-13;
+/// A control turning slower than this is a straight line.
+pub const STRAIGHT_OMEGA: f64 = 1e-12;
+/// A switching point this close to the instantaneous centre does not move.
+pub const ZERO_RHO: f64 = 1e-14;
+/// A switch due within this of a full turn is due now.
+pub const PERIOD_EPS: f64 = 1e-13;
+/// An extremal integrated to within this of the requested time reached it
+/// (shorter means it chattered past [`MAX_PIECES`]).
+pub const DONE_EPS: f64 = 1e-12;
+
 /// `√3`-related constant: `2√3`, the tangent level of `λ0`.
 pub const LAMBDA_TANGENT: f64 = 3.464_101_615_137_754_6;
 
@@ -51,7 +64,7 @@ pub fn extremal_controls(y: f64, theta: f64) -> Controls {
         v[i] = if phi[i] > 0.0 { -1.0 } else { 1.0 };
     }
     for i in 0..3 {
-        if phi[i].abs() < 1e-13 {
+        if phi[i].abs() < ZERO_PHI {
             let r = phi_rate(i, theta, &v);
             v[i] = if r > 0.0 { -1.0 } else { 1.0 };
         }
@@ -85,7 +98,7 @@ pub const MAX_PIECES: usize = 24;
 #[inline]
 fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, usize) {
     let mut best = (f64::INFINITY, 3);
-    if tw.omega.abs() < 1e-12 {
+    if tw.omega.abs() < STRAIGHT_OMEGA {
         let rate = st * tw.ux + ct * tw.uy;
         for i in 0..3 {
             let (bx, by) = (-2.0 * WHEEL_COS[i], -2.0 * WHEEL_SIN[i]);
@@ -106,7 +119,7 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) 
         // d = R(θ)·e with e = b_i − ic fixed in the body: |d| = ρ_i and the
         // angle of d from the y axis is β = π/2 − θ − α_i.
         let rho = vd.rho[i];
-        if rho < 1e-14 || cy.abs() >= rho {
+        if rho < ZERO_RHO || cy.abs() >= rho {
             continue;
         }
         let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
@@ -114,7 +127,7 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) 
         // dφ/dt at ωt = β ± γ has the sign of ∓ω; we need the sign of v_i.
         let x = if tw.omega * v[i] < 0.0 { beta + gamma } else { beta - gamma };
         let mut dt = (x / tw.omega).rem_euclid(period);
-        if dt > period - 1e-13 {
+        if dt > period - PERIOD_EPS {
             dt = 0.0;
         }
         if dt < best.0 {
@@ -209,7 +222,7 @@ pub fn integrate(theta0: f64, y0: f64, t_total: f64, out: &mut [Piece; MAX_PIECE
 pub fn endpoint_and_control(theta0: f64, y0: f64, t: f64) -> Option<(Pose, Controls)> {
     let mut last = [0.0; 3];
     let (end, _, done) = run(theta0, y0, t, |v, _| last = *v);
-    if done < t - 1e-12 {
+    if done < t - DONE_EPS {
         return None;
     }
     let (s, c) = theta0.sin_cos();
@@ -223,7 +236,7 @@ pub fn endpoint_and_control(theta0: f64, y0: f64, t: f64) -> Option<(Pose, Contr
 #[inline]
 pub fn endpoint_of(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     let (end, _, done) = run(theta0, y0, t, |_, _| {});
-    if done < t - 1e-12 {
+    if done < t - DONE_EPS {
         return None;
     }
     let (s, c) = theta0.sin_cos();
@@ -300,7 +313,7 @@ pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose
             }
         }
     }
-    if t < t_total - 1e-12 {
+    if t < t_total - DONE_EPS {
         return None;
     }
     let yy = y - y0;
@@ -336,7 +349,7 @@ pub fn endpoint(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
     let n = integrate(theta0, y0, t, &mut buf);
     let done = total_time(&buf[..n]);
-    if done < t - 1e-12 {
+    if done < t - DONE_EPS {
         return None;
     }
     Some(pieces_end(&buf[..n]))

@@ -262,6 +262,11 @@ fn best_time(best: &Option<Solved>, ub: f64) -> f64 {
 /// Solve a canonical goal: best over tangent and generic candidates for the
 /// goal and its time reversal.
 pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
+    if goal_size(c) < TINY_SIZE {
+        if let Some(s) = solve_tiny(c) {
+            return Some(s);
+        }
+    }
     let mut best: Option<Solved> = None;
     let ub = time_upper_bound(c);
     let opts = WalkSearch::default();
@@ -353,20 +358,6 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
             }
         }
     }
-    // Tiny goals: the optimum of the same goal scaled up to TINY_SIZE, its
-    // durations scaled back (the optimal word is homogeneous to first order,
-    // and the time is flat along the word's free directions at the optimum).
-    let size = goal_size(c);
-    if size < TINY_SIZE {
-        let k = TINY_SIZE / size;
-        if let Some(big) = solve_canonical(&Pose::new(c.x * k, c.y * k, c.theta * k)) {
-            let mut t = big.trajectory;
-            for s in &mut t.segments {
-                s.duration /= k;
-            }
-            consider(&mut best, t, None, big.reversed, c);
-        }
-    }
     if best.is_none() {
         best = thorough(c);
     }
@@ -378,6 +369,24 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
 /// `(θ0, y0, T)` parametrisation (whose offsets are of order 1) cannot place
 /// the switches to the goal's relative precision.
 pub const TINY_SIZE: f64 = 1e-7;
+
+/// A goal smaller than [`TINY_SIZE`]: the optimum of the same goal scaled up
+/// to that size, its durations scaled back and polished to the goal. The
+/// problem is homogeneous to first order: the optimal word converges as the
+/// goal shrinks, its time is `first_order_time · s · (1 + O(s))`, and words
+/// that are optimal at nearby scales differ in time by `O(s²)`, far below
+/// the solver's relative tolerance here.
+fn solve_tiny(c: &Pose) -> Option<Solved> {
+    let k = TINY_SIZE / goal_size(c);
+    let big = solve_canonical(&Pose::new(c.x * k, c.y * k, c.theta * k))?;
+    let mut t = big.trajectory;
+    for s in &mut t.segments {
+        s.duration /= k;
+    }
+    let mut best = None;
+    consider(&mut best, t, None, big.reversed, c);
+    best
+}
 
 /// Last resort when the regular candidates found nothing: longer walks and the
 /// two-switch words at any distance.

@@ -289,6 +289,7 @@ impl Default for WalkSearch {
 /// than the best time cannot win).
 pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(TangentRoot)) {
     let a = arcs();
+    let tol = Tolerances::of(g);
     let mut walk = Vec::with_capacity(opts.max_arcs);
     for len in 2..=opts.max_arcs.clamp(2, 5) {
         for first in 0..12 {
@@ -309,7 +310,7 @@ pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(T
                 if interior_t >= *best {
                     continue;
                 }
-                solve_walk(g, a, &walk, interior_t, interior_x, heading, opts, best, sink);
+                solve_walk(g, a, &walk, interior_t, interior_x, heading, opts, &tol, best, sink);
             }
         }
     }
@@ -326,6 +327,7 @@ fn solve_walk(
     interior_x: f64,
     h_last: f64,
     opts: WalkSearch,
+    tol: &Tolerances,
     best: &mut f64,
     sink: &mut dyn FnMut(TangentRoot),
 ) {
@@ -341,12 +343,7 @@ fn solve_walk(
     // x offset of the last arc's start node from the first's: X_first_full + interior_x.
     let x_last_node = first.delta_x() + interior_x;
     let t_first = first.time();
-    let root_tol = root_tolerance(g);
-    let dwell_tol = dwell_tolerance(g);
-    // Roots slower than the best by more than this cannot seed anything the
-    // solver keeps (its seed and word slacks are smaller, and shrink with
-    // the goal below the atlas's reference size, as this does).
-    let scan_slack = SCAN_SLACK * crate::solve::slack_scale(g);
+    let (root_tol, dwell_tol, scan_slack) = (tol.root, tol.dwell, tol.scan_slack);
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
         // w1 = dn·(target + d0·u0) = A + B·u0
@@ -357,7 +354,7 @@ fn solve_walk(
         let (c1, c2) = ((0.0 - big_a) / big_b, (FRAC_PI_3 - big_a) / big_b);
         lo = lo.max(c1.min(c2));
         hi = hi.min(c1.max(c2));
-        if lo > hi + 1e-12 {
+        if lo > hi + INTERVAL_EPS {
             continue;
         }
         let hi = hi.max(lo);
@@ -394,7 +391,7 @@ fn solve_walk(
             }
             sink(root);
         };
-        if hi - lo < 1e-12 {
+        if hi - lo < INTERVAL_EPS {
             if !(t_first - first.time_at(lo) + interior_t > *best + scan_slack) {
                 emit(lo, best);
             }
@@ -406,7 +403,12 @@ fn solve_walk(
         // rest of the first arc is shortest at b, the last arc's part at the
         // smaller of its ends (w1 is affine in u0).
         let threshold = *best + scan_slack;
+        // Only worth checking when the walk's longest arcs exceed it.
+        let can_prune = t_first + interior_t + last.time() > threshold;
         let hopeless = |a: f64, b: f64| {
+            if !can_prune {
+                return false;
+            }
             let w = (big_a + big_b * a).min(big_a + big_b * b).clamp(0.0, FRAC_PI_3);
             t_first - first.time_at(b) + interior_t + last.time_at(w) > threshold
         };
@@ -414,7 +416,7 @@ fn solve_walk(
             if hopeless(lo, hi) {
                 continue;
             }
-            if hi - lo < 1e-12 {
+            if hi - lo < INTERVAL_EPS {
                 emit(lo, best);
                 continue;
             }
@@ -522,7 +524,7 @@ fn scan(
         out(bisect(f, a, b, fa));
         return;
     }
-    if depth >= 18 || fa.abs() + fb.abs() > lip * (b - a) {
+    if depth >= MAX_SPLIT_DEPTH || fa.abs() + fb.abs() > lip * (b - a) {
         return;
     }
     let m = 0.5 * (a + b);
@@ -539,6 +541,15 @@ fn scan(
     }
 }
 
+/// Admissible start-progress intervals shorter than this are a single point
+/// (the heading equation pins the start, e.g. for headings at nodes).
+pub const INTERVAL_EPS: f64 = 1e-12;
+/// Deepest split of a sample interval that the Lipschitz bound cannot
+/// exclude (2^-18 of it).
+pub const MAX_SPLIT_DEPTH: u32 = 18;
+/// Bisection steps at most (it stops earlier at machine precision).
+pub const MAX_BISECTIONS: usize = 200;
+
 /// A root of the offset equation is kept when its residual is below this,
 /// relative to the goal's size (at most 1) plus its position's extent: it
 /// rejects sign changes at discontinuities.
@@ -546,6 +557,26 @@ pub const ROOT_TOL: f64 = 1e-9;
 /// Relative dwell tolerance: a root whose dwell is above `−DWELL_TOL` times
 /// the goal's size is a tangent trajectory (dwell clamped to 0).
 pub const DWELL_TOL: f64 = 1e-12;
+
+/// The tolerances of one goal's walk search, computed once.
+struct Tolerances {
+    root: f64,
+    dwell: f64,
+    /// Roots slower than the best by more than this cannot seed anything the
+    /// solver keeps (its seed and word slacks are smaller, and shrink with
+    /// the goal below the atlas's reference size, as this does).
+    scan_slack: f64,
+}
+
+impl Tolerances {
+    fn of(g: &Pose) -> Tolerances {
+        Tolerances {
+            root: root_tolerance(g),
+            dwell: dwell_tolerance(g),
+            scan_slack: SCAN_SLACK * crate::solve::slack_scale(g),
+        }
+    }
+}
 
 /// The offset-equation tolerance of goal `g` ([`ROOT_TOL`]); its floor is
 /// the precision of line-frame offsets of order 1.
@@ -566,7 +597,7 @@ const MAX_SAMPLES: usize = 64;
 
 /// Bisection to machine precision on a bracket `[x0, x1]` with `f(x0) = f0`.
 fn bisect(f: &dyn Fn(f64) -> f64, mut x0: f64, mut x1: f64, mut f0: f64) -> f64 {
-    for _ in 0..200 {
+    for _ in 0..MAX_BISECTIONS {
         let xm = 0.5 * (x0 + x1);
         if xm <= x0 || xm >= x1 {
             break;
@@ -640,7 +671,8 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
     }
     let mut best = f64::INFINITY;
     let mut out: Option<TangentRoot> = None;
-    let dwell_tol = dwell_tolerance(g);
+    let tol = Tolerances::of(g);
+    let dwell_tol = tol.dwell;
     solve_walk(
         g,
         a,
@@ -649,6 +681,7 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
         interior_x,
         heading,
         WalkSearch::default(),
+        &tol,
         &mut best,
         &mut |r| {
             if r.dwell >= -dwell_tol && out.as_ref().is_none_or(|o| r.time < o.time) {

@@ -136,10 +136,14 @@ pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
     let scale = crate::model::goal_size(g);
     for (ctrl, flips) in words() {
         let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
-        let linear = first_order_durations(&tw, g)
+        let linear = (scale < FIRST_ORDER_SIZE)
+            .then(|| first_order_durations(&tw, g))
+            .flatten()
             .filter(|t| t.iter().all(|&x| x >= -FIRST_ORDER_SLACK * scale))
             .map(|t| t.map(|x| x.max(0.0)));
-        let near_spin = near_spin_durations(&tw, g);
+        let near_spin = (g.x.hypot(g.y) < NEAR_SPIN_RATIO * g.theta.abs())
+            .then(|| near_spin_durations(&tw, g))
+            .flatten();
         let starts = STARTS.iter().map(|s| s.map(|f| f * scale));
         for t0 in linear.into_iter().chain(near_spin).chain(starts) {
             let Some(t) = newton(&tw, g, t0) else { continue };
@@ -452,6 +456,13 @@ fn near_spin_durations(tw: &[Twist; 3], g: &Pose) -> Option<[f64; 3]> {
     let b = turn - a - c.omega * eps / p0.omega;
     (a <= turn && b >= 0.0).then_some([a, eps, b])
 }
+
+/// Goals smaller than this start Newton from the first-order durations too
+/// (beyond it the linearisation is no better than the fixed starts).
+pub const FIRST_ORDER_SIZE: f64 = 0.1;
+/// Goals whose position is below this fraction of the heading start the
+/// spin–arc–spin words from their near-spin durations too.
+pub const NEAR_SPIN_RATIO: f64 = 0.1;
 
 /// A first-order duration this far below zero (relative to the goal's size)
 /// still starts Newton (clamped to 0): second-order terms may make it positive.
