@@ -63,7 +63,11 @@ fn scale_sweep(c: &mut Criterion) {
             })
             .collect();
         us.sort_by(|a, b| a.total_cmp(b));
-        println!("  s = 1e-{e:<2}: median {:>7.1} µs, max {:>8.1} µs", us[us.len() / 2], us[us.len() - 1]);
+        println!(
+            "  s = 1e-{e:<2}: median {:>7.1} µs, max {:>8.1} µs",
+            us[us.len() / 2],
+            us[us.len() - 1]
+        );
         sets.push((e, set));
     }
     let mut g = c.benchmark_group("solve_scale");

@@ -114,8 +114,8 @@ pub fn neighbour_keys(c: &Pose) -> [u64; 6] {
 
 /// A coarse cluster of the seed parameters, so a bin keeps one seed per basin.
 fn cluster(theta0: f64, y0: f64, pieces: usize) -> u32 {
-    let a = (theta0.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * CLUSTER_THETA)
-        as u32;
+    let a =
+        (theta0.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * CLUSTER_THETA) as u32;
     let b = ((y0 + 2.5) / 5.0 * CLUSTER_Y).clamp(0.0, CLUSTER_Y - 1.0) as u32;
     (a * CLUSTER_Y as u32 + b) * 32 + pieces.min(31) as u32
 }
@@ -321,12 +321,14 @@ impl Atlas {
             return None;
         }
         let f = |i: usize| f32::from_le_bytes([body[i], body[i + 1], body[i + 2], body[i + 3]]);
-        let seeds =
-            (0..ns).map(|k| Seed { theta0: f(12 * k), y0: f(12 * k + 4), t: f(12 * k + 8) }).collect();
+        let seeds = (0..ns)
+            .map(|k| Seed { theta0: f(12 * k), y0: f(12 * k + 4), t: f(12 * k + 8) })
+            .collect();
         Some(Atlas { keys, start, seeds })
     }
 
     /// Sweep the extremals and index their endpoints.
+    #[must_use]
     pub fn build() -> Atlas {
         let starts = starts();
         let mut entries: Vec<Entry> = starts
@@ -369,6 +371,7 @@ impl Atlas {
     }
 
     /// Seeds of the bin with this key.
+    #[must_use]
     pub fn bin(&self, key: u64) -> &[Seed] {
         match self.keys.binary_search(&key) {
             Ok(i) => &self.seeds[self.start[i] as usize..self.start[i + 1] as usize],
@@ -409,7 +412,8 @@ impl Atlas {
         for s in &tmp {
             let (th, y) = (s.theta0 as f64, s.y0 as f64);
             let m = ((th - FRAC_PI_6) / FRAC_PI_3).round();
-            let (td, yd) = (FRAC_PI_6 + m * FRAC_PI_3, if (m as i64) % 2 == 0 { 1.0 } else { -1.0 });
+            let (td, yd) =
+                (FRAC_PI_6 + m * FRAC_PI_3, if (m as i64) % 2 == 0 { 1.0 } else { -1.0 });
             let (dt, dy) = (th - td, y - yd);
             if dt.hypot(dy) <= DOUBLE_POINT_RADIUS {
                 out.push((td + dt / k, yd + dy / k, s.t as f64 / k));
@@ -419,11 +423,13 @@ impl Atlas {
 
     /// The raw arrays (sorted bin keys, bin starts with a final end, seeds),
     /// e.g. for uploading to a GPU.
+    #[must_use]
     pub fn raw(&self) -> (&[u64], &[u32], &[Seed]) {
         (&self.keys, &self.start, &self.seeds)
     }
 
     /// Number of bins and of seeds.
+    #[must_use]
     pub fn size(&self) -> (usize, usize) {
         (self.keys.len(), self.seeds.len())
     }

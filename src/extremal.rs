@@ -14,6 +14,7 @@ use crate::model::{Controls, Pose, Twist, WHEEL_ANGLES, WHEEL_COS, WHEEL_SIN};
 use std::f64::consts::TAU;
 
 /// The switching functions `φ_i = y − 2 sin(θ + a_i)` at a line-frame `(y, θ)`.
+#[must_use]
 pub fn switching_functions(y: f64, theta: f64) -> [f64; 3] {
     let mut out = [0.0; 3];
     for (i, o) in out.iter_mut().enumerate() {
@@ -23,6 +24,7 @@ pub fn switching_functions(y: f64, theta: f64) -> [f64; 3] {
 }
 
 /// `λ0 = |φ1| + |φ2| + |φ3|`, constant along an extremal (minus the Hamiltonian).
+#[must_use]
 pub fn lambda0(y: f64, theta: f64) -> f64 {
     switching_functions(y, theta).iter().map(|p| p.abs()).sum()
 }
@@ -57,6 +59,7 @@ fn phi_rate(i: usize, theta: f64, v: &Controls) -> f64 {
 
 /// The extremal control at a line-frame `(y, θ)`; a zero switching function
 /// takes the sign its derivative gives.
+#[must_use]
 pub fn extremal_controls(y: f64, theta: f64) -> Controls {
     let phi = switching_functions(y, theta);
     let mut v = [0.0; 3];
@@ -219,6 +222,7 @@ pub fn integrate(theta0: f64, y0: f64, t_total: f64, out: &mut [Piece; MAX_PIECE
 }
 
 /// [`endpoint_of`] with the control of the last piece.
+#[must_use]
 pub fn endpoint_and_control(theta0: f64, y0: f64, t: f64) -> Option<(Pose, Controls)> {
     let mut last = [0.0; 3];
     let (end, _, done) = run(theta0, y0, t, |v, _| last = *v);
@@ -234,6 +238,7 @@ pub fn endpoint_and_control(theta0: f64, y0: f64, t: f64) -> Option<(Pose, Contr
 /// or `None` if it chatters past [`MAX_PIECES`] first:
 /// `goal_θ = θ − θ0`, `(goal_x, goal_y) = R(−θ0)·(X, y − y0)`.
 #[inline]
+#[must_use]
 pub fn endpoint_of(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     let (end, _, done) = run(theta0, y0, t, |_, _| {});
     if done < t - DONE_EPS {
@@ -330,11 +335,13 @@ pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose
 }
 
 /// Sum of the pieces' durations.
+#[must_use]
 pub fn total_time(pieces: &[Piece]) -> f64 {
     pieces.iter().map(|p| p.duration).sum()
 }
 
 /// The goal (relative pose from the identity) reached by pieces.
+#[must_use]
 pub fn pieces_end(pieces: &[Piece]) -> Pose {
     let mut g = Pose::IDENTITY;
     for pc in pieces {
@@ -345,6 +352,7 @@ pub fn pieces_end(pieces: &[Piece]) -> Pose {
 
 /// The goal reached by the extremal `(θ0, y0)` after time `t`, or `None` if
 /// the extremal chatters past [`MAX_PIECES`] first.
+#[must_use]
 pub fn endpoint(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
     let n = integrate(theta0, y0, t, &mut buf);

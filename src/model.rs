@@ -47,26 +47,31 @@ impl Pose {
     pub const IDENTITY: Pose = Pose { x: 0.0, y: 0.0, theta: 0.0 };
 
     /// A pose from its coordinates (the heading is kept as given).
+    #[must_use]
     pub const fn new(x: f64, y: f64, theta: f64) -> Self {
         Pose { x, y, theta }
     }
 
     /// The position as a vector.
+    #[must_use]
     pub fn position(&self) -> DVec2 {
         DVec2::new(self.x, self.y)
     }
 
     /// True when every coordinate is finite.
+    #[must_use]
     pub fn is_finite(&self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
     }
 
     /// The same pose with the heading wrapped to `(-π, π]`.
+    #[must_use]
     pub fn wrapped(&self) -> Pose {
         Pose { theta: wrap_angle(self.theta), ..*self }
     }
 
     /// Group product `self ∘ other`: `other` expressed in `self`'s frame, mapped to the world.
+    #[must_use]
     pub fn compose(&self, other: &Pose) -> Pose {
         let (s, c) = self.theta.sin_cos();
         Pose {
@@ -77,17 +82,20 @@ impl Pose {
     }
 
     /// Group inverse: `self.inverse().compose(self)` is the identity.
+    #[must_use]
     pub fn inverse(&self) -> Pose {
         let (s, c) = self.theta.sin_cos();
         Pose { x: -(c * self.x + s * self.y), y: -(-s * self.x + c * self.y), theta: -self.theta }
     }
 
     /// `goal` seen from `self`: `self⁻¹ ∘ goal` (heading wrapped).
+    #[must_use]
     pub fn relative(&self, goal: &Pose) -> Pose {
         self.inverse().compose(goal).wrapped()
     }
 
     /// Distance between two poses: max of the position gap and the wrapped heading gap.
+    #[must_use]
     pub fn distance(&self, other: &Pose) -> f64 {
         let dp = (self.position() - other.position()).length();
         dp.max(wrap_angle(self.theta - other.theta).abs())
@@ -111,6 +119,7 @@ pub struct Twist {
 impl Twist {
     /// The body twist produced by wheel speeds `v` (MATH.md §1).
     #[inline]
+    #[must_use]
     pub fn from_controls(v: &Controls) -> Twist {
         let mut ux = 0.0;
         let mut uy = 0.0;
@@ -122,6 +131,7 @@ impl Twist {
     }
 
     /// Wheel speeds that produce this twist (the inverse kinematics).
+    #[must_use]
     pub fn to_controls(&self) -> Controls {
         let mut v = [0.0; 3];
         for (i, vi) in v.iter_mut().enumerate() {
@@ -185,6 +195,7 @@ pub enum SegmentKind {
 
 impl SegmentKind {
     /// The one-letter symbol used by MATH.md and the oracle (`P`, `C`, `S`).
+    #[must_use]
     pub fn symbol(&self) -> char {
         match self {
             SegmentKind::Spin => 'P',
@@ -205,21 +216,25 @@ pub struct Segment {
 
 impl Segment {
     /// A segment from its controls and duration.
+    #[must_use]
     pub fn new(controls: Controls, duration: f64) -> Self {
         Segment { controls, duration }
     }
 
     /// The body twist of the segment's controls.
+    #[must_use]
     pub fn twist(&self) -> Twist {
         Twist::from_controls(&self.controls)
     }
 
     /// Displacement in the segment's start frame after `t` (clamped to the duration).
+    #[must_use]
     pub fn displacement(&self, t: f64) -> Pose {
         self.twist().exp(t.clamp(0.0, self.duration))
     }
 
     /// Spin, arc or line.
+    #[must_use]
     pub fn kind(&self) -> SegmentKind {
         let tw = self.twist();
         let lin = tw.ux.hypot(tw.uy);

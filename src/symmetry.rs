@@ -35,6 +35,7 @@ impl Sym {
     }
 
     /// Apply to a goal (relative pose).
+    #[must_use]
     pub fn apply_goal(&self, g: &Pose) -> Pose {
         let p = rotate(g.position(), THIRD_TURN * self.rot as f64);
         if self.reflect {
@@ -45,6 +46,7 @@ impl Sym {
     }
 
     /// Apply to wheel controls: the trajectory with mapped controls reaches the mapped goal.
+    #[must_use]
     pub fn apply_controls(&self, v: &Controls) -> Controls {
         let mut v = *v;
         for _ in 0..self.rot {
@@ -57,6 +59,7 @@ impl Sym {
     }
 
     /// Undo [`Sym::apply_controls`].
+    #[must_use]
     pub fn invert_controls(&self, v: &Controls) -> Controls {
         let mut v = *v;
         if self.reflect {
@@ -70,6 +73,7 @@ impl Sym {
 
     /// Apply to the switching-line parameters `(θ0, y0)` of an extremal from the
     /// identity: the mapped extremal reaches the mapped goal.
+    #[must_use]
     pub fn apply_line(&self, theta0: f64, y0: f64) -> (f64, f64) {
         let t = theta0 - THIRD_TURN * self.rot as f64;
         if self.reflect {
@@ -81,6 +85,7 @@ impl Sym {
 
     /// The element that takes `g` into the canonical wedge (polar angle of the
     /// position in `[0, π/3]`), and the canonical goal.
+    #[must_use]
     pub fn canonicalize(g: &Pose) -> (Sym, Pose) {
         let ang = g.y.atan2(g.x); // (-π, π]
                                   // rotation bringing the polar angle into [-π/3, π/3)
@@ -95,6 +100,7 @@ impl Sym {
     }
 
     /// All six elements.
+    #[must_use]
     pub fn all() -> [Sym; 6] {
         let mut out = [Sym::IDENTITY; 6];
         for (i, o) in out.iter_mut().enumerate() {
@@ -105,17 +111,20 @@ impl Sym {
 }
 
 /// Rotate a vector by `a`.
+#[must_use]
 pub fn rotate(p: DVec2, a: f64) -> DVec2 {
     let (s, c) = a.sin_cos();
     DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y)
 }
 
 /// Time reversal of a goal: `q⁻¹ = (−R(−θ)·p, −θ)`.
+#[must_use]
 pub fn reverse_goal(g: &Pose) -> Pose {
     g.inverse()
 }
 
 /// Time reversal of a control sequence: reverse the order and negate every control.
+#[must_use]
 pub fn reverse_segments(segs: &[crate::model::Segment]) -> Vec<crate::model::Segment> {
     segs.iter()
         .rev()

@@ -25,6 +25,7 @@ pub const DWELL_SPEED: f64 = 1.154_700_538_379_251_5;
 
 /// Exact values of the outer-arc durations (the constants above are their
 /// rounded decimal forms, kept for documentation; code uses these).
+#[must_use]
 pub fn outer_arc_times() -> (f64, f64) {
     let a = (1.0 / 3f64.sqrt()).asin();
     (3.0 * (FRAC_PI_3 - a), 2.0 * a - FRAC_PI_3)
@@ -82,16 +83,19 @@ impl Arc {
     }
 
     /// Duration of the whole arc.
+    #[must_use]
     pub fn time(&self) -> f64 {
         *self.cum_t.last().unwrap()
     }
 
     /// X travelled along the whole arc.
+    #[must_use]
     pub fn delta_x(&self) -> f64 {
         self.cum_pose.last().unwrap().x
     }
 
     /// End node (0..6).
+    #[must_use]
     pub fn to(&self) -> usize {
         (self.from as i32 + self.dir).rem_euclid(6) as usize
     }
@@ -105,6 +109,7 @@ impl Arc {
     }
 
     /// Time from the start node to progress `w`.
+    #[must_use]
     pub fn time_at(&self, w: f64) -> f64 {
         let k = self.piece_at(w);
         let om = self.segs[k].twist().omega.abs();
@@ -112,6 +117,7 @@ impl Arc {
     }
 
     /// Line-frame pose at progress `w` (the start node at X = 0, heading `from·π/3`).
+    #[must_use]
     pub fn pose_at(&self, w: f64) -> Pose {
         self.state_at(w).0
     }
@@ -119,6 +125,7 @@ impl Arc {
     /// [`Arc::pose_at`] with `(sin θ, cos θ)` of the pose's heading, from one
     /// `sin_cos` (the piece starts' trigonometry is precomputed).
     #[inline]
+    #[must_use]
     pub fn state_at(&self, w: f64) -> (Pose, f64, f64) {
         let k = self.piece_at(w);
         let tw = &self.twists[k];
@@ -211,6 +218,7 @@ pub fn arcs() -> &'static [Arc; 12] {
 }
 
 /// The arc leaving `node` in direction `dir`.
+#[must_use]
 pub fn arc_from(node: usize, dir: i32) -> &'static Arc {
     &arcs()[(node % 6) * 2 + usize::from(dir > 0)]
 }
@@ -237,6 +245,7 @@ pub struct TangentRoot {
 
 impl TangentRoot {
     /// The compact id of this root's walk.
+    #[must_use]
     pub fn walk_id(&self) -> Option<u16> {
         walk_id(&self.walk)
     }
@@ -244,6 +253,7 @@ impl TangentRoot {
 
 impl TangentRoot {
     /// The trajectory (from the identity) of a root with `dwell ≥ 0`.
+    #[must_use]
     pub fn trajectory(&self) -> Trajectory {
         let a = arcs();
         let mut segs = Vec::new();
@@ -623,6 +633,7 @@ fn bisect(f: &dyn Fn(f64) -> f64, mut x0: f64, mut x1: f64, mut f0: f64) -> f64 
 /// A compact id of a walk (for table records): bits 0–3 the first arc,
 /// bits 4–5 the number of arcs minus two, bits 6.. one bit per later arc
 /// (1 = it keeps the direction of rotation of the arc before it).
+#[must_use]
 pub fn walk_id(walk: &[usize]) -> Option<u16> {
     if walk.len() < 2 || walk.len() > 5 {
         return None;
@@ -638,6 +649,7 @@ pub fn walk_id(walk: &[usize]) -> Option<u16> {
 }
 
 /// The walk of an id made by [`walk_id`].
+#[must_use]
 pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
     let first = (id & 0xF) as usize;
     if first >= 12 {
@@ -656,6 +668,7 @@ pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
 }
 
 /// Solve the single walk `id` for goal `g`: the best root with `D ≥ 0`.
+#[must_use]
 pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
     let walk = walk_of_id(id)?;
     let a = arcs();
@@ -696,6 +709,7 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
 /// within `opts`; also returns every root for seeding. Walks whose full
 /// interior arcs alone take longer than the upper bound `|p| + |θ|` of the
 /// optimal time ([`crate::solve::time_upper_bound`]) are not solved.
+#[must_use]
 pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<TangentRoot>) {
     let mut best = crate::solve::time_upper_bound(g);
     let mut roots = Vec::new();

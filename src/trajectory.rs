@@ -21,6 +21,7 @@ impl Family {
     pub const ALL: [Family; 4] = [Family::Spin, Family::Roll, Family::Shuffle, Family::Tangent];
 
     /// Lower-case name, as printed by the CLI.
+    #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
             Family::Spin => "spin",
@@ -31,11 +32,13 @@ impl Family {
     }
 
     /// The numeric label stored in tables (0..4).
+    #[must_use]
     pub fn label(&self) -> u8 {
         *self as u8
     }
 
     /// Inverse of [`Family::label`].
+    #[must_use]
     pub fn from_label(l: u8) -> Option<Family> {
         Family::ALL.get(l as usize).copied()
     }
@@ -80,26 +83,31 @@ impl Trajectory {
     }
 
     /// The family label.
+    #[must_use]
     pub fn family(&self) -> Family {
         self.family
     }
 
     /// The segment structure as letters, e.g. `"CPCSC"`.
+    #[must_use]
     pub fn structure(&self) -> String {
         self.segments.iter().map(|s| s.kind().symbol()).collect()
     }
 
     /// Number of control switches (segments minus one).
+    #[must_use]
     pub fn switches(&self) -> usize {
         self.segments.len().saturating_sub(1)
     }
 
     /// The pose reached at the end of the last segment (world frame).
+    #[must_use]
     pub fn end_pose(&self) -> Pose {
         self.sample(self.time())
     }
 
     /// The pose at time `t` (clamped to `[0, time()]`), integrated in closed form.
+    #[must_use]
     pub fn sample(&self, t: f64) -> Pose {
         let mut pose = self.start;
         let mut left = t.max(0.0);
@@ -115,6 +123,7 @@ impl Trajectory {
 
     /// Poses every `step` from 0 to `time()` (both ends included). A non-positive
     /// or non-finite step gives just the two ends.
+    #[must_use]
     pub fn sample_many(&self, step: f64) -> Vec<Pose> {
         let total = self.time();
         let mut out = vec![self.start];
@@ -132,11 +141,13 @@ impl Trajectory {
     }
 
     /// The end pose when the trajectory is started at the identity.
+    #[must_use]
     pub fn end_pose_from_identity(&self) -> Pose {
         self.segments.iter().fold(Pose::IDENTITY, |p, s| p.compose(&s.displacement(s.duration)))
     }
 
     /// The kind of each segment.
+    #[must_use]
     pub fn kinds(&self) -> Vec<SegmentKind> {
         self.segments.iter().map(|s| s.kind()).collect()
     }
