@@ -240,9 +240,9 @@ impl Atlas {
         Atlas::from_bytes(EMBEDDED)
     }
 
-    /// The compact stored form: [`MAGIC`], the bin and seed counts (u32 LE),
+    /// The compact stored form: the magic `OMNIATL1`, the bin and seed counts (u32 LE),
     /// the sorted bin keys as LEB128 varints of their differences, one byte
-    /// per bin with its number of seeds (at most [`PER_BIN`]), then the seeds
+    /// per bin with its number of seeds (at most 10), then the seeds
     /// as `(θ0, y0, t)` f32 LE.
     #[must_use]
     pub fn to_bytes(&self) -> Vec<u8> {

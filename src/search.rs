@@ -114,7 +114,7 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 ///
 /// The solution's end is within [`ACCEPT_REL`] of the goal's size: goals so
 /// small that the parametrisation cannot place them that well (below about
-/// 1e-5) get `None` (the solver polishes [`refine_rough`]'s answers instead).
+/// 1e-5) get `None` (the solver accepts rougher ends there and polishes them).
 #[must_use]
 pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> Option<Solution> {
     let accept = ACCEPT_REL * crate::model::goal_size(g);

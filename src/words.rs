@@ -130,8 +130,8 @@ fn switch_point(p: &Pose, i: usize) -> (f64, f64) {
 /// switching line that certifies them as extremals.
 ///
 /// Newton starts from the word's first-order durations (exact in the limit of
-/// tiny goals, [`first_order_durations`]) when they are all non-negative,
-/// then from [`STARTS`] scaled with the goal's size.
+/// tiny goals) when they are all non-negative,
+/// then from six fixed starts scaled with the goal's size.
 pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
     let scale = crate::model::goal_size(g);
     for (ctrl, flips) in words() {
