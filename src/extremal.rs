@@ -14,6 +14,7 @@ use crate::model::{Controls, Pose, Twist, WHEEL_ANGLES, WHEEL_COS, WHEEL_SIN};
 use std::f64::consts::TAU;
 
 /// The switching functions `φ_i = y − 2 sin(θ + a_i)` at a line-frame `(y, θ)`.
+#[must_use]
 pub fn switching_functions(y: f64, theta: f64) -> [f64; 3] {
     let mut out = [0.0; 3];
     for (i, o) in out.iter_mut().enumerate() {
@@ -23,9 +24,23 @@ pub fn switching_functions(y: f64, theta: f64) -> [f64; 3] {
 }
 
 /// `λ0 = |φ1| + |φ2| + |φ3|`, constant along an extremal (minus the Hamiltonian).
+#[must_use]
 pub fn lambda0(y: f64, theta: f64) -> f64 {
     switching_functions(y, theta).iter().map(|p| p.abs()).sum()
 }
+
+/// A switching function this close to 0 is on its switch: the wheel takes
+/// the sign its derivative gives.
+pub const ZERO_PHI: f64 = 1e-13;
+/// A control turning slower than this is a straight line.
+pub const STRAIGHT_OMEGA: f64 = 1e-12;
+/// A switching point this close to the instantaneous centre does not move.
+pub const ZERO_RHO: f64 = 1e-14;
+/// A switch due within this of a full turn is due now.
+pub const PERIOD_EPS: f64 = 1e-13;
+/// An extremal integrated to within this of the requested time reached it
+/// (shorter means it chattered past [`MAX_PIECES`]).
+pub const DONE_EPS: f64 = 1e-12;
 
 /// `√3`-related constant: `2√3`, the tangent level of `λ0`.
 pub const LAMBDA_TANGENT: f64 = 3.464_101_615_137_754_6;
@@ -44,6 +59,7 @@ fn phi_rate(i: usize, theta: f64, v: &Controls) -> f64 {
 
 /// The extremal control at a line-frame `(y, θ)`; a zero switching function
 /// takes the sign its derivative gives.
+#[must_use]
 pub fn extremal_controls(y: f64, theta: f64) -> Controls {
     let phi = switching_functions(y, theta);
     let mut v = [0.0; 3];
@@ -51,7 +67,7 @@ pub fn extremal_controls(y: f64, theta: f64) -> Controls {
         v[i] = if phi[i] > 0.0 { -1.0 } else { 1.0 };
     }
     for i in 0..3 {
-        if phi[i].abs() < 1e-13 {
+        if phi[i].abs() < ZERO_PHI {
             let r = phi_rate(i, theta, &v);
             v[i] = if r > 0.0 { -1.0 } else { 1.0 };
         }
@@ -85,7 +101,7 @@ pub const MAX_PIECES: usize = 24;
 #[inline]
 fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, usize) {
     let mut best = (f64::INFINITY, 3);
-    if tw.omega.abs() < 1e-12 {
+    if tw.omega.abs() < STRAIGHT_OMEGA {
         let rate = st * tw.ux + ct * tw.uy;
         for i in 0..3 {
             let (bx, by) = (-2.0 * WHEEL_COS[i], -2.0 * WHEEL_SIN[i]);
@@ -106,7 +122,7 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) 
         // d = R(θ)·e with e = b_i − ic fixed in the body: |d| = ρ_i and the
         // angle of d from the y axis is β = π/2 − θ − α_i.
         let rho = vd.rho[i];
-        if rho < 1e-14 || cy.abs() >= rho {
+        if rho < ZERO_RHO || cy.abs() >= rho {
             continue;
         }
         let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
@@ -114,7 +130,7 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) 
         // dφ/dt at ωt = β ± γ has the sign of ∓ω; we need the sign of v_i.
         let x = if tw.omega * v[i] < 0.0 { beta + gamma } else { beta - gamma };
         let mut dt = (x / tw.omega).rem_euclid(period);
-        if dt > period - 1e-13 {
+        if dt > period - PERIOD_EPS {
             dt = 0.0;
         }
         if dt < best.0 {
@@ -206,10 +222,11 @@ pub fn integrate(theta0: f64, y0: f64, t_total: f64, out: &mut [Piece; MAX_PIECE
 }
 
 /// [`endpoint_of`] with the control of the last piece.
+#[must_use]
 pub fn endpoint_and_control(theta0: f64, y0: f64, t: f64) -> Option<(Pose, Controls)> {
     let mut last = [0.0; 3];
     let (end, _, done) = run(theta0, y0, t, |v, _| last = *v);
-    if done < t - 1e-12 {
+    if done < t - DONE_EPS {
         return None;
     }
     let (s, c) = theta0.sin_cos();
@@ -221,9 +238,10 @@ pub fn endpoint_and_control(theta0: f64, y0: f64, t: f64) -> Option<(Pose, Contr
 /// or `None` if it chatters past [`MAX_PIECES`] first:
 /// `goal_θ = θ − θ0`, `(goal_x, goal_y) = R(−θ0)·(X, y − y0)`.
 #[inline]
+#[must_use]
 pub fn endpoint_of(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     let (end, _, done) = run(theta0, y0, t, |_, _| {});
-    if done < t - 1e-12 {
+    if done < t - DONE_EPS {
         return None;
     }
     let (s, c) = theta0.sin_cos();
@@ -231,12 +249,99 @@ pub fn endpoint_of(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     Some(Pose::new(c * end.x + s * dy, -s * end.x + c * dy, end.theta - theta0))
 }
 
+/// Smallest `|∇φ·f⁻|` (the rate at which a switching function crosses zero)
+/// for which the saltation of a switch is applied to the sensitivities: a
+/// switch met tangentially has no well-defined jump.
+pub const SALTATION_MIN_RATE: f64 = 1e-12;
+
+/// The goal reached by the extremal `(θ0, y0)` after time `t`, with its exact
+/// Jacobian: `jac[row][col]`, rows the goal's `(x, y, θ)`, columns `θ0`, `y0`
+/// and `T`. The line-frame state's sensitivities to `(θ0, y0)` are carried
+/// through every piece (the SE(2) flow of a constant control) and through
+/// every switch (the saltation `S ← S + (f⁺ − f⁻)(∇φ·S)/(∇φ·f⁻)`, with
+/// `∇φ_i = (0, 1, −2 cos(θ + a_i))` in `(X, y, θ)`); the `T` column is the
+/// last piece's velocity. `None` if the extremal chatters past
+/// [`MAX_PIECES`] before `t`, or `t` is negative or NaN. The f32 twin is
+/// `omnisynth_gpu::kernels::common::extremal_end`.
+#[must_use]
+pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose, [[f64; 3]; 3])> {
+    if !(t_total >= 0.0) {
+        return None;
+    }
+    let line_velocity = |tw: &Twist, st: f64, ct: f64| -> [f64; 3] {
+        [ct * tw.ux - st * tw.uy, st * tw.ux + ct * tw.uy, tw.omega]
+    };
+    let (s0, c0) = theta0.sin_cos();
+    let (mut st, mut ct) = (s0, c0);
+    let (mut x, mut y, mut th) = (0.0, y0, theta0);
+    let mut v = extremal_controls(y0, theta0);
+    // Sensitivities of the line-frame (X, y, θ) to (θ0, y0).
+    let mut sx = [0.0, 0.0];
+    let mut sy = [0.0, 1.0];
+    let mut sth = [1.0, 0.0];
+    let mut t = 0.0;
+    let mut n = 0;
+    let mut tw = Twist::from_controls(&v);
+    while t < t_total && n < MAX_PIECES {
+        tw = Twist::from_controls(&v);
+        let (dt, who) = earliest_switch(y, th, st, ct, &v, &tw);
+        let step = dt.min(t_total - t);
+        n += 1;
+        let d = tw.exp(step);
+        let dx = ct * d.x - st * d.y;
+        let dy = st * d.x + ct * d.y;
+        x += dx;
+        y += dy;
+        th += d.theta;
+        // A change of the piece's start heading turns its displacement.
+        for c in 0..2 {
+            sx[c] -= dy * sth[c];
+            sy[c] += dx * sth[c];
+        }
+        let (sw, cw) = d.theta.sin_cos();
+        (st, ct) = (st * cw + ct * sw, ct * cw - st * sw);
+        t += step;
+        if who < 3 && step == dt {
+            let fm = line_velocity(&tw, st, ct);
+            v[who] = -v[who];
+            tw = Twist::from_controls(&v);
+            let fp = line_velocity(&tw, st, ct);
+            let gth = -2.0 * (ct * WHEEL_COS[who] - st * WHEEL_SIN[who]);
+            let den = fm[1] + gth * fm[2];
+            if den.abs() > SALTATION_MIN_RATE {
+                for c in 0..2 {
+                    let k = (sy[c] + gth * sth[c]) / den;
+                    sx[c] += (fp[0] - fm[0]) * k;
+                    sy[c] += (fp[1] - fm[1]) * k;
+                    sth[c] += (fp[2] - fm[2]) * k;
+                }
+            }
+        }
+    }
+    if t < t_total - DONE_EPS {
+        return None;
+    }
+    let yy = y - y0;
+    let g = Pose::new(c0 * x + s0 * yy, -s0 * x + c0 * yy, th - theta0);
+    let (sg, cg) = g.theta.sin_cos();
+    let rate = [cg * tw.ux - sg * tw.uy, sg * tw.ux + cg * tw.uy, tw.omega];
+    let d_theta0 = [c0 * sx[0] + s0 * sy[0] + g.y, -s0 * sx[0] + c0 * sy[0] - g.x, sth[0] - 1.0];
+    let d_y0 = [c0 * sx[1] + s0 * (sy[1] - 1.0), -s0 * sx[1] + c0 * (sy[1] - 1.0), sth[1]];
+    let mut jac = [[0.0; 3]; 3];
+    for row in 0..3 {
+        jac[row] = [d_theta0[row], d_y0[row], rate[row]];
+    }
+    Some((g, jac))
+}
+
 /// Sum of the pieces' durations.
+#[must_use]
 pub fn total_time(pieces: &[Piece]) -> f64 {
     pieces.iter().map(|p| p.duration).sum()
 }
 
 /// The goal (relative pose from the identity) reached by pieces.
+#[must_use]
 pub fn pieces_end(pieces: &[Piece]) -> Pose {
     let mut g = Pose::IDENTITY;
     for pc in pieces {
@@ -247,11 +352,12 @@ pub fn pieces_end(pieces: &[Piece]) -> Pose {
 
 /// The goal reached by the extremal `(θ0, y0)` after time `t`, or `None` if
 /// the extremal chatters past [`MAX_PIECES`] first.
+#[must_use]
 pub fn endpoint(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
     let n = integrate(theta0, y0, t, &mut buf);
     let done = total_time(&buf[..n]);
-    if done < t - 1e-12 {
+    if done < t - DONE_EPS {
         return None;
     }
     Some(pieces_end(&buf[..n]))
@@ -281,6 +387,36 @@ mod tests {
                 assert!((lambda0(p.y, p.theta) - l0).abs() < 1e-9);
             }
         }
+    }
+
+    #[test]
+    fn exact_jacobian_matches_differences() {
+        let mut worst: f64 = 0.0;
+        for (th, y0) in [(0.3, 0.4), (1.9, -1.2), (-0.7, 1.7), (2.5, 0.05), (0.52, 1.0)] {
+            for t in [0.01, 0.3, 1.7, 3.6, 6.0, 9.0] {
+                let Some((g, jac)) = endpoint_and_jacobian(th, y0, t) else { continue };
+                let e0 = endpoint(th, y0, t).unwrap();
+                assert!(g.distance(&e0) < 1e-12);
+                let h = 1e-6;
+                for (col, (da, db, dc)) in
+                    [(h, 0.0, 0.0), (0.0, h, 0.0), (0.0, 0.0, h)].into_iter().enumerate()
+                {
+                    let Some(ep) = endpoint(th + da, y0 + db, t + dc) else { continue };
+                    let Some(em) = endpoint(th - da, y0 - db, t - dc) else { continue };
+                    let want = [
+                        (ep.x - em.x) / (2.0 * h),
+                        (ep.y - em.y) / (2.0 * h),
+                        crate::model::wrap_angle(ep.theta - em.theta) / (2.0 * h),
+                    ];
+                    for row in 0..3 {
+                        let err = (jac[row][col] - want[row]).abs() / (1.0 + want[row].abs());
+                        worst = worst.max(err);
+                        assert!(err < 1e-4, "({th},{y0},{t}) [{row}][{col}]: {jac:?} vs {want:?}");
+                    }
+                }
+            }
+        }
+        eprintln!("exact Jacobian: worst relative gap to central differences {worst:e}");
     }
 
     #[test]

@@ -16,9 +16,14 @@ pub const WHEEL_SIN: [f64; 3] = [0.0, 0.866_025_403_784_438_6, -0.866_025_403_78
 /// `cos a_i` of the wheel offsets.
 pub const WHEEL_COS: [f64; 3] = [1.0, -0.5, -0.5];
 
-/// Wrap an angle to `(-π, π]`.
+/// Wrap an angle to `(-π, π]`. Angles already in range are returned as
+/// they are (bit for bit), so tiny angles keep their relative precision.
+#[must_use]
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
+    if a > -PI && a <= PI {
+        return a;
+    }
     let mut r = a.rem_euclid(TAU);
     if r > PI {
         r -= TAU;
@@ -42,26 +47,31 @@ impl Pose {
     pub const IDENTITY: Pose = Pose { x: 0.0, y: 0.0, theta: 0.0 };
 
     /// A pose from its coordinates (the heading is kept as given).
+    #[must_use]
     pub const fn new(x: f64, y: f64, theta: f64) -> Self {
         Pose { x, y, theta }
     }
 
     /// The position as a vector.
+    #[must_use]
     pub fn position(&self) -> DVec2 {
         DVec2::new(self.x, self.y)
     }
 
     /// True when every coordinate is finite.
+    #[must_use]
     pub fn is_finite(&self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
     }
 
     /// The same pose with the heading wrapped to `(-π, π]`.
+    #[must_use]
     pub fn wrapped(&self) -> Pose {
         Pose { theta: wrap_angle(self.theta), ..*self }
     }
 
     /// Group product `self ∘ other`: `other` expressed in `self`'s frame, mapped to the world.
+    #[must_use]
     pub fn compose(&self, other: &Pose) -> Pose {
         let (s, c) = self.theta.sin_cos();
         Pose {
@@ -72,17 +82,20 @@ impl Pose {
     }
 
     /// Group inverse: `self.inverse().compose(self)` is the identity.
+    #[must_use]
     pub fn inverse(&self) -> Pose {
         let (s, c) = self.theta.sin_cos();
         Pose { x: -(c * self.x + s * self.y), y: -(-s * self.x + c * self.y), theta: -self.theta }
     }
 
     /// `goal` seen from `self`: `self⁻¹ ∘ goal` (heading wrapped).
+    #[must_use]
     pub fn relative(&self, goal: &Pose) -> Pose {
         self.inverse().compose(goal).wrapped()
     }
 
     /// Distance between two poses: max of the position gap and the wrapped heading gap.
+    #[must_use]
     pub fn distance(&self, other: &Pose) -> f64 {
         let dp = (self.position() - other.position()).length();
         dp.max(wrap_angle(self.theta - other.theta).abs())
@@ -106,6 +119,7 @@ pub struct Twist {
 impl Twist {
     /// The body twist produced by wheel speeds `v` (MATH.md §1).
     #[inline]
+    #[must_use]
     pub fn from_controls(v: &Controls) -> Twist {
         let mut ux = 0.0;
         let mut uy = 0.0;
@@ -117,6 +131,7 @@ impl Twist {
     }
 
     /// Wheel speeds that produce this twist (the inverse kinematics).
+    #[must_use]
     pub fn to_controls(&self) -> Controls {
         let mut v = [0.0; 3];
         for (i, vi) in v.iter_mut().enumerate() {
@@ -126,7 +141,29 @@ impl Twist {
         v
     }
 
+    /// [`Twist::exp`] with `(sin, cos)` of the turn `ω·t`, from one `sin_cos`
+    /// (callers that compose many segments rotate their frame with it).
+    #[must_use]
+    #[inline]
+    pub fn exp_trig(&self, t: f64) -> (Pose, f64, f64) {
+        let a = self.omega * t;
+        let (sa, ca) = a.sin_cos();
+        let (s_over, c_over) = if a.abs() < 1e-4 {
+            let a2 = a * a;
+            (t * (1.0 - a2 / 6.0 + a2 * a2 / 120.0), t * a * (0.5 - a2 / 24.0 + a2 * a2 / 720.0))
+        } else {
+            (sa / self.omega, (1.0 - ca) / self.omega)
+        };
+        let d = Pose {
+            x: s_over * self.ux - c_over * self.uy,
+            y: c_over * self.ux + s_over * self.uy,
+            theta: a,
+        };
+        (d, sa, ca)
+    }
+
     /// The SE(2) exponential: the displacement, in the start's frame, after moving for `t`.
+    #[must_use]
     pub fn exp(&self, t: f64) -> Pose {
         let a = self.omega * t;
         // sin(a)/ω and (1 - cos a)/ω, with series near zero.
@@ -158,6 +195,7 @@ pub enum SegmentKind {
 
 impl SegmentKind {
     /// The one-letter symbol used by MATH.md and the oracle (`P`, `C`, `S`).
+    #[must_use]
     pub fn symbol(&self) -> char {
         match self {
             SegmentKind::Spin => 'P',
@@ -178,21 +216,25 @@ pub struct Segment {
 
 impl Segment {
     /// A segment from its controls and duration.
+    #[must_use]
     pub fn new(controls: Controls, duration: f64) -> Self {
         Segment { controls, duration }
     }
 
     /// The body twist of the segment's controls.
+    #[must_use]
     pub fn twist(&self) -> Twist {
         Twist::from_controls(&self.controls)
     }
 
     /// Displacement in the segment's start frame after `t` (clamped to the duration).
+    #[must_use]
     pub fn displacement(&self, t: f64) -> Pose {
         self.twist().exp(t.clamp(0.0, self.duration))
     }
 
     /// Spin, arc or line.
+    #[must_use]
     pub fn kind(&self) -> SegmentKind {
         let tw = self.twist();
         let lin = tw.ux.hypot(tw.uy);
@@ -232,6 +274,14 @@ pub fn first_order_time(q: &Pose) -> f64 {
         m = m.max((-WHEEL_SIN[i] * q.x + WHEEL_COS[i] * q.y + q.theta).abs());
     }
     m
+}
+
+/// The size of a goal, `max(|p|, |wrap(θ)|)`: the scale every tolerance of
+/// the solver is relative to (a goal of size `s` is reached within `1e-10·s`).
+#[must_use]
+#[inline]
+pub fn goal_size(q: &Pose) -> f64 {
+    q.x.hypot(q.y).max(wrap_angle(q.theta).abs())
 }
 
 #[cfg(test)]
@@ -295,5 +345,9 @@ mod tests {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(0.5) - 0.5).abs() < 1e-15);
+        // Tiny angles keep their relative precision, negative ones too.
+        assert_eq!(wrap_angle(-1e-20), -1e-20);
+        assert_eq!(wrap_angle(1e-300), 1e-300);
+        assert!((wrap_angle(TAU - 1e-9) + 1e-9).abs() < 1e-15);
     }
 }

@@ -12,7 +12,7 @@
 
 use crate::atlas::Atlas;
 use crate::error::{Error, Result};
-use crate::model::{wrap_angle, Pose, Segment};
+use crate::model::{goal_size, wrap_angle, Pose, Segment};
 use crate::search;
 use crate::symmetry::{reverse_segments, Sym};
 use crate::tangent::{self, WalkSearch};
@@ -37,8 +37,46 @@ pub fn check_pose(p: &Pose) -> Result<()> {
 /// trajectory that long within the 1e-7 the solver promises.
 pub const MAX_DISTANCE: f64 = 1.0e6;
 
-/// Positions closer than this to the start are solved as pure rotations.
-const SPIN_RADIUS: f64 = 1e-12;
+/// Goals smaller than this (`max(|p|, |θ|)`, [`goal_size`]) are the
+/// identity: the answer is "no motion", a trajectory without segments and of
+/// time 0 (it ends within this of such a goal). Every goal of size 1e-12 or
+/// more is solved: the threshold sits below, so the rounding of a goal's
+/// inverse or of a change of frame never makes such a goal vanish.
+pub const IDENTITY_SIZE: f64 = 5e-13;
+
+/// Positions closer to the start than this fraction of the heading are solved
+/// as pure rotations: the spin ends within `1e-12·|θ|` of the goal, and the
+/// optimal time exceeds `|θ|` by less than the position.
+pub const SPIN_REL: f64 = 1e-12;
+
+/// Every returned trajectory, composed from the identity, ends within this
+/// fraction of the goal's size ([`goal_size`]); a candidate that misses by
+/// more is polished in its durations ([`words::polish`]) or dropped.
+pub const ENDPOINT_REL: f64 = 1e-10;
+
+/// Candidates whose times differ by less than this fraction of the goal's
+/// size tie; the one with fewer segments is kept.
+pub const TIE_REL: f64 = 1e-12;
+
+/// Relative margin on the upper bound `|p| + |θ|` of the optimal time (spin,
+/// then translate at speed at least 1), so a candidate that ties it is kept.
+pub const UPPER_BOUND_MARGIN: f64 = 1e-9;
+
+/// The factor applied to the solver's time slacks (seeds, words, tangent
+/// roots) for a goal: 1 from the atlas's reference size up, proportional to
+/// the goal's size below it, where every candidate's time is of the order of
+/// the goal's size and seeds are scaled with it ([`Atlas::seeds_scaled`]).
+#[must_use]
+pub fn slack_scale(g: &Pose) -> f64 {
+    (goal_size(g) / crate::atlas::REFERENCE_SIZE).min(1.0)
+}
+
+/// The upper bound `|p| + |wrap θ|` of the optimal time to a relative goal
+/// (a spin, then a translation at speed ≥ 1), with [`UPPER_BOUND_MARGIN`].
+#[must_use]
+pub fn time_upper_bound(g: &Pose) -> f64 {
+    (g.x.hypot(g.y) + wrap_angle(g.theta).abs()) * (1.0 + UPPER_BOUND_MARGIN)
+}
 
 /// A solved goal with how it was found (used by tables to re-solve fast).
 #[derive(Clone, Debug)]
@@ -56,7 +94,19 @@ pub struct Solved {
 ///
 /// Any finite heading is accepted and wrapped; NaN or ±∞ coordinates give
 /// [`Error::NonFinite`], goals farther than [`MAX_DISTANCE`] give
-/// [`Error::TooFar`].
+/// [`Error::TooFar`]. Goals of any size are solved: the trajectory ends
+/// within [`ENDPOINT_REL`] of the relative goal's size `max(|p|, |θ|)`;
+/// relative goals smaller than [`IDENTITY_SIZE`] are the identity (no
+/// segments, time 0).
+///
+/// ```
+/// use omnisynth::{solve, Pose};
+/// let t = solve(&Pose::IDENTITY, &Pose::new(1e-9, 0.0, 0.0)).unwrap();
+/// // A tiny pure translation along a wheel-at-rest direction: one straight
+/// // segment at speed 2/√3.
+/// assert!((t.time() - 3f64.sqrt() / 2.0 * 1e-9).abs() < 1e-20);
+/// assert_eq!(solve(&Pose::IDENTITY, &Pose::IDENTITY).unwrap().time(), 0.0);
+/// ```
 pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
     check_pose(start)?;
     check_pose(goal)?;
@@ -64,6 +114,25 @@ pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
     let mut t = solve_relative(&g)?;
     t.start = Pose::new(start.x, start.y, start.theta);
     Ok(t)
+}
+
+/// [`solve`] for many `(start, goal)` pairs, on all cores (rayon): one result
+/// per pair, in input order; a bad pair gives its own error and the others
+/// are still solved.
+///
+/// ```
+/// use omnisynth::{solve::solve_batch, Pose};
+/// let pairs = [
+///     (Pose::IDENTITY, Pose::new(1.0, 0.5, 0.3)),
+///     (Pose::IDENTITY, Pose::new(f64::NAN, 0.0, 0.0)),
+/// ];
+/// let out = solve_batch(&pairs);
+/// assert!(out[0].is_ok() && out[1].is_err());
+/// ```
+#[must_use]
+pub fn solve_batch(pairs: &[(Pose, Pose)]) -> Vec<Result<Trajectory>> {
+    use rayon::prelude::*;
+    pairs.par_iter().map(|(s, g)| solve(s, g)).collect()
 }
 
 /// The time-optimal trajectory from the identity to the relative goal `g`.
@@ -79,7 +148,10 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
     if dist > MAX_DISTANCE {
         return Err(Error::TooFar { distance: dist, limit: MAX_DISTANCE });
     }
-    if dist <= SPIN_RADIUS {
+    if goal_size(&g) < IDENTITY_SIZE {
+        return Ok(Solved { trajectory: identity(), walk: None, reversed: false });
+    }
+    if dist <= SPIN_REL * g.theta.abs() {
         return Ok(Solved { trajectory: spin(g.theta), walk: None, reversed: false });
     }
     let (sym, c) = Sym::canonicalize(&g);
@@ -91,7 +163,14 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
     })
 }
 
+/// No motion: the answer for goals smaller than [`IDENTITY_SIZE`].
+#[must_use]
+pub fn identity() -> Trajectory {
+    Trajectory { start: Pose::IDENTITY, segments: Vec::new(), family: Family::Spin, line: None }
+}
+
 /// The pure rotation by `theta` (wrapped): optimal for goals at the start's position.
+#[must_use]
 pub fn spin(theta: f64) -> Trajectory {
     let th = wrap_angle(theta);
     let v = if th >= 0.0 { 1.0 } else { -1.0 };
@@ -124,6 +203,12 @@ pub(crate) fn unfold(t: &Trajectory, sym: Sym) -> Trajectory {
 /// A negative-dwell walk is refined unless its arcs alone, less its missing
 /// dwell and this margin, are already slower than the best time.
 const WORD_SLACK: f64 = 0.2;
+/// Walks whose dwell came out negative by less than this are refined as
+/// words ([`words::refine_word`]).
+const WORD_DWELL: f64 = 0.5;
+/// The best word is re-solved without an end segment when it has at most
+/// this many segments.
+const MAX_DROP_WORD: usize = 8;
 /// Goals nearer than this also try the two-switch words.
 const SHORT_GOAL: f64 = 3.0;
 /// Seeds tried per goal direction, at most.
@@ -132,44 +217,79 @@ const MAX_SEEDS: usize = 40;
 const SEED_SLACK: f64 = 0.6;
 /// Seeds this close (in θ0 and y0) to a converged solution share its basin.
 const BASIN: f64 = 0.03;
+/// Newton iterations per atlas or tangent seed.
+const NEWTON_ITERS: usize = 30;
 
-/// Keep `t` in `best` if it is faster.
-fn consider(best: &mut Option<Solved>, t: Trajectory, walk: Option<u16>, reversed: bool) {
-    if best.as_ref().is_none_or(|b| t.time() < b.trajectory.time()) {
+/// Keep `t` in `best` if it is faster and reaches `goal` within
+/// [`ENDPOINT_REL`] of its size (polished in its durations if it misses).
+fn consider(
+    best: &mut Option<Solved>,
+    mut t: Trajectory,
+    walk: Option<u16>,
+    reversed: bool,
+    goal: &Pose,
+) {
+    let faster = |t: &Trajectory, best: &Option<Solved>, margin: f64| {
+        best.as_ref().is_none_or(|b| t.time() < b.trajectory.time() + margin)
+    };
+    // A miss of `m` can change the time by about `m` once polished.
+    let miss = t.end_pose_from_identity().distance(goal);
+    if !faster(&t, best, 2.0 * miss) {
+        return;
+    }
+    if !(miss <= ENDPOINT_REL * goal_size(goal)) {
+        let Some(segs) = words::polish(&t.segments, goal) else { return };
+        t.segments = segs;
+        t.normalize();
+    }
+    // Within TIE_REL of the best time, the simpler trajectory wins (a
+    // chattering word can tie a singular translation to rounding).
+    let tie = TIE_REL * goal_size(goal);
+    let better = best.as_ref().is_none_or(|b| {
+        let (tb, nb) = (b.trajectory.time(), b.trajectory.segments.len());
+        t.time() < tb - tie || (t.time() < tb + tie && t.segments.len() < nb)
+    });
+    if better {
         *best = Some(Solved { trajectory: t, walk, reversed });
     }
 }
 
-fn best_time(best: &Option<Solved>) -> f64 {
-    best.as_ref().map_or(f64::INFINITY, |b| b.trajectory.time())
+/// The best time so far, or the upper bound `ub` if lower.
+fn best_time(best: &Option<Solved>, ub: f64) -> f64 {
+    best.as_ref().map_or(ub, |b| b.trajectory.time().min(ub))
 }
 
 /// Solve a canonical goal: best over tangent and generic candidates for the
 /// goal and its time reversal.
 pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
+    if goal_size(c) < TINY_SIZE {
+        if let Some(s) = solve_tiny(c) {
+            return Some(s);
+        }
+    }
     let mut best: Option<Solved> = None;
+    let ub = time_upper_bound(c);
     let opts = WalkSearch::default();
     let (tan, roots) = tangent::best_tangent(c, opts);
     if let Some(r) = &tan {
-        consider(&mut best, r.trajectory(), r.walk_id(), false);
+        consider(&mut best, r.trajectory(), r.walk_id(), false, c);
     }
     if c.position().length() <= GENERIC_RADIUS {
         let atlas = Atlas::global();
-        let mut seeds = Vec::new();
         // The goal itself.
         let mut direct: Vec<(f64, f64, f64)> = Vec::new();
-        atlas.seeds_for(c, &mut seeds);
-        direct.extend(seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)));
+        atlas.seeds_scaled(c, &mut direct);
         direct.extend(
             roots.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)),
         );
-        run_seeds(c, &mut direct, &mut best, false, |t| t);
+        run_seeds(c, c, &mut direct, &mut best, ub, false, |t| t);
         // Walks a hair short of feasible (small negative dwell): their shuffle
         // or roll neighbour, refined in duration space when it has three segments.
-        for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -0.5) {
+        let shrink = slack_scale(c);
+        for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -WORD_DWELL * shrink) {
             // The neighbour can be faster than the walk's arcs (the missing
             // dwell is negative), so prune only with that slack.
-            if r.time + r.dwell - WORD_SLACK >= best_time(&best) {
+            if r.time + r.dwell - WORD_SLACK * shrink >= best_time(&best, ub) {
                 continue;
             }
             let mut walk = r.clone();
@@ -181,11 +301,11 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
             let mut try_word = |w: &[crate::model::Segment]| {
                 let mut found = false;
                 if let Some(t) = words::refine_word(w, c) {
-                    consider(&mut best, t, None, false);
+                    consider(&mut best, t, None, false, c);
                     found = true;
                 }
                 if let Some(t) = words::refine_word(&reverse_segments(w), &c_inv) {
-                    consider(&mut best, reverse(&t), None, true);
+                    consider(&mut best, reverse(&t), None, true, c);
                     found = true;
                 }
                 found
@@ -199,10 +319,8 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
         }
         // Its time reversal (a very short last segment is a very short first one backwards).
         let (sym_r, cr) = Sym::canonicalize(&c.inverse().wrapped());
-        seeds.clear();
-        atlas.seeds_for(&cr, &mut seeds);
-        let mut rev: Vec<(f64, f64, f64)> =
-            seeds.iter().map(|s| (s.theta0 as f64, s.y0 as f64, s.t as f64)).collect();
+        let mut rev: Vec<(f64, f64, f64)> = Vec::new();
+        atlas.seeds_scaled(&cr, &mut rev);
         // The goal's tangent roots, reversed, are the reversal's roots: their
         // end, with the line's direction flipped, seeds the reversed search.
         for r in roots.iter().filter(|r| r.dwell < 0.0) {
@@ -210,19 +328,33 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
                 .apply_line(wrap_angle(r.end_line.theta0 + std::f64::consts::PI), -r.end_line.y0);
             rev.push((th, y, r.time));
         }
-        run_seeds(&cr, &mut rev, &mut best, true, |t| reverse(&unfold(&t, sym_r)));
+        run_seeds(&cr, c, &mut rev, &mut best, ub, true, |t| reverse(&unfold(&t, sym_r)));
         // Short goals: two-switch words solved in their durations, for the
         // goal and for its reversal (Newton's starts land on different
         // solutions of the two; trying both keeps T(q) = T(q⁻¹)).
         if c.position().length() < SHORT_GOAL {
             let mut sols = Vec::new();
-            words::solve_short(c, best_time(&best), &mut sols);
+            words::solve_short(c, best_time(&best, ub), &mut sols);
             for t in sols.drain(..) {
-                consider(&mut best, t, None, false);
+                consider(&mut best, t, None, false, c);
             }
-            words::solve_short(&cr, best_time(&best), &mut sols);
+            words::solve_short(&cr, best_time(&best, ub), &mut sols);
             for t in sols {
-                consider(&mut best, reverse(&unfold(&t, sym_r)), None, true);
+                consider(&mut best, reverse(&unfold(&t, sym_r)), None, true, c);
+            }
+        }
+    }
+    // The best word without its first or last segment, re-solved: two
+    // mirror-image shuffles can tie the symmetric one they bracket, and the
+    // seeds may find only that one (goals on the symmetry axes).
+    if let Some(b) = &best {
+        let segs = b.trajectory.segments.clone();
+        let n = segs.len();
+        if (4..=MAX_DROP_WORD).contains(&n) && b.trajectory.family != Family::Tangent {
+            for w in [&segs[1..], &segs[..n - 1]] {
+                if let Some(t) = words::refine_word(w, c) {
+                    consider(&mut best, t, None, false, c);
+                }
             }
         }
     }
@@ -232,28 +364,55 @@ pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
     best
 }
 
+/// Goals smaller than this (`max(|p|, |θ|)`) also try the optimum of the same
+/// goal scaled up to this size, scaled back down and polished: below it the
+/// `(θ0, y0, T)` parametrisation (whose offsets are of order 1) cannot place
+/// the switches to the goal's relative precision.
+pub const TINY_SIZE: f64 = 1e-7;
+
+/// A goal smaller than [`TINY_SIZE`]: the optimum of the same goal scaled up
+/// to that size, its durations scaled back and polished to the goal. The
+/// problem is homogeneous to first order: the optimal word converges as the
+/// goal shrinks, its time is `first_order_time · s · (1 + O(s))`, and words
+/// that are optimal at nearby scales differ in time by `O(s²)`, far below
+/// the solver's relative tolerance here.
+fn solve_tiny(c: &Pose) -> Option<Solved> {
+    let k = TINY_SIZE / goal_size(c);
+    let big = solve_canonical(&Pose::new(c.x * k, c.y * k, c.theta * k))?;
+    let mut t = big.trajectory;
+    for s in &mut t.segments {
+        s.duration /= k;
+    }
+    let mut best = None;
+    consider(&mut best, t, None, big.reversed, c);
+    best
+}
+
 /// Last resort when the regular candidates found nothing: longer walks and the
 /// two-switch words at any distance.
 fn thorough(c: &Pose) -> Option<Solved> {
     let mut best: Option<Solved> = None;
     let (tan, _) = tangent::best_tangent(c, WalkSearch { max_arcs: 5, samples: 48 });
     if let Some(r) = &tan {
-        consider(&mut best, r.trajectory(), r.walk_id(), false);
+        consider(&mut best, r.trajectory(), r.walk_id(), false, c);
     }
     let mut sols = Vec::new();
-    words::solve_short(c, best_time(&best), &mut sols);
+    words::solve_short(c, f64::INFINITY, &mut sols);
     for t in sols {
-        consider(&mut best, t, None, false);
+        consider(&mut best, t, None, false, c);
     }
     best
 }
 
 /// Refine seeds towards `target`, map each converged trajectory with `map`
-/// into the canonical goal's frame, and keep the best.
+/// into the frame of the canonical goal `c`, and keep the best.
+#[allow(clippy::too_many_arguments)]
 fn run_seeds(
     target: &Pose,
+    c: &Pose,
     seeds: &mut [(f64, f64, f64)],
     best: &mut Option<Solved>,
+    ub: f64,
     reversed: bool,
     map: impl Fn(Trajectory) -> Trajectory,
 ) {
@@ -262,24 +421,29 @@ fn run_seeds(
     // lies in the same basin and is skipped.
     let mut found: Vec<(f64, f64, f64)> = Vec::new();
     let mut tried = 0;
+    // Below the atlas's reference size, seeds are scaled with the goal
+    // (Atlas::seeds_scaled), and so are the slack and the basins.
+    let shrink = slack_scale(target);
+    let (slack, basin) = (SEED_SLACK * shrink, BASIN * shrink);
     for &(th, y0, t) in seeds.iter() {
-        let bound = best_time(best);
-        if t > bound + SEED_SLACK || tried >= MAX_SEEDS {
+        let bound = best_time(best, ub);
+        if t > bound + slack || tried >= MAX_SEEDS {
             break;
         }
         let near = |&(a, b, c): &(f64, f64, f64)| {
-            wrap_angle(a - th).abs() < BASIN
-                && (b - y0).abs() < BASIN
-                && (c - t).abs() < 2.0 * BASIN
+            wrap_angle(a - th).abs() < basin
+                && (b - y0).abs() < basin
+                && (c - t).abs() < 2.0 * basin
         };
         if found.iter().any(near) {
             continue;
         }
         tried += 1;
-        if let Some(sol) = search::refine((th, y0, t), target, 30, bound + SEED_SLACK) {
+        if let Some(sol) = search::refine_rough((th, y0, t), target, NEWTON_ITERS, bound + slack) {
             found.push((sol.theta0, sol.y0, sol.t));
-            if sol.t < bound {
-                consider(best, map(sol.trajectory()), None, reversed);
+            // Tiny goals converge to an absolute floor (polished in consider).
+            if sol.t < bound + 2.0 * search::ACCEPT_FLOOR {
+                consider(best, map(sol.trajectory()), None, reversed, c);
             }
         }
     }

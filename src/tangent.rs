@@ -25,6 +25,7 @@ pub const DWELL_SPEED: f64 = 1.154_700_538_379_251_5;
 
 /// Exact values of the outer-arc durations (the constants above are their
 /// rounded decimal forms, kept for documentation; code uses these).
+#[must_use]
 pub fn outer_arc_times() -> (f64, f64) {
     let a = (1.0 / 3f64.sqrt()).asin();
     (3.0 * (FRAC_PI_3 - a), 2.0 * a - FRAC_PI_3)
@@ -82,16 +83,19 @@ impl Arc {
     }
 
     /// Duration of the whole arc.
+    #[must_use]
     pub fn time(&self) -> f64 {
         *self.cum_t.last().unwrap()
     }
 
     /// X travelled along the whole arc.
+    #[must_use]
     pub fn delta_x(&self) -> f64 {
         self.cum_pose.last().unwrap().x
     }
 
     /// End node (0..6).
+    #[must_use]
     pub fn to(&self) -> usize {
         (self.from as i32 + self.dir).rem_euclid(6) as usize
     }
@@ -105,6 +109,7 @@ impl Arc {
     }
 
     /// Time from the start node to progress `w`.
+    #[must_use]
     pub fn time_at(&self, w: f64) -> f64 {
         let k = self.piece_at(w);
         let om = self.segs[k].twist().omega.abs();
@@ -112,6 +117,7 @@ impl Arc {
     }
 
     /// Line-frame pose at progress `w` (the start node at X = 0, heading `from·π/3`).
+    #[must_use]
     pub fn pose_at(&self, w: f64) -> Pose {
         self.state_at(w).0
     }
@@ -119,6 +125,7 @@ impl Arc {
     /// [`Arc::pose_at`] with `(sin θ, cos θ)` of the pose's heading, from one
     /// `sin_cos` (the piece starts' trigonometry is precomputed).
     #[inline]
+    #[must_use]
     pub fn state_at(&self, w: f64) -> (Pose, f64, f64) {
         let k = self.piece_at(w);
         let tw = &self.twists[k];
@@ -211,6 +218,7 @@ pub fn arcs() -> &'static [Arc; 12] {
 }
 
 /// The arc leaving `node` in direction `dir`.
+#[must_use]
 pub fn arc_from(node: usize, dir: i32) -> &'static Arc {
     &arcs()[(node % 6) * 2 + usize::from(dir > 0)]
 }
@@ -237,6 +245,7 @@ pub struct TangentRoot {
 
 impl TangentRoot {
     /// The compact id of this root's walk.
+    #[must_use]
     pub fn walk_id(&self) -> Option<u16> {
         walk_id(&self.walk)
     }
@@ -244,6 +253,7 @@ impl TangentRoot {
 
 impl TangentRoot {
     /// The trajectory (from the identity) of a root with `dwell ≥ 0`.
+    #[must_use]
     pub fn trajectory(&self) -> Trajectory {
         let a = arcs();
         let mut segs = Vec::new();
@@ -289,6 +299,7 @@ impl Default for WalkSearch {
 /// than the best time cannot win).
 pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(TangentRoot)) {
     let a = arcs();
+    let tol = Tolerances::of(g);
     let mut walk = Vec::with_capacity(opts.max_arcs);
     for len in 2..=opts.max_arcs.clamp(2, 5) {
         for first in 0..12 {
@@ -309,7 +320,7 @@ pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(T
                 if interior_t >= *best {
                     continue;
                 }
-                solve_walk(g, a, &walk, interior_t, interior_x, heading, opts, best, sink);
+                solve_walk(g, a, &walk, interior_t, interior_x, heading, opts, &tol, best, sink);
             }
         }
     }
@@ -326,6 +337,7 @@ fn solve_walk(
     interior_x: f64,
     h_last: f64,
     opts: WalkSearch,
+    tol: &Tolerances,
     best: &mut f64,
     sink: &mut dyn FnMut(TangentRoot),
 ) {
@@ -341,6 +353,7 @@ fn solve_walk(
     // x offset of the last arc's start node from the first's: X_first_full + interior_x.
     let x_last_node = first.delta_x() + interior_x;
     let t_first = first.time();
+    let (root_tol, dwell_tol, scan_slack) = (tol.root, tol.dwell, tol.scan_slack);
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
         // w1 = dn·(target + d0·u0) = A + B·u0
@@ -351,7 +364,7 @@ fn solve_walk(
         let (c1, c2) = ((0.0 - big_a) / big_b, (FRAC_PI_3 - big_a) / big_b);
         lo = lo.max(c1.min(c2));
         hi = hi.min(c1.max(c2));
-        if lo > hi + 1e-12 {
+        if lo > hi + INTERVAL_EPS {
             continue;
         }
         let hi = hi.max(lo);
@@ -365,7 +378,7 @@ fn solve_walk(
         let mut emit = |u0: f64, best: &mut f64| {
             let (f, w1, s, e) = resid(u0);
             let ex = e.x;
-            if f.abs() > 1e-9 * (1.0 + g.x.abs() + g.y.abs()) {
+            if f.abs() > root_tol {
                 return;
             }
             let (st, ct) = s.theta.sin_cos();
@@ -383,23 +396,41 @@ fn solve_walk(
                 w1,
                 end_line: SwitchingLine { theta0: e.theta, y0: e.y },
             };
-            if dwell >= -1e-12 && time < *best {
+            if dwell >= -dwell_tol && time < *best {
                 *best = time;
             }
             sink(root);
         };
-        if hi - lo < 1e-12 {
-            emit(lo, best);
+        if hi - lo < INTERVAL_EPS {
+            if !(t_first - first.time_at(lo) + interior_t > *best + scan_slack) {
+                emit(lo, best);
+            }
             continue;
         }
         let n = opts.samples.clamp(2, MAX_SAMPLES);
         let f_of = |u: f64| resid(u).0;
+        // A lower bound of the arc time over start progress in [a, b]: the
+        // rest of the first arc is shortest at b, the last arc's part at the
+        // smaller of its ends (w1 is affine in u0).
+        let threshold = *best + scan_slack;
+        // Only worth checking when the walk's longest arcs exceed it.
+        let can_prune = t_first + interior_t + last.time() > threshold;
+        let hopeless = |a: f64, b: f64| {
+            if !can_prune {
+                return false;
+            }
+            let w = (big_a + big_b * a).min(big_a + big_b * b).clamp(0.0, FRAC_PI_3);
+            t_first - first.time_at(b) + interior_t + last.time_at(w) > threshold
+        };
         for (lo, hi) in offset_windows(g, first, d0, lo, hi) {
-            if hi - lo < 1e-12 {
+            if hopeless(lo, hi) {
+                continue;
+            }
+            if hi - lo < INTERVAL_EPS {
                 emit(lo, best);
                 continue;
             }
-            scan_interval(&f_of, lo, hi, n, g, &mut |u| emit(u, best));
+            scan_interval(&f_of, &hopeless, lo, hi, n, g, &mut |u| emit(u, best));
         }
     }
 }
@@ -444,9 +475,15 @@ fn offset_windows(
 /// lies within the outer arcs' peak distance `2/√3` of the line.
 const Y_SPAN: f64 = 2.0 * 1.154_700_538_379_251_5 + 1e-6;
 
-/// Sample `[lo, hi]` and report every root found.
+/// Roots whose arcs alone take longer than the best time plus this (times
+/// [`crate::solve::slack_scale`]) are not searched for.
+pub const SCAN_SLACK: f64 = 0.75;
+
+/// Sample `[lo, hi]` and report every root found, skipping the parts where
+/// `hopeless(a, b)`.
 fn scan_interval(
     f_of: &dyn Fn(f64) -> f64,
+    hopeless: &dyn Fn(f64, f64) -> bool,
     lo: f64,
     hi: f64,
     n: usize,
@@ -468,7 +505,9 @@ fn scan_interval(
         if f == 0.0 {
             emit(u);
         }
-        scan(f_of, prev_u, u, prev_f, f, lip, 0, emit);
+        if !hopeless(prev_u, u) {
+            scan(f_of, hopeless, prev_u, u, prev_f, f, lip, 0, emit);
+        }
         prev_u = u;
         prev_f = f;
     }
@@ -479,6 +518,7 @@ fn scan_interval(
 #[allow(clippy::too_many_arguments)]
 fn scan(
     f: &dyn Fn(f64) -> f64,
+    hopeless: &dyn Fn(f64, f64) -> bool,
     a: f64,
     b: f64,
     fa: f64,
@@ -494,7 +534,7 @@ fn scan(
         out(bisect(f, a, b, fa));
         return;
     }
-    if depth >= 18 || fa.abs() + fb.abs() > lip * (b - a) {
+    if depth >= MAX_SPLIT_DEPTH || fa.abs() + fb.abs() > lip * (b - a) {
         return;
     }
     let m = 0.5 * (a + b);
@@ -503,8 +543,63 @@ fn scan(
         out(m);
         return;
     }
-    scan(f, a, m, fa, fm, lip, depth + 1, out);
-    scan(f, m, b, fm, fb, lip, depth + 1, out);
+    if !hopeless(a, m) {
+        scan(f, hopeless, a, m, fa, fm, lip, depth + 1, out);
+    }
+    if !hopeless(m, b) {
+        scan(f, hopeless, m, b, fm, fb, lip, depth + 1, out);
+    }
+}
+
+/// Admissible start-progress intervals shorter than this are a single point
+/// (the heading equation pins the start, e.g. for headings at nodes).
+pub const INTERVAL_EPS: f64 = 1e-12;
+/// Deepest split of a sample interval that the Lipschitz bound cannot
+/// exclude (2^-18 of it).
+pub const MAX_SPLIT_DEPTH: u32 = 18;
+/// Bisection steps at most (it stops earlier at machine precision).
+pub const MAX_BISECTIONS: usize = 200;
+
+/// A root of the offset equation is kept when its residual is below this,
+/// relative to the goal's size (at most 1) plus its position's extent: it
+/// rejects sign changes at discontinuities.
+pub const ROOT_TOL: f64 = 1e-9;
+/// Relative dwell tolerance: a root whose dwell is above `−DWELL_TOL` times
+/// the goal's size is a tangent trajectory (dwell clamped to 0).
+pub const DWELL_TOL: f64 = 1e-12;
+
+/// The tolerances of one goal's walk search, computed once.
+struct Tolerances {
+    root: f64,
+    dwell: f64,
+    /// Roots slower than the best by more than this cannot seed anything the
+    /// solver keeps (its seed and word slacks are smaller, and shrink with
+    /// the goal below the atlas's reference size, as this does).
+    scan_slack: f64,
+}
+
+impl Tolerances {
+    fn of(g: &Pose) -> Tolerances {
+        Tolerances {
+            root: root_tolerance(g),
+            dwell: dwell_tolerance(g),
+            scan_slack: SCAN_SLACK * crate::solve::slack_scale(g),
+        }
+    }
+}
+
+/// The offset-equation tolerance of goal `g` ([`ROOT_TOL`]); its floor is
+/// the precision of line-frame offsets of order 1.
+#[must_use]
+fn root_tolerance(g: &Pose) -> f64 {
+    let size = crate::model::goal_size(g);
+    ROOT_TOL * (size.min(1.0) + g.x.abs() + g.y.abs()) + crate::search::PRECISION_FLOOR
+}
+
+/// The dwell tolerance of goal `g` ([`DWELL_TOL`]).
+#[must_use]
+fn dwell_tolerance(g: &Pose) -> f64 {
+    DWELL_TOL * crate::model::goal_size(g).min(1.0) + crate::search::PRECISION_FLOOR
 }
 
 /// Most samples per admissible interval.
@@ -512,7 +607,7 @@ const MAX_SAMPLES: usize = 64;
 
 /// Bisection to machine precision on a bracket `[x0, x1]` with `f(x0) = f0`.
 fn bisect(f: &dyn Fn(f64) -> f64, mut x0: f64, mut x1: f64, mut f0: f64) -> f64 {
-    for _ in 0..200 {
+    for _ in 0..MAX_BISECTIONS {
         let xm = 0.5 * (x0 + x1);
         if xm <= x0 || xm >= x1 {
             break;
@@ -538,6 +633,7 @@ fn bisect(f: &dyn Fn(f64) -> f64, mut x0: f64, mut x1: f64, mut f0: f64) -> f64 
 /// A compact id of a walk (for table records): bits 0–3 the first arc,
 /// bits 4–5 the number of arcs minus two, bits 6.. one bit per later arc
 /// (1 = it keeps the direction of rotation of the arc before it).
+#[must_use]
 pub fn walk_id(walk: &[usize]) -> Option<u16> {
     if walk.len() < 2 || walk.len() > 5 {
         return None;
@@ -553,6 +649,7 @@ pub fn walk_id(walk: &[usize]) -> Option<u16> {
 }
 
 /// The walk of an id made by [`walk_id`].
+#[must_use]
 pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
     let first = (id & 0xF) as usize;
     if first >= 12 {
@@ -571,6 +668,7 @@ pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
 }
 
 /// Solve the single walk `id` for goal `g`: the best root with `D ≥ 0`.
+#[must_use]
 pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
     let walk = walk_of_id(id)?;
     let a = arcs();
@@ -586,6 +684,8 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
     }
     let mut best = f64::INFINITY;
     let mut out: Option<TangentRoot> = None;
+    let tol = Tolerances::of(g);
+    let dwell_tol = tol.dwell;
     solve_walk(
         g,
         a,
@@ -594,9 +694,10 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
         interior_x,
         heading,
         WalkSearch::default(),
+        &tol,
         &mut best,
         &mut |r| {
-            if r.dwell >= -1e-12 && out.as_ref().is_none_or(|o| r.time < o.time) {
+            if r.dwell >= -dwell_tol && out.as_ref().is_none_or(|o| r.time < o.time) {
                 out = Some(r);
             }
         },
@@ -605,14 +706,18 @@ pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
 }
 
 /// The optimal tangent trajectory to `g` (from the identity), if one exists
-/// within `opts`; also returns every root for seeding.
+/// within `opts`; also returns every root for seeding. Walks whose full
+/// interior arcs alone take longer than the upper bound `|p| + |θ|` of the
+/// optimal time ([`crate::solve::time_upper_bound`]) are not solved.
+#[must_use]
 pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<TangentRoot>) {
-    let mut best = f64::INFINITY;
+    let mut best = crate::solve::time_upper_bound(g);
     let mut roots = Vec::new();
     search(g, opts, &mut best, &mut |r| roots.push(r));
+    let dwell_tol = dwell_tolerance(g);
     let winner = roots
         .iter()
-        .filter(|r| r.dwell >= -1e-12)
+        .filter(|r| r.dwell >= -dwell_tol)
         .min_by(|x, y| x.time.total_cmp(&y.time))
         .cloned();
     (winner, roots)
