@@ -11,7 +11,12 @@ use super::grid::GridSpec;
 use super::header::{Header, Provenance};
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
-use crate::solve::solve_relative_detailed;
+use crate::model::{wrap_angle, Pose};
+use crate::search;
+use crate::solve::{solve_relative_detailed, unfold};
+use crate::symmetry::{reverse_segments, Sym};
+use crate::tangent;
+use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -49,16 +54,21 @@ const CHUNK: usize = 64;
 pub fn node_kernel(spec: &GridSpec, index: u64) -> Result<NodeRecord> {
     let goal = spec.node_pose(index);
     let solved = solve_relative_detailed(&goal)?;
-    let t = &solved.trajectory;
-    let line = t.line.unwrap_or(crate::trajectory::SwitchingLine { theta0: 0.0, y0: 0.0 });
-    Ok(NodeRecord::new(
+    Ok(record_of(&solved.trajectory, solved.reversed, solved.walk))
+}
+
+/// The stored form of a solved trajectory (from the identity): its time, family,
+/// reversal flag, walk id and switching line.
+fn record_of(t: &Trajectory, reversed: bool, walk: Option<u16>) -> NodeRecord {
+    let line = t.line.unwrap_or(SwitchingLine { theta0: 0.0, y0: 0.0 });
+    NodeRecord::new(
         t.time() as f32,
         t.family,
-        solved.reversed,
-        solved.walk.unwrap_or(0),
+        reversed,
+        walk.unwrap_or(0),
         line.theta0 as f32,
         line.y0 as f32,
-    ))
+    )
 }
 
 /// Solve the nodes `range` on all cores; `progress` is called with the number
@@ -85,21 +95,36 @@ pub fn build_range(
 }
 
 /// Build a whole table (or one shard `k` of `n`) on the CPU: the header and the records.
+///
+/// Every node is solved exactly ([`node_kernel`]), then the f64 neighbour
+/// sweep ([`sweep_f64`]) runs over the range as a consistency pass (a shard
+/// sweeps only within itself).
 pub fn build_cpu(
     spec: &GridSpec,
     shard: Option<(u64, u64)>,
     command: &str,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Header, Vec<NodeRecord>)> {
+    build_cpu_with_stats(spec, shard, command, progress).map(|(h, r, _)| (h, r))
+}
+
+/// [`build_cpu`] with what its neighbour sweep did.
+pub fn build_cpu_with_stats(
+    spec: &GridSpec,
+    shard: Option<(u64, u64)>,
+    command: &str,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Header, Vec<NodeRecord>, SweepStats)> {
     spec.validate()?;
     let range = spec.shard_range(shard)?;
     let first = range.start;
-    let records = build_range(spec, range, progress)?;
+    let mut records = build_range(spec, range, progress)?;
+    let stats = sweep_f64(spec, first, &mut records, None);
     let mut header = Header::new(*spec, Provenance::new("cpu", command));
     header.provenance.created_unix = 0; // reproducible bytes: the build time is not recorded
     header.first_node = first;
     header.node_count = records.len() as u64;
-    Ok((header, records))
+    Ok((header, records, stats))
 }
 
 /// Records (indices into `records`, which hold nodes `first..`) whose time
@@ -140,4 +165,246 @@ pub fn suspect_nodes(spec: &GridSpec, first: u64, records: &[NodeRecord]) -> Vec
                 })
         })
         .collect()
+}
+
+/// Newton iterations when a stored record's parameters are polished in f64.
+pub const POLISH_ITERS: usize = 30;
+/// A polished duration may exceed the candidate's by at most this before
+/// Newton gives up (the exact solver's seed slack).
+pub const POLISH_SLACK: f64 = 0.6;
+/// Most neighbour sweeps of [`sweep_f64`] (a basin moves one cell per sweep).
+pub const MAX_SWEEPS: u32 = 32;
+/// A sweep replaces a node's record only when the new time is shorter by more
+/// than this relative amount (well above the f32 rounding of a stored time,
+/// 6e-8 relative, so that rounding never counts as an improvement).
+pub const SWEEP_GAIN: f64 = 1.0e-6;
+
+/// The face neighbours `(di, dj, dk)` a sweep reads.
+const FACES: [(i64, i64, i64); 6] =
+    [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)];
+
+/// The grid index of the face neighbour `face` of node `index`, if it exists
+/// (headings wrap; x and y do not).
+#[must_use]
+pub fn neighbour(spec: &GridSpec, index: u64, face: usize) -> Option<u64> {
+    let (i, j, k) = spec.ijk(index);
+    let (di, dj, dk) = FACES[face];
+    let (ii, jj) = (i as i64 + di, j as i64 + dj);
+    if ii < 0 || jj < 0 || ii >= spec.nx() as i64 || jj >= spec.ny() as i64 {
+        return None;
+    }
+    let kk = (k as i64 + dk).rem_euclid(spec.nt() as i64);
+    let m = spec.index(ii as u32, jj as u32, kk as u32);
+    (m != index).then_some(m)
+}
+
+/// The switching line of the time reversal of the extremal with line
+/// `(θ0, y0)` that ends at `end_goal`: the same line seen from the end, its
+/// direction flipped (the reversal reaches `end_goal⁻¹`).
+fn reversed_line(theta0: f64, y0: f64, end_goal: &Pose) -> (f64, f64) {
+    let end = Pose::new(0.0, y0, theta0).compose(end_goal);
+    (wrap_angle(end.theta + std::f64::consts::PI), -end.y)
+}
+
+/// The time reversal of a trajectory from the identity, with its line.
+fn reverse_trajectory(t: &Trajectory) -> Trajectory {
+    let line = t.line.map(|l| {
+        let (theta0, y0) = reversed_line(l.theta0, l.y0, &t.end_pose_from_identity());
+        SwitchingLine { theta0, y0 }
+    });
+    Trajectory {
+        start: Pose::IDENTITY,
+        segments: reverse_segments(&t.segments),
+        family: t.family,
+        line,
+    }
+}
+
+/// Refine the generic extremal `(θ0, y0, T)` (a line of the frame of `goal`)
+/// towards `goal` in f64, in the goal's canonical frame; the trajectory in the
+/// goal's frame.
+fn refine_generic(goal: &Pose, theta0: f64, y0: f64, t: f64) -> Option<Trajectory> {
+    let (sym, c) = Sym::canonicalize(goal);
+    let (th, y) = sym.apply_line(theta0, y0);
+    let sol = search::refine((th, y, t), &c, POLISH_ITERS, t + POLISH_SLACK)?;
+    Some(unfold(&sol.trajectory(), sym))
+}
+
+/// The exact (f64) record of the basin of `cand`, a record whose parameters
+/// belong to the goal `from` (the node's own goal when checking a node, a
+/// neighbour's when seeding from it), at the goal `goal`: the tangent walk
+/// `cand.aux()` solved exactly, or the generic extremal `(θ0, y0, T)` refined
+/// by Newton to the solver's tolerance (through the time reversal when the
+/// record is flagged reversed, the other direction if that fails). Returns
+/// the f64 time and the record, or `None` when the candidate does not lead
+/// to a trajectory reaching `goal` (a spin record away from a pure rotation,
+/// a walk with no root of non-negative dwell, Newton not converging).
+///
+/// Every returned record is a genuine trajectory: its time is never below
+/// the optimum by more than the solver's tolerance.
+#[must_use]
+pub fn polish_candidate(goal: &Pose, cand: &NodeRecord, from: &Pose) -> Option<(f64, NodeRecord)> {
+    let goal = goal.wrapped();
+    let t_cand = cand.time as f64;
+    if !t_cand.is_finite() || !goal.is_finite() {
+        return None;
+    }
+    let (traj, reversed, walk) = match cand.family()? {
+        Family::Spin => {
+            let s = solve_relative_detailed(&goal).ok()?;
+            if s.trajectory.family != Family::Spin {
+                return None;
+            }
+            (s.trajectory, s.reversed, s.walk)
+        }
+        Family::Tangent => {
+            let (sym, c) = Sym::canonicalize(&goal);
+            let root = tangent::solve_walk_id(&c, cand.aux())?;
+            (unfold(&root.trajectory(), sym), false, root.walk_id())
+        }
+        Family::Roll | Family::Shuffle => polish_generic(&goal, cand, from)?,
+    };
+    let time = traj.time();
+    time.is_finite().then(|| (time, record_of(&traj, reversed, walk)))
+}
+
+/// The generic extremal of a record's line and duration refined towards
+/// `goal`: directly, or through the time reversal (first when the record is
+/// flagged reversed), the other way if the first fails.
+fn polish_generic(
+    goal: &Pose,
+    cand: &NodeRecord,
+    from: &Pose,
+) -> Option<(Trajectory, bool, Option<u16>)> {
+    let (th, y, t) = (cand.theta0 as f64, cand.y0 as f64, cand.time as f64);
+    let direct = || refine_generic(goal, th, y, t).map(|t| (t, false, None));
+    let backward = || {
+        let (rt, ry) = reversed_line(th, y, &from.wrapped());
+        let inv = goal.inverse().wrapped();
+        refine_generic(&inv, rt, ry, t).map(|t| (reverse_trajectory(&t), true, None))
+    };
+    if cand.reversed() {
+        backward().or_else(direct)
+    } else {
+        direct().or_else(backward)
+    }
+}
+
+/// A neighbour's record `cand` (parameters of the goal `from`) as a seed at
+/// `goal`, for [`sweep_f64`]: [`polish_candidate`], and for a tangent record
+/// also its line and duration as a roll/shuffle seed (the neighbour of a
+/// tangent optimum whose dwell would turn negative is a shuffle or roll
+/// through nearly the same line); the faster of the two.
+#[must_use]
+pub fn sweep_candidate(goal: &Pose, cand: &NodeRecord, from: &Pose) -> Option<(f64, NodeRecord)> {
+    let polished = polish_candidate(goal, cand, from);
+    if cand.family() != Some(Family::Tangent) || !(cand.time as f64).is_finite() {
+        return polished;
+    }
+    let generic = polish_generic(&goal.wrapped(), cand, from).and_then(|(traj, reversed, walk)| {
+        let time = traj.time();
+        time.is_finite().then(|| (time, record_of(&traj, reversed, walk)))
+    });
+    match (polished, generic) {
+        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Neighbour records whose line lies this close (in `θ0` and `y0`) to the
+/// node's own, with the same label, are taken to be of the node's basin and
+/// not retried by [`sweep_f64`] (neighbouring nodes of one basin differ by
+/// about a grid spacing times the line's slope; the exact solver skips seeds
+/// within 0.03 of a converged solution).
+pub const SAME_BASIN: f64 = 0.05;
+
+/// True when the neighbour's record `cand` is of the same family, direction
+/// and (for tangents) walk as `own`, with a line within [`SAME_BASIN`].
+fn same_basin(own: &NodeRecord, cand: &NodeRecord) -> bool {
+    own.label == cand.label
+        && own.time.is_finite()
+        && wrap_angle(own.theta0 as f64 - cand.theta0 as f64).abs() < SAME_BASIN
+        && ((own.y0 - cand.y0) as f64).abs() < SAME_BASIN
+}
+
+/// What a neighbour sweep did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SweepStats {
+    /// Sweeps run (the last one found nothing to improve, unless the bound
+    /// [`MAX_SWEEPS`] stopped them).
+    pub sweeps: u32,
+    /// Distinct nodes some sweep improved.
+    pub improved: u64,
+    /// Record replacements over all sweeps (a node may improve twice).
+    pub replacements: u64,
+}
+
+/// The f64 neighbour sweep: every node of `active` (indices into `records`,
+/// which hold nodes `first..` of `spec`; `None` = all) retries the stored
+/// record of each of its six face neighbours in the range as a seed
+/// ([`sweep_candidate`]) and keeps the best; then the neighbours of the nodes
+/// that improved are swept again, until no node improves or [`MAX_SWEEPS`]
+/// sweeps have run. Optimal basins are connected, so a basin one node
+/// missed is found next door. Sweeps are Jacobi steps (each reads the
+/// previous sweep's records), so the result does not depend on thread count.
+pub fn sweep_f64(
+    spec: &GridSpec,
+    first: u64,
+    records: &mut [NodeRecord],
+    active: Option<Vec<usize>>,
+) -> SweepStats {
+    let end = first + records.len() as u64;
+    let mut active = active.unwrap_or_else(|| (0..records.len()).collect());
+    let mut stats = SweepStats::default();
+    let mut touched = vec![false; records.len()];
+    while !active.is_empty() && stats.sweeps < MAX_SWEEPS {
+        stats.sweeps += 1;
+        let snapshot: &[NodeRecord] = records;
+        let better: Vec<(usize, NodeRecord)> = active
+            .par_iter()
+            .filter_map(|&r| {
+                let index = first + r as u64;
+                let goal = spec.node_pose(index);
+                let own = snapshot[r].time as f64;
+                let mut best: Option<(f64, NodeRecord)> = None;
+                for face in 0..FACES.len() {
+                    let Some(m) = neighbour(spec, index, face).filter(|m| (first..end).contains(m))
+                    else {
+                        continue;
+                    };
+                    let cand = &snapshot[(m - first) as usize];
+                    if same_basin(&snapshot[r], cand) {
+                        continue;
+                    }
+                    let Some((t, rec)) = sweep_candidate(&goal, cand, &spec.node_pose(m)) else {
+                        continue;
+                    };
+                    let bar = best.as_ref().map_or(own - SWEEP_GAIN * (1.0 + own.abs()), |b| b.0);
+                    if t < bar || (own.is_infinite() && best.is_none()) {
+                        best = Some((t, rec));
+                    }
+                }
+                best.map(|(_, rec)| (r, rec))
+            })
+            .collect();
+        stats.replacements += better.len() as u64;
+        let mut next = Vec::new();
+        for &(r, rec) in &better {
+            records[r] = rec;
+            if !touched[r] {
+                touched[r] = true;
+                stats.improved += 1;
+            }
+            let index = first + r as u64;
+            for face in 0..FACES.len() {
+                if let Some(m) = neighbour(spec, index, face).filter(|m| (first..end).contains(m)) {
+                    next.push((m - first) as usize);
+                }
+            }
+        }
+        next.sort_unstable();
+        next.dedup();
+        active = next;
+    }
+    stats
 }

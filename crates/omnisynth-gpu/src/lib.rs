@@ -13,6 +13,7 @@
 
 mod device;
 pub mod error;
+pub mod gate;
 pub mod kernels;
 
 pub use crate::error::{Error, Result};

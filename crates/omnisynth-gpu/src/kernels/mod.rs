@@ -43,6 +43,7 @@ pub mod common;
 pub mod fmath;
 pub mod layout;
 pub mod refine;
+pub mod sweep;
 pub mod tangent;
 pub mod tile;
 
@@ -53,6 +54,7 @@ use rayon::prelude::*;
 use std::ops::Range;
 
 pub use refine::refine_node;
+pub use sweep::{sweep_node, sweep_twin};
 pub use tangent::tangent_node;
 pub use tile::{tile_plan, Tile, TileLimits};
 
@@ -139,6 +141,8 @@ pub const SHARED_CONSTANTS: &[(&str, f64)] = &[
     ("INV_SQRT3", common::INV_SQRT3 as f64),
     ("SIN_120", common::WHEEL_SIN[1] as f64),
     ("WORKGROUP_SIZE", tile::WORKGROUP_SIZE as f64),
+    ("SWEEP_MARGIN", sweep::SWEEP_MARGIN as f64),
+    ("NO_NODE", sweep::NO_NODE as f64),
 ];
 
 /// The stored form of a kernel's record: the "no candidate" time [`BIG`]

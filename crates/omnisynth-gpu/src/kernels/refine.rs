@@ -286,7 +286,7 @@ pub fn try_seed(sd: [f32; 3], target: P3, best: &mut f32, margin: f32) -> Sol {
 
 /// The record of a generic solution of the canonical goal, line mapped back
 /// to the node's frame through `cn`.
-fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
+pub fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
     let (th, y) = unfold_line(cn.rot, cn.reflect, sol.theta0, sol.y0);
     NodeRecord { time: sol.t, theta0: th, y0: y, label: generic_family(sol.theta0, sol.y0) }
 }
@@ -294,7 +294,7 @@ fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
 /// The record of a generic solution of the time-reversed goal `cr` (the
 /// canonical form of `ci = c⁻¹`): the line of the extremal reaching `ci`,
 /// then of its reversal (reaching `c`), mapped back to the node's frame.
-fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> NodeRecord {
+pub fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> NodeRecord {
     let (ta, ya) = unfold_line(cr.rot, cr.reflect, sol.theta0, sol.y0);
     let (s, co) = sincos(ta);
     let ey = ya + s * ci.x + co * ci.y;
