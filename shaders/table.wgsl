@@ -14,7 +14,12 @@
 //   tangent_node — spin or tangent-walk record into `tan_out`, negative-dwell
 //                  roots into `tan_seeds`;
 //   refine_node  — roll/shuffle search from atlas and tangent seeds, the
-//                  node's final record into `records`.
+//                  node's final record into `records`;
+//   sweep_node   — one neighbour sweep (twin `kernels::sweep::sweep_node`):
+//                  invocation `a < n_active` retries the stored extremals of
+//                  the six face neighbours of window node `sweep_active[a]`
+//                  (records in `sweep_in`) and writes its record to
+//                  `sweep_out[a]`.
 
 // ---------------------------------------------------------------- constants
 
@@ -38,6 +43,8 @@ const POLISH: f32 = 2.0e-6;
 const ACCEPT: f32 = 2.0e-4;
 const LAMBDA_TANGENT: f32 = 3.4641016;
 const REVERSE_MARGIN: f32 = 1.0e-5;
+const SWEEP_MARGIN: f32 = 1.0e-4;
+const NO_NODE: u32 = 0xFFFFFFFFu;
 const BIN: f32 = 0.2;
 const WORKGROUP_SIZE: u32 = 64u;
 
@@ -70,7 +77,7 @@ struct GridParams {
     row_stride: u32,
     first_lo: u32,
     first_hi: u32,
-    pad0: u32,
+    n_active: u32,
     pad1: u32,
 }
 
@@ -123,6 +130,10 @@ struct NodeRecord {
 @group(0) @binding(5) var<storage, read_write> tan_out: array<NodeRecord>;
 @group(0) @binding(6) var<storage, read_write> tan_seeds: array<TanSeed>;
 @group(0) @binding(7) var<storage, read_write> records: array<NodeRecord>;
+// The sweep's own bindings (its pipeline binds only 0 and these).
+@group(0) @binding(8) var<storage, read> sweep_active: array<u32>;
+@group(0) @binding(9) var<storage, read> sweep_in: array<NodeRecord>;
+@group(0) @binding(10) var<storage, read_write> sweep_out: array<NodeRecord>;
 
 // -------------------------------------------------------------------- fmath
 
@@ -1056,6 +1067,94 @@ fn refine_eval(l: u32) -> NodeRecord {
     return rec;
 }
 
+// ------------------------------------------------------------------- sweep
+
+fn neighbour_local(l: u32, face: u32) -> u32 {
+    let n = node_ijk(l);
+    let i = n.x;
+    let j = n.y;
+    let k = n.z;
+    let wrap_span = (grid.nt - 1u) * grid.slice_len;
+    var m = NO_NODE;
+    if (face == 0u) {
+        if (i + 1u < grid.nx) {
+            m = l + 1u;
+        }
+    } else if (face == 1u) {
+        if (i > 0u) {
+            m = l - 1u;
+        }
+    } else if (face == 2u) {
+        if (j + 1u < grid.ny) {
+            m = l + grid.nx;
+        }
+    } else if (face == 3u) {
+        if (j > 0u && l >= grid.nx) {
+            m = l - grid.nx;
+        }
+    } else if (face == 4u) {
+        if (k + 1u < grid.nt) {
+            m = l + grid.slice_len;
+        } else if (l >= wrap_span) {
+            m = l - wrap_span;
+        }
+    } else if (k > 0u) {
+        if (l >= grid.slice_len) {
+            m = l - grid.slice_len;
+        }
+    } else {
+        m = l + wrap_span;
+    }
+    if (m >= grid.count || m == l) {
+        return NO_NODE;
+    }
+    return m;
+}
+
+fn sweep_eval(l: u32) -> NodeRecord {
+    let own = sweep_in[l];
+    let g = node_goal(l);
+    if (sqrt(g.x * g.x + g.y * g.y) <= SPIN_EPS) {
+        return own;
+    }
+    let cn = canonicalize(g);
+    let c = cn.c;
+    if (sqrt(c.x * c.x + c.y * c.y) > grid.generic_radius) {
+        return own;
+    }
+    let ci = inverse(c);
+    let cr = canonicalize(ci);
+    var best = own.time;
+    var rec = own;
+    for (var face = 0u; face < 6u; face++) {
+        let m = neighbour_local(l, face);
+        if (m == NO_NODE) {
+            continue;
+        }
+        let nr = sweep_in[m];
+        let fam = nr.label & 0xFFu;
+        if (fam == 0u || nr.time >= BIG) {
+            continue;
+        }
+        let line = apply_line(cn.rot, cn.refl, nr.theta0, nr.y0);
+        let sol = try_seed(vec3<f32>(line.x, line.y, nr.time), c, &best, SWEEP_MARGIN);
+        if (sol.ok) {
+            rec = generic_record(sol, cn);
+        }
+        let gm = node_goal(m);
+        let sc = fm_sincos(nr.theta0);
+        let ey = nr.y0 + sc.x * gm.x + sc.y * gm.y;
+        let et = fm_wrap(nr.theta0 + gm.th + PI);
+        let l1 = apply_line(cn.rot, cn.refl, et, -ey);
+        let l2 = apply_line(cr.rot, cr.refl, l1.x, l1.y);
+        let solr = try_seed(vec3<f32>(l2.x, l2.y, nr.time), cr.c, &best, SWEEP_MARGIN);
+        if (solr.ok) {
+            rec = reversed_record(solr, cr, ci, cn);
+        }
+    }
+    return rec;
+}
+
 // ------------------------------------------------------------- entry points
 
 fn local_index(gid: vec3<u32>) -> u32 {
@@ -1092,4 +1191,13 @@ fn refine_node(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     records[l] = refine_eval(l);
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn sweep_node(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let a = local_index(gid);
+    if (a >= grid.n_active) {
+        return;
+    }
+    sweep_out[a] = sweep_eval(sweep_active[a]);
 }

@@ -13,7 +13,9 @@
 use crate::error::{Error, Result};
 use crate::kernels::layout::{ArcTable, AtlasTables, GpuSeed, GridParams, TanSeed};
 use crate::kernels::tile::{tile_plan, TileLimits, BYTES_PER_NODE, WORKGROUP_SIZE};
+use crate::kernels::sweep::{run_sweeps, sweep_windows};
 use crate::kernels::{finish, TAN_SEEDS};
+use omnisynth::table::build::SweepStats;
 use omnisynth::table::grid::GridSpec;
 use omnisynth::table::record::NodeRecord;
 use std::borrow::Cow;
@@ -76,6 +78,8 @@ pub struct GpuBuilder {
     goal: wgpu::ComputePipeline,
     tangent: wgpu::ComputePipeline,
     refine: wgpu::ComputePipeline,
+    sweep: wgpu::ComputePipeline,
+    sweep_layout: wgpu::BindGroupLayout,
     bind: wgpu::BindGroup,
     params: wgpu::Buffer,
     records: wgpu::Buffer,
@@ -88,6 +92,184 @@ fn gpu_err(what: &str, e: impl std::fmt::Display) -> Error {
     Error::Device { what: what.to_string(), message: e.to_string() }
 }
 
+/// The storage-buffer count the first-pass pipelines bind per stage.
+const STORAGE_BUFFERS: u32 = 8;
+
+/// The limits to request: the defaults with [`STORAGE_BUFFERS`] storage
+/// buffers per stage and the adapter's largest buffers and dispatch grids,
+/// or why the adapter cannot run the kernels.
+fn required_limits(al: &wgpu::Limits, name: &str) -> Result<wgpu::Limits> {
+    if al.max_storage_buffers_per_shader_stage < STORAGE_BUFFERS
+        || al.max_compute_workgroup_size_x < WORKGROUP_SIZE
+        || al.max_compute_invocations_per_workgroup < WORKGROUP_SIZE
+    {
+        return Err(Error::Unsupported {
+            adapter: name.to_string(),
+            needs: format!(
+                "{STORAGE_BUFFERS} storage buffers per stage, workgroups of {WORKGROUP_SIZE}"
+            ),
+        });
+    }
+    let required = wgpu::Limits {
+        max_storage_buffers_per_shader_stage: STORAGE_BUFFERS,
+        // Take the adapter's larger buffers and dispatch grids where it has them.
+        max_buffer_size: al.max_buffer_size,
+        max_storage_buffer_binding_size: al.max_storage_buffer_binding_size,
+        max_compute_workgroups_per_dimension: al.max_compute_workgroups_per_dimension,
+        ..wgpu::Limits::default()
+    };
+    // Anything else the adapter cannot meet falls back to its own value.
+    Ok(required.or_worse_values_from(al))
+}
+
+/// Create the device, with wgpu's uncaptured errors collected into `errors`.
+fn open_device(
+    adapter: &wgpu::Adapter,
+    name: &str,
+    required: wgpu::Limits,
+    errors: &Arc<Mutex<Vec<String>>>,
+) -> Result<(wgpu::Device, wgpu::Queue)> {
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("omnisynth table builder"),
+        required_features: wgpu::Features::empty(),
+        required_limits: required,
+        ..Default::default()
+    }))
+    .map_err(|e| gpu_err(&format!("requesting a device on {name}"), e))?;
+    let errors = errors.clone();
+    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+        if let Ok(mut v) = errors.lock() {
+            v.push(e.to_string());
+        }
+    }));
+    Ok((device, queue))
+}
+
+/// The tile limits of a device, `max_nodes_per_dispatch` capping a tile.
+fn device_tile_limits(device: &wgpu::Device, max_nodes_per_dispatch: Option<u32>) -> TileLimits {
+    let dl = device.limits();
+    let mut limits = TileLimits {
+        max_buffer_size: dl.max_buffer_size,
+        max_storage_binding: dl.max_storage_buffer_binding_size,
+        max_workgroups_per_dim: dl.max_compute_workgroups_per_dimension,
+        workgroup_size: WORKGROUP_SIZE,
+        bytes_per_node: BYTES_PER_NODE,
+        ..TileLimits::default()
+    };
+    if let Some(n) = max_nodes_per_dispatch {
+        limits.max_nodes_per_dispatch = n.max(1);
+    }
+    limits
+}
+
+/// A compute-stage buffer binding of a bind group layout.
+fn layout_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+/// A read-only (`false`) or read-write storage binding type.
+fn storage(writable: bool) -> wgpu::BufferBindingType {
+    wgpu::BufferBindingType::Storage { read_only: !writable }
+}
+
+/// A bind group layout over `entries` and a pipeline layout of it alone.
+fn layouts(
+    device: &wgpu::Device,
+    label: &str,
+    entries: &[wgpu::BindGroupLayoutEntry],
+) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+    let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries,
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&bgl)],
+        immediate_size: 0,
+    });
+    (bgl, pl)
+}
+
+/// The compute pipeline of entry point `ep` of `module` under `layout`.
+fn pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    ep: &str,
+) -> wgpu::ComputePipeline {
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(ep),
+        layout: Some(layout),
+        module,
+        entry_point: Some(ep),
+        compilation_options: Default::default(),
+        cache: None,
+    })
+}
+
+/// A buffer of `size` bytes with `usage`.
+fn buffer(device: &wgpu::Device, label: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(16),
+        usage,
+        mapped_at_creation: false,
+    })
+}
+
+/// The first pass's buffers and bind group (bindings 0..8 of `table.wgsl`)
+/// for tiles of at most `tile_nodes` nodes.
+struct FirstPass {
+    bind: wgpu::BindGroup,
+    records: wgpu::Buffer,
+    tan_out: wgpu::Buffer,
+    staging: wgpu::Buffer,
+}
+
+fn first_pass_buffers(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    params: &wgpu::Buffer,
+    tile_nodes: u64,
+) -> FirstPass {
+    use wgpu::BufferUsages as U;
+    let atlas = AtlasTables::global();
+    let init = |label: &str, contents: &[u8], usage: U| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents,
+            usage,
+        })
+    };
+    let arcs = init("arc table", bytemuck::bytes_of(ArcTable::global()), U::UNIFORM);
+    let keys = init("atlas keys", bytemuck::cast_slice(&atlas.keys), U::STORAGE);
+    let starts = init("atlas starts", bytemuck::cast_slice(&atlas.starts), U::STORAGE);
+    let seeds = init("atlas seeds", bytemuck::cast_slice::<GpuSeed, u8>(&atlas.seeds), U::STORAGE);
+    let rec_bytes = tile_nodes * NodeRecord::SIZE as u64;
+    let tan_out = buffer(device, "tangent records", rec_bytes, U::STORAGE | U::COPY_SRC);
+    let seed_bytes = tile_nodes * TAN_SEEDS as u64 * std::mem::size_of::<TanSeed>() as u64;
+    let tan_seeds = buffer(device, "tangent seeds", seed_bytes, U::STORAGE);
+    let records = buffer(device, "records", rec_bytes, U::STORAGE | U::COPY_SRC);
+    let staging = buffer(device, "read-back", rec_bytes, U::MAP_READ | U::COPY_DST);
+    let resources = [params, &arcs, &keys, &starts, &seeds, &tan_out, &tan_seeds, &records];
+    let entries: Vec<wgpu::BindGroupEntry> = resources
+        .iter()
+        .enumerate()
+        .map(|(b, buf)| wgpu::BindGroupEntry { binding: b as u32, resource: buf.as_entire_binding() })
+        .collect();
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("table bind group"),
+        layout,
+        entries: &entries,
+    });
+    FirstPass { bind, records, tan_out, staging }
+}
+
 impl GpuBuilder {
     /// Open the adapter, create the device, compile the kernels and upload
     /// the shared tables. `max_nodes_per_dispatch` caps a tile (watchdogs);
@@ -95,175 +277,62 @@ impl GpuBuilder {
     pub fn new(max_nodes_per_dispatch: Option<u32>) -> Result<GpuBuilder> {
         let inst = instance();
         let adapter = request_adapter(&inst).map_err(|reason| Error::NoAdapter { reason })?;
-        let info = adapter.get_info();
-        let name = describe(&info);
-        let al = adapter.limits();
-        let defaults = wgpu::Limits::default();
-        let mut required = if al.max_storage_buffers_per_shader_stage >= 8
-            && al.max_compute_workgroup_size_x >= WORKGROUP_SIZE
-            && al.max_compute_invocations_per_workgroup >= WORKGROUP_SIZE
-        {
-            wgpu::Limits { max_storage_buffers_per_shader_stage: 8, ..defaults.clone() }
-        } else {
-            return Err(Error::Unsupported {
-                adapter: name,
-                needs: format!("8 storage buffers per stage, workgroups of {WORKGROUP_SIZE}"),
-            });
-        };
-        // Take the adapter's larger buffers and dispatch grids where it has them.
-        required.max_buffer_size = al.max_buffer_size;
-        required.max_storage_buffer_binding_size = al.max_storage_buffer_binding_size;
-        required.max_compute_workgroups_per_dimension = al.max_compute_workgroups_per_dimension;
-        // Anything else the adapter cannot meet falls back to its own value.
-        let required = required.or_worse_values_from(&al);
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("omnisynth table builder"),
-            required_features: wgpu::Features::empty(),
-            required_limits: required.clone(),
-            ..Default::default()
-        }))
-        .map_err(|e| gpu_err(&format!("requesting a device on {name}"), e))?;
+        let name = describe(&adapter.get_info());
+        let required = required_limits(&adapter.limits(), &name)?;
         let errors = Arc::new(Mutex::new(Vec::new()));
-        {
-            let errors = errors.clone();
-            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-                if let Ok(mut v) = errors.lock() {
-                    v.push(e.to_string());
-                }
-            }));
-        }
-        let dl = device.limits();
-        let mut limits = TileLimits {
-            max_buffer_size: dl.max_buffer_size,
-            max_storage_binding: dl.max_storage_buffer_binding_size,
-            max_workgroups_per_dim: dl.max_compute_workgroups_per_dimension,
-            workgroup_size: WORKGROUP_SIZE,
-            bytes_per_node: BYTES_PER_NODE,
-            ..TileLimits::default()
-        };
-        if let Some(n) = max_nodes_per_dispatch {
-            limits.max_nodes_per_dispatch = n.max(1);
-        }
-        let tile_nodes = limits.max_tile_nodes();
-
+        let (device, queue) = open_device(&adapter, &name, required, &errors)?;
+        let limits = device_tile_limits(&device, max_nodes_per_dispatch);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("table.wgsl"),
             source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(SHADER)),
         });
-        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
-            count: None,
-        };
-        let ro = wgpu::BufferBindingType::Storage { read_only: true };
-        let rw = wgpu::BufferBindingType::Storage { read_only: false };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("table bindings"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, wgpu::BufferBindingType::Uniform),
-                entry(2, ro),
-                entry(3, ro),
-                entry(4, ro),
-                entry(5, rw),
-                entry(6, rw),
-                entry(7, rw),
+        let uniform = wgpu::BufferBindingType::Uniform;
+        let (layout, pl) = layouts(
+            &device,
+            "table bindings",
+            &[
+                layout_entry(0, uniform),
+                layout_entry(1, uniform),
+                layout_entry(2, storage(false)),
+                layout_entry(3, storage(false)),
+                layout_entry(4, storage(false)),
+                layout_entry(5, storage(true)),
+                layout_entry(6, storage(true)),
+                layout_entry(7, storage(true)),
             ],
-        });
-        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("table pipeline layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = |ep: &str| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(ep),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some(ep),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
-        let goal = pipeline("goal_node");
-        let tangent = pipeline("tangent_node");
-        let refine = pipeline("refine_node");
-
-        let atlas = AtlasTables::global();
-        let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage,
-            })
-        };
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("grid params"),
-            size: std::mem::size_of::<GridParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let arcs =
-            init("arc table", bytemuck::bytes_of(ArcTable::global()), wgpu::BufferUsages::UNIFORM);
-        let keys =
-            init("atlas keys", bytemuck::cast_slice(&atlas.keys), wgpu::BufferUsages::STORAGE);
-        let starts =
-            init("atlas starts", bytemuck::cast_slice(&atlas.starts), wgpu::BufferUsages::STORAGE);
-        let seeds = init(
-            "atlas seeds",
-            bytemuck::cast_slice::<GpuSeed, u8>(&atlas.seeds),
-            wgpu::BufferUsages::STORAGE,
         );
-        let rec_bytes = tile_nodes * NodeRecord::SIZE as u64;
-        let storage = |label: &str, size: u64, extra: wgpu::BufferUsages| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | extra,
-                mapped_at_creation: false,
-            })
-        };
-        let tan_out = storage("tangent records", rec_bytes, wgpu::BufferUsages::COPY_SRC);
-        let tan_seeds = storage(
-            "tangent seeds",
-            tile_nodes * TAN_SEEDS as u64 * std::mem::size_of::<TanSeed>() as u64,
-            wgpu::BufferUsages::empty(),
-        );
-        let records = storage("records", rec_bytes, wgpu::BufferUsages::COPY_SRC);
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("read-back"),
-            size: rec_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("table bind group"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: arcs.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: keys.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: starts.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: seeds.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: tan_out.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 6, resource: tan_seeds.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 7, resource: records.as_entire_binding() },
+        let (sweep_layout, sweep_pl) = layouts(
+            &device,
+            "sweep bindings",
+            &[
+                layout_entry(0, uniform),
+                layout_entry(8, storage(false)),
+                layout_entry(9, storage(false)),
+                layout_entry(10, storage(true)),
             ],
-        });
+        );
+        let params = buffer(
+            &device,
+            "grid params",
+            std::mem::size_of::<GridParams>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let first = first_pass_buffers(&device, &layout, &params, limits.max_tile_nodes());
         let b = GpuBuilder {
+            goal: pipeline(&device, &module, &pl, "goal_node"),
+            tangent: pipeline(&device, &module, &pl, "tangent_node"),
+            refine: pipeline(&device, &module, &pl, "refine_node"),
+            sweep: pipeline(&device, &module, &sweep_pl, "sweep_node"),
+            sweep_layout,
             device,
             queue,
             name,
             limits,
-            goal,
-            tangent,
-            refine,
-            bind,
+            bind: first.bind,
             params,
-            records,
-            tan_out,
-            staging,
+            records: first.records,
+            tan_out: first.tan_out,
+            staging: first.staging,
             errors,
         };
         b.check("creating the pipelines")?;
@@ -333,39 +402,117 @@ impl GpuBuilder {
                 pass.set_bind_group(0, &self.bind, &[]);
                 pass.dispatch_workgroups(tile.groups[0], tile.groups[1], 1);
             }
-            let bytes = tile.len() * NodeRecord::SIZE as u64;
             let src = if kernels == Kernels::Tangent { &self.tan_out } else { &self.records };
-            enc.copy_buffer_to_buffer(src, 0, &self.staging, 0, bytes);
-            let idx = self.queue.submit([enc.finish()]);
-            let (tx, rx) = mpsc::channel();
-            self.staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
-                let _ = tx.send(r);
-            });
-            self.device
-                .poll(wgpu::PollType::Wait { submission_index: Some(idx), timeout: None })
-                .map_err(|e| {
-                gpu_err(&format!("waiting for tile {:?} on {}", tile.range, self.name), e)
-            })?;
-            self.check("running the kernels")?;
-            match rx.recv() {
-                Ok(Ok(())) => {}
-                Ok(Err(e)) => return Err(gpu_err("mapping the read-back buffer", e)),
-                Err(e) => return Err(gpu_err("mapping the read-back buffer", e)),
+            let what = format!("tile {:?}", tile.range);
+            let recs = self.submit_and_read(enc, src, &self.staging, tile.len(), &what)?;
+            match kernels {
+                Kernels::Full => out.extend(recs.iter().map(|r| finish(*r))),
+                _ => out.extend_from_slice(&recs),
             }
-            {
-                let view = self
-                    .staging
-                    .get_mapped_range(0..bytes)
-                    .map_err(|e| gpu_err("reading back", e))?;
-                let recs: &[NodeRecord] = bytemuck::cast_slice(&view);
-                match kernels {
-                    Kernels::Full => out.extend(recs.iter().map(|r| finish(*r))),
-                    _ => out.extend_from_slice(recs),
-                }
-            }
-            self.staging.unmap();
             progress(tile.len());
         }
         Ok(out)
+    }
+
+    /// Copy `n` records from `src` into `staging` at the end of `enc`, submit,
+    /// wait, and read them back.
+    fn submit_and_read(
+        &self,
+        mut enc: wgpu::CommandEncoder,
+        src: &wgpu::Buffer,
+        staging: &wgpu::Buffer,
+        n: u64,
+        what: &str,
+    ) -> Result<Vec<NodeRecord>> {
+        let bytes = n * NodeRecord::SIZE as u64;
+        enc.copy_buffer_to_buffer(src, 0, staging, 0, bytes);
+        let idx = self.queue.submit([enc.finish()]);
+        let (tx, rx) = mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::Wait { submission_index: Some(idx), timeout: None })
+            .map_err(|e| gpu_err(&format!("waiting for {what} on {}", self.name), e))?;
+        self.check("running the kernels")?;
+        match rx.recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(gpu_err("mapping the read-back buffer", e)),
+            Err(e) => return Err(gpu_err("mapping the read-back buffer", e)),
+        }
+        let recs = {
+            let view =
+                staging.get_mapped_range(0..bytes).map_err(|e| gpu_err("reading back", e))?;
+            bytemuck::cast_slice::<u8, NodeRecord>(&view).to_vec()
+        };
+        staging.unmap();
+        Ok(recs)
+    }
+
+    /// The neighbour sweeps of [`crate::kernels::sweep`] on the device: the
+    /// `sweep_node` kernel over the active nodes of each window, repeated as
+    /// [`run_sweeps`] plans (`records` hold nodes `first..` of `spec`, as
+    /// stored). The twin is [`crate::kernels::sweep_twin`].
+    pub fn sweep(
+        &self,
+        spec: &GridSpec,
+        first: u64,
+        records: &mut [NodeRecord],
+    ) -> Result<SweepStats> {
+        use wgpu::BufferUsages as U;
+        let max_input = (self.limits.max_storage_binding.min(self.limits.max_buffer_size)
+            / NodeRecord::SIZE as u64)
+            .max(1);
+        let range = first..first + records.len() as u64;
+        let input_cap =
+            sweep_windows(spec, range, max_input).iter().map(|w| w.input.end - w.input.start).max();
+        let Some(input_cap) = input_cap else {
+            return Ok(SweepStats::default());
+        };
+        let chunk = self.limits.max_tile_nodes();
+        let rec = NodeRecord::SIZE as u64;
+        let input = buffer(&self.device, "sweep input", input_cap * rec, U::STORAGE | U::COPY_DST);
+        let active = buffer(&self.device, "sweep active", chunk * 4, U::STORAGE | U::COPY_DST);
+        let out = buffer(&self.device, "sweep output", chunk * rec, U::STORAGE | U::COPY_SRC);
+        let staging = buffer(&self.device, "sweep read-back", chunk * rec, U::MAP_READ | U::COPY_DST);
+        let resources = [(0, &self.params), (8, &active), (9, &input), (10, &out)];
+        let entries: Vec<wgpu::BindGroupEntry> = resources
+            .iter()
+            .map(|&(b, buf)| wgpu::BindGroupEntry { binding: b, resource: buf.as_entire_binding() })
+            .collect();
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sweep bind group"),
+            layout: &self.sweep_layout,
+            entries: &entries,
+        });
+        self.check("creating the sweep buffers")?;
+        run_sweeps(spec, first, records, max_input, |p, window, act| {
+            self.queue.write_buffer(&input, 0, bytemuck::cast_slice(window));
+            let mut got = Vec::with_capacity(act.len());
+            for part in act.chunks(chunk as usize) {
+                let plan = tile_plan(spec, 0..part.len() as u64, &self.limits);
+                let groups = plan.first().map_or([1, 1], |t| t.groups);
+                let row_stride = plan.first().map_or(WORKGROUP_SIZE, |t| t.row_stride);
+                let mut q = *p;
+                q.row_stride = row_stride;
+                q.n_active = part.len() as u32;
+                self.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&q));
+                self.queue.write_buffer(&active, 0, bytemuck::cast_slice(part));
+                let mut enc = self.device.create_command_encoder(
+                    &wgpu::CommandEncoderDescriptor { label: Some("sweep") },
+                );
+                {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("sweep_node"),
+                        timestamp_writes: None,
+                    });
+                    pass.set_pipeline(&self.sweep);
+                    pass.set_bind_group(0, &bind, &[]);
+                    pass.dispatch_workgroups(groups[0], groups[1], 1);
+                }
+                got.extend(self.submit_and_read(enc, &out, &staging, part.len() as u64, "a sweep")?);
+            }
+            Ok(got)
+        })
     }
 }

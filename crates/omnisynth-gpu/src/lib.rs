@@ -4,10 +4,13 @@
 //! The kernels evaluate every node in f32 (see [`crate::kernels`] for the
 //! algorithm and its CPU twins): spin, the tangent walks, and the
 //! roll/shuffle search from atlas and tangent seeds, for the goal and its
-//! time reversal. They skip the exact solver's "short words" step and accept
-//! Newton at an f32 residual, so a GPU table can be slightly worse (larger
-//! times) than a CPU-exact one, mostly at tiny goals; `omnisynth diff` of the
-//! two tables measures it. All wgpu code is in one private module, `device`.
+//! time reversal; then neighbour sweeps ([`kernels::sweep`]) carry basins
+//! the first pass missed from node to node. The kernels skip the exact
+//! solver's "short words" step and accept Newton at an f32 residual, so the
+//! CPU then checks every record in f64 ([`gate`]): each is polished to the
+//! exact solver's tolerance or re-solved exactly, and the f64 sweep of the
+//! CPU builder runs over the result. All wgpu code is in one private module,
+//! `device`.
 
 #![deny(missing_docs)]
 
@@ -23,6 +26,9 @@ use omnisynth::table::header::{Header, Provenance};
 use omnisynth::table::record::NodeRecord;
 use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::Instant;
+use gate::GateStats;
+use omnisynth::table::build::SweepStats;
 
 /// Run `f`, turning a panic inside wgpu into [`Error::Device`].
 fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
@@ -59,6 +65,21 @@ pub fn run_range(
     guarded("GPU build", || GpuBuilder::new(None)?.run(spec, range, kernels, progress))
 }
 
+/// What a GPU build did after its first pass, and where the time went.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BuildReport {
+    /// The f32 neighbour sweeps on the device ([`kernels::sweep`]).
+    pub gpu_sweeps: SweepStats,
+    /// The f64 gate, sweep and suspect re-solves on the CPU ([`gate`]).
+    pub gate: GateStats,
+    /// Wall-clock seconds of the first pass (tangent and refine kernels, read-back).
+    pub first_pass_s: f64,
+    /// Wall-clock seconds of the device sweeps.
+    pub gpu_sweep_s: f64,
+    /// Wall-clock seconds of the CPU gate and f64 sweeps.
+    pub gate_s: f64,
+}
+
 /// Build a whole table (or shard `k` of `n`) on the GPU: the header (backend
 /// `"gpu: <adapter>"`, `created_unix = 0`) and the records. Without an
 /// adapter this returns [`Error::NoAdapter`].
@@ -68,41 +89,70 @@ pub fn build_gpu(
     command: &str,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Header, Vec<NodeRecord>)> {
+    build_gpu_with_report(spec, shard, command, progress).map(|(h, r, _)| (h, r))
+}
+
+/// [`build_gpu`] with its [`BuildReport`]: the first pass on the device, the
+/// f32 neighbour sweeps on the device until no node improves, then on the
+/// CPU the f64 feasibility gate (every record polished exactly or re-solved),
+/// the f64 sweep and the suspect-node re-solves ([`gate::gate_and_sweep`]).
+pub fn build_gpu_with_report(
+    spec: &GridSpec,
+    shard: Option<(u64, u64)>,
+    command: &str,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Header, Vec<NodeRecord>, BuildReport)> {
     spec.validate()?;
     let range = spec.shard_range(shard)?;
     let first = range.start;
-    guarded("GPU build", || {
+    let (b, mut records, mut report) = guarded("GPU build", || {
         let b = GpuBuilder::new(None)?;
+        let mut report = BuildReport::default();
+        let t0 = Instant::now();
         let mut records = b.run(spec, range, Kernels::Full, progress)?;
-        // Nodes the f32 kernels could not solve (no converged candidate: the
-        // kernels skip the exact solver's duration-space words) are solved
-        // exactly on the CPU, so a GPU table has no holes.
-        let fixed = resolve_unsolved(spec, first, &mut records)?;
-        let mut backend = format!("gpu: {}", b.name());
-        if fixed > 0 {
-            backend.push_str(&format!(" (+ exact cpu for {fixed} suspect nodes)"));
-        }
-        let mut header = Header::new(*spec, Provenance::new(backend, command));
-        header.provenance.created_unix = 0;
-        header.first_node = first;
-        header.node_count = records.len() as u64;
-        Ok((header, records))
-    })
+        report.first_pass_s = t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        report.gpu_sweeps = b.sweep(spec, first, &mut records)?;
+        report.gpu_sweep_s = t0.elapsed().as_secs_f64();
+        Ok((b.name().to_string(), records, report))
+    })?;
+    let t0 = Instant::now();
+    report.gate = gate::gate_and_sweep(spec, first, &mut records)?;
+    report.gate_s = t0.elapsed().as_secs_f64();
+    let g = &report.gate;
+    let backend = format!(
+        "gpu: {b} (+ exact cpu for {} of {} nodes: {} failed the f64 gate, {} suspects)",
+        g.failed + g.suspects,
+        records.len(),
+        g.failed,
+        g.suspects
+    );
+    let mut header = Header::new(*spec, Provenance::new(backend, command));
+    header.provenance.created_unix = 0;
+    header.first_node = first;
+    header.node_count = records.len() as u64;
+    Ok((header, records, report))
 }
 
-/// Replace suspect records — non-finite (the GPU found no trajectory) or
-/// breaking the triangle-inequality bound against a neighbour (a missed
-/// basin; see [`suspect_nodes`](omnisynth::table::build::suspect_nodes)) — by the
-/// exact CPU solver's; returns how many there were.
-fn resolve_unsolved(spec: &GridSpec, first: u64, records: &mut [NodeRecord]) -> Result<usize> {
-    use rayon::prelude::*;
-    let bad = omnisynth::table::build::suspect_nodes(spec, first, records);
-    let fixed: omnisynth::Result<Vec<NodeRecord>> = bad
-        .par_iter()
-        .map(|&i| omnisynth::table::build::node_kernel(spec, first + i as u64))
-        .collect();
-    for (&i, r) in bad.iter().zip(fixed?) {
-        records[i] = r;
-    }
-    Ok(bad.len())
+/// The GPU build computed on the CPU, step for step: the twins' first pass
+/// ([`kernels::build_twin`]) and sweeps ([`kernels::sweep_twin`]), then the
+/// same gate; for checking the pipeline where no adapter exists.
+pub fn build_twin_table(
+    spec: &GridSpec,
+    range: Range<u64>,
+) -> Result<(Vec<NodeRecord>, BuildReport)> {
+    spec.validate()?;
+    spec.check_range(&range)?;
+    let first = range.start;
+    let mut report = BuildReport::default();
+    let t0 = Instant::now();
+    let mut records = kernels::build_twin(spec, range);
+    report.first_pass_s = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    report.gpu_sweeps = kernels::sweep_twin(spec, first, &mut records);
+    report.gpu_sweep_s = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    report.gate = gate::gate_and_sweep(spec, first, &mut records)?;
+    report.gate_s = t0.elapsed().as_secs_f64();
+    Ok((records, report))
 }

@@ -68,7 +68,7 @@ fn kernels_share_the_twins_constants() {
         );
     }
     // The entry points the host dispatches, with the workgroup size it assumes.
-    for ep in ["goal_node", "tangent_node", "refine_node"] {
+    for ep in ["goal_node", "tangent_node", "refine_node", "sweep_node"] {
         let e = module
             .entry_points
             .iter()
@@ -131,7 +131,7 @@ fn struct_layouts_match_rust() {
             ("row_stride", offset_of!(GridParams, row_stride)),
             ("first_lo", offset_of!(GridParams, first_lo)),
             ("first_hi", offset_of!(GridParams, first_hi)),
-            ("pad0", offset_of!(GridParams, pad0)),
+            ("n_active", offset_of!(GridParams, n_active)),
             ("pad1", offset_of!(GridParams, pad1)),
         ],
     );

@@ -117,12 +117,13 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let progress = |n: u64| bar.inc(n);
 
     let started = Instant::now();
-    let (header, records) = match backend {
-        Chosen::Cpu => {
-            table::build_cpu(&spec, args.shard, &command, &progress).map_err(|e| e.to_string())
-        }
+    let (header, records, summary) = match backend {
+        Chosen::Cpu => table::build::build_cpu_with_stats(&spec, args.shard, &command, &progress)
+            .map(|(h, r, s)| (h, r, cpu_summary(&s)))
+            .map_err(|e| e.to_string()),
         #[cfg(feature = "gpu")]
-        Chosen::Gpu => omnisynth_gpu::build_gpu(&spec, args.shard, &command, &progress)
+        Chosen::Gpu => omnisynth_gpu::build_gpu_with_report(&spec, args.shard, &command, &progress)
+            .map(|(h, r, rep)| (h, r, gpu_summary(&rep)))
             .map_err(|e| e.to_string()),
     }
     .map_err(|e| anyhow!("building the table ({}): {e}", describe_spec(&spec)))?;
@@ -144,8 +145,35 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
             header.provenance.backend,
             args.out.display()
         );
+        eprintln!("{summary}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The CPU build's sweep counts, one line.
+fn cpu_summary(s: &table::build::SweepStats) -> String {
+    format!("f64 neighbour sweep: {} sweeps, {} nodes improved", s.sweeps, s.improved)
+}
+
+/// The GPU build's sweep and gate counts and pass timings, two lines.
+#[cfg(feature = "gpu")]
+fn gpu_summary(r: &omnisynth_gpu::BuildReport) -> String {
+    let g = &r.gate;
+    format!(
+        "gpu: first pass {:.2} s; f32 neighbour sweeps: {} sweeps, {} nodes improved ({:.2} s)\n\
+         cpu: f64 gate passed {} nodes, failed {} (re-solved exactly); f64 sweep: {} sweeps, \
+         {} nodes improved; {} suspects re-solved ({:.2} s)",
+        r.first_pass_s,
+        r.gpu_sweeps.sweeps,
+        r.gpu_sweeps.improved,
+        r.gpu_sweep_s,
+        g.passed,
+        g.failed,
+        g.sweep.sweeps,
+        g.sweep.improved,
+        g.suspects,
+        r.gate_s
+    )
 }
 
 /// The backend that will run.

@@ -53,8 +53,9 @@ pub struct GridParams {
     pub first_lo: u32,
     /// High word of the first node's global index (informational).
     pub first_hi: u32,
-    /// Padding to 64 bytes.
-    pub pad0: u32,
+    /// Sweep dispatches: the number of active nodes (invocations that
+    /// write); 0 in first-pass tiles.
+    pub n_active: u32,
     /// Padding to 64 bytes.
     pub pad1: u32,
 }
@@ -86,7 +87,7 @@ impl GridParams {
             row_stride,
             first_lo: range.start as u32,
             first_hi: (range.start >> 32) as u32,
-            pad0: 0,
+            n_active: 0,
             pad1: 0,
         }
     }
@@ -287,7 +288,7 @@ mod tests {
         assert_eq!(offset_of!(GridParams, row_stride), 44);
         assert_eq!(offset_of!(GridParams, first_lo), 48);
         assert_eq!(offset_of!(GridParams, first_hi), 52);
-        assert_eq!(offset_of!(GridParams, pad0), 56);
+        assert_eq!(offset_of!(GridParams, n_active), 56);
         assert_eq!(offset_of!(GridParams, pad1), 60);
     }
 

@@ -7,7 +7,7 @@
 //! `(θ0, y0)` and duration, mapped into the node's canonical frame, and its
 //! time reversal (the same line seen from the neighbour's goal, direction
 //! flipped) towards the node's reversed goal — by the first pass's damped
-//! Newton ([`refine::try_seed`]), and keeps the best. A tangent neighbour's
+//! Newton ([`super::refine::try_seed`]), and keeps the best. A tangent neighbour's
 //! start line and time seed the same search (next to a tangent optimum whose
 //! dwell turns negative lies a shuffle or roll through nearly the same
 //! line); its walk is not retried, the first pass solved every walk at every
@@ -21,12 +21,14 @@
 use super::common::{apply_line, canonicalize, inverse, node_goal, node_ijk};
 use super::fmath::{sincos, wrap, PI};
 use super::layout::GridParams;
-use super::refine::{self, generic_record, reversed_record, try_seed};
+use super::refine::{generic_record, reversed_record, try_seed};
 use super::{finish, BIG, SPIN_EPS};
 use omnisynth::table::build::{neighbour, SweepStats};
 use omnisynth::table::grid::GridSpec;
 use omnisynth::table::record::NodeRecord;
 use rayon::prelude::*;
+use std::ops::Range;
+use super::tile::{TileLimits, MAX_TILE_NODES};
 
 /// Most sweeps after the first pass (the f64 sweep's bound: a basin moves
 /// one cell per sweep either way).
@@ -156,27 +158,106 @@ pub fn next_active(spec: &GridSpec, first: u64, len: usize, changed: &[usize]) -
     next
 }
 
-/// The GPU's sweeps computed on the CPU: [`sweep_node`] over the active
-/// nodes (all at first) of the range (`records` hold nodes `first..` of
-/// `spec`, as stored: no candidate = `+∞`), repeated as `GpuBuilder::sweep`
-/// does. The range must fit one window ([`GridParams::for_range`]).
-pub fn sweep_twin(spec: &GridSpec, first: u64, records: &mut [NodeRecord]) -> SweepStats {
+/// One window of a sweep: the nodes whose records it may replace (`out`)
+/// and the nodes it reads (`input`: `out` and up to one heading slice on
+/// either side, so every face neighbour but the heading wrap's is present).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SweepWindow {
+    /// Global indices of the nodes the window sweeps.
+    pub out: Range<u64>,
+    /// Global indices of the records the window reads (`⊇ out`).
+    pub input: Range<u64>,
+}
+
+/// Split `range` into sweep windows reading at most `max_input` records
+/// each: one window when the range fits (every neighbour present, the
+/// heading wrap included), else windows of `max_input − 2·slice` swept nodes
+/// with a one-slice halo (at least one node each).
+pub fn sweep_windows(spec: &GridSpec, range: Range<u64>, max_input: u64) -> Vec<SweepWindow> {
+    let len = range.end - range.start;
+    if len == 0 {
+        return Vec::new();
+    }
+    let cap = max_input.min(MAX_TILE_NODES);
+    if len <= cap {
+        return vec![SweepWindow { out: range.clone(), input: range }];
+    }
+    let halo = spec.slice_len();
+    let step = cap.saturating_sub(2 * halo).max(1);
+    let mut out = Vec::new();
+    let mut at = range.start;
+    while at < range.end {
+        let b = (at + step).min(range.end);
+        let input = at.saturating_sub(halo).max(range.start)..(b + halo).min(range.end);
+        out.push(SweepWindow { out: at..b, input });
+        at = b;
+    }
+    out
+}
+
+/// Run sweeps over `records` (nodes `first..` of `spec`, as stored: no
+/// candidate = `+∞`) until no record changes or [`MAX_SWEEPS`]: every node
+/// is active in the first sweep, the neighbours of the changed ones in the
+/// next. `eval(params, input, active)` computes one window's sweep: the new
+/// record of each active node (local indices into `input`, the window's
+/// records with `+∞` as [`BIG`]); [`sweep_twin`] evaluates with
+/// [`sweep_node`] on the CPU, `GpuBuilder::sweep` on the device. Each sweep
+/// is a Jacobi step over the whole range (windows read the records as they
+/// were before it).
+pub fn run_sweeps<E>(
+    spec: &GridSpec,
+    first: u64,
+    records: &mut [NodeRecord],
+    max_input: u64,
+    mut eval: impl FnMut(&GridParams, &[NodeRecord], &[u32]) -> Result<Vec<NodeRecord>, E>,
+) -> Result<SweepStats, E> {
     let range = first..first + records.len() as u64;
-    let p = GridParams::for_range(spec, range, 0);
+    let windows = sweep_windows(spec, range, max_input);
     let mut window: Vec<NodeRecord> = records.iter().map(|&r| unfinish(r)).collect();
     let mut active: Vec<u32> = (0..records.len() as u32).collect();
     let mut stats = SweepStats::default();
     let mut touched = vec![false; records.len()];
     while !active.is_empty() && stats.sweeps < MAX_SWEEPS {
         stats.sweeps += 1;
-        let out: Vec<NodeRecord> = active.par_iter().map(|&l| sweep_node(&p, &window, l)).collect();
-        let changed = apply_sweep(&mut window, &active, &out, &mut touched, &mut stats);
+        let mut all_active = Vec::new();
+        let mut all_out = Vec::new();
+        for w in &windows {
+            let (a, b) = ((w.out.start - first) as u32, (w.out.end - first) as u32);
+            let base = (w.input.start - first) as u32;
+            let lo = active.partition_point(|&r| r < a);
+            let hi = active.partition_point(|&r| r < b);
+            if lo == hi {
+                continue;
+            }
+            let local: Vec<u32> = active[lo..hi].iter().map(|&r| r - base).collect();
+            let p = GridParams::for_range(spec, w.input.clone(), 0);
+            let input = &window[base as usize..(w.input.end - first) as usize];
+            let out = eval(&p, input, &local)?;
+            all_active.extend_from_slice(&active[lo..hi]);
+            all_out.extend(out);
+        }
+        let changed = apply_sweep(&mut window, &all_active, &all_out, &mut touched, &mut stats);
         active = next_active(spec, first, records.len(), &changed);
     }
     for (r, w) in records.iter_mut().zip(&window) {
         *r = finish(*w);
     }
-    stats
+    Ok(stats)
+}
+
+/// The GPU's sweeps computed on the CPU ([`run_sweeps`] with [`sweep_node`]
+/// in parallel), windows planned as for the default tile limits.
+pub fn sweep_twin(spec: &GridSpec, first: u64, records: &mut [NodeRecord]) -> SweepStats {
+    let max_input = TileLimits::default().max_storage_binding / NodeRecord::SIZE as u64;
+    let run = run_sweeps(spec, first, records, max_input, |p, input, active| {
+        Ok::<_, std::convert::Infallible>(
+            active.par_iter().map(|&l| sweep_node(p, input, l)).collect(),
+        )
+    });
+    match run {
+        Ok(s) => s,
+        Err(e) => match e {},
+    }
 }
 
 /// Write a sweep's output `out` (one record per `active` node) into the
