@@ -26,10 +26,19 @@
 //! not would break the bound: the test prints it. Family labels must agree
 //! except where two families tie within the bound (counted and printed).
 //!
-//! Without an adapter the GPU tests print `skipping: no GPU adapter (…)` and
-//! pass, unless `CI` is set, where they fail.
+//! The tables a GPU build writes are then compared with the exact CPU
+//! builder's ([`gpu::gpu_table_parity`], the CI parity test): after the
+//! sweeps and the f64 gate they must agree to `TABLE_BOUND = 1e-4` with no
+//! family label differing.
+//!
+//! This file has its own harness (`harness = false`, `tests/harness`):
+//! without an adapter the GPU tests show as `ignored, no GPU adapter (…)` in
+//! the summary, unless `CI` is set, where they fail.
 
-use omnisynth::table::{node_kernel, GridSpec, NodeRecord};
+mod harness;
+
+use harness::Test;
+use omnisynth::table::{build_cpu, node_kernel, GridSpec, NodeRecord};
 use omnisynth_gpu::kernels::{
     self,
     layout::{ArcTable, AtlasTables},
@@ -48,40 +57,24 @@ mod gpu {
     use omnisynth_gpu::{GpuBuilder, Kernels};
     use std::sync::{Mutex, OnceLock};
 
-    /// The shared builder, or `None` (skip) when there is no adapter; with
-    /// `CI` set a missing adapter fails the test.
-    pub fn builder() -> Option<&'static Mutex<GpuBuilder>> {
-        static B: OnceLock<Option<Mutex<GpuBuilder>>> = OnceLock::new();
-        B.get_or_init(|| match GpuBuilder::new(None) {
-            Ok(b) => {
-                eprintln!("GPU adapter: {}", b.name());
-                Some(Mutex::new(b))
-            }
-            Err(e) => {
-                let msg = e.to_string();
-                if !msg.contains("no GPU adapter") {
-                    panic!("GPU setup failed: {msg}");
-                }
-                if std::env::var_os("CI").is_some() {
-                    panic!("CI is set but there is no GPU adapter ({msg}); install a Vulkan driver (e.g. mesa-vulkan-drivers for lavapipe)");
-                }
-                eprintln!("skipping: no GPU adapter ({msg})");
-                None
-            }
+    /// The shared builder (the harness runs GPU tests only where an adapter exists).
+    pub fn builder() -> &'static Mutex<GpuBuilder> {
+        static B: OnceLock<Mutex<GpuBuilder>> = OnceLock::new();
+        B.get_or_init(|| {
+            let b = GpuBuilder::new(None).unwrap_or_else(|e| panic!("GPU setup failed: {e}"));
+            eprintln!("GPU adapter: {}", b.name());
+            Mutex::new(b)
         })
-        .as_ref()
     }
 
-    pub fn run(spec: &GridSpec, k: Kernels) -> Option<Vec<NodeRecord>> {
-        let b = builder()?;
-        let b = b.lock().unwrap();
-        Some(b.run(spec, 0..spec.node_count(), k, &|_| {}).unwrap())
+    pub fn run(spec: &GridSpec, k: Kernels) -> Vec<NodeRecord> {
+        let b = builder().lock().unwrap();
+        b.run(spec, 0..spec.node_count(), k, &|_| {}).unwrap()
     }
 
-    #[test]
-    fn goals_match_twin() {
+    pub fn goals_match_twin() {
         let spec = small_grid();
-        let Some(got) = run(&spec, Kernels::Goals) else { return };
+        let got = run(&spec, Kernels::Goals);
         let mut n = 0;
         for t in tile_plan(&spec, 0..spec.node_count(), &TileLimits::default()) {
             let p = t.params(&spec);
@@ -98,10 +91,9 @@ mod gpu {
         assert_eq!(n, got.len());
     }
 
-    #[test]
-    fn tangent_matches_twin() {
+    pub fn tangent_matches_twin() {
         let spec = small_grid();
-        let Some(got) = run(&spec, Kernels::Tangent) else { return };
+        let got = run(&spec, Kernels::Tangent);
         let arcs = ArcTable::global();
         let mut n = 0;
         let (mut maxd, mut found, mut walk_diff) = (0f32, 0, 0);
@@ -132,15 +124,12 @@ mod gpu {
     /// The parity bound on |T_GPU − T_twin| (derived in the module docs).
     pub const BOUND: f32 = 1.0e-4;
 
-    #[test]
-    fn gpu_matches_twin() {
+    pub fn gpu_matches_twin() {
         check_parity(&small_grid());
     }
 
     /// The same on 4500 nodes, |p| ≤ 7 (`--ignored`; a few seconds on lavapipe).
-    #[test]
-    #[ignore]
-    fn gpu_matches_twin_wide() {
+    pub fn gpu_matches_twin_wide() {
         check_parity(&GridSpec::new(7.0, 14, 20).unwrap());
     }
 
@@ -148,7 +137,7 @@ mod gpu {
         let spec = *spec;
         let total = spec.node_count();
         let t0 = Instant::now();
-        let Some(got) = run(&spec, Kernels::Full) else { return };
+        let got = run(&spec, Kernels::Full);
         let t_gpu = t0.elapsed().as_secs_f64();
         let t0 = Instant::now();
         let twin = kernels::build_twin(&spec, 0..total);
@@ -221,8 +210,7 @@ mod gpu {
     /// `build_gpu` without an adapter: `Error::Gpu("no GPU adapter found (…)")`,
     /// no panic. Run in a child process whose `WGPU_BACKEND` names a backend
     /// this platform lacks.
-    #[test]
-    fn no_adapter_is_an_error() {
+    pub fn no_adapter_is_an_error() {
         let backend = if cfg!(windows) { "metal" } else { "dx12" };
         let out = std::process::Command::new(std::env::current_exe().unwrap())
             .args(["--ignored", "--exact", "gpu::no_adapter_child", "--nocapture"])
@@ -234,9 +222,7 @@ mod gpu {
         assert!(out.status.success() && text.contains("1 passed"), "child failed:\n{text}");
     }
 
-    #[test]
-    #[ignore = "run by no_adapter_is_an_error with WGPU_BACKEND set"]
-    fn no_adapter_child() {
+    pub fn no_adapter_child() {
         assert_eq!(omnisynth_gpu::adapter_name(), None);
         let spec = GridSpec::new(1.0, 2, 4).unwrap();
         match omnisynth_gpu::build_gpu(&spec, None, "test", &|_| {}) {
@@ -252,12 +238,65 @@ mod gpu {
         }
     }
 
-    /// `build_gpu` end to end on a shard: header, provenance, record count.
-    #[test]
-    fn build_gpu_header_and_shard() {
-        if builder().is_none() {
-            return;
+    /// The device's neighbour sweeps against the twin's, from the same
+    /// first-pass records (the twin's, so that both start equal): every
+    /// node within [`BOUND`], and the same nodes improved (but for a node
+    /// where one side's f32 Newton converges and the other's does not, at
+    /// most [`SWEEP_DISAGREE`]).
+    pub fn sweep_matches_twin() {
+        let spec = GridSpec::new(3.0, 12, 16).unwrap();
+        let n = spec.node_count();
+        let start = kernels::build_twin(&spec, 0..n);
+        let mut twin = start.clone();
+        let st = kernels::sweep_twin(&spec, 0, &mut twin);
+        let mut dev = start.clone();
+        let sd = builder().lock().unwrap().sweep(&spec, 0, &mut dev).unwrap();
+        let (mut maxd, mut disagree) = (0f32, 0);
+        for i in 0..n as usize {
+            let (a, b, s0) = (dev[i], twin[i], start[i]);
+            if (a != s0) != (b != s0) {
+                disagree += 1;
+                eprintln!("node {i}: start {s0:?} device {a:?} twin {b:?}");
+                continue;
+            }
+            if a.time.is_finite() && b.time.is_finite() {
+                maxd = maxd.max((a.time - b.time).abs());
+            } else {
+                assert_eq!(a.time, b.time, "node {i}");
+            }
         }
+        eprintln!("device sweeps {sd:?}, twin sweeps {st:?}; max |dT| {maxd:e}, improved on one side only at {disagree}");
+        assert!(st.improved > 0, "this grid has nodes the first pass misses");
+        assert!(maxd <= BOUND, "max |dT| {maxd:e}");
+        assert!(disagree <= SWEEP_DISAGREE, "{disagree} nodes improved on one side only");
+    }
+
+    /// Nodes where the device and twin sweeps may disagree on improving.
+    pub const SWEEP_DISAGREE: usize = 2;
+
+    /// The CI parity test: `build_gpu` against the exact CPU builder on three
+    /// grids (fine, coarse, wide): max |ΔT| ≤ [`TABLE_BOUND`] and no family
+    /// label differing; no GPU node below the exact time by more than the
+    /// f32 rounding of its time.
+    pub fn gpu_table_parity() {
+        for (r, n, m) in PARITY_GRIDS {
+            let spec = GridSpec::new(r, n, m).unwrap();
+            let t0 = Instant::now();
+            let (_, gpu, rep) =
+                omnisynth_gpu::build_gpu_with_report(&spec, None, "test", &|_| {}).unwrap();
+            let t_gpu = t0.elapsed().as_secs_f64();
+            let (_, cpu) = build_cpu(&spec, None, "test", &|_| {}).unwrap();
+            let d = super::table_diff(&spec, &gpu, &cpu);
+            eprintln!("grid {r}/{n}/{m} ({} nodes, GPU build {t_gpu:.1} s): {d}; {rep:?}", spec.node_count());
+            d.assert_parity();
+        }
+    }
+
+    /// The grids of [`gpu_table_parity`] (extent, xy cells, heading cells).
+    pub const PARITY_GRIDS: [(f64, u32, u32); 3] = [(3.0, 8, 8), (12.0, 6, 6), (6.0, 8, 12)];
+
+    /// `build_gpu` end to end on a shard: header, provenance, record count.
+    pub fn build_gpu_header_and_shard() {
         let spec = GridSpec::new(2.0, 2, 4).unwrap();
         let (h, recs) =
             omnisynth_gpu::build_gpu(&spec, Some((1, 3)), "omnisynth build --backend gpu", &|_| {})
@@ -281,7 +320,6 @@ mod gpu {
 /// fails only if the twin is ever *better* than exact by more than 1e-3
 /// relative, which would mean the exact solver missed an optimum (the nodes
 /// are printed). Nodes the exact solver fails on are printed and skipped.
-#[test]
 fn twin_vs_exact_cpu() {
     let spec = small_grid();
     let total = spec.node_count();
@@ -332,8 +370,6 @@ fn twin_vs_exact_cpu() {
 }
 
 /// A wider comparison (4500 nodes, |p| ≤ 7; about a minute): `--ignored`.
-#[test]
-#[ignore]
 fn twin_vs_exact_wide() {
     let spec = GridSpec::new(7.0, 14, 20).unwrap();
     let total = spec.node_count();
@@ -369,4 +405,141 @@ fn twin_vs_exact_wide() {
     }
     ds.sort_by(f64::total_cmp);
     eprintln!("wide: {} nodes, worse {worse}, better {better}, exact failed {fail}, max |d| among agreeing {maxd:e}, median {:e}; twin {} nodes/s ({total} nodes {t_twin:.1}s), exact {} nodes/s", idx.len(), ds[ds.len()/2], total as f64 / t_twin, idx.len() as f64 / t_exact);
+}
+
+/// The bound on |T_GPU − T_CPU| between whole tables (after the gate).
+const TABLE_BOUND: f64 = 1.0e-4;
+
+/// Two tables compared node by node.
+struct TableDiff {
+    max: f64,
+    worst: u64,
+    labels: usize,
+    below: Vec<String>,
+}
+
+impl std::fmt::Display for TableDiff {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "max |dT| {:e} (node {}), label mismatches {}, below exact {}",
+            self.max,
+            self.worst,
+            self.labels,
+            self.below.len()
+        )
+    }
+}
+
+impl TableDiff {
+    fn assert_parity(&self) {
+        assert!(self.below.is_empty(), "below the exact time:\n{}", self.below.join("\n"));
+        assert!(self.max <= TABLE_BOUND, "{self}");
+        assert_eq!(self.labels, 0, "{self}");
+    }
+}
+
+/// Compare `a` (a GPU or twin table) with `b` (the exact CPU table).
+fn table_diff(spec: &GridSpec, a: &[NodeRecord], b: &[NodeRecord]) -> TableDiff {
+    assert_eq!(a.len(), b.len());
+    let mut d = TableDiff { max: 0.0, worst: 0, labels: 0, below: Vec::new() };
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        let dt = if x.time == y.time { 0.0 } else { x.time as f64 - y.time as f64 };
+        if !(dt.abs() <= d.max) {
+            d.max = dt.abs();
+            d.worst = i as u64;
+        }
+        if x.family_label() != y.family_label() {
+            d.labels += 1;
+            eprintln!("label differs at node {i} {:?}: {x:?} vs {y:?}", spec.node_pose(i as u64));
+        }
+        // Two f32 roundings (ours and the reference's) at most.
+        if dt < -2.0 * (y.time as f64) * f32::EPSILON as f64 {
+            d.below.push(format!("node {i} {:?}: {x:?} vs exact {y:?}", spec.node_pose(i as u64)));
+        }
+    }
+    d
+}
+
+/// The GPU pipeline with its twins (first pass, sweeps, the same f64 gate)
+/// against the exact CPU builder: the parity the GPU test asserts, on the
+/// CPU (runs everywhere), on a fine and a coarse grid.
+fn twin_pipeline_parity() {
+    for (r, n, m) in [(3.0, 8, 8), (12.0, 6, 6)] {
+        let spec = GridSpec::new(r, n, m).unwrap();
+        let (twin, rep) = omnisynth_gpu::build_twin_table(&spec, 0..spec.node_count()).unwrap();
+        let (_, cpu) = build_cpu(&spec, None, "test", &|_| {}).unwrap();
+        let d = table_diff(&spec, &twin, &cpu);
+        eprintln!("twin pipeline, grid {r}/{n}/{m}: {d}; {rep:?}");
+        d.assert_parity();
+    }
+}
+
+/// The gate rejects a record that claims a time its extremal cannot reach,
+/// and polishes an honest one to the exact time: the twin's record of the
+/// goal (0, 0.125, 0) (f32 time 0.124391 on the first pass, below the exact
+/// 0.124575) never gets through unpolished, and a record made 1e-3 too short
+/// on purpose is refused.
+fn gate_rejects_unreachable_claims() {
+    use omnisynth::model::Pose;
+    use omnisynth_gpu::gate::{gate_record, GATE_TOL};
+    let spec = GridSpec::new(3.0, 24, 24).unwrap();
+    let goal = Pose::new(0.0, 0.125, 0.0);
+    let (i, j, k) = (0, 2, 12);
+    let idx = spec.index(i, j, k);
+    assert!(spec.node_pose(idx).distance(&goal) < 1e-12);
+    let twin = kernels::build_twin(&spec, idx..idx + 1)[0];
+    let exact = omnisynth::solve(&Pose::IDENTITY, &goal).unwrap().time();
+    eprintln!("goal (0, 0.125, 0): twin {twin:?}, exact {exact}");
+    match gate_record(&goal, &twin) {
+        Some(r) => assert!(r.time as f64 >= exact - 2.0 * exact * f32::EPSILON as f64, "{r:?}"),
+        None => eprintln!("refused (re-solved exactly)"),
+    }
+    // Honest records of a sample of nodes pass and polish to within GATE_TOL.
+    let recs = kernels::build_twin(&spec, 6000..6200);
+    let mut passed = 0;
+    for (n, rec) in recs.iter().enumerate() {
+        let g = spec.node_pose(6000 + n as u64);
+        if let Some(p) = gate_record(&g, rec) {
+            passed += 1;
+            assert!((p.time as f64) <= rec.time as f64 + GATE_TOL, "{rec:?} -> {p:?}");
+            let mut short = *rec;
+            short.time -= 1e-3 + 4.0 * GATE_TOL as f32;
+            if let Some(q) = gate_record(&g, &short) {
+                panic!("node {}: a claim 1e-3 too short passed: {short:?} -> {q:?}", 6000 + n);
+            }
+        }
+    }
+    assert!(passed >= 180, "only {passed} of 200 honest records passed the gate");
+}
+
+fn main() {
+    harness::run(
+        vec![
+            Test::gpu("gpu::goals_match_twin", gpu::goals_match_twin),
+            Test::gpu("gpu::tangent_matches_twin", gpu::tangent_matches_twin),
+            Test::gpu("gpu::gpu_matches_twin", gpu::gpu_matches_twin),
+            Test::gpu("gpu::gpu_matches_twin_wide", gpu::gpu_matches_twin_wide)
+                .ignored("4500 nodes, a few seconds on lavapipe"),
+            Test::gpu("gpu::sweep_matches_twin", gpu::sweep_matches_twin),
+            Test::gpu("gpu::gpu_table_parity", gpu::gpu_table_parity),
+            Test::gpu("gpu::build_gpu_header_and_shard", gpu::build_gpu_header_and_shard),
+            Test::cpu("gpu::no_adapter_is_an_error", gpu::no_adapter_is_an_error),
+            Test::cpu("gpu::no_adapter_child", gpu::no_adapter_child)
+                .ignored("run by no_adapter_is_an_error with WGPU_BACKEND set"),
+            Test::cpu("twin_vs_exact_cpu", twin_vs_exact_cpu),
+            Test::cpu("twin_vs_exact_wide", twin_vs_exact_wide).ignored("about a minute"),
+            Test::cpu("twin_pipeline_parity", twin_pipeline_parity),
+            Test::cpu("gate_rejects_unreachable_claims", gate_rejects_unreachable_claims),
+        ],
+        || omnisynth_gpu::adapter_name().ok_or_else(adapter_missing),
+    )
+}
+
+/// Why there is no adapter, in wgpu's words.
+fn adapter_missing() -> String {
+    match omnisynth_gpu::GpuBuilder::new(None) {
+        Err(e) => e.to_string(),
+        Ok(_) => "the adapter vanished".into(),
+    }
 }
