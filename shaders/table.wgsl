@@ -45,6 +45,9 @@ const LAMBDA_TANGENT: f32 = 3.4641016;
 const REVERSE_MARGIN: f32 = 1.0e-5;
 const SWEEP_MARGIN: f32 = 1.0e-4;
 const NO_NODE: u32 = 0xFFFFFFFFu;
+const WORD_SLACK: f32 = 0.2;
+const WORD_DWELL: f32 = 0.5;
+const WORDS_HINT: u32 = 512u;
 const BIN: f32 = 0.2;
 const WORKGROUP_SIZE: u32 = 64u;
 
@@ -110,7 +113,7 @@ struct TanSeed {
     t: f32,
     end_theta: f32,
     end_y: f32,
-    p0: f32,
+    dwell: f32,
     p1: f32,
     p2: f32,
 }
@@ -609,7 +612,7 @@ fn walk_emit(g: P3, q: WalkEq, u0: f32, best: ptr<function, TanBest>) {
             (*best).walk = q.walk;
         }
     } else {
-        neg_insert(best, TanSeed(s.th, s.y, time, e.th, e.y, 0.0, 0.0, 0.0));
+        neg_insert(best, TanSeed(s.th, s.y, time, e.th, e.y, dwell, 0.0, 0.0));
     }
 }
 
@@ -1064,7 +1067,19 @@ fn refine_eval(l: u32) -> NodeRecord {
             }
         }
     }
-    return rec;
+    return words_hint(rec, l);
+}
+
+fn words_hint(rec: NodeRecord, l: u32) -> NodeRecord {
+    var out = rec;
+    for (var k = 0u; k < TAN_SEEDS; k++) {
+        let ts = tan_seeds[l * TAN_SEEDS + k];
+        if (ts.t < BIG && ts.dwell < 0.0 && ts.dwell > -WORD_DWELL
+            && ts.t + ts.dwell - WORD_SLACK < rec.time) {
+            out.label = out.label | WORDS_HINT;
+        }
+    }
+    return out;
 }
 
 // ------------------------------------------------------------------- sweep

@@ -12,8 +12,8 @@
 
 use crate::error::{Error, Result};
 use crate::kernels::layout::{ArcTable, AtlasTables, GpuSeed, GridParams, TanSeed};
-use crate::kernels::tile::{tile_plan, TileLimits, BYTES_PER_NODE, WORKGROUP_SIZE};
 use crate::kernels::sweep::{run_sweeps, sweep_windows};
+use crate::kernels::tile::{tile_plan, TileLimits, BYTES_PER_NODE, WORKGROUP_SIZE};
 use crate::kernels::{finish, TAN_SEEDS};
 use omnisynth::table::build::SweepStats;
 use omnisynth::table::grid::GridSpec;
@@ -183,10 +183,8 @@ fn layouts(
     label: &str,
     entries: &[wgpu::BindGroupLayoutEntry],
 ) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
-    let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries,
-    });
+    let bgl = device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries });
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(label),
         bind_group_layouts: &[Some(&bgl)],
@@ -213,7 +211,12 @@ fn pipeline(
 }
 
 /// A buffer of `size` bytes with `usage`.
-fn buffer(device: &wgpu::Device, label: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: size.max(16),
@@ -260,7 +263,10 @@ fn first_pass_buffers(
     let entries: Vec<wgpu::BindGroupEntry> = resources
         .iter()
         .enumerate()
-        .map(|(b, buf)| wgpu::BindGroupEntry { binding: b as u32, resource: buf.as_entire_binding() })
+        .map(|(b, buf)| wgpu::BindGroupEntry {
+            binding: b as u32,
+            resource: buf.as_entire_binding(),
+        })
         .collect();
     let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("table bind group"),
@@ -474,7 +480,8 @@ impl GpuBuilder {
         let input = buffer(&self.device, "sweep input", input_cap * rec, U::STORAGE | U::COPY_DST);
         let active = buffer(&self.device, "sweep active", chunk * 4, U::STORAGE | U::COPY_DST);
         let out = buffer(&self.device, "sweep output", chunk * rec, U::STORAGE | U::COPY_SRC);
-        let staging = buffer(&self.device, "sweep read-back", chunk * rec, U::MAP_READ | U::COPY_DST);
+        let staging =
+            buffer(&self.device, "sweep read-back", chunk * rec, U::MAP_READ | U::COPY_DST);
         let resources = [(0, &self.params), (8, &active), (9, &input), (10, &out)];
         let entries: Vec<wgpu::BindGroupEntry> = resources
             .iter()
@@ -498,9 +505,9 @@ impl GpuBuilder {
                 q.n_active = part.len() as u32;
                 self.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&q));
                 self.queue.write_buffer(&active, 0, bytemuck::cast_slice(part));
-                let mut enc = self.device.create_command_encoder(
-                    &wgpu::CommandEncoderDescriptor { label: Some("sweep") },
-                );
+                let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("sweep"),
+                });
                 {
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                         label: Some("sweep_node"),
@@ -510,7 +517,13 @@ impl GpuBuilder {
                     pass.set_bind_group(0, &bind, &[]);
                     pass.dispatch_workgroups(groups[0], groups[1], 1);
                 }
-                got.extend(self.submit_and_read(enc, &out, &staging, part.len() as u64, "a sweep")?);
+                got.extend(self.submit_and_read(
+                    enc,
+                    &out,
+                    &staging,
+                    part.len() as u64,
+                    "a sweep",
+                )?);
             }
             Ok(got)
         })

@@ -18,7 +18,9 @@
 //! A record that passes is replaced by its polished f64 record, so the table
 //! holds the exact time of the basin the kernels found (never below the
 //! optimum by more than the f32 rounding of the stored time). A record that
-//! fails is re-solved exactly ([`node_kernel`]). Then the f64 sweep
+//! fails is re-solved exactly ([`node_kernel`]), and so is a record the
+//! kernels flagged with [`WORDS_HINT`] (a nearly feasible tangent walk: the
+//! exact solver's short-words step, which the kernels lack, may beat it). Then the f64 sweep
 //! ([`sweep_f64`], the CPU builder's consistency pass) runs over the whole
 //! range (f32 Newton stalls on some seeds that f64 Newton converges from,
 //! so the f32 sweeps alone leave a few basins unpropagated), and nodes that still break the triangle inequality
@@ -26,7 +28,7 @@
 //! another sweep from them, at most [`SUSPECT_ROUNDS`] times.
 
 use crate::error::Result;
-use crate::kernels::ACCEPT;
+use crate::kernels::{ACCEPT, WORDS_HINT};
 use omnisynth::extremal::endpoint_of;
 use omnisynth::table::build::{
     node_kernel, polish_candidate, suspect_nodes, sweep_f64, SweepStats,
@@ -64,6 +66,10 @@ pub struct GateStats {
     pub passed: u64,
     /// Records that failed it (re-solved exactly).
     pub failed: u64,
+    /// Records the kernels flagged with [`WORDS_HINT`] (re-solved exactly:
+    /// the exact solver's short-words step may beat them; counted apart
+    /// from `passed` and `failed`).
+    pub words: u64,
     /// The f64 sweeps: over the range, then from the re-solved suspects.
     pub sweep: SweepStats,
     /// Nodes re-solved exactly because they broke the triangle inequality
@@ -75,6 +81,7 @@ pub struct GateStats {
 /// `None` (re-solve).
 #[must_use]
 pub fn gate_record(goal: &omnisynth::model::Pose, rec: &NodeRecord) -> Option<NodeRecord> {
+    let rec = &NodeRecord { label: rec.label & !WORDS_HINT, ..*rec };
     let t32 = rec.time as f64;
     if !t32.is_finite() {
         return None;
@@ -100,11 +107,21 @@ pub fn gate_and_sweep(
     let verdicts: Vec<Option<NodeRecord>> = records
         .par_iter()
         .enumerate()
-        .map(|(r, rec)| gate_record(&spec.node_pose(first + r as u64), rec))
+        .map(|(r, rec)| {
+            if rec.label & WORDS_HINT != 0 {
+                return None;
+            }
+            gate_record(&spec.node_pose(first + r as u64), rec)
+        })
         .collect();
     let mut stats = GateStats::default();
     let mut failed = Vec::new();
+    let mut words = Vec::new();
     for (r, v) in verdicts.into_iter().enumerate() {
+        if records[r].label & WORDS_HINT != 0 {
+            words.push(r);
+            continue;
+        }
         match v {
             Some(rec) => {
                 records[r] = rec;
@@ -114,6 +131,8 @@ pub fn gate_and_sweep(
         }
     }
     stats.failed = failed.len() as u64;
+    stats.words = words.len() as u64;
+    failed.extend(words);
     resolve(spec, first, records, &failed)?;
     stats.sweep = sweep_f64(spec, first, records, None);
     let mut fix = suspect_nodes(spec, first, records);

@@ -21,14 +21,14 @@ pub mod kernels;
 
 pub use crate::error::{Error, Result};
 pub use device::{GpuBuilder, Kernels};
+use gate::GateStats;
+use omnisynth::table::build::SweepStats;
 use omnisynth::table::grid::GridSpec;
 use omnisynth::table::header::{Header, Provenance};
 use omnisynth::table::record::NodeRecord;
 use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
-use gate::GateStats;
-use omnisynth::table::build::SweepStats;
 
 /// Run `f`, turning a panic inside wgpu into [`Error::Device`].
 fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
@@ -121,10 +121,11 @@ pub fn build_gpu_with_report(
     report.gate_s = t0.elapsed().as_secs_f64();
     let g = &report.gate;
     let backend = format!(
-        "gpu: {b} (+ exact cpu for {} of {} nodes: {} failed the f64 gate, {} suspects)",
-        g.failed + g.suspects,
+        "gpu: {b} (+ exact cpu for {} of {} nodes: {} failed the f64 gate, {} words-flagged, {} suspects)",
+        g.failed + g.words + g.suspects,
         records.len(),
         g.failed,
+        g.words,
         g.suspects
     );
     let mut header = Header::new(*spec, Provenance::new(backend, command));

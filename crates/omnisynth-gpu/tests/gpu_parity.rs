@@ -287,7 +287,10 @@ mod gpu {
             let t_gpu = t0.elapsed().as_secs_f64();
             let (_, cpu) = build_cpu(&spec, None, "test", &|_| {}).unwrap();
             let d = super::table_diff(&spec, &gpu, &cpu);
-            eprintln!("grid {r}/{n}/{m} ({} nodes, GPU build {t_gpu:.1} s): {d}; {rep:?}", spec.node_count());
+            eprintln!(
+                "grid {r}/{n}/{m} ({} nodes, GPU build {t_gpu:.1} s): {d}; {rep:?}",
+                spec.node_count()
+            );
             d.assert_parity();
         }
     }

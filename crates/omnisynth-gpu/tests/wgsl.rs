@@ -170,7 +170,8 @@ fn struct_layouts_match_rust() {
             ("t", offset_of!(TanSeed, t)),
             ("end_theta", offset_of!(TanSeed, end_theta)),
             ("end_y", offset_of!(TanSeed, end_y)),
-            ("p0", offset_of!(TanSeed, pad)),
+            ("dwell", offset_of!(TanSeed, dwell)),
+            ("p1", offset_of!(TanSeed, pad)),
         ],
     );
     check(

@@ -161,14 +161,15 @@ fn gpu_summary(r: &omnisynth_gpu::BuildReport) -> String {
     let g = &r.gate;
     format!(
         "gpu: first pass {:.2} s; f32 neighbour sweeps: {} sweeps, {} nodes improved ({:.2} s)\n\
-         cpu: f64 gate passed {} nodes, failed {} (re-solved exactly); f64 sweep: {} sweeps, \
-         {} nodes improved; {} suspects re-solved ({:.2} s)",
+         cpu: f64 gate passed {} nodes, failed {}, words-flagged {} (both re-solved exactly); \
+         f64 sweep: {} sweeps, {} nodes improved; {} suspects re-solved ({:.2} s)",
         r.first_pass_s,
         r.gpu_sweeps.sweeps,
         r.gpu_sweeps.improved,
         r.gpu_sweep_s,
         g.passed,
         g.failed,
+        g.words,
         g.sweep.sweeps,
         g.sweep.improved,
         g.suspects,

@@ -200,8 +200,10 @@ pub struct TanSeed {
     pub end_theta: f32,
     /// Line-frame offset at the walk's end.
     pub end_y: f32,
+    /// The root's dwell `D < 0` (how far the walk is from feasible).
+    pub dwell: f32,
     /// Padding.
-    pub pad: [f32; 3],
+    pub pad: [f32; 2],
 }
 
 /// The atlas flattened for upload: sorted bin keys as `(lo, hi)` words, bin
@@ -313,7 +315,8 @@ mod tests {
         assert_eq!(offset_of!(TanSeed, t), 8);
         assert_eq!(offset_of!(TanSeed, end_theta), 12);
         assert_eq!(offset_of!(TanSeed, end_y), 16);
-        assert_eq!(offset_of!(TanSeed, pad), 20);
+        assert_eq!(offset_of!(TanSeed, dwell), 20);
+        assert_eq!(offset_of!(TanSeed, pad), 24);
         assert_eq!(offset_of!(GpuSeed, theta0), 0);
         assert_eq!(offset_of!(GpuSeed, y0), 4);
         assert_eq!(offset_of!(GpuSeed, t), 8);

@@ -102,6 +102,18 @@ pub const ACCEPT: f32 = 2.0e-4;
 /// Newton: a solution of the time-reversed goal replaces the best one only
 /// when it is faster by more than this.
 pub const REVERSE_MARGIN: f32 = 1.0e-5;
+/// Words hint: a negative-dwell tangent root within this much of feasible
+/// marks a node the exact solver's short-words step might improve (the
+/// bound of [`omnisynth::solve`]'s word refinement).
+pub const WORD_DWELL: f32 = 0.5;
+/// Words hint: the slack by which the root's arcs less its missing dwell
+/// must beat the record (the exact solver's `WORD_SLACK`).
+pub const WORD_SLACK: f32 = 0.2;
+/// A reserved label bit the kernels set on a record the short-words step
+/// might improve ([`refine::words_hint`]); the host clears it (valid table
+/// records have it zero, [`omnisynth::table::record::LABEL_RESERVED_MASK`]).
+pub const WORDS_HINT: u32 = 1 << 9;
+const _: () = assert!(WORDS_HINT & omnisynth::table::record::LABEL_RESERVED_MASK == WORDS_HINT);
 /// `2√3`, the tangent level of `λ0` (roll above, shuffle below).
 pub const LAMBDA_TANGENT: f32 = 3.464_101_6;
 
@@ -143,6 +155,9 @@ pub const SHARED_CONSTANTS: &[(&str, f64)] = &[
     ("WORKGROUP_SIZE", tile::WORKGROUP_SIZE as f64),
     ("SWEEP_MARGIN", sweep::SWEEP_MARGIN as f64),
     ("NO_NODE", sweep::NO_NODE as f64),
+    ("WORD_SLACK", WORD_SLACK as f64),
+    ("WORD_DWELL", WORD_DWELL as f64),
+    ("WORDS_HINT", WORDS_HINT as f64),
 ];
 
 /// The stored form of a kernel's record: the "no candidate" time [`BIG`]

@@ -11,7 +11,7 @@ use super::layout::{AtlasView, GpuSeed, GridParams};
 use super::tangent::TangentOut;
 use super::{
     ACCEPT, BIG, GIVE_UP_ITER, LAMBDA_TANGENT, LM_TRIES, MAX_SEEDS, NEWTON_ITERS, POLISH,
-    REVERSE_MARGIN, SEED_SLACK, TAN_SEEDS,
+    REVERSE_MARGIN, SEED_SLACK, TAN_SEEDS, WORDS_HINT, WORD_DWELL, WORD_SLACK,
 };
 use omnisynth::table::record::NodeRecord;
 
@@ -370,7 +370,28 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
             }
         }
     }
-    rec
+    words_hint(rec, tout)
+}
+
+/// Flag (with [`WORDS_HINT`]) a record that the exact solver's "short
+/// words" step could beat: some negative-dwell tangent root with
+/// `−WORD_DWELL < D < 0` whose arcs less the missing dwell and
+/// [`WORD_SLACK`] are faster than the record (the condition under which
+/// [`omnisynth::solve`] refines the walk's neighbouring word in its
+/// durations, which the kernels cannot). The host re-solves flagged nodes
+/// exactly and clears the flag.
+pub fn words_hint(rec: NodeRecord, tout: &TangentOut) -> NodeRecord {
+    let mut out = rec;
+    for ts in &tout.seeds {
+        if ts.t < BIG
+            && ts.dwell < 0.0
+            && ts.dwell > -WORD_DWELL
+            && ts.t + ts.dwell - WORD_SLACK < rec.time
+        {
+            out.label |= WORDS_HINT;
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -22,13 +22,13 @@ use super::common::{apply_line, canonicalize, inverse, node_goal, node_ijk};
 use super::fmath::{sincos, wrap, PI};
 use super::layout::GridParams;
 use super::refine::{generic_record, reversed_record, try_seed};
+use super::tile::{TileLimits, MAX_TILE_NODES};
 use super::{finish, BIG, SPIN_EPS};
 use omnisynth::table::build::{neighbour, SweepStats};
 use omnisynth::table::grid::GridSpec;
 use omnisynth::table::record::NodeRecord;
 use rayon::prelude::*;
 use std::ops::Range;
-use super::tile::{TileLimits, MAX_TILE_NODES};
 
 /// Most sweeps after the first pass (the f64 sweep's bound: a basin moves
 /// one cell per sweep either way).

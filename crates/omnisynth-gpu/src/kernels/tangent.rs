@@ -88,7 +88,7 @@ pub struct TanBest {
 
 /// An unused seed slot.
 pub const NO_SEED: TanSeed =
-    TanSeed { theta0: 0.0, y0: 0.0, t: BIG, end_theta: 0.0, end_y: 0.0, pad: [0.0; 3] };
+    TanSeed { theta0: 0.0, y0: 0.0, t: BIG, end_theta: 0.0, end_y: 0.0, dwell: 0.0, pad: [0.0; 2] };
 
 /// Insert a negative-dwell root, keeping the [`TAN_SEEDS`] shortest, sorted.
 pub fn neg_insert(best: &mut TanBest, s: TanSeed) {
@@ -162,7 +162,15 @@ pub fn walk_emit(arcs: &ArcTable, g: P3, q: &WalkEq, u0: f32, best: &mut TanBest
     } else {
         neg_insert(
             best,
-            TanSeed { theta0: s.th, y0: s.y, t: time, end_theta: e.th, end_y: e.y, pad: [0.0; 3] },
+            TanSeed {
+                theta0: s.th,
+                y0: s.y,
+                t: time,
+                end_theta: e.th,
+                end_y: e.y,
+                dwell,
+                pad: [0.0; 2],
+            },
         );
     }
 }

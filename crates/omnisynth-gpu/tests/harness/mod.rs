@@ -58,7 +58,9 @@ pub fn run(tests: Vec<Test>, adapter: impl Fn() -> Result<String, String>) -> ! 
         .iter()
         .filter(|t| {
             filters.is_empty()
-                || filters.iter().any(|f| if exact { t.name == f } else { t.name.contains(f.as_str()) })
+                || filters
+                    .iter()
+                    .any(|f| if exact { t.name == f } else { t.name.contains(f.as_str()) })
         })
         .collect();
     let filtered_out = tests.len() - selected.len();
