@@ -105,20 +105,11 @@ pub fn build_gpu_with_report(
     spec.validate()?;
     let range = spec.shard_range(shard)?;
     let first = range.start;
-    let (b, mut records, mut report) = guarded("GPU build", || {
+    let (b, records, report) = guarded("GPU build", || {
         let b = GpuBuilder::new(None)?;
-        let mut report = BuildReport::default();
-        let t0 = Instant::now();
-        let mut records = b.run(spec, range, Kernels::Full, progress)?;
-        report.first_pass_s = t0.elapsed().as_secs_f64();
-        let t0 = Instant::now();
-        report.gpu_sweeps = b.sweep(spec, first, &mut records)?;
-        report.gpu_sweep_s = t0.elapsed().as_secs_f64();
+        let (records, report) = build_range_on(&b, spec, range, progress)?;
         Ok((b.name().to_string(), records, report))
     })?;
-    let t0 = Instant::now();
-    report.gate = gate::gate_and_sweep(spec, first, &mut records)?;
-    report.gate_s = t0.elapsed().as_secs_f64();
     let g = &report.gate;
     let backend = format!(
         "gpu: {b} (+ exact cpu for {} of {} nodes: {} failed the f64 gate, {} words-flagged, {} suspects)",
@@ -133,6 +124,29 @@ pub fn build_gpu_with_report(
     header.first_node = first;
     header.node_count = records.len() as u64;
     Ok((header, records, report))
+}
+
+/// The records of the nodes `range` of `spec` through the whole GPU
+/// pipeline on the builder `b` (first pass, device sweeps, CPU gate and f64
+/// sweep), with the report; [`build_gpu_with_report`] without the header.
+pub fn build_range_on(
+    b: &GpuBuilder,
+    spec: &GridSpec,
+    range: Range<u64>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Vec<NodeRecord>, BuildReport)> {
+    let first = range.start;
+    let mut report = BuildReport::default();
+    let t0 = Instant::now();
+    let mut records = guarded("GPU build", || b.run(spec, range, Kernels::Full, progress))?;
+    report.first_pass_s = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    report.gpu_sweeps = guarded("GPU sweeps", || b.sweep(spec, first, &mut records))?;
+    report.gpu_sweep_s = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    report.gate = gate::gate_and_sweep(spec, first, &mut records)?;
+    report.gate_s = t0.elapsed().as_secs_f64();
+    Ok((records, report))
 }
 
 /// The GPU build computed on the CPU, step for step: the twins' first pass
