@@ -1,17 +1,19 @@
-//! `omnisynth build --backend gpu` end to end (needs a GPU adapter; lavapipe in CI).
-#![cfg(feature = "gpu")]
+//! `omnisynth build --backend gpu` end to end (needs a GPU adapter; lavapipe
+//! in CI). Under the GPU crate's small harness (`harness = false`): without
+//! an adapter, or built without the `gpu` feature, the test shows as ignored
+//! with the reason; with `CI` set a missing adapter fails it.
 
-/// `omnisynth build --backend gpu` end to end: the table is written, names its
-/// adapter, and `omnisynth diff` against a CPU build of the same grid reports
-/// small differences (the suspect-node repair leaves no holes).
+#[path = "../../omnisynth-gpu/tests/harness/mod.rs"]
+mod harness;
 
-#[test]
+use harness::Test;
+
+/// `omnisynth build --backend gpu` end to end: the table is written, names
+/// its adapter, reports its sweep and gate counts, and `omnisynth diff`
+/// against a CPU build of the same grid finds no time differing by more
+/// than 1e-4 and no family label differing.
+#[cfg(feature = "gpu")]
 fn cli_gpu_build_and_diff_against_cpu() {
-    if omnisynth_gpu::adapter_name().is_none() {
-        assert!(std::env::var_os("CI").is_none(), "CI is set but there is no GPU adapter");
-        eprintln!("skipping: no GPU adapter");
-        return;
-    }
     let bin = env!("CARGO_BIN_EXE_omnisynth");
     let dir = std::env::temp_dir().join(format!("omnisynth-gpu-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -25,12 +27,16 @@ fn cli_gpu_build_and_diff_against_cpu() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("using GPU adapter"), "{err}");
+    assert!(err.contains("f32 neighbour sweeps:") && err.contains("f64 gate passed"), "{err}");
+    eprintln!("{err}");
     let o = std::process::Command::new(bin)
-        .args(["build", "--out", c.to_str().unwrap(), "--backend", "cpu", "--quiet"])
+        .args(["build", "--out", c.to_str().unwrap(), "--backend", "cpu"])
         .args(grid)
         .output()
         .unwrap();
-    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("f64 neighbour sweep:"), "{err}");
     let o = std::process::Command::new(bin)
         .args(["diff", g.to_str().unwrap(), c.to_str().unwrap(), "--json"])
         .output()
@@ -38,7 +44,29 @@ fn cli_gpu_build_and_diff_against_cpu() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     println!("GPU vs CPU table (972 nodes): {v}");
     assert!(v["max_abs_dt"].is_number(), "a non-finite node: {v}");
-    assert!(v["p99_abs_dt"].as_f64().unwrap() < 1e-4, "{v}");
-    assert!(v["max_abs_dt"].as_f64().unwrap() < 0.05, "{v}");
+    assert!(v["max_abs_dt"].as_f64().unwrap() <= 1e-4, "{v}");
+    assert_eq!(v["label_mismatches"].as_u64(), Some(0), "{v}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn main() {
+    let name = "cli_gpu_build_and_diff_against_cpu";
+    #[cfg(feature = "gpu")]
+    let tests = vec![Test::gpu(name, cli_gpu_build_and_diff_against_cpu)];
+    #[cfg(not(feature = "gpu"))]
+    let tests = vec![Test::cpu(name, || {}).ignored("built without the `gpu` feature")];
+    harness::run(tests, || {
+        #[cfg(feature = "gpu")]
+        {
+            omnisynth_gpu::adapter_name().ok_or_else(|| {
+                match omnisynth_gpu::GpuBuilder::new(None) {
+                    Err(omnisynth_gpu::Error::NoAdapter { reason }) => reason,
+                    Err(e) => e.to_string(),
+                    Ok(_) => "the adapter vanished".into(),
+                }
+            })
+        }
+        #[cfg(not(feature = "gpu"))]
+        Err("built without the `gpu` feature".to_string())
+    })
 }

@@ -121,8 +121,15 @@ fn run(spec: &GridSpec, b: &GpuBuilder) -> Result<bool, Box<dyn std::error::Erro
     let (table, rep) = omnisynth_gpu::build_range_on(b, spec, 0..total, &|_| {})?;
     let t_build = t0.elapsed().as_secs_f64();
     let g = rep.gate;
-    println!("\n== GPU build of the whole grid: {t_build:.2} s ({:.0} nodes/s end to end)", rate(total, t_build));
-    println!("   first pass (tangent_node + refine_node, read-back): {:.2} s ({:.0} nodes/s)", rep.first_pass_s, rate(total, rep.first_pass_s));
+    println!(
+        "\n== GPU build of the whole grid: {t_build:.2} s ({:.0} nodes/s end to end)",
+        rate(total, t_build)
+    );
+    println!(
+        "   first pass (tangent_node + refine_node, read-back): {:.2} s ({:.0} nodes/s)",
+        rep.first_pass_s,
+        rate(total, rep.first_pass_s)
+    );
     println!(
         "   f32 sweeps (sweep_node): {} sweeps, {} nodes improved, {:.2} s",
         rep.gpu_sweeps.sweeps, rep.gpu_sweeps.improved, rep.gpu_sweep_s
@@ -166,7 +173,10 @@ fn run(spec: &GridSpec, b: &GpuBuilder) -> Result<bool, Box<dyn std::error::Erro
     println!("\n== sample: nodes {}..{} ({n} nodes)", sample.start, sample.end);
     println!("   GPU first pass: {:.0} nodes/s ({t_full:.3} s; tangent_node {t_tan:.3} s, refine_node {:.3} s)", rate(n, t_full), (t_full - t_tan).max(0.0));
     println!("   f32 twin ({cores} threads): {:.0} nodes/s ({t_twin:.3} s); GPU vs twin first pass max |dT| {first_d:e}", rate(n, t_twin));
-    println!("   exact CPU builder ({cores} threads): {:.0} nodes/s ({t_exact:.3} s)", rate(n, t_exact));
+    println!(
+        "   exact CPU builder ({cores} threads): {:.0} nodes/s ({t_exact:.3} s)",
+        rate(n, t_exact)
+    );
 
     // 3. The GPU table against the exact records on the sample.
     let (mut max, mut labels, mut below, mut worst) = (0f64, 0u64, 0u64, start);
@@ -186,6 +196,9 @@ fn run(spec: &GridSpec, b: &GpuBuilder) -> Result<bool, Box<dyn std::error::Erro
     println!("\n== parity of the GPU table with the exact records on the sample");
     println!("   max |dT| {max:e} (node {worst}, goal {:?}), label mismatches {labels}, below exact {below} (a sweep can beat a single exact solve)", spec.node_pose(worst));
     let ok = max <= BOUND && labels == 0;
-    println!("PARITY {}: max |dT| {max:e} (bound {BOUND:e}), label mismatches {labels}", if ok { "OK" } else { "FAILED" });
+    println!(
+        "PARITY {}: max |dT| {max:e} (bound {BOUND:e}), label mismatches {labels}",
+        if ok { "OK" } else { "FAILED" }
+    );
     Ok(ok)
 }

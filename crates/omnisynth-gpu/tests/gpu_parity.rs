@@ -542,6 +542,7 @@ fn main() {
 /// Why there is no adapter, in wgpu's words.
 fn adapter_missing() -> String {
     match omnisynth_gpu::GpuBuilder::new(None) {
+        Err(omnisynth_gpu::Error::NoAdapter { reason }) => reason,
         Err(e) => e.to_string(),
         Ok(_) => "the adapter vanished".into(),
     }

@@ -7,6 +7,9 @@
 //! ends with libtest's closing line
 //! `test result: ok. N passed; N failed; N ignored; 0 measured; N filtered out; finished in …`.
 
+// Shared by test crates that each use part of it.
+#![allow(dead_code)]
+
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
@@ -73,7 +76,8 @@ pub fn run(tests: Vec<Test>, adapter: impl Fn() -> Result<String, String>) -> ! 
     }
     let ci = std::env::var_os("CI").is_some();
     let mut gpu: Option<Result<String, String>> = None;
-    println!("\nrunning {} tests", selected.len());
+    let plural = if selected.len() == 1 { "" } else { "s" };
+    println!("\nrunning {} test{plural}", selected.len());
     let t0 = Instant::now();
     let (mut passed, mut failed, mut ignored) = (0, 0, 0);
     let mut failures = Vec::new();
