@@ -408,3 +408,47 @@ pub fn sweep_f64(
     }
     stats
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Polishing an exact record reproduces its time (never lower), and the
+    /// f64 sweep restores nodes whose times were made worse on purpose from
+    /// their neighbours' records, to the exact solver's times.
+    #[test]
+    fn polish_reproduces_exact_and_sweep_repairs() {
+        let spec = GridSpec::new(3.0, 6, 8).unwrap();
+        let n = spec.node_count() as usize;
+        let exact = build_range(&spec, 0..n as u64, &|_| {}).unwrap();
+        let mut polished = 0;
+        for (i, r) in exact.iter().enumerate() {
+            let g = spec.node_pose(i as u64);
+            if let Some((t, p)) = polish_candidate(&g, r, &g) {
+                polished += 1;
+                let t0 = r.time as f64;
+                assert!((t - t0).abs() <= 1e-5 * (1.0 + t0), "node {i}: {r:?} -> {p:?}");
+                assert!(t >= t0 - 2.0 * t0 * f32::EPSILON as f64, "node {i}: {t} below {t0}");
+            }
+        }
+        assert!(polished >= n * 9 / 10, "only {polished} of {n} exact records polish");
+        let mut bad = exact.clone();
+        let spoiled: Vec<usize> =
+            (0..n).step_by(17).filter(|&i| exact[i].family_label() != 0).collect();
+        for &i in &spoiled {
+            bad[i].time += 0.5;
+        }
+        let s = sweep_f64(&spec, 0, &mut bad, None);
+        assert!(s.improved as usize >= spoiled.len() * 9 / 10, "{s:?}, {} spoiled", spoiled.len());
+        for &i in &spoiled {
+            let (a, b) = (bad[i].time as f64, exact[i].time as f64);
+            assert!(
+                a <= b + 1e-5 * (1.0 + b),
+                "node {i} not repaired: {:?} vs {:?}",
+                bad[i],
+                exact[i]
+            );
+        }
+        assert!(bad.iter().zip(&exact).all(|(a, b)| a.time as f64 >= b.time as f64 - 1e-3));
+    }
+}
