@@ -1,7 +1,7 @@
 //! CPU twins of the GPU table builder's WGSL kernels (`shaders/table.wgsl`).
 //!
-//! The GPU builder (feature `gpu`, module `crate::gpu`) evaluates every table
-//! node with two compute kernels, in f32:
+//! The GPU builder ([`crate::GpuBuilder`]) evaluates every table node with two
+//! compute kernels, in f32, then sweeps with a third:
 //!
 //! * `tangent_node` — the spin closed form for goals at the origin, otherwise
 //!   the tangent-walk search of [`omnisynth::tangent`] on the canonical goal:
@@ -9,6 +9,8 @@
 //!   heading equation for `m ∈ −2..=2`, a 16-sample scan of the offset
 //!   residual with bisection of every sign change, dwell `D ≥ 0`; it also
 //!   keeps the [`TAN_SEEDS`] shortest roots with `D < 0` as seeds;
+//! * `sweep_node` — after the first pass, retries the six neighbours' stored
+//!   extremals at every active node ([`sweep`]);
 //! * `refine_node` — the roll/shuffle search of [`omnisynth::search`]: the
 //!   [`MAX_SEEDS`] shortest atlas seeds of the canonical goal's bin and its
 //!   six face neighbours, then the negative-dwell tangent roots, then the
@@ -34,10 +36,20 @@
 //! 1e-10; no Lipschitz subdivision of the tangent root scan; at most
 //! [`TAN_SEEDS`] negative-dwell roots as seeds and no duration-space
 //! refinement of near-tangent walks; no "short words" step
-//! ([`omnisynth::words`]) and no fallback search. GPU tables can therefore be
-//! slightly worse (larger times) than CPU-exact tables, mostly at small goals
-//! where the short words matter (e.g. the goal (0, 1, 0): 0.97575 against the
-//! exact 0.97237); `omnisynth diff` between a GPU and a CPU table measures it.
+//! ([`omnisynth::words`]) and no fallback search. The first pass alone is
+//! therefore sometimes worse (larger times) than the exact solver, mostly at
+//! small goals where the short words matter (e.g. the goal (0, 1, 0): 0.97575
+//! against the exact 0.97237), and its f32 times can lie a little *below* the
+//! exact optimum (an f32 Newton residual of 2e-4 is not a trajectory that
+//! reaches the goal: (0, 0.125, 0) had 0.124391 against 0.124575).
+//!
+//! Three steps make a GPU table the exact table: the neighbour sweeps
+//! ([`sweep::sweep_node`], a kernel with its twin) carry basins from node to
+//! node; `refine_node` flags with [`WORDS_HINT`] the nodes where the exact
+//! solver's short-words step could win; and the CPU's f64 gate
+//! ([`crate::gate`]) polishes every record to the exact solver's tolerance
+//! or re-solves it exactly (flagged nodes, records whose extremal does not
+//! reach the goal), then runs the exact builder's f64 neighbour sweep.
 
 pub mod common;
 pub mod fmath;
@@ -62,7 +74,7 @@ pub use tile::{tile_plan, Tile, TileLimits};
 /// constant); [`finish`] turns it into `+∞`.
 pub const BIG: f32 = 1.0e30;
 /// Most constant-control pieces of an integrated extremal (as [`omnisynth::extremal::MAX_PIECES`]).
-pub const MAX_PIECES: u32 = 24;
+pub const MAX_PIECES: u32 = omnisynth::extremal::MAX_PIECES as u32;
 /// A switch found less than this before a full period is taken as "now".
 pub const SWITCH_EPS: f32 = 1.0e-4;
 /// Goals with `|p|` at most this are pure rotations.
@@ -79,14 +91,18 @@ pub const ROOT_TOL: f32 = 1.0e-4;
 /// Tangent: dwell accepted down to `−DWELL_TOL · (1 + |x| + |y|)` (f32 rounding of a zero dwell).
 pub const DWELL_TOL: f32 = 4.0e-6;
 /// Tangent: `2/√3`.
-pub const DWELL_SPEED: f32 = 1.154_700_5;
+pub const DWELL_SPEED: f32 = omnisynth::tangent::DWELL_SPEED as f32;
 
 /// Tangent: negative-dwell roots kept per node as generic seeds.
 pub const TAN_SEEDS: u32 = 4;
 
 /// Newton: seeds tried per goal direction, at most (the best by duration).
+/// Smaller than the exact solver's 40 on purpose: the kernel keeps its seed
+/// list in registers and has no basin de-duplication, and the sweeps and
+/// the f64 gate recover what the shorter list misses.
 pub const MAX_SEEDS: u32 = 24;
-/// Newton: seeds longer than the best time plus this are skipped.
+/// Newton: seeds longer than the best time plus this are skipped (wider
+/// than the exact solver's 0.6 on purpose: f32 seeds converge less often).
 pub const SEED_SLACK: f32 = 1.0;
 /// Newton: iterations per seed.
 pub const NEWTON_ITERS: u32 = 20;
@@ -115,7 +131,7 @@ pub const WORD_SLACK: f32 = 0.2;
 pub const WORDS_HINT: u32 = 1 << 9;
 const _: () = assert!(WORDS_HINT & omnisynth::table::record::LABEL_RESERVED_MASK == WORDS_HINT);
 /// `2√3`, the tangent level of `λ0` (roll above, shuffle below).
-pub const LAMBDA_TANGENT: f32 = 3.464_101_6;
+pub const LAMBDA_TANGENT: f32 = omnisynth::extremal::LAMBDA_TANGENT as f32;
 
 /// The constants the WGSL source must define with the same values
 /// (checked by `tests/wgsl.rs`): name and value as f64.
