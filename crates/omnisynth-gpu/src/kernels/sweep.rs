@@ -284,3 +284,46 @@ pub fn apply_sweep(
     stats.replacements += changed.len() as u64;
     changed
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Windows partition the range, read a one-slice halo inside it, and fit
+    /// the input bound; one window when the range fits.
+    #[test]
+    fn windows_tile_the_range() {
+        let spec = GridSpec::new(3.0, 12, 16).unwrap();
+        let s = spec.slice_len();
+        let total = spec.node_count();
+        assert_eq!(sweep_windows(&spec, 0..total, total).len(), 1);
+        for (range, cap) in [(0..total, 4 * s), (s / 2..total - 7, 3 * s + 5), (10..20, 5)] {
+            let w = sweep_windows(&spec, range.clone(), cap);
+            let mut at = range.start;
+            for win in &w {
+                assert_eq!(win.out.start, at);
+                assert!(win.out.end > win.out.start);
+                assert!(win.input.start <= win.out.start && win.input.end >= win.out.end);
+                assert!(win.input.start >= range.start && win.input.end <= range.end);
+                assert!(win.input.end - win.input.start <= cap.max(2 * s + 1), "{win:?}");
+                at = win.out.end;
+            }
+            assert_eq!(at, range.end);
+        }
+    }
+
+    /// Face neighbours in a window decode to the grid's own neighbours.
+    #[test]
+    fn local_neighbours_match_the_grid() {
+        let spec = GridSpec::new(3.0, 6, 5).unwrap();
+        let total = spec.node_count();
+        let p = GridParams::for_range(&spec, 0..total, 0);
+        for l in 0..total as u32 {
+            for f in 0..6 {
+                let want = neighbour(&spec, l as u64, f as usize).map(|m| m as u32);
+                let got = neighbour_local(&p, l, f);
+                assert_eq!(got, want.unwrap_or(NO_NODE), "node {l} face {f}");
+            }
+        }
+    }
+}
