@@ -11,7 +11,7 @@ use super::layout::{AtlasView, GpuSeed, GridParams};
 use super::tangent::TangentOut;
 use super::{
     ACCEPT, BIG, GIVE_UP_ITER, LAMBDA_TANGENT, LM_TRIES, MAX_SEEDS, NEWTON_ITERS, POLISH,
-    REVERSE_MARGIN, SEED_SLACK, TAN_SEEDS,
+    REVERSE_MARGIN, SEED_SLACK, TAN_SEEDS, WORDS_HINT, WORD_DWELL, WORD_SLACK,
 };
 use omnisynth::table::record::NodeRecord;
 
@@ -286,7 +286,7 @@ pub fn try_seed(sd: [f32; 3], target: P3, best: &mut f32, margin: f32) -> Sol {
 
 /// The record of a generic solution of the canonical goal, line mapped back
 /// to the node's frame through `cn`.
-fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
+pub fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
     let (th, y) = unfold_line(cn.rot, cn.reflect, sol.theta0, sol.y0);
     NodeRecord { time: sol.t, theta0: th, y0: y, label: generic_family(sol.theta0, sol.y0) }
 }
@@ -294,7 +294,7 @@ fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
 /// The record of a generic solution of the time-reversed goal `cr` (the
 /// canonical form of `ci = c⁻¹`): the line of the extremal reaching `ci`,
 /// then of its reversal (reaching `c`), mapped back to the node's frame.
-fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> NodeRecord {
+pub fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> NodeRecord {
     let (ta, ya) = unfold_line(cr.rot, cr.reflect, sol.theta0, sol.y0);
     let (s, co) = sincos(ta);
     let ey = ya + s * ci.x + co * ci.y;
@@ -370,7 +370,28 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
             }
         }
     }
-    rec
+    words_hint(rec, tout)
+}
+
+/// Flag (with [`WORDS_HINT`]) a record that the exact solver's "short
+/// words" step could beat: some negative-dwell tangent root with
+/// `−WORD_DWELL < D < 0` whose arcs less the missing dwell and
+/// [`WORD_SLACK`] are faster than the record (the condition under which
+/// [`omnisynth::solve`] refines the walk's neighbouring word in its
+/// durations, which the kernels cannot). The host re-solves flagged nodes
+/// exactly and clears the flag.
+pub fn words_hint(rec: NodeRecord, tout: &TangentOut) -> NodeRecord {
+    let mut out = rec;
+    for ts in &tout.seeds {
+        if ts.t < BIG
+            && ts.dwell < 0.0
+            && ts.dwell > -WORD_DWELL
+            && ts.t + ts.dwell - WORD_SLACK < rec.time
+        {
+            out.label |= WORDS_HINT;
+        }
+    }
+    out
 }
 
 #[cfg(test)]
