@@ -1,0 +1,320 @@
+/*
+ * The C ABI of omnisynth exercised from C: normal use and every error path
+ * (NULL pointers, NaN and infinite poses, a goal too far, a missing, a
+ * garbage, a bit-flipped and a truncated table file, too-small buffers).
+ * crates/omnisynth-c/ci.sh compiles it with -std=c11 -Wall -Wextra -Werror
+ * and runs it under valgrind.
+ *
+ * usage: test_omnisynth TABLE.omt SCRATCH_DIR
+ */
+#include "omnisynth.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* PI is POSIX, not C11. */
+static const double PI = 3.14159265358979323846;
+
+static int passed = 0;
+static int failed = 0;
+
+#define CHECK(cond)                                                              \
+    do {                                                                         \
+        if (cond) {                                                              \
+            passed++;                                                            \
+        } else {                                                                 \
+            failed++;                                                            \
+            fprintf(stderr, "%s:%d: CHECK failed: %s (last error: %s)\n",        \
+                    __FILE__, __LINE__, #cond, omnisynth_last_error());          \
+        }                                                                        \
+    } while (0)
+
+/* A status check that also wants a non-empty message. */
+#define CHECK_ERR(expr, code)                                                    \
+    do {                                                                         \
+        int rc_ = (expr);                                                        \
+        CHECK(rc_ == (code));                                                    \
+        CHECK(strlen(omnisynth_last_error()) > 0);                               \
+    } while (0)
+
+static omnisynth_pose pose(double x, double y, double theta) {
+    omnisynth_pose p = {x, y, theta};
+    return p;
+}
+
+static double angle_diff(double a, double b) {
+    double d = fmod(a - b, 2.0 * PI);
+    if (d > PI) d -= 2.0 * PI;
+    if (d < -PI) d += 2.0 * PI;
+    return d;
+}
+
+/*
+ * Integrate wheel-speed segments from the identity, written here from the
+ * kinematics (wheel i at heading theta + (i-1)*120 deg, rim speed v_i):
+ * omega = (v1+v2+v3)/3, world velocity (-(2/3) sum sin(th+a_i) v_i,
+ * (2/3) sum cos(th+a_i) v_i); each constant segment is an arc about its
+ * instantaneous centre (or a straight line).
+ */
+static omnisynth_pose integrate(const double *seg, size_t n) {
+    const double a[3] = {0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0};
+    double x = 0.0, y = 0.0, th = 0.0;
+    for (size_t k = 0; k < n; k++) {
+        const double *v = seg + 4 * k;
+        double h = v[3];
+        double omega = (v[0] + v[1] + v[2]) / 3.0;
+        double vx = 0.0, vy = 0.0;
+        for (int i = 0; i < 3; i++) {
+            vx -= (2.0 / 3.0) * sin(th + a[i]) * v[i];
+            vy += (2.0 / 3.0) * cos(th + a[i]) * v[i];
+        }
+        if (fabs(omega) < 1e-12) {
+            x += vx * h;
+            y += vy * h;
+        } else {
+            double cx = x - vy / omega, cy = y + vx / omega;
+            double s = sin(omega * h), c = cos(omega * h);
+            double dx = x - cx, dy = y - cy;
+            x = cx + c * dx - s * dy;
+            y = cy + s * dx + c * dy;
+            th += omega * h;
+        }
+    }
+    return pose(x, y, th);
+}
+
+static int close_pose(omnisynth_pose a, omnisynth_pose b, double tol) {
+    return fabs(a.x - b.x) < tol && fabs(a.y - b.y) < tol && fabs(angle_diff(a.theta, b.theta)) < tol;
+}
+
+static void test_solve(void) {
+    omnisynth_pose origin = pose(0.0, 0.0, 0.0);
+    omnisynth_pose goals[4] = {pose(3.0, 1.0, 0.5), pose(-2.0, 4.0, -2.5), pose(0.3, -0.2, 3.0),
+                               pose(0.0, 0.0, 1.0)};
+    for (int g = 0; g < 4; g++) {
+        omnisynth_trajectory *t = NULL;
+        CHECK(omnisynth_solve(origin, goals[g], &t) == OMNISYNTH_OK);
+        CHECK(t != NULL);
+        if (t == NULL) continue;
+        double time = omnisynth_trajectory_time(t);
+        CHECK(time > 0.0 && isfinite(time));
+        size_t n = omnisynth_trajectory_segment_count(t);
+        CHECK(n >= 1);
+        double *buf = malloc(sizeof(double) * OMNISYNTH_SEGMENT_DOUBLES * n);
+        CHECK(omnisynth_trajectory_segments(t, buf, n) == OMNISYNTH_OK);
+        double sum = 0.0;
+        for (size_t k = 0; k < n; k++) {
+            for (int i = 0; i < 3; i++) CHECK(fabs(buf[4 * k + i]) <= 1.0 + 1e-12);
+            CHECK(buf[4 * k + 3] >= 0.0);
+            sum += buf[4 * k + 3];
+        }
+        CHECK(fabs(sum - time) < 1e-9);
+        /* Independent integration reaches the goal. */
+        CHECK(close_pose(integrate(buf, n), goals[g], 1e-6));
+        free(buf);
+        omnisynth_pose p;
+        CHECK(omnisynth_trajectory_sample(t, time, &p) == OMNISYNTH_OK);
+        CHECK(close_pose(p, goals[g], 1e-6));
+        CHECK(omnisynth_trajectory_sample(t, 0.0, &p) == OMNISYNTH_OK);
+        CHECK(close_pose(p, origin, 1e-12));
+        CHECK(omnisynth_trajectory_end_pose(t, &p) == OMNISYNTH_OK);
+        CHECK(close_pose(p, goals[g], 1e-6));
+        CHECK(omnisynth_trajectory_start(t, &p) == OMNISYNTH_OK);
+        CHECK(p.x == 0.0 && p.y == 0.0 && p.theta == 0.0);
+        const char *fam = omnisynth_trajectory_family(t);
+        CHECK(fam != NULL && (strcmp(fam, "spin") == 0 || strcmp(fam, "roll") == 0 ||
+                              strcmp(fam, "shuffle") == 0 || strcmp(fam, "tangent") == 0));
+        char structure[64];
+        CHECK(omnisynth_trajectory_structure(t, structure, sizeof structure) == OMNISYNTH_OK);
+        CHECK(strlen(structure) == n);
+        omnisynth_trajectory_free(t);
+    }
+    /* A pure rotation is a spin of |theta|. */
+    omnisynth_trajectory *spin = NULL;
+    CHECK(omnisynth_solve(origin, pose(0.0, 0.0, 1.0), &spin) == OMNISYNTH_OK);
+    CHECK(fabs(omnisynth_trajectory_time(spin) - 1.0) < 1e-12);
+    CHECK(strcmp(omnisynth_trajectory_family(spin), "spin") == 0);
+    omnisynth_trajectory_free(spin);
+}
+
+static void test_solve_errors(void) {
+    omnisynth_pose origin = pose(0.0, 0.0, 0.0);
+    omnisynth_trajectory *t = (omnisynth_trajectory *)&passed; /* must be reset to NULL */
+    CHECK_ERR(omnisynth_solve(origin, pose(NAN, 0.0, 0.0), &t), OMNISYNTH_ERR_NON_FINITE);
+    CHECK(t == NULL);
+    CHECK_ERR(omnisynth_solve(pose(0.0, NAN, 0.0), origin, &t), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_solve(origin, pose(1.0, 0.0, INFINITY), &t), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_solve(origin, pose(-INFINITY, 0.0, 0.0), &t), OMNISYNTH_ERR_NON_FINITE);
+    CHECK(strstr(omnisynth_last_error(), "not finite") != NULL);
+    CHECK_ERR(omnisynth_solve(origin, pose(5e6, 0.0, 0.0), &t), OMNISYNTH_ERR_TOO_FAR);
+    CHECK(t == NULL);
+    CHECK_ERR(omnisynth_solve(origin, pose(1.0, 1.0, 0.0), NULL), OMNISYNTH_ERR_NULL);
+
+    /* NULL trajectories. */
+    CHECK(isnan(omnisynth_trajectory_time(NULL)));
+    CHECK(omnisynth_trajectory_segment_count(NULL) == 0);
+    double buf[4 * 32];
+    omnisynth_pose p;
+    CHECK_ERR(omnisynth_trajectory_segments(NULL, buf, 32), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_sample(NULL, 0.0, &p), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_start(NULL, &p), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_end_pose(NULL, &p), OMNISYNTH_ERR_NULL);
+    CHECK(omnisynth_trajectory_family(NULL) == NULL);
+    CHECK_ERR(omnisynth_trajectory_structure(NULL, (char *)buf, sizeof buf), OMNISYNTH_ERR_NULL);
+    omnisynth_trajectory_free(NULL);
+
+    /* Too-small buffers, NULL outputs, a NaN time. */
+    CHECK(omnisynth_solve(origin, pose(2.0, -1.0, 1.0), &t) == OMNISYNTH_OK);
+    size_t n = omnisynth_trajectory_segment_count(t);
+    CHECK(n >= 2);
+    for (size_t i = 0; i < 4 * 32; i++) buf[i] = -7.0;
+    CHECK_ERR(omnisynth_trajectory_segments(t, buf, n - 1), OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+    int untouched = 1;
+    for (size_t i = 0; i < 4 * 32; i++) untouched &= buf[i] == -7.0;
+    CHECK(untouched);
+    CHECK_ERR(omnisynth_trajectory_segments(t, NULL, 0), OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+    CHECK_ERR(omnisynth_trajectory_segments(t, NULL, n), OMNISYNTH_ERR_NULL);
+    char small[2] = {'x', 'x'};
+    CHECK_ERR(omnisynth_trajectory_structure(t, small, sizeof small), OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+    CHECK(small[0] == 'x');
+    CHECK_ERR(omnisynth_trajectory_structure(t, NULL, 64), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_sample(t, NAN, &p), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_trajectory_sample(t, 0.5, NULL), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_start(t, NULL), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_end_pose(t, NULL), OMNISYNTH_ERR_NULL);
+    /* Times outside [0, T] clamp. */
+    CHECK(omnisynth_trajectory_sample(t, -5.0, &p) == OMNISYNTH_OK);
+    CHECK(close_pose(p, origin, 1e-12));
+    CHECK(omnisynth_trajectory_sample(t, INFINITY, &p) == OMNISYNTH_OK);
+    CHECK(close_pose(p, pose(2.0, -1.0, 1.0), 1e-6));
+    omnisynth_trajectory_free(t);
+}
+
+static void test_tables(const char *table_path) {
+    const omnisynth_table *emb = omnisynth_table_embedded();
+    CHECK(emb != NULL);
+    CHECK(emb == omnisynth_table_embedded());
+    omnisynth_pose starts[4] = {pose(0.0, 0.0, 0.0), pose(1.0, 2.0, 0.3), pose(-1.0, 0.5, -2.0),
+                                pose(4.0, 4.0, 1.0)};
+    omnisynth_pose goals[4] = {pose(3.0, 1.0, 0.5), pose(-2.0, 4.0, -2.5), pose(5.0, -3.0, 1.5),
+                               pose(-14.0, 9.0, 0.0) /* beyond the extent: exact */};
+    double cost[4], bound[4], origin_cost[4];
+    CHECK(omnisynth_table_cost(emb, starts, goals, 4, cost) == OMNISYNTH_OK);
+    CHECK(omnisynth_table_lower_bound(emb, starts, goals, 4, bound) == OMNISYNTH_OK);
+    CHECK(omnisynth_table_cost(emb, NULL, goals, 4, origin_cost) == OMNISYNTH_OK);
+    CHECK(origin_cost[0] == cost[0]);
+    for (int i = 0; i < 4; i++) {
+        omnisynth_trajectory *t = NULL;
+        CHECK(omnisynth_solve(starts[i], goals[i], &t) == OMNISYNTH_OK);
+        double exact = omnisynth_trajectory_time(t);
+        CHECK(bound[i] <= exact + 1e-9);
+        CHECK(fabs(cost[i] - exact) <= 0.05 * exact);
+        omnisynth_trajectory_free(t);
+        CHECK(omnisynth_table_solve(emb, starts[i], goals[i], &t) == OMNISYNTH_OK);
+        CHECK(omnisynth_trajectory_time(t) >= exact - 1e-9);
+        CHECK(omnisynth_trajectory_time(t) <= exact + 1e-6);
+        omnisynth_trajectory_free(t);
+    }
+    /* The file the embedded table was made from answers the same. */
+    omnisynth_table *loaded = NULL;
+    CHECK(omnisynth_table_load(table_path, &loaded) == OMNISYNTH_OK);
+    CHECK(loaded != NULL);
+    double again[4] = {0};
+    CHECK(omnisynth_table_cost(loaded, starts, goals, 4, again) == OMNISYNTH_OK);
+    CHECK(memcmp(again, cost, sizeof cost) == 0);
+    omnisynth_table_free(loaded);
+    /* Freeing the static table is a no-op. */
+    omnisynth_table_free((omnisynth_table *)emb);
+    CHECK(omnisynth_table_cost(emb, NULL, goals, 1, again) == OMNISYNTH_OK);
+    CHECK(again[0] == origin_cost[0]);
+    omnisynth_table_free(NULL);
+}
+
+static int write_file(const char *path, const unsigned char *bytes, size_t n) {
+    FILE *f = fopen(path, "wb");
+    if (f == NULL) return 0;
+    size_t w = fwrite(bytes, 1, n, f);
+    return fclose(f) == 0 && w == n;
+}
+
+static void test_table_errors(const char *table_path, const char *scratch) {
+    omnisynth_table *t = (omnisynth_table *)&passed; /* must be reset to NULL */
+    CHECK_ERR(omnisynth_table_load("/nonexistent/omnisynth/table.omt", &t), OMNISYNTH_ERR_IO);
+    CHECK(t == NULL);
+    CHECK(strstr(omnisynth_last_error(), "/nonexistent/omnisynth/table.omt") != NULL);
+    CHECK_ERR(omnisynth_table_load(NULL, &t), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_table_load(table_path, NULL), OMNISYNTH_ERR_NULL);
+
+    char path[4096];
+    snprintf(path, sizeof path, "%s/corrupt.omt", scratch);
+    const char *garbage = "this is not a table, only some text";
+    CHECK(write_file(path, (const unsigned char *)garbage, strlen(garbage)));
+    CHECK_ERR(omnisynth_table_load(path, &t), OMNISYNTH_ERR_INVALID_TABLE);
+    CHECK(t == NULL);
+    CHECK(strstr(omnisynth_last_error(), "corrupt.omt") != NULL);
+
+    /* The real table with one byte flipped, then cut in half. */
+    FILE *f = fopen(table_path, "rb");
+    CHECK(f != NULL);
+    if (f == NULL) return;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *bytes = malloc((size_t)len);
+    CHECK(fread(bytes, 1, (size_t)len, f) == (size_t)len);
+    fclose(f);
+    bytes[len / 2] ^= 0x55;
+    CHECK(write_file(path, bytes, (size_t)len));
+    CHECK_ERR(omnisynth_table_load(path, &t), OMNISYNTH_ERR_INVALID_TABLE);
+    bytes[len / 2] ^= 0x55;
+    CHECK(write_file(path, bytes, (size_t)len / 2));
+    CHECK_ERR(omnisynth_table_load(path, &t), OMNISYNTH_ERR_INVALID_TABLE);
+    CHECK(t == NULL);
+    free(bytes);
+    remove(path);
+
+    /* Batch queries: NULL arguments, a NaN pair among good ones. */
+    const omnisynth_table *emb = omnisynth_table_embedded();
+    omnisynth_pose goals[3] = {pose(1.0, 0.0, 0.0), pose(NAN, 0.0, 0.0), pose(0.0, 1.0, 0.0)};
+    double out[3];
+    CHECK_ERR(omnisynth_table_cost(emb, NULL, goals, 3, out), OMNISYNTH_ERR_NON_FINITE);
+    CHECK(out[0] > 0.0 && isnan(out[1]) && out[2] > 0.0);
+    CHECK(strncmp(omnisynth_last_error(), "pair 1:", 7) == 0);
+    CHECK_ERR(omnisynth_table_lower_bound(emb, NULL, goals, 3, out), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_table_cost(NULL, NULL, goals, 3, out), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_table_cost(emb, NULL, NULL, 3, out), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_table_cost(emb, NULL, goals, 3, NULL), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_table_lower_bound(NULL, NULL, goals, 3, out), OMNISYNTH_ERR_NULL);
+    CHECK(omnisynth_table_cost(emb, NULL, NULL, 0, NULL) == OMNISYNTH_OK);
+    omnisynth_trajectory *tr = (omnisynth_trajectory *)&passed;
+    CHECK_ERR(omnisynth_table_solve(NULL, goals[0], goals[0], &tr), OMNISYNTH_ERR_NULL);
+    CHECK(tr == NULL);
+    CHECK_ERR(omnisynth_table_solve(emb, goals[0], goals[1], &tr), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_table_solve(emb, goals[0], goals[0], NULL), OMNISYNTH_ERR_NULL);
+}
+
+static void test_misc(void) {
+    const char *v = omnisynth_version();
+    CHECK(v != NULL && strlen(v) >= 5 && strchr(v, '.') != NULL);
+    CHECK(strcmp(omnisynth_status_string(OMNISYNTH_OK), "OMNISYNTH_OK") == 0);
+    CHECK(strcmp(omnisynth_status_string(OMNISYNTH_ERR_BUFFER_TOO_SMALL),
+                 "OMNISYNTH_ERR_BUFFER_TOO_SMALL") == 0);
+    CHECK(strcmp(omnisynth_status_string(-3), "unknown status") == 0);
+}
+
+int main(int argc, char **argv) {
+    if (argc != 3) {
+        fprintf(stderr, "usage: %s TABLE.omt SCRATCH_DIR\n", argv[0]);
+        return 2;
+    }
+    CHECK(strlen(omnisynth_last_error()) == 0);
+    test_misc();
+    test_solve();
+    test_solve_errors();
+    test_tables(argv[1]);
+    test_table_errors(argv[1], argv[2]);
+    printf("omnisynth C ABI %s: %d passed, %d failed\n", omnisynth_version(), passed, failed);
+    return failed == 0 ? 0 : 1;
+}
