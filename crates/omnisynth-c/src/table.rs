@@ -20,7 +20,7 @@ enum Held {
     /// The library's static default table.
     Embedded(&'static Table),
     /// A table loaded from a file, owned by the handle.
-    Owned(Table),
+    Owned(Box<Table>),
 }
 
 impl omnisynth_table {
@@ -79,7 +79,7 @@ pub unsafe extern "C" fn omnisynth_table_load(
             Failure::new(OMNISYNTH_ERR_INVALID_ARGUMENT, "table path is not valid UTF-8")
         })?;
         let table = Table::load(path)?;
-        let raw = Box::into_raw(Box::new(omnisynth_table { held: Held::Owned(table) }));
+        let raw = Box::into_raw(Box::new(omnisynth_table { held: Held::Owned(Box::new(table)) }));
         // SAFETY: checked non-NULL in `clear_out`.
         unsafe { out.write(raw) };
         Ok(())

@@ -213,8 +213,8 @@ fn loaded_table_agrees_with_the_embedded_one() {
 #[test]
 fn bad_inputs_give_codes_and_messages() {
     let nan = f64::NAN;
-    let mut t = 1usize as *mut omnisynth_trajectory; // must be cleared on failure
-                                                     // SAFETY: every pointer is NULL or valid, as the contracts allow.
+    let mut t = ptr::dangling_mut::<omnisynth_trajectory>(); // must be cleared on failure
+                                                             // SAFETY: every pointer is NULL or valid, as the contracts allow.
     unsafe {
         assert_eq!(
             omnisynth_solve(pose(0.0, 0.0, 0.0), pose(nan, 0.0, 0.0), &mut t),
@@ -272,7 +272,7 @@ fn bad_inputs_give_codes_and_messages() {
         assert!((a.x - 2.0).abs() < 1e-6);
 
         let missing = CString::new("/nonexistent/omnisynth/table.omt").unwrap();
-        let mut tab = 1usize as *mut omnisynth_table;
+        let mut tab = ptr::dangling_mut::<omnisynth_table>();
         assert_eq!(omnisynth_table_load(missing.as_ptr(), &mut tab), OMNISYNTH_ERR_IO);
         assert!(tab.is_null());
         assert!(last().contains("/nonexistent/omnisynth/table.omt"), "{}", last());

@@ -18,6 +18,10 @@ namespace kiwi
         /// removes most repeated solves.
         constexpr std::size_t CACHE_SIZE = 1u << 14;
 
+        /// Random pairs in KiwiStateSpace::sanityChecks' own interpolation
+        /// checks (OMPL's magic::TEST_STATE_COUNT).
+        constexpr unsigned int SANITY_SAMPLES = 1000;
+
         double wrapAngle(double a)
         {
             double w = std::remainder(a, 2.0 * M_PI);  // in [-pi, pi]
@@ -111,21 +115,35 @@ namespace kiwi
             {
                 path.traj_ = slot.path.traj_;
                 path.modelTime_ = slot.path.modelTime_;
+                path.backward_ = slot.path.backward_;
             }
         }
         if (!path.traj_)
         {
-            omnisynth_trajectory *raw = nullptr;
-            if (omnisynth_solve(s, g, &raw) != OMNISYNTH_OK) fail("omnisynth_solve");
+            // Both directions: T(s, g) = T(g, s) in exact arithmetic, but the
+            // solver has been seen to miss the optimum in one direction only
+            // (see README); the faster of the two is a valid trajectory either way.
+            // One direction failing (OMNISYNTH_ERR_NO_SOLUTION has been seen
+            // for single goals) is covered by the other.
+            omnisynth_trajectory *fwd = nullptr, *bwd = nullptr;
+            const int rf = omnisynth_solve(s, g, &fwd);
+            const int rb = omnisynth_solve(g, s, &bwd);
+            if (rf != OMNISYNTH_OK && rb != OMNISYNTH_OK) fail("omnisynth_solve");
+            const bool useBwd =
+                rf != OMNISYNTH_OK || (rb == OMNISYNTH_OK && omnisynth_trajectory_time(bwd) < omnisynth_trajectory_time(fwd));
+            omnisynth_trajectory *raw = useBwd ? bwd : fwd;
+            omnisynth_trajectory_free(useBwd ? fwd : bwd);
             path.traj_ = std::shared_ptr<omnisynth_trajectory>(raw, omnisynth_trajectory_free);
             path.modelTime_ = omnisynth_trajectory_time(raw);
+            path.backward_ = useBwd;
             std::lock_guard<std::mutex> lock(mutex_);
-            ++solves_;
+            solves_ += 2;
             slot.key = key;
             slot.path = path;
             slot.used = true;
         }
-        path.reversed_ = reversed;
+        // The stored trajectory runs s -> g, or g -> s when `backward_`.
+        path.reversed_ = reversed != path.backward_;
         path.time_ = path.modelTime_ * length_ / speed_;
         return path;
     }
@@ -195,9 +213,43 @@ namespace kiwi
 
     void KiwiStateSpace::sanityChecks() const
     {
-        // OMPL's default: all checks (the space is metric), a state's distance
-        // to itself and interpolation ends within float epsilon.
-        ompl::base::StateSpace::sanityChecks();
+        // OMPL's checks with its default tolerances (zero = DBL_EPSILON,
+        // eps = FLT_EPSILON) and every flag but STATESPACE_INTERPOLATION: its
+        // "continued interpolation" case asks interpolate(mid, b, 0.5) to be
+        // the very state interpolate(a, b, 0.75), which needs the optimal
+        // path from mid to b to be unique. Time-optimal kiwi paths are not
+        // always unique (equal-time alternatives exist), so the check is
+        // replaced below by what does hold: the state lies on *an* optimal
+        // path, 3/4 of the way. The interpolation ends are checked as OMPL does.
+        const double eps = FLT_EPSILON;
+        ompl::base::StateSpace::sanityChecks(DBL_EPSILON, eps, ~0u & ~STATESPACE_INTERPOLATION);
+        ompl::base::StateSamplerPtr sampler = allocStateSampler();
+        ompl::base::State *s1 = allocState(), *s2 = allocState(), *s3 = allocState();
+        auto bad = [&](const std::string &what) {
+            freeState(s1);
+            freeState(s2);
+            freeState(s3);
+            throw ompl::Exception("KiwiStateSpace::sanityChecks", what);
+        };
+        for (unsigned int i = 0; i < SANITY_SAMPLES; ++i)
+        {
+            sampler->sampleUniform(s1);
+            sampler->sampleUniform(s2);
+            interpolate(s1, s2, 0.0, s3);
+            if (distance(s1, s3) > eps) bad("interpolation at 0 moved the start");
+            interpolate(s1, s2, 1.0, s3);
+            if (distance(s2, s3) > eps) bad("interpolation at 1 missed the end");
+            const double d = distance(s1, s2);
+            interpolate(s1, s2, 0.5, s3);
+            interpolate(s3, s2, 0.5, s3);  // overlapping arguments
+            const double d13 = distance(s1, s3), d32 = distance(s3, s2);
+            if (std::fabs(d13 + d32 - d) > eps || std::fabs(d13 - 0.75 * d) > eps)
+                bad("continued interpolation left the optimal path (" + std::to_string(d13) + " + " +
+                    std::to_string(d32) + " vs " + std::to_string(d) + ")");
+        }
+        freeState(s1);
+        freeState(s2);
+        freeState(s3);
     }
 
     unsigned long KiwiStateSpace::solves() const

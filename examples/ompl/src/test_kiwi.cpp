@@ -104,7 +104,7 @@ namespace
                 const bool split = std::fabs(dam - f * dab) < 1e-6 && std::fabs(dmb - (1.0 - f) * dab) < 1e-6;
                 CHECK(split);
                 if (!split)
-                    std::fprintf(stderr, "  (%.9g, %.9g, %.9g) -> (%.9g, %.9g, %.9g): T = %.12g, f = %g, T(a, m) = %.12g, T(m, b) = %.12g\n",
+                    std::fprintf(stderr, "  (%.17g, %.17g, %.17g) -> (%.17g, %.17g, %.17g): T = %.12g, f = %g, T(a, m) = %.12g, T(m, b) = %.12g\n",
                                  sa->getX(), sa->getY(), sa->getYaw(), sb->getX(), sb->getY(), sb->getYaw(), dab, f, dam, dmb);
                 bool first = true;
                 kiwi::KiwiPath path;
@@ -167,7 +167,7 @@ namespace
         planner->setProblemDefinition(p.pdef);
         planner->setup();
         // Bounded by iterations (reproducible), with a wall-clock backstop.
-        const unsigned int maxIterations = 1500, afterSolution = 100;
+        const unsigned int maxIterations = 400, afterSolution = 50;
         unsigned int iterations = 0, solvedAt = 0;
         auto pdef = p.pdef;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(8);

@@ -54,6 +54,7 @@ namespace kiwi
         friend class KiwiStateSpace;
         std::shared_ptr<omnisynth_trajectory> traj_;
         bool reversed_ = false;
+        bool backward_ = false;    // the cached trajectory runs from the pair's larger state
         double time_ = 0.0;        // seconds
         double modelTime_ = 0.0;   // model units
         double length_ = 1.0;      // metres per model unit (wheel distance)
@@ -112,7 +113,10 @@ namespace kiwi
         /// least the rim speed in every direction) then spin (at most pi).
         double getMaximumExtent() const override;
 
-        /// OMPL's checks with their default flags; see README for tolerances.
+        /// OMPL's checks at OMPL's default tolerances, all flags but
+        /// STATESPACE_INTERPOLATION, whose "continued interpolation" case
+        /// assumes unique optimal paths; it is replaced by a check that the
+        /// continued state lies on an optimal path (see the .cpp).
         void sanityChecks() const override;
 
         double wheelDistance() const { return length_; }
