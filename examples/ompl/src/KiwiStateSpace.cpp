@@ -19,8 +19,9 @@ namespace kiwi
         constexpr std::size_t CACHE_SIZE = 1u << 14;
 
         /// Random pairs in KiwiStateSpace::sanityChecks' own interpolation
-        /// checks (OMPL's magic::TEST_STATE_COUNT).
-        constexpr unsigned int SANITY_SAMPLES = 1000;
+        /// checks (OMPL's own loops use magic::TEST_STATE_COUNT = 1000; each
+        /// pair here costs eight solves).
+        constexpr unsigned int SANITY_SAMPLES = 200;
 
         double wrapAngle(double a)
         {

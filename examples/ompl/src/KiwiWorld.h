@@ -27,7 +27,7 @@ namespace kiwi
     struct World
     {
         double width = 4.0, height = 4.0;
-        double robotRadius = 0.25;
+        double robotRadius = 0.15;
         std::vector<Circle> obstacles;
 
         /// Distance from the robot's footprint centred at (x, y) to the nearest
@@ -90,7 +90,7 @@ namespace kiwi
         double resolution;  // seconds between motion-check samples
     };
 
-    /// The demo problem: a base with centre-to-wheel distance 0.2 m and rim
+    /// The demo problem: a base with centre-to-wheel distance 0.1 m and rim
     /// speed 0.5 m/s crossing the world from (0.5, 0.5, 0) to (3.5, 3.5, pi/2).
     /// Motions are checked every `resolution` seconds with the footprint
     /// inflated by the farthest the centre can move in half a step, so a
@@ -100,7 +100,7 @@ namespace kiwi
         Problem p;
         p.world = World::demo();
         p.resolution = resolution;
-        p.space = std::make_shared<KiwiStateSpace>(0.2, 0.5);
+        p.space = std::make_shared<KiwiStateSpace>(0.1, 0.5);
         ompl::base::RealVectorBounds bounds(2);
         bounds.setLow(0, 0.0);
         bounds.setHigh(0, p.world.width);

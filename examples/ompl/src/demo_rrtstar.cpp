@@ -18,6 +18,7 @@ int main(int argc, char **argv)
     kiwi::Problem p = kiwi::makeProblem();
     auto planner = std::make_shared<kiwi::KiwiRRTstar>(p.si);
     planner->setRange(2.0);  // seconds of optimal motion per extension
+    planner->setGoalBias(0.2);
     planner->setProblemDefinition(p.pdef);
     planner->setup();
     const ompl::base::PlannerStatus status = planner->ompl::base::Planner::solve(seconds);

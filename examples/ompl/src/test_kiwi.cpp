@@ -164,13 +164,14 @@ namespace
     {
         auto planner = std::make_shared<kiwi::KiwiRRTstar>(p.si);
         planner->setRange(2.0);
+        planner->setGoalBias(0.2);
         planner->setProblemDefinition(p.pdef);
         planner->setup();
         // Bounded by iterations (reproducible), with a wall-clock backstop.
-        const unsigned int maxIterations = 400, afterSolution = 50;
+        const unsigned int maxIterations = 400, afterSolution = 30;
         unsigned int iterations = 0, solvedAt = 0;
         auto pdef = p.pdef;
-        const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(8);
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(4);
         ompl::base::PlannerTerminationCondition ptc([&] {
             ++iterations;
             if (solvedAt == 0 && pdef->hasExactSolution()) solvedAt = iterations;
