@@ -167,16 +167,15 @@ namespace
         planner->setGoalBias(0.2);
         planner->setProblemDefinition(p.pdef);
         planner->setup();
-        // Bounded by iterations (reproducible), with a wall-clock backstop.
-        const unsigned int maxIterations = 400, afterSolution = 30;
-        unsigned int iterations = 0, solvedAt = 0;
+        // Bounded by iterations (reproducible: the termination condition is
+        // evaluated once per RRT* iteration), with a wall-clock backstop.
+        const unsigned int maxIterations = 400;
+        unsigned int iterations = 0;
         auto pdef = p.pdef;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(4);
         ompl::base::PlannerTerminationCondition ptc([&] {
             ++iterations;
-            if (solvedAt == 0 && pdef->hasExactSolution()) solvedAt = iterations;
-            return iterations >= maxIterations || (solvedAt > 0 && iterations >= solvedAt + afterSolution) ||
-                   std::chrono::steady_clock::now() > deadline;
+            return iterations >= maxIterations || std::chrono::steady_clock::now() > deadline;
         });
         auto t0 = std::chrono::steady_clock::now();
         planner->solve(ptc);
@@ -225,9 +224,9 @@ namespace
         // Never faster than the direct optimum from start to goal.
         const double direct = p.space->distance(path->getState(0), path->getState(path->getStateCount() - 1));
         CHECK(total >= direct - 1e-9);
-        std::printf("RRT*: %u iterations (first solution at %u) in %.1f s, %lu exact solves; path of %zu states, "
+        std::printf("RRT*: %u iterations in %.1f s, %lu exact solves; path of %zu states, "
                     "optimal time %.3f s (direct, ignoring obstacles: %.3f s), min clearance %.4f m\n",
-                    iterations, solvedAt, planning, p.space->solves(), path->getStateCount(), total, direct,
+                    iterations, planning, p.space->solves(), path->getStateCount(), total, direct,
                     minClearance);
     }
 }  // namespace
