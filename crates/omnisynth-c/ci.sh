@@ -48,7 +48,7 @@ if ! valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=defin
     echo "ci.sh: the C test failed under valgrind" >&2
     exit 1
 fi
-grep -E "passed, [0-9]+ failed|ERROR SUMMARY|definitely lost|indirectly lost|possibly lost|still reachable" \
+grep -E "passed, [0-9]+ failed|ERROR SUMMARY|(definitely|indirectly|possibly) lost:|still reachable:" \
     "$work/valgrind.log" | sed 's/^==[0-9]*== *//'
 
 echo "== OMPL example (CMake)"

@@ -218,9 +218,10 @@ pub unsafe extern "C" fn omnisynth_table_lower_bound(
     status(|| unsafe { batch(t, starts, goals, n, out, Query::LowerBound) })
 }
 
-/// The exact optimal trajectory from `start` to `goal`, re-solved from the
-/// table's stored parameters (usually faster than [`omnisynth_solve`]; falls
-/// back to it). Errors as for [`omnisynth_solve`].
+/// A trajectory from `start` to `goal` re-solved from the table's stored
+/// parameters, falling back to [`omnisynth_solve`]: usually faster, and on the
+/// goals tested within 1e-6 of its time (never below it). Where the certified
+/// optimum matters, use [`omnisynth_solve`]. Errors as for [`omnisynth_solve`].
 ///
 /// # Safety
 /// `t` is NULL or a live table; `out` is NULL or writable.
