@@ -1,7 +1,7 @@
 // Plan a kiwi base through the demo world with OMPL's RRT* in the exact
 // time-optimal metric and print the path's optimal time in seconds.
 //
-// usage: kiwi_rrtstar [SECONDS_OF_PLANNING]   (default 10)
+// usage: kiwi_rrtstar [SECONDS_OF_PLANNING]   (default 10; more rounds until a path is found)
 #include "KiwiWorld.h"
 
 #include <ompl/geometric/PathGeometric.h>
@@ -21,10 +21,19 @@ int main(int argc, char **argv)
     planner->setGoalBias(0.2);
     planner->setProblemDefinition(p.pdef);
     planner->setup();
-    const ompl::base::PlannerStatus status = planner->ompl::base::Planner::solve(seconds);
+    // Plan for `seconds`; without an exact solution yet, keep growing the
+    // same tree for up to MAX_ROUNDS more rounds.
+    constexpr int MAX_ROUNDS = 5;
+    ompl::base::PlannerStatus status = planner->ompl::base::Planner::solve(seconds);
+    double planned = seconds;
+    for (int round = 0; round < MAX_ROUNDS && !p.pdef->hasExactSolution(); ++round)
+    {
+        status = planner->ompl::base::Planner::solve(seconds);
+        planned += seconds;
+    }
     if (!p.pdef->hasExactSolution())
     {
-        std::printf("no exact solution after %.1f s of planning (%s)\n", seconds, status.asString().c_str());
+        std::printf("no exact solution after %.1f s of planning (%s)\n", planned, status.asString().c_str());
         return 1;
     }
     auto path = p.pdef->getSolutionPath()->as<ompl::geometric::PathGeometric>();
@@ -38,6 +47,6 @@ int main(int argc, char **argv)
         std::printf("%-4zu %9.3f %9.3f %9.3f %10.3f\n", i, s->getX(), s->getY(), s->getYaw(), edge);
     }
     std::printf("optimal time along the path: %.3f s (%zu states, %lu exact solves, %.1f s planning)\n", total,
-                path->getStateCount(), p.space->solves(), seconds);
+                path->getStateCount(), p.space->solves(), planned);
     return 0;
 }
