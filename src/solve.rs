@@ -155,7 +155,15 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
         return Ok(Solved { trajectory: spin(g.theta), walk: None, reversed: false });
     }
     let (sym, c) = Sym::canonicalize(&g);
-    let best = solve_canonical(&c).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
+    let Some(best) = solve_canonical(&c) else {
+        // Time reversal (MATH.md §3): T(q) = T(q⁻¹), and the searches seeded
+        // from q⁻¹'s own tangent roots and atlas bins can succeed where q's
+        // found nothing.
+        let (sym_r, cr) = Sym::canonicalize(&g.inverse().wrapped());
+        let back = solve_canonical(&cr).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
+        let trajectory = reverse(&unfold(&back.trajectory, sym_r));
+        return Ok(Solved { trajectory, walk: None, reversed: !back.reversed });
+    };
     Ok(Solved {
         trajectory: unfold(&best.trajectory, sym),
         walk: best.walk,

@@ -112,3 +112,25 @@ fn bad_poses_are_errors_not_panics() {
     let e = solve_relative(&Pose::new(f64::NAN, 0.0, 0.0)).unwrap_err().to_string();
     assert!(e.contains("x") && e.contains("not finite"), "{e}");
 }
+
+/// Goals reported by the C/OMPL work (issue 10): one direction of a pair came
+/// back `NoSolution`, or much slower than the other. Each must be solved, end
+/// at its goal and take the same time as its time reversal.
+#[test]
+fn regression_goals_from_the_ompl_planner() {
+    let m = Pose::new(14.56466497695156, 2.3464585940011231, 1.1097731596897717);
+    let a = Pose::new(19.320378332285535, 3.1127145532758494, 0.40078793576178784);
+    let cases = [
+        Pose::new(2.043615447350641, 3.7807922347071954, 1.1046572763302023),
+        m.relative(&a),
+        a.relative(&m),
+    ];
+    for g in cases {
+        let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
+        let e = integrate_independent(&t.segments);
+        let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
+        assert!(err < 1e-7, "{g:?}: endpoint off by {err:e}");
+        let back = solve_relative(&g.inverse()).unwrap().time();
+        assert!((back - t.time()).abs() <= 1e-9 * t.time(), "{g:?}: {} vs reversed {back}", t.time());
+    }
+}
