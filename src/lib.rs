@@ -73,3 +73,8 @@ pub use error::{Error, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use solve::{solve, solve_relative};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
+
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -160,7 +160,8 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
         // from q⁻¹'s own tangent roots and atlas bins can succeed where q's
         // found nothing.
         let (sym_r, cr) = Sym::canonicalize(&g.inverse().wrapped());
-        let back = solve_canonical(&cr).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
+        let back =
+            solve_canonical(&cr).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
         let trajectory = reverse(&unfold(&back.trajectory, sym_r));
         return Ok(Solved { trajectory, walk: None, reversed: !back.reversed });
     };

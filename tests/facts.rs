@@ -131,6 +131,10 @@ fn regression_goals_from_the_ompl_planner() {
         let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
         assert!(err < 1e-7, "{g:?}: endpoint off by {err:e}");
         let back = solve_relative(&g.inverse()).unwrap().time();
-        assert!((back - t.time()).abs() <= 1e-9 * t.time(), "{g:?}: {} vs reversed {back}", t.time());
+        assert!(
+            (back - t.time()).abs() <= 1e-9 * t.time(),
+            "{g:?}: {} vs reversed {back}",
+            t.time()
+        );
     }
 }
