@@ -405,6 +405,146 @@ impl Locator {
     }
 }
 
+/// Cells of margin the [`WedgeLayout`] keeps around the canonical wedge on
+/// each side of a row, so that goals the fold leaves outside the wedge by
+/// rounding still find their cell stored.
+const WEDGE_MARGIN_CELLS: f64 = 1.0;
+
+/// One cell row `j` of a [`WedgeLayout`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct WedgeRow {
+    /// Index of node `(0, j)` in a slice (wrapping: the row's first stored
+    /// node is `lo`, so this may point before the row).
+    off: usize,
+    /// Index distance from node `(i, j)` to node `(i, j + 1)`.
+    up: usize,
+    /// First stored cell of the row.
+    lo: u32,
+    /// Last stored cell of the row.
+    hi: u32,
+}
+
+/// The record indices of a located cell's corners in a [`WedgeLayout`]
+/// array: the low `(i, j)` corner of heading slices `k` (`b0`) and `k1`
+/// (`b1`); the other corners are `+1` (x), `+ up` (y) and `+ up + 1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Corners {
+    /// The low corner in slice `k`.
+    pub b0: usize,
+    /// The low corner in slice `k1`.
+    pub b1: usize,
+    /// Index distance from a node to the node above it (`j + 1`).
+    pub up: usize,
+}
+
+/// A compact layout for per-node lookup arrays: in each heading slice, only
+/// the nodes of the cells that canonical goals (polar angle in `[0, π/3]`,
+/// `|p| ≤ R`, `y ≥ 0`) can fall in, plus [`WEDGE_MARGIN_CELLS`] on each side
+/// of a row, row after row from `j = 1`: 64% of the grid's nodes (the wedge
+/// fills about 60% of the node rectangle), so an array is that much smaller
+/// in the cache. The records themselves stay in grid order.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct WedgeLayout {
+    /// Cell rows `0..J`; row 0 (below `y = 0`) is never stored and maps to row 1.
+    rows: Vec<WedgeRow>,
+    /// Stored nodes per heading slice.
+    slice: usize,
+    /// The stored node rows: `(j, first i, last i)`.
+    node_rows: Vec<(u32, u32, u32)>,
+    /// `1 / h`.
+    inv_h: f64,
+    /// `1 / Δθ`.
+    inv_dtheta: f64,
+    /// `J`, the number of cell rows (at least 2).
+    cells_y: u32,
+    /// `M`, the number of heading cells.
+    cells_t: u32,
+}
+
+impl WedgeLayout {
+    /// The layout of a (validated) grid.
+    pub(crate) fn new(s: &GridSpec) -> WedgeLayout {
+        let (n, cj) = (s.xy_cells, s.j_max());
+        // Stored cells of cell row j ≥ 1 (y in [(j−1)h, jh], in cell units):
+        // x ≥ y/√3 on the wedge and x ≤ √(N² − y²) in the disc.
+        let cells = |j: u32| -> (u32, u32) {
+            let y = (j - 1) as f64;
+            let lo = (y / 3f64.sqrt() - WEDGE_MARGIN_CELLS).floor().max(0.0);
+            let hi = ((n as f64).powi(2) - y * y).max(0.0).sqrt() + WEDGE_MARGIN_CELLS;
+            let hi = (hi.floor() as u32).min(n - 1);
+            ((lo as u32).min(hi), hi)
+        };
+        // Node row j (1..=J) holds the nodes of cell rows j − 1 (as their
+        // top) and j, those of the two in 1..J (J ≥ 2, so one at least).
+        let mut node_rows = Vec::with_capacity(cj as usize);
+        let mut off = Vec::with_capacity(cj as usize);
+        let mut len = 0usize;
+        for j in 1..=cj {
+            let (mut lo, mut hi) = (n, 0);
+            for c in [j - 1, j].into_iter().filter(|c| (1..cj).contains(c)) {
+                let (l, h) = cells(c);
+                (lo, hi) = (lo.min(l), hi.max(h + 1));
+            }
+            off.push(len.wrapping_sub(lo as usize));
+            node_rows.push((j, lo, hi));
+            len += (hi - lo + 1) as usize;
+        }
+        // Cell row 0 is never reached by a canonical goal (y ≥ 0); it maps onto row 1.
+        let rows = (0..cj)
+            .map(|j| {
+                let j = j.max(1);
+                let (lo, hi) = cells(j);
+                let (a, b) = (off[j as usize - 1], off[j as usize]);
+                WedgeRow { off: a, up: b.wrapping_sub(a), lo, hi }
+            })
+            .collect();
+        WedgeLayout {
+            rows,
+            slice: len,
+            node_rows,
+            inv_h: 1.0 / s.h(),
+            inv_dtheta: 1.0 / s.dtheta(),
+            cells_y: cj,
+            cells_t: s.theta_cells,
+        }
+    }
+
+    /// The grid node `(i, j, k)` of every stored index, in storage order.
+    pub(crate) fn nodes(&self, s: &GridSpec) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+        (0..s.theta_cells).flat_map(move |k| {
+            self.node_rows.iter().flat_map(move |&(j, lo, hi)| (lo..=hi).map(move |i| (i, j, k)))
+        })
+    }
+
+    /// The cell of a canonical goal (heading in `[−π, π]`, position in the
+    /// wedge up to rounding) among the stored cells, and its corners'
+    /// indices: [`Locator::locate`] fused with the row lookup, without its
+    /// clamps. Cell indices are clamped into the stored cells (a no-op for
+    /// every goal the fold produces: the margin absorbs its rounding) and the
+    /// fractions are taken from the clamped indices, so that they always
+    /// locate the goal itself (a little outside `[0, 1]` where it lies a
+    /// little outside the cells).
+    #[inline(always)]
+    pub(crate) fn locate(&self, x: f64, y: f64, theta: f64) -> (Cell, Corners) {
+        let v = y * self.inv_h + 1.0;
+        let j = (v as u32).max(1).min(self.cells_y - 1);
+        let row = self.rows[j as usize];
+        let u = x * self.inv_h;
+        let i = (u as u32).max(row.lo).min(row.hi);
+        let w = (theta + PI) * self.inv_dtheta;
+        let k = (w as u32).min(self.cells_t - 1);
+        let k1 = if k + 1 == self.cells_t { 0 } else { k + 1 };
+        let cell = Cell { i, j, k, k1, fx: u - i as f64, fy: v - j as f64, ft: w - k as f64 };
+        let base = row.off.wrapping_add(i as usize);
+        let at = Corners {
+            b0: (k as usize * self.slice).wrapping_add(base),
+            b1: (k1 as usize * self.slice).wrapping_add(base),
+            up: row.up,
+        };
+        (cell, at)
+    }
+}
+
 /// Cell index and fraction along an axis with nodes `0..=cells`, `u` in cell
 /// units, clamped into `[0, cells]`.
 #[inline]
@@ -454,6 +594,74 @@ mod tests {
         }
         // the largest N with M = 1 fits
         assert!(GridSpec { extent: 1.0, xy_cells: 65_535, theta_cells: 1 }.validate().is_ok());
+    }
+
+    /// SplitMix64 in [0, 1), seeded.
+    fn unit(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The compact layout stores every cell a folded goal can fall in: its
+    /// cell is the grid's own (no clamping), and its eight corner indices
+    /// address the grid nodes of that cell, on grids from one cell to the
+    /// default table's shape, for random goals and the wedge's edges.
+    #[test]
+    fn wedge_layout_holds_every_folded_goal() {
+        let mut rng = 0x3ED6_E001;
+        for (extent, n, m) in
+            [(12.0, 96, 48), (2.0, 4, 8), (1.0, 1, 1), (3.0, 2, 3), (5.0, 7, 13), (40.0, 33, 24)]
+        {
+            let s = GridSpec::new(extent, n, m).unwrap();
+            let w = WedgeLayout::new(&s);
+            let nodes: Vec<(u32, u32, u32)> = w.nodes(&s).collect();
+            assert_eq!(nodes.len(), w.slice * m as usize);
+            let loc = Locator::new(&s);
+            let mut goals: Vec<Pose> = (0..20_000)
+                .map(|_| {
+                    let (r, a) = (extent * unit(&mut rng).sqrt(), TAU * unit(&mut rng));
+                    Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0))
+                })
+                .collect();
+            // The wedge's corners and edges, the disc's rim and the heading's ends.
+            for (r, a) in [(0.0, 0.0), (extent, 0.0), (extent, PI / 3.0), (extent, 1e-17)] {
+                for th in [-PI, PI, 0.0] {
+                    goals.push(Pose::new(r * f64::cos(a), r * f64::sin(a), th));
+                    goals.push(Pose::new(0.5 * r * f64::cos(a), 0.5 * r * f64::sin(a), th));
+                }
+            }
+            for g in goals {
+                let (_, c) = fold(&g);
+                let th = if c.theta.abs() <= PI { c.theta } else { wrap_angle(c.theta) };
+                let want = loc.locate(c.x, c.y, th);
+                let (got, at) = w.locate(c.x, c.y, th);
+                assert_eq!((got.i, got.j), (want.i, want.j), "{g:?}");
+                for (a, b) in [(got.fx, want.fx), (got.fy, want.fy)] {
+                    assert!((a - b).abs() < 1e-9, "{g:?}: fractions {got:?} vs {want:?}");
+                }
+                // The same heading; at θ = π the last cell's far end (ft = 1)
+                // rather than the first cell's near end.
+                let turn = |k: u32, ft: f64| (k as f64 + ft).rem_euclid(m as f64);
+                let d = (turn(got.k, got.ft) - turn(want.k, want.ft)).abs();
+                assert!(d.min(m as f64 - d) < 1e-9, "{g:?}: heading {got:?} vs {want:?}");
+                assert!((-1e-12..=1.0 + 1e-12).contains(&got.ft), "{g:?}: {got:?}");
+                assert_eq!(got.k1, (got.k + 1) % m);
+                let (i, j, k, k1) = (got.i, got.j, got.k, got.k1);
+                assert_eq!(nodes[at.b0], (i, j, k));
+                assert_eq!(nodes[at.b0 + 1], (i + 1, j, k));
+                assert_eq!(nodes[at.b0 + at.up], (i, j + 1, k));
+                assert_eq!(nodes[at.b0 + at.up + 1], (i + 1, j + 1, k));
+                assert_eq!(nodes[at.b1], (i, j, k1));
+                assert_eq!(nodes[at.b1 + at.up + 1], (i + 1, j + 1, k1));
+            }
+        }
+        // The default table's shape keeps 64% of the grid's nodes.
+        let s = GridSpec::new(12.0, 96, 48).unwrap();
+        let kept = WedgeLayout::new(&s).nodes(&s).count() as f64 / s.node_count() as f64;
+        assert!((0.6..0.66).contains(&kept), "{kept}");
     }
 
     #[test]

@@ -25,27 +25,55 @@
 //! **Admissible bound.** For any node `n` and canonical query `q`, with
 //! `δ = q⁻¹ ∘ n` (so `n = q ∘ δ`: reach `q`, then make the motion `δ` in
 //! its frame), the triangle inequality gives `T(n) ≤ T(q) + T(δ)`, so
-//! `T(q) ≥ T(n) − T(δ)`. Any trajectory that reaches
-//! `δ` bounds `T(δ)` from above; the single constant-control segment along
-//! the SE(2) logarithm of `δ` (twist `u = log δ`, wheel speeds `v(u)/t`, time
-//! `t = max_i |v_i(u)|` = `F(log δ)`) is one, and for the small offsets to a
-//! cell's corners it is far tighter than translating and then spinning.
-//! [`Table::lower_bound`] takes the largest such bound over the cell's eight
-//! nodes, less the f32 rounding of the stored times and a rounding slack, and
-//! the global bounds `|θ|` and `(3/4)|p|` of MATH.md §2. It never exceeds the
-//! exact time, provided each node holds the exact optimum, which the builder
-//! guarantees and the tests check.
+//! `T(q) ≥ T(n) − T(δ)`. Any trajectory that reaches `δ` bounds `T(δ)` from
+//! above; the single constant-control segment along the SE(2) logarithm of
+//! `δ` (twist `u = log δ`, wheel speeds `v(u)/t`, time `t = max_i |v_i(u)|`
+//! = `F(log δ)`) is one, and for the small offsets to a cell's corners it is
+//! far tighter than translating and then spinning. [`Table::lower_bound`]
+//! takes the largest such bound over the cell's eight nodes and the global
+//! bounds `|θ|` and `(3/4)|p|` of MATH.md §2.
+//!
+//! *How it is computed.* With `φ = θ_n − θ_q` (wrapped) and
+//! `Δ = p_n − p_q`, `log δ = (A(φ)·R(−θ_q)·Δ, φ)` where
+//! `A(φ) = s(φ)·R(−φ/2)`, `s(φ) = (φ/2)/sin(φ/2)`, and wheel `i`'s speed is
+//! `v_i = w_i·u + φ` (`w_i` the unit vectors of [`first_order_time`]). So
+//! `v_i = c_i·Δ + φ` with `c_i = s(φ)·R(θ_q + φ/2)·w_i`: three vectors per
+//! heading slice (both `φ` are per-slice constants, `−ε` and `Δθ − ε` with
+//! `ε = ft·Δθ`), and `Δ` steps by `h` along the corners, so the eight
+//! single-segment times cost three additions and an `abs` per wheel and
+//! corner, no trigonometry per corner. `e^{i(θ_q + φ/2)}` is the slice's
+//! stored `e^{iθ_k}` turned by the series of `e^{iε/2}` (and by the constant
+//! `e^{iΔθ/2}` for the upper slice), `s(φ)` a short series (grids with
+//! `Δθ ≤` [`SERIES_MAX_ANGLE`]; coarser grids use the library functions).
+//!
+//! *Rounding.* The bound is admissible when every corner term is at most
+//! `T(n) − T(δ)`. The per-node value `L(n)` the lookup reads is computed once
+//! at load: the stored f32 time less its rounding ([`F32_REL`]) and less
+//! [`LB_SLACK`]·(1 + R) for the f64 rounding of `Δ` and of the
+//! single-segment time (and the series' truncation, below 1e-16), then
+//! rounded *down* to f32. A node whose stored time is not finite (allowed by
+//! the format, not produced by the builders) holds the global bound of its
+//! own pose instead, which is a true lower bound on `T(n)`. It never exceeds
+//! the exact time, provided each node holds the exact optimum, which the
+//! builder guarantees and the tests check (10^5 random goals).
+//!
+//! **Memory.** The two per-node arrays the lookups read (`T / B` and the
+//! bound's `L(n)`, f32) hold only the nodes of cells that canonical goals can
+//! fall in ([`WedgeLayout`]: 64% of the grid, 1.0 MB each for the default
+//! table), because a random query's cost is mostly its four cache lines:
+//! the smaller the array, the more of it stays in the caches.
 
 use super::format::{read, Aligned, TableData};
-use super::grid::{fold, Cell, GridSpec, Locator};
+use super::grid::{fold, Cell, Corners, GridSpec, Locator, WedgeLayout};
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
-use crate::model::{first_order_time, wrap_angle, Pose};
+use crate::model::{wrap_angle, Pose};
 use crate::search;
 use crate::solve::{self, check_pose};
 use crate::tangent;
 use crate::trajectory::{Family, Trajectory};
 use rayon::prelude::*;
+use std::f64::consts::PI;
 use std::path::Path;
 #[cfg(feature = "embedded-table")]
 use std::sync::OnceLock;
@@ -60,14 +88,15 @@ pub const CONE_SCALE: f64 = 1.0;
 /// Relative rounding of an f32 time (half an ulp, doubled for safety).
 const F32_REL: f64 = 1.2e-7;
 
-/// Absolute slack of the lower bound for the f64 rounding of the offsets to
-/// the corners and of the series below (each far below 1e-13 on tables of
-/// extent up to 10^3).
-const LB_SLACK: f64 = 1e-12;
+/// Slack of the lower bound per unit of extent (it subtracts
+/// `LB_SLACK·(1 + R)`): covers the f64 rounding of the offsets to the corners
+/// (`~2^-52·R`) and of the single-segment times (a few ulps of values below
+/// `2h + Δθ`), with a wide margin.
+const LB_SLACK: f64 = 1e-13;
 
-/// Heading spacings up to this use the short series for `sin`, `cos` and
-/// `(φ/2)·cot(φ/2)` in the lower bound (truncation below 1e-14 there);
-/// coarser grids call the library functions.
+/// Heading spacings up to this use short series for `e^{iε/2}` and
+/// `s(φ) = (φ/2)/sin(φ/2)` in the lower bound (`|φ/2| ≤ 0.125`: truncation
+/// below 1e-16); coarser grids call the library functions.
 const SERIES_MAX_ANGLE: f64 = 0.25;
 
 /// Goals nearer the start than this are left to the full solver by
@@ -90,23 +119,27 @@ const SEEDED_ACCEPT_REL: f64 = 0.05;
 static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("../../tables/default.omt"));
 
 /// A loaded synthesis table: validated records plus the arrays the lookups
-/// read (node times, and node times divided by the normaliser).
+/// read (node times divided by the normaliser, and the lower bound's node
+/// values), in the compact [`WedgeLayout`].
 pub struct Table {
     data: TableData,
     spec: GridSpec,
     loc: Locator,
+    wedge: WedgeLayout,
     extent2: f64,
     h: f64,
     dtheta: f64,
     /// The lower bound may use the short series (see [`SERIES_MAX_ANGLE`]).
     series: bool,
-    /// The node times alone, contiguous (a quarter of the records' bytes, so
-    /// four times as many cells per cache line), for the lower bound.
-    times: Vec<f32>,
-    /// `T / B` at every node (`B` the normaliser), for the interpolation.
+    /// `T / B` at every stored node (`B` the normaliser), for the interpolation.
     ratio: Vec<f32>,
-    /// `(sin θ_k, cos θ_k)` of every heading slice.
-    trig: Vec<(f64, f64)>,
+    /// The lower bound's node times: the stored time, or where that is not
+    /// finite the global bound of the node's pose (see the module docs).
+    bound: Vec<f32>,
+    /// `e^{iθ_k}` of every heading slice, as `(cos, sin)`.
+    turn: Vec<(f64, f64)>,
+    /// The lower bound's rounding slack, `LB_SLACK·(1 + R)`.
+    slack: f64,
 }
 
 impl std::fmt::Debug for Table {
@@ -122,52 +155,140 @@ impl std::fmt::Debug for Table {
     }
 }
 
-/// `(φ/2)·cot(φ/2)` (1 at 0), the diagonal of the inverse of the SE(2)
-/// exponential's translation part.
-#[inline]
-fn half_cot(phi: f64, series: bool) -> f64 {
-    if series {
-        let p2 = phi * phi;
-        1.0 - p2 * (1.0 / 12.0 + p2 * (1.0 / 720.0 + p2 * (1.0 / 30_240.0 + p2 / 1_209_600.0)))
-    } else if phi == 0.0 {
-        1.0
+/// `(φ/2)·cot(φ/2)` (1 at 0) by its series to `φ^10`, for `|φ| ≤ 0.25`
+/// (truncation below 1e-16 there), in both lanes, by Estrin's scheme.
+#[inline(always)]
+fn half_cot_series(phi: Lanes) -> Lanes {
+    let c = Lanes::splat;
+    let z = phi * phi;
+    let z2 = z * z;
+    let q = (c(1.0 / 12.0) + z * c(1.0 / 720.0))
+        + z2 * ((c(1.0 / 30_240.0) + z * c(1.0 / 1_209_600.0)) + z2 * c(1.0 / 47_900_160.0));
+    c(1.0) - z * q
+}
+
+/// `(φ/2)·cot(φ/2)` (1 at 0), for `|φ| ≤ π`.
+fn half_cot(phi: f64) -> f64 {
+    if phi.abs() <= SERIES_MAX_ANGLE {
+        half_cot_series(Lanes::splat(phi)).0[0]
     } else {
         0.5 * phi / (0.5 * phi).tan()
     }
 }
 
-/// `(sin φ, cos φ)`, by series for small angles.
-#[inline]
-fn sin_cos(phi: f64, series: bool) -> (f64, f64) {
-    if series {
-        let p2 = phi * phi;
-        let s = phi * (1.0 - p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0))));
-        let c = 1.0 - p2 / 2.0 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0)));
-        (s, c)
-    } else {
-        phi.sin_cos()
+/// `√3/2`, the wheels' `|sin β_i|`.
+const SQRT3_2: f64 = 0.866_025_403_784_438_6;
+
+/// Two f64 lanes, one per heading slice of a cell (SSE2 `*pd` operations).
+#[derive(Clone, Copy)]
+struct Lanes([f64; 2]);
+
+impl Lanes {
+    #[inline(always)]
+    fn splat(v: f64) -> Lanes {
+        Lanes([v, v])
+    }
+    #[inline(always)]
+    fn abs(self) -> Lanes {
+        Lanes([self.0[0].abs(), self.0[1].abs()])
+    }
+    #[inline(always)]
+    fn max(self, o: Lanes) -> Lanes {
+        Lanes([fmax(self.0[0], o.0[0]), fmax(self.0[1], o.0[1])])
     }
 }
 
-/// The time of the single constant-control segment that reaches `(x, y, φ)`:
-/// [`first_order_time`] of the twist `u = log(x, y, φ)` (`ω = φ`,
-/// `(u_x, u_y) = V(φ)⁻¹·(x, y)`), an upper bound on the optimal time.
-#[inline]
-fn segment_time(x: f64, y: f64, phi: f64, series: bool) -> f64 {
-    let a = half_cot(phi, series);
-    let b = 0.5 * phi;
-    first_order_time(&Pose::new(a * x + b * y, -b * x + a * y, phi))
+impl std::ops::Add for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn add(self, o: Lanes) -> Lanes {
+        Lanes([self.0[0] + o.0[0], self.0[1] + o.0[1]])
+    }
 }
 
-/// The interpolation's normaliser at a canonical goal with heading in
-/// `[−π, π]`: [`segment_time`] faded to the constant [`CONE_SCALE`] far from
-/// the start. Positive except at the identity, where it is 0.
-#[inline]
+impl std::ops::Sub for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn sub(self, o: Lanes) -> Lanes {
+        Lanes([self.0[0] - o.0[0], self.0[1] - o.0[1]])
+    }
+}
+
+impl std::ops::Mul for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn mul(self, o: Lanes) -> Lanes {
+        Lanes([self.0[0] * o.0[0], self.0[1] * o.0[1]])
+    }
+}
+
+/// The single-segment times `F(log(q⁻¹∘n))` to the four `(i, j)` corners
+/// of both heading slices of a cell, `[(i, j), (i+1, j), (i, j+1), (i+1, j+1)]`,
+/// one slice per lane: `(x0, y0)` is `p_n − p_q` of the low corner, `h` the
+/// node spacing, `phi` the slices' heading offsets and `a + ib` their factors
+/// `s(φ)·e^{i(θ_q + φ/2)}` (module docs). With `U = a·Δx + b·Δy` and
+/// `V = b·Δx − a·Δy` the wheel speeds are `φ − V` and `φ + V/2 ∓ (√3/2)·U`,
+/// so the time is `max(|φ − V|, |φ + V/2| + (√3/2)·|U|)`; `U` and `V` step
+/// by `(a·h, b·h)` and `(b·h, −a·h)` from corner to corner.
+#[inline(always)]
+fn corner_segment_times(x0: f64, y0: f64, h: f64, phi: Lanes, a: Lanes, b: Lanes) -> [Lanes; 4] {
+    let (x0, y0, hh) = (Lanes::splat(x0), Lanes::splat(y0), Lanes::splat(h));
+    let (half, s3) = (Lanes::splat(0.5), Lanes::splat(SQRT3_2));
+    let (ah, bh) = (a * hh, b * hh);
+    let u = a * x0 + b * y0;
+    let v = b * x0 - a * y0;
+    let (u1, v1) = (u + ah, v + bh);
+    let us = [u, u1, u + bh, u1 + bh];
+    let vs = [v, v1, v - ah, v1 - ah];
+    let mut out = [Lanes::splat(0.0); 4];
+    for n in 0..4 {
+        let w0 = (phi - vs[n]).abs();
+        let w12 = (phi + half * vs[n]).abs() + s3 * us[n].abs();
+        out[n] = w0.max(w12);
+    }
+    out
+}
+
+/// `max(a, b)` for operands that are never NaN (one `maxsd`).
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The largest f32 not above `v` (`v` finite).
+fn f32_down(v: f64) -> f32 {
+    let f = v as f32;
+    if f as f64 > v {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// The interpolation's normaliser `B` at a canonical goal with heading in
+/// `[−π, π]`: the time of the single constant-control segment that reaches
+/// it, [`first_order_time`] of the twist `(a·x + b·y, −b·x + a·y, θ)` with
+/// `b = θ/2` and `a = (θ/2)·cot(θ/2)` by its series to `θ⁸` (the series is
+/// accurate enough for any heading here: `B` is a fixed function used
+/// identically at nodes and queries, not a bound), faded to the constant
+/// [`CONE_SCALE`] far from the start. Positive except at the identity, where
+/// it is 0.
+#[inline(always)]
 #[must_use]
 fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
-    // The series is accurate enough for any heading here: B is a fixed
-    // function used identically at nodes and queries, not a bound.
-    let f = segment_time(x, y, theta, true);
+    // a = 1 − z·(1/12 + z/720 + z²/30240 + z³/1209600), z = θ², by Estrin's scheme.
+    let z = theta * theta;
+    let z2 = z * z;
+    let q = (1.0 / 12.0 + z * (1.0 / 720.0)) + z2 * (1.0 / 30_240.0 + z * (1.0 / 1_209_600.0));
+    let a = 1.0 - z * q;
+    let b = 0.5 * theta;
+    let (ux, uy) = (a * x + b * y, a * y - b * x);
+    // first_order_time(ux, uy, θ): wheel speeds θ + u_y and θ − u_y/2 ∓ (√3/2)·u_x.
+    let f = fmax((theta + uy).abs(), (theta - 0.5 * uy).abs() + SQRT3_2 * ux.abs());
     f / (1.0 + f * f * (1.0 / (CONE_SCALE * CONE_SCALE))).sqrt()
 }
 
@@ -204,34 +325,45 @@ impl Table {
                 spec.node_count()
             )));
         }
-        let times: Vec<f32> = data.records().iter().map(|r| r.time).collect();
-        let ratio = times
+        let wedge = WedgeLayout::new(&spec);
+        let nodes: Vec<(u32, u32, u32)> = wedge.nodes(&spec).collect();
+        let recs = data.records();
+        let (ratio, bound): (Vec<f32>, Vec<f32>) = nodes
             .par_iter()
-            .enumerate()
-            .map(|(n, &t)| {
-                let p = spec.node_pose(n as u64);
+            .map(|&(i, j, k)| {
+                let t = recs[spec.index(i, j, k) as usize].time;
+                let p = spec.node_pose_ijk(i, j, k);
                 let b = normaliser(p.x, p.y, p.theta);
                 // At the identity T = B = 0; the ratio's limit there is 1.
-                if b > 0.0 {
-                    (t as f64 / b) as f32
+                let ratio = if b > 0.0 { (t as f64 / b) as f32 } else { 1.0 };
+                // No time stored: the global bound of the node's own pose.
+                let bound = if t.is_finite() {
+                    t
                 } else {
-                    1.0
-                }
+                    f32_down(wrap_angle(p.theta).abs().max(0.75 * p.x.hypot(p.y)))
+                };
+                (ratio, bound)
             })
-            .collect();
+            .unzip();
+        let dtheta = spec.dtheta();
         Ok(Table {
             loc: Locator::new(&spec),
             extent2: spec.extent * spec.extent,
             h: spec.h(),
-            dtheta: spec.dtheta(),
-            series: spec.dtheta() <= SERIES_MAX_ANGLE,
-            trig: (0..spec.theta_cells)
-                .map(|k| spec.node_pose_ijk(0, 0, k).theta.sin_cos())
+            dtheta,
+            series: dtheta <= SERIES_MAX_ANGLE,
+            slack: LB_SLACK * (1.0 + spec.extent),
+            turn: (0..spec.theta_cells)
+                .map(|k| {
+                    let (s, c) = spec.node_pose_ijk(0, 0, k).theta.sin_cos();
+                    (c, s)
+                })
                 .collect(),
+            wedge,
             data,
             spec,
-            times,
             ratio,
+            bound,
         })
     }
 
@@ -280,25 +412,43 @@ impl Table {
         g.x.hypot(g.y) <= self.spec.extent
     }
 
-    /// The four `(i, j)` corner values of a heading slice starting at index `b`.
-    #[inline]
-    fn corners(&self, v: &[f32], b: usize) -> [f64; 4] {
-        let sy = self.loc.stride_y();
-        let t = &v[b..b + sy + 2];
-        [t[0] as f64, t[1] as f64, t[sy] as f64, t[sy + 1] as f64]
+    /// The four corner values `[(i, j), (i+1, j), (i, j+1), (i+1, j+1)]` of
+    /// both heading slices of a placed cell in a compact array, one slice per lane.
+    #[inline(always)]
+    fn corners(v: &[f32], at: &Corners) -> [Lanes; 4] {
+        let pair = |b: usize| -> [f32; 2] {
+            let p: &[f32; 2] = v[b..b + 2].try_into().expect("a slice of length 2");
+            *p
+        };
+        let (a0, a1) = (pair(at.b0), pair(at.b0 + at.up));
+        let (b0, b1) = (pair(at.b1), pair(at.b1 + at.up));
+        [
+            Lanes([a0[0] as f64, b0[0] as f64]),
+            Lanes([a0[1] as f64, b0[1] as f64]),
+            Lanes([a1[0] as f64, b1[0] as f64]),
+            Lanes([a1[1] as f64, b1[1] as f64]),
+        ]
     }
 
-    /// Trilinear interpolation of the node values `v` in a located cell.
-    #[inline]
-    fn trilinear(&self, v: &[f32], c: &Cell) -> f64 {
-        let (b0, b1) = self.loc.bases(c);
-        let bilinear = |t: [f64; 4]| {
-            let a = t[0] + (t[1] - t[0]) * c.fx;
-            let d = t[2] + (t[3] - t[2]) * c.fx;
-            a + (d - a) * c.fy
-        };
-        let (a, b) = (bilinear(self.corners(v, b0)), bilinear(self.corners(v, b1)));
-        a + (b - a) * c.ft
+    /// Trilinear interpolation of the compact node values `v` in a placed
+    /// cell, as the weighted sum of the eight corners (the weights are ready
+    /// before the loads return).
+    #[inline(always)]
+    fn trilinear(v: &[f32], at: &Corners, c: &Cell) -> f64 {
+        let (gx, gy) = ([1.0 - c.fx, c.fx], [1.0 - c.fy, c.fy]);
+        let gt = Lanes([1.0 - c.ft, c.ft]);
+        let w = [gx[0] * gy[0], gx[1] * gy[0], gx[0] * gy[1], gx[1] * gy[1]]
+            .map(|w| Lanes::splat(w) * gt);
+        let r = Self::corners(v, at);
+        let s = (r[0] * w[0] + r[1] * w[1]) + (r[2] * w[2] + r[3] * w[3]);
+        s.0[0] + s.0[1]
+    }
+
+    /// The interpolated cost of a canonical goal with heading in `[−π, π]`.
+    #[inline(always)]
+    fn interpolate(&self, c: &Pose) -> f64 {
+        let (cell, at) = self.wedge.locate(c.x, c.y, c.theta);
+        normaliser(c.x, c.y, c.theta) * Self::trilinear(&self.ratio, &at, &cell)
     }
 
     /// Interpolated cost-to-go of a relative goal (no validation; NaN in gives NaN out).
@@ -314,9 +464,13 @@ impl Table {
             if !th.is_finite() {
                 return f64::NAN;
             }
+            // B is invariant under the fold (D3 permutes the wheels of F and
+            // commutes with the SE(2) logarithm), so it is computed from the
+            // goal itself, in parallel with the fold and the cell's loads.
+            let b = normaliser(g.x, g.y, th);
             let (_, c) = fold(&Pose::new(g.x, g.y, th));
-            let cell = self.loc.locate(c.x, c.y, c.theta);
-            return normaliser(c.x, c.y, c.theta) * self.trilinear(&self.ratio, &cell);
+            let (cell, at) = self.wedge.locate(c.x, c.y, c.theta);
+            return b * Self::trilinear(&self.ratio, &at, &cell);
         }
         solve::solve_relative(g).map_or(f64::NAN, |t| t.time())
     }
@@ -374,40 +528,51 @@ impl Table {
     /// [`Table::lower_bound`] for a relative goal.
     #[must_use]
     pub fn lower_bound_relative(&self, g: &Pose) -> f64 {
-        let th = wrap_angle(g.theta);
+        let th = if (-PI..=PI).contains(&g.theta) { g.theta } else { wrap_angle(g.theta) };
         let r2 = g.x * g.x + g.y * g.y;
         let global = th.abs().max(0.75 * r2.sqrt());
         if !(r2 <= self.extent2) || !th.is_finite() {
             return global;
         }
         let (_, q) = fold(&Pose::new(g.x, g.y, th));
-        let cell = self.loc.locate(q.x, q.y, q.theta);
-        let (b0, b1) = self.loc.bases(&cell);
+        let (cell, at) = self.wedge.locate(q.x, q.y, q.theta);
         let h = self.h;
+        // p_n − p_q of the low corner (of the cell as placed: any nodes would do).
         let x0 = cell.i as f64 * h - q.x;
         let y0 = (cell.j as f64 - 1.0) * h - q.y;
-        // (sin θ_q, cos θ_q): the slice's stored values turned by ft·dθ.
-        let (sk, ck) = self.trig[cell.k as usize];
-        let (se, ce) = sin_cos(cell.ft * self.dtheta, self.series);
-        let (sq, cq) = (sk * ce + ck * se, ck * ce - sk * se);
-        // Corner offsets p_n − p_q in the query's frame: R(−θ_q)·(dx, dy).
-        let turn = |dx: f64, dy: f64| (cq * dx + sq * dy, cq * dy - sq * dx);
-        let offsets = [turn(x0, y0), turn(x0 + h, y0), turn(x0, y0 + h), turn(x0 + h, y0 + h)];
-        let mut lb = global;
-        // Heading offsets φ = θ_n − θ_q of the two slices.
-        for (b, phi) in [(b0, -cell.ft * self.dtheta), (b1, (1.0 - cell.ft) * self.dtheta)] {
-            let phi = if self.series { phi } else { wrap_angle(phi) };
-            let t = self.corners(&self.times, b);
-            for (tn, &(dx, dy)) in t.iter().zip(&offsets) {
-                // δ = q⁻¹ ∘ n = (R(−θ_q)·(p_n − p_q), φ)
-                let v = tn * (1.0 - F32_REL) - segment_time(dx, dy, phi, self.series) - LB_SLACK;
-                // An infinite node time (allowed by the format) bounds nothing.
-                if tn.is_finite() {
-                    lb = lb.max(v);
-                }
-            }
-        }
-        lb
+        // The slices' heading offsets φ = θ_n − θ_q and factors
+        // s(φ)·e^{i(θ_q + φ/2)} = e^{iθ_q}·(hc(φ) + iφ/2), hc(φ) = (φ/2)·cot(φ/2);
+        // with θ_q = θ_k + ε they are e^{iθ_k}·(hc(ε) + iε/2) and
+        // e^{iθ_k1}·(hc(φ1) − iφ1/2), φ1 = Δθ − ε.
+        let eps = cell.ft * self.dtheta;
+        let (phi, a, b) = if self.series {
+            let p1 = self.dtheta - eps;
+            let ((c0, s0), (c1, s1)) = (self.turn[cell.k as usize], self.turn[cell.k1 as usize]);
+            let hc = half_cot_series(Lanes([eps, p1]));
+            let (h0, e0) = (hc.0[0], 0.5 * eps);
+            let (h1, e1) = (hc.0[1], -0.5 * p1);
+            (
+                Lanes([-eps, p1]),
+                Lanes([c0 * h0 - s0 * e0, c1 * h1 - s1 * e1]),
+                Lanes([s0 * h0 + c0 * e0, s1 * h1 + c1 * e1]),
+            )
+        } else {
+            let (p0, p1) = (wrap_angle(-eps), wrap_angle(self.dtheta - eps));
+            let (s, c) = q.theta.sin_cos();
+            let (h0, h1) = (half_cot(p0), half_cot(p1));
+            let (e0, e1) = (0.5 * p0, 0.5 * p1);
+            (
+                Lanes([p0, p1]),
+                Lanes([c * h0 - s * e0, c * h1 - s * e1]),
+                Lanes([s * h0 + c * e0, s * h1 + c * e1]),
+            )
+        };
+        let seg = corner_segment_times(x0, y0, h, phi, a, b);
+        let l = Self::corners(&self.bound, &at);
+        let keep = Lanes::splat(1.0 - F32_REL);
+        let d = [0, 1, 2, 3].map(|n| l[n] * keep - seg[n]);
+        let m = d[0].max(d[1]).max(d[2].max(d[3]));
+        fmax(fmax(m.0[0], m.0[1]) - self.slack, global)
     }
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
@@ -510,7 +675,7 @@ impl Table {
             _ => return None,
         };
         // A seeded answer much slower than the interpolation is a different basin.
-        let expected = normaliser(c.x, c.y, c.theta) * self.trilinear(&self.ratio, &cell);
+        let expected = self.interpolate(&c);
         if b.time() > expected * (1.0 + SEEDED_ACCEPT_REL) {
             return None;
         }
