@@ -319,6 +319,31 @@ pub fn fold(g: &Pose) -> (Sym, Pose) {
     (Sym { rot, reflect }, Pose::new(cx, cy.abs(), theta))
 }
 
+/// The sign bit of an f64.
+const SIGN_BIT: u64 = 1 << 63;
+
+/// The canonical goal of [`fold`] without the group element, by three
+/// mirrors instead of choosing among rotations (every mirror in D3 negates
+/// the heading): into `y ≥ 0`, across the line at 60° when above it (polar
+/// angle `α → 120° − α`), and into `y ≥ 0` again. No selects: the second
+/// mirror moves the point by `−2·min(d, 0)·n` (`d = n·p`, `n` the line's
+/// unit normal) and each heading flip is the sign bit of a quantity already
+/// computed. The lookups' fold; it agrees with [`fold`] up to rounding
+/// except on the wedge's edges, where both are canonical goals with the same
+/// optimal time (tested below).
+#[inline(always)]
+#[must_use]
+pub(crate) fn fold_goal(x: f64, y: f64, theta: f64) -> (f64, f64, f64) {
+    let flip1 = y.to_bits() & SIGN_BIT;
+    let y = y.abs();
+    // n = (sin 60°, −cos 60°): d < 0 above the line.
+    let d = SIN_120 * x - 0.5 * y;
+    let d = if d < 0.0 { d } else { 0.0 };
+    let (x, y) = (x - 2.0 * SIN_120 * d, y + d);
+    let flip = flip1 ^ (d.to_bits() & SIGN_BIT) ^ (y.to_bits() & SIGN_BIT);
+    (x, y.abs(), f64::from_bits(theta.to_bits() ^ flip))
+}
+
 /// A grid cell located by [`Locator::locate`]: the low corner `(i, j, k)`,
 /// the next heading index `k1` (periodic) and the trilinear weights.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -410,14 +435,14 @@ impl Locator {
 /// rounding still find their cell stored.
 const WEDGE_MARGIN_CELLS: f64 = 1.0;
 
-/// One cell row `j` of a [`WedgeLayout`].
+/// One cell row `j` of a [`WedgeLayout`] (u32 indices: a slice of a valid
+/// grid has fewer than 2^32 nodes, and index sums of u32s cannot overflow).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct WedgeRow {
-    /// Index of node `(0, j)` in a slice (wrapping: the row's first stored
-    /// node is `lo`, so this may point before the row).
-    off: usize,
+    /// Index in a slice of node `(lo, j)`, the row's first stored cell's low corner.
+    start: u32,
     /// Index distance from node `(i, j)` to node `(i, j + 1)`.
-    up: usize,
+    up: u32,
     /// First stored cell of the row.
     lo: u32,
     /// Last stored cell of the row.
@@ -448,7 +473,7 @@ pub(crate) struct WedgeLayout {
     /// Cell rows `0..J`; row 0 (below `y = 0`) is never stored and maps to row 1.
     rows: Vec<WedgeRow>,
     /// Stored nodes per heading slice.
-    slice: usize,
+    slice: u32,
     /// The stored node rows: `(j, first i, last i)`.
     node_rows: Vec<(u32, u32, u32)>,
     /// `1 / h`.
@@ -477,30 +502,36 @@ impl WedgeLayout {
         // Node row j (1..=J) holds the nodes of cell rows j − 1 (as their
         // top) and j, those of the two in 1..J (J ≥ 2, so one at least).
         let mut node_rows = Vec::with_capacity(cj as usize);
-        let mut off = Vec::with_capacity(cj as usize);
-        let mut len = 0usize;
+        let mut first = Vec::with_capacity(cj as usize);
+        let mut len = 0u64;
         for j in 1..=cj {
             let (mut lo, mut hi) = (n, 0);
             for c in [j - 1, j].into_iter().filter(|c| (1..cj).contains(c)) {
                 let (l, h) = cells(c);
                 (lo, hi) = (lo.min(l), hi.max(h + 1));
             }
-            off.push(len.wrapping_sub(lo as usize));
+            // (index of the row's first node, its i)
+            first.push((len, lo));
             node_rows.push((j, lo, hi));
-            len += (hi - lo + 1) as usize;
+            len += (hi - lo + 1) as u64;
         }
+        // Index in a slice of node (i, j), i stored in row j.
+        let at = |i: u32, j: u32| -> u32 {
+            let (f, lo) = first[j as usize - 1];
+            u32::try_from(f + (i - lo) as u64).expect("a slice of a valid grid has < 2^32 nodes")
+        };
         // Cell row 0 is never reached by a canonical goal (y ≥ 0); it maps onto row 1.
         let rows = (0..cj)
             .map(|j| {
                 let j = j.max(1);
                 let (lo, hi) = cells(j);
-                let (a, b) = (off[j as usize - 1], off[j as usize]);
-                WedgeRow { off: a, up: b.wrapping_sub(a), lo, hi }
+                WedgeRow { start: at(lo, j), up: at(lo, j + 1) - at(lo, j), lo, hi }
             })
             .collect();
+        let slice = u32::try_from(len).expect("a slice of a valid grid has < 2^32 nodes");
         WedgeLayout {
             rows,
-            slice: len,
+            slice,
             node_rows,
             inv_h: 1.0 / s.h(),
             inv_dtheta: 1.0 / s.dtheta(),
@@ -531,15 +562,15 @@ impl WedgeLayout {
         let row = self.rows[j as usize];
         let u = x * self.inv_h;
         let i = (u as u32).max(row.lo).min(row.hi);
+        let base = row.start as u64 + (i - row.lo) as u64;
         let w = (theta + PI) * self.inv_dtheta;
         let k = (w as u32).min(self.cells_t - 1);
         let k1 = if k + 1 == self.cells_t { 0 } else { k + 1 };
         let cell = Cell { i, j, k, k1, fx: u - i as f64, fy: v - j as f64, ft: w - k as f64 };
-        let base = row.off.wrapping_add(i as usize);
         let at = Corners {
-            b0: (k as usize * self.slice).wrapping_add(base),
-            b1: (k1 as usize * self.slice).wrapping_add(base),
-            up: row.up,
+            b0: (k as u64 * self.slice as u64 + base) as usize,
+            b1: (k1 as u64 * self.slice as u64 + base) as usize,
+            up: row.up as usize,
         };
         (cell, at)
     }
@@ -618,7 +649,7 @@ mod tests {
             let s = GridSpec::new(extent, n, m).unwrap();
             let w = WedgeLayout::new(&s);
             let nodes: Vec<(u32, u32, u32)> = w.nodes(&s).collect();
-            assert_eq!(nodes.len(), w.slice * m as usize);
+            assert_eq!(nodes.len(), w.slice as usize * m as usize);
             let loc = Locator::new(&s);
             let mut goals: Vec<Pose> = (0..20_000)
                 .map(|_| {
@@ -662,6 +693,41 @@ mod tests {
         let s = GridSpec::new(12.0, 96, 48).unwrap();
         let kept = WedgeLayout::new(&s).nodes(&s).count() as f64 / s.node_count() as f64;
         assert!((0.6..0.66).contains(&kept), "{kept}");
+    }
+
+    /// The lookups' fold gives `fold`'s canonical goal up to rounding off the
+    /// wedge's edges, and a goal in the wedge with the heading negated or not
+    /// everywhere.
+    #[test]
+    fn fold_goal_matches_fold() {
+        let mut rng = 0x3ED6_E002;
+        let mut goals: Vec<Pose> = (0..200_000)
+            .map(|_| {
+                let r = 30.0 * unit(&mut rng) - 15.0;
+                Pose::new(r, 30.0 * unit(&mut rng) - 15.0, PI * (2.0 * unit(&mut rng) - 1.0))
+            })
+            .collect();
+        for a in (0..12).map(|k| k as f64 * PI / 6.0) {
+            goals.push(Pose::new(2.0 * a.cos(), 2.0 * a.sin(), 0.7));
+        }
+        goals.extend([
+            Pose::new(0.0, 0.0, 0.3),
+            Pose::new(0.0, -0.0, -0.3),
+            Pose::new(-1.0, 0.0, 1.0),
+        ]);
+        for g in goals {
+            let (_, c) = fold(&g);
+            let (x, y, th) = fold_goal(g.x, g.y, g.theta);
+            let ang = y.atan2(x);
+            assert!(y >= 0.0 && ang <= PI / 3.0 + 1e-12, "{g:?} folds to ({x}, {y}, {th})");
+            assert!((x.hypot(y) - g.x.hypot(g.y)).abs() < 1e-12, "{g:?}");
+            assert!(th == g.theta || th == -g.theta, "{g:?}: {th}");
+            let edge = c.y.abs() < 1e-9 || (c.y.atan2(c.x) - PI / 3.0).abs() < 1e-9;
+            if !edge {
+                let d = (x - c.x).hypot(y - c.y);
+                assert!(d < 1e-12 && th == c.theta, "{g:?}: ({x}, {y}, {th}) vs {c:?}");
+            }
+        }
     }
 
     #[test]

@@ -1,21 +1,24 @@
 //! Constant-time cost-to-go queries on a synthesis table.
 //!
 //! A query `(start, goal)` is made relative (`start⁻¹ ∘ goal`), folded into the
-//! canonical wedge by the D3 symmetry ([`fold`]; MATH.md §3: `T` is invariant),
-//! and located in the grid ([`Locator`]).
+//! canonical wedge by the D3 symmetry (MATH.md §3: `T` is invariant; the
+//! lookups fold by three mirrors, the seeded re-solve by [`fold`], which also
+//! returns the group element), and located among the stored cells.
 //!
 //! **Interpolation.** `T` has a cone at the start (`T(s·q)/s → F(q)` as
-//! `s → 0`, with `F` = [`first_order_time`]), which trilinear interpolation of
-//! `T` itself cannot follow on a grid of `h = 0.125`. The lookup therefore
-//! interpolates the *ratio* `T / B` at the eight surrounding nodes (periodic
-//! in the heading) and multiplies by `B` at the query, where `B` is a cheap
-//! closed-form normaliser: the time of the single constant-control segment
-//! that reaches the goal (`F` of the goal's SE(2) logarithm, which carries the
-//! cone), faded to a constant far from the start
-//! (`B = Fseg / √(1 + (Fseg/c)²)`, `c` = [`CONE_SCALE`]) so that its own kinks
-//! (planes through the origin) do not spoil the smooth far field. The ratios
-//! are computed when a table is loaded, from the stored times and the node
-//! poses: no build-time cost and no format change.
+//! `s → 0`, with `F` = [`first_order_time`](crate::model::first_order_time)),
+//! which trilinear interpolation of `T` itself cannot follow on a grid of
+//! `h = 0.125`. The lookup therefore interpolates the *ratio* `T / B` at the
+//! eight surrounding nodes (periodic in the heading) and multiplies by `B` at
+//! the query, where `B` is a cheap closed-form normaliser: the time of the
+//! single constant-control segment that reaches the goal (`F` of the goal's
+//! SE(2) logarithm, which carries the cone), faded to a constant far from the
+//! start (`B = Fseg / √(1 + (Fseg/c)²)`, `c` = [`CONE_SCALE`]) so that its own
+//! kinks (planes through the origin) do not spoil the smooth far field. The
+//! ratios are computed when a table is loaded, from the stored times and the
+//! node poses: no build-time cost and no format change. `B` is D3-invariant,
+//! so the query's `B` is computed from the unfolded goal, beside the fold and
+//! the loads rather than after them.
 //!
 //! **Outside the extent** (`|p| > R`) the lookup does not clamp: it answers
 //! with the exact solver, which beyond the roll/shuffle region is the
@@ -31,40 +34,44 @@
 //! = `F(log δ)`) is one, and for the small offsets to a cell's corners it is
 //! far tighter than translating and then spinning. [`Table::lower_bound`]
 //! takes the largest such bound over the cell's eight nodes and the global
-//! bounds `|θ|` and `(3/4)|p|` of MATH.md §2.
+//! bounds `|θ|` and `(3/4)|p|` of MATH.md §2. The argument holds for *any*
+//! nodes, so the bound stays admissible even where a goal would be placed
+//! in a neighbouring cell.
 //!
-//! *How it is computed.* With `φ = θ_n − θ_q` (wrapped) and
-//! `Δ = p_n − p_q`, `log δ = (A(φ)·R(−θ_q)·Δ, φ)` where
-//! `A(φ) = s(φ)·R(−φ/2)`, `s(φ) = (φ/2)/sin(φ/2)`, and wheel `i`'s speed is
-//! `v_i = w_i·u + φ` (`w_i` the unit vectors of [`first_order_time`]). So
-//! `v_i = c_i·Δ + φ` with `c_i = s(φ)·R(θ_q + φ/2)·w_i`: three vectors per
-//! heading slice (both `φ` are per-slice constants, `−ε` and `Δθ − ε` with
-//! `ε = ft·Δθ`), and `Δ` steps by `h` along the corners, so the eight
-//! single-segment times cost three additions and an `abs` per wheel and
-//! corner, no trigonometry per corner. `e^{i(θ_q + φ/2)}` is the slice's
-//! stored `e^{iθ_k}` turned by the series of `e^{iε/2}` (and by the constant
-//! `e^{iΔθ/2}` for the upper slice), `s(φ)` a short series (grids with
-//! `Δθ ≤` [`SERIES_MAX_ANGLE`]; coarser grids use the library functions).
+//! *How it is computed.* With `φ = θ_n − θ_q` (wrapped) and `Δ = p_n − p_q`,
+//! `log δ = (u, φ)` with `u = A(φ)·R(−θ_q)·Δ`, where `A(φ)` is multiplication
+//! by `hc(φ) − iφ/2` (`hc(φ) = (φ/2)·cot(φ/2)`) in complex notation. Wheel
+//! `i`'s speed `w_i·u + φ` is then `c_i·Δ + φ` with
+//! `c_i = e^{iθ_q}·(hc(φ) + iφ/2)·w_i`; with `a + ib` that factor,
+//! `U = a·Δx + b·Δy` and `V = b·Δx − a·Δy`, the three speeds are `φ − V` and
+//! `φ + V/2 ∓ (√3/2)·U`, so `F(log δ) = max(|φ − V|, |φ + V/2| + (√3/2)·|U|)`.
+//! Both `φ` are per-slice constants (`−ε` and `Δθ − ε`, `ε = ft·Δθ`), and
+//! with `θ_q = θ_k + ε` the factors are `e^{iθ_k}·(hc(ε) + iε/2)` and
+//! `e^{iθ_k1}·(hc(Δθ − ε) − i(Δθ − ε)/2)`: two table entries and one short
+//! series (grids with `Δθ ≤ SERIES_MAX_ANGLE` = 0.25; coarser grids call the
+//! library functions), no trigonometry per corner. `U` and `V` step by
+//! `(a·h, b·h)` and `(b·h, −a·h)` between corners; the two slices run in
+//! the two f64 lanes of an SSE2 register.
 //!
-//! *Rounding.* The bound is admissible when every corner term is at most
-//! `T(n) − T(δ)`. The per-node value `L(n)` the lookup reads is computed once
-//! at load: the stored f32 time less its rounding ([`F32_REL`]) and less
-//! [`LB_SLACK`]·(1 + R) for the f64 rounding of `Δ` and of the
-//! single-segment time (and the series' truncation, below 1e-16), then
-//! rounded *down* to f32. A node whose stored time is not finite (allowed by
-//! the format, not produced by the builders) holds the global bound of its
-//! own pose instead, which is a true lower bound on `T(n)`. It never exceeds
-//! the exact time, provided each node holds the exact optimum, which the
-//! builder guarantees and the tests check (10^5 random goals).
+//! *Rounding.* Each corner term is `T̃(n)·(1 − ε32) − F̃(log δ̃)`, less
+//! `LB_SLACK·(1 + R)` once: `T̃` the stored f32 time, within `ε32` =
+//! `F32_REL` (twice the f32 rounding) of the exact optimum; `F̃` computed in
+//! f64 from offsets whose rounding is `~2^-52·R`, with series truncated below
+//! 1e-16, so `|F̃ − F| ≤ 1e-14·(1 + R)`, far below the slack. A node whose
+//! stored time is not finite (allowed by the format, not produced by the
+//! builders) holds the global bound of its own pose, rounded down to f32,
+//! which is a true lower bound on `T(n)`. The bound never exceeds the exact
+//! time, provided each node holds the exact optimum, which the builder
+//! guarantees and the tests check (10^5 random goals).
 //!
 //! **Memory.** The two per-node arrays the lookups read (`T / B` and the
-//! bound's `L(n)`, f32) hold only the nodes of cells that canonical goals can
-//! fall in ([`WedgeLayout`]: 64% of the grid, 1.0 MB each for the default
-//! table), because a random query's cost is mostly its four cache lines:
-//! the smaller the array, the more of it stays in the caches.
+//! bound's times, f32) hold only the nodes of cells that canonical goals can
+//! fall in (a compact wedge layout: 64% of the grid,
+//! 1.03 MB each for the default table instead of 1.6 MB), so that more of
+//! them stays in the caches under random queries.
 
 use super::format::{read, Aligned, TableData};
-use super::grid::{fold, Cell, Corners, GridSpec, Locator, WedgeLayout};
+use super::grid::{fold, fold_goal, Cell, Corners, GridSpec, Locator, WedgeLayout};
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
@@ -120,7 +127,7 @@ static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("../../tables/default
 
 /// A loaded synthesis table: validated records plus the arrays the lookups
 /// read (node times divided by the normaliser, and the lower bound's node
-/// values), in the compact [`WedgeLayout`].
+/// values), in a compact layout of the canonical wedge's cells.
 pub struct Table {
     data: TableData,
     spec: GridSpec,
@@ -271,7 +278,7 @@ fn f32_down(v: f64) -> f32 {
 
 /// The interpolation's normaliser `B` at a canonical goal with heading in
 /// `[−π, π]`: the time of the single constant-control segment that reaches
-/// it, [`first_order_time`] of the twist `(a·x + b·y, −b·x + a·y, θ)` with
+/// it, [`first_order_time`](crate::model::first_order_time) of the twist `(a·x + b·y, −b·x + a·y, θ)` with
 /// `b = θ/2` and `a = (θ/2)·cot(θ/2)` by its series to `θ⁸` (the series is
 /// accurate enough for any heading here: `B` is a fixed function used
 /// identically at nodes and queries, not a bound), faded to the constant
@@ -413,21 +420,21 @@ impl Table {
     }
 
     /// The four corner values `[(i, j), (i+1, j), (i, j+1), (i+1, j+1)]` of
-    /// both heading slices of a placed cell in a compact array, one slice per lane.
+    /// the heading slice whose low corner is at index `b` of a compact array
+    /// (one bounds check: `up` and the offsets are below 2^32).
     #[inline(always)]
-    fn corners(v: &[f32], at: &Corners) -> [Lanes; 4] {
-        let pair = |b: usize| -> [f32; 2] {
-            let p: &[f32; 2] = v[b..b + 2].try_into().expect("a slice of length 2");
-            *p
-        };
-        let (a0, a1) = (pair(at.b0), pair(at.b0 + at.up));
-        let (b0, b1) = (pair(at.b1), pair(at.b1 + at.up));
-        [
-            Lanes([a0[0] as f64, b0[0] as f64]),
-            Lanes([a0[1] as f64, b0[1] as f64]),
-            Lanes([a1[0] as f64, b1[0] as f64]),
-            Lanes([a1[1] as f64, b1[1] as f64]),
-        ]
+    fn slice_corners(v: &[f32], b: usize, up: usize) -> [f32; 4] {
+        let t = &v[b..][..up + 2];
+        [t[0], t[1], t[up], t[up + 1]]
+    }
+
+    /// The eight corner values of a placed cell, as `[x-pairs]`: rows `j`
+    /// and `j + 1` of slice `k`, then of slice `k1`, each `[(i), (i+1)]`.
+    #[inline(always)]
+    fn pairs(v: &[f32], at: &Corners) -> [Lanes; 4] {
+        let (a, b) = (Self::slice_corners(v, at.b0, at.up), Self::slice_corners(v, at.b1, at.up));
+        let l = |p: f32, q: f32| Lanes([p as f64, q as f64]);
+        [l(a[0], a[1]), l(a[2], a[3]), l(b[0], b[1]), l(b[2], b[3])]
     }
 
     /// Trilinear interpolation of the compact node values `v` in a placed
@@ -435,11 +442,11 @@ impl Table {
     /// before the loads return).
     #[inline(always)]
     fn trilinear(v: &[f32], at: &Corners, c: &Cell) -> f64 {
-        let (gx, gy) = ([1.0 - c.fx, c.fx], [1.0 - c.fy, c.fy]);
-        let gt = Lanes([1.0 - c.ft, c.ft]);
-        let w = [gx[0] * gy[0], gx[1] * gy[0], gx[0] * gy[1], gx[1] * gy[1]]
-            .map(|w| Lanes::splat(w) * gt);
-        let r = Self::corners(v, at);
+        let gx = Lanes([1.0 - c.fx, c.fx]);
+        let (gy0, gy1, gt0, gt1) = (1.0 - c.fy, c.fy, 1.0 - c.ft, c.ft);
+        let w = |g: f64| gx * Lanes::splat(g);
+        let w = [w(gy0 * gt0), w(gy1 * gt0), w(gy0 * gt1), w(gy1 * gt1)];
+        let r = Self::pairs(v, at);
         let s = (r[0] * w[0] + r[1] * w[1]) + (r[2] * w[2] + r[3] * w[3]);
         s.0[0] + s.0[1]
     }
@@ -468,8 +475,8 @@ impl Table {
             // commutes with the SE(2) logarithm), so it is computed from the
             // goal itself, in parallel with the fold and the cell's loads.
             let b = normaliser(g.x, g.y, th);
-            let (_, c) = fold(&Pose::new(g.x, g.y, th));
-            let (cell, at) = self.wedge.locate(c.x, c.y, c.theta);
+            let (x, y, th) = fold_goal(g.x, g.y, th);
+            let (cell, at) = self.wedge.locate(x, y, th);
             return b * Self::trilinear(&self.ratio, &at, &cell);
         }
         solve::solve_relative(g).map_or(f64::NAN, |t| t.time())
@@ -526,15 +533,17 @@ impl Table {
     }
 
     /// [`Table::lower_bound`] for a relative goal.
+    #[inline]
     #[must_use]
     pub fn lower_bound_relative(&self, g: &Pose) -> f64 {
         let th = if (-PI..=PI).contains(&g.theta) { g.theta } else { wrap_angle(g.theta) };
         let r2 = g.x * g.x + g.y * g.y;
-        let global = th.abs().max(0.75 * r2.sqrt());
+        let global = fmax(th.abs(), 0.75 * r2.sqrt());
         if !(r2 <= self.extent2) || !th.is_finite() {
             return global;
         }
-        let (_, q) = fold(&Pose::new(g.x, g.y, th));
+        let q = fold_goal(g.x, g.y, th);
+        let q = Pose::new(q.0, q.1, q.2);
         let (cell, at) = self.wedge.locate(q.x, q.y, q.theta);
         let h = self.h;
         // p_n − p_q of the low corner (of the cell as placed: any nodes would do).
@@ -568,10 +577,13 @@ impl Table {
             )
         };
         let seg = corner_segment_times(x0, y0, h, phi, a, b);
-        let l = Self::corners(&self.bound, &at);
+        let (l0, l1) = (
+            Self::slice_corners(&self.bound, at.b0, at.up),
+            Self::slice_corners(&self.bound, at.b1, at.up),
+        );
         let keep = Lanes::splat(1.0 - F32_REL);
-        let d = [0, 1, 2, 3].map(|n| l[n] * keep - seg[n]);
-        let m = d[0].max(d[1]).max(d[2].max(d[3]));
+        let d = |n: usize| Lanes([l0[n] as f64, l1[n] as f64]) * keep - seg[n];
+        let m = d(0).max(d(1)).max(d(2).max(d(3)));
         fmax(fmax(m.0[0], m.0[1]) - self.slack, global)
     }
 
@@ -704,5 +716,105 @@ impl Table {
         let jj = cell.j + u32::from(cell.fy > 0.5);
         let kk = if cell.ft > 0.5 { cell.k1 } else { cell.k };
         self.records()[self.spec.index(ii, jj, kk) as usize].family()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::first_order_time;
+    use crate::table::{build_cpu, to_bytes};
+    use std::f64::consts::TAU;
+
+    /// SplitMix64 in [0, 1), seeded.
+    fn unit(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn small_table(spec: GridSpec) -> Table {
+        let (header, records) = build_cpu(&spec, None, "lookup unit test", &|_| {}).unwrap();
+        Table::from_data(TableData::from_bytes(&to_bytes(&header, &records).unwrap()).unwrap())
+            .unwrap()
+    }
+
+    /// The bound by its definition, with library trigonometry: for each
+    /// corner node `n` of the query's cell, `δ = q⁻¹ ∘ n` by the group
+    /// operations, its logarithm with `(φ/2)·cot(φ/2)` from `tan`, and
+    /// `first_order_time` of it.
+    fn reference_bound(t: &Table, g: &Pose) -> f64 {
+        let th = wrap_angle(g.theta);
+        let global = th.abs().max(0.75 * g.x.hypot(g.y));
+        let (_, q) = fold(&Pose::new(g.x, g.y, th));
+        let (c, _) = t.wedge.locate(q.x, q.y, q.theta);
+        let mut lb = global;
+        for (di, dj, k) in [(0, 0, c.k), (1, 0, c.k), (0, 1, c.k), (1, 1, c.k)].into_iter().chain([
+            (0, 0, c.k1),
+            (1, 0, c.k1),
+            (0, 1, c.k1),
+            (1, 1, c.k1),
+        ]) {
+            let (i, j) = (c.i + di, c.j + dj);
+            let n = t.spec.node_pose_ijk(i, j, k);
+            let d = q.inverse().compose(&n);
+            let phi = wrap_angle(d.theta);
+            let hc = if phi == 0.0 { 1.0 } else { 0.5 * phi / (0.5 * phi).tan() };
+            let b = 0.5 * phi;
+            let seg = first_order_time(&Pose::new(hc * d.x + b * d.y, -b * d.x + hc * d.y, phi));
+            let tn = t.records()[t.spec.index(i, j, k) as usize].time as f64;
+            lb = lb.max(tn * (1.0 - F32_REL) - seg);
+        }
+        lb
+    }
+
+    /// The closed form of the lower bound (both slices in lanes, no
+    /// trigonometry per corner) equals the bound by its definition, on a grid
+    /// that takes the series path (Δθ ≤ 0.25) and on one that calls the
+    /// library functions, and never exceeds the exact time.
+    #[test]
+    fn lower_bound_is_its_definition_and_admissible() {
+        let mut rng = 0x100C_0B01;
+        for spec in [GridSpec::new(2.0, 8, 32).unwrap(), GridSpec::new(2.0, 4, 8).unwrap()] {
+            let t = small_table(spec);
+            assert_eq!(t.series, spec.dtheta() <= SERIES_MAX_ANGLE);
+            for _ in 0..1500 {
+                let (r, a) = (2.0 * unit(&mut rng).sqrt(), TAU * unit(&mut rng));
+                let g = Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0));
+                let (_, q) = fold(&g);
+                let ang = q.y.atan2(q.x);
+                if q.y < 1e-9 || (ang - PI / 3.0).abs() < 1e-9 {
+                    continue; // on the wedge's edges the two folds may pick mirror goals
+                }
+                let (fast, slow) = (t.lower_bound_relative(&g), reference_bound(&t, &g));
+                assert!((fast - slow).abs() <= 1e-11, "{spec:?} {g:?}: {fast} vs {slow}");
+                let exact = crate::solve::solve_relative(&g).unwrap().time();
+                assert!(fast <= exact + 1e-12, "{spec:?} {g:?}: bound {fast} > exact {exact}");
+            }
+        }
+    }
+
+    /// A node without a finite time bounds nothing beyond its own global
+    /// bound: the lower bound stays below the exact time around it.
+    #[test]
+    fn infinite_node_times_keep_the_bound_admissible() {
+        let spec = GridSpec::new(2.0, 4, 8).unwrap();
+        let (header, mut records) = build_cpu(&spec, None, "lookup unit test", &|_| {}).unwrap();
+        for r in records.iter_mut() {
+            r.time = f32::INFINITY;
+        }
+        let t =
+            Table::from_data(TableData::from_bytes(&to_bytes(&header, &records).unwrap()).unwrap())
+                .unwrap();
+        let mut rng = 0x100C_0B02;
+        for _ in 0..500 {
+            let (r, a) = (2.0 * unit(&mut rng).sqrt(), TAU * unit(&mut rng));
+            let g = Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0));
+            let lb = t.lower_bound_relative(&g);
+            let exact = crate::solve::solve_relative(&g).unwrap().time();
+            assert!(lb.is_finite() && lb <= exact + 1e-12, "{g:?}: {lb} vs {exact}");
+        }
     }
 }
