@@ -479,6 +479,14 @@ impl Table {
             let (cell, at) = self.wedge.locate(x, y, th);
             return b * Self::trilinear(&self.ratio, &at, &cell);
         }
+        Self::exact_cost(g)
+    }
+
+    /// The exact cost of a goal outside the extent (NaN where the solver
+    /// fails), out of line so that the interpolation's path stays lean.
+    #[cold]
+    #[inline(never)]
+    fn exact_cost(g: &Pose) -> f64 {
         solve::solve_relative(g).map_or(f64::NAN, |t| t.time())
     }
 
