@@ -117,6 +117,7 @@ fn bad_poses_are_errors_not_panics() {
 /// back `NoSolution`, or much slower than the other. Each must be solved, end
 /// at its goal and take the same time as its time reversal.
 #[test]
+#[allow(clippy::excessive_precision)] // the goals exactly as the planner printed them
 fn regression_goals_from_the_ompl_planner() {
     let m = Pose::new(14.56466497695156, 2.3464585940011231, 1.1097731596897717);
     let a = Pose::new(19.320378332285535, 3.1127145532758494, 0.40078793576178784);
