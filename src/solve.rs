@@ -271,6 +271,72 @@ fn best_time(best: &Option<Solved>, ub: f64) -> f64 {
 /// Solve a canonical goal: best over tangent and generic candidates for the
 /// goal and its time reversal.
 pub(crate) fn solve_canonical(c: &Pose) -> Option<Solved> {
+    solve_canonical_with(c, true)
+}
+
+/// Relative steps, in units of the goal's size, to the neighbouring goals of
+/// [`continue_from_neighbours`], nearest first.
+const CONTINUATION_STEPS: [f64; 3] = [1e-2, 3e-2, 1e-1];
+
+/// [`solve_canonical`]; with `continuation`, a goal that every search misses
+/// is reached from the optima of its neighbours ([`continue_from_neighbours`]).
+fn solve_canonical_with(c: &Pose, continuation: bool) -> Option<Solved> {
+    let best = solve_canonical_searches(c);
+    if best.is_some() || !continuation {
+        return best;
+    }
+    continue_from_neighbours(c)
+}
+
+/// Last resort: optimal basins are connected, so the optimum of a goal the
+/// searches missed (seen on degenerate goals where the atlas bin holds a
+/// single seed) is the continuation of its neighbours' optima. Solve the six
+/// goals a step of [`CONTINUATION_STEPS`] (times the goal's size) away along
+/// each coordinate, the nearest step that reaches the goal first, map each optimum back to this goal's frame, and re-solve its
+/// word towards this goal in duration space (bang-bang words stay certified
+/// extremals; words with translations are polished). The fastest one that
+/// reaches the goal wins.
+fn continue_from_neighbours(c: &Pose) -> Option<Solved> {
+    CONTINUATION_STEPS.iter().find_map(|&step| continue_at(c, step * goal_size(c)))
+}
+
+/// [`continue_from_neighbours`] from the six neighbours at distance `d`.
+fn continue_at(c: &Pose, d: f64) -> Option<Solved> {
+    let mut best: Option<Solved> = None;
+    for (dx, dy, dt) in [
+        (d, 0.0, 0.0),
+        (-d, 0.0, 0.0),
+        (0.0, d, 0.0),
+        (0.0, -d, 0.0),
+        (0.0, 0.0, d),
+        (0.0, 0.0, -d),
+    ] {
+        let n = Pose::new(c.x + dx, c.y + dy, c.theta + dt);
+        let (sym, cn) = Sym::canonicalize(&n);
+        let Some(near) = solve_canonical_with(&cn, false) else { continue };
+        let segs = unfold(&near.trajectory, sym).segments;
+        let reached = match words::refine_word(&segs, c) {
+            Some(t) => Some(t),
+            None => words::polish(&segs, c).map(|segments| {
+                let mut t = Trajectory {
+                    start: Pose::IDENTITY,
+                    segments,
+                    family: near.trajectory.family,
+                    line: None,
+                };
+                t.normalize();
+                t
+            }),
+        };
+        if let Some(t) = reached {
+            consider(&mut best, t, None, false, c);
+        }
+    }
+    best
+}
+
+/// Every search of [`solve_canonical`] but the continuation.
+fn solve_canonical_searches(c: &Pose) -> Option<Solved> {
     if goal_size(c) < TINY_SIZE {
         if let Some(s) = solve_tiny(c) {
             return Some(s);

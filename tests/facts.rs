@@ -113,8 +113,9 @@ fn bad_poses_are_errors_not_panics() {
     assert!(e.contains("x") && e.contains("not finite"), "{e}");
 }
 
-/// Goals reported by the C/OMPL work (issue 10): one direction of a pair came
-/// back `NoSolution`, or much slower than the other. Each must be solved, end
+/// Goals reported by the C/OMPL work (issue 10) and the table's accuracy
+/// tests: one direction of a pair came back `NoSolution`, or much slower than
+/// the other. Each must be solved, end
 /// at its goal and take the same time as its time reversal.
 #[test]
 #[allow(clippy::excessive_precision)] // the goals exactly as the planner printed them
@@ -123,6 +124,11 @@ fn regression_goals_from_the_ompl_planner() {
     let a = Pose::new(19.320378332285535, 3.1127145532758494, 0.40078793576178784);
     let cases = [
         Pose::new(2.043615447350641, 3.7807922347071954, 1.1046572763302023),
+        // Near-start goals whose atlas bin held one seed (the table's tests).
+        Pose::new(0.0, 0.125, 0.0654),
+        Pose::new(0.0, 0.125, 0.07),
+        Pose::new(0.0, 0.12, 0.0654),
+        Pose::new(-0.237, 0.116, 0.0053),
         m.relative(&a),
         a.relative(&m),
     ];

@@ -133,9 +133,8 @@ fn interpolation_error(name: &str, goals: &[Pose]) -> ((f64, f64, f64), Vec<Pose
 fn interpolation_error_near_the_start() {
     let ((max, p99, _), refused) =
         interpolation_error("0.05 <= |p| < 0.5", &goals(0x7AB1_0004, 10_000, 0.05, 0.5));
-    // The exact solver of this branch refuses a few tiny goals (NoSolution,
-    // e.g. (−0.237, 0.116, 0.005)); the solver work on tiny goals fixes them.
-    // Visible, and bounded, rather than skipped silently.
+    // The exact solver answers every goal (it once refused a few near ones,
+    // e.g. (−0.237, 0.116, 0.005): regression goals in tests/facts.rs).
     assert!(
         refused.len() <= MAX_REFUSED,
         "solve refused {} near goals: {refused:?}",
@@ -145,8 +144,8 @@ fn interpolation_error_near_the_start() {
     assert!(max <= NEAR_MAX, "max {:.3}% above {:.1}%", 100.0 * max, 100.0 * NEAR_MAX);
 }
 
-/// Near goals the exact solver may refuse (NoSolution) before its tiny-goal fix.
-const MAX_REFUSED: usize = 100;
+/// Near goals the exact solver may refuse (NoSolution): none.
+const MAX_REFUSED: usize = 0;
 /// p99 of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.
 const NEAR_P99: f64 = 0.017;
 /// Max of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.
