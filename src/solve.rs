@@ -99,6 +99,8 @@ pub struct Solved {
 /// relative goals smaller than [`IDENTITY_SIZE`] are the identity (no
 /// segments, time 0).
 ///
+/// # Examples
+///
 /// ```
 /// use omnisynth::{solve, Pose};
 /// let t = solve(&Pose::IDENTITY, &Pose::new(1e-9, 0.0, 0.0)).unwrap();
