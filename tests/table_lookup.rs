@@ -135,17 +135,11 @@ fn interpolation_error_near_the_start() {
         interpolation_error("0.05 <= |p| < 0.5", &goals(0x7AB1_0004, 10_000, 0.05, 0.5));
     // The exact solver answers every goal (it once refused a few near ones,
     // e.g. (−0.237, 0.116, 0.005): regression goals in tests/facts.rs).
-    assert!(
-        refused.len() <= MAX_REFUSED,
-        "solve refused {} near goals: {refused:?}",
-        refused.len()
-    );
+    assert!(refused.is_empty(), "solve refused {} near goals: {refused:?}", refused.len());
     assert!(p99 <= NEAR_P99, "p99 {:.3}% above {:.1}%", 100.0 * p99, 100.0 * NEAR_P99);
     assert!(max <= NEAR_MAX, "max {:.3}% above {:.1}%", 100.0 * max, 100.0 * NEAR_MAX);
 }
 
-/// Near goals the exact solver may refuse (NoSolution): none.
-const MAX_REFUSED: usize = 0;
 /// p99 of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.
 const NEAR_P99: f64 = 0.017;
 /// Max of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.

@@ -70,7 +70,9 @@
 //! 1.03 MB each for the default table instead of 1.6 MB), so that more of
 //! them stays in the caches under random queries.
 
-use super::format::{read, Aligned, TableData};
+#[cfg(feature = "embedded-table")]
+use super::format::Aligned;
+use super::format::{read, TableData};
 use super::grid::{fold, fold_goal, Cell, Corners, GridSpec, Locator, WedgeLayout};
 use super::record::NodeRecord;
 use crate::error::{Error, Result};

@@ -120,7 +120,7 @@ pub const ACCEPT: f32 = 2.0e-4;
 pub const REVERSE_MARGIN: f32 = 1.0e-5;
 /// Words hint: a negative-dwell tangent root within this much of feasible
 /// marks a node the exact solver's short-words step might improve (the
-/// bound of [`omnisynth::solve`]'s word refinement).
+/// bound of [`omnisynth::solve()`]'s word refinement).
 pub const WORD_DWELL: f32 = 0.5;
 /// Words hint: the slack by which the root's arcs less its missing dwell
 /// must beat the record (the exact solver's `WORD_SLACK`).

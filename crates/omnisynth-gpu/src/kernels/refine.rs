@@ -377,7 +377,7 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
 /// words" step could beat: some negative-dwell tangent root with
 /// `−WORD_DWELL < D < 0` whose arcs less the missing dwell and
 /// [`WORD_SLACK`] are faster than the record (the condition under which
-/// [`omnisynth::solve`] refines the walk's neighbouring word in its
+/// [`omnisynth::solve()`] refines the walk's neighbouring word in its
 /// durations, which the kernels cannot). The host re-solves flagged nodes
 /// exactly and clears the flag.
 pub fn words_hint(rec: NodeRecord, tout: &TangentOut) -> NodeRecord {
