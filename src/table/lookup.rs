@@ -185,6 +185,14 @@ fn half_cot(phi: f64) -> f64 {
     }
 }
 
+/// The normaliser's truncated series `1 − z·q(z)` at `z = π²` (it is 0 for
+/// the exact `(θ/2)·cot(θ/2)`), about 2.6e-3; subtracted in proportion to `z`.
+const SERIES_RESIDUAL_AT_PI: f64 = {
+    let z = PI * PI;
+    let q = (1.0 / 12.0 + z * (1.0 / 720.0)) + z * z * (1.0 / 30_240.0 + z * (1.0 / 1_209_600.0));
+    1.0 - z * q
+};
+
 /// `√3/2`, the wheels' `|sin β_i|`.
 const SQRT3_2: f64 = 0.866_025_403_784_438_6;
 
@@ -286,6 +294,11 @@ fn f32_down(v: f64) -> f32 {
 /// identically at nodes and queries, not a bound), faded to the constant
 /// [`CONE_SCALE`] far from the start. Positive except at the identity, where
 /// it is 0.
+///
+/// The truncated series for `a = (θ/2)·cot(θ/2)` is corrected by
+/// [`SERIES_RESIDUAL_AT_PI`] so that, like the exact `a`, it vanishes at
+/// `θ = ±π`: then `B(x, y, π) = B(x, y, −π)` (the two logarithms are negatives
+/// of each other) and the interpolation has no seam at the heading wrap.
 #[inline(always)]
 #[must_use]
 fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
@@ -293,7 +306,7 @@ fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
     let z = theta * theta;
     let z2 = z * z;
     let q = (1.0 / 12.0 + z * (1.0 / 720.0)) + z2 * (1.0 / 30_240.0 + z * (1.0 / 1_209_600.0));
-    let a = 1.0 - z * q;
+    let a = 1.0 - z * (q + SERIES_RESIDUAL_AT_PI * (1.0 / (PI * PI)));
     let b = 0.5 * theta;
     let (ux, uy) = (a * x + b * y, a * y - b * x);
     // first_order_time(ux, uy, θ): wheel speeds θ + u_y and θ − u_y/2 ∓ (√3/2)·u_x.

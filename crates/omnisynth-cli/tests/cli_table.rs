@@ -134,8 +134,8 @@ fn build_prints_a_summary_unless_quiet() {
         run(&["build", "--out", &out, "--extent", "1", "--xy-cells", "1", "--theta-cells", "1"]);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
-    let last = err.lines().last().unwrap_or("");
-    assert!(last.contains("built 6 nodes") && last.contains("nodes/s"), "{err}");
+    // The summary line, then the builder's sweep and gate report.
+    assert!(err.lines().any(|l| l.contains("built 6 nodes") && l.contains("nodes/s")), "{err}");
     // an auto build without the gpu feature says so, and uses the CPU
     let o = run(&[
         "build",
