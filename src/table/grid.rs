@@ -541,10 +541,24 @@ impl WedgeLayout {
     }
 
     /// The grid node `(i, j, k)` of every stored index, in storage order.
-    pub(crate) fn nodes(&self, s: &GridSpec) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
-        (0..s.theta_cells).flat_map(move |k| {
-            self.node_rows.iter().flat_map(move |&(j, lo, hi)| (lo..=hi).map(move |i| (i, j, k)))
-        })
+    ///
+    /// Plain loops rather than nested `flat_map`s: the optimised `FlatMap`
+    /// branches on its not-yet-written inner iterator in a way valgrind's
+    /// memcheck reports as a use of uninitialised memory (a false positive
+    /// in safe code, but it would hide real reports in the C ABI's valgrind
+    /// run).
+    pub(crate) fn nodes(&self, s: &GridSpec) -> Vec<(u32, u32, u32)> {
+        let per_slice: usize =
+            self.node_rows.iter().map(|&(_, lo, hi)| (hi - lo + 1) as usize).sum();
+        let mut out = Vec::with_capacity(per_slice * s.theta_cells as usize);
+        for k in 0..s.theta_cells {
+            for &(j, lo, hi) in &self.node_rows {
+                for i in lo..=hi {
+                    out.push((i, j, k));
+                }
+            }
+        }
+        out
     }
 
     /// The cell of a canonical goal (heading in `[−π, π]`, position in the
@@ -648,7 +662,7 @@ mod tests {
         {
             let s = GridSpec::new(extent, n, m).unwrap();
             let w = WedgeLayout::new(&s);
-            let nodes: Vec<(u32, u32, u32)> = w.nodes(&s).collect();
+            let nodes: Vec<(u32, u32, u32)> = w.nodes(&s);
             assert_eq!(nodes.len(), w.slice as usize * m as usize);
             let loc = Locator::new(&s);
             let mut goals: Vec<Pose> = (0..20_000)
@@ -691,7 +705,7 @@ mod tests {
         }
         // The default table's shape keeps 64% of the grid's nodes.
         let s = GridSpec::new(12.0, 96, 48).unwrap();
-        let kept = WedgeLayout::new(&s).nodes(&s).count() as f64 / s.node_count() as f64;
+        let kept = WedgeLayout::new(&s).nodes(&s).len() as f64 / s.node_count() as f64;
         assert!((0.6..0.66).contains(&kept), "{kept}");
     }
 

@@ -348,7 +348,7 @@ impl Table {
             )));
         }
         let wedge = WedgeLayout::new(&spec);
-        let nodes: Vec<(u32, u32, u32)> = wedge.nodes(&spec).collect();
+        let nodes: Vec<(u32, u32, u32)> = wedge.nodes(&spec);
         let recs = data.records();
         let (ratio, bound): (Vec<f32>, Vec<f32>) = nodes
             .par_iter()
