@@ -56,7 +56,7 @@ pub enum Error {
     },
     /// A table file of a format version this build does not read.
     #[error(
-        "{}table file: format version {found} not supported (this build reads {supported})",
+        "{}table file: format version {found} not supported (this build reads versions 1 to {supported})",
         path_prefix(path)
     )]
     UnsupportedVersion {
@@ -64,7 +64,8 @@ pub enum Error {
         path: Option<String>,
         /// The version in the file.
         found: u32,
-        /// The version this build reads and writes.
+        /// The newest version this build reads and writes (it reads every
+        /// version from 1 up).
         supported: u32,
     },
     /// The table is one shard of a larger grid; lookups need the whole grid
@@ -131,10 +132,10 @@ mod tests {
     fn table_errors_name_their_file() {
         let e = Error::table("bad magic").with_path(std::path::Path::new("/x/t.omt"));
         assert_eq!(e.to_string(), "/x/t.omt: table file: bad magic");
-        let e = Error::UnsupportedVersion { path: None, found: 2, supported: 1 };
+        let e = Error::UnsupportedVersion { path: None, found: 3, supported: 2 };
         assert_eq!(
             e.to_string(),
-            "table file: format version 2 not supported (this build reads 1)"
+            "table file: format version 3 not supported (this build reads versions 1 to 2)"
         );
     }
 }

@@ -283,7 +283,7 @@ fn named_errors() {
     let e = with(&|b| b[0] = b'X');
     assert!(e.contains("not an omnisynth table (bad magic)"), "{e}");
     let e = with(&|b| b[8..12].copy_from_slice(&7u32.to_le_bytes()));
-    assert!(e.contains("format version 7 not supported (this build reads 1)"), "{e}");
+    assert!(e.contains("format version 7 not supported (this build reads versions 1 to 2)"), "{e}");
     let e = with(&|b| b[12..16].copy_from_slice(&ENDIAN_MARKER.to_be_bytes()));
     assert!(e.contains("big-endian file"), "{e}");
     let e = with(&|b| b[12..16].copy_from_slice(&0xDEADu32.to_le_bytes()));
@@ -636,4 +636,62 @@ fn grid_validation_errors() {
     assert!(GridSpec::new(1.0, 4, 70_000).is_err());
     assert!(GridSpec::new(1.0, 65_535, 65_535).unwrap_err().to_string().contains("2^34"));
     assert_eq!(GridSpec::new(2.0, 4, 6).unwrap(), small_spec());
+}
+
+/// A table with an inner grid (format version 2): the file round-trips, its
+/// shards tile the combined node range and concatenate to the whole build,
+/// the lookups near the start are the inner grid's own (equal to a table of
+/// the inner grid alone) and beyond it the main grid's, and a version-1
+/// prelude on a version-2 header is refused with a message.
+#[test]
+fn nested_tables_roundtrip_shard_and_look_up_in_the_inner_grid() {
+    use omnisynth::table::build::build_cpu_grids;
+    use omnisynth::table::{Table, TableGrids, FORMAT_VERSION};
+    let outer = GridSpec::new(2.0, 4, 8).unwrap();
+    let inner = GridSpec::new(0.5, 4, 8).unwrap();
+    let grids = TableGrids::new(outer, Some(inner)).unwrap();
+    let (h, whole, _) = build_cpu_grids(&grids, None, "nested test", &|_| {}).unwrap();
+    assert_eq!((h.format_version, h.grids()), (FORMAT_VERSION, grids));
+    assert_eq!(whole.len() as u64, grids.node_count());
+    let bytes = to_bytes(&h, &whole).unwrap();
+    assert_eq!(&bytes[8..12], &FORMAT_VERSION.to_le_bytes());
+    let data = TableData::from_bytes(&bytes).unwrap();
+    assert_eq!(data.grids(), grids);
+    assert_eq!(data.records(), &whole[..]);
+    // Shards of the combined index, one of them straddling the two grids.
+    let mut joined = Vec::new();
+    for k in 0..3 {
+        let (hk, mut part, _) = build_cpu_grids(&grids, Some((k, 3)), "shard", &|_| {}).unwrap();
+        assert_eq!(hk.first_node, joined.len() as u64);
+        joined.append(&mut part);
+    }
+    assert_eq!(joined.len(), whole.len());
+    assert!(joined.iter().zip(&whole).all(|(a, b)| a.to_le_bytes() == b.to_le_bytes()));
+    // The inner grid's records are its own grid's build.
+    let (hi, alone, _) = build_cpu_grids(&TableGrids::from(inner), None, "inner", &|_| {}).unwrap();
+    assert_eq!(&whole[outer.node_count() as usize..], &alone[..]);
+    let nested = Table::from_data(data).unwrap();
+    let inner_only =
+        Table::from_data(TableData::from_bytes(&to_bytes(&hi, &alone).unwrap()).unwrap()).unwrap();
+    let (hc, outer_recs, _) =
+        build_cpu_grids(&TableGrids::from(outer), None, "outer", &|_| {}).unwrap();
+    let outer_only =
+        Table::from_data(TableData::from_bytes(&to_bytes(&hc, &outer_recs).unwrap()).unwrap())
+            .unwrap();
+    let mut rng = SplitMix64(0x0E57_ED01);
+    for _ in 0..300 {
+        let (r, a, th) = (1.9 * rng.unit(), 2.0 * PI * rng.unit(), PI * (2.0 * rng.unit() - 1.0));
+        let g = Pose::new(r * a.cos(), r * a.sin(), th);
+        let c = nested.cost_relative(&g);
+        if r <= 0.4 {
+            assert_eq!(c, inner_only.cost_relative(&g), "{g:?}");
+            assert!(nested.lower_bound_relative(&g) >= inner_only.lower_bound_relative(&g) - 1e-12);
+        } else if r > 0.5 {
+            assert_eq!(c, outer_only.cost_relative(&g), "{g:?}");
+        }
+    }
+    // A version-1 prelude in front of a version-2 header.
+    let mut b = bytes.clone();
+    b[8..12].copy_from_slice(&1u32.to_le_bytes());
+    assert!(TableData::from_bytes(&b).is_err());
 }

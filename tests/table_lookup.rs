@@ -4,7 +4,7 @@
 mod common;
 use common::{angle_diff, integrate_independent, Rng};
 use omnisynth::symmetry::Sym;
-use omnisynth::table::{fold, Table};
+use omnisynth::table::{fold, NodeRecord, Table};
 use omnisynth::{solve_relative, Pose};
 use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_3, PI};
@@ -13,36 +13,55 @@ fn table() -> &'static Table {
     Table::embedded()
 }
 
+/// 2,000 random nodes of the main grid and 1,000 of the inner grid hold the
+/// exact solver's time.
 #[test]
 fn node_values_equal_solve() {
     let t = table();
-    let spec = *t.spec();
+    let grids = t.grids();
+    let (outer, inner) = (grids.outer_count(), grids.node_count() - grids.outer_count());
+    assert!(inner > 0, "the default table has an inner grid near the start");
     let mut rng = Rng(0x7AB1_0001);
-    let idx: Vec<u64> = (0..2000).map(|_| rng.next_u64() % spec.node_count()).collect();
+    let mut idx: Vec<u64> = (0..2000).map(|_| rng.next_u64() % outer).collect();
+    idx.extend((0..1000).map(|_| outer + rng.next_u64() % inner));
     let bad: Vec<String> = idx
         .par_iter()
         .filter_map(|&i| {
             let rec = t.records()[i as usize];
-            let exact = solve_relative(&spec.node_pose(i)).unwrap().time();
+            let exact = solve_relative(&grids.node_pose(i)).unwrap().time();
             let tol = 1e-6 * exact + f32::EPSILON as f64 * exact.max(1e-3);
             ((rec.time as f64 - exact).abs() > tol)
                 .then(|| format!("node {i}: table {} vs solve {exact}", rec.time))
         })
         .collect();
-    assert!(bad.is_empty(), "{} of 2000 nodes differ:\n{}", bad.len(), bad.join("\n"));
+    assert!(bad.is_empty(), "{} of 3000 nodes differ:\n{}", bad.len(), bad.join("\n"));
 }
 
 /// A global check of every node: the triangle inequality with a translate-
 /// then-spin path gives `T(n) ≤ T(m) + |p_n − p_m| + |θ_n − θ_m|` for any two
 /// nodes, so a node that the solver got wrong (a missed optimum) stands out
-/// against its six neighbours.
+/// against its six neighbours (in the main grid and in the inner grid).
 #[test]
 fn every_node_is_lipschitz_consistent_with_its_neighbours() {
     let t = table();
-    let s = *t.spec();
+    let g = t.grids();
+    let (outer, inner) = t.records().split_at(g.outer_count() as usize);
+    let mut bad = lipschitz_breaks(&g.outer, outer);
+    bad.extend(lipschitz_breaks(&g.inner.expect("an inner grid"), inner));
+    assert!(
+        bad.is_empty(),
+        "{} node/neighbour pairs break the bound:\n{}",
+        bad.len(),
+        bad[..bad.len().min(20)].join("\n")
+    );
+}
+
+/// The node/neighbour pairs of one grid (its records in its index order)
+/// that break `T(n) ≤ T(m) + |p_n − p_m| + |θ_n − θ_m|`.
+fn lipschitz_breaks(s: &omnisynth::table::GridSpec, recs: &[NodeRecord]) -> Vec<String> {
     let (nx, ny, nt) = (s.nx(), s.ny(), s.nt());
-    let time = |i: u32, j: u32, k: u32| t.records()[s.index(i, j, k) as usize].time as f64;
-    let bad: Vec<String> = (0..nt)
+    let time = |i: u32, j: u32, k: u32| recs[s.index(i, j, k) as usize].time as f64;
+    (0..nt)
         .into_par_iter()
         .flat_map_iter(|k| {
             let mut out = Vec::new();
@@ -75,13 +94,7 @@ fn every_node_is_lipschitz_consistent_with_its_neighbours() {
             }
             out
         })
-        .collect();
-    assert!(
-        bad.is_empty(),
-        "{} node/neighbour pairs break the bound:\n{}",
-        bad.len(),
-        bad[..bad.len().min(20)].join("\n")
-    );
+        .collect()
 }
 
 /// `n` seeded random goals uniform in the annulus `r0 ≤ |p| < r1` and in heading.
@@ -101,12 +114,17 @@ fn goals(seed: u64, n: usize, r0: f64, r1: f64) -> Vec<Pose> {
 
 /// Relative errors of `cost_relative` against `solve` on `goals`: their
 /// (max, p99, mean) over the goals `solve` answers, and the goals it refused.
+/// Also asserts that the lower bound is admissible on every goal.
 fn interpolation_error(name: &str, goals: &[Pose]) -> ((f64, f64, f64), Vec<Pose>) {
     let t = table();
     let res: Vec<(Pose, Option<f64>)> = goals
         .par_iter()
         .map(|g| {
             let exact = solve_relative(g).ok().map(|s| s.time());
+            if let Some(e) = exact {
+                let lb = t.lower_bound_relative(g);
+                assert!(lb <= e + 1e-9, "{g:?}: lower bound {lb} above the exact time {e}");
+            }
             (*g, exact.map(|e| (t.cost_relative(g) - e).abs() / e))
         })
         .collect();
@@ -126,9 +144,10 @@ fn interpolation_error(name: &str, goals: &[Pose]) -> ((f64, f64, f64), Vec<Pose
 }
 
 /// Near the start (0.05 ≤ |p| < 0.5), where planners' short edges are: the
-/// normalised interpolation follows the cone of `T`. Issue 12 asks for p99 ≤ 1%
-/// and max ≤ 3%; this grid (h = 0.125, 7.5°) reaches p99 1.6%, max 3.8%, and
-/// the test holds it there (plain trilinear interpolation: p99 8.3%, max 69%).
+/// default table's inner grid (h/4 = 0.03125 out to |p| = 0.75) and the
+/// normalised interpolation follow the cone of `T` to issue 12's p99 ≤ 1% and
+/// max ≤ 3% (the main grid alone, h = 0.125 and 7.5°: p99 1.67%, max 3.70%;
+/// plain trilinear interpolation of `T` on it: p99 8.3%, max 69%).
 #[test]
 fn interpolation_error_near_the_start() {
     let ((max, p99, _), refused) =
@@ -140,10 +159,30 @@ fn interpolation_error_near_the_start() {
     assert!(max <= NEAR_MAX, "max {:.3}% above {:.1}%", 100.0 * max, 100.0 * NEAR_MAX);
 }
 
-/// p99 of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.
-const NEAR_P99: f64 = 0.017;
-/// Max of the relative error for 0.05 ≤ |p| < 0.5 that the test holds.
-const NEAR_MAX: f64 = 0.04;
+/// p99 of the relative error for 0.05 ≤ |p| < 0.5 (issue 12's target).
+const NEAR_P99: f64 = 0.01;
+/// Max of the relative error for 0.05 ≤ |p| < 0.5 (issue 12's target).
+const NEAR_MAX: f64 = 0.03;
+/// The cost blends from the inner grid to the main grid over the inner
+/// disc's outer shell, so it has no step at the inner grid's extent: on
+/// 2,000 seeded goals just inside and just outside `|p| = R_in` the two
+/// costs agree to 1e-7, and at the shell's inner edge the blend is the
+/// inner grid's value alone.
+#[test]
+fn cost_is_continuous_at_the_inner_grid_edge() {
+    let t = table();
+    let r_in = t.grids().inner.expect("an inner grid").extent;
+    let mut rng = Rng(0x7AB1_0005);
+    let mut worst: f64 = 0.0;
+    for _ in 0..2000 {
+        let (a, th) = (rng.range(-PI, PI), rng.range(-PI, PI));
+        let at = |r: f64| t.cost_relative(&Pose::new(r * a.cos(), r * a.sin(), th));
+        let (inside, outside) = (at(r_in * (1.0 - 1e-12)), at(r_in * (1.0 + 1e-12)));
+        worst = worst.max((inside - outside).abs() / outside);
+    }
+    assert!(worst < 1e-7, "the cost steps by {worst:e} (relative) at |p| = {r_in}");
+}
+
 /// p99 of the relative error for |p| ≥ 0.5 (issue 12's target).
 const FAR_P99: f64 = 0.003;
 /// Max of the relative error for |p| ≥ 0.5 (issue 12's target).

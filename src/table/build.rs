@@ -9,6 +9,7 @@
 
 use super::grid::GridSpec;
 use super::header::{Header, Provenance};
+use super::nested::TableGrids;
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
@@ -115,14 +116,47 @@ pub fn build_cpu_with_stats(
     command: &str,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Header, Vec<NodeRecord>, SweepStats)> {
-    spec.validate()?;
-    let range = spec.shard_range(shard)?;
-    let first = range.start;
-    let mut records = build_range(spec, range, progress)?;
-    let stats = sweep_f64(spec, first, &mut records, None);
-    let mut header = Header::new(*spec, Provenance::new("cpu", command));
+    build_cpu_grids(&TableGrids::from(spec), shard, command, progress)
+}
+
+/// Build a table of a main grid and an optional inner grid
+/// ([`TableGrids`]; or shard `k` of `n` of their combined index) on the
+/// CPU, with what the neighbour sweeps did. Each grid's part of the range is
+/// solved node by node ([`node_kernel`]) and swept within itself
+/// ([`sweep_f64`]).
+///
+/// # Examples
+/// ```
+/// use omnisynth::table::build::build_cpu_grids;
+/// use omnisynth::table::{GridSpec, TableGrids};
+/// # fn main() -> Result<(), omnisynth::Error> {
+/// let outer = GridSpec::new(2.0, 2, 4)?;
+/// let grids = TableGrids::new(outer, Some(GridSpec::new(0.5, 2, 4)?))?;
+/// let (header, records, _) = build_cpu_grids(&grids, None, "doctest", &|_| {})?;
+/// assert_eq!(records.len() as u64, grids.node_count());
+/// assert_eq!(header.grids(), grids);
+/// # Ok(())
+/// # }
+/// ```
+pub fn build_cpu_grids(
+    grids: &TableGrids,
+    shard: Option<(u64, u64)>,
+    command: &str,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Header, Vec<NodeRecord>, SweepStats)> {
+    grids.validate()?;
+    let range = grids.shard_range(shard)?;
+    let mut records = Vec::new();
+    let mut stats = SweepStats::default();
+    for (_, spec, _, local) in grids.parts(&range) {
+        let first = local.start;
+        let mut part = build_range(&spec, local, progress)?;
+        stats.add(&sweep_f64(&spec, first, &mut part, None));
+        records.append(&mut part);
+    }
+    let mut header = Header::nested(*grids, Provenance::new("cpu", command));
     header.provenance.created_unix = 0; // reproducible bytes: the build time is not recorded
-    header.first_node = first;
+    header.first_node = range.start;
     header.node_count = records.len() as u64;
     Ok((header, records, stats))
 }
@@ -337,6 +371,16 @@ pub struct SweepStats {
     pub improved: u64,
     /// Record replacements over all sweeps (a node may improve twice).
     pub replacements: u64,
+}
+
+impl SweepStats {
+    /// Add another grid's sweep (the sweep count is the larger of the two:
+    /// the grids sweep independently).
+    pub fn add(&mut self, o: &SweepStats) {
+        self.sweeps = self.sweeps.max(o.sweeps);
+        self.improved += o.improved;
+        self.replacements += o.replacements;
+    }
 }
 
 /// The f64 neighbour sweep: every node of `active` (indices into `records`,

@@ -5,7 +5,7 @@
 //! | offset        | size | contents                                                    |
 //! |---------------|------|-------------------------------------------------------------|
 //! | 0             | 8    | magic `b"OMNISYN\0"` ([`MAGIC`])                            |
-//! | 8             | 4    | format version, u32 ([`FORMAT_VERSION`] = 1)                |
+//! | 8             | 4    | format version, u32 (1, or [`FORMAT_VERSION`] = 2 with an inner grid) |
 //! | 12            | 4    | endianness marker `0x01020304` written LE ([`ENDIAN_MARKER`]) |
 //! | 16            | 8    | header length `L`, u64 (1..=[`MAX_HEADER_LEN`])             |
 //! | 24            | 8    | [`checksum`] of the header bytes, u64                       |
@@ -15,7 +15,9 @@
 //!
 //! and nothing after: the file is exactly `P + 16·n` bytes. The header's
 //! `payload_checksum` is the [`checksum`] of the payload bytes. Records are in
-//! grid index order ([`GridSpec::index`](super::grid::GridSpec::index)).
+//! grid index order ([`GridSpec::index`](super::grid::GridSpec::index)): the
+//! main grid's, then (version 2) the inner grid's
+//! ([`TableGrids`](super::nested::TableGrids)).
 //!
 //! The checksum is XXH64 with seed 0, implemented here ([`Checksum`]).
 //!
@@ -35,8 +37,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The first eight bytes of every table file.
 pub const MAGIC: [u8; 8] = *b"OMNISYN\0";
-/// The format version this build reads and writes.
-pub const FORMAT_VERSION: u32 = 1;
+/// The newest format version this build reads and writes: version 2, whose
+/// header may name an inner grid ([`nested`](super::nested)).
+pub const FORMAT_VERSION: u32 = 2;
+/// The format version of tables without an inner grid (written as such, so
+/// that older builds read them).
+pub const FLAT_FORMAT_VERSION: u32 = 1;
 /// Endianness marker, stored little-endian (a file showing `0x04030201` is big-endian).
 pub const ENDIAN_MARKER: u32 = 0x0102_0304;
 /// Length of the fixed prelude before the header (magic, version, marker, header length, header checksum).
@@ -132,7 +138,7 @@ impl TableData {
         Ok(TableData { header, records })
     }
 
-    /// The records, in grid index order.
+    /// The records, in grid index order (the main grid's, then the inner grid's).
     pub fn records(&self) -> &[NodeRecord] {
         self.records.as_slice()
     }
@@ -140,6 +146,11 @@ impl TableData {
     /// The grid the records sample.
     pub fn spec(&self) -> &super::grid::GridSpec {
         &self.header.spec
+    }
+
+    /// The table's grids (the main grid and the inner one, if any).
+    pub fn grids(&self) -> super::nested::TableGrids {
+        self.header.grids()
     }
 
     /// The file bytes of this table (see [`to_bytes`]).
@@ -300,8 +311,8 @@ fn table_err(msg: impl Into<String>) -> Error {
 }
 
 /// Validate the 32-byte prelude (or as much of it as the file has) and return
-/// `(header_len, header_checksum)`.
-fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u64, u64)> {
+/// `(format_version, header_len, header_checksum)`.
+fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u32, u64, u64)> {
     let n = p.len().min(MAGIC.len());
     if p[..n] != MAGIC[..n] {
         return Err(table_err("not an omnisynth table (bad magic)"));
@@ -324,7 +335,7 @@ fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u64, u64)> {
         )));
     }
     let version = u32_at(8);
-    if version != FORMAT_VERSION {
+    if !(FLAT_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(Error::UnsupportedVersion {
             path: None,
             found: version,
@@ -343,21 +354,26 @@ fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u64, u64)> {
             "truncated: expected at least {needed} bytes (prelude and header), file has {file_len}"
         )));
     }
-    Ok((header_len, read_u64(&p[24..32])))
+    Ok((version, header_len, read_u64(&p[24..32])))
 }
 
 /// Check the header bytes and contents; return the header and the exact file length.
-fn parse_header(bytes: &[u8], stored_checksum: u64, file_len: u64) -> Result<(Header, u64)> {
+fn parse_header(
+    bytes: &[u8],
+    version: u32,
+    stored_checksum: u64,
+    file_len: u64,
+) -> Result<(Header, u64)> {
     let computed = checksum(bytes);
     if computed != stored_checksum {
         return Err(table_err(format!(
             "header checksum mismatch (stored 0x{stored_checksum:016x}, computed 0x{computed:016x})"
         )));
     }
-    let header = header::decode(bytes)?;
-    if header.format_version != FORMAT_VERSION {
+    let header = header::decode(bytes, version)?;
+    if header.format_version != version {
         return Err(table_err(format!(
-            "header format version {} does not match the file's ({FORMAT_VERSION})",
+            "header format version {} does not match the file's ({version})",
             header.format_version
         )));
     }
@@ -404,9 +420,9 @@ fn check_payload(header: &Header, payload: &[u8]) -> Result<()> {
 /// return the header and the payload bytes.
 fn parse(bytes: &[u8]) -> Result<(Header, &[u8])> {
     let flen = bytes.len() as u64;
-    let (hlen, hsum) = parse_prelude(&bytes[..bytes.len().min(PRELUDE_LEN)], flen)?;
+    let (version, hlen, hsum) = parse_prelude(&bytes[..bytes.len().min(PRELUDE_LEN)], flen)?;
     let hend = PRELUDE_LEN + hlen as usize; // ≤ file length, checked above
-    let (header, _) = parse_header(&bytes[PRELUDE_LEN..hend], hsum, flen)?;
+    let (header, _) = parse_header(&bytes[PRELUDE_LEN..hend], version, hsum, flen)?;
     let poff = payload_offset(hlen) as usize; // ≤ file length, checked above
     check_padding(&bytes[hend..poff], hend as u64)?;
     let payload = &bytes[poff..];
@@ -460,14 +476,15 @@ struct Prepared<'a> {
 }
 
 fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a>> {
-    if header.format_version != FORMAT_VERSION {
+    let version = Header::version_for(&header.grids());
+    if header.format_version != version {
         return Err(table_err(format!(
-            "header format version {} cannot be written (this build writes {FORMAT_VERSION})",
+            "header format version {} cannot be written for these grids (version {version} is)",
             header.format_version
         )));
     }
-    header.spec.validate().map_err(|e| table_err(format!("grid spec invalid: {e}")))?;
-    let want = header.spec.node_count();
+    header.grids().validate().map_err(|e| table_err(format!("grid spec invalid: {e}")))?;
+    let want = header.grids().node_count();
     let n = records.len() as u64;
     if header.first_node.checked_add(n).is_none_or(|e| e > want) || n == 0 {
         return Err(table_err(format!(
@@ -486,7 +503,7 @@ fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a
     let poff = payload_offset(hlen) as usize;
     let mut front = Vec::with_capacity(poff);
     front.extend_from_slice(&MAGIC);
-    front.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    front.extend_from_slice(&version.to_le_bytes());
     front.extend_from_slice(&ENDIAN_MARKER.to_le_bytes());
     front.extend_from_slice(&hlen.to_le_bytes());
     front.extend_from_slice(&checksum(&hbytes).to_le_bytes());
@@ -592,11 +609,11 @@ pub fn read(path: impl AsRef<Path>) -> Result<TableData> {
 
     let mut prelude = [0u8; PRELUDE_LEN];
     let got = read_full(&mut f, &mut prelude).map_err(io)?;
-    let (hlen, hsum) = parse_prelude(&prelude[..got], flen).map_err(with_path)?;
+    let (version, hlen, hsum) = parse_prelude(&prelude[..got], flen).map_err(with_path)?;
 
     let mut hbytes = vec![0u8; hlen as usize]; // ≤ MAX_HEADER_LEN
     f.read_exact(&mut hbytes).map_err(io)?;
-    let (header, _) = parse_header(&hbytes, hsum, flen).map_err(with_path)?;
+    let (header, _) = parse_header(&hbytes, version, hsum, flen).map_err(with_path)?;
 
     let hend = PRELUDE_LEN as u64 + hlen;
     let poff = payload_offset(hlen);

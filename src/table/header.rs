@@ -3,8 +3,9 @@
 //! only module that touches bincode; the rest of the file layout is in
 //! [`format`](super::format).
 
-use super::format::FORMAT_VERSION;
+use super::format::{FLAT_FORMAT_VERSION, FORMAT_VERSION};
 use super::grid::GridSpec;
+use super::nested::TableGrids;
 use crate::error::{Error, Result};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
@@ -85,6 +86,22 @@ pub struct Header {
     /// Checksum of the payload bytes (filled in by the writer; see
     /// [`format::checksum`](super::format::checksum)).
     pub payload_checksum: u64,
+    /// The finer grid near the start ([`nested`](super::nested)), whose
+    /// records follow the main grid's. Format version 2; files of version 1
+    /// have none.
+    pub inner: Option<GridSpec>,
+}
+
+/// The header of format version 1: [`Header`] without `inner`.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FlatHeader {
+    format_version: u32,
+    spec: GridSpec,
+    normalisation: Normalisation,
+    provenance: Provenance,
+    first_node: u64,
+    node_count: u64,
+    payload_checksum: u64,
 }
 
 impl Header {
@@ -92,20 +109,44 @@ impl Header {
     /// `node_count` set from the spec and a zero payload checksum (the writer
     /// fills both in).
     pub fn new(spec: GridSpec, provenance: Provenance) -> Header {
+        Header::nested(spec.into(), provenance)
+    }
+
+    /// A header for a table's grids (see [`Header::new`]): format version 2
+    /// with an inner grid, 1 without.
+    pub fn nested(grids: TableGrids, provenance: Provenance) -> Header {
         Header {
-            format_version: FORMAT_VERSION,
-            spec,
+            format_version: Header::version_for(&grids),
+            spec: grids.outer,
             normalisation: Normalisation::MODEL,
             provenance,
             first_node: 0,
-            node_count: spec.node_count(),
+            node_count: grids.node_count(),
             payload_checksum: 0,
+            inner: grids.inner,
         }
     }
 
-    /// True when the records cover the whole grid (not a shard).
+    /// The format version a table of these grids is written in: the flat
+    /// version 1 (readable by older builds) unless there is an inner grid.
+    #[must_use]
+    pub fn version_for(grids: &TableGrids) -> u32 {
+        if grids.inner.is_some() {
+            FORMAT_VERSION
+        } else {
+            FLAT_FORMAT_VERSION
+        }
+    }
+
+    /// The table's grids: the main grid and the inner one, if any.
+    #[must_use]
+    pub fn grids(&self) -> TableGrids {
+        TableGrids { outer: self.spec, inner: self.inner }
+    }
+
+    /// True when the records cover the whole table (not a shard).
     pub fn is_whole(&self) -> bool {
-        self.first_node == 0 && self.node_count == self.spec.node_count()
+        self.first_node == 0 && self.node_count == self.grids().node_count()
     }
 
     /// The grid index range the records cover.
@@ -113,12 +154,20 @@ impl Header {
         self.first_node..self.first_node.saturating_add(self.node_count)
     }
 
-    /// Check the header's contents (not the format version): the grid spec is
-    /// valid, the record range `first_node .. first_node + node_count` lies
-    /// inside it, and the normalisation is finite and positive.
+    /// Check the header's contents: the grids are valid (an inner grid only
+    /// in format version 2), the record range `first_node .. first_node +
+    /// node_count` lies inside them, and the normalisation is finite and
+    /// positive.
     pub fn validate(&self) -> Result<()> {
-        self.spec.validate().map_err(|e| Error::table(format!("grid spec invalid: {e}")))?;
-        let want = self.spec.node_count();
+        self.grids().validate().map_err(|e| Error::table(format!("grid spec invalid: {e}")))?;
+        if self.format_version != Header::version_for(&self.grids()) {
+            return Err(Error::table(format!(
+                "format version {} with{} an inner grid",
+                self.format_version,
+                if self.inner.is_some() { "" } else { "out" }
+            )));
+        }
+        let want = self.grids().node_count();
         let end = self.first_node.checked_add(self.node_count);
         if self.node_count == 0 || end.is_none_or(|e| e > want) {
             return Err(Error::table(format!(
@@ -150,8 +199,8 @@ fn config() -> Config {
 /// Serialise a header (bincode 2, serde mode, fixed-int little-endian).
 /// Fails with [`Error::InvalidTable`] if the encoding exceeds [`MAX_HEADER_LEN`].
 pub fn encode(header: &Header) -> Result<Vec<u8>> {
-    let bytes = bincode::serde::encode_to_vec(header, config())
-        .map_err(|e| Error::table(format!("cannot encode header: {e}")))?;
+    let bytes =
+        encode_as(header).map_err(|e| Error::table(format!("cannot encode header: {e}")))?;
     if bytes.len() > MAX_HEADER_LEN {
         return Err(Error::table(format!(
             "header encodes to {} bytes, more than the {MAX_HEADER_LEN}-byte limit (provenance strings too long?)",
@@ -161,16 +210,55 @@ pub fn encode(header: &Header) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Deserialise a header; every byte of `bytes` must be consumed. Does not
+/// Deserialise a header of the file's format `version` (1 or 2; version 1
+/// has no inner grid); every byte of `bytes` must be consumed. Does not
 /// [validate](Header::validate) the contents. Fails with [`Error::InvalidTable`].
-pub fn decode(bytes: &[u8]) -> Result<Header> {
+pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
+    if version == FLAT_FORMAT_VERSION {
+        let f: FlatHeader = decode_as(bytes)?;
+        return Ok(Header {
+            format_version: f.format_version,
+            spec: f.spec,
+            normalisation: f.normalisation,
+            provenance: f.provenance,
+            first_node: f.first_node,
+            node_count: f.node_count,
+            payload_checksum: f.payload_checksum,
+            inner: None,
+        });
+    }
+    decode_as(bytes)
+}
+
+/// Serialise a header: in version 1's layout when it has no inner grid
+/// (whatever its `format_version` says; [`Header::validate`] checks that),
+/// in version 2's otherwise.
+fn encode_as(header: &Header) -> std::result::Result<Vec<u8>, bincode::error::EncodeError> {
+    if header.inner.is_none() {
+        let h = header.clone();
+        let f = FlatHeader {
+            format_version: h.format_version,
+            spec: h.spec,
+            normalisation: h.normalisation,
+            provenance: h.provenance,
+            first_node: h.first_node,
+            node_count: h.node_count,
+            payload_checksum: h.payload_checksum,
+        };
+        return bincode::serde::encode_to_vec(&f, config());
+    }
+    bincode::serde::encode_to_vec(header, config())
+}
+
+/// Deserialise one header layout, consuming every byte.
+fn decode_as<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
     if bytes.len() > MAX_HEADER_LEN {
         return Err(Error::table(format!(
             "header length {} exceeds the {MAX_HEADER_LEN}-byte limit",
             bytes.len()
         )));
     }
-    let (h, used): (Header, usize) = bincode::serde::decode_from_slice(bytes, config())
+    let (h, used): (T, usize) = bincode::serde::decode_from_slice(bytes, config())
         .map_err(|e| Error::table(format!("cannot decode header: {e}")))?;
     if used != bytes.len() {
         return Err(Error::table(format!(
@@ -205,32 +293,56 @@ mod tests {
     fn roundtrip() {
         let h = sample();
         let b = encode(&h).unwrap();
-        assert_eq!(decode(&b).unwrap(), h);
+        assert_eq!(decode(&b, 1).unwrap(), h);
         assert!(h.validate().is_ok());
         // fixed-int little-endian: the format version is the first four bytes
-        assert_eq!(&b[0..4], &FORMAT_VERSION.to_le_bytes());
+        assert_eq!(&b[0..4], &FLAT_FORMAT_VERSION.to_le_bytes());
         assert_eq!(&b[4..12], &3.0f64.to_le_bytes());
         assert_eq!(&b[12..16], &8u32.to_le_bytes());
+    }
+
+    /// A header with an inner grid is format version 2 and round-trips;
+    /// version 1 layouts cannot carry one, and the two layouts do not decode
+    /// as each other.
+    #[test]
+    fn nested_roundtrip() {
+        let outer = GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 };
+        let grids = TableGrids::auto(outer);
+        let mut h = Header::nested(grids, sample().provenance);
+        assert_eq!(h.format_version, FORMAT_VERSION);
+        assert_eq!(h.grids(), grids);
+        assert!(h.validate().is_ok() && h.is_whole());
+        let b = encode(&h).unwrap();
+        assert_eq!(decode(&b, FORMAT_VERSION).unwrap(), h);
+        assert!(decode(&b, FLAT_FORMAT_VERSION).is_err());
+        let flat = encode(&sample()).unwrap();
+        assert!(decode(&flat, FORMAT_VERSION).is_err());
+        h.format_version = FLAT_FORMAT_VERSION;
+        assert!(h.validate().unwrap_err().to_string().contains("with an inner grid"));
+        h.format_version = FORMAT_VERSION;
+        h.node_count = outer.node_count();
+        h.first_node = 0;
+        assert!(!h.is_whole());
     }
 
     #[test]
     fn decode_rejects() {
         let b = encode(&sample()).unwrap();
         for n in 0..b.len() {
-            assert!(decode(&b[..n]).is_err(), "prefix {n}");
+            assert!(decode(&b[..n], 1).is_err(), "prefix {n}");
         }
         let mut long = b.clone();
         long.push(0);
-        assert!(decode(&long).unwrap_err().to_string().contains("trailing"));
+        assert!(decode(&long, 1).unwrap_err().to_string().contains("trailing"));
         // a string length of 2^60 must fail cleanly, not allocate
         let off = 4 + 8 + 4 + 4 + 16; // version, spec, normalisation → backend length
         let mut huge = b.clone();
         huge[off..off + 8].copy_from_slice(&(1u64 << 60).to_le_bytes());
-        assert!(decode(&huge).is_err());
+        assert!(decode(&huge, 1).is_err());
         let mut big = b.clone();
         big[off..off + 8].copy_from_slice(&(60_000u64).to_le_bytes());
-        assert!(decode(&big).is_err());
-        assert!(decode(&vec![0u8; MAX_HEADER_LEN + 1]).is_err());
+        assert!(decode(&big, 1).is_err());
+        assert!(decode(&vec![0u8; MAX_HEADER_LEN + 1], 1).is_err());
     }
 
     #[test]

@@ -74,6 +74,7 @@
 use super::format::Aligned;
 use super::format::{read, TableData};
 use super::grid::{fold, fold_goal, Cell, Corners, GridSpec, Locator, WedgeLayout};
+use super::nested::{TableGrids, BLEND_WIDTH};
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
@@ -129,13 +130,30 @@ static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("../../tables/default
 
 /// A loaded synthesis table: validated records plus the arrays the lookups
 /// read (node times divided by the normaliser, and the lower bound's node
-/// values), in a compact layout of the canonical wedge's cells.
+/// values), in a compact layout of the canonical wedge's cells, for the main
+/// grid and the inner grid near the start ([`nested`](super::nested)).
 pub struct Table {
     data: TableData,
     spec: GridSpec,
     loc: Locator,
-    wedge: WedgeLayout,
     extent2: f64,
+    /// The main grid's lookup arrays.
+    outer: Level,
+    /// The inner grid's, if the table has one.
+    inner: Option<Level>,
+    /// `R_in²` (−1 without an inner grid): canonical goals with `|p|² ≤` this
+    /// are looked up in the inner grid.
+    inner_r2: f64,
+    /// `(1 − BLEND_WIDTH)·R_in` and `R_in`: between them the cost blends
+    /// from the inner grid's to the main grid's.
+    blend: (f64, f64),
+    /// The lower bound's rounding slack, `LB_SLACK·(1 + R)`.
+    slack: f64,
+}
+
+/// The lookup arrays of one grid.
+struct Level {
+    wedge: WedgeLayout,
     h: f64,
     dtheta: f64,
     /// The lower bound may use the short series (see [`SERIES_MAX_ANGLE`]).
@@ -147,8 +165,46 @@ pub struct Table {
     bound: Vec<f32>,
     /// `e^{iθ_k}` of every heading slice, as `(cos, sin)`.
     turn: Vec<(f64, f64)>,
-    /// The lower bound's rounding slack, `LB_SLACK·(1 + R)`.
-    slack: f64,
+}
+
+impl Level {
+    /// The lookup arrays of grid `spec` from its records (in its index order).
+    fn new(spec: GridSpec, recs: &[NodeRecord]) -> Level {
+        let wedge = WedgeLayout::new(&spec);
+        let nodes: Vec<(u32, u32, u32)> = wedge.nodes(&spec);
+        let (ratio, bound): (Vec<f32>, Vec<f32>) = nodes
+            .par_iter()
+            .map(|&(i, j, k)| {
+                let t = recs[spec.index(i, j, k) as usize].time;
+                let p = spec.node_pose_ijk(i, j, k);
+                let b = normaliser(p.x, p.y, p.theta);
+                // At the identity T = B = 0; the ratio's limit there is 1.
+                let ratio = if b > 0.0 { (t as f64 / b) as f32 } else { 1.0 };
+                // No time stored: the global bound of the node's own pose.
+                let bound = if t.is_finite() {
+                    t
+                } else {
+                    f32_down(wrap_angle(p.theta).abs().max(0.75 * p.x.hypot(p.y)))
+                };
+                (ratio, bound)
+            })
+            .unzip();
+        let dtheta = spec.dtheta();
+        Level {
+            h: spec.h(),
+            dtheta,
+            series: dtheta <= SERIES_MAX_ANGLE,
+            turn: (0..spec.theta_cells)
+                .map(|k| {
+                    let (s, c) = spec.node_pose_ijk(0, 0, k).theta.sin_cos();
+                    (c, s)
+                })
+                .collect(),
+            wedge,
+            ratio,
+            bound,
+        }
+    }
 }
 
 impl std::fmt::Debug for Table {
@@ -337,55 +393,32 @@ impl Table {
             return Err(Error::IsShard {
                 first_node: data.header.first_node,
                 node_count: data.header.node_count,
-                total: spec.node_count(),
+                total: data.grids().node_count(),
             });
         }
-        if data.records().len() as u64 != spec.node_count() {
+        let grids = data.grids();
+        grids.validate()?;
+        if data.records().len() as u64 != grids.node_count() {
             return Err(Error::table(format!(
-                "{} records for a grid of {} nodes",
+                "{} records for grids of {} nodes",
                 data.records().len(),
-                spec.node_count()
+                grids.node_count()
             )));
         }
-        let wedge = WedgeLayout::new(&spec);
-        let nodes: Vec<(u32, u32, u32)> = wedge.nodes(&spec);
-        let recs = data.records();
-        let (ratio, bound): (Vec<f32>, Vec<f32>) = nodes
-            .par_iter()
-            .map(|&(i, j, k)| {
-                let t = recs[spec.index(i, j, k) as usize].time;
-                let p = spec.node_pose_ijk(i, j, k);
-                let b = normaliser(p.x, p.y, p.theta);
-                // At the identity T = B = 0; the ratio's limit there is 1.
-                let ratio = if b > 0.0 { (t as f64 / b) as f32 } else { 1.0 };
-                // No time stored: the global bound of the node's own pose.
-                let bound = if t.is_finite() {
-                    t
-                } else {
-                    f32_down(wrap_angle(p.theta).abs().max(0.75 * p.x.hypot(p.y)))
-                };
-                (ratio, bound)
-            })
-            .unzip();
-        let dtheta = spec.dtheta();
+        let (outer_recs, inner_recs) = data.records().split_at(spec.node_count() as usize);
+        let outer = Level::new(spec, outer_recs);
+        let inner = grids.inner.map(|g| Level::new(g, inner_recs));
+        let r_in = grids.inner.map_or(-1.0, |g| g.extent);
         Ok(Table {
             loc: Locator::new(&spec),
             extent2: spec.extent * spec.extent,
-            h: spec.h(),
-            dtheta,
-            series: dtheta <= SERIES_MAX_ANGLE,
             slack: LB_SLACK * (1.0 + spec.extent),
-            turn: (0..spec.theta_cells)
-                .map(|k| {
-                    let (s, c) = spec.node_pose_ijk(0, 0, k).theta.sin_cos();
-                    (c, s)
-                })
-                .collect(),
-            wedge,
+            inner_r2: if r_in > 0.0 { r_in * r_in } else { -1.0 },
+            blend: ((1.0 - BLEND_WIDTH) * r_in, r_in),
+            outer,
+            inner,
             data,
             spec,
-            ratio,
-            bound,
         })
     }
 
@@ -410,10 +443,16 @@ impl Table {
         Table::from_data(read(path)?)
     }
 
-    /// The grid.
+    /// The main grid.
     #[must_use]
     pub fn spec(&self) -> &GridSpec {
         &self.spec
+    }
+
+    /// The table's grids: the main grid and the inner grid near the start, if any.
+    #[must_use]
+    pub fn grids(&self) -> TableGrids {
+        self.data.grids()
     }
 
     /// The underlying file data (header and records).
@@ -469,15 +508,41 @@ impl Table {
     /// The interpolated cost of a canonical goal with heading in `[−π, π]`.
     #[inline(always)]
     fn interpolate(&self, c: &Pose) -> f64 {
-        let (cell, at) = self.wedge.locate(c.x, c.y, c.theta);
-        normaliser(c.x, c.y, c.theta) * Self::trilinear(&self.ratio, &at, &cell)
+        normaliser(c.x, c.y, c.theta) * self.ratio_at(c.x * c.x + c.y * c.y, c.x, c.y, c.theta)
+    }
+
+    /// The interpolated `T / B` at a canonical goal `(x, y, θ)` with
+    /// `|p|² = r2`: from the inner grid near the start, the main grid beyond.
+    #[inline(always)]
+    fn ratio_at(&self, r2: f64, x: f64, y: f64, th: f64) -> f64 {
+        if r2 <= self.inner_r2 {
+            return self.near_ratio(r2, x, y, th);
+        }
+        self.outer.ratio_at(x, y, th)
+    }
+
+    /// [`Table::ratio_at`] inside the inner grid's disc: the inner grid's
+    /// value, blended linearly in `|p|` to the main grid's over the outer
+    /// [`BLEND_WIDTH`] of the disc (the ratio's `B` is the same in both, so
+    /// this blends the costs).
+    #[inline(never)]
+    fn near_ratio(&self, r2: f64, x: f64, y: f64, th: f64) -> f64 {
+        let Some(inner) = &self.inner else { return self.outer.ratio_at(x, y, th) };
+        let v = inner.ratio_at(x, y, th);
+        let (r0, r1) = self.blend;
+        if r2 <= r0 * r0 {
+            return v;
+        }
+        let w = (r2.sqrt() - r0) / (r1 - r0);
+        v + w * (self.outer.ratio_at(x, y, th) - v)
     }
 
     /// Interpolated cost-to-go of a relative goal (no validation; NaN in gives NaN out).
     #[inline]
     #[must_use]
     pub fn cost_relative(&self, g: &Pose) -> f64 {
-        if g.x * g.x + g.y * g.y <= self.extent2 {
+        let r2 = g.x * g.x + g.y * g.y;
+        if r2 <= self.extent2 {
             let th = if (-std::f64::consts::PI..=std::f64::consts::PI).contains(&g.theta) {
                 g.theta
             } else {
@@ -491,8 +556,7 @@ impl Table {
             // goal itself, in parallel with the fold and the cell's loads.
             let b = normaliser(g.x, g.y, th);
             let (x, y, th) = fold_goal(g.x, g.y, th);
-            let (cell, at) = self.wedge.locate(x, y, th);
-            return b * Self::trilinear(&self.ratio, &at, &cell);
+            return b * self.ratio_at(r2, x, y, th);
         }
         Self::exact_cost(g)
     }
@@ -567,47 +631,11 @@ impl Table {
         }
         let q = fold_goal(g.x, g.y, th);
         let q = Pose::new(q.0, q.1, q.2);
-        let (cell, at) = self.wedge.locate(q.x, q.y, q.theta);
-        let h = self.h;
-        // p_n − p_q of the low corner (of the cell as placed: any nodes would do).
-        let x0 = cell.i as f64 * h - q.x;
-        let y0 = (cell.j as f64 - 1.0) * h - q.y;
-        // The slices' heading offsets φ = θ_n − θ_q and factors
-        // s(φ)·e^{i(θ_q + φ/2)} = e^{iθ_q}·(hc(φ) + iφ/2), hc(φ) = (φ/2)·cot(φ/2);
-        // with θ_q = θ_k + ε they are e^{iθ_k}·(hc(ε) + iε/2) and
-        // e^{iθ_k1}·(hc(φ1) − iφ1/2), φ1 = Δθ − ε.
-        let eps = cell.ft * self.dtheta;
-        let (phi, a, b) = if self.series {
-            let p1 = self.dtheta - eps;
-            let ((c0, s0), (c1, s1)) = (self.turn[cell.k as usize], self.turn[cell.k1 as usize]);
-            let hc = half_cot_series(Lanes([eps, p1]));
-            let (h0, e0) = (hc.0[0], 0.5 * eps);
-            let (h1, e1) = (hc.0[1], -0.5 * p1);
-            (
-                Lanes([-eps, p1]),
-                Lanes([c0 * h0 - s0 * e0, c1 * h1 - s1 * e1]),
-                Lanes([s0 * h0 + c0 * e0, s1 * h1 + c1 * e1]),
-            )
-        } else {
-            let (p0, p1) = (wrap_angle(-eps), wrap_angle(self.dtheta - eps));
-            let (s, c) = q.theta.sin_cos();
-            let (h0, h1) = (half_cot(p0), half_cot(p1));
-            let (e0, e1) = (0.5 * p0, 0.5 * p1);
-            (
-                Lanes([p0, p1]),
-                Lanes([c * h0 - s * e0, c * h1 - s * e1]),
-                Lanes([s * h0 + c * e0, s * h1 + c * e1]),
-            )
+        let level = match &self.inner {
+            Some(inner) if r2 <= self.inner_r2 => inner,
+            _ => &self.outer,
         };
-        let seg = corner_segment_times(x0, y0, h, phi, a, b);
-        let (l0, l1) = (
-            Self::slice_corners(&self.bound, at.b0, at.up),
-            Self::slice_corners(&self.bound, at.b1, at.up),
-        );
-        let keep = Lanes::splat(1.0 - F32_REL);
-        let d = |n: usize| Lanes([l0[n] as f64, l1[n] as f64]) * keep - seg[n];
-        let m = d(0).max(d(1)).max(d(2).max(d(3)));
-        fmax(fmax(m.0[0], m.0[1]) - self.slack, global)
+        fmax(level.bound_at(&q) - self.slack, global)
     }
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
@@ -742,6 +770,63 @@ impl Table {
     }
 }
 
+impl Level {
+    /// Trilinear interpolation of this grid's `T / B` at a canonical goal.
+    #[inline(always)]
+    fn ratio_at(&self, x: f64, y: f64, th: f64) -> f64 {
+        let (cell, at) = self.wedge.locate(x, y, th);
+        Table::trilinear(&self.ratio, &at, &cell)
+    }
+
+    /// The largest corner bound `T̃(n)·(1 − ε32) − F(log(q⁻¹∘n))` over the
+    /// eight nodes of the canonical goal `q`'s cell (module docs), before
+    /// the slack and the global bound.
+    #[inline(always)]
+    fn bound_at(&self, q: &Pose) -> f64 {
+        let (cell, at) = self.wedge.locate(q.x, q.y, q.theta);
+        let h = self.h;
+        // p_n − p_q of the low corner (of the cell as placed: any nodes would do).
+        let x0 = cell.i as f64 * h - q.x;
+        let y0 = (cell.j as f64 - 1.0) * h - q.y;
+        // The slices' heading offsets φ = θ_n − θ_q and factors
+        // s(φ)·e^{i(θ_q + φ/2)} = e^{iθ_q}·(hc(φ) + iφ/2), hc(φ) = (φ/2)·cot(φ/2);
+        // with θ_q = θ_k + ε they are e^{iθ_k}·(hc(ε) + iε/2) and
+        // e^{iθ_k1}·(hc(φ1) − iφ1/2), φ1 = Δθ − ε.
+        let eps = cell.ft * self.dtheta;
+        let (phi, a, b) = if self.series {
+            let p1 = self.dtheta - eps;
+            let ((c0, s0), (c1, s1)) = (self.turn[cell.k as usize], self.turn[cell.k1 as usize]);
+            let hc = half_cot_series(Lanes([eps, p1]));
+            let (h0, e0) = (hc.0[0], 0.5 * eps);
+            let (h1, e1) = (hc.0[1], -0.5 * p1);
+            (
+                Lanes([-eps, p1]),
+                Lanes([c0 * h0 - s0 * e0, c1 * h1 - s1 * e1]),
+                Lanes([s0 * h0 + c0 * e0, s1 * h1 + c1 * e1]),
+            )
+        } else {
+            let (p0, p1) = (wrap_angle(-eps), wrap_angle(self.dtheta - eps));
+            let (s, c) = q.theta.sin_cos();
+            let (h0, h1) = (half_cot(p0), half_cot(p1));
+            let (e0, e1) = (0.5 * p0, 0.5 * p1);
+            (
+                Lanes([p0, p1]),
+                Lanes([c * h0 - s * e0, c * h1 - s * e1]),
+                Lanes([s * h0 + c * e0, s * h1 + c * e1]),
+            )
+        };
+        let seg = corner_segment_times(x0, y0, h, phi, a, b);
+        let (l0, l1) = (
+            Table::slice_corners(&self.bound, at.b0, at.up),
+            Table::slice_corners(&self.bound, at.b1, at.up),
+        );
+        let keep = Lanes::splat(1.0 - F32_REL);
+        let d = |n: usize| Lanes([l0[n] as f64, l1[n] as f64]) * keep - seg[n];
+        let m = d(0).max(d(1)).max(d(2).max(d(3)));
+        fmax(m.0[0], m.0[1])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -772,7 +857,7 @@ mod tests {
         let th = wrap_angle(g.theta);
         let global = th.abs().max(0.75 * g.x.hypot(g.y));
         let (_, q) = fold(&Pose::new(g.x, g.y, th));
-        let (c, _) = t.wedge.locate(q.x, q.y, q.theta);
+        let (c, _) = t.outer.wedge.locate(q.x, q.y, q.theta);
         let mut lb = global;
         for (di, dj, k) in [(0, 0, c.k), (1, 0, c.k), (0, 1, c.k), (1, 1, c.k)].into_iter().chain([
             (0, 0, c.k1),
@@ -802,7 +887,7 @@ mod tests {
         let mut rng = 0x100C_0B01;
         for spec in [GridSpec::new(2.0, 8, 32).unwrap(), GridSpec::new(2.0, 4, 8).unwrap()] {
             let t = small_table(spec);
-            assert_eq!(t.series, spec.dtheta() <= SERIES_MAX_ANGLE);
+            assert_eq!(t.outer.series, spec.dtheta() <= SERIES_MAX_ANGLE);
             for _ in 0..1500 {
                 let (r, a) = (2.0 * unit(&mut rng).sqrt(), TAU * unit(&mut rng));
                 let g = Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0));

@@ -1,6 +1,8 @@
 //! Synthesis tables: grid, file format, builder and lookup.
 //!
 //! * [`grid`]: the node grid over the canonical wedge of goals ([`GridSpec`]);
+//! * [`nested`]: a table's grids, the main one and a finer one near the start
+//!   ([`TableGrids`]);
 //! * [`record`]: the 16-byte per-node payload ([`NodeRecord`]), also the GPU output;
 //! * [`header`]: the bincode-encoded file header ([`Header`]);
 //! * [`format`](mod@format): the `.omt` file layout, checksums, validated reading
@@ -12,14 +14,16 @@ pub mod format;
 pub mod grid;
 pub mod header;
 pub mod lookup;
+pub mod nested;
 pub mod record;
 
 pub use build::{build_cpu, build_range, node_kernel, Backend};
 pub use format::{
-    checksum, read, to_bytes, write_atomic, Aligned, Checksum, Records, TableData, FORMAT_VERSION,
-    MAGIC,
+    checksum, read, to_bytes, write_atomic, Aligned, Checksum, Records, TableData,
+    FLAT_FORMAT_VERSION, FORMAT_VERSION, MAGIC,
 };
 pub use grid::{fold, Cell, GridSpec, Locator};
 pub use header::{Header, Normalisation, Provenance};
 pub use lookup::Table;
+pub use nested::{Part, TableGrids};
 pub use record::NodeRecord;

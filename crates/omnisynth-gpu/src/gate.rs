@@ -77,6 +77,17 @@ pub struct GateStats {
     pub suspects: u64,
 }
 
+impl GateStats {
+    /// Add another grid's gate (see [`SweepStats::add`]).
+    pub fn add(&mut self, o: &GateStats) {
+        self.passed += o.passed;
+        self.failed += o.failed;
+        self.words += o.words;
+        self.sweep.add(&o.sweep);
+        self.suspects += o.suspects;
+    }
+}
+
 /// The gate's verdict on one record at `goal`: the polished record, or
 /// `None` (re-solve).
 #[must_use]

@@ -25,6 +25,7 @@ use gate::GateStats;
 use omnisynth::table::build::SweepStats;
 use omnisynth::table::grid::GridSpec;
 use omnisynth::table::header::{Header, Provenance};
+use omnisynth::table::nested::TableGrids;
 use omnisynth::table::record::NodeRecord;
 use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -80,6 +81,18 @@ pub struct BuildReport {
     pub gate_s: f64,
 }
 
+impl BuildReport {
+    /// Add another grid's report (sweep counts are the larger of the two:
+    /// the grids sweep independently; times add).
+    pub fn add(&mut self, o: &BuildReport) {
+        self.gpu_sweeps.add(&o.gpu_sweeps);
+        self.gate.add(&o.gate);
+        self.first_pass_s += o.first_pass_s;
+        self.gpu_sweep_s += o.gpu_sweep_s;
+        self.gate_s += o.gate_s;
+    }
+}
+
 /// Build a whole table (or shard `k` of `n`) on the GPU: the header (backend
 /// `"gpu: <adapter>"`, `created_unix = 0`) and the records. Without an
 /// adapter this returns [`Error::NoAdapter`].
@@ -102,12 +115,30 @@ pub fn build_gpu_with_report(
     command: &str,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Header, Vec<NodeRecord>, BuildReport)> {
-    spec.validate()?;
-    let range = spec.shard_range(shard)?;
-    let first = range.start;
+    build_gpu_grids(&TableGrids::from(spec), shard, command, progress)
+}
+
+/// [`build_gpu_with_report`] for a main grid and an optional inner grid
+/// ([`TableGrids`]; or shard `k` of `n` of their combined index): each
+/// grid's part of the range goes through the whole pipeline on its own
+/// grid, and the reports add up.
+pub fn build_gpu_grids(
+    grids: &TableGrids,
+    shard: Option<(u64, u64)>,
+    command: &str,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Header, Vec<NodeRecord>, BuildReport)> {
+    grids.validate()?;
+    let range = grids.shard_range(shard)?;
     let (b, records, report) = guarded("GPU build", || {
         let b = GpuBuilder::new(None)?;
-        let (records, report) = build_range_on(&b, spec, range, progress)?;
+        let mut records = Vec::new();
+        let mut report = BuildReport::default();
+        for (_, spec, _, local) in grids.parts(&range) {
+            let (mut part, r) = build_range_on(&b, &spec, local, progress)?;
+            report.add(&r);
+            records.append(&mut part);
+        }
         Ok((b.name().to_string(), records, report))
     })?;
     let g = &report.gate;
@@ -119,9 +150,9 @@ pub fn build_gpu_with_report(
         g.words,
         g.suspects
     );
-    let mut header = Header::new(*spec, Provenance::new(backend, command));
+    let mut header = Header::nested(*grids, Provenance::new(backend, command));
     header.provenance.created_unix = 0;
-    header.first_node = first;
+    header.first_node = range.start;
     header.node_count = records.len() as u64;
     Ok((header, records, report))
 }

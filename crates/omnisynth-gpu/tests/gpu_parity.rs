@@ -298,6 +298,25 @@ mod gpu {
     /// The grids of [`gpu_table_parity`] (extent, xy cells, heading cells).
     pub const PARITY_GRIDS: [(f64, u32, u32); 3] = [(3.0, 8, 8), (12.0, 6, 6), (6.0, 8, 12)];
 
+    /// A table with an inner grid near the start through the GPU pipeline
+    /// (each grid on its own) against the exact CPU builder: the same
+    /// header grids, parity on both grids' nodes.
+    pub fn gpu_nested_table_parity() {
+        use omnisynth::table::build::build_cpu_grids;
+        use omnisynth::table::TableGrids;
+        let outer = GridSpec::new(3.0, 8, 8).unwrap();
+        let grids = TableGrids::new(outer, Some(GridSpec::new(0.75, 8, 8).unwrap())).unwrap();
+        let (hg, gpu, _) = omnisynth_gpu::build_gpu_grids(&grids, None, "test", &|_| {}).unwrap();
+        let (hc, cpu, _) = build_cpu_grids(&grids, None, "test", &|_| {}).unwrap();
+        assert_eq!((hg.grids(), hg.format_version), (hc.grids(), hc.format_version));
+        let n = outer.node_count() as usize;
+        for (spec, range) in [(grids.outer, 0..n), (grids.inner.unwrap(), n..gpu.len())] {
+            let d = super::table_diff(&spec, &gpu[range.clone()], &cpu[range]);
+            eprintln!("nested {spec:?}: {d}");
+            d.assert_parity();
+        }
+    }
+
     /// `build_gpu` end to end on a shard: header, provenance, record count.
     pub fn build_gpu_header_and_shard() {
         let spec = GridSpec::new(2.0, 2, 4).unwrap();
@@ -527,6 +546,7 @@ fn main() {
             Test::gpu("gpu::sweep_matches_twin", gpu::sweep_matches_twin),
             Test::gpu("gpu::gpu_table_parity", gpu::gpu_table_parity),
             Test::gpu("gpu::build_gpu_header_and_shard", gpu::build_gpu_header_and_shard),
+            Test::gpu("gpu::gpu_nested_table_parity", gpu::gpu_nested_table_parity),
             Test::cpu("gpu::no_adapter_is_an_error", gpu::no_adapter_is_an_error),
             Test::cpu("gpu::no_adapter_child", gpu::no_adapter_child)
                 .ignored("run by no_adapter_is_an_error with WGPU_BACKEND set"),

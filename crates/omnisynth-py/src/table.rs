@@ -4,7 +4,7 @@ use crate::batch::{cost_fast, cost_row, lower_bound_fast, lower_bound_row};
 use crate::errors::{guard, lib_err, panic_message, TableError};
 use crate::query::{numbers, single, solve_one};
 use crate::traj::PyTrajectory;
-use omnisynth::table::{GridSpec, Table};
+use omnisynth::table::{GridSpec, Table, TableGrids};
 use omnisynth::Pose;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -183,6 +183,13 @@ impl PyTable {
         PyGridSpec(*self.table.spec())
     }
 
+    /// The finer grid near the start (``None`` if the table has none); the
+    /// lookups use it for ``|p|`` up to its extent.
+    #[getter]
+    fn inner_spec(&self) -> Option<PyGridSpec> {
+        self.table.grids().inner.map(PyGridSpec)
+    }
+
     /// The file the table was loaded from, or ``None`` for the embedded table.
     #[getter]
     fn path(&self) -> Option<String> {
@@ -203,7 +210,7 @@ impl PyTable {
             s.extent,
             s.xy_cells,
             s.theta_cells,
-            s.node_count()
+            self.table.grids().node_count()
         )
     }
 }
@@ -331,6 +338,10 @@ impl Progress {
 ///
 /// ``extent`` is the largest ``|p|`` covered (model units), ``xy_cells`` the
 /// cells across ``[0, extent]`` and ``theta_cells`` those over the full turn.
+/// ``inner`` is the finer grid near the start: ``"auto"`` (extent ``6h``
+/// with spacing ``h/4`` and the same headings, none for fewer than 16 xy
+/// cells; also what ``None`` means), ``"none"`` (no inner grid), or
+/// ``(extent, xy_cells, theta_cells)``.
 /// ``backend`` is ``"cpu"`` (exact, all cores), ``"gpu"`` (the WGSL kernels,
 /// suspect nodes re-solved exactly) or ``"auto"`` (a GPU adapter if one is
 /// found, the CPU otherwise). ``progress`` is ``True`` (a line on stderr),
@@ -341,9 +352,10 @@ impl Progress {
 /// when the file cannot be written, ``RuntimeError`` when the GPU fails.
 #[pyfunction]
 #[pyo3(
-    signature = (path, extent, xy_cells, theta_cells, backend = "auto", progress = None),
-    text_signature = "(path, extent, xy_cells, theta_cells, backend='auto', progress=True)"
+    signature = (path, extent, xy_cells, theta_cells, backend = "auto", progress = None, inner = None),
+    text_signature = "(path, extent, xy_cells, theta_cells, backend='auto', progress=True, inner='auto')"
 )]
+#[allow(clippy::too_many_arguments)]
 pub fn build_table(
     py: Python<'_>,
     path: PathBuf,
@@ -352,6 +364,7 @@ pub fn build_table(
     theta_cells: i64,
     backend: &str,
     progress: Option<&Bound<'_, PyAny>>,
+    inner: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyTable> {
     let cells = |name: &str, v: i64| {
         u32::try_from(v).map_err(|_| {
@@ -364,6 +377,7 @@ pub fn build_table(
     let spec =
         GridSpec::new(extent, cells("xy_cells", xy_cells)?, cells("theta_cells", theta_cells)?)
             .map_err(|e| lib_err(e, None))?;
+    let grids = inner_grids(spec, inner, &cells)?;
     let backend: omnisynth::table::Backend = backend.parse().map_err(|e| lib_err(e, None))?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
@@ -388,7 +402,7 @@ pub fn build_table(
         },
     };
     let prog = Progress {
-        total: spec.node_count(),
+        total: grids.node_count(),
         done: AtomicU64::new(0),
         last: Mutex::new(Instant::now()),
         bar,
@@ -397,17 +411,21 @@ pub fn build_table(
     };
     let chosen = choose(backend)?;
     let command = format!(
-        "omnisynth.build_table({:?}, {}, {}, {}, backend={:?})",
+        "omnisynth.build_table({:?}, {}, {}, {}, backend={:?}, inner={})",
         path.display().to_string(),
         extent,
         xy_cells,
         theta_cells,
-        chosen.name()
+        chosen.name(),
+        grids.inner.map_or("None".to_string(), |g| format!(
+            "({}, {}, {})",
+            g.extent, g.xy_cells, g.theta_cells
+        ))
     );
     let result = py.detach(|| {
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             let tick = |n: u64| prog.tick(n);
-            let built = chosen.build(&spec, &command, &tick)?;
+            let built = chosen.build(&grids, &command, &tick)?;
             omnisynth::table::write_atomic(&path, &built.0, &built.1).map_err(BuildError::Lib)
         }))
     });
@@ -423,6 +441,37 @@ pub fn build_table(
             panic_message(&*p)
         ))),
     }
+}
+
+/// The grids `build_table`'s ``inner`` asks for around `spec`.
+fn inner_grids(
+    spec: GridSpec,
+    inner: Option<&Bound<'_, PyAny>>,
+    cells: &dyn Fn(&str, i64) -> PyResult<u32>,
+) -> PyResult<TableGrids> {
+    let usage = "inner must be \"auto\" (or None), \"none\" or (extent, xy_cells, theta_cells)";
+    let Some(v) = inner.filter(|v| !v.is_none()) else { return Ok(TableGrids::auto(spec)) };
+    if let Ok(name) = v.extract::<String>() {
+        return match name.as_str() {
+            "auto" => Ok(TableGrids::auto(spec)),
+            "none" => Ok(TableGrids::from(spec)),
+            other => Err(PyValueError::new_err(format!("{usage} (got {other:?})"))),
+        };
+    }
+    let (r, n, m) = v
+        .extract::<(f64, i64, i64)>()
+        .map_err(|_| PyTypeError::new_err(format!("{usage} (got {})", type_name(v))))?;
+    let g = GridSpec {
+        extent: r,
+        xy_cells: cells("inner xy_cells", n)?,
+        theta_cells: cells("inner theta_cells", m)?,
+    };
+    TableGrids::new(spec, Some(g)).map_err(|e| lib_err(e, None))
+}
+
+/// A Python value's type name, for error messages.
+fn type_name(v: &Bound<'_, PyAny>) -> String {
+    v.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string())
 }
 
 /// A failed build.
@@ -458,19 +507,23 @@ impl Chosen {
 
     fn build(
         &self,
-        spec: &GridSpec,
+        grids: &TableGrids,
         command: &str,
         tick: &(dyn Fn(u64) + Sync),
     ) -> Result<Built, BuildError> {
         match self {
-            Chosen::Cpu => Ok(omnisynth::table::build_cpu(spec, None, command, tick)?),
+            Chosen::Cpu => {
+                let (h, r, _) =
+                    omnisynth::table::build::build_cpu_grids(grids, None, command, tick)?;
+                Ok((h, r))
+            }
             #[cfg(feature = "gpu")]
-            Chosen::Gpu => {
-                omnisynth_gpu::build_gpu(spec, None, command, tick).map_err(|e| match e {
+            Chosen::Gpu => omnisynth_gpu::build_gpu_grids(grids, None, command, tick)
+                .map(|(h, r, _)| (h, r))
+                .map_err(|e| match e {
                     omnisynth_gpu::Error::Library(l) => BuildError::Lib(l),
                     other => BuildError::Gpu(other.to_string()),
-                })
-            }
+                }),
         }
     }
 }

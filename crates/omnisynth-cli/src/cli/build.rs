@@ -1,6 +1,9 @@
 //! `omnisynth build`: compute a synthesis table (or one shard of it) and write it.
 
-use super::tables::{check_output_path, command_line, describe_spec, parse_shard, write_error};
+use super::tables::{
+    check_output_path, command_line, describe_grids, grids_of, parse_inner, parse_shard,
+    write_error, InnerArg,
+};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -20,6 +23,13 @@ that the robot's symmetries fold every goal into, with node spacing
 h = R/N in x and y, and all headings with spacing 2*pi/M. It has
 (N+1) * (ceil(N*sqrt(3)/2)+2) * M nodes.
 
+Near the start the optimal time has a cone that the main grid cannot follow;
+an inner grid (--inner, by default extent 6h with spacing h/4 and the same
+headings, for grids of 16 cells or more) samples it finely: lookups use it
+for |p| up to its extent, blending to the main grid over its outer fifth.
+Its nodes follow the main grid's in the file, and shards split the combined
+node range.
+
 The file is written atomically (a temporary file renamed over FILE). The
 command line is recorded in the file's provenance; CPU builds record no
 build time, so rebuilding with the same command gives the same bytes.";
@@ -27,7 +37,7 @@ build time, so rebuilding with the same command gives the same bytes.";
 /// Extra help after the options of `build --help`.
 pub const AFTER_LONG_HELP: &str = "\
 Examples:
-  omnisynth build --out tables/default.omt --extent 12 --xy-cells 96 --theta-cells 48 --backend cpu
+  omnisynth build --out tables/default.omt --extent 12 --xy-cells 96 --theta-cells 48 --inner auto --backend cpu
   omnisynth build --out small.omt --extent 2 --xy-cells 4 --theta-cells 6 --quiet";
 
 /// Which backend computes the nodes.
@@ -71,6 +81,10 @@ pub struct BuildArgs {
     #[arg(long, value_name = "M", default_value_t = 48)]
     pub theta_cells: u32,
 
+    /// Inner grid near the start: auto (extent 6h, spacing h/4, the same headings; none below 16 cells), none, or R/N/M
+    #[arg(long, value_name = "auto|none|R/N/M", default_value = "auto", value_parser = parse_inner)]
+    pub inner: InnerArg,
+
     /// Where the nodes are computed
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,
@@ -88,11 +102,9 @@ pub struct BuildArgs {
 pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let spec =
         GridSpec::new(args.extent, args.xy_cells, args.theta_cells).context("invalid grid")?;
+    let grids = grids_of(spec, args.inner).context("invalid --inner grid")?;
     let command = command_line();
-    let range = match args.shard {
-        Some((k, n)) => spec.shard(k, n),
-        None => 0..spec.node_count(),
-    };
+    let range = grids.shard_range(args.shard)?;
     let count = range.end - range.start;
     check_output_path(&args.out, "table file")?;
 
@@ -118,15 +130,15 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
 
     let started = Instant::now();
     let (header, records, summary) = match backend {
-        Chosen::Cpu => table::build::build_cpu_with_stats(&spec, args.shard, &command, &progress)
+        Chosen::Cpu => table::build::build_cpu_grids(&grids, args.shard, &command, &progress)
             .map(|(h, r, s)| (h, r, cpu_summary(&s)))
             .map_err(|e| e.to_string()),
         #[cfg(feature = "gpu")]
-        Chosen::Gpu => omnisynth_gpu::build_gpu_with_report(&spec, args.shard, &command, &progress)
+        Chosen::Gpu => omnisynth_gpu::build_gpu_grids(&grids, args.shard, &command, &progress)
             .map(|(h, r, rep)| (h, r, gpu_summary(&rep)))
             .map_err(|e| e.to_string()),
     }
-    .map_err(|e| anyhow!("building the table ({}): {e}", describe_spec(&spec)))?;
+    .map_err(|e| anyhow!("building the table ({}): {e}", describe_grids(&grids)))?;
     bar.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
     if records.len() as u64 != count {

@@ -1,6 +1,6 @@
 //! `omnisynth diff`: compare two tables of the same grid node by node.
 
-use super::tables::{describe_spec, load_table};
+use super::tables::{describe_grids, load_table};
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use omnisynth::table::Table;
@@ -104,13 +104,13 @@ fn records_differ(x: &omnisynth::table::NodeRecord, y: &omnisynth::table::NodeRe
 pub fn run(args: DiffArgs) -> Result<ExitCode> {
     let a = load_table(&args.a)?;
     let b = load_table(&args.b)?;
-    if a.spec() != b.spec() {
+    if a.grids() != b.grids() {
         bail!(
             "the tables have different grids: {} has {}; {} has {}",
             args.a.display(),
-            describe_spec(a.spec()),
+            describe_grids(&a.grids()),
             args.b.display(),
-            describe_spec(b.spec())
+            describe_grids(&b.grids())
         );
     }
     let d = compare(&a, &b);
@@ -140,7 +140,7 @@ pub fn run(args: DiffArgs) -> Result<ExitCode> {
 
 fn write_human(out: &mut impl Write, d: &Diff, a: &Table, args: &DiffArgs) -> io::Result<()> {
     writeln!(out, "tables            {} vs {}", args.a.display(), args.b.display())?;
-    writeln!(out, "grid              {}", describe_spec(a.spec()))?;
+    writeln!(out, "grid              {}", describe_grids(&a.grids()))?;
     writeln!(out, "nodes             {}", d.nodes)?;
     writeln!(out, "max |dT|          {:e}", d.max_abs_dt)?;
     writeln!(out, "non-finite nodes  {} (finite in one table only)", d.nonfinite)?;
@@ -148,11 +148,17 @@ fn write_human(out: &mut impl Write, d: &Diff, a: &Table, args: &DiffArgs) -> io
     writeln!(out, "label mismatches  {}", d.label_mismatches)?;
     writeln!(out, "records differing {}", d.record_mismatches)?;
     if let Some(i) = d.worst {
-        let p = a.spec().node_pose(i);
-        let (ii, jj, kk) = a.spec().ijk(i);
+        let grids = a.grids();
+        let (part, spec, local) = grids.locate_node(i);
+        let p = spec.node_pose(local);
+        let (ii, jj, kk) = spec.ijk(local);
+        let which = match part {
+            omnisynth::table::Part::Outer => "",
+            omnisynth::table::Part::Inner => "inner grid ",
+        };
         writeln!(
             out,
-            "worst node        {i} (i {ii}, j {jj}, k {kk}; goal {}, {}, {})",
+            "worst node        {i} ({which}i {ii}, j {jj}, k {kk}; goal {}, {}, {})",
             super::solve::num(p.x),
             super::solve::num(p.y),
             super::solve::num(p.theta)

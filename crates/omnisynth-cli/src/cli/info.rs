@@ -86,7 +86,11 @@ pub fn run(args: InfoArgs) -> Result<ExitCode> {
             "file_bytes": file_bytes,
             "format_version": h.format_version,
             "spec": {"extent": s.extent, "xy_cells": s.xy_cells, "theta_cells": s.theta_cells},
-            "nodes": s.node_count(),
+            "nodes": table.grids().node_count(),
+            "inner": table.grids().inner.map(|g| json!({
+                "extent": g.extent, "xy_cells": g.xy_cells, "theta_cells": g.theta_cells,
+                "nodes": g.node_count(), "h": g.h(), "dtheta": g.dtheta(),
+            })),
             "dims": [s.nx(), s.ny(), s.nt()],
             "extent": s.extent,
             "h": s.h(),
@@ -132,14 +136,15 @@ fn write_human(
 ) -> io::Result<()> {
     let h = &table.data().header;
     let s = table.spec();
-    let n = s.node_count();
+    let grids = table.grids();
+    let n = grids.node_count();
     match file_bytes {
         Some(b) => writeln!(out, "file          {} ({b} bytes)", table.name())?,
         None => writeln!(out, "file          {} (the table embedded in the binary)", table.name())?,
     }
     writeln!(
         out,
-        "format        version {} (this build reads {FORMAT_VERSION})",
+        "format        version {} (this build reads 1 to {FORMAT_VERSION})",
         h.format_version
     )?;
     writeln!(
@@ -149,7 +154,35 @@ fn write_human(
         s.xy_cells,
         s.theta_cells
     )?;
-    writeln!(out, "nodes         {n} ({} x {} x {}: x, y, heading)", s.nx(), s.ny(), s.nt())?;
+    match &grids.inner {
+        None => writeln!(
+            out,
+            "nodes         {n} ({} x {} x {}: x, y, heading)",
+            s.nx(),
+            s.ny(),
+            s.nt()
+        )?,
+        Some(g) => {
+            writeln!(
+                out,
+                "nodes         {n} (main grid {} x {} x {}, inner grid {} x {} x {}: x, y, heading)",
+                s.nx(),
+                s.ny(),
+                s.nt(),
+                g.nx(),
+                g.ny(),
+                g.nt()
+            )?;
+            writeln!(
+                out,
+                "inner grid    |p| <= {}, h = {}, dtheta = {} rad (lookups blend to the main grid from |p| = {})",
+                num(g.extent),
+                num(g.h()),
+                num(g.dtheta()),
+                num((1.0 - omnisynth::table::nested::BLEND_WIDTH) * g.extent)
+            )?;
+        }
+    }
     writeln!(out, "extent        |p| <= {} (model units)", num(s.extent))?;
     writeln!(
         out,

@@ -266,9 +266,15 @@ fn write_human(
     };
     writeln!(out, "method     {} ({how})", a.method)?;
     let s = table.spec();
+    let inner = match table.grids().inner {
+        Some(g) => {
+            format!("; inner grid |p| <= {}, {} x {} x {}", num(g.extent), g.nx(), g.ny(), g.nt())
+        }
+        None => String::new(),
+    };
     writeln!(
         out,
-        "table      {} (extent {}, {} x {} x {} nodes)",
+        "table      {} (extent {}, {} x {} x {} nodes{inner})",
         table.name(),
         num(s.extent),
         s.nx(),

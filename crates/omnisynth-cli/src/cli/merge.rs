@@ -1,7 +1,7 @@
 //! `omnisynth merge`: join the shards of a distributed build into one table.
 
 use super::tables::{
-    check_output_path, command_line, describe_spec, read_data, shard_in_command, write_error,
+    check_output_path, command_line, describe_grids, read_data, shard_in_command, write_error,
 };
 use anyhow::{bail, Result};
 use clap::Args;
@@ -55,23 +55,23 @@ pub fn run(args: MergeArgs) -> Result<ExitCode> {
     let Some(first) = parts.first() else {
         bail!("merge needs at least one table part");
     };
-    let spec = *first.data.spec();
+    let grids = first.data.grids();
     for p in &parts[1..] {
-        if *p.data.spec() != spec {
+        if p.data.grids() != grids {
             bail!(
                 "table parts have different grids: {} has {}, {} has {}",
                 first.name,
-                describe_spec(&spec),
+                describe_grids(&grids),
                 p.name,
-                describe_spec(p.data.spec())
+                describe_grids(&p.data.grids())
             );
         }
         if p.data.header.normalisation != first.data.header.normalisation {
             bail!("table parts {} and {} have different units (normalisation)", first.name, p.name);
         }
     }
-    order_parts(&mut parts, &spec)?;
-    let want = spec.node_count();
+    order_parts(&mut parts, &grids)?;
+    let want = grids.node_count();
     let total: u64 = parts.iter().map(|p| p.data.records().len() as u64).sum();
     if total != want {
         let how = if total < want {
@@ -82,7 +82,7 @@ pub fn run(args: MergeArgs) -> Result<ExitCode> {
         bail!(
             "the {} part(s) hold {total} nodes but the grid ({}) has {want} ({how})",
             parts.len(),
-            describe_spec(&spec)
+            describe_grids(&grids)
         );
     }
 
@@ -90,7 +90,7 @@ pub fn run(args: MergeArgs) -> Result<ExitCode> {
     for p in &parts {
         records.extend_from_slice(p.data.records());
     }
-    let header = merged_header(&parts, &spec);
+    let header = merged_header(&parts, &grids);
     table::write_atomic(&args.out, &header, &records)
         .map_err(|e| write_error(&args.out, "table file", e))?;
     if !args.quiet {
@@ -102,7 +102,7 @@ pub fn run(args: MergeArgs) -> Result<ExitCode> {
 /// Sort the parts by the node range their headers record and check that the
 /// ranges tile the grid: the first starts at node 0, each starts where the
 /// previous ended, and (checked by the caller) the last ends at the grid's end.
-fn order_parts(parts: &mut [Part], spec: &table::GridSpec) -> Result<()> {
+fn order_parts(parts: &mut [Part], grids: &table::TableGrids) -> Result<()> {
     parts.sort_by_key(|p| p.data.header.first_node);
     let mut next = 0u64;
     for p in parts.iter() {
@@ -115,7 +115,7 @@ fn order_parts(parts: &mut [Part], spec: &table::GridSpec) -> Result<()> {
             bail!(
                 "nodes {next}..{} of the grid ({}) are in no part: a shard is missing",
                 r.start,
-                describe_spec(spec)
+                describe_grids(grids)
             );
         }
         next = r.end;
@@ -125,7 +125,7 @@ fn order_parts(parts: &mut [Part], spec: &table::GridSpec) -> Result<()> {
 
 /// The header of the merged table: what a single build writes, with the
 /// merge command as provenance.
-fn merged_header(parts: &[Part], spec: &table::GridSpec) -> Header {
+fn merged_header(parts: &[Part], grids: &table::TableGrids) -> Header {
     let same = |f: fn(&Provenance) -> &str| -> Option<String> {
         let v = f(&parts[0].data.header.provenance);
         parts.iter().all(|p| f(&p.data.header.provenance) == v).then(|| v.to_string())
@@ -142,7 +142,7 @@ fn merged_header(parts: &[Part], spec: &table::GridSpec) -> Header {
     }
     prov.created_unix =
         parts.iter().map(|p| p.data.header.provenance.created_unix).max().unwrap_or(0);
-    let mut header = Header::new(*spec, prov);
+    let mut header = Header::nested(*grids, prov);
     header.normalisation = parts[0].data.header.normalisation;
     header
 }

@@ -2,7 +2,7 @@
 //! messages, the command line as provenance, and describing grids.
 
 use anyhow::{anyhow, bail, Result};
-use omnisynth::table::{self, GridSpec, Table, TableData};
+use omnisynth::table::{self, GridSpec, Table, TableData, TableGrids};
 use omnisynth::Error;
 use std::ffi::OsString;
 use std::ops::Deref;
@@ -123,6 +123,65 @@ pub fn describe_spec(s: &GridSpec) -> String {
         s.theta_cells,
         s.node_count()
     )
+}
+
+/// A table's grids in words: the main grid, and the inner grid if any.
+#[must_use]
+pub fn describe_grids(g: &TableGrids) -> String {
+    match &g.inner {
+        None => describe_spec(&g.outer),
+        Some(inner) => format!(
+            "{}; inner grid {} ({} nodes in all)",
+            describe_spec(&g.outer),
+            describe_spec(inner),
+            g.node_count()
+        ),
+    }
+}
+
+/// The `--inner` value of `build`: the default inner grid, none, or one given
+/// as `R/N/M` (extent, xy cells, heading cells).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InnerArg {
+    /// [`TableGrids::auto`]: `6h` with spacing `h/4` (none on grids of fewer than 16 cells).
+    Auto,
+    /// No inner grid.
+    None,
+    /// This grid.
+    Grid(f64, u32, u32),
+}
+
+/// Parse `--inner`: `auto`, `none`, or `R/N/M`.
+pub fn parse_inner(s: &str) -> std::result::Result<InnerArg, String> {
+    let usage =
+        "expected auto, none, or R/N/M (inner extent, xy cells, heading cells; e.g. 0.75/24/48)";
+    match s.trim() {
+        "auto" => return Ok(InnerArg::Auto),
+        "none" => return Ok(InnerArg::None),
+        _ => {}
+    }
+    let parts: Vec<&str> = s.split('/').collect();
+    let [r, n, m] = parts[..] else {
+        return Err(format!("{usage}; got '{s}'"));
+    };
+    let r: f64 = r.trim().parse().map_err(|_| format!("{usage}; R '{r}' is not a number"))?;
+    let cells = |v: &str, name: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("{usage}; {name} '{v}' is not a non-negative integer"))
+    };
+    Ok(InnerArg::Grid(r, cells(n, "N")?, cells(m, "M")?))
+}
+
+/// The grids `--inner` asks for around the main grid `outer`.
+pub fn grids_of(outer: GridSpec, inner: InnerArg) -> omnisynth::Result<TableGrids> {
+    match inner {
+        InnerArg::Auto => Ok(TableGrids::auto(outer)),
+        InnerArg::None => Ok(TableGrids::from(outer)),
+        InnerArg::Grid(r, n, m) => {
+            TableGrids::new(outer, Some(GridSpec { extent: r, xy_cells: n, theta_cells: m }))
+        }
+    }
 }
 
 /// Fail early (before a long computation) when `path` cannot be written:

@@ -105,6 +105,8 @@ class Table:
     @property
     def spec(self) -> GridSpec: ...
     @property
+    def inner_spec(self) -> Optional[GridSpec]: ...
+    @property
     def path(self) -> Optional[str]: ...
     @property
     def backend(self) -> str: ...
@@ -167,5 +169,6 @@ def build_table(
     theta_cells: int,
     backend: str = "auto",
     progress: Union[bool, Callable[[int, int], object], None] = None,
+    inner: Union[str, Tuple[float, int, int], None] = "auto",
 ) -> Table:
     """Build a table exactly, write it atomically to path and return it."""
