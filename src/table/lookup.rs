@@ -75,11 +75,10 @@ use super::format::Aligned;
 use super::format::{read, TableData};
 use super::grid::{fold, fold_goal, Cell, Corners, GridSpec, Locator, WedgeLayout};
 use super::record::NodeRecord;
+use super::seeded;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
-use crate::search;
 use crate::solve::{self, check_pose};
-use crate::tangent;
 use crate::trajectory::{Family, Trajectory};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -107,21 +106,6 @@ const LB_SLACK: f64 = 1e-13;
 /// `s(φ) = (φ/2)/sin(φ/2)` in the lower bound (`|φ/2| ≤ 0.125`: truncation
 /// below 1e-16); coarser grids call the library functions.
 const SERIES_MAX_ANGLE: f64 = 0.25;
-
-/// Goals nearer the start than this are left to the full solver by
-/// [`Table::solve`] (its spin and short-word cases).
-const SEEDED_MIN_RADIUS: f64 = 1e-9;
-
-/// Newton iterations for a roll/shuffle seed taken from a corner node.
-const SEEDED_MAX_ITER: usize = 20;
-
-/// Roll/shuffle corners agree (share one basin) when their stored `θ0`, `y0`
-/// and `T` are all within this of the nearest corner's.
-const SEEDED_AGREE: f64 = 0.1;
-
-/// A seeded answer slower than the interpolated cost by more than this
-/// fraction is taken to be in the wrong basin (the full solver is used).
-const SEEDED_ACCEPT_REL: f64 = 0.05;
 
 /// The default table shipped in `tables/default.omt`, embedded in the binary.
 #[cfg(feature = "embedded-table")]
@@ -643,78 +627,16 @@ impl Table {
         Ok(t)
     }
 
-    /// Seeded re-solve of a relative goal from the cell's stored parameters;
-    /// `None` sends the goal to the full solver.
-    ///
-    /// Only cells whose eight corners agree are re-solved from the table: all
-    /// tangent with one walk id, or all roll (or all shuffle) with switching
-    /// lines and times within [`SEEDED_AGREE`] of the nearest corner's. Where
-    /// the corners disagree, the optimum's family can change inside the cell,
-    /// and trying each corner's candidate is not enough: a third walk can be
-    /// optimal on a sliver thinner than a cell between two others (seen on
-    /// random goals: walk 6 between the regions of walks 70 and 5 at
-    /// |p| ≈ 9.5), and two shuffle basins can differ by 1e-4 in time. Those
-    /// cells go to the full solver, which is exact by definition.
-    fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
-        let g = g.wrapped();
-        if !self.covers(&g) || g.x.hypot(g.y) <= SEEDED_MIN_RADIUS {
+    /// The seeded path of [`Table::solve`] alone, for a relative goal: the
+    /// exact optimum re-solved from the cell's stored parameters, or `None`
+    /// where [`Table::solve`] calls the full solver (see
+    /// [`seeded`](super::seeded)).
+    #[must_use]
+    pub fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
+        if !g.is_finite() || !self.covers(g) {
             return None;
         }
-        let (sym, c) = fold(&g);
-        let cell = self.loc.locate(c.x, c.y, c.theta);
-        let (b0, b1) = self.loc.bases(&cell);
-        let sy = self.loc.stride_y();
-        // The eight corners and the nearest one (L1 distance in cell units).
-        let mut corners = [0usize; 8];
-        let (mut nearest, mut near_d) = (0, f64::INFINITY);
-        let mut n = 0;
-        for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
-            for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
-                for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
-                    corners[n] = base + di + dj;
-                    if dx + dy + dk < near_d {
-                        (nearest, near_d) = (corners[n], dx + dy + dk);
-                    }
-                    n += 1;
-                }
-            }
-        }
-        let recs = self.records();
-        let r = recs[nearest];
-        let family = r.family()?;
-        let agree = |o: &NodeRecord| {
-            o.family() == Some(family)
-                && match family {
-                    Family::Tangent => o.aux() == r.aux(),
-                    _ => {
-                        wrap_angle((o.theta0 - r.theta0) as f64).abs() < SEEDED_AGREE
-                            && ((o.y0 - r.y0) as f64).abs() < SEEDED_AGREE
-                            && ((o.time - r.time) as f64).abs() < SEEDED_AGREE
-                    }
-                }
-        };
-        if !corners.iter().all(|&i| agree(&recs[i])) {
-            return None;
-        }
-        let b = match family {
-            Family::Tangent => tangent::solve_walk_id(&c, r.aux())?.trajectory(),
-            // Nodes solved through their reversal store the forward
-            // trajectory's own switching line, so both refine the same way.
-            Family::Roll | Family::Shuffle => search::refine(
-                (r.theta0 as f64, r.y0 as f64, r.time as f64),
-                &c,
-                SEEDED_MAX_ITER,
-                f64::INFINITY,
-            )?
-            .trajectory(),
-            _ => return None,
-        };
-        // A seeded answer much slower than the interpolation is a different basin.
-        let expected = self.interpolate(&c);
-        if b.time() > expected * (1.0 + SEEDED_ACCEPT_REL) {
-            return None;
-        }
-        Some(solve::unfold(&b, sym))
+        seeded::solve_seeded(&self.loc, self.records(), g, &|c| self.interpolate(c))
     }
 
     /// [`Table::cost`] for many pairs, on all cores.

@@ -13,6 +13,7 @@ pub mod grid;
 pub mod header;
 pub mod lookup;
 pub mod record;
+pub mod seeded;
 
 pub use build::{build_cpu, build_range, node_kernel, Backend};
 pub use format::{

@@ -1,0 +1,614 @@
+//! The table-seeded exact re-solve behind [`Table::solve`](super::Table::solve).
+//!
+//! A query is folded into the canonical wedge and located among the stored
+//! cells. Where the cell's eight corners agree on one candidate (all tangent
+//! with one walk id, or all roll, or all shuffle, with switching lines and
+//! times within [`SEEDED_AGREE`] of the nearest corner's), that candidate is
+//! re-solved exactly at the query; everywhere else, and whenever the seeded
+//! candidate fails or is slower than the table predicts, the caller runs the
+//! full solver. Trying each corner's candidate where the corners disagree is
+//! not enough: a third walk can be optimal on a sliver thinner than a cell
+//! between two others (seen on random goals: walk 6 between the regions of
+//! walks 70 and 5 at |p| ≈ 9.5), and two shuffle basins can differ by 1e-4 in
+//! time. Those cells go to the full solver, which is exact by definition.
+//!
+//! **One tangent walk, certified** ([`solve_walk`]). The walk search of
+//! [`tangent`] samples the walk's offset residual over its whole admissible
+//! start-progress interval for five heading windings and bisects every sign
+//! change to machine precision (about 8 µs). Here the same residual
+//!
+//! `f(u) = y_e(w1(u)) − y_s(u) − (g_x sin θ(u) + g_y cos θ(u))`,
+//!
+//! (`u` the start progress on the first arc, `θ(u) = θ_from + d0·u` the start
+//! heading, `w1 = A + B·u` the end progress on the last arc, `B = ±1`) is
+//! solved with a proof that no root is missed:
+//!
+//! * a root needs `|g_x sin θ + g_y cos θ| = |p|·|sin(θ + β)| = |y_e − y_s|
+//!   ≤ Y_SPAN`, so only two narrow windows of `θ` around `−β` and `π − β`
+//!   can hold one (the same windows as the walk search);
+//! * on an interval of `u`, `|f'| ≥ |p|·min|cos(θ + β)| − max|y_s'| −
+//!   max|y_e'|`, with each arc piece's `|dy/dw| = (|u|/|ω|)·|sin(θ + γ)|`
+//!   bounded over the interval's headings: where this is positive, `f` is
+//!   strictly monotone and the interval holds at most one root, which exists
+//!   iff the end values differ in sign and is found by a safeguarded Newton
+//!   iteration (bracketed, a bisection step whenever Newton leaves the
+//!   bracket) to machine precision;
+//! * where it is not, `|f(a)| + |f(b)| > L·(b − a)` (`L` an upper bound of
+//!   `|f'|` over the interval) proves the interval empty, and otherwise the
+//!   interval is halved, at most [`MAX_SPLIT_DEPTH`] times; an interval still
+//!   undecided then makes the answer [`WalkAnswer::Unsure`] (the caller uses
+//!   [`tangent::solve_walk_id`]).
+//!
+//! Every root found gets its dwell and time exactly as in the walk search, and
+//! the best one with dwell ≥ −tolerance is the walk's answer: the same root
+//! that [`tangent::solve_walk_id`] returns, found with about a tenth of the
+//! residual evaluations. The stored line heading of the nearest corner seeds
+//! Newton in its bracket.
+//!
+//! **Roll and shuffle.** [`search::refine`] from the nearest corner's stored
+//! `(θ0, y0, T)`.
+
+use super::grid::{fold, Locator};
+use super::record::NodeRecord;
+use crate::model::{goal_size, wrap_angle, Pose};
+use crate::search;
+use crate::solve;
+use crate::tangent::{self, Arc, TangentRoot, DWELL_SPEED, DWELL_TOL, INTERVAL_EPS, ROOT_TOL};
+use crate::trajectory::{Family, SwitchingLine, Trajectory};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, PI, TAU};
+use std::sync::OnceLock;
+
+/// Goals nearer the start than this are left to the full solver by
+/// [`Table::solve`](super::Table::solve) (its spin and short-word cases).
+pub const SEEDED_MIN_RADIUS: f64 = 1e-9;
+
+/// Newton iterations for a roll/shuffle seed taken from a corner node.
+pub const SEEDED_MAX_ITER: usize = 20;
+
+/// Roll/shuffle corners agree (share one basin) when their stored `θ0`, `y0`
+/// and `T` are all within this of the nearest corner's.
+pub const SEEDED_AGREE: f64 = 0.1;
+
+/// A seeded answer slower than the interpolated cost by more than this
+/// fraction is taken to be in the wrong basin (the full solver is used).
+pub const SEEDED_ACCEPT_REL: f64 = 0.05;
+
+/// Largest change of the line offset `y_e − y_s` along a walk: each end lies
+/// within the outer arcs' peak distance `2/√3` of the line (the inner arcs
+/// stay nearer), plus a margin. The value of the walk search's own bound.
+pub const Y_SPAN: f64 = 2.0 * DWELL_SPEED + 1e-6;
+
+/// Deepest halving of a window on which neither the monotonicity nor the
+/// Lipschitz exclusion holds (deeper goals are left to the walk search).
+pub const MAX_SPLIT_DEPTH: u32 = 6;
+
+/// Safeguarded Newton steps at most per bracketed root (a bisection step
+/// halves the bracket, so 80 steps reach any f64 bracket's resolution).
+pub const MAX_NEWTON_STEPS: usize = 80;
+
+/// Newton stops when its next step is below this many ulps of the iterate.
+const NEWTON_STEP_ULPS: f64 = 4.0;
+
+/// Angle intervals are widened by this on each side before bounding
+/// `|sin|`/`|cos|` over them, so that rounding of the interval's ends cannot
+/// hide an extremum; the bounds then also absorb the rounding of `sin`/`cos`.
+const ANGLE_PAD: f64 = 1e-12;
+
+/// Relative margin of the monotonicity certificate and absolute margin (per
+/// unit of `1 + |p|`) of the Lipschitz exclusion: far above the rounding of
+/// the residual's evaluation (`~1e-15·(1 + |p|)`).
+const CERT_MARGIN: f64 = 1e-9;
+
+/// What [`solve_walk`] proved about one walk at one goal.
+#[derive(Clone, Debug)]
+pub enum WalkAnswer {
+    /// The walk's best root with dwell ≥ −tolerance.
+    Root(TangentRoot),
+    /// The walk has no root with dwell ≥ −tolerance.
+    NoRoot,
+    /// Some interval could not be decided (a point interval, a residual
+    /// neither monotone nor excluded after [`MAX_SPLIT_DEPTH`] halvings, or
+    /// Newton not converging): ask [`tangent::solve_walk_id`].
+    Unsure,
+}
+
+/// One constant-control piece of an arc, for bounding and differentiating
+/// the offset `y` along the arc's heading progress `w`.
+#[derive(Clone, Copy, Debug)]
+struct Piece {
+    /// Progress at the piece's start and end.
+    w0: f64,
+    w1: f64,
+    /// Body velocity and `1/|ω|`.
+    ux: f64,
+    uy: f64,
+    inv_om: f64,
+    /// `|u|/|ω|`, the largest `|dy/dw|` on the piece.
+    gain: f64,
+    /// Direction `γ` of the body velocity: `dy/dw = gain·sin(θ + γ)`.
+    gamma: f64,
+}
+
+/// The pieces of the twelve arcs (three at most per arc).
+struct ArcPieces {
+    pieces: [[Piece; 3]; 12],
+    count: [usize; 12],
+}
+
+fn arc_pieces() -> &'static ArcPieces {
+    static P: OnceLock<ArcPieces> = OnceLock::new();
+    P.get_or_init(|| {
+        let empty =
+            Piece { w0: 0.0, w1: 0.0, ux: 0.0, uy: 0.0, inv_om: 0.0, gain: 0.0, gamma: 0.0 };
+        let mut out = ArcPieces { pieces: [[empty; 3]; 12], count: [0; 12] };
+        for (n, arc) in tangent::arcs().iter().enumerate() {
+            let mut w = 0.0;
+            for (k, s) in arc.segs.iter().enumerate() {
+                let tw = s.twist();
+                let om = tw.omega.abs();
+                let w_end = w + om * s.duration;
+                out.pieces[n][k] = Piece {
+                    w0: w,
+                    w1: w_end,
+                    ux: tw.ux,
+                    uy: tw.uy,
+                    inv_om: 1.0 / om,
+                    gain: tw.ux.hypot(tw.uy) / om,
+                    gamma: tw.uy.atan2(tw.ux),
+                };
+                w = w_end;
+            }
+            out.count[n] = arc.segs.len();
+        }
+        out
+    })
+}
+
+/// `max |sin x|` over `[lo, hi]`, from above.
+fn max_abs_sin(lo: f64, hi: f64) -> f64 {
+    let (lo, hi) = (lo - ANGLE_PAD, hi + ANGLE_PAD);
+    // A maximum of |sin| (x = π/2 + kπ) inside?
+    let k = ((lo - FRAC_PI_2) / PI).ceil();
+    if FRAC_PI_2 + k * PI <= hi {
+        return 1.0;
+    }
+    lo.sin().abs().max(hi.sin().abs()) + ANGLE_PAD
+}
+
+/// `min |cos x|` over `[lo, hi]`, from below.
+fn min_abs_cos(lo: f64, hi: f64) -> f64 {
+    let (lo, hi) = (lo - ANGLE_PAD, hi + ANGLE_PAD);
+    let k = ((lo - FRAC_PI_2) / PI).ceil();
+    if FRAC_PI_2 + k * PI <= hi {
+        return 0.0;
+    }
+    (lo.cos().abs().min(hi.cos().abs()) - ANGLE_PAD).max(0.0)
+}
+
+/// `max |cos x|` over `[lo, hi]`, from above.
+fn max_abs_cos(lo: f64, hi: f64) -> f64 {
+    max_abs_sin(lo + FRAC_PI_2, hi + FRAC_PI_2)
+}
+
+/// One walk at one goal: the arcs, the heading equation of one winding and
+/// the goal's terms.
+struct Walk<'a> {
+    first: &'a Arc,
+    last: &'a Arc,
+    first_pieces: &'a [Piece],
+    last_pieces: &'a [Piece],
+    /// `θ_from` of the first arc and of the last, and their directions.
+    th_first: f64,
+    th_last: f64,
+    d0: f64,
+    dn: f64,
+    /// `w1 = A + B·u`.
+    big_a: f64,
+    big_b: f64,
+    /// Goal position and its polar form `g_x sin θ + g_y cos θ = r·sin(θ + β)`.
+    gx: f64,
+    gy: f64,
+    r: f64,
+    beta: f64,
+}
+
+impl Walk<'_> {
+    /// End progress on the last arc for start progress `u`.
+    #[inline]
+    fn w1(&self, u: f64) -> f64 {
+        (self.big_a + self.big_b * u).clamp(0.0, FRAC_PI_3)
+    }
+
+    /// The residual at `u` (as in the walk search).
+    #[inline]
+    fn f(&self, u: f64) -> f64 {
+        let (s, st, ct) = self.first.state_at(u);
+        let e = self.last.pose_at(self.w1(u));
+        e.y - s.y - (self.gx * st + self.gy * ct)
+    }
+
+    /// The residual and its derivative at `u`.
+    #[inline]
+    fn f_df(&self, u: f64) -> (f64, f64) {
+        let w1 = self.w1(u);
+        let (s, st, ct) = self.first.state_at(u);
+        let (e, se, ce) = self.last.state_at(w1);
+        let f = e.y - s.y - (self.gx * st + self.gy * ct);
+        let dy = |pieces: &[Piece], w: f64, sn: f64, cs: f64| {
+            let p = pieces.iter().find(|p| w <= p.w1).unwrap_or(&pieces[pieces.len() - 1]);
+            (sn * p.ux + cs * p.uy) * p.inv_om
+        };
+        let df = self.big_b * dy(self.last_pieces, w1, se, ce)
+            - dy(self.first_pieces, u, st, ct)
+            - self.d0 * (self.gx * ct - self.gy * st);
+        (f, df)
+    }
+
+    /// Upper bound of `|dy/dw|` over progress `[wa, wb]` of an arc.
+    fn dy_bound(pieces: &[Piece], th_from: f64, dir: f64, wa: f64, wb: f64) -> f64 {
+        let mut m: f64 = 0.0;
+        for p in pieces {
+            let (a, b) = (wa.max(p.w0), wb.min(p.w1));
+            if a > b + ANGLE_PAD || p.gain == 0.0 {
+                continue;
+            }
+            let (ta, tb) = (th_from + dir * a + p.gamma, th_from + dir * b + p.gamma);
+            m = m.max(p.gain * max_abs_sin(ta.min(tb), ta.max(tb)));
+        }
+        m * (1.0 + CERT_MARGIN)
+    }
+
+    /// Bounds over `[a, b]`: `(lower bound of |f'| where positive, else 0;
+    /// upper bound of |f'|)`.
+    fn derivative_bounds(&self, a: f64, b: f64) -> (f64, f64) {
+        let ms = Self::dy_bound(self.first_pieces, self.th_first, self.d0, a, b);
+        let (wa, wb) = (self.w1(a), self.w1(b));
+        let me = Self::dy_bound(self.last_pieces, self.th_last, self.dn, wa.min(wb), wa.max(wb));
+        let (ta, tb) =
+            (self.th_first + self.d0 * a + self.beta, self.th_first + self.d0 * b + self.beta);
+        let (lo, hi) = (ta.min(tb), ta.max(tb));
+        let cmin = self.r * min_abs_cos(lo, hi) * (1.0 - CERT_MARGIN);
+        let cmax = self.r * max_abs_cos(lo, hi) * (1.0 + CERT_MARGIN);
+        ((cmin - ms - me).max(0.0), cmax + ms + me)
+    }
+
+    /// The roots of `f` in `[a, b]` (end values `fa`, `fb`) into `out`;
+    /// `false` when some part could not be decided.
+    #[allow(clippy::too_many_arguments)]
+    fn isolate(
+        &self,
+        a: f64,
+        b: f64,
+        fa: f64,
+        fb: f64,
+        seed: f64,
+        depth: u32,
+        out: &mut Vec<f64>,
+    ) -> bool {
+        if fa == 0.0 {
+            out.push(a);
+        }
+        if fb == 0.0 {
+            out.push(b);
+        }
+        if fa == 0.0 || fb == 0.0 {
+            // A monotone f has no other root; otherwise look inside.
+            let (lo, _) = self.derivative_bounds(a, b);
+            if lo > 0.0 {
+                return true;
+            }
+        }
+        let (lo, hi) = self.derivative_bounds(a, b);
+        if lo > 0.0 {
+            if (fa > 0.0) != (fb > 0.0) && fa != 0.0 && fb != 0.0 {
+                match self.newton(a, b, fa, seed) {
+                    Some(u) => out.push(u),
+                    None => return false,
+                }
+            }
+            return true;
+        }
+        let noise = CERT_MARGIN * (1.0 + self.r);
+        if fa.abs() + fb.abs() > hi * (b - a) + noise {
+            return true;
+        }
+        if depth >= MAX_SPLIT_DEPTH {
+            return false;
+        }
+        let m = 0.5 * (a + b);
+        let fm = self.f(m);
+        // The midpoint is reported once, by the left half.
+        let fm_right = if fm == 0.0 { f64::MIN_POSITIVE.copysign(fb) } else { fm };
+        self.isolate(a, m, fa, fm, seed, depth + 1, out)
+            && self.isolate(m, b, fm_right, fb, seed, depth + 1, out)
+    }
+
+    /// The root of a monotone `f` in `[a, b]` with `f(a) = fa` and a sign
+    /// change: Newton from `seed` (or the secant point), bisecting whenever a
+    /// step leaves the bracket, to machine precision.
+    fn newton(&self, mut a: f64, mut b: f64, fa: f64, seed: f64) -> Option<f64> {
+        let positive_at_a = fa > 0.0;
+        let mut u = if seed > a && seed < b { seed } else { 0.5 * (a + b) };
+        for _ in 0..MAX_NEWTON_STEPS {
+            let (f, df) = self.f_df(u);
+            if f == 0.0 {
+                return Some(u);
+            }
+            if (f > 0.0) == positive_at_a {
+                a = u;
+            } else {
+                b = u;
+            }
+            let step = f / df;
+            // Converged: the next step would move `u` by a few ulps at most.
+            if step.abs() <= NEWTON_STEP_ULPS * f64::EPSILON * u.abs().max(f64::EPSILON) {
+                return Some(u);
+            }
+            let mut next = u - step;
+            if !(next > a && next < b) {
+                next = 0.5 * (a + b);
+                if next <= a || next >= b {
+                    // The bracket is at f64 resolution.
+                    return Some(u);
+                }
+            }
+            u = next;
+        }
+        None
+    }
+}
+
+/// The exact best root of walk `id` at the canonical goal `g` (the answer of
+/// [`tangent::solve_walk_id`]), certified as in the module docs.
+/// `seed_theta0` is a line heading near the expected root (the stored `θ0`
+/// of a table node); any value is safe, a good one saves Newton steps.
+#[must_use]
+pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
+    let Some(walk) = tangent::walk_of_id(id) else { return WalkAnswer::NoRoot };
+    let arcs = tangent::arcs();
+    let pieces = arc_pieces();
+    let mut interior_t = 0.0;
+    let mut interior_x = 0.0;
+    let mut h_last = 0.0;
+    for k in 0..walk.len() - 1 {
+        h_last += arcs[walk[k]].dir as f64 * FRAC_PI_3;
+        if k >= 1 {
+            interior_t += arcs[walk[k]].time();
+            interior_x += arcs[walk[k]].delta_x();
+        }
+    }
+    let (i0, i1) = (walk[0], walk[walk.len() - 1]);
+    let (first, last) = (&arcs[i0], &arcs[i1]);
+    let size = goal_size(g).min(1.0);
+    let root_tol = ROOT_TOL * (size + g.x.abs() + g.y.abs()) + search::PRECISION_FLOOR;
+    let dwell_tol = DWELL_TOL * size + search::PRECISION_FLOOR;
+    let x_last_node = first.delta_x() + interior_x;
+    let t_first = first.time();
+    let (d0, dn) = (first.dir as f64, last.dir as f64);
+    let th_first = first.from as f64 * FRAC_PI_3;
+    let r = g.x.hypot(g.y);
+    let beta = g.y.atan2(g.x);
+    let seed_u = (d0 * (seed_theta0 - th_first)).rem_euclid(TAU);
+    let mut best: Option<TangentRoot> = None;
+    let mut roots = Vec::new();
+    for m in -2..=2 {
+        let target = g.theta + TAU * m as f64 - h_last;
+        let (big_a, big_b) = (dn * target, dn * d0);
+        let (c1, c2) = ((0.0 - big_a) / big_b, (FRAC_PI_3 - big_a) / big_b);
+        let lo = c1.min(c2).max(0.0);
+        let hi = c1.max(c2).min(FRAC_PI_3);
+        if lo > hi + INTERVAL_EPS {
+            continue;
+        }
+        let hi = hi.max(lo);
+        if hi - lo < INTERVAL_EPS {
+            return WalkAnswer::Unsure;
+        }
+        let w = Walk {
+            first,
+            last,
+            first_pieces: &pieces.pieces[i0][..pieces.count[i0]],
+            last_pieces: &pieces.pieces[i1][..pieces.count[i1]],
+            th_first,
+            th_last: last.from as f64 * FRAC_PI_3,
+            d0,
+            dn,
+            big_a,
+            big_b,
+            gx: g.x,
+            gy: g.y,
+            r,
+            beta,
+        };
+        // The windows of start progress where |r·sin(θ + β)| ≤ Y_SPAN.
+        let mut windows = [(0.0, -1.0); 4];
+        if r <= Y_SPAN {
+            windows[0] = (lo, hi);
+        } else {
+            let alpha = (Y_SPAN / r).asin();
+            let mut k = 0;
+            for centre in [-beta, PI - beta] {
+                let u_c = (d0 * (centre - th_first)).rem_euclid(TAU);
+                for shift in [0.0, -TAU] {
+                    let (a, b) = ((u_c + shift - alpha).max(lo), (u_c + shift + alpha).min(hi));
+                    if a <= b {
+                        windows[k] = (a, b);
+                        k += 1;
+                    }
+                }
+            }
+        }
+        roots.clear();
+        for &(a, b) in windows.iter().filter(|(a, b)| a <= b) {
+            let (fa, fb) = (w.f(a), w.f(b));
+            if !w.isolate(a, b, fa, fb, seed_u, 0, &mut roots) {
+                return WalkAnswer::Unsure;
+            }
+        }
+        for &u0 in &roots {
+            let w1 = w.w1(u0);
+            let (s, st, ct) = first.state_at(u0);
+            let e = last.pose_at(w1);
+            let f = e.y - s.y - (g.x * st + g.y * ct);
+            if f.abs() > root_tol {
+                continue;
+            }
+            let dx_arcs = (x_last_node + e.x) - s.x;
+            let along = g.x * ct - g.y * st;
+            let dwell = (dx_arcs - along) / DWELL_SPEED;
+            let t_arcs = (t_first - first.time_at(u0)) + interior_t + last.time_at(w1);
+            let time = t_arcs + dwell.max(0.0);
+            if dwell >= -dwell_tol && best.as_ref().is_none_or(|b| time < b.time) {
+                best = Some(TangentRoot {
+                    time,
+                    dwell,
+                    line: SwitchingLine { theta0: s.theta, y0: s.y },
+                    walk: walk.clone(),
+                    u0,
+                    w1,
+                    end_line: SwitchingLine { theta0: e.theta, y0: e.y },
+                });
+            }
+        }
+    }
+    best.map_or(WalkAnswer::NoRoot, WalkAnswer::Root)
+}
+
+/// Seeded re-solve of a relative goal from the cell's stored parameters
+/// (`records` the table's, `loc` its locator, `expected` its interpolated
+/// cost of a canonical goal); `None` sends the goal to the full solver.
+///
+/// Only cells whose eight corners agree are re-solved from the table (see
+/// the module docs); a tangent walk is solved by [`solve_walk`], falling back
+/// to [`tangent::solve_walk_id`] where that is unsure.
+pub(crate) fn solve_seeded(
+    loc: &Locator,
+    records: &[NodeRecord],
+    g: &Pose,
+    expected: &dyn Fn(&Pose) -> f64,
+) -> Option<Trajectory> {
+    let g = g.wrapped();
+    if g.x.hypot(g.y) <= SEEDED_MIN_RADIUS {
+        return None;
+    }
+    let (sym, c) = fold(&g);
+    let cell = loc.locate(c.x, c.y, c.theta);
+    let (b0, b1) = loc.bases(&cell);
+    let sy = loc.stride_y();
+    // The eight corners and the nearest one (L1 distance in cell units).
+    let mut corners = [0usize; 8];
+    let (mut nearest, mut near_d) = (0, f64::INFINITY);
+    let mut n = 0;
+    for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
+        for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
+            for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
+                corners[n] = base + di + dj;
+                if dx + dy + dk < near_d {
+                    (nearest, near_d) = (corners[n], dx + dy + dk);
+                }
+                n += 1;
+            }
+        }
+    }
+    let r = records[nearest];
+    let family = r.family()?;
+    let agree = |o: &NodeRecord| {
+        o.family() == Some(family)
+            && match family {
+                Family::Tangent => o.aux() == r.aux(),
+                _ => {
+                    wrap_angle((o.theta0 - r.theta0) as f64).abs() < SEEDED_AGREE
+                        && ((o.y0 - r.y0) as f64).abs() < SEEDED_AGREE
+                        && ((o.time - r.time) as f64).abs() < SEEDED_AGREE
+                }
+            }
+    };
+    if !corners.iter().all(|&i| agree(&records[i])) {
+        return None;
+    }
+    let b = match family {
+        Family::Tangent => match solve_walk(&c, r.aux(), r.theta0 as f64) {
+            WalkAnswer::Root(root) => root,
+            WalkAnswer::NoRoot => return None,
+            WalkAnswer::Unsure => tangent::solve_walk_id(&c, r.aux())?,
+        }
+        .trajectory(),
+        // Nodes solved through their reversal store the forward
+        // trajectory's own switching line, so both refine the same way.
+        Family::Roll | Family::Shuffle => search::refine(
+            (r.theta0 as f64, r.y0 as f64, r.time as f64),
+            &c,
+            SEEDED_MAX_ITER,
+            f64::INFINITY,
+        )?
+        .trajectory(),
+        _ => return None,
+    };
+    // A seeded answer much slower than the interpolation is a different basin.
+    if b.time() > expected(&c) * (1.0 + SEEDED_ACCEPT_REL) {
+        return None;
+    }
+    Some(solve::unfold(&b, sym))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SplitMix64 in [0, 1), seeded.
+    fn unit(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The certified walk solve gives the walk search's answer (same best
+    /// root time, same "no root") on random canonical goals, for the walks of
+    /// the goal's tangent roots (the optimal walk among them) and a random
+    /// walk, with a random seed heading, and is rarely unsure.
+    #[test]
+    fn certified_walk_equals_the_walk_search() {
+        let mut rng = 0x5EED_0001;
+        let (mut unsure, mut roots, mut n) = (0, 0, 0);
+        for _ in 0..1500 {
+            let r = 12.0 * unit(&mut rng).sqrt();
+            let a = FRAC_PI_3 * unit(&mut rng);
+            let g = Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0));
+            let len = 2 + (unit(&mut rng) * 4.0) as u16;
+            let bits = (unit(&mut rng) * (1 << (len - 1)) as f64) as u16;
+            let random = (unit(&mut rng) * 12.0) as u16 | (len - 2) << 4 | bits << 6;
+            let (_, found) = tangent::best_tangent(&g, tangent::WalkSearch::default());
+            let mut ids: Vec<u16> = found.iter().filter_map(|r| r.walk_id()).collect();
+            ids.sort_unstable();
+            ids.dedup();
+            ids.push(random);
+            for id in ids {
+                n += 1;
+                let seed = TAU * unit(&mut rng);
+                let slow = tangent::solve_walk_id(&g, id);
+                match (solve_walk(&g, id, seed), slow) {
+                    (WalkAnswer::Root(f), Some(s)) => {
+                        roots += 1;
+                        assert!(
+                            (f.time - s.time).abs() <= 1e-9 * s.time.max(1.0),
+                            "{g:?} walk {id}: {} vs {}",
+                            f.time,
+                            s.time
+                        );
+                        let (tf, ts) = (f.trajectory(), s.trajectory());
+                        assert!(tf.end_pose().distance(&g) < 1e-9, "{g:?} walk {id} misses");
+                        assert!((tf.time() - ts.time()).abs() <= 1e-9 * ts.time().max(1.0));
+                    }
+                    (WalkAnswer::NoRoot, None) => {}
+                    (WalkAnswer::Unsure, _) => unsure += 1,
+                    (f, s) => panic!("{g:?} walk {id}: {f:?} vs {s:?}"),
+                }
+            }
+        }
+        println!("{n} walks: {roots} with a root, {unsure} unsure");
+        assert!(roots > n / 4, "only {roots} of {n} walks with a root");
+        assert!(unsure * 10 < n, "{unsure} of {n} unsure");
+    }
+}
