@@ -302,6 +302,39 @@ fn interleaved_ab(table: &Table, rounds: usize) {
     );
 }
 
+/// Rounds of [`per_goal_medians`] over the 4096 goals.
+const PER_GOAL_ROUNDS: usize = 3;
+
+/// The per-goal median of `Table::solve` and of `solve` on the bench's
+/// goals, printed (criterion's per-iteration figure is a mean over goals,
+/// which the few full-solver fallbacks dominate): every goal timed on its
+/// own, the two solvers in alternate rounds, [`PER_GOAL_ROUNDS`] rounds.
+fn per_goal_medians(table: &Table, qs: &[Pose]) {
+    let (mut ts, mut fs) = (Vec::new(), Vec::new());
+    for _ in 0..PER_GOAL_ROUNDS {
+        for q in qs {
+            let t0 = Instant::now();
+            black_box(table.solve(&Pose::IDENTITY, black_box(q)).unwrap().time());
+            ts.push(t0.elapsed().as_secs_f64());
+        }
+        for q in qs {
+            let t0 = Instant::now();
+            black_box(omnisynth::solve(&Pose::IDENTITY, black_box(q)).unwrap().time());
+            fs.push(t0.elapsed().as_secs_f64());
+        }
+    }
+    let med = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        1e6 * v[v.len() / 2]
+    };
+    println!(
+        "table_solve per-goal median over {} goals x {PER_GOAL_ROUNDS}: Table::solve {:.2} us, solve {:.2} us",
+        qs.len(),
+        med(&mut ts),
+        med(&mut fs)
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let table = Table::embedded();
     let base = baseline::Lookup::new(table);
@@ -349,9 +382,10 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
+    let _ = omnisynth::solve_relative(&Pose::new(1.0, 1.0, 1.0)); // build the atlas outside the timing
+    per_goal_medians(table, &qs);
     let mut g = c.benchmark_group("table_solve");
     g.sample_size(10);
-    let _ = omnisynth::solve_relative(&Pose::new(1.0, 1.0, 1.0)); // build the atlas outside the timing
     g.bench_function("table_solve", |b| {
         b.iter(|| {
             k = (k + 1) & 4095;

@@ -133,6 +133,8 @@ struct Piece {
 struct ArcPieces {
     pieces: [[Piece; 3]; 12],
     count: [usize; 12],
+    /// The largest [`Piece::gain`] of all (4: `|u|/|ω|` of every `C`).
+    max_gain: f64,
 }
 
 fn arc_pieces() -> &'static ArcPieces {
@@ -140,7 +142,7 @@ fn arc_pieces() -> &'static ArcPieces {
     P.get_or_init(|| {
         let empty =
             Piece { w0: 0.0, w1: 0.0, ux: 0.0, uy: 0.0, inv_om: 0.0, gain: 0.0, gamma: 0.0 };
-        let mut out = ArcPieces { pieces: [[empty; 3]; 12], count: [0; 12] };
+        let mut out = ArcPieces { pieces: [[empty; 3]; 12], count: [0; 12], max_gain: 0.0 };
         for (n, arc) in tangent::arcs().iter().enumerate() {
             let mut w = 0.0;
             for (k, s) in arc.segs.iter().enumerate() {
@@ -159,6 +161,9 @@ fn arc_pieces() -> &'static ArcPieces {
                 w = w_end;
             }
             out.count[n] = arc.segs.len();
+            for p in &out.pieces[n][..arc.segs.len()] {
+                out.max_gain = out.max_gain.max(p.gain * (1.0 + CERT_MARGIN));
+            }
         }
         out
     })
@@ -210,6 +215,8 @@ struct Walk<'a> {
     gy: f64,
     r: f64,
     beta: f64,
+    /// The largest `|dy/dw|` of any arc piece.
+    max_gain: f64,
 }
 
 impl Walk<'_> {
@@ -261,13 +268,18 @@ impl Walk<'_> {
     /// Bounds over `[a, b]`: `(lower bound of |f'| where positive, else 0;
     /// upper bound of |f'|)`.
     fn derivative_bounds(&self, a: f64, b: f64) -> (f64, f64) {
-        let ms = Self::dy_bound(self.first_pieces, self.th_first, self.d0, a, b);
-        let (wa, wb) = (self.w1(a), self.w1(b));
-        let me = Self::dy_bound(self.last_pieces, self.th_last, self.dn, wa.min(wb), wa.max(wb));
         let (ta, tb) =
             (self.th_first + self.d0 * a + self.beta, self.th_first + self.d0 * b + self.beta);
         let (lo, hi) = (ta.min(tb), ta.max(tb));
         let cmin = self.r * min_abs_cos(lo, hi) * (1.0 - CERT_MARGIN);
+        // Far goals: the goal term alone beats both arcs' largest |dy/dw|.
+        let quick = cmin - 2.0 * self.max_gain;
+        if quick > 0.0 {
+            return (quick, self.r + 2.0 * self.max_gain);
+        }
+        let ms = Self::dy_bound(self.first_pieces, self.th_first, self.d0, a, b);
+        let (wa, wb) = (self.w1(a), self.w1(b));
+        let me = Self::dy_bound(self.last_pieces, self.th_last, self.dn, wa.min(wb), wa.max(wb));
         let cmax = self.r * max_abs_cos(lo, hi) * (1.0 + CERT_MARGIN);
         ((cmin - ms - me).max(0.0), cmax + ms + me)
     }
@@ -291,15 +303,9 @@ impl Walk<'_> {
         if fb == 0.0 {
             out.push(b);
         }
-        if fa == 0.0 || fb == 0.0 {
-            // A monotone f has no other root; otherwise look inside.
-            let (lo, _) = self.derivative_bounds(a, b);
-            if lo > 0.0 {
-                return true;
-            }
-        }
         let (lo, hi) = self.derivative_bounds(a, b);
         if lo > 0.0 {
+            // Monotone: one root at most, inside iff the end values differ in sign.
             if (fa > 0.0) != (fb > 0.0) && fa != 0.0 && fb != 0.0 {
                 match self.newton(a, b, fa, seed) {
                     Some(u) => out.push(u),
@@ -419,6 +425,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
             gy: g.y,
             r,
             beta,
+            max_gain: pieces.max_gain,
         };
         // The windows of start progress where |r·sin(θ + β)| ≤ Y_SPAN.
         let mut windows = [(0.0, -1.0); 4];
@@ -474,6 +481,24 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     best.map_or(WalkAnswer::NoRoot, WalkAnswer::Root)
 }
 
+/// The corners' stored line headings, interpolated trilinearly at the query
+/// (each unwrapped next to the nearest corner's `r`): the seed of the walk's
+/// Newton iteration.
+fn interpolated_theta0(
+    records: &[NodeRecord],
+    corners: &[usize; 8],
+    weights: &[f64; 8],
+    r: NodeRecord,
+) -> f64 {
+    let t0 = r.theta0 as f64;
+    let d: f64 = corners
+        .iter()
+        .zip(weights)
+        .map(|(&i, w)| w * wrap_angle(records[i].theta0 as f64 - t0))
+        .sum();
+    t0 + d
+}
+
 /// Seeded re-solve of a relative goal from the cell's stored parameters
 /// (`records` the table's, `loc` its locator, `expected` its interpolated
 /// cost of a canonical goal); `None` sends the goal to the full solver.
@@ -497,12 +522,14 @@ pub(crate) fn solve_seeded(
     let sy = loc.stride_y();
     // The eight corners and the nearest one (L1 distance in cell units).
     let mut corners = [0usize; 8];
+    let mut weights = [0.0; 8];
     let (mut nearest, mut near_d) = (0, f64::INFINITY);
     let mut n = 0;
     for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
         for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
             for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
                 corners[n] = base + di + dj;
+                weights[n] = (1.0 - dx) * (1.0 - dy) * (1.0 - dk);
                 if dx + dy + dk < near_d {
                     (nearest, near_d) = (corners[n], dx + dy + dk);
                 }
@@ -527,12 +554,14 @@ pub(crate) fn solve_seeded(
         return None;
     }
     let b = match family {
-        Family::Tangent => match solve_walk(&c, r.aux(), r.theta0 as f64) {
-            WalkAnswer::Root(root) => root,
-            WalkAnswer::NoRoot => return None,
-            WalkAnswer::Unsure => tangent::solve_walk_id(&c, r.aux())?,
+        Family::Tangent => {
+            match solve_walk(&c, r.aux(), interpolated_theta0(records, &corners, &weights, r)) {
+                WalkAnswer::Root(root) => root,
+                WalkAnswer::NoRoot => return None,
+                WalkAnswer::Unsure => tangent::solve_walk_id(&c, r.aux())?,
+            }
+            .trajectory()
         }
-        .trajectory(),
         // Nodes solved through their reversal store the forward
         // trajectory's own switching line, so both refine the same way.
         Family::Roll | Family::Shuffle => search::refine(
