@@ -218,4 +218,27 @@ fn main() {
         ts.push(t0.elapsed().as_secs_f64());
     }
     println!("solve_seeded median {:.2} us alone", med(&mut ts));
+    // The seeded path right after a full solve (cold caches) and right after
+    // another seeded goal (warm), on the same seeded goals.
+    let seeded: Vec<&Pose> = goals.iter().filter(|g| t.solve_seeded(g).is_some()).collect();
+    let fallback: Vec<&Pose> = goals.iter().filter(|g| t.solve_seeded(g).is_none()).collect();
+    let (mut cold, mut warm) = (Vec::new(), Vec::new());
+    for (n, g) in seeded.iter().enumerate().take(2000) {
+        std::hint::black_box(
+            omnisynth::solve(&Pose::IDENTITY, fallback[n % fallback.len()]).unwrap().time(),
+        );
+        let t0 = Instant::now();
+        std::hint::black_box(t.solve_seeded(g));
+        cold.push(t0.elapsed().as_secs_f64());
+        let h = seeded[(n + 1) % seeded.len()];
+        std::hint::black_box(t.solve_seeded(h));
+        let t0 = Instant::now();
+        std::hint::black_box(t.solve_seeded(g));
+        warm.push(t0.elapsed().as_secs_f64());
+    }
+    println!(
+        "seeded path after a full solve: median {:.2} us; after a seeded goal: {:.2} us",
+        med(&mut cold),
+        med(&mut warm)
+    );
 }
