@@ -16,6 +16,7 @@ pub mod header;
 pub mod lookup;
 pub mod nested;
 pub mod record;
+pub mod seeded;
 
 pub use build::{build_cpu, build_range, node_kernel, Backend};
 pub use format::{
