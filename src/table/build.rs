@@ -81,18 +81,43 @@ pub fn build_range(
 ) -> Result<Vec<NodeRecord>> {
     spec.validate()?;
     spec.check_range(&range)?;
-    let idx: Vec<u64> = range.collect();
+    let mut out = reserve_records(range.end - range.start)?;
+    let chunks = (range.end - range.start).div_ceil(CHUNK as u64);
     let done = AtomicU64::new(0);
-    let out: Result<Vec<Vec<NodeRecord>>> = idx
-        .par_chunks(CHUNK)
-        .map(|chunk| {
-            let v: Result<Vec<NodeRecord>> = chunk.iter().map(|&i| node_kernel(spec, i)).collect();
-            done.fetch_add(chunk.len() as u64, Ordering::Relaxed);
-            progress(chunk.len() as u64);
+    let parts: Result<Vec<Vec<NodeRecord>>> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let a = range.start + c * CHUNK as u64;
+            let b = (a + CHUNK as u64).min(range.end);
+            let v: Result<Vec<NodeRecord>> = (a..b).map(|i| node_kernel(spec, i)).collect();
+            done.fetch_add(b - a, Ordering::Relaxed);
+            progress(b - a);
             v
         })
         .collect();
-    Ok(out?.into_iter().flatten().collect())
+    for p in parts? {
+        out.extend_from_slice(&p);
+    }
+    Ok(out)
+}
+
+/// An empty vector with room for `n` records, or an error (not an abort)
+/// when the memory cannot be had: builders hold a whole table or shard in
+/// memory, 16 bytes a node, and call this before any work.
+pub fn reserve_records(n: u64) -> Result<Vec<NodeRecord>> {
+    let too_big = || {
+        Error::invalid(
+            "grid",
+            format!(
+                "{n} nodes need {:.1} GB of memory for their records, more than can be allocated here; build the table in shards and merge them",
+                n as f64 * NodeRecord::SIZE as f64 / 1e9
+            ),
+        )
+    };
+    let n = usize::try_from(n).map_err(|_| too_big())?;
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| too_big())?;
+    Ok(v)
 }
 
 /// Build a whole table (or one shard `k` of `n`) on the CPU: the header and the records.
@@ -146,7 +171,7 @@ pub fn build_cpu_grids(
 ) -> Result<(Header, Vec<NodeRecord>, SweepStats)> {
     grids.validate()?;
     let range = grids.shard_range(shard)?;
-    let mut records = Vec::new();
+    let mut records = reserve_records(range.end - range.start)?;
     let mut stats = SweepStats::default();
     for (_, spec, _, local) in grids.parts(&range) {
         let first = local.start;
@@ -456,6 +481,15 @@ pub fn sweep_f64(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A build too large for memory is an error naming the way out, not an
+    /// abort (2^60 records overflow the address space on any machine).
+    #[test]
+    fn oversized_builds_are_errors() {
+        let e = reserve_records(1 << 60).unwrap_err().to_string();
+        assert!(e.contains("1152921504606846976 nodes") && e.contains("shards"), "{e}");
+        assert_eq!(reserve_records(10).unwrap().capacity(), 10);
+    }
 
     /// Polishing an exact record reproduces its time (never lower), and the
     /// f64 sweep restores nodes whose times were made worse on purpose from

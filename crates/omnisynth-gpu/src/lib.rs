@@ -130,11 +130,12 @@ pub fn build_gpu_grids(
 ) -> Result<(Header, Vec<NodeRecord>, BuildReport)> {
     grids.validate()?;
     let range = grids.shard_range(shard)?;
-    let (b, records, report) = guarded("GPU build", || {
+    let mut records = omnisynth::table::build::reserve_records(range.end - range.start)?;
+    let parts = grids.parts(&range);
+    let (b, records, report) = guarded("GPU build", move || {
         let b = GpuBuilder::new(None)?;
-        let mut records = Vec::new();
         let mut report = BuildReport::default();
-        for (_, spec, _, local) in grids.parts(&range) {
+        for (_, spec, _, local) in parts {
             let (mut part, r) = build_range_on(&b, &spec, local, progress)?;
             report.add(&r);
             records.append(&mut part);
