@@ -531,7 +531,7 @@ fn scan(
         return;
     }
     if (fa > 0.0) != (fb > 0.0) {
-        out(bisect(f, a, b, fa));
+        out(bisect(f, a, b, fa, fb));
         return;
     }
     if depth >= MAX_SPLIT_DEPTH || fa.abs() + fb.abs() > lip * (b - a) {
@@ -557,7 +557,8 @@ pub const INTERVAL_EPS: f64 = 1e-12;
 /// Deepest split of a sample interval that the Lipschitz bound cannot
 /// exclude (2^-18 of it).
 pub const MAX_SPLIT_DEPTH: u32 = 18;
-/// Bisection steps at most (it stops earlier at machine precision).
+/// Root-polishing steps at most ([`bisect`] stops far earlier, at machine
+/// precision).
 pub const MAX_BISECTIONS: usize = 200;
 
 /// A root of the offset equation is kept when its residual is below this,
@@ -605,30 +606,79 @@ fn dwell_tolerance(g: &Pose) -> f64 {
 /// Most samples per admissible interval.
 const MAX_SAMPLES: usize = 64;
 
-/// Bisection to machine precision on a bracket `[x0, x1]` with `f(x0) = f0`.
-fn bisect(f: &dyn Fn(f64) -> f64, mut x0: f64, mut x1: f64, mut f0: f64) -> f64 {
+/// The root of `f` in a sign-change bracket `[x0, x1]` with `f(x0) = f0`
+/// and `f(x1) = f1`, to machine precision: Brent's method (inverse quadratic
+/// interpolation and secant steps, safeguarded by bisection), stopped when
+/// the bracket is a few ulps wide ([`ROOT_ULPS`]) or `f` vanishes. It keeps a
+/// bracket throughout, like plain bisection, so a sign change at a
+/// discontinuity converges to the jump (whose large residual the caller
+/// rejects); smooth roots take about ten evaluations instead of fifty.
+/// Returns the bracket end with the smaller `|f|`.
+fn bisect(f: &dyn Fn(f64) -> f64, x0: f64, x1: f64, f0: f64, f1: f64) -> f64 {
+    // Brent (1973), `zeroin`: b is the best estimate, [b, c] the bracket,
+    // a the previous b.
+    let (mut a, mut b, mut fa, mut fb) = (x0, x1, f0, f1);
+    let (mut c, mut fc) = (a, fa);
+    let (mut d, mut e) = (b - a, b - a);
     for _ in 0..MAX_BISECTIONS {
-        let xm = 0.5 * (x0 + x1);
-        if xm <= x0 || xm >= x1 {
-            break;
+        if (fb > 0.0) == (fc > 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
         }
-        let fm = f(xm);
-        if fm == 0.0 {
-            return xm;
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
         }
-        if (fm > 0.0) == (f0 > 0.0) {
-            x0 = xm;
-            f0 = fm;
+        let tol = ROOT_ULPS * f64::EPSILON * b.abs() + f64::MIN_POSITIVE;
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return b;
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            let sr = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * sr;
+                q = 1.0 - sr;
+            } else {
+                let qa = fa / fc;
+                let r = fb / fc;
+                p = sr * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
+                q = (qa - 1.0) * (r - 1.0) * (sr - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
         } else {
-            x1 = xm;
+            d = m;
+            e = m;
         }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = f(b);
     }
-    if f(x0).abs() <= f(x1).abs() {
-        x0
-    } else {
-        x1
-    }
+    b
 }
+
+/// Width, in units of the root's ulp (`f64::EPSILON·|u|`), at which the root
+/// bracket of [`bisect`] counts as closed (each side at most this).
+const ROOT_ULPS: f64 = 2.0;
 
 /// A compact id of a walk (for table records): bits 0–3 the first arc,
 /// bits 4–5 the number of arcs minus two, bits 6.. one bit per later arc
