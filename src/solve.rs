@@ -347,7 +347,13 @@ fn solve_canonical_searches(c: &Pose) -> Option<Solved> {
     let mut best: Option<Solved> = None;
     let ub = time_upper_bound(c);
     let opts = WalkSearch::default();
-    let (tan, roots) = tangent::best_tangent(c, opts);
+    // Beyond the generic radius only the tangent winner is used, not the
+    // other roots (seeds of the generic search).
+    let (tan, roots) = if c.position().length() <= GENERIC_RADIUS {
+        tangent::best_tangent(c, opts)
+    } else {
+        (tangent::best_tangent_only(c, opts), Vec::new())
+    };
     if let Some(r) = &tan {
         consider(&mut best, r.trajectory(), r.walk_id(), false, c);
     }

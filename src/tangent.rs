@@ -63,6 +63,9 @@ pub struct Arc {
     /// `(sin, cos)` of each piece's start heading, and each piece's twist.
     cum_trig: Vec<(f64, f64)>,
     twists: Vec<Twist>,
+    /// Largest `|dX/dw|` over the arc's pieces (`|u|/|ω|`): a Lipschitz
+    /// bound of the line-frame X in the heading progress.
+    x_rate: f64,
 }
 
 impl Arc {
@@ -78,8 +81,9 @@ impl Arc {
             cum_pose.push(p);
         }
         let cum_trig = cum_pose.iter().map(|p| p.theta.sin_cos()).collect();
-        let twists = segs.iter().map(|s| s.twist()).collect();
-        Arc { from, dir, lobe, inner, segs, cum_w, cum_t, cum_pose, cum_trig, twists }
+        let twists: Vec<Twist> = segs.iter().map(|s| s.twist()).collect();
+        let x_rate = twists.iter().map(|t| t.ux.hypot(t.uy) / t.omega.abs()).fold(0.0, f64::max);
+        Arc { from, dir, lobe, inner, segs, cum_w, cum_t, cum_pose, cum_trig, twists, x_rate }
     }
 
     /// Duration of the whole arc.
@@ -298,8 +302,24 @@ impl Default for WalkSearch {
 /// prunes the longer ones (a walk whose full interior arcs alone take longer
 /// than the best time cannot win).
 pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(TangentRoot)) {
+    search_with(g, opts, best, None, sink);
+}
+
+/// [`search`]; with `feasible_only = Some(ub)` (the initial `best`, an upper
+/// bound of the optimal time), only the roots that can still win are looked
+/// for: windows of start progress whose every root has a negative dwell, or
+/// whose time (arcs plus dwell) is bounded below by the best time so far, are
+/// skipped ([`FeasibleOnly`]). Roots that are found are the same.
+fn search_with(
+    g: &Pose,
+    opts: WalkSearch,
+    best: &mut f64,
+    feasible_only: Option<f64>,
+    sink: &mut dyn FnMut(TangentRoot),
+) {
     let a = arcs();
-    let tol = Tolerances::of(g);
+    let mut tol = Tolerances::of(g);
+    tol.feasible_only = feasible_only;
     let mut walk = Vec::with_capacity(opts.max_arcs);
     for len in 2..=opts.max_arcs.clamp(2, 5) {
         for first in 0..12 {
@@ -361,7 +381,8 @@ fn solve_walk(
         let big_b = dn * d0;
         // admissible u0: [0, π/3] ∩ {0 ≤ A + B u0 ≤ π/3}
         let (mut lo, mut hi) = (0.0f64, FRAC_PI_3);
-        let (c1, c2) = ((0.0 - big_a) / big_b, (FRAC_PI_3 - big_a) / big_b);
+        // big_b is ±1: dividing by it is multiplying, exactly.
+        let (c1, c2) = ((0.0 - big_a) * big_b, (FRAC_PI_3 - big_a) * big_b);
         lo = lo.max(c1.min(c2));
         hi = hi.min(c1.max(c2));
         if lo > hi + INTERVAL_EPS {
@@ -422,9 +443,34 @@ fn solve_walk(
             let w = (big_a + big_b * a).min(big_a + big_b * b).clamp(0.0, FRAC_PI_3);
             t_first - first.time_at(b) + interior_t + last.time_at(w) > threshold
         };
-        for (lo, hi) in offset_windows(g, first, d0, lo, hi) {
+        // Far goals' windows are narrow: one evaluation at a window's middle
+        // and a Lipschitz bound of the dwell prove most of them useless.
+        let narrow = tol.windows.narrow;
+        let dwell_lip = (first.x_rate + last.x_rate + Y_SPAN) / DWELL_SPEED;
+        for (lo, hi) in offset_windows(&tol.windows, first, d0, lo, hi) {
             if hopeless(lo, hi) {
                 continue;
+            }
+            if let (Some(ub), true) = (tol.feasible_only, narrow) {
+                let mid = 0.5 * (lo + hi);
+                let (_, _, s, e) = resid(mid);
+                let (st, ct) = s.theta.sin_cos();
+                let along = g.x * ct - g.y * st;
+                let dwell = ((x_last_node + e.x) - s.x - along) / DWELL_SPEED;
+                let spread = dwell_lip * 0.5 * (hi - lo) * (1.0 + FEASIBLE_MARGIN)
+                    + FEASIBLE_MARGIN * (1.0 + dwell.abs());
+                if dwell + spread < -dwell_tol {
+                    continue;
+                }
+                let w = (big_a + big_b * lo).min(big_a + big_b * hi).clamp(0.0, FRAC_PI_3);
+                let arcs_lb = t_first - first.time_at(hi) + interior_t + last.time_at(w);
+                let lb = arcs_lb + (dwell - spread).max(0.0);
+                // A root slower than a feasible one found cannot win; before
+                // any, keep the slack of the plain search.
+                let limit = if *best < ub { *best } else { *best + scan_slack };
+                if lb > limit + FEASIBLE_MARGIN * (1.0 + limit) {
+                    continue;
+                }
             }
             if hi - lo < INTERVAL_EPS {
                 emit(lo, best);
@@ -440,19 +486,17 @@ fn solve_walk(
 /// `|g_x sin θ0 + g_y cos θ0| = |p|·|sin(θ0 + β)| ≤ Y_SPAN`, two narrow windows
 /// of `θ0` for far goals. Near goals get the whole interval.
 fn offset_windows(
-    g: &Pose,
+    win: &WindowGeometry,
     first: &Arc,
     d0: f64,
     lo: f64,
     hi: f64,
 ) -> impl Iterator<Item = (f64, f64)> {
-    let r = g.x.hypot(g.y);
     let mut out = [(0.0, -1.0); 4];
-    if r <= 4.0 * Y_SPAN {
+    if !win.narrow {
         out[0] = (lo, hi);
     } else {
-        let alpha = (Y_SPAN / r).asin();
-        let beta = g.y.atan2(g.x);
+        let (alpha, beta) = (win.alpha, win.beta);
         let th_from = first.from as f64 * FRAC_PI_3;
         let mut k = 0;
         for centre in [-beta, PI - beta] {
@@ -469,6 +513,28 @@ fn offset_windows(
         }
     }
     out.into_iter().filter(|(a, b)| a <= b)
+}
+
+/// Relative safety margin of the dwell and time bounds of
+/// [`search_with`]'s window pruning (rounding of the bounds themselves).
+const FEASIBLE_MARGIN: f64 = 1e-9;
+
+/// The goal's quantities that [`offset_windows`] needs, computed once per
+/// goal: whether the windows are narrow (`|p| > 4·Y_SPAN`), their
+/// half-width `α = asin(Y_SPAN/|p|)` and the bearing `β` of the goal.
+struct WindowGeometry {
+    narrow: bool,
+    alpha: f64,
+    beta: f64,
+}
+
+impl WindowGeometry {
+    fn of(g: &Pose) -> WindowGeometry {
+        let r = g.x.hypot(g.y);
+        let narrow = r > 4.0 * Y_SPAN;
+        let (alpha, beta) = if narrow { ((Y_SPAN / r).asin(), g.y.atan2(g.x)) } else { (0.0, 0.0) };
+        WindowGeometry { narrow, alpha, beta }
+    }
 }
 
 /// Largest change of the line offset `y_end − y_start` along a walk: each end
@@ -577,6 +643,10 @@ struct Tolerances {
     /// solver keeps (its seed and word slacks are smaller, and shrink with
     /// the goal below the atlas's reference size, as this does).
     scan_slack: f64,
+    /// `Some(ub)` when only roots that can win matter (see [`search_with`]).
+    feasible_only: Option<f64>,
+    /// The goal's offset windows.
+    windows: WindowGeometry,
 }
 
 impl Tolerances {
@@ -585,6 +655,8 @@ impl Tolerances {
             root: root_tolerance(g),
             dwell: dwell_tolerance(g),
             scan_slack: SCAN_SLACK * crate::solve::slack_scale(g),
+            feasible_only: None,
+            windows: WindowGeometry::of(g),
         }
     }
 }
@@ -771,6 +843,25 @@ pub fn best_tangent(g: &Pose, opts: WalkSearch) -> (Option<TangentRoot>, Vec<Tan
         .min_by(|x, y| x.time.total_cmp(&y.time))
         .cloned();
     (winner, roots)
+}
+
+/// The optimal tangent trajectory to `g`, as [`best_tangent`], without the
+/// other roots: the search skips the windows of start progress where no root
+/// can win (every root's dwell is negative, or its time is bounded below by
+/// the best time so far), which is most of them for far goals. The winner
+/// is the same as [`best_tangent`]'s.
+#[must_use]
+pub fn best_tangent_only(g: &Pose, opts: WalkSearch) -> Option<TangentRoot> {
+    let ub = crate::solve::time_upper_bound(g);
+    let mut best = ub;
+    let dwell_tol = dwell_tolerance(g);
+    let mut winner: Option<TangentRoot> = None;
+    search_with(g, opts, &mut best, Some(ub), &mut |r| {
+        if r.dwell >= -dwell_tol && winner.as_ref().is_none_or(|w| r.time < w.time) {
+            winner = Some(r);
+        }
+    });
+    winner
 }
 
 #[cfg(test)]
