@@ -132,10 +132,36 @@ fn switch_point(p: &Pose, i: usize) -> (f64, f64) {
 /// Newton starts from the word's first-order durations (exact in the limit of
 /// tiny goals) when they are all non-negative,
 /// then from six fixed starts scaled with the goal's size.
+///
+/// With a finite `bound`, every solution of each word's equations faster than
+/// the bound is also enumerated in closed form ([`closed_form_durations`]) and
+/// polished by the same Newton; goals of size [`FIRST_ORDER_SIZE`] and more
+/// then skip the fixed starts, whose solutions the closed form contains.
 pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
     let scale = crate::model::goal_size(g);
-    for (ctrl, flips) in words() {
+    let closed = bound.is_finite();
+    let fixed_starts = !closed || scale < FIRST_ORDER_SIZE;
+    let (sth, cth) = g.theta.sin_cos();
+    let mut starts_cf = [[0.0; 3]; MAX_CLOSED_FORM];
+    for (w, (ctrl, flips)) in words().iter().enumerate() {
         let tw = [0, 1, 2].map(|k| Twist::from_controls(&ctrl[k]));
+        if closed {
+            let n =
+                closed_form_durations(&word_geometry()[w], g, (sth, cth), bound, &mut starts_cf);
+            for t0 in &starts_cf[..n] {
+                let Some(t) = newton(&tw, g, *t0) else { continue };
+                let total = t[0] + t[1] + t[2];
+                if total >= bound {
+                    continue;
+                }
+                if let Some(traj) = certify(ctrl, flips, &t) {
+                    out.push(traj);
+                }
+            }
+        }
+        if !fixed_starts {
+            continue;
+        }
         let linear = (scale < FIRST_ORDER_SIZE)
             .then(|| first_order_durations(&tw, g))
             .flatten()
@@ -156,6 +182,147 @@ pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {
             }
         }
     }
+}
+
+/// Body-frame geometry of a three-segment word (every vertex control turns,
+/// `ω ≠ 0`): segment `k` turns by `α_k = ω_k t_k` about its instantaneous
+/// centre `c_k`, so the word ends at heading `α1 + α2 + α3` and position
+/// `c1 + R(α1)(c2 − c1) + R(α1 + α2)(c3 − c2) − R(α1 + α2 + α3)c3`.
+struct WordGeometry {
+    /// Turn rates `ω_k`.
+    omega: [f64; 3],
+    /// Centres of the first and last segments.
+    c1: (f64, f64),
+    c3: (f64, f64),
+    /// Length and angle of `A = c2 − c1` and of `B = c3 − c2`.
+    a: (f64, f64),
+    b: (f64, f64),
+}
+
+/// [`WordGeometry`] of each of [`words`], in the same order.
+fn word_geometry() -> &'static [WordGeometry] {
+    static G: OnceLock<Vec<WordGeometry>> = OnceLock::new();
+    G.get_or_init(|| {
+        words()
+            .iter()
+            .map(|(ctrl, _)| {
+                let tw = ctrl.map(|c| Twist::from_controls(&c));
+                let c = tw.map(|t| (-t.uy / t.omega, t.ux / t.omega));
+                let polar = |x: f64, y: f64| (x.hypot(y), y.atan2(x));
+                WordGeometry {
+                    omega: tw.map(|t| t.omega),
+                    c1: c[0],
+                    c3: c[2],
+                    a: polar(c[1].0 - c[0].0, c[1].1 - c[0].1),
+                    b: polar(c[2].0 - c[1].0, c[2].1 - c[1].1),
+                }
+            })
+            .collect()
+    })
+}
+
+/// Most Newton starts [`closed_form_durations`] writes for one word.
+const MAX_CLOSED_FORM: usize = 16;
+/// A law-of-cosines argument this far beyond ±1 (rounding of a double root)
+/// is clamped to ±1 and the start polished by Newton.
+const KAPPA_SLACK: f64 = 1e-9;
+/// A duration within this fraction of a full turn below the turn's period is
+/// also tried as 0 (a vanishing segment rounded to a full turn).
+const WRAP_EPS: f64 = 1e-9;
+/// Relative margin on the bound for the closed-form durations (Newton's
+/// polish moves them by rounding; the polished total is checked exactly).
+const CLOSED_FORM_MARGIN: f64 = 1e-9;
+
+/// Every solution `(t1, t2, t3) ≥ 0` of a word's equations (MATH.md §7: the
+/// heading equation is linear in the turns `α_k`, and the position equation
+/// is a two-link chain `R(α1)A + R(α1 + α2)B = q` with `q = p − c1 + R(θ)c3`,
+/// solved by the law of cosines, two solutions per turn count) whose total is
+/// below `bound`, as Newton starts: writes them into `out` and returns their
+/// number (at most [`MAX_CLOSED_FORM`]). Each turn `α_k` is known modulo 2π,
+/// so each duration modulo its period `2π/|ω_k|`; the smallest non-negative
+/// representatives come first, then those a period longer while the total
+/// stays below the bound.
+fn closed_form_durations(
+    w: &WordGeometry,
+    g: &Pose,
+    (sth, cth): (f64, f64),
+    bound: f64,
+    out: &mut [[f64; 3]; MAX_CLOSED_FORM],
+) -> usize {
+    use std::f64::consts::TAU;
+    let qx = g.x - w.c1.0 + cth * w.c3.0 - sth * w.c3.1;
+    let qy = g.y - w.c1.1 + sth * w.c3.0 + cth * w.c3.1;
+    let rho = qx.hypot(qy);
+    let ((a, arg_a), (b, arg_b)) = (w.a, w.b);
+    if !(rho > 0.0 && a > 0.0 && b > 0.0) {
+        return 0;
+    }
+    let kappa = (rho * rho + a * a - b * b) / (2.0 * a * rho);
+    if !(kappa.abs() <= 1.0 + KAPPA_SLACK) {
+        return 0;
+    }
+    let gamma = kappa.clamp(-1.0, 1.0).acos();
+    let psi = qy.atan2(qx);
+    let limit = bound * (1.0 + CLOSED_FORM_MARGIN) + CLOSED_FORM_MARGIN;
+    let period = w.omega.map(|o| TAU / o.abs());
+    let mut n = 0;
+    let roots = if gamma == 0.0 { 1 } else { 2 };
+    for phi1 in [psi + gamma, psi - gamma].into_iter().take(roots) {
+        let (s1, c1) = phi1.sin_cos();
+        let phi2 = (qy - a * s1).atan2(qx - a * c1);
+        let a1 = phi1 - arg_a;
+        let a2 = phi2 - arg_b - a1;
+        let a3 = g.theta - a1 - a2;
+        // The smallest non-negative duration of each turn, and 0 if it is a
+        // vanishing segment rounded up to a full period.
+        let mut base = [[0.0; 2]; 3];
+        let mut count = [1usize; 3];
+        for (k, alpha) in [a1, a2, a3].into_iter().enumerate() {
+            let t = (alpha / w.omega[k]).rem_euclid(period[k]);
+            base[k][0] = t;
+            if t > period[k] * (1.0 - WRAP_EPS) {
+                base[k][1] = 0.0;
+                count[k] = 2;
+            }
+        }
+        for i in 0..count[0] {
+            for j in 0..count[1] {
+                for l in 0..count[2] {
+                    let t0 = [base[0][i], base[1][j], base[2][l]];
+                    // Longer turn counts, while the total stays below the bound.
+                    let mut m = [0usize; 3];
+                    loop {
+                        let t = [0, 1, 2].map(|k| t0[k] + m[k] as f64 * period[k]);
+                        if t[0] + t[1] + t[2] < limit {
+                            if n == MAX_CLOSED_FORM {
+                                return n;
+                            }
+                            out[n] = t;
+                            n += 1;
+                        }
+                        // Odometer over the turn counts, bounded by the limit.
+                        let mut k = 0;
+                        loop {
+                            m[k] += 1;
+                            let tot: f64 = (0..3).map(|r| t0[r] + m[r] as f64 * period[r]).sum();
+                            if tot < limit {
+                                break;
+                            }
+                            m[k] = 0;
+                            k += 1;
+                            if k == 3 {
+                                break;
+                            }
+                        }
+                        if k == 3 {
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    n
 }
 
 /// Refine a bang-bang word of `n ≥ 3` segments to an exact extremal reaching
