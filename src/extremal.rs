@@ -99,7 +99,8 @@ pub const MAX_PIECES: usize = 24;
 /// so the crossings are `ωt = β ± acos(−c_y/ρ)`; the sign of `dφ/dt` picks
 /// the one that leaves the side `sign(−v_i)`.
 #[inline]
-fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, usize) {
+fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, vd: &Vertex) -> (f64, usize) {
+    let tw = &vd.tw;
     let mut best = (f64::INFINITY, 3);
     if tw.omega.abs() < STRAIGHT_OMEGA {
         let rate = st * tw.ux + ct * tw.uy;
@@ -115,7 +116,6 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) 
         }
         return best;
     }
-    let vd = vertex(v);
     let cy = y + st * vd.icx + ct * vd.icy;
     let period = TAU / tw.omega.abs();
     for i in 0..3 {
@@ -144,6 +144,8 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) 
 /// per wheel, the polar form `(ρ_i, α_i)` of `b_i − ic` (switching point
 /// relative to the centre).
 struct Vertex {
+    /// The control's twist ([`Twist::from_controls`]).
+    tw: Twist,
     icx: f64,
     icy: f64,
     rho: [f64; 3],
@@ -165,7 +167,7 @@ fn vertex(v: &Controls) -> &'static Vertex {
                 rho[i] = ex.hypot(ey);
                 alpha[i] = ey.atan2(ex);
             }
-            Vertex { icx, icy, rho, alpha }
+            Vertex { tw, icx, icy, rho, alpha }
         })
     });
     let m = usize::from(v[0] > 0.0) | usize::from(v[1] > 0.0) << 1 | usize::from(v[2] > 0.0) << 2;
@@ -189,16 +191,16 @@ fn run(
     let mut t = 0.0;
     let mut n = 0;
     while t < t_total && n < MAX_PIECES {
-        let tw = Twist::from_controls(&v);
-        let (dt, who) = earliest_switch(y, th, st, ct, &v, &tw);
+        let vd = vertex(&v);
+        let tw = vd.tw;
+        let (dt, who) = earliest_switch(y, th, st, ct, &v, vd);
         let step = dt.min(t_total - t);
         piece(&v, step);
         n += 1;
-        let d = tw.exp(step);
+        let (d, sw, cw) = tw.exp_trig(step);
         x += ct * d.x - st * d.y;
         y += st * d.x + ct * d.y;
         th += d.theta;
-        let (sw, cw) = d.theta.sin_cos();
         (st, ct) = (st * cw + ct * sw, ct * cw - st * sw);
         t += step;
         if who < 3 && step == dt {
@@ -281,13 +283,15 @@ pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose
     let mut sth = [1.0, 0.0];
     let mut t = 0.0;
     let mut n = 0;
-    let mut tw = Twist::from_controls(&v);
+    let mut tw = vertex(&v).tw;
     while t < t_total && n < MAX_PIECES {
-        tw = Twist::from_controls(&v);
-        let (dt, who) = earliest_switch(y, th, st, ct, &v, &tw);
+        let vd = vertex(&v);
+        tw = vd.tw;
+        let (dt, who) = earliest_switch(y, th, st, ct, &v, vd);
         let step = dt.min(t_total - t);
         n += 1;
-        let d = tw.exp(step);
+        // exp_trig is exp with the sine and cosine of its turn (bit for bit).
+        let (d, sw, cw) = tw.exp_trig(step);
         let dx = ct * d.x - st * d.y;
         let dy = st * d.x + ct * d.y;
         x += dx;
@@ -298,13 +302,12 @@ pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose
             sx[c] -= dy * sth[c];
             sy[c] += dx * sth[c];
         }
-        let (sw, cw) = d.theta.sin_cos();
         (st, ct) = (st * cw + ct * sw, ct * cw - st * sw);
         t += step;
         if who < 3 && step == dt {
             let fm = line_velocity(&tw, st, ct);
             v[who] = -v[who];
-            tw = Twist::from_controls(&v);
+            tw = vertex(&v).tw;
             let fp = line_velocity(&tw, st, ct);
             let gth = -2.0 * (ct * WHEEL_COS[who] - st * WHEEL_SIN[who]);
             let den = fm[1] + gth * fm[2];
