@@ -233,7 +233,7 @@ const WRAP_EPS: f64 = 1e-9;
 /// polish moves them by rounding; the polished total is checked exactly).
 const CLOSED_FORM_MARGIN: f64 = 1e-9;
 
-/// Every solution `(t1, t2, t3) ≥ 0` of a word's equations (MATH.md §7: the
+/// Every solution `(t1, t2, t3) ≥ 0` of a word's equations (the
 /// heading equation is linear in the turns `α_k`, and the position equation
 /// is a two-link chain `R(α1)A + R(α1 + α2)B = q` with `q = p − c1 + R(θ)c3`,
 /// solved by the law of cosines, two solutions per turn count) whose total is
