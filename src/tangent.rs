@@ -562,13 +562,17 @@ fn scan_interval(
     let lip = 8.0 + g.x.hypot(g.y);
     let mut prev_u = lo;
     let mut prev_f = f_of(lo);
-    if prev_f == 0.0 {
-        emit(lo);
-    }
+    // The interval's ends are offered whatever their sign: a root exactly at
+    // an end (the heading equation pins the first arc to be used up, u0 =
+    // π/3, e.g. a dwell from a node) has no sign change next to it, and its
+    // residual is rounding-small rather than 0 (`emit` checks the tolerance).
+    // Without this, (3.3833, 5.4782, 0.1052) missed its optimum 5.5647 and
+    // took 5.8224, while its 120° rotations found it.
+    emit(lo);
     for k in 1..=n {
         let u = lo + (hi - lo) * k as f64 / n as f64;
         let f = f_of(u);
-        if f == 0.0 {
+        if f == 0.0 || k == n {
             emit(u);
         }
         if !hopeless(prev_u, u) {

@@ -131,6 +131,11 @@ fn regression_goals_from_the_ompl_planner() {
         Pose::new(-0.237, 0.116, 0.0053),
         m.relative(&a),
         a.relative(&m),
+        // Interpolated states of the OMPL test whose canonical goal's tangent
+        // search missed a root at the end of the first arc (u0 = π/3): 5.8224
+        // and 8.0991 instead of 5.5647 and 8.0140.
+        Pose::new(-6.435900989397921, 0.1909109203416337, 0.10523063964130497),
+        Pose::new(4.317008334459068, -8.484845605823711, 0.6504008509799174),
     ];
     for g in cases {
         let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
@@ -144,4 +149,34 @@ fn regression_goals_from_the_ompl_planner() {
             t.time()
         );
     }
+}
+
+/// `T(g) = T(g⁻¹)` (time reversal) on 2,000 seeded random goals in the
+/// disc `|p| ≤ 12`, all headings: the solver's searches of a goal and of its
+/// reversal are different computations (different canonical goals), so a
+/// root one of them misses shows up here.
+#[test]
+fn time_reversal_gives_the_same_time_on_random_goals() {
+    use rayon::prelude::*;
+    let mut rng = Rng(0xFAC7_0001);
+    let goals: Vec<Pose> = (0..2000)
+        .map(|_| {
+            let (r, a) = (12.0 * rng.unit().sqrt(), rng.range(-PI, PI));
+            Pose::new(r * a.cos(), r * a.sin(), rng.range(-PI, PI))
+        })
+        .collect();
+    let bad: Vec<String> = goals
+        .par_iter()
+        .filter_map(|g| {
+            let (t, back) =
+                (solve_relative(g).unwrap().time(), solve_relative(&g.inverse()).unwrap().time());
+            ((t - back).abs() > 1e-9 * t.max(1.0)).then(|| format!("{g:?}: {t} vs reversed {back}"))
+        })
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "{} of 2000 goals differ from their reversal:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
 }

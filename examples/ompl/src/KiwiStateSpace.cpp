@@ -20,7 +20,7 @@ namespace kiwi
 
         /// Random pairs in KiwiStateSpace::sanityChecks' own interpolation
         /// checks (OMPL's own loops use magic::TEST_STATE_COUNT = 1000; each
-        /// pair here costs eight solves).
+        /// pair here costs several solves).
         constexpr unsigned int SANITY_SAMPLES = 200;
 
         double wrapAngle(double a)
@@ -116,35 +116,26 @@ namespace kiwi
             {
                 path.traj_ = slot.path.traj_;
                 path.modelTime_ = slot.path.modelTime_;
-                path.backward_ = slot.path.backward_;
             }
         }
         if (!path.traj_)
         {
-            // Both directions: T(s, g) = T(g, s) in exact arithmetic, but the
-            // solver has been seen to miss the optimum in one direction only
-            // (see README); the faster of the two is a valid trajectory either way.
-            // One direction failing (OMNISYNTH_ERR_NO_SOLUTION has been seen
-            // for single goals) is covered by the other.
-            omnisynth_trajectory *fwd = nullptr, *bwd = nullptr;
-            const int rf = omnisynth_solve(s, g, &fwd);
-            const int rb = omnisynth_solve(g, s, &bwd);
-            if (rf != OMNISYNTH_OK && rb != OMNISYNTH_OK) fail("omnisynth_solve");
-            const bool useBwd =
-                rf != OMNISYNTH_OK || (rb == OMNISYNTH_OK && omnisynth_trajectory_time(bwd) < omnisynth_trajectory_time(fwd));
-            omnisynth_trajectory *raw = useBwd ? bwd : fwd;
-            omnisynth_trajectory_free(useBwd ? fwd : bwd);
+            // One solve: T(s, g) = T(g, s), and the library's solver now
+            // answers both orders of a pair alike (it falls back to a goal's
+            // time reversal where its own search finds nothing; the pairs
+            // that once differed are regression goals in tests/facts.rs).
+            omnisynth_trajectory *raw = nullptr;
+            if (omnisynth_solve(s, g, &raw) != OMNISYNTH_OK) fail("omnisynth_solve");
             path.traj_ = std::shared_ptr<omnisynth_trajectory>(raw, omnisynth_trajectory_free);
             path.modelTime_ = omnisynth_trajectory_time(raw);
-            path.backward_ = useBwd;
             std::lock_guard<std::mutex> lock(mutex_);
-            solves_ += 2;
+            solves_ += 1;
             slot.key = key;
             slot.path = path;
             slot.used = true;
         }
-        // The stored trajectory runs s -> g, or g -> s when `backward_`.
-        path.reversed_ = reversed != path.backward_;
+        // The stored trajectory runs s -> g.
+        path.reversed_ = reversed;
         path.time_ = path.modelTime_ * length_ / speed_;
         return path;
     }

@@ -54,7 +54,6 @@ namespace kiwi
         friend class KiwiStateSpace;
         std::shared_ptr<omnisynth_trajectory> traj_;
         bool reversed_ = false;
-        bool backward_ = false;    // the cached trajectory runs from the pair's larger state
         double time_ = 0.0;        // seconds
         double modelTime_ = 0.0;   // model units
         double length_ = 1.0;      // metres per model unit (wheel distance)
