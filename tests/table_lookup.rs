@@ -266,7 +266,7 @@ fn fold_matches_sym_canonicalize() {
 /// and keeping the best) returned a slower local optimum than `solve`: a
 /// shuffle basin 7e-5 slower, and walks 70/5 at the corners of cells where
 /// walk 6 (or another) is optimal on a sliver.
-const SEEDED_REGRESSIONS: [(f64, f64, f64); 8] = [
+const SEEDED_REGRESSIONS: [(f64, f64, f64); 9] = [
     (0.08452945925834003, -2.356216715630192, 0.11068183636907797),
     (-5.033514623343531, -7.769944271025353, 0.9700439717323011),
     (-5.314634797136953, 8.09440536389963, -0.988229553241374),
@@ -275,6 +275,10 @@ const SEEDED_REGRESSIONS: [(f64, f64, f64); 8] = [
     (5.725577942247741, 9.226195875574017, 0.9869693517193986),
     (-11.333075953176731, -0.45865613055940424, -0.9933597404221401),
     (-4.877370623025979, -7.195884262255402, -3.0972967652937924),
+    // A roll cell whose corners share the switching line but whose times
+    // differ by more than SEEDED_AGREE: refining from the nearest corner
+    // finds a basin 5.4e-5 slower (2.136378 vs 2.136324).
+    (-1.1195483289991568, -1.4535080755893919, 0.7724780970785462),
 ];
 
 /// `Table::solve` is exact: the same time as `solve` (relative 1e-9) on 10^4

@@ -131,6 +131,8 @@ pub struct Table {
     /// `(1 − BLEND_WIDTH)·R_in` and `R_in`: between them the cost blends
     /// from the inner grid's to the main grid's.
     blend: (f64, f64),
+    /// `((1 − BLEND_WIDTH)·R_in)²` (−1 without an inner grid).
+    blend_r2: f64,
     /// The lower bound's rounding slack, `LB_SLACK·(1 + R)`.
     slack: f64,
 }
@@ -399,6 +401,7 @@ impl Table {
             slack: LB_SLACK * (1.0 + spec.extent),
             inner_r2: if r_in > 0.0 { r_in * r_in } else { -1.0 },
             blend: ((1.0 - BLEND_WIDTH) * r_in, r_in),
+            blend_r2: if r_in > 0.0 { ((1.0 - BLEND_WIDTH) * r_in).powi(2) } else { -1.0 },
             outer,
             inner,
             data,
@@ -496,27 +499,29 @@ impl Table {
     }
 
     /// The interpolated `T / B` at a canonical goal `(x, y, θ)` with
-    /// `|p|² = r2`: from the inner grid near the start, the main grid beyond.
+    /// `|p|² = r2`: from the inner grid near the start (blended to the main
+    /// grid's over the outer [`BLEND_WIDTH`] of its disc), the main grid beyond.
     #[inline(always)]
     fn ratio_at(&self, r2: f64, x: f64, y: f64, th: f64) -> f64 {
         if r2 <= self.inner_r2 {
-            return self.near_ratio(r2, x, y, th);
+            if let Some(inner) = &self.inner {
+                if r2 <= self.blend_r2 {
+                    return inner.ratio_at(x, y, th);
+                }
+                return self.blended_ratio(inner, r2, x, y, th);
+            }
         }
         self.outer.ratio_at(x, y, th)
     }
 
-    /// [`Table::ratio_at`] inside the inner grid's disc: the inner grid's
-    /// value, blended linearly in `|p|` to the main grid's over the outer
-    /// [`BLEND_WIDTH`] of the disc (the ratio's `B` is the same in both, so
-    /// this blends the costs).
+    /// [`Table::ratio_at`] in the blend shell of the inner disc: the inner
+    /// grid's value, blended linearly in `|p|` to the main grid's (the
+    /// ratio's `B` is the same in both, so this blends the costs).
+    #[cold]
     #[inline(never)]
-    fn near_ratio(&self, r2: f64, x: f64, y: f64, th: f64) -> f64 {
-        let Some(inner) = &self.inner else { return self.outer.ratio_at(x, y, th) };
+    fn blended_ratio(&self, inner: &Level, r2: f64, x: f64, y: f64, th: f64) -> f64 {
         let v = inner.ratio_at(x, y, th);
         let (r0, r1) = self.blend;
-        if r2 <= r0 * r0 {
-            return v;
-        }
         let w = (r2.sqrt() - r0) / (r1 - r0);
         v + w * (self.outer.ratio_at(x, y, th) - v)
     }

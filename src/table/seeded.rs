@@ -66,7 +66,10 @@ pub const SEEDED_MIN_RADIUS: f64 = 1e-9;
 pub const SEEDED_MAX_ITER: usize = 20;
 
 /// Roll/shuffle corners agree (share one basin) when their stored `θ0`, `y0`
-/// and `T` are all within this of the nearest corner's.
+/// and `T` are all within this of the nearest corner's. The time test
+/// matters: without it 996 more of 10^4 random goals would be re-solved from
+/// the table, and one of 5·10^4 (a regression goal in `tests/table_lookup.rs`)
+/// would land in a basin 5.4e-5 slower than the optimum.
 pub const SEEDED_AGREE: f64 = 0.1;
 
 /// A seeded answer slower than the interpolated cost by more than this
