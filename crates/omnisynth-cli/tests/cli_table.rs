@@ -398,3 +398,36 @@ fn plot_map_writes_png() {
     );
     assert_eq!(&std::fs::read(&out2).unwrap()[..8], &SIG);
 }
+
+/// `build --inner R/N/M` writes a version-2 table whose inner grid `info`
+/// describes and whose nodes near the start are the inner grid's; `--inner`
+/// values that make no valid grid are one-line errors and write nothing.
+#[test]
+fn build_with_an_inner_grid() {
+    let o = build("inner.omt", &["--inner", "0.5/4/6"]);
+    ok(&o, "build --inner");
+    let file = path_in("inner.omt");
+    let v = json(&run(&["info", &file, "--json"]), "info --json");
+    assert_eq!(v["format_version"], 2);
+    assert_eq!(v["nodes"], 180 + 5 * 6 * 6);
+    assert_eq!(v["inner"]["xy_cells"], 4);
+    assert_eq!(f(&v["inner"]["extent"]), 0.5);
+    let text = ok(&run(&["info", &file]), "info");
+    assert!(text.contains("inner grid    |p| <= 0.5, h = 0.125"), "{text}");
+    // A node of the inner grid is looked up at its own exact time.
+    let l = json(&run(&["lookup", "0.25", "0.125", "0", "--table", &file, "--json"]), "lookup");
+    let want = omnisynth::solve_relative(&omnisynth::Pose::new(0.25, 0.125, 0.0)).unwrap().time();
+    assert!((f(&l["cost"]) - want).abs() < 1e-6 * want, "{l} vs {want}");
+    // `auto` gives a grid this small none: version 1.
+    ok(&build("auto.omt", &["--inner", "auto"]), "build --inner auto");
+    let v = json(&run(&["info", &path_in("auto.omt"), "--json"]), "info --json");
+    assert!(v["inner"].is_null() && v["format_version"] == 1, "{v}");
+    for (bad, word) in
+        [("3/4/6", "below the main grid"), ("1.5/1/6", "no coarser"), ("tiny", "expected auto")]
+    {
+        let o = build("bad-inner.omt", &["--inner", bad]);
+        assert!(!o.status.success(), "--inner {bad} succeeded");
+        assert!(stderr(&o).contains(word), "--inner {bad}: {}", stderr(&o));
+        assert!(!Path::new(&path_in("bad-inner.omt")).exists());
+    }
+}

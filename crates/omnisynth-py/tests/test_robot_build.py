@@ -86,6 +86,45 @@ def test_build_table_cpu(tmp_path, rng):
     assert np.all(t.cost(goals) >= 0)
 
 
+def test_build_table_inner_grid(tmp_path, rng):
+    # An explicit inner grid: its nodes hold exact times, progress counts both grids.
+    calls = []
+    t = omnisynth.build_table(
+        tmp_path / "n.omt", 2.0, 4, 6, backend="cpu", inner=(0.5, 4, 6), progress=lambda d, n: calls.append((d, n))
+    )
+    i = t.inner_spec
+    assert (i.extent, i.xy_cells, i.theta_cells) == (0.5, 4, 6)
+    assert calls[-1][0] == calls[-1][1] == t.spec.node_count + i.node_count
+    assert "nodes=%d" % (t.spec.node_count + i.node_count) in repr(t)
+    for g in [(0.125, 0.0, 0.0), (0.25, 0.125, math.pi / 3)]:  # inner nodes
+        assert t.cost(g) == pytest.approx(omnisynth.solve(g).time, rel=1e-6, abs=1e-6)
+    goals = rng.poses(60, 0.5)
+    assert np.all(t.lower_bound(goals) <= omnisynth.solve_batch(goals, times=True) + 1e-9)
+    # "auto" (the default) gives small grids none; "none" never; the embedded table has one.
+    assert omnisynth.build_table(tmp_path / "a.omt", 2.0, 4, 6, backend="cpu", progress=False).inner_spec is None
+    assert omnisynth.build_table(tmp_path / "b.omt", 2.0, 4, 6, backend="cpu", progress=False, inner="none").inner_spec is None
+    e = omnisynth.Table.embedded().inner_spec
+    assert (e.extent, e.xy_cells, e.theta_cells) == (0.75, 24, 48)
+
+
+@pytest.mark.parametrize(
+    "inner, exc, match",
+    [
+        ((2.0, 8, 6), ValueError, "below the main grid"),
+        ((1.5, 1, 6), ValueError, "no coarser"),
+        ((0.5, 0, 6), ValueError, "xy_cells"),
+        ((0.5, -1, 6), ValueError, "inner xy_cells"),
+        ("tiny", ValueError, "inner must be"),
+        (5, TypeError, "inner must be"),
+        ((0.5, 4), TypeError, "inner must be"),
+    ],
+)
+def test_build_table_bad_inner_grid(tmp_path, inner, exc, match):
+    with pytest.raises(exc, match=match):
+        omnisynth.build_table(tmp_path / "x.omt", 2.0, 4, 6, backend="cpu", progress=False, inner=inner)
+    assert not (tmp_path / "x.omt").exists()
+
+
 def test_build_table_progress_bar_and_cancel(tmp_path, capfd):
     omnisynth.build_table(tmp_path / "a.omt", 1.0, 2, 4, backend="cpu", progress=True)
     assert "building table" in capfd.readouterr().err
