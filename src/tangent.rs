@@ -539,7 +539,7 @@ impl WindowGeometry {
 
 /// Largest change of the line offset `y_end − y_start` along a walk: each end
 /// lies within the outer arcs' peak distance `2/√3` of the line.
-const Y_SPAN: f64 = 2.0 * 1.154_700_538_379_251_5 + 1e-6;
+pub const Y_SPAN: f64 = 2.0 * DWELL_SPEED + 1e-6;
 
 /// Roots whose arcs alone take longer than the best time plus this (times
 /// [`crate::solve::slack_scale`]) are not searched for.
@@ -627,7 +627,7 @@ pub const INTERVAL_EPS: f64 = 1e-12;
 /// Deepest split of a sample interval that the Lipschitz bound cannot
 /// exclude (2^-18 of it).
 pub const MAX_SPLIT_DEPTH: u32 = 18;
-/// Root-polishing steps at most ([`bisect`] stops far earlier, at machine
+/// Root-polishing steps at most (the Brent iteration stops far earlier, at machine
 /// precision).
 pub const MAX_BISECTIONS: usize = 200;
 
@@ -668,14 +668,14 @@ impl Tolerances {
 /// The offset-equation tolerance of goal `g` ([`ROOT_TOL`]); its floor is
 /// the precision of line-frame offsets of order 1.
 #[must_use]
-fn root_tolerance(g: &Pose) -> f64 {
+pub(crate) fn root_tolerance(g: &Pose) -> f64 {
     let size = crate::model::goal_size(g);
     ROOT_TOL * (size.min(1.0) + g.x.abs() + g.y.abs()) + crate::search::PRECISION_FLOOR
 }
 
 /// The dwell tolerance of goal `g` ([`DWELL_TOL`]).
 #[must_use]
-fn dwell_tolerance(g: &Pose) -> f64 {
+pub(crate) fn dwell_tolerance(g: &Pose) -> f64 {
     DWELL_TOL * crate::model::goal_size(g).min(1.0) + crate::search::PRECISION_FLOOR
 }
 

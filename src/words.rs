@@ -134,7 +134,7 @@ fn switch_point(p: &Pose, i: usize) -> (f64, f64) {
 /// then from six fixed starts scaled with the goal's size.
 ///
 /// With a finite `bound`, every solution of each word's equations faster than
-/// the bound is also enumerated in closed form ([`closed_form_durations`]) and
+/// the bound is also enumerated in closed form (heading linear in the turns, position a two-link chain) and
 /// polished by the same Newton; goals of size [`FIRST_ORDER_SIZE`] and more
 /// then skip the fixed starts, whose solutions the closed form contains.
 pub fn solve_short(g: &Pose, bound: f64, out: &mut Vec<Trajectory>) {

@@ -663,7 +663,7 @@ impl Table {
     /// The seeded path of [`Table::solve`] alone, for a relative goal: the
     /// exact optimum re-solved from the cell's stored parameters, or `None`
     /// where [`Table::solve`] calls the full solver (see
-    /// [`seeded`](super::seeded)).
+    /// [`seeded`](mod@super::seeded)).
     #[must_use]
     pub fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
         if !g.is_finite() || !self.covers(g) {

@@ -50,10 +50,10 @@
 
 use super::grid::{fold, Locator};
 use super::record::NodeRecord;
-use crate::model::{goal_size, wrap_angle, Pose};
+use crate::model::{wrap_angle, Pose};
 use crate::search;
 use crate::solve;
-use crate::tangent::{self, Arc, TangentRoot, DWELL_SPEED, DWELL_TOL, INTERVAL_EPS, ROOT_TOL};
+use crate::tangent::{self, Arc, TangentRoot, DWELL_SPEED, INTERVAL_EPS, Y_SPAN};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, PI, TAU};
 use std::sync::OnceLock;
@@ -75,11 +75,6 @@ pub const SEEDED_AGREE: f64 = 0.1;
 /// A seeded answer slower than the interpolated cost by more than this
 /// fraction is taken to be in the wrong basin (the full solver is used).
 pub const SEEDED_ACCEPT_REL: f64 = 0.05;
-
-/// Largest change of the line offset `y_e − y_s` along a walk: each end lies
-/// within the outer arcs' peak distance `2/√3` of the line (the inner arcs
-/// stay nearer), plus a margin. The value of the walk search's own bound.
-pub const Y_SPAN: f64 = 2.0 * DWELL_SPEED + 1e-6;
 
 /// Deepest halving of a window on which neither the monotonicity nor the
 /// Lipschitz exclusion holds (deeper goals are left to the walk search).
@@ -388,9 +383,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     }
     let (i0, i1) = (walk[0], walk[walk.len() - 1]);
     let (first, last) = (&arcs[i0], &arcs[i1]);
-    let size = goal_size(g).min(1.0);
-    let root_tol = ROOT_TOL * (size + g.x.abs() + g.y.abs()) + search::PRECISION_FLOOR;
-    let dwell_tol = DWELL_TOL * size + search::PRECISION_FLOOR;
+    let (root_tol, dwell_tol) = (tangent::root_tolerance(g), tangent::dwell_tolerance(g));
     let x_last_node = first.delta_x() + interior_x;
     let t_first = first.time();
     let (d0, dn) = (first.dir as f64, last.dir as f64);
@@ -454,6 +447,10 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
             if !w.isolate(a, b, fa, fb, seed_u, 0, &mut roots) {
                 return WalkAnswer::Unsure;
             }
+            // The window's ends are candidates too, as in the walk search: a
+            // root exactly at an end (u0 = π/3, the first arc used up) has no
+            // sign change beside it (the tolerance test below decides).
+            roots.extend([a, b]);
         }
         for &u0 in &roots {
             let w1 = w.w1(u0);
