@@ -168,14 +168,20 @@ namespace
         planner->setProblemDefinition(p.pdef);
         planner->setup();
         // Bounded by iterations (reproducible: the termination condition is
-        // evaluated once per RRT* iteration), with a wall-clock backstop.
-        const unsigned int maxIterations = 400;
+        // evaluated once per RRT* iteration), with a wall-clock backstop: at
+        // least minIterations, then until the planner holds a solution (its best
+        // cost is finite; OMPL adds it to the problem only at the end), at most
+        // maxIterations (the first solution's iteration depends on which of
+        // several equally fast optimal trajectories the solver returns).
+        const unsigned int minIterations = 400, maxIterations = 1200;
         unsigned int iterations = 0;
         auto pdef = p.pdef;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(4);
         ompl::base::PlannerTerminationCondition ptc([&] {
             ++iterations;
-            return iterations >= maxIterations || std::chrono::steady_clock::now() > deadline;
+            return (iterations >= minIterations && std::isfinite(planner->bestCost().value())) ||
+                   iterations >= maxIterations ||
+                   std::chrono::steady_clock::now() > deadline;
         });
         auto t0 = std::chrono::steady_clock::now();
         planner->solve(ptc);
