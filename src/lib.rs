@@ -66,6 +66,8 @@ pub mod solve;
 pub mod symmetry;
 pub mod table;
 pub mod tangent;
+#[cfg(test)]
+mod test_rng;
 pub mod trajectory;
 pub mod words;
 

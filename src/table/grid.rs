@@ -602,6 +602,7 @@ fn axis(u: f64, cells: u32) -> (u32, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::unit;
 
     #[test]
     fn j_max_matches_formula() {
@@ -639,15 +640,6 @@ mod tests {
         }
         // the largest N with M = 1 fits
         assert!(GridSpec { extent: 1.0, xy_cells: 65_535, theta_cells: 1 }.validate().is_ok());
-    }
-
-    /// SplitMix64 in [0, 1), seeded.
-    fn unit(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     }
 
     /// The compact layout stores every cell a folded goal can fall in: its

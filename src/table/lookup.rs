@@ -759,16 +759,8 @@ mod tests {
     use super::*;
     use crate::model::first_order_time;
     use crate::table::{build_cpu, to_bytes};
+    use crate::test_rng::unit;
     use std::f64::consts::TAU;
-
-    /// SplitMix64 in [0, 1), seeded.
-    fn unit(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
 
     fn small_table(spec: GridSpec) -> Table {
         let (header, records) = build_cpu(&spec, None, "lookup unit test", &|_| {}).unwrap();

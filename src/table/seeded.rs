@@ -583,15 +583,7 @@ pub(crate) fn solve_seeded(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// SplitMix64 in [0, 1), seeded.
-    fn unit(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use crate::test_rng::unit;
 
     /// The certified walk solve gives the walk search's answer (same best
     /// root time, same "no root") on random canonical goals, for the walks of
