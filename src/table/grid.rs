@@ -240,13 +240,7 @@ impl GridSpec {
     /// The node range of an optional shard `(k, n)` ([`GridSpec::shard`]), or
     /// the whole grid for `None`; a bad shard is an error, not a panic.
     pub fn shard_range(&self, shard: Option<(u64, u64)>) -> Result<Range<u64>> {
-        match shard {
-            Some((k, n)) if n == 0 || k >= n => {
-                Err(Error::invalid("shard", format!("shard {k}/{n}: need 0 ≤ K < N")))
-            }
-            Some((k, n)) => Ok(self.shard(k, n)),
-            None => Ok(0..self.node_count()),
-        }
+        shard_range_of(self.node_count(), shard)
     }
 
     /// Check that a node range lies inside the grid.
@@ -272,10 +266,30 @@ impl GridSpec {
     /// # Panics
     /// If `n == 0` or `k >= n`.
     pub fn shard(&self, k: u64, n: u64) -> Range<u64> {
-        assert!(n > 0 && k < n, "shard {k} of {n}: need n > 0 and k < n");
-        let total = self.node_count() as u128;
-        let at = |s: u64| (total * s as u128 / n as u128) as u64;
-        at(k)..at(k + 1)
+        shard_of(self.node_count(), k, n)
+    }
+}
+
+/// Shard `k` of `n` of `0..total`: the `k`-th of `n` contiguous, nearly
+/// equal ranges (sizes differ by at most one), in order.
+///
+/// # Panics
+/// If `n == 0` or `k >= n`.
+pub(crate) fn shard_of(total: u64, k: u64, n: u64) -> Range<u64> {
+    assert!(n > 0 && k < n, "shard {k} of {n}: need n > 0 and k < n");
+    let at = |s: u64| (total as u128 * s as u128 / n as u128) as u64;
+    at(k)..at(k + 1)
+}
+
+/// The range of an optional shard `(k, n)` of `0..total` ([`shard_of`]), or
+/// all of it for `None`; a bad shard is an error, not a panic.
+pub(crate) fn shard_range_of(total: u64, shard: Option<(u64, u64)>) -> Result<Range<u64>> {
+    match shard {
+        Some((k, n)) if n == 0 || k >= n => {
+            Err(Error::invalid("shard", format!("shard {k}/{n}: need 0 ≤ K < N")))
+        }
+        Some((k, n)) => Ok(shard_of(total, k, n)),
+        None => Ok(0..total),
     }
 }
 

@@ -200,22 +200,13 @@ impl TableGrids {
     /// If `n == 0` or `k >= n`.
     #[must_use]
     pub fn shard(&self, k: u64, n: u64) -> Range<u64> {
-        assert!(n > 0 && k < n, "shard {k} of {n}: need n > 0 and k < n");
-        let total = self.node_count() as u128;
-        let at = |s: u64| (total * s as u128 / n as u128) as u64;
-        at(k)..at(k + 1)
+        super::grid::shard_of(self.node_count(), k, n)
     }
 
     /// The node range of an optional shard `(k, n)`, or all nodes for
     /// `None`; a bad shard is an error, not a panic.
     pub fn shard_range(&self, shard: Option<(u64, u64)>) -> Result<Range<u64>> {
-        match shard {
-            Some((k, n)) if n == 0 || k >= n => {
-                Err(Error::invalid("shard", format!("shard {k}/{n}: need 0 ≤ K < N")))
-            }
-            Some((k, n)) => Ok(self.shard(k, n)),
-            None => Ok(0..self.node_count()),
-        }
+        super::grid::shard_range_of(self.node_count(), shard)
     }
 }
 
