@@ -2,7 +2,7 @@
 //! `seeded_solve_matches_the_exact_solver`): which path each goal takes, the
 //! certified walk solve against `tangent::solve_walk_id`, and per-goal timings
 //! (one core, timing loops). `PERF_LOOP=1` only loops the seeded path, for `perf`.
-use omnisynth::model::wrap_angle;
+use omnisynth::table::seeded::CellCorners;
 use omnisynth::table::{fold, Locator, Table};
 use omnisynth::trajectory::Family;
 use omnisynth::{search, tangent, Pose};
@@ -69,37 +69,11 @@ fn main() {
     let mut tangent_goals = Vec::new();
     for g in &goals {
         let (_, c) = fold(&g.wrapped());
-        let cell = loc.locate(c.x, c.y, c.theta);
-        let (b0, b1) = loc.bases(&cell);
-        let sy = loc.stride_y();
-        let mut corners = [0usize; 8];
-        let (mut nearest, mut near_d) = (0, f64::INFINITY);
-        let mut n = 0;
-        for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
-            for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
-                for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
-                    corners[n] = base + di + dj;
-                    if dx + dy + dk < near_d {
-                        (nearest, near_d) = (corners[n], dx + dy + dk);
-                    }
-                    n += 1;
-                }
-            }
-        }
-        let r = recs[nearest];
+        let cc = CellCorners::of(&loc, &c);
+        let corners = cc.corners;
+        let r = recs[cc.nearest];
         let family = r.family().unwrap();
-        let agree = |o: &omnisynth::table::NodeRecord| {
-            o.family() == Some(family)
-                && match family {
-                    Family::Tangent => o.aux() == r.aux(),
-                    _ => {
-                        wrap_angle((o.theta0 - r.theta0) as f64).abs() < 0.1
-                            && ((o.y0 - r.y0) as f64).abs() < 0.1
-                            && ((o.time - r.time) as f64).abs() < 0.1
-                    }
-                }
-        };
-        if !corners.iter().all(|&i| agree(&recs[i])) {
+        if cc.agreed_family(recs).is_none() {
             n_dis += 1;
             let mut fams: Vec<String> =
                 corners.iter().map(|&i| format!("{:?}", recs[i].family().unwrap())).collect();

@@ -793,21 +793,29 @@ pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
     Some(walk)
 }
 
+/// A walk's fixed sums: the heading its arcs before the last turn (`θ` of
+/// the last arc's start node relative to the first's, unwrapped), and the
+/// time and ΔX of its full interior arcs (all but the first and last).
+#[must_use]
+pub fn walk_interior(walk: &[usize]) -> (f64, f64, f64) {
+    let a = arcs();
+    let (mut heading, mut time, mut dx) = (0.0, 0.0, 0.0);
+    for (k, &arc) in walk[..walk.len().saturating_sub(1)].iter().enumerate() {
+        heading += a[arc].dir as f64 * FRAC_PI_3;
+        if k >= 1 {
+            time += a[arc].time();
+            dx += a[arc].delta_x();
+        }
+    }
+    (heading, time, dx)
+}
+
 /// Solve the single walk `id` for goal `g`: the best root with `D ≥ 0`.
 #[must_use]
 pub fn solve_walk_id(g: &Pose, id: u16) -> Option<TangentRoot> {
     let walk = walk_of_id(id)?;
     let a = arcs();
-    let mut interior_t = 0.0;
-    let mut interior_x = 0.0;
-    let mut heading = 0.0;
-    for k in 0..walk.len() - 1 {
-        heading += a[walk[k]].dir as f64 * FRAC_PI_3;
-        if k >= 1 {
-            interior_t += a[walk[k]].time();
-            interior_x += a[walk[k]].delta_x();
-        }
-    }
+    let (heading, interior_t, interior_x) = walk_interior(&walk);
     let mut best = f64::INFINITY;
     let mut out: Option<TangentRoot> = None;
     let tol = Tolerances::of(g);

@@ -371,16 +371,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     let Some(walk) = tangent::walk_of_id(id) else { return WalkAnswer::NoRoot };
     let arcs = tangent::arcs();
     let pieces = arc_pieces();
-    let mut interior_t = 0.0;
-    let mut interior_x = 0.0;
-    let mut h_last = 0.0;
-    for k in 0..walk.len() - 1 {
-        h_last += arcs[walk[k]].dir as f64 * FRAC_PI_3;
-        if k >= 1 {
-            interior_t += arcs[walk[k]].time();
-            interior_x += arcs[walk[k]].delta_x();
-        }
-    }
+    let (h_last, interior_t, interior_x) = tangent::walk_interior(&walk);
     let (i0, i1) = (walk[0], walk[walk.len() - 1]);
     let (first, last) = (&arcs[i0], &arcs[i1]);
     let (root_tol, dwell_tol) = (tangent::root_tolerance(g), tangent::dwell_tolerance(g));
@@ -499,6 +490,65 @@ fn interpolated_theta0(
     t0 + d
 }
 
+/// The eight corner nodes of a canonical goal's cell (record indices),
+/// their trilinear weights, and the nearest corner (L1 distance in cell units).
+#[derive(Clone, Copy, Debug)]
+pub struct CellCorners {
+    /// Record indices: slice `k` then `k1`, each `(i, j), (i, j+1), (i+1, j), (i+1, j+1)`.
+    pub corners: [usize; 8],
+    /// The corners' trilinear weights at the goal.
+    pub weights: [f64; 8],
+    /// The record index of the nearest corner.
+    pub nearest: usize,
+}
+
+impl CellCorners {
+    /// The corners of canonical goal `c`'s cell in the main grid of `loc`.
+    #[must_use]
+    pub fn of(loc: &Locator, c: &Pose) -> CellCorners {
+        let cell = loc.locate(c.x, c.y, c.theta);
+        let (b0, b1) = loc.bases(&cell);
+        let sy = loc.stride_y();
+        let mut out = CellCorners { corners: [0; 8], weights: [0.0; 8], nearest: 0 };
+        let mut near_d = f64::INFINITY;
+        let mut n = 0;
+        for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
+            for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
+                for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
+                    out.corners[n] = base + di + dj;
+                    out.weights[n] = (1.0 - dx) * (1.0 - dy) * (1.0 - dk);
+                    if dx + dy + dk < near_d {
+                        (out.nearest, near_d) = (out.corners[n], dx + dy + dk);
+                    }
+                    n += 1;
+                }
+            }
+        }
+        out
+    }
+
+    /// The family all eight corners agree on, if they do: all tangent with
+    /// one walk id, or all roll (or all shuffle) with switching lines and
+    /// times within [`SEEDED_AGREE`] of the nearest corner's.
+    #[must_use]
+    pub fn agreed_family(&self, records: &[NodeRecord]) -> Option<Family> {
+        let r = records[self.nearest];
+        let family = r.family()?;
+        let agree = |o: &NodeRecord| {
+            o.family() == Some(family)
+                && match family {
+                    Family::Tangent => o.aux() == r.aux(),
+                    _ => {
+                        wrap_angle((o.theta0 - r.theta0) as f64).abs() < SEEDED_AGREE
+                            && ((o.y0 - r.y0) as f64).abs() < SEEDED_AGREE
+                            && ((o.time - r.time) as f64).abs() < SEEDED_AGREE
+                    }
+                }
+        };
+        self.corners.iter().all(|&i| agree(&records[i])).then_some(family)
+    }
+}
+
 /// Seeded re-solve of a relative goal from the cell's stored parameters
 /// (`records` the table's, `loc` its locator, `expected` its interpolated
 /// cost of a canonical goal); `None` sends the goal to the full solver.
@@ -517,45 +567,13 @@ pub(crate) fn solve_seeded(
         return None;
     }
     let (sym, c) = fold(&g);
-    let cell = loc.locate(c.x, c.y, c.theta);
-    let (b0, b1) = loc.bases(&cell);
-    let sy = loc.stride_y();
-    // The eight corners and the nearest one (L1 distance in cell units).
-    let mut corners = [0usize; 8];
-    let mut weights = [0.0; 8];
-    let (mut nearest, mut near_d) = (0, f64::INFINITY);
-    let mut n = 0;
-    for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
-        for (di, dx) in [(0, cell.fx), (1, 1.0 - cell.fx)] {
-            for (dj, dy) in [(0, cell.fy), (sy, 1.0 - cell.fy)] {
-                corners[n] = base + di + dj;
-                weights[n] = (1.0 - dx) * (1.0 - dy) * (1.0 - dk);
-                if dx + dy + dk < near_d {
-                    (nearest, near_d) = (corners[n], dx + dy + dk);
-                }
-                n += 1;
-            }
-        }
-    }
-    let r = records[nearest];
-    let family = r.family()?;
-    let agree = |o: &NodeRecord| {
-        o.family() == Some(family)
-            && match family {
-                Family::Tangent => o.aux() == r.aux(),
-                _ => {
-                    wrap_angle((o.theta0 - r.theta0) as f64).abs() < SEEDED_AGREE
-                        && ((o.y0 - r.y0) as f64).abs() < SEEDED_AGREE
-                        && ((o.time - r.time) as f64).abs() < SEEDED_AGREE
-                }
-            }
-    };
-    if !corners.iter().all(|&i| agree(&records[i])) {
-        return None;
-    }
+    let cc = CellCorners::of(loc, &c);
+    let family = cc.agreed_family(records)?;
+    let r = records[cc.nearest];
+    let (corners, weights) = (&cc.corners, &cc.weights);
     let b = match family {
         Family::Tangent => {
-            match solve_walk(&c, r.aux(), interpolated_theta0(records, &corners, &weights, r)) {
+            match solve_walk(&c, r.aux(), interpolated_theta0(records, corners, weights, r)) {
                 WalkAnswer::Root(root) => root,
                 WalkAnswer::NoRoot => return None,
                 WalkAnswer::Unsure => tangent::solve_walk_id(&c, r.aux())?,
