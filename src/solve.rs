@@ -228,6 +228,43 @@ const MAX_SEEDS: usize = 40;
 const SEED_SLACK: f64 = 0.6;
 /// Seeds this close (in θ0 and y0) to a converged solution share its basin.
 const BASIN: f64 = 0.03;
+/// Goals nearer the start than this refine up to [`MAX_SEEDS_CROWDED`] seeds
+/// and skip none for sharing a basin: there distinct optima crowd closer
+/// together in `(θ0, y0, T)` than [`BASIN`], and the seed skipped next to one
+/// solution converges to another, faster one. Measured on 20,000 seeded
+/// goals with `|p|` log-uniform in `[1e-5, 1]` and `|θ| ≤ |p|` (nearly
+/// straight short moves): with the skip and [`MAX_SEEDS`], 712 (3.6%) came
+/// out up to 0.5% slower than the optimum; every miss had `|p| < 0.5`, and
+/// none of 20,000 goals with `|p|` in `[0.5, 3]` did.
+const CROWDED_RADIUS: f64 = 1.0;
+/// Seeds tried per goal direction, at most, nearer than [`CROWDED_RADIUS`]
+/// (with 40 seeds and no skip, 23 of the 712 misses above remained).
+const MAX_SEEDS_CROWDED: usize = 400;
+
+/// How many atlas and tangent seeds a goal refines, and which it skips.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SeedLimits {
+    /// Seeds tried per goal direction, at most.
+    max_seeds: usize,
+    /// Seeds this close to a converged solution (in `θ0` and `y0`, twice
+    /// this in `T`; scaled with the goal below the atlas's reference size)
+    /// are skipped; 0 skips none.
+    basin: f64,
+    /// Seeds whose duration exceeds the best time so far by more than this
+    /// (scaled as `basin`) are not refined.
+    slack: f64,
+}
+
+impl SeedLimits {
+    /// The limits for canonical goal `c` (see [`CROWDED_RADIUS`]).
+    fn of(c: &Pose) -> SeedLimits {
+        if c.position().length() < CROWDED_RADIUS {
+            SeedLimits { max_seeds: MAX_SEEDS_CROWDED, basin: 0.0, slack: SEED_SLACK }
+        } else {
+            SeedLimits { max_seeds: MAX_SEEDS, basin: BASIN, slack: SEED_SLACK }
+        }
+    }
+}
 /// Newton iterations per atlas or tangent seed.
 const NEWTON_ITERS: usize = 30;
 
@@ -283,7 +320,7 @@ const CONTINUATION_STEPS: [f64; 3] = [1e-2, 3e-2, 1e-1];
 /// [`solve_canonical`]; with `continuation`, a goal that every search misses
 /// is reached from the optima of its neighbours ([`continue_from_neighbours`]).
 fn solve_canonical_with(c: &Pose, continuation: bool) -> Option<Solved> {
-    let best = solve_canonical_searches(c);
+    let best = solve_canonical_searches(c, SeedLimits::of(c));
     if best.is_some() || !continuation {
         return best;
     }
@@ -338,7 +375,7 @@ fn continue_at(c: &Pose, d: f64) -> Option<Solved> {
 }
 
 /// Every search of [`solve_canonical`] but the continuation.
-fn solve_canonical_searches(c: &Pose) -> Option<Solved> {
+fn solve_canonical_searches(c: &Pose, limits: SeedLimits) -> Option<Solved> {
     if goal_size(c) < TINY_SIZE {
         if let Some(s) = solve_tiny(c) {
             return Some(s);
@@ -365,7 +402,7 @@ fn solve_canonical_searches(c: &Pose) -> Option<Solved> {
         direct.extend(
             roots.iter().filter(|r| r.dwell < 0.0).map(|r| (r.line.theta0, r.line.y0, r.time)),
         );
-        run_seeds(c, c, &mut direct, &mut best, ub, false, |t| t);
+        run_seeds(c, c, &mut direct, &mut best, ub, limits, false, |t| t);
         // Walks a hair short of feasible (small negative dwell): their shuffle
         // or roll neighbour, refined in duration space when it has three segments.
         let shrink = slack_scale(c);
@@ -411,7 +448,8 @@ fn solve_canonical_searches(c: &Pose) -> Option<Solved> {
                 .apply_line(wrap_angle(r.end_line.theta0 + std::f64::consts::PI), -r.end_line.y0);
             rev.push((th, y, r.time));
         }
-        run_seeds(&cr, c, &mut rev, &mut best, ub, true, |t| reverse(&unfold(&t, sym_r)));
+        let unfold_rev = |t| reverse(&unfold(&t, sym_r));
+        run_seeds(&cr, c, &mut rev, &mut best, ub, limits, true, unfold_rev);
         // Short goals: two-switch words solved in their durations, for the
         // goal and for its reversal (Newton's starts land on different
         // solutions of the two; trying both keeps T(q) = T(q⁻¹)).
@@ -496,6 +534,7 @@ fn run_seeds(
     seeds: &mut [(f64, f64, f64)],
     best: &mut Option<Solved>,
     ub: f64,
+    limits: SeedLimits,
     reversed: bool,
     map: impl Fn(Trajectory) -> Trajectory,
 ) {
@@ -507,10 +546,10 @@ fn run_seeds(
     // Below the atlas's reference size, seeds are scaled with the goal
     // (Atlas::seeds_scaled), and so are the slack and the basins.
     let shrink = slack_scale(target);
-    let (slack, basin) = (SEED_SLACK * shrink, BASIN * shrink);
+    let (slack, basin) = (limits.slack * shrink, limits.basin * shrink);
     for &(th, y0, t) in seeds.iter() {
         let bound = best_time(best, ub);
-        if t > bound + slack || tried >= MAX_SEEDS {
+        if t > bound + slack || tried >= limits.max_seeds {
             break;
         }
         let near = |&(a, b, c): &(f64, f64, f64)| {
@@ -518,7 +557,7 @@ fn run_seeds(
                 && (b - y0).abs() < basin
                 && (c - t).abs() < 2.0 * basin
         };
-        if found.iter().any(near) {
+        if basin > 0.0 && found.iter().any(near) {
             continue;
         }
         tried += 1;
@@ -545,5 +584,37 @@ fn reverse(t: &Trajectory) -> Trajectory {
         segments: reverse_segments(&t.segments),
         family: t.family,
         line,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::unit;
+
+    /// Limits that refine every seed the atlas and the tangent roots offer
+    /// (and more slack): the reference for the solver's own limits.
+    const EXHAUSTIVE: SeedLimits = SeedLimits { max_seeds: 2000, basin: 0.0, slack: 1.5 };
+
+    /// The solver's seed limits find the optimum that refining every seed
+    /// finds, on seeded short nearly straight moves (`|p|` log-uniform in
+    /// `[1e-4, 1]`, `|θ| ≤ |p|`), where distinct optima crowd together (with
+    /// the basin skip applied there, about 3.6% of such goals came out slow).
+    #[test]
+    fn seed_limits_find_the_exhaustive_optimum_on_short_moves() {
+        let mut rng = 0x5EED_0C0D;
+        for _ in 0..400 {
+            let r = 10f64.powf(-4.0 * unit(&mut rng));
+            let a = std::f64::consts::TAU * unit(&mut rng);
+            let th = r * 10f64.powf(-3.0 * unit(&mut rng)) * (2.0 * unit(&mut rng) - 1.0).signum();
+            let (_, c) = Sym::canonicalize(&Pose::new(r * a.cos(), r * a.sin(), th));
+            let ours = solve_canonical_searches(&c, SeedLimits::of(&c)).unwrap();
+            let all = solve_canonical_searches(&c, EXHAUSTIVE).unwrap();
+            let (t, t_all) = (ours.trajectory.time(), all.trajectory.time());
+            assert!(
+                t <= t_all * (1.0 + 1e-9),
+                "{c:?}: {t} with the limits, {t_all} with every seed"
+            );
+        }
     }
 }

@@ -151,6 +151,46 @@ fn regression_goals_from_the_ompl_planner() {
     }
 }
 
+/// Short, nearly straight moves (`|p| < 0.3`, `|θ| ≪ |p|`) where the solver
+/// returned a slower shuffle (up to 0.5%): it skipped seeds next to one
+/// converged solution as sharing its basin, and there they converge to
+/// another, faster one. Each time beside it is that of a trajectory found
+/// with every seed refined (and checked here to reach its goal), an upper
+/// bound the solver must meet.
+#[test]
+fn regression_goals_short_nearly_straight_moves() {
+    let cases = [
+        (
+            Pose::new(-0.10004796966279339, 0.08028517745552415, -0.01133505728079945),
+            0.137267347369,
+        ),
+        (
+            Pose::new(0.2491421599484252, -0.10231864263604365, -0.0035217654980617837),
+            0.260788974777,
+        ),
+        (Pose::new(0.01300078801118713, 0.11731850061534504, 0.013165482921829565), 0.129510865114),
+        (
+            Pose::new(0.23379015492776706, -0.11581597430109748, -0.000663825424904699),
+            0.257520753314,
+        ),
+        (
+            Pose::new(-0.09587755973252848, -0.05042864056218315, 0.008827357908452158),
+            0.116459858556,
+        ),
+        (
+            Pose::new(0.05430376707778991, -0.019254734647917146, 0.005924291312276046),
+            0.062397259209,
+        ),
+    ];
+    for (g, bound) in cases {
+        let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
+        let e = integrate_independent(&t.segments);
+        let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
+        assert!(err < 1e-9, "{g:?}: endpoint off by {err:e}");
+        assert!(t.time() <= bound * (1.0 + 1e-9), "{g:?}: {} > {bound}", t.time());
+    }
+}
+
 /// `T(g) = T(g⁻¹)` (time reversal) on 2,000 seeded random goals in the
 /// disc `|p| ≤ 12`, all headings: the solver's searches of a goal and of its
 /// reversal are different computations (different canonical goals), so a
