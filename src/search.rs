@@ -118,20 +118,49 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 #[must_use]
 pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> Option<Solution> {
     let accept = ACCEPT_REL * crate::model::goal_size(g);
-    refine_with(seed, g, max_iter, t_cap, accept)
+    match refine_with(seed, g, max_iter, t_cap, accept, f64::INFINITY) {
+        Refined::Converged(s) => Some(s),
+        Refined::Slower(_) | Refined::Failed => None,
+    }
 }
 
+/// The outcome of [`refine_rough`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Refined {
+    /// Converged: the end is within the acceptance tolerance of the goal.
+    Converged(Solution),
+    /// Abandoned while converging fast to a solution no faster than the
+    /// time it had to beat (see [`SLOWER_CONTRACTION`]); the last iterate.
+    Slower(Solution),
+    /// Did not converge.
+    Failed,
+}
+
+/// A refinement that must beat a time `b` is abandoned once an accepted
+/// Newton step has cut the residual by at least this factor (quadratic
+/// convergence) and its duration, less [`SLOWER_MARGIN_STEPS`] times that
+/// step's length, is still above `b`: the remaining steps shrink at least
+/// as fast, so the solution it is converging to cannot beat `b`. A third of
+/// the near-start solver's Newton evaluations went to such seeds.
+pub const SLOWER_CONTRACTION: f64 = 0.3;
+
+/// Multiples of the last step's length that the duration may still move
+/// (the geometric sum of the remaining steps, with a wide margin).
+pub const SLOWER_MARGIN_STEPS: f64 = 4.0;
+
 /// [`refine`] accepting ends within [`ACCEPT_FLOOR`] (absolute) of tiny
-/// goals, for the solver to polish in duration space.
+/// goals, for the solver to polish in duration space, and abandoning seeds
+/// that converge to solutions no faster than `beat` ([`Refined::Slower`]).
 #[must_use]
 pub(crate) fn refine_rough(
     seed: (f64, f64, f64),
     g: &Pose,
     max_iter: usize,
     t_cap: f64,
-) -> Option<Solution> {
+    beat: f64,
+) -> Refined {
     let accept = (ACCEPT_REL * crate::model::goal_size(g)).max(ACCEPT_FLOOR);
-    refine_with(seed, g, max_iter, t_cap, accept)
+    refine_with(seed, g, max_iter, t_cap, accept, beat)
 }
 
 fn refine_with(
@@ -140,12 +169,13 @@ fn refine_with(
     max_iter: usize,
     t_cap: f64,
     accept: f64,
-) -> Option<Solution> {
+    beat: f64,
+) -> Refined {
     let size = crate::model::goal_size(g);
     let tol = (TOL * size).max(PRECISION_FLOOR);
     let step_max = STEP_MAX.min(STEP_PER_SIZE * size.max(seed.2.abs()));
     let mut z = [seed.0, seed.1, seed.2];
-    let (mut r, mut jac) = residual_and_jacobian(&z, g)?;
+    let Some((mut r, mut jac)) = residual_and_jacobian(&z, g) else { return Refined::Failed };
     let mut rn = norm(&r);
     let mut mu = LM_MU0;
     let r0 = rn;
@@ -156,7 +186,7 @@ fn refine_with(
         // A seed that has not gained a factor 4 after five steps is in
         // another basin or a degenerate region: give up early.
         if it == GIVE_UP_ITER && rn > GIVE_UP_GAIN * r0 && rn > 1e4 * accept.max(tol) {
-            return None;
+            return Refined::Failed;
         }
         // JᵀJ and Jᵀr
         let mut jtj = [[0.0; 3]; 3];
@@ -184,11 +214,18 @@ fn refine_with(
                 (z[2] + d[2] * scale).max(0.0),
             ];
             if zn[2] > t_cap {
-                return None;
+                return Refined::Failed;
             }
             if let Some((rn_vec, jac_n)) = residual_and_jacobian(&zn, g) {
                 let nn = norm(&rn_vec);
                 if nn < rn {
+                    let step = norm(&[zn[0] - z[0], zn[1] - z[1], zn[2] - z[2]]);
+                    if nn <= SLOWER_CONTRACTION * rn
+                        && nn >= accept
+                        && zn[2] - SLOWER_MARGIN_STEPS * step > beat
+                    {
+                        return Refined::Slower(Solution { theta0: zn[0], y0: zn[1], t: zn[2] });
+                    }
                     z = zn;
                     r = rn_vec;
                     jac = jac_n;
@@ -205,9 +242,9 @@ fn refine_with(
         }
     }
     if rn < accept {
-        Some(Solution { theta0: z[0], y0: z[1], t: z[2] })
+        Refined::Converged(Solution { theta0: z[0], y0: z[1], t: z[2] })
     } else {
-        None
+        Refined::Failed
     }
 }
 

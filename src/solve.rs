@@ -13,7 +13,7 @@
 use crate::atlas::Atlas;
 use crate::error::{Error, Result};
 use crate::model::{goal_size, wrap_angle, Pose, Segment};
-use crate::search;
+use crate::search::{self, Refined};
 use crate::symmetry::{reverse_segments, Sym};
 use crate::tangent::{self, WalkSearch};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
@@ -253,15 +253,28 @@ struct SeedLimits {
     /// Seeds whose duration exceeds the best time so far by more than this
     /// (scaled as `basin`) are not refined.
     slack: f64,
+    /// Seeds converging to solutions no faster than the best so far are
+    /// abandoned early ([`search::SLOWER_CONTRACTION`]).
+    abandon_slower: bool,
 }
 
 impl SeedLimits {
     /// The limits for canonical goal `c` (see [`CROWDED_RADIUS`]).
     fn of(c: &Pose) -> SeedLimits {
         if c.position().length() < CROWDED_RADIUS {
-            SeedLimits { max_seeds: MAX_SEEDS_CROWDED, basin: 0.0, slack: SEED_SLACK }
+            SeedLimits {
+                max_seeds: MAX_SEEDS_CROWDED,
+                basin: 0.0,
+                slack: SEED_SLACK,
+                abandon_slower: true,
+            }
         } else {
-            SeedLimits { max_seeds: MAX_SEEDS, basin: BASIN, slack: SEED_SLACK }
+            SeedLimits {
+                max_seeds: MAX_SEEDS,
+                basin: BASIN,
+                slack: SEED_SLACK,
+                abandon_slower: true,
+            }
         }
     }
 }
@@ -561,12 +574,20 @@ fn run_seeds(
             continue;
         }
         tried += 1;
-        if let Some(sol) = search::refine_rough((th, y0, t), target, NEWTON_ITERS, bound + slack) {
-            found.push((sol.theta0, sol.y0, sol.t));
-            // Tiny goals converge to an absolute floor (polished in consider).
-            if sol.t < bound + 2.0 * search::ACCEPT_FLOOR {
-                consider(best, map(sol.trajectory()), None, reversed, c);
+        // A solution must beat the bound to be kept (tiny goals converge to
+        // an absolute floor, polished in consider).
+        let beat = bound + 2.0 * search::ACCEPT_FLOOR;
+        let abandon = if limits.abandon_slower { beat } else { f64::INFINITY };
+        match search::refine_rough((th, y0, t), target, NEWTON_ITERS, bound + slack, abandon) {
+            Refined::Converged(sol) => {
+                found.push((sol.theta0, sol.y0, sol.t));
+                if sol.t < beat {
+                    consider(best, map(sol.trajectory()), None, reversed, c);
+                }
             }
+            // Its basin is known as well as a converged one's.
+            Refined::Slower(sol) => found.push((sol.theta0, sol.y0, sol.t)),
+            Refined::Failed => {}
         }
     }
 }
@@ -594,7 +615,8 @@ mod tests {
 
     /// Limits that refine every seed the atlas and the tangent roots offer
     /// (and more slack): the reference for the solver's own limits.
-    const EXHAUSTIVE: SeedLimits = SeedLimits { max_seeds: 2000, basin: 0.0, slack: 1.5 };
+    const EXHAUSTIVE: SeedLimits =
+        SeedLimits { max_seeds: 2000, basin: 0.0, slack: 1.5, abandon_slower: false };
 
     /// The solver's seed limits find the optimum that refining every seed
     /// finds, on seeded short nearly straight moves (`|p|` log-uniform in
@@ -614,6 +636,29 @@ mod tests {
             assert!(
                 t <= t_all * (1.0 + 1e-9),
                 "{c:?}: {t} with the limits, {t_all} with every seed"
+            );
+        }
+    }
+
+    /// Abandoning seeds that converge to slower solutions changes no
+    /// optimum: the same times with and without it on seeded goals in the
+    /// near-start region, all headings (the default table's 428,016 nodes
+    /// were also rebuilt with it: max |ΔT| 0).
+    #[test]
+    fn abandoning_slower_seeds_keeps_every_optimum() {
+        let mut rng = 0x5EED_AB4D;
+        for _ in 0..300 {
+            let r = 8.0 * unit(&mut rng).sqrt();
+            let a = std::f64::consts::TAU * unit(&mut rng);
+            let th = std::f64::consts::PI * (2.0 * unit(&mut rng) - 1.0);
+            let (_, c) = Sym::canonicalize(&Pose::new(r * a.cos(), r * a.sin(), th));
+            let limits = SeedLimits::of(&c);
+            let fast = solve_canonical_searches(&c, limits).unwrap().trajectory.time();
+            let full = SeedLimits { abandon_slower: false, ..limits };
+            let t = solve_canonical_searches(&c, full).unwrap().trajectory.time();
+            assert!(
+                (fast - t).abs() <= 1e-11 * t,
+                "{c:?}: {fast} abandoning slower seeds, {t} not"
             );
         }
     }
