@@ -197,18 +197,21 @@ pub fn spin(theta: f64) -> Trajectory {
 
 /// Map a canonical-frame trajectory back through `sym`.
 pub(crate) fn unfold(t: &Trajectory, sym: Sym) -> Trajectory {
-    let segments = t
-        .segments
-        .iter()
-        .map(|s| Segment::new(sym.invert_controls(&s.controls), s.duration))
-        .collect();
+    unfold_owned(t.clone(), sym)
+}
+
+/// [`unfold`] in place (no new allocation).
+pub(crate) fn unfold_owned(mut t: Trajectory, sym: Sym) -> Trajectory {
+    for s in &mut t.segments {
+        *s = Segment::new(sym.invert_controls(&s.controls), s.duration);
+    }
     // The switching line maps with the inverse element.
-    let line = t.line.map(|l| {
+    t.line = t.line.map(|l| {
         let inv = sym.inverse();
         let (theta0, y0) = inv.apply_line(l.theta0, l.y0);
         SwitchingLine { theta0, y0 }
     });
-    Trajectory { start: t.start, segments, family: t.family, line }
+    t
 }
 
 /// A negative-dwell walk is refined unless its arcs alone, less its missing
@@ -461,7 +464,7 @@ fn solve_canonical_searches(c: &Pose, limits: SeedLimits) -> Option<Solved> {
                 .apply_line(wrap_angle(r.end_line.theta0 + std::f64::consts::PI), -r.end_line.y0);
             rev.push((th, y, r.time));
         }
-        let unfold_rev = |t| reverse(&unfold(&t, sym_r));
+        let unfold_rev = |t| reverse(&unfold_owned(t, sym_r));
         run_seeds(&cr, c, &mut rev, &mut best, ub, limits, true, unfold_rev);
         // Short goals: two-switch words solved in their durations, for the
         // goal and for its reversal (Newton's starts land on different
@@ -474,7 +477,7 @@ fn solve_canonical_searches(c: &Pose, limits: SeedLimits) -> Option<Solved> {
             }
             words::solve_short(&cr, best_time(&best, ub), &mut sols);
             for t in sols {
-                consider(&mut best, reverse(&unfold(&t, sym_r)), None, true, c);
+                consider(&mut best, reverse(&unfold_owned(t, sym_r)), None, true, c);
             }
         }
     }

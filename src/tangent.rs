@@ -54,48 +54,57 @@ pub struct Arc {
     pub inner: bool,
     /// Constant-control pieces.
     pub segs: Vec<Segment>,
+    /// Number of pieces (1 to [`ARC_PIECES`]); the fixed arrays below keep
+    /// an arc's numbers inline, in a few cache lines.
+    n: usize,
     /// Cumulative heading progress at each piece's start (and the end, π/3).
-    cum_w: Vec<f64>,
+    cum_w: [f64; ARC_PIECES + 1],
     /// Cumulative time at each piece's start (and the end).
-    cum_t: Vec<f64>,
+    cum_t: [f64; ARC_PIECES + 1],
     /// Line-frame pose (node at X = 0) at each piece's start (and the end).
-    cum_pose: Vec<Pose>,
+    cum_pose: [Pose; ARC_PIECES + 1],
     /// `(sin, cos)` of each piece's start heading, and each piece's twist.
-    cum_trig: Vec<(f64, f64)>,
-    twists: Vec<Twist>,
+    cum_trig: [(f64, f64); ARC_PIECES + 1],
+    twists: [Twist; ARC_PIECES],
     /// Largest `|dX/dw|` over the arc's pieces (`|u|/|ω|`): a Lipschitz
     /// bound of the line-frame X in the heading progress.
     x_rate: f64,
 }
 
+/// Most constant-control pieces of an arc (an outer arc is `C P C`).
+pub const ARC_PIECES: usize = 3;
+
 impl Arc {
     fn new(from: usize, dir: i32, lobe: usize, inner: bool, segs: Vec<Segment>) -> Arc {
-        let mut cum_w = vec![0.0];
-        let mut cum_t = vec![0.0];
-        let mut cum_pose = vec![Pose::new(0.0, 0.0, from as f64 * FRAC_PI_3)];
-        for s in &segs {
-            let tw = s.twist();
-            cum_w.push(cum_w.last().unwrap() + tw.omega.abs() * s.duration);
-            cum_t.push(cum_t.last().unwrap() + s.duration);
-            let p = cum_pose.last().unwrap().compose(&tw.exp(s.duration));
-            cum_pose.push(p);
+        let n = segs.len();
+        assert!((1..=ARC_PIECES).contains(&n), "an arc has 1 to {ARC_PIECES} pieces");
+        // Entries past the last piece repeat the end (never read).
+        let twists: [Twist; ARC_PIECES] = std::array::from_fn(|k| segs[k.min(n - 1)].twist());
+        let mut cum_w = [0.0; ARC_PIECES + 1];
+        let mut cum_t = [0.0; ARC_PIECES + 1];
+        let mut cum_pose = [Pose::new(0.0, 0.0, from as f64 * FRAC_PI_3); ARC_PIECES + 1];
+        for k in 0..ARC_PIECES {
+            let (tw, d) = (&twists[k], if k < n { segs[k].duration } else { 0.0 });
+            cum_w[k + 1] = if k < n { cum_w[k] + tw.omega.abs() * d } else { cum_w[k] };
+            cum_t[k + 1] = if k < n { cum_t[k] + d } else { cum_t[k] };
+            cum_pose[k + 1] = if k < n { cum_pose[k].compose(&tw.exp(d)) } else { cum_pose[k] };
         }
-        let cum_trig = cum_pose.iter().map(|p| p.theta.sin_cos()).collect();
-        let twists: Vec<Twist> = segs.iter().map(|s| s.twist()).collect();
-        let x_rate = twists.iter().map(|t| t.ux.hypot(t.uy) / t.omega.abs()).fold(0.0, f64::max);
-        Arc { from, dir, lobe, inner, segs, cum_w, cum_t, cum_pose, cum_trig, twists, x_rate }
+        let cum_trig = cum_pose.map(|p| p.theta.sin_cos());
+        let x_rate =
+            twists[..n].iter().map(|t| t.ux.hypot(t.uy) / t.omega.abs()).fold(0.0, f64::max);
+        Arc { from, dir, lobe, inner, segs, n, cum_w, cum_t, cum_pose, cum_trig, twists, x_rate }
     }
 
     /// Duration of the whole arc.
     #[must_use]
     pub fn time(&self) -> f64 {
-        *self.cum_t.last().unwrap()
+        self.cum_t[self.n]
     }
 
     /// X travelled along the whole arc.
     #[must_use]
     pub fn delta_x(&self) -> f64 {
-        self.cum_pose.last().unwrap().x
+        self.cum_pose[self.n].x
     }
 
     /// End node (0..6).
@@ -106,7 +115,7 @@ impl Arc {
 
     fn piece_at(&self, w: f64) -> usize {
         let mut k = 0;
-        while k + 1 < self.segs.len() && w > self.cum_w[k + 1] {
+        while k + 1 < self.n && w > self.cum_w[k + 1] {
             k += 1;
         }
         k
@@ -116,7 +125,7 @@ impl Arc {
     #[must_use]
     pub fn time_at(&self, w: f64) -> f64 {
         let k = self.piece_at(w);
-        let om = self.segs[k].twist().omega.abs();
+        let om = self.twists[k].omega.abs();
         self.cum_t[k] + (w - self.cum_w[k]) / om
     }
 
@@ -260,8 +269,9 @@ impl TangentRoot {
     #[must_use]
     pub fn trajectory(&self) -> Trajectory {
         let a = arcs();
-        let mut segs = Vec::new();
         let n = self.walk.len();
+        // Every arc has at most ARC_PIECES pieces, plus the dwell.
+        let mut segs = Vec::with_capacity(ARC_PIECES * n + 1);
         let first = &a[self.walk[0]];
         first.pieces_between(self.u0, FRAC_PI_3, &mut segs);
         segs.push(Segment::new(DWELL_CONTROLS[first.to()], self.dwell.max(0.0)));
@@ -893,7 +903,7 @@ mod tests {
     #[test]
     fn arcs_connect_nodes_and_obey_the_switching_law() {
         for arc in arcs() {
-            let end = arc.cum_pose.last().unwrap();
+            let end = &arc.cum_pose[arc.n];
             assert!(end.y.abs() < 1e-12, "arc {}→{} ends off the line", arc.from, arc.to());
             let want = arc.from as f64 * FRAC_PI_3 + arc.dir as f64 * FRAC_PI_3;
             assert!((end.theta - want).abs() < 1e-12);

@@ -14,7 +14,7 @@ use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
 use crate::search;
-use crate::solve::{solve_relative_detailed, unfold};
+use crate::solve::{solve_relative_detailed, unfold_owned};
 use crate::symmetry::{reverse_segments, Sym};
 use crate::tangent;
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
@@ -286,7 +286,7 @@ fn refine_generic(goal: &Pose, theta0: f64, y0: f64, t: f64) -> Option<Trajector
     let (sym, c) = Sym::canonicalize(goal);
     let (th, y) = sym.apply_line(theta0, y0);
     let sol = search::refine((th, y, t), &c, POLISH_ITERS, t + POLISH_SLACK)?;
-    Some(unfold(&sol.trajectory(), sym))
+    Some(unfold_owned(sol.trajectory(), sym))
 }
 
 /// The exact (f64) record of the basin of `cand`, a record whose parameters
@@ -319,7 +319,7 @@ pub fn polish_candidate(goal: &Pose, cand: &NodeRecord, from: &Pose) -> Option<(
         Family::Tangent => {
             let (sym, c) = Sym::canonicalize(&goal);
             let root = tangent::solve_walk_id(&c, cand.aux())?;
-            (unfold(&root.trajectory(), sym), false, root.walk_id())
+            (unfold_owned(root.trajectory(), sym), false, root.walk_id())
         }
         Family::Roll | Family::Shuffle => polish_generic(&goal, cand, from)?,
     };

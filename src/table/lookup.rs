@@ -343,7 +343,7 @@ fn f32_down(v: f64) -> f32 {
 /// of each other) and the interpolation has no seam at the heading wrap.
 #[inline(always)]
 #[must_use]
-fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
+pub(crate) fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
     // a = 1 − z·(1/12 + z/720 + z²/30240 + z³/1209600), z = θ², by Estrin's scheme.
     let z = theta * theta;
     let z2 = z * z;
@@ -490,12 +490,6 @@ impl Table {
         let r = Self::pairs(v, at);
         let s = (r[0] * w[0] + r[1] * w[1]) + (r[2] * w[2] + r[3] * w[3]);
         s.0[0] + s.0[1]
-    }
-
-    /// The interpolated cost of a canonical goal with heading in `[−π, π]`.
-    #[inline(always)]
-    fn interpolate(&self, c: &Pose) -> f64 {
-        normaliser(c.x, c.y, c.theta) * self.ratio_at(c.x * c.x + c.y * c.y, c.x, c.y, c.theta)
     }
 
     /// The interpolated `T / B` at a canonical goal `(x, y, θ)` with
@@ -669,7 +663,7 @@ impl Table {
         if !g.is_finite() || !self.covers(g) {
             return None;
         }
-        seeded::solve_seeded(&self.loc, self.records(), g, &|c| self.interpolate(c))
+        seeded::solve_seeded(&self.loc, &self.spec, self.records(), g)
     }
 
     /// [`Table::cost`] for many pairs, on all cores.

@@ -48,7 +48,8 @@
 //! **Roll and shuffle.** [`search::refine`] from the nearest corner's stored
 //! `(θ0, y0, T)`.
 
-use super::grid::{fold, Locator};
+use super::grid::{fold, Cell, GridSpec, Locator};
+use super::lookup::normaliser;
 use super::record::NodeRecord;
 use crate::model::{wrap_angle, Pose};
 use crate::search;
@@ -494,6 +495,8 @@ fn interpolated_theta0(
 /// their trilinear weights, and the nearest corner (L1 distance in cell units).
 #[derive(Clone, Copy, Debug)]
 pub struct CellCorners {
+    /// The located cell.
+    pub cell: Cell,
     /// Record indices: slice `k` then `k1`, each `(i, j), (i, j+1), (i+1, j), (i+1, j+1)`.
     pub corners: [usize; 8],
     /// The corners' trilinear weights at the goal.
@@ -509,7 +512,7 @@ impl CellCorners {
         let cell = loc.locate(c.x, c.y, c.theta);
         let (b0, b1) = loc.bases(&cell);
         let sy = loc.stride_y();
-        let mut out = CellCorners { corners: [0; 8], weights: [0.0; 8], nearest: 0 };
+        let mut out = CellCorners { cell, corners: [0; 8], weights: [0.0; 8], nearest: 0 };
         let mut near_d = f64::INFINITY;
         let mut n = 0;
         for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
@@ -549,18 +552,37 @@ impl CellCorners {
     }
 }
 
+/// The main grid's interpolated cost at canonical goal `c` (heading in
+/// `[−π, π]`), as the lookup interpolates it (`T / B` trilinearly, times `B`
+/// at the goal, `B` the lookup's normaliser), from the corners' records that
+/// the seeded solve has loaded anyway rather than from the lookup's arrays
+/// (a cold read of those cost about 0.5 µs after other goals' full solves).
+/// NaN where a corner's time is not finite.
+fn interpolated_cost(spec: &GridSpec, records: &[NodeRecord], cc: &CellCorners, c: &Pose) -> f64 {
+    let cell = &cc.cell;
+    let mut ratio = 0.0;
+    for (n, (&i, &w)) in cc.corners.iter().zip(&cc.weights).enumerate() {
+        let k = if n < 4 { cell.k } else { cell.k1 };
+        let p = spec.node_pose_ijk(cell.i + (n as u32 / 2) % 2, cell.j + n as u32 % 2, k);
+        let b = normaliser(p.x, p.y, p.theta);
+        // At the identity T = B = 0; the ratio's limit there is 1.
+        ratio += w * if b > 0.0 { records[i].time as f64 / b } else { 1.0 };
+    }
+    normaliser(c.x, c.y, c.theta) * ratio
+}
+
 /// Seeded re-solve of a relative goal from the cell's stored parameters
-/// (`records` the table's, `loc` its locator, `expected` its interpolated
-/// cost of a canonical goal); `None` sends the goal to the full solver.
+/// (`records` the table's, `loc` and `spec` its main grid's locator and
+/// spec); `None` sends the goal to the full solver.
 ///
 /// Only cells whose eight corners agree are re-solved from the table (see
 /// the module docs); a tangent walk is solved by [`solve_walk`], falling back
 /// to [`tangent::solve_walk_id`] where that is unsure.
 pub(crate) fn solve_seeded(
     loc: &Locator,
+    spec: &GridSpec,
     records: &[NodeRecord],
     g: &Pose,
-    expected: &dyn Fn(&Pose) -> f64,
 ) -> Option<Trajectory> {
     let g = g.wrapped();
     if g.x.hypot(g.y) <= SEEDED_MIN_RADIUS {
@@ -592,16 +614,41 @@ pub(crate) fn solve_seeded(
         _ => return None,
     };
     // A seeded answer much slower than the interpolation is a different basin.
-    if b.time() > expected(&c) * (1.0 + SEEDED_ACCEPT_REL) {
+    // (A NaN interpolation, from a corner without a time, rejects too.)
+    let limit = interpolated_cost(spec, records, &cc, &c) * (1.0 + SEEDED_ACCEPT_REL);
+    if !(b.time() <= limit) {
         return None;
     }
-    Some(solve::unfold(&b, sym))
+    Some(solve::unfold_owned(b, sym))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::test_rng::unit;
+
+    /// The seeded solve's acceptance interpolation, from the corners'
+    /// records, is the lookup's `cost` (up to the f32 rounding of the
+    /// lookup's stored ratios) on seeded goals beyond the inner grid.
+    #[cfg(feature = "embedded-table")]
+    #[test]
+    fn interpolated_cost_is_the_lookups() {
+        let t = super::super::Table::embedded();
+        let (spec, loc) = (*t.spec(), Locator::new(t.spec()));
+        let mut rng = 0x5EED_1C05;
+        for _ in 0..20_000 {
+            let r = 0.75 + 11.25 * unit(&mut rng).sqrt();
+            let a = FRAC_PI_3 * unit(&mut rng);
+            let g = Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0));
+            let cc = CellCorners::of(&loc, &g);
+            let ours = interpolated_cost(&spec, t.records(), &cc, &g);
+            let lookup = t.cost_relative(&g);
+            assert!(
+                (ours - lookup).abs() <= 1e-6 * lookup,
+                "{g:?}: {ours} vs the lookup's {lookup}"
+            );
+        }
+    }
 
     /// The certified walk solve gives the walk search's answer (same best
     /// root time, same "no root") on random canonical goals, for the walks of
