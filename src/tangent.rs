@@ -793,7 +793,8 @@ pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
     }
     let len = ((id >> 4) & 0x3) as usize + 2;
     let a = arcs();
-    let mut walk = vec![first];
+    let mut walk = Vec::with_capacity(len);
+    walk.push(first);
     for k in 1..len {
         let prev = &a[walk[k - 1]];
         let keep = id >> (6 + k - 1) & 1 == 1;

@@ -383,6 +383,10 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     let r = g.x.hypot(g.y);
     let beta = g.y.atan2(g.x);
     let seed_u = (d0 * (seed_theta0 - th_first)).rem_euclid(TAU);
+    // The start progress at the centres of the windows where
+    // |r·sin(θ + β)| ≤ Y_SPAN, and their half-width (the same for every winding).
+    let window_centres = [-beta, PI - beta].map(|c| (d0 * (c - th_first)).rem_euclid(TAU));
+    let alpha = if r > Y_SPAN { (Y_SPAN / r).asin() } else { 0.0 };
     let mut best: Option<TangentRoot> = None;
     let mut roots = Vec::new();
     for m in -2..=2 {
@@ -420,10 +424,8 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
         if r <= Y_SPAN {
             windows[0] = (lo, hi);
         } else {
-            let alpha = (Y_SPAN / r).asin();
             let mut k = 0;
-            for centre in [-beta, PI - beta] {
-                let u_c = (d0 * (centre - th_first)).rem_euclid(TAU);
+            for u_c in window_centres {
                 for shift in [0.0, -TAU] {
                     let (a, b) = ((u_c + shift - alpha).max(lo), (u_c + shift + alpha).min(hi));
                     if a <= b {
