@@ -194,6 +194,17 @@ fn max_abs_cos(lo: f64, hi: f64) -> f64 {
     max_abs_sin(lo + FRAC_PI_2, hi + FRAC_PI_2)
 }
 
+/// The states of [`Walk::ends_at`]: the start on the first arc with its
+/// heading's sine and cosine, the end on the last arc, and the residual.
+#[derive(Clone, Copy, Debug)]
+struct Ends {
+    s: Pose,
+    st: f64,
+    ct: f64,
+    e: Pose,
+    f: f64,
+}
+
 /// One walk at one goal: the arcs, the heading equation of one winding and
 /// the goal's terms.
 struct Walk<'a> {
@@ -228,9 +239,16 @@ impl Walk<'_> {
     /// The residual at `u` (as in the walk search).
     #[inline]
     fn f(&self, u: f64) -> f64 {
+        self.ends_at(u).f
+    }
+
+    /// The line-frame states at both ends of the arcs for start progress `u`
+    /// and the residual there.
+    #[inline]
+    fn ends_at(&self, u: f64) -> Ends {
         let (s, st, ct) = self.first.state_at(u);
         let e = self.last.pose_at(self.w1(u));
-        e.y - s.y - (self.gx * st + self.gy * ct)
+        Ends { s, st, ct, e, f: e.y - s.y - (self.gx * st + self.gy * ct) }
     }
 
     /// The residual and its derivative at `u`.
@@ -388,7 +406,8 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     let window_centres = [-beta, PI - beta].map(|c| (d0 * (c - th_first)).rem_euclid(TAU));
     let alpha = if r > Y_SPAN { (Y_SPAN / r).asin() } else { 0.0 };
     let mut best: Option<TangentRoot> = None;
-    let mut roots = Vec::new();
+    // Candidate start progresses of one winding, with their states when known.
+    let (mut cands, mut iso): (Vec<(f64, Option<Ends>)>, Vec<f64>) = (Vec::new(), Vec::new());
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
         let (big_a, big_b) = (dn * target, dn * d0);
@@ -435,22 +454,23 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
                 }
             }
         }
-        roots.clear();
+        cands.clear();
         for &(a, b) in windows.iter().filter(|(a, b)| a <= b) {
-            let (fa, fb) = (w.f(a), w.f(b));
-            if !w.isolate(a, b, fa, fb, seed_u, 0, &mut roots) {
+            let (ea, eb) = (w.ends_at(a), w.ends_at(b));
+            iso.clear();
+            if !w.isolate(a, b, ea.f, eb.f, seed_u, 0, &mut iso) {
                 return WalkAnswer::Unsure;
             }
+            cands.extend(iso.iter().map(|&u| (u, None)));
             // The window's ends are candidates too, as in the walk search: a
             // root exactly at an end (u0 = π/3, the first arc used up) has no
-            // sign change beside it (the tolerance test below decides).
-            roots.extend([a, b]);
+            // sign change beside it (the tolerance test below decides). Their
+            // states are the ones just computed for the residual.
+            cands.extend([(a, Some(ea)), (b, Some(eb))]);
         }
-        for &u0 in &roots {
+        for &(u0, known) in &cands {
             let w1 = w.w1(u0);
-            let (s, st, ct) = first.state_at(u0);
-            let e = last.pose_at(w1);
-            let f = e.y - s.y - (g.x * st + g.y * ct);
+            let Ends { s, st, ct, e, f } = known.unwrap_or_else(|| w.ends_at(u0));
             if f.abs() > root_tol {
                 continue;
             }
