@@ -154,20 +154,22 @@ impl Trajectory {
 
     /// Merge consecutive segments with identical controls and drop empty ones.
     pub(crate) fn normalize(&mut self) {
-        let mut out: Vec<Segment> = Vec::with_capacity(self.segments.len());
-        for s in self.segments.drain(..) {
+        // In place: `kept` segments so far, each merged with its repeats.
+        let segs = &mut self.segments;
+        let mut kept = 0;
+        for r in 0..segs.len() {
+            let s = segs[r];
             if s.duration <= 0.0 {
                 continue;
             }
-            if let Some(last) = out.last_mut() {
-                if last.controls == s.controls {
-                    last.duration += s.duration;
-                    continue;
-                }
+            if kept > 0 && segs[kept - 1].controls == s.controls {
+                segs[kept - 1].duration += s.duration;
+                continue;
             }
-            out.push(s);
+            segs[kept] = s;
+            kept += 1;
         }
-        self.segments = out;
+        segs.truncate(kept);
     }
 }
 
