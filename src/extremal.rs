@@ -91,15 +91,36 @@ pub struct Piece {
 /// trajectories, with room for the near-`λ0 = 3` chatter the sweeps cap.
 pub const MAX_PIECES: usize = 24;
 
-/// The earliest switch from line pose `(x, y)` with heading sine/cosine
-/// `(st, ct)` under control `v`: `(dt, wheel)`, or `(∞, 3)`.
+/// Crossings with `|cos γ|` above this (nearly tangential: `γ`, hence the
+/// switch time, is ill-conditioned there) get the trigonometry of their turn
+/// from the computed time, not from the crossing's geometry.
+const TRIG_MAX_COS: f64 = 0.9;
+
+/// The earliest switch from line pose `(x, y)` with heading `θ` (sine and
+/// cosine `(st, ct)`) under control `v`: `(dt, wheel)`, or `(∞, 3)`.
 ///
 /// With `ω ≠ 0` the switching point `S_i` turns about the instantaneous
 /// centre `c`: `φ_i(t) = c_y + A cos ωt + B sin ωt = c_y + ρ cos(ωt − β)`,
 /// so the crossings are `ωt = β ± acos(−c_y/ρ)`; the sign of `dφ/dt` picks
 /// the one that leaves the side `sign(−v_i)`.
+///
+/// With `TRIG`, also the sine and cosine of the turn `ω·dt` up to the switch
+/// where the crossing's geometry gives them without a library call:
+/// `ω·dt ≡ β ± γ (mod 2π)` with `cos γ = −c_y/ρ` and `β = π/2 − θ − α`, so
+/// they are those of `β ± γ`, from `(sin θ, cos θ)`, the wheel's
+/// `(sin α, cos α)` and `cos γ` (within a few ulps of `sin_cos(ω·dt)`; a
+/// quarter of the near-start solver's time went to `sin_cos`). `None` on
+/// straight controls, at a switch snapped to now, and for crossings steeper
+/// than [`TRIG_MAX_COS`].
 #[inline]
-fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, vd: &Vertex) -> (f64, usize) {
+fn earliest_switch_with<const TRIG: bool>(
+    y: f64,
+    th: f64,
+    st: f64,
+    ct: f64,
+    v: &Controls,
+    vd: &Vertex,
+) -> (f64, usize, Option<(f64, f64)>) {
     let tw = &vd.tw;
     let mut best = (f64::INFINITY, 3);
     if tw.omega.abs() < STRAIGHT_OMEGA {
@@ -114,10 +135,12 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, vd: &Vertex)
                 }
             }
         }
-        return best;
+        return (best.0, best.1, None);
     }
     let cy = y + st * vd.icx + ct * vd.icy;
     let period = TAU / tw.omega.abs();
+    // The winner's cos γ and the sign of γ in β ± γ (0: snapped to now).
+    let mut geometry = (0.0, 0.0);
     for i in 0..3 {
         // d = R(θ)·e with e = b_i − ic fixed in the body: |d| = ρ_i and the
         // angle of d from the y axis is β = π/2 − θ − α_i.
@@ -126,18 +149,33 @@ fn earliest_switch(y: f64, th: f64, st: f64, ct: f64, v: &Controls, vd: &Vertex)
             continue;
         }
         let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
-        let gamma = (-cy / rho).acos();
+        let u = -cy / rho;
+        let gamma = u.acos();
         // dφ/dt at ωt = β ± γ has the sign of ∓ω; we need the sign of v_i.
-        let x = if tw.omega * v[i] < 0.0 { beta + gamma } else { beta - gamma };
+        let sign = if tw.omega * v[i] < 0.0 { 1.0 } else { -1.0 };
+        let x = if sign > 0.0 { beta + gamma } else { beta - gamma };
         let mut dt = (x / tw.omega).rem_euclid(period);
+        let mut snapped = false;
         if dt > period - PERIOD_EPS {
             dt = 0.0;
+            snapped = true;
         }
         if dt < best.0 {
             best = (dt, i);
+            geometry = (u, if snapped { 0.0 } else { sign });
         }
     }
-    best
+    let (u, sign) = geometry;
+    if !TRIG || best.1 == 3 || sign == 0.0 || u.abs() > TRIG_MAX_COS {
+        return (best.0, best.1, None);
+    }
+    // sin β = cos(θ + α), cos β = sin(θ + α).
+    let (sa, ca) = vd.alpha_trig[best.1];
+    let (sin_b, cos_b) = (ct * ca - st * sa, st * ca + ct * sa);
+    let sin_g = ((1.0 - u) * (1.0 + u)).sqrt();
+    let s = sin_b * u + sign * cos_b * sin_g;
+    let c = cos_b * u - sign * sin_b * sin_g;
+    (best.0, best.1, Some((s, c)))
 }
 
 /// Body-frame constants of a bang-bang control: its instantaneous centre and,
@@ -150,6 +188,8 @@ struct Vertex {
     icy: f64,
     rho: [f64; 3],
     alpha: [f64; 3],
+    /// `(sin α_i, cos α_i)`.
+    alpha_trig: [(f64, f64); 3],
 }
 
 fn vertex(v: &Controls) -> &'static Vertex {
@@ -167,7 +207,7 @@ fn vertex(v: &Controls) -> &'static Vertex {
                 rho[i] = ex.hypot(ey);
                 alpha[i] = ey.atan2(ex);
             }
-            Vertex { tw, icx, icy, rho, alpha }
+            Vertex { tw, icx, icy, rho, alpha, alpha_trig: alpha.map(f64::sin_cos) }
         })
     });
     let m = usize::from(v[0] > 0.0) | usize::from(v[1] > 0.0) << 1 | usize::from(v[2] > 0.0) << 2;
@@ -193,11 +233,15 @@ fn run(
     while t < t_total && n < MAX_PIECES {
         let vd = vertex(&v);
         let tw = vd.tw;
-        let (dt, who) = earliest_switch(y, th, st, ct, &v, vd);
+        let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
         let step = dt.min(t_total - t);
         piece(&v, step);
         n += 1;
-        let (d, sw, cw) = tw.exp_trig(step);
+        // As in endpoint_and_jacobian (the two stay bit for bit the same).
+        let (d, sw, cw) = match trig {
+            Some((sw, cw)) if step == dt => (tw.exp_with_trig(step, sw, cw), sw, cw),
+            _ => tw.exp_trig(step),
+        };
         x += ct * d.x - st * d.y;
         y += st * d.x + ct * d.y;
         th += d.theta;
@@ -287,11 +331,15 @@ pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose
     while t < t_total && n < MAX_PIECES {
         let vd = vertex(&v);
         tw = vd.tw;
-        let (dt, who) = earliest_switch(y, th, st, ct, &v, vd);
+        let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
         let step = dt.min(t_total - t);
         n += 1;
-        // exp_trig is exp with the sine and cosine of its turn (bit for bit).
-        let (d, sw, cw) = tw.exp_trig(step);
+        // exp_trig is exp with the sine and cosine of its turn (bit for bit);
+        // a piece that ends at a well-conditioned switch has them already.
+        let (d, sw, cw) = match trig {
+            Some((sw, cw)) if step == dt => (tw.exp_with_trig(step, sw, cw), sw, cw),
+            _ => tw.exp_trig(step),
+        };
         let dx = ct * d.x - st * d.y;
         let dy = st * d.x + ct * d.y;
         x += dx;
@@ -369,6 +417,39 @@ pub fn endpoint(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::unit;
+
+    /// The turn's trigonometry from the crossing's geometry is that of the
+    /// switch time, `sin_cos(ω·dt)`, to a few ulps, on seeded random states
+    /// and controls, and is offered for most switches.
+    #[test]
+    fn switch_trig_matches_the_switch_time() {
+        let mut rng = 0x5EED_7216;
+        let (mut offered, mut switches) = (0, 0);
+        for _ in 0..200_000 {
+            let m = (unit(&mut rng) * 8.0) as usize % 8;
+            let v: Controls = [0, 1, 2].map(|i| if m >> i & 1 == 1 { 1.0 } else { -1.0 });
+            let y = 4.0 * (2.0 * unit(&mut rng) - 1.0);
+            let th = 40.0 * (2.0 * unit(&mut rng) - 1.0);
+            let (st, ct) = th.sin_cos();
+            let vd = vertex(&v);
+            let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
+            assert_eq!((dt.to_bits(), who), {
+                let (d, w, _) = earliest_switch_with::<false>(y, th, st, ct, &v, vd);
+                (d.to_bits(), w)
+            });
+            if who < 3 {
+                switches += 1;
+            }
+            if let Some((s, c)) = trig {
+                offered += 1;
+                let (s0, c0) = (vd.tw.omega * dt).sin_cos();
+                let err = (s - s0).abs().max((c - c0).abs());
+                assert!(err < 1e-13 * (1.0 + th.abs()), "y {y}, θ {th}, v {v:?}: off by {err:e}");
+            }
+        }
+        assert!(offered * 2 > switches, "trig offered for {offered} of {switches} switches");
+    }
 
     /// Integrate the line-frame state and check v = −sign φ at every piece's middle
     /// and λ0 constant at every switch.
@@ -399,7 +480,7 @@ mod tests {
             for t in [0.01, 0.3, 1.7, 3.6, 6.0, 9.0] {
                 let Some((g, jac)) = endpoint_and_jacobian(th, y0, t) else { continue };
                 let e0 = endpoint(th, y0, t).unwrap();
-                assert!(g.distance(&e0) < 1e-12);
+                assert!(g.distance(&e0) < 1e-12, "({th},{y0},{t}): {:e}", g.distance(&e0));
                 let h = 1e-6;
                 for (col, (da, db, dc)) in
                     [(h, 0.0, 0.0), (0.0, h, 0.0), (0.0, 0.0, h)].into_iter().enumerate()

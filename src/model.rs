@@ -146,20 +146,27 @@ impl Twist {
     #[must_use]
     #[inline]
     pub fn exp_trig(&self, t: f64) -> (Pose, f64, f64) {
+        let (sa, ca) = (self.omega * t).sin_cos();
+        (self.exp_with_trig(t, sa, ca), sa, ca)
+    }
+
+    /// [`Twist::exp`] for a turn `ω·t` whose sine and cosine `(sa, ca)` are
+    /// known (series below a turn of 1e-4, as `exp`).
+    #[must_use]
+    #[inline]
+    pub fn exp_with_trig(&self, t: f64, sa: f64, ca: f64) -> Pose {
         let a = self.omega * t;
-        let (sa, ca) = a.sin_cos();
         let (s_over, c_over) = if a.abs() < 1e-4 {
             let a2 = a * a;
             (t * (1.0 - a2 / 6.0 + a2 * a2 / 120.0), t * a * (0.5 - a2 / 24.0 + a2 * a2 / 720.0))
         } else {
             (sa / self.omega, (1.0 - ca) / self.omega)
         };
-        let d = Pose {
+        Pose {
             x: s_over * self.ux - c_over * self.uy,
             y: c_over * self.ux + s_over * self.uy,
             theta: a,
-        };
-        (d, sa, ca)
+        }
     }
 
     /// The SE(2) exponential: the displacement, in the start's frame, after moving for `t`.

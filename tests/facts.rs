@@ -191,6 +191,44 @@ fn regression_goals_short_nearly_straight_moves() {
     }
 }
 
+/// Short moves with a large turn (and one nearly straight one) where the
+/// solver found a slower roll before the extremal atlas was rebuilt with the
+/// switch trigonometry taken from the crossings' geometry (2.3e-5 slower for
+/// the last, 2–5e-8 for the others): the times beside them are of
+/// trajectories checked here to reach their goals, upper bounds to meet.
+#[test]
+fn regression_goals_short_moves_with_a_large_turn() {
+    let cases = [
+        (
+            Pose::new(-0.05251801136606164, -0.014169616279632822, -3.026794109675588),
+            3.0539921378325605,
+        ),
+        (
+            Pose::new(0.017828815270057318, -0.03850573946242242, 3.0029457777926516),
+            3.024162297569154,
+        ),
+        (
+            Pose::new(0.006179463736313352, -0.04135867041159599, 3.107174589414942),
+            3.1280834952436813,
+        ),
+        (
+            Pose::new(0.008413053149688586, 0.050591989222673675, 3.0893800387123216),
+            3.115023448418317,
+        ),
+        (
+            Pose::new(-0.014323951827202207, 0.008124718196094552, 2.174518710176792e-05),
+            0.01643806151531357,
+        ),
+    ];
+    for (g, bound) in cases {
+        let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
+        let e = integrate_independent(&t.segments);
+        let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
+        assert!(err < 1e-9, "{g:?}: endpoint off by {err:e}");
+        assert!(t.time() <= bound * (1.0 + 1e-9), "{g:?}: {} > {bound}", t.time());
+    }
+}
+
 /// `T(g) = T(g⁻¹)` (time reversal) on 2,000 seeded random goals in the
 /// disc `|p| ≤ 12`, all headings: the solver's searches of a goal and of its
 /// reversal are different computations (different canonical goals), so a
