@@ -5,11 +5,14 @@
 //! with one walk id, or all roll, or all shuffle, with switching lines and
 //! times within [`SEEDED_AGREE`] of the nearest corner's), that candidate is
 //! re-solved exactly at the query; everywhere else, and whenever the seeded
-//! candidate fails or is slower than the table predicts, the caller runs the
+//! candidate fails or is slower than the table predicts (the main grid's
+//! interpolation, computed from the corners' records), the caller runs the
 //! full solver. Trying each corner's candidate where the corners disagree is
 //! not enough: a third walk can be optimal on a sliver thinner than a cell
 //! between two others (seen on random goals: walk 6 between the regions of
-//! walks 70 and 5 at |p| ≈ 9.5), and two shuffle basins can differ by 1e-4 in
+//! walks 70 and 5 at |p| ≈ 9.5; measured, the best corner walk missed the
+//! optimum in 0.9% of such cells, 0.2% with the walks of the 64 nodes
+//! around), and two shuffle basins can differ by 1e-4 in
 //! time. Those cells go to the full solver, which is exact by definition.
 //!
 //! **One tangent walk, certified** ([`solve_walk`]). The walk search of
