@@ -264,23 +264,15 @@ struct SeedLimits {
 impl SeedLimits {
     /// The limits for canonical goal `c` (see [`CROWDED_RADIUS`]).
     fn of(c: &Pose) -> SeedLimits {
-        if c.position().length() < CROWDED_RADIUS {
-            SeedLimits {
-                max_seeds: MAX_SEEDS_CROWDED,
-                basin: 0.0,
-                slack: SEED_SLACK,
-                abandon_slower: true,
-            }
+        let (max_seeds, basin) = if c.position().length() < CROWDED_RADIUS {
+            (MAX_SEEDS_CROWDED, 0.0)
         } else {
-            SeedLimits {
-                max_seeds: MAX_SEEDS,
-                basin: BASIN,
-                slack: SEED_SLACK,
-                abandon_slower: true,
-            }
-        }
+            (MAX_SEEDS, BASIN)
+        };
+        SeedLimits { max_seeds, basin, slack: SEED_SLACK, abandon_slower: true }
     }
 }
+
 /// Newton iterations per atlas or tangent seed.
 const NEWTON_ITERS: usize = 30;
 

@@ -151,6 +151,18 @@ fn regression_goals_from_the_ompl_planner() {
     }
 }
 
+/// Each goal's solution reaches it (independent integrator, 1e-9) no
+/// slower than the verified time beside it (relative 1e-9).
+fn meets_verified_bounds(cases: &[(Pose, f64)]) {
+    for &(g, bound) in cases {
+        let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
+        let e = integrate_independent(&t.segments);
+        let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
+        assert!(err < 1e-9, "{g:?}: endpoint off by {err:e}");
+        assert!(t.time() <= bound * (1.0 + 1e-9), "{g:?}: {} > {bound}", t.time());
+    }
+}
+
 /// Short, nearly straight moves (`|p| < 0.3`, `|θ| ≪ |p|`) where the solver
 /// returned a slower shuffle (up to 0.5%): it skipped seeds next to one
 /// converged solution as sharing its basin, and there they converge to
@@ -182,13 +194,7 @@ fn regression_goals_short_nearly_straight_moves() {
             0.062397259209,
         ),
     ];
-    for (g, bound) in cases {
-        let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
-        let e = integrate_independent(&t.segments);
-        let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
-        assert!(err < 1e-9, "{g:?}: endpoint off by {err:e}");
-        assert!(t.time() <= bound * (1.0 + 1e-9), "{g:?}: {} > {bound}", t.time());
-    }
+    meets_verified_bounds(&cases);
 }
 
 /// Short moves with a large turn (and one nearly straight one) where the
@@ -220,13 +226,7 @@ fn regression_goals_short_moves_with_a_large_turn() {
             0.01643806151531357,
         ),
     ];
-    for (g, bound) in cases {
-        let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
-        let e = integrate_independent(&t.segments);
-        let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
-        assert!(err < 1e-9, "{g:?}: endpoint off by {err:e}");
-        assert!(t.time() <= bound * (1.0 + 1e-9), "{g:?}: {} > {bound}", t.time());
-    }
+    meets_verified_bounds(&cases);
 }
 
 /// `T(g) = T(g⁻¹)` (time reversal) on 2,000 seeded random goals in the
