@@ -163,9 +163,7 @@ impl Level {
             .map(|&(i, j, k)| {
                 let t = recs[spec.index(i, j, k) as usize].time;
                 let p = spec.node_pose_ijk(i, j, k);
-                let b = normaliser(p.x, p.y, p.theta);
-                // At the identity T = B = 0; the ratio's limit there is 1.
-                let ratio = if b > 0.0 { (t as f64 / b) as f32 } else { 1.0 };
+                let ratio = node_ratio(t as f64, &p) as f32;
                 // No time stored: the global bound of the node's own pose.
                 let bound = if t.is_finite() {
                     t
@@ -354,6 +352,18 @@ pub(crate) fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
     // first_order_time(ux, uy, θ): wheel speeds θ + u_y and θ − u_y/2 ∓ (√3/2)·u_x.
     let f = fmax((theta + uy).abs(), (theta - 0.5 * uy).abs() + SQRT3_2 * ux.abs());
     f / (1.0 + f * f * (1.0 / (CONE_SCALE * CONE_SCALE))).sqrt()
+}
+
+/// `T / B` at a node with stored time `t` (what the cost interpolates; at
+/// the identity `T = B = 0` and the ratio's limit is 1).
+#[inline]
+pub(crate) fn node_ratio(t: f64, node: &Pose) -> f64 {
+    let b = normaliser(node.x, node.y, node.theta);
+    if b > 0.0 {
+        t / b
+    } else {
+        1.0
+    }
 }
 
 impl Table {

@@ -52,7 +52,7 @@
 //! `(θ0, y0, T)`.
 
 use super::grid::{fold, Cell, GridSpec, Locator};
-use super::lookup::normaliser;
+use super::lookup::{node_ratio, normaliser};
 use super::record::NodeRecord;
 use crate::model::{wrap_angle, Pose};
 use crate::search;
@@ -589,9 +589,7 @@ fn interpolated_cost(spec: &GridSpec, records: &[NodeRecord], cc: &CellCorners, 
     for (n, (&i, &w)) in cc.corners.iter().zip(&cc.weights).enumerate() {
         let k = if n < 4 { cell.k } else { cell.k1 };
         let p = spec.node_pose_ijk(cell.i + (n as u32 / 2) % 2, cell.j + n as u32 % 2, k);
-        let b = normaliser(p.x, p.y, p.theta);
-        // At the identity T = B = 0; the ratio's limit there is 1.
-        ratio += w * if b > 0.0 { records[i].time as f64 / b } else { 1.0 };
+        ratio += w * node_ratio(records[i].time as f64, &p);
     }
     normaliser(c.x, c.y, c.theta) * ratio
 }
