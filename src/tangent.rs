@@ -290,6 +290,44 @@ impl TangentRoot {
     }
 }
 
+/// A walk's fixed terms for its roots' dwell and time: the first and last
+/// arcs, the line-frame X of the last arc's start node (the first arc's ΔX
+/// plus the interior's), and the times of the first arc and of the interior.
+#[derive(Clone, Copy)]
+pub(crate) struct WalkTerms<'a> {
+    pub first: &'a Arc,
+    pub last: &'a Arc,
+    pub x_last_node: f64,
+    pub t_first: f64,
+    pub interior_t: f64,
+}
+
+impl WalkTerms<'_> {
+    /// The dwell `D` and the time (arcs plus `max(D, 0)`) of the walk's root
+    /// at start progress `u0` and end progress `w1`, towards goal `g`, from
+    /// the start's line-frame X and heading sine/cosine `(st, ct)` and the
+    /// end's X `ex`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn dwell_and_time(
+        &self,
+        g: &Pose,
+        u0: f64,
+        w1: f64,
+        s: &Pose,
+        st: f64,
+        ct: f64,
+        ex: f64,
+    ) -> (f64, f64) {
+        let dx_arcs = (self.x_last_node + ex) - s.x;
+        let along = g.x * ct - g.y * st;
+        let dwell = (dx_arcs - along) / DWELL_SPEED;
+        let t_arcs =
+            (self.t_first - self.first.time_at(u0)) + self.interior_t + self.last.time_at(w1);
+        (dwell, t_arcs + dwell.max(0.0))
+    }
+}
+
 /// Search settings for the tangent walks.
 #[derive(Clone, Copy, Debug)]
 pub struct WalkSearch {
@@ -383,6 +421,7 @@ fn solve_walk(
     // x offset of the last arc's start node from the first's: X_first_full + interior_x.
     let x_last_node = first.delta_x() + interior_x;
     let t_first = first.time();
+    let terms = WalkTerms { first, last, x_last_node, t_first, interior_t };
     let (root_tol, dwell_tol, scan_slack) = (tol.root, tol.dwell, tol.scan_slack);
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
@@ -413,11 +452,7 @@ fn solve_walk(
                 return;
             }
             let (st, ct) = s.theta.sin_cos();
-            let dx_arcs = (x_last_node + ex) - s.x;
-            let along = g.x * ct - g.y * st;
-            let dwell = (dx_arcs - along) / DWELL_SPEED;
-            let t_arcs = (t_first - first.time_at(u0)) + interior_t + last.time_at(w1);
-            let time = t_arcs + dwell.max(0.0);
+            let (dwell, time) = terms.dwell_and_time(g, u0, w1, &s, st, ct, ex);
             let root = TangentRoot {
                 time,
                 dwell,

@@ -57,7 +57,7 @@ use super::record::NodeRecord;
 use crate::model::{wrap_angle, Pose};
 use crate::search;
 use crate::solve;
-use crate::tangent::{self, Arc, TangentRoot, DWELL_SPEED, INTERVAL_EPS, Y_SPAN};
+use crate::tangent::{self, Arc, TangentRoot, INTERVAL_EPS, Y_SPAN};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, PI, TAU};
 use std::sync::OnceLock;
@@ -399,6 +399,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     let (root_tol, dwell_tol) = (tangent::root_tolerance(g), tangent::dwell_tolerance(g));
     let x_last_node = first.delta_x() + interior_x;
     let t_first = first.time();
+    let terms = tangent::WalkTerms { first, last, x_last_node, t_first, interior_t };
     let (d0, dn) = (first.dir as f64, last.dir as f64);
     let th_first = first.from as f64 * FRAC_PI_3;
     let r = g.x.hypot(g.y);
@@ -477,11 +478,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
             if f.abs() > root_tol {
                 continue;
             }
-            let dx_arcs = (x_last_node + e.x) - s.x;
-            let along = g.x * ct - g.y * st;
-            let dwell = (dx_arcs - along) / DWELL_SPEED;
-            let t_arcs = (t_first - first.time_at(u0)) + interior_t + last.time_at(w1);
-            let time = t_arcs + dwell.max(0.0);
+            let (dwell, time) = terms.dwell_and_time(g, u0, w1, &s, st, ct, e.x);
             if dwell >= -dwell_tol && best.as_ref().is_none_or(|b| time < b.time) {
                 best = Some(TangentRoot {
                     time,
