@@ -201,13 +201,15 @@ def _main_thread_gaps(work):
 
 
 def test_gil_is_released_during_batches(rng):
-    goals = rng.poses(300, 8.0)
+    # Enough goals for a batch of well over 0.05 s on 2 cores (300 took
+    # 0.04 s once the solver got faster).
+    goals = rng.poses(1200, 8.0)
     d, gap = _main_thread_gaps(lambda: omnisynth.solve_batch(goals, times=True))
     # With the GIL held the main thread would stall for the whole batch.
     assert d > 0.05, f"batch too short to tell ({d:.3f} s)"
     assert gap < 0.5 * d, f"main thread stalled {gap:.3f} s of a {d:.3f} s batch"
     table = omnisynth.Table.embedded()
-    many = np.tile(goals, (10000, 1))
+    many = np.tile(goals[:300], (10000, 1))
     d, gap = _main_thread_gaps(lambda: table.cost(many))
     assert d > 0.02, f"batch too short to tell ({d:.3f} s)"
     assert gap < 0.5 * d, f"main thread stalled {gap:.3f} s of a {d:.3f} s table batch"
