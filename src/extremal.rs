@@ -311,6 +311,34 @@ pub const SALTATION_MIN_RATE: f64 = 1e-12;
 /// `omnisynth_gpu::kernels::common::extremal_end`.
 #[must_use]
 pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose, [[f64; 3]; 3])> {
+    endpoint_and_jacobian_with(theta0, y0, t_total, |_, _| {})
+}
+
+/// [`endpoint_and_jacobian`] that also writes the extremal's pieces into
+/// `out` (the pieces [`integrate`] gives, bit for bit) and returns their count.
+#[must_use]
+pub fn endpoint_jacobian_and_pieces(
+    theta0: f64,
+    y0: f64,
+    t_total: f64,
+    out: &mut [Piece; MAX_PIECES],
+) -> Option<(Pose, [[f64; 3]; 3], usize)> {
+    let mut n = 0;
+    let (g, jac) = endpoint_and_jacobian_with(theta0, y0, t_total, |v, d| {
+        out[n] = Piece { controls: *v, duration: d };
+        n += 1;
+    })?;
+    Some((g, jac, n))
+}
+
+/// [`endpoint_and_jacobian`], calling `piece` for each constant-control piece.
+#[inline]
+fn endpoint_and_jacobian_with(
+    theta0: f64,
+    y0: f64,
+    t_total: f64,
+    mut piece: impl FnMut(&Controls, f64),
+) -> Option<(Pose, [[f64; 3]; 3])> {
     if !(t_total >= 0.0) {
         return None;
     }
@@ -333,6 +361,7 @@ pub fn endpoint_and_jacobian(theta0: f64, y0: f64, t_total: f64) -> Option<(Pose
         tw = vd.tw;
         let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
         let step = dt.min(t_total - t);
+        piece(&v, step);
         n += 1;
         // exp_trig is exp with the sine and cosine of its turn (bit for bit);
         // a piece that ends at a well-conditioned switch has them already.

@@ -68,6 +68,57 @@ fn residual_and_jacobian(z: &[f64; 3], g: &Pose) -> Option<([f64; 3], [[f64; 3];
     Some(([e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)], jac))
 }
 
+/// [`residual_and_jacobian`] at `z`, keeping the pieces where asked
+/// ([`KeptPieces::eval`]).
+#[inline]
+fn evaluate(
+    kept: &mut Option<&mut KeptPieces>,
+    z: &[f64; 3],
+    g: &Pose,
+    trial: bool,
+) -> Option<([f64; 3], [[f64; 3]; 3])> {
+    match kept.as_deref_mut() {
+        Some(k) => k.eval(z, g, trial),
+        None => residual_and_jacobian(z, g),
+    }
+}
+
+/// The pieces of a refinement's current iterate, kept so that its
+/// trajectory needs no second integration ([`refine_close`]): two buffers,
+/// the current iterate's and the trial step's.
+pub(crate) struct KeptPieces {
+    buf: [[Piece; MAX_PIECES]; 2],
+    count: [usize; 2],
+    current: usize,
+}
+
+impl KeptPieces {
+    fn new() -> KeptPieces {
+        let empty = Piece { controls: [0.0; 3], duration: 0.0 };
+        KeptPieces { buf: [[empty; MAX_PIECES]; 2], count: [0; 2], current: 0 }
+    }
+
+    /// [`residual_and_jacobian`], the pieces into the current buffer
+    /// (`trial` false) or the other one.
+    fn eval(&mut self, z: &[f64; 3], g: &Pose, trial: bool) -> Option<([f64; 3], [[f64; 3]; 3])> {
+        let slot = self.current ^ usize::from(trial);
+        let (e, jac, n) =
+            crate::extremal::endpoint_jacobian_and_pieces(z[0], z[1], z[2], &mut self.buf[slot])?;
+        self.count[slot] = n;
+        Some(([e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)], jac))
+    }
+
+    /// The trial step was accepted: its pieces are the current iterate's.
+    fn accept_trial(&mut self) {
+        self.current ^= 1;
+    }
+
+    /// The current iterate's pieces.
+    fn current(&self) -> &[Piece] {
+        &self.buf[self.current][..self.count[self.current]]
+    }
+}
+
 /// Endpoint of the extremal `(θ0, y0)` after `t`, without allocating.
 #[must_use]
 #[inline]
@@ -118,8 +169,31 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 #[must_use]
 pub fn refine(seed: (f64, f64, f64), g: &Pose, max_iter: usize, t_cap: f64) -> Option<Solution> {
     let accept = ACCEPT_REL * crate::model::goal_size(g);
-    match refine_with(seed, g, max_iter, t_cap, accept, f64::INFINITY) {
+    match refine_with(seed, g, max_iter, t_cap, accept, f64::INFINITY, LM_MU0, None) {
         Refined::Converged(s) => Some(s),
+        Refined::Slower(_) | Refined::Failed => None,
+    }
+}
+
+/// [`refine`] from a seed already close to the solution (interpolated
+/// between table nodes of one basin), starting with damping `mu0` instead of
+/// [`LM_MU0`] (the default damping shortens the first Newton steps by about
+/// `LM_MU0`, which from such a seed costs one more evaluation), and
+/// returning the solution's trajectory, built from the pieces of the last
+/// evaluation (the same as [`Solution::trajectory`], without integrating
+/// the extremal again).
+#[must_use]
+pub(crate) fn refine_close(
+    seed: (f64, f64, f64),
+    g: &Pose,
+    max_iter: usize,
+    mu0: f64,
+) -> Option<Trajectory> {
+    let accept = ACCEPT_REL * crate::model::goal_size(g);
+    let mut kept = KeptPieces::new();
+    match refine_with(seed, g, max_iter, f64::INFINITY, accept, f64::INFINITY, mu0, Some(&mut kept))
+    {
+        Refined::Converged(s) => Some(s.trajectory_of(kept.current())),
         Refined::Slower(_) | Refined::Failed => None,
     }
 }
@@ -160,9 +234,10 @@ pub(crate) fn refine_rough(
     beat: f64,
 ) -> Refined {
     let accept = (ACCEPT_REL * crate::model::goal_size(g)).max(ACCEPT_FLOOR);
-    refine_with(seed, g, max_iter, t_cap, accept, beat)
+    refine_with(seed, g, max_iter, t_cap, accept, beat, LM_MU0, None)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn refine_with(
     seed: (f64, f64, f64),
     g: &Pose,
@@ -170,14 +245,18 @@ fn refine_with(
     t_cap: f64,
     accept: f64,
     beat: f64,
+    mu0: f64,
+    mut kept: Option<&mut KeptPieces>,
 ) -> Refined {
     let size = crate::model::goal_size(g);
     let tol = (TOL * size).max(PRECISION_FLOOR);
     let step_max = STEP_MAX.min(STEP_PER_SIZE * size.max(seed.2.abs()));
     let mut z = [seed.0, seed.1, seed.2];
-    let Some((mut r, mut jac)) = residual_and_jacobian(&z, g) else { return Refined::Failed };
+    let Some((mut r, mut jac)) = evaluate(&mut kept, &z, g, false) else {
+        return Refined::Failed;
+    };
     let mut rn = norm(&r);
-    let mut mu = LM_MU0;
+    let mut mu = mu0;
     let r0 = rn;
     for it in 0..max_iter {
         if rn < tol {
@@ -216,7 +295,7 @@ fn refine_with(
             if zn[2] > t_cap {
                 return Refined::Failed;
             }
-            if let Some((rn_vec, jac_n)) = residual_and_jacobian(&zn, g) {
+            if let Some((rn_vec, jac_n)) = evaluate(&mut kept, &zn, g, true) {
                 let nn = norm(&rn_vec);
                 if nn < rn {
                     let step = norm(&[zn[0] - z[0], zn[1] - z[1], zn[2] - z[2]]);
@@ -225,6 +304,9 @@ fn refine_with(
                         && zn[2] - SLOWER_MARGIN_STEPS * step > beat
                     {
                         return Refined::Slower(Solution { theta0: zn[0], y0: zn[1], t: zn[2] });
+                    }
+                    if let Some(k) = kept.as_deref_mut() {
+                        k.accept_trial();
                     }
                     z = zn;
                     r = rn_vec;
@@ -267,7 +349,12 @@ impl Solution {
     pub fn trajectory(&self) -> Trajectory {
         let mut buf = [Piece { controls: [0.0; 3], duration: 0.0 }; MAX_PIECES];
         let n = integrate(self.theta0, self.y0, self.t, &mut buf);
-        let segments = buf[..n].iter().map(|p| Segment::new(p.controls, p.duration)).collect();
+        self.trajectory_of(&buf[..n])
+    }
+
+    /// The trajectory of this extremal's integrated `pieces`.
+    fn trajectory_of(&self, pieces: &[Piece]) -> Trajectory {
+        let segments = pieces.iter().map(|p| Segment::new(p.controls, p.duration)).collect();
         let mut t = Trajectory {
             start: Pose::IDENTITY,
             segments,
@@ -279,5 +366,55 @@ impl Solution {
             t.family = Family::Spin;
         }
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::unit;
+    use std::f64::consts::TAU;
+
+    /// A refinement that keeps its pieces ([`refine_close`]) returns, for
+    /// the solver's damping, the solution [`refine`] finds, and its
+    /// trajectory is [`Solution::trajectory`] bit for bit: the kept pieces
+    /// follow the accepted iterates (it fails if a trial's are never made
+    /// current). Seeded extremals, goals at their ends, seeds perturbed by
+    /// up to 0.05, and far seeds.
+    #[test]
+    fn kept_pieces_are_the_solutions_trajectory() {
+        let mut rng = 0x5EED_4E1F;
+        let (mut compared, mut far_converged) = (0, 0);
+        for _ in 0..3000 {
+            let z = (TAU * unit(&mut rng), 4.0 * unit(&mut rng) - 2.0, 0.2 + 6.0 * unit(&mut rng));
+            let Some(g) = endpoint_fast(z.0, z.1, z.2) else { continue };
+            let d = |r: &mut u64| 0.1 * unit(r) - 0.05;
+            let seed = (z.0 + d(&mut rng), z.1 + d(&mut rng), z.2 + d(&mut rng));
+            let (Some(plain), kept) =
+                (refine(seed, &g, 20, f64::INFINITY), refine_close(seed, &g, 20, LM_MU0))
+            else {
+                continue;
+            };
+            let kept = kept.expect("refine_close converges where refine does");
+            let again = plain.trajectory();
+            assert_eq!(kept.segments.len(), again.segments.len(), "{seed:?} → {g:?}");
+            for (a, b) in kept.segments.iter().zip(&again.segments) {
+                assert_eq!(a.controls, b.controls, "{seed:?} → {g:?}");
+                assert_eq!(a.duration.to_bits(), b.duration.to_bits(), "{seed:?} → {g:?}");
+            }
+            assert_eq!(kept.family, again.family);
+            assert_eq!(kept.line, again.line);
+            compared += 1;
+            // Far seeds, where the damped search rejects trial steps too.
+            let far = (z.0 + 0.4, z.1 - 0.3, z.2 + 0.5);
+            if let (Some(p), Some(k)) =
+                (refine(far, &g, 20, f64::INFINITY), refine_close(far, &g, 20, LM_MU0))
+            {
+                assert_eq!(k.segments, p.trajectory().segments, "{far:?} → {g:?}");
+                far_converged += 1;
+            }
+        }
+        assert!(compared > 1500, "only {compared} seeds converged");
+        assert!(far_converged > 100, "only {far_converged} far seeds converged");
     }
 }

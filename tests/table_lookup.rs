@@ -275,7 +275,7 @@ const SEEDED_REGRESSIONS: [(f64, f64, f64); 9] = [
     (5.725577942247741, 9.226195875574017, 0.9869693517193986),
     (-11.333075953176731, -0.45865613055940424, -0.9933597404221401),
     (-4.877370623025979, -7.195884262255402, -3.0972967652937924),
-    // A roll cell whose corners share the switching line but whose times
+    // A shuffle cell whose corners share the switching line but whose times
     // differ by more than SEEDED_AGREE: refining from the nearest corner
     // finds a basin 5.4e-5 slower (2.136378 vs 2.136324).
     (-1.1195483289991568, -1.4535080755893919, 0.7724780970785462),
@@ -302,6 +302,55 @@ fn seeded_solve_matches_the_exact_solver() {
         })
         .collect();
     println!("Table::solve vs solve on {} goals: {} differ", all.len(), bad.len());
+    assert!(bad.is_empty(), "{} goals differ:\n{}", bad.len(), bad.join("\n"));
+}
+
+/// The roll cells re-solved from the table are exact: on 4,000 seeded goals
+/// in cells whose corners agree on a roll (their switching lines within
+/// `SEEDED_ROLL_AGREE`; their times are not compared), `Table::solve`
+/// returns a roll with the exact solver's time, reaching the goal under the
+/// independent integrator. (With the line test dropped, refining from the
+/// corners lands in a slower roll basin on a third of the cells whose lines
+/// differ by more than 0.6.)
+#[test]
+fn seeded_rolls_match_the_exact_solver() {
+    use omnisynth::table::seeded::CellCorners;
+    use omnisynth::table::Locator;
+    use omnisynth::Family;
+    let t = table();
+    let loc = Locator::new(t.spec());
+    let rolls: Vec<Pose> = goals(0x7AB1_0011, 60_000, 0.0, t.spec().extent)
+        .into_iter()
+        .filter(|g| {
+            let (_, c) = fold(&g.wrapped());
+            CellCorners::of(&loc, &c).agreed_family(t.records()) == Some(Family::Roll)
+        })
+        .take(4000)
+        .collect();
+    assert_eq!(rolls.len(), 4000, "too few goals in agreeing roll cells");
+    let seeded: Vec<_> = rolls.par_iter().map(|g| (g, t.solve_seeded(g))).collect();
+    let answered = seeded.iter().filter(|(_, a)| a.is_some()).count();
+    let bad: Vec<String> = seeded
+        .par_iter()
+        .filter_map(|(g, a)| {
+            let a = a.as_ref()?;
+            let exact = solve_relative(g).unwrap().time();
+            let (x, y, th) = integrate_independent(&a.segments);
+            let off = (x - g.x).hypot(y - g.y) + angle_diff(th, g.theta).abs();
+            ((a.time() - exact).abs() > 1e-9 * exact.max(1.0)
+                || off > 1e-7
+                || a.family != Family::Roll)
+                .then(|| {
+                    format!(
+                        "{g:?}: seeded {:?} {} vs solve {exact}, off by {off:e}",
+                        a.family,
+                        a.time()
+                    )
+                })
+        })
+        .collect();
+    println!("{answered} of {} goals in agreeing roll cells re-solved from the table", rolls.len());
+    assert!(answered * 100 >= rolls.len() * 98, "only {answered} answered from the table");
     assert!(bad.is_empty(), "{} goals differ:\n{}", bad.len(), bad.join("\n"));
 }
 

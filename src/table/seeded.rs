@@ -2,8 +2,9 @@
 //!
 //! A query is folded into the canonical wedge and located among the stored
 //! cells. Where the cell's eight corners agree on one candidate (all tangent
-//! with one walk id, or all roll, or all shuffle, with switching lines and
-//! times within [`SEEDED_AGREE`] of the nearest corner's), that candidate is
+//! with one walk id; all roll with switching lines within
+//! [`SEEDED_ROLL_AGREE`] of the nearest corner's; all shuffle with switching
+//! lines and times within [`SEEDED_AGREE`] of it), that candidate is
 //! re-solved exactly at the query; everywhere else, and whenever the seeded
 //! candidate fails or is slower than the table predicts (the main grid's
 //! interpolation, computed from the corners' records), the caller runs the
@@ -48,8 +49,9 @@
 //! residual evaluations. The stored line heading of the nearest corner seeds
 //! Newton in its bracket.
 //!
-//! **Roll and shuffle.** [`search::refine`] from the nearest corner's stored
-//! `(θ0, y0, T)`.
+//! **Roll and shuffle.** A damped Newton refinement of the extremal's
+//! `(θ0, y0, T)` from the corners' values interpolated at the query, with
+//! little initial damping ([`SEEDED_LM_MU0`]).
 
 use super::grid::{fold, Cell, GridSpec, Locator};
 use super::lookup::{node_ratio, normaliser};
@@ -66,15 +68,35 @@ use std::sync::OnceLock;
 /// [`Table::solve`](super::Table::solve) (its spin and short-word cases).
 pub const SEEDED_MIN_RADIUS: f64 = 1e-9;
 
-/// Newton iterations for a roll/shuffle seed taken from a corner node.
+/// Newton iterations for a roll/shuffle seed interpolated from the corners.
 pub const SEEDED_MAX_ITER: usize = 20;
 
-/// Roll/shuffle corners agree (share one basin) when their stored `θ0`, `y0`
+/// Levenberg–Marquardt damping at the start of a roll/shuffle refinement
+/// from the corners' interpolated `(θ0, y0, T)`. With the solver's
+/// [`search::LM_MU0`] (1e-3) most of these seeds need four evaluations of
+/// the extremal; with 1e-6 most need three (1.62 → 1.23 µs median on 12,366
+/// goals in agreeing roll cells), and one of them did not converge (it goes
+/// to the full solver); with 1e-9, 310 did not.
+pub const SEEDED_LM_MU0: f64 = 1e-6;
+
+/// Shuffle corners agree (share one basin) when their stored `θ0`, `y0`
 /// and `T` are all within this of the nearest corner's. The time test
-/// matters: without it 996 more of 10^4 random goals would be re-solved from
-/// the table, and one of 5·10^4 (a regression goal in `tests/table_lookup.rs`)
-/// would land in a basin 5.4e-5 slower than the optimum.
+/// matters: two shuffle basins can have switching lines within 0.01 of each
+/// other (a regression goal in `tests/table_lookup.rs`: refining from the
+/// nearest corner of a cell whose times differ by more than this lands in a
+/// basin 5.4e-5 slower than the optimum).
 pub const SEEDED_AGREE: f64 = 0.1;
+
+/// Roll corners agree when their stored switching lines (`θ0` and `y0`) are
+/// within this of the nearest corner's; their times are not compared (a
+/// cell's corner times differ by 0.1 to 0.25 in a smooth roll basin, so a
+/// time test like the shuffles' would leave every roll cell to the full
+/// solver). Measured on the 194,073 goals in all-roll cells among 10^6
+/// seeded random goals in the extent: refining from the nearest corner was
+/// never slower than the full solver while the lines' largest deviation was
+/// below 0.4 (151,957 goals), and slower on 33 of 21,256 goals between 0.4
+/// and 0.6 (by 1e-3 to 4e-3, another roll basin), so half of 0.4 is used.
+pub const SEEDED_ROLL_AGREE: f64 = 0.2;
 
 /// A seeded answer slower than the interpolated cost by more than this
 /// fraction is taken to be in the wrong basin (the full solver is used).
@@ -495,22 +517,22 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     best.map_or(WalkAnswer::NoRoot, WalkAnswer::Root)
 }
 
-/// The corners' stored line headings, interpolated trilinearly at the query
-/// (each unwrapped next to the nearest corner's `r`): the seed of the walk's
-/// Newton iteration.
-fn interpolated_theta0(
-    records: &[NodeRecord],
-    corners: &[usize; 8],
+/// The corners' stored `(θ0, y0, T)`, interpolated trilinearly at the query
+/// (each `θ0` unwrapped next to the nearest corner's `r`): the seed of the
+/// walk's Newton iteration (its `θ0`) and of a roll or shuffle refinement.
+fn interpolated_seed(
+    corner: &[NodeRecord; 8],
     weights: &[f64; 8],
     r: NodeRecord,
-) -> f64 {
-    let t0 = r.theta0 as f64;
-    let d: f64 = corners
-        .iter()
-        .zip(weights)
-        .map(|(&i, w)| w * wrap_angle(records[i].theta0 as f64 - t0))
-        .sum();
-    t0 + d
+) -> (f64, f64, f64) {
+    let (t0, y0, time) = (r.theta0 as f64, r.y0 as f64, r.time as f64);
+    let (mut dt0, mut dy0, mut dtime) = (0.0, 0.0, 0.0);
+    for (o, w) in corner.iter().zip(weights) {
+        dt0 += w * wrap_angle(o.theta0 as f64 - t0);
+        dy0 += w * (o.y0 as f64 - y0);
+        dtime += w * (o.time as f64 - time);
+    }
+    (t0 + dt0, y0 + dy0, time + dtime)
 }
 
 /// The eight corner nodes of a canonical goal's cell (record indices),
@@ -525,6 +547,8 @@ pub struct CellCorners {
     pub weights: [f64; 8],
     /// The record index of the nearest corner.
     pub nearest: usize,
+    /// The nearest corner's position in [`CellCorners::corners`].
+    pub nearest_corner: usize,
 }
 
 impl CellCorners {
@@ -534,7 +558,8 @@ impl CellCorners {
         let cell = loc.locate(c.x, c.y, c.theta);
         let (b0, b1) = loc.bases(&cell);
         let sy = loc.stride_y();
-        let mut out = CellCorners { cell, corners: [0; 8], weights: [0.0; 8], nearest: 0 };
+        let mut out =
+            CellCorners { cell, corners: [0; 8], weights: [0.0; 8], nearest: 0, nearest_corner: 0 };
         let mut near_d = f64::INFINITY;
         let mut n = 0;
         for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
@@ -543,7 +568,8 @@ impl CellCorners {
                     out.corners[n] = base + di + dj;
                     out.weights[n] = (1.0 - dx) * (1.0 - dy) * (1.0 - dk);
                     if dx + dy + dk < near_d {
-                        (out.nearest, near_d) = (out.corners[n], dx + dy + dk);
+                        (out.nearest, out.nearest_corner) = (out.corners[n], n);
+                        near_d = dx + dy + dk;
                     }
                     n += 1;
                 }
@@ -552,17 +578,42 @@ impl CellCorners {
         out
     }
 
+    /// The eight corners' records, in the order of [`CellCorners::corners`].
+    ///
+    /// All eight loads are issued before anything branches on their values:
+    /// after other goals' full solves they miss the cache, and a load behind
+    /// a mispredicted branch on an earlier miss waits for it (loading them
+    /// one by one while checking agreement cost about 0.1–0.2 µs more per
+    /// seeded goal in the per-goal bench).
+    #[inline]
+    #[must_use]
+    pub fn load(&self, records: &[NodeRecord]) -> [NodeRecord; 8] {
+        self.corners.map(|i| records[i])
+    }
+
     /// The family all eight corners agree on, if they do: all tangent with
-    /// one walk id, or all roll (or all shuffle) with switching lines and
-    /// times within [`SEEDED_AGREE`] of the nearest corner's.
+    /// one walk id, all roll with switching lines within
+    /// [`SEEDED_ROLL_AGREE`] of the nearest corner's, or all shuffle with
+    /// switching lines and times within [`SEEDED_AGREE`] of the nearest
+    /// corner's.
     #[must_use]
     pub fn agreed_family(&self, records: &[NodeRecord]) -> Option<Family> {
-        let r = records[self.nearest];
+        self.agreed_family_of(&self.load(records))
+    }
+
+    /// [`CellCorners::agreed_family`] of the corners' records ([`CellCorners::load`]).
+    #[must_use]
+    pub fn agreed_family_of(&self, corner: &[NodeRecord; 8]) -> Option<Family> {
+        let r = corner[self.nearest_corner];
         let family = r.family()?;
         let agree = |o: &NodeRecord| {
             o.family() == Some(family)
                 && match family {
                     Family::Tangent => o.aux() == r.aux(),
+                    Family::Roll => {
+                        wrap_angle((o.theta0 - r.theta0) as f64).abs() < SEEDED_ROLL_AGREE
+                            && ((o.y0 - r.y0) as f64).abs() < SEEDED_ROLL_AGREE
+                    }
                     _ => {
                         wrap_angle((o.theta0 - r.theta0) as f64).abs() < SEEDED_AGREE
                             && ((o.y0 - r.y0) as f64).abs() < SEEDED_AGREE
@@ -570,7 +621,7 @@ impl CellCorners {
                     }
                 }
         };
-        self.corners.iter().all(|&i| agree(&records[i])).then_some(family)
+        corner.iter().all(agree).then_some(family)
     }
 }
 
@@ -580,13 +631,13 @@ impl CellCorners {
 /// the seeded solve has loaded anyway rather than from the lookup's arrays
 /// (a cold read of those cost about 0.5 µs after other goals' full solves).
 /// NaN where a corner's time is not finite.
-fn interpolated_cost(spec: &GridSpec, records: &[NodeRecord], cc: &CellCorners, c: &Pose) -> f64 {
+fn interpolated_cost(spec: &GridSpec, corner: &[NodeRecord; 8], cc: &CellCorners, c: &Pose) -> f64 {
     let cell = &cc.cell;
     let mut ratio = 0.0;
-    for (n, (&i, &w)) in cc.corners.iter().zip(&cc.weights).enumerate() {
+    for (n, (o, &w)) in corner.iter().zip(&cc.weights).enumerate() {
         let k = if n < 4 { cell.k } else { cell.k1 };
         let p = spec.node_pose_ijk(cell.i + (n as u32 / 2) % 2, cell.j + n as u32 % 2, k);
-        ratio += w * node_ratio(records[i].time as f64, &p);
+        ratio += w * node_ratio(o.time as f64, &p);
     }
     normaliser(c.x, c.y, c.theta) * ratio
 }
@@ -610,32 +661,27 @@ pub(crate) fn solve_seeded(
     }
     let (sym, c) = fold(&g);
     let cc = CellCorners::of(loc, &c);
-    let family = cc.agreed_family(records)?;
-    let r = records[cc.nearest];
-    let (corners, weights) = (&cc.corners, &cc.weights);
+    let corner = cc.load(records);
+    let family = cc.agreed_family_of(&corner)?;
+    let r = corner[cc.nearest_corner];
+    let seed = interpolated_seed(&corner, &cc.weights, r);
     let b = match family {
-        Family::Tangent => {
-            match solve_walk(&c, r.aux(), interpolated_theta0(records, corners, weights, r)) {
-                WalkAnswer::Root(root) => root,
-                WalkAnswer::NoRoot => return None,
-                WalkAnswer::Unsure => tangent::solve_walk_id(&c, r.aux())?,
-            }
-            .trajectory()
+        Family::Tangent => match solve_walk(&c, r.aux(), seed.0) {
+            WalkAnswer::Root(root) => root,
+            WalkAnswer::NoRoot => return None,
+            WalkAnswer::Unsure => tangent::solve_walk_id(&c, r.aux())?,
         }
+        .trajectory(),
         // Nodes solved through their reversal store the forward
         // trajectory's own switching line, so both refine the same way.
-        Family::Roll | Family::Shuffle => search::refine(
-            (r.theta0 as f64, r.y0 as f64, r.time as f64),
-            &c,
-            SEEDED_MAX_ITER,
-            f64::INFINITY,
-        )?
-        .trajectory(),
+        Family::Roll | Family::Shuffle => {
+            search::refine_close(seed, &c, SEEDED_MAX_ITER, SEEDED_LM_MU0)?
+        }
         _ => return None,
     };
     // A seeded answer much slower than the interpolation is a different basin.
     // (A NaN interpolation, from a corner without a time, rejects too.)
-    let limit = interpolated_cost(spec, records, &cc, &c) * (1.0 + SEEDED_ACCEPT_REL);
+    let limit = interpolated_cost(spec, &corner, &cc, &c) * (1.0 + SEEDED_ACCEPT_REL);
     if !(b.time() <= limit) {
         return None;
     }
@@ -661,7 +707,7 @@ mod tests {
             let a = FRAC_PI_3 * unit(&mut rng);
             let g = Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0));
             let cc = CellCorners::of(&loc, &g);
-            let ours = interpolated_cost(&spec, t.records(), &cc, &g);
+            let ours = interpolated_cost(&spec, &cc.load(t.records()), &cc, &g);
             let lookup = t.cost_relative(&g);
             assert!(
                 (ours - lookup).abs() <= 1e-6 * lookup,
