@@ -276,9 +276,10 @@ impl Walk<'_> {
         Ends { s, st, ct, e, f: e.y - s.y - (self.gx * st + self.gy * ct) }
     }
 
-    /// The residual and its derivative at `u`.
+    /// The states and residual at `u` ([`Walk::ends_at`]) and the residual's
+    /// derivative there.
     #[inline]
-    fn f_df(&self, u: f64) -> (f64, f64) {
+    fn ends_and_df(&self, u: f64) -> (Ends, f64) {
         let w1 = self.w1(u);
         let (s, st, ct) = self.first.state_at(u);
         let (e, se, ce) = self.last.state_at(w1);
@@ -290,7 +291,7 @@ impl Walk<'_> {
         let df = self.big_b * dy(self.last_pieces, w1, se, ce)
             - dy(self.first_pieces, u, st, ct)
             - self.d0 * (self.gx * ct - self.gy * st);
-        (f, df)
+        (Ends { s, st, ct, e, f }, df)
     }
 
     /// Upper bound of `|dy/dw|` over progress `[wa, wb]` of an arc.
@@ -337,20 +338,20 @@ impl Walk<'_> {
         fb: f64,
         seed: f64,
         depth: u32,
-        out: &mut Vec<f64>,
+        out: &mut Vec<(f64, Option<Ends>)>,
     ) -> bool {
         if fa == 0.0 {
-            out.push(a);
+            out.push((a, None));
         }
         if fb == 0.0 {
-            out.push(b);
+            out.push((b, None));
         }
         let (lo, hi) = self.derivative_bounds(a, b);
         if lo > 0.0 {
             // Monotone: one root at most, inside iff the end values differ in sign.
             if (fa > 0.0) != (fb > 0.0) && fa != 0.0 && fb != 0.0 {
                 match self.newton(a, b, fa, seed) {
-                    Some(u) => out.push(u),
+                    Some((u, ends)) => out.push((u, Some(ends))),
                     None => return false,
                 }
             }
@@ -373,14 +374,15 @@ impl Walk<'_> {
 
     /// The root of a monotone `f` in `[a, b]` with `f(a) = fa` and a sign
     /// change: Newton from `seed` (or the secant point), bisecting whenever a
-    /// step leaves the bracket, to machine precision.
-    fn newton(&self, mut a: f64, mut b: f64, fa: f64, seed: f64) -> Option<f64> {
+    /// step leaves the bracket, to machine precision; with the states there.
+    fn newton(&self, mut a: f64, mut b: f64, fa: f64, seed: f64) -> Option<(f64, Ends)> {
         let positive_at_a = fa > 0.0;
         let mut u = if seed > a && seed < b { seed } else { 0.5 * (a + b) };
         for _ in 0..MAX_NEWTON_STEPS {
-            let (f, df) = self.f_df(u);
+            let (ends, df) = self.ends_and_df(u);
+            let f = ends.f;
             if f == 0.0 {
-                return Some(u);
+                return Some((u, ends));
             }
             if (f > 0.0) == positive_at_a {
                 a = u;
@@ -390,14 +392,14 @@ impl Walk<'_> {
             let step = f / df;
             // Converged: the next step would move `u` by a few ulps at most.
             if step.abs() <= NEWTON_STEP_ULPS * f64::EPSILON * u.abs().max(f64::EPSILON) {
-                return Some(u);
+                return Some((u, ends));
             }
             let mut next = u - step;
             if !(next > a && next < b) {
                 next = 0.5 * (a + b);
                 if next <= a || next >= b {
                     // The bracket is at f64 resolution.
-                    return Some(u);
+                    return Some((u, ends));
                 }
             }
             u = next;
@@ -433,7 +435,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     let alpha = if r > Y_SPAN { (Y_SPAN / r).asin() } else { 0.0 };
     let mut best: Option<TangentRoot> = None;
     // Candidate start progresses of one winding, with their states when known.
-    let (mut cands, mut iso): (Vec<(f64, Option<Ends>)>, Vec<f64>) = (Vec::new(), Vec::new());
+    let (mut cands, mut iso): (Vec<(f64, Option<Ends>)>, Vec<_>) = (Vec::new(), Vec::new());
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
         let (big_a, big_b) = (dn * target, dn * d0);
@@ -487,11 +489,12 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
             if !w.isolate(a, b, ea.f, eb.f, seed_u, 0, &mut iso) {
                 return WalkAnswer::Unsure;
             }
-            cands.extend(iso.iter().map(|&u| (u, None)));
+            cands.extend_from_slice(&iso);
             // The window's ends are candidates too, as in the walk search: a
             // root exactly at an end (u0 = π/3, the first arc used up) has no
             // sign change beside it (the tolerance test below decides). Their
-            // states are the ones just computed for the residual.
+            // states are the ones just computed for the residual, as Newton's
+            // roots come with theirs.
             cands.extend([(a, Some(ea)), (b, Some(eb))]);
         }
         for &(u0, known) in &cands {
