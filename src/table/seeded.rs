@@ -123,6 +123,35 @@ const ANGLE_PAD: f64 = 1e-12;
 /// the residual's evaluation (`~1e-15·(1 + |p|)`).
 const CERT_MARGIN: f64 = 1e-9;
 
+/// Most roots [`Walk::isolate`] reports in one window (a window with more is
+/// left to the walk search, as an undecided one is; one or two is usual).
+pub const MAX_WINDOW_ROOTS: usize = 8;
+
+/// The roots found in one window, with their states when Newton has them
+/// (a fixed buffer: no allocation per goal).
+struct Roots {
+    at: [(f64, Option<Ends>); MAX_WINDOW_ROOTS],
+    len: usize,
+}
+
+impl Roots {
+    fn new() -> Roots {
+        Roots { at: [(0.0, None); MAX_WINDOW_ROOTS], len: 0 }
+    }
+
+    /// Adds a root; `false` when the buffer is full.
+    fn push(&mut self, root: (f64, Option<Ends>)) -> bool {
+        let Some(slot) = self.at.get_mut(self.len) else { return false };
+        *slot = root;
+        self.len += 1;
+        true
+    }
+
+    fn as_slice(&self) -> &[(f64, Option<Ends>)] {
+        &self.at[..self.len]
+    }
+}
+
 /// What [`solve_walk`] proved about one walk at one goal.
 #[derive(Clone, Debug)]
 pub enum WalkAnswer {
@@ -328,7 +357,7 @@ impl Walk<'_> {
     }
 
     /// The roots of `f` in `[a, b]` (end values `fa`, `fb`) into `out`;
-    /// `false` when some part could not be decided.
+    /// `false` when some part could not be decided (or `out` is full).
     #[allow(clippy::too_many_arguments)]
     fn isolate(
         &self,
@@ -338,20 +367,20 @@ impl Walk<'_> {
         fb: f64,
         seed: f64,
         depth: u32,
-        out: &mut Vec<(f64, Option<Ends>)>,
+        out: &mut Roots,
     ) -> bool {
-        if fa == 0.0 {
-            out.push((a, None));
+        if fa == 0.0 && !out.push((a, None)) {
+            return false;
         }
-        if fb == 0.0 {
-            out.push((b, None));
+        if fb == 0.0 && !out.push((b, None)) {
+            return false;
         }
         let (lo, hi) = self.derivative_bounds(a, b);
         if lo > 0.0 {
             // Monotone: one root at most, inside iff the end values differ in sign.
             if (fa > 0.0) != (fb > 0.0) && fa != 0.0 && fb != 0.0 {
                 match self.newton(a, b, fa, seed) {
-                    Some((u, ends)) => out.push((u, Some(ends))),
+                    Some((u, ends)) => return out.push((u, Some(ends))),
                     None => return false,
                 }
             }
@@ -433,9 +462,8 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
     // |r·sin(θ + β)| ≤ Y_SPAN, and their half-width (the same for every winding).
     let window_centres = [-beta, PI - beta].map(|c| (d0 * (c - th_first)).rem_euclid(TAU));
     let alpha = if r > Y_SPAN { (Y_SPAN / r).asin() } else { 0.0 };
-    let mut best: Option<TangentRoot> = None;
-    // Candidate start progresses of one winding, with their states when known.
-    let (mut cands, mut iso): (Vec<(f64, Option<Ends>)>, Vec<_>) = (Vec::new(), Vec::new());
+    // The best root so far: (time, dwell, u0, w1, start state, end state).
+    let mut best: Option<(f64, f64, f64, f64, Pose, Pose)> = None;
     for m in -2..=2 {
         let target = g.theta + TAU * m as f64 - h_last;
         let (big_a, big_b) = (dn * target, dn * d0);
@@ -482,42 +510,43 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
                 }
             }
         }
-        cands.clear();
         for &(a, b) in windows.iter().filter(|(a, b)| a <= b) {
             let (ea, eb) = (w.ends_at(a), w.ends_at(b));
-            iso.clear();
-            if !w.isolate(a, b, ea.f, eb.f, seed_u, 0, &mut iso) {
+            let mut roots = Roots::new();
+            if !w.isolate(a, b, ea.f, eb.f, seed_u, 0, &mut roots) {
                 return WalkAnswer::Unsure;
             }
-            cands.extend_from_slice(&iso);
             // The window's ends are candidates too, as in the walk search: a
             // root exactly at an end (u0 = π/3, the first arc used up) has no
             // sign change beside it (the tolerance test below decides). Their
             // states are the ones just computed for the residual, as Newton's
             // roots come with theirs.
-            cands.extend([(a, Some(ea)), (b, Some(eb))]);
-        }
-        for &(u0, known) in &cands {
-            let w1 = w.w1(u0);
-            let Ends { s, st, ct, e, f } = known.unwrap_or_else(|| w.ends_at(u0));
-            if f.abs() > root_tol {
-                continue;
-            }
-            let (dwell, time) = terms.dwell_and_time(g, u0, w1, &s, st, ct, e.x);
-            if dwell >= -dwell_tol && best.as_ref().is_none_or(|b| time < b.time) {
-                best = Some(TangentRoot {
-                    time,
-                    dwell,
-                    line: SwitchingLine { theta0: s.theta, y0: s.y },
-                    walk: walk.clone(),
-                    u0,
-                    w1,
-                    end_line: SwitchingLine { theta0: e.theta, y0: e.y },
-                });
+            let ends = [(a, Some(ea)), (b, Some(eb))];
+            for &(u0, known) in roots.as_slice().iter().chain(&ends) {
+                let w1 = w.w1(u0);
+                let Ends { s, st, ct, e, f } = known.unwrap_or_else(|| w.ends_at(u0));
+                if f.abs() > root_tol {
+                    continue;
+                }
+                let (dwell, time) = terms.dwell_and_time(g, u0, w1, &s, st, ct, e.x);
+                if dwell >= -dwell_tol && best.is_none_or(|b| time < b.0) {
+                    best = Some((time, dwell, u0, w1, s, e));
+                }
             }
         }
     }
-    best.map_or(WalkAnswer::NoRoot, WalkAnswer::Root)
+    match best {
+        Some((time, dwell, u0, w1, s, e)) => WalkAnswer::Root(TangentRoot {
+            time,
+            dwell,
+            line: SwitchingLine { theta0: s.theta, y0: s.y },
+            walk,
+            u0,
+            w1,
+            end_line: SwitchingLine { theta0: e.theta, y0: e.y },
+        }),
+        None => WalkAnswer::NoRoot,
+    }
 }
 
 /// The corners' stored `(θ0, y0, T)`, interpolated trilinearly at the query
