@@ -268,26 +268,35 @@ impl TangentRoot {
     /// The trajectory (from the identity) of a root with `dwell ≥ 0`.
     #[must_use]
     pub fn trajectory(&self) -> Trajectory {
-        let a = arcs();
-        let n = self.walk.len();
-        // Every arc has at most ARC_PIECES pieces, plus the dwell.
-        let mut segs = Vec::with_capacity(ARC_PIECES * n + 1);
-        let first = &a[self.walk[0]];
-        first.pieces_between(self.u0, FRAC_PI_3, &mut segs);
-        segs.push(Segment::new(DWELL_CONTROLS[first.to()], self.dwell.max(0.0)));
-        for &k in &self.walk[1..n - 1] {
-            segs.extend(a[k].segs.iter().copied());
-        }
-        a[self.walk[n - 1]].pieces_between(0.0, self.w1, &mut segs);
-        let mut t = Trajectory {
-            start: Pose::IDENTITY,
-            segments: segs,
-            family: Family::Tangent,
-            line: Some(self.line),
-        };
-        t.normalize();
-        t
+        walk_trajectory(&self.walk, self.u0, self.w1, self.dwell, self.line)
     }
+}
+
+/// The trajectory (from the identity) of the root of `walk` at start
+/// progress `u0`, end progress `w1` and dwell `dwell` (`≥ 0` used), with
+/// switching line `line` ([`TangentRoot::trajectory`]).
+pub(crate) fn walk_trajectory(
+    walk: &[usize],
+    u0: f64,
+    w1: f64,
+    dwell: f64,
+    line: SwitchingLine,
+) -> Trajectory {
+    let a = arcs();
+    let n = walk.len();
+    // Every arc has at most ARC_PIECES pieces, plus the dwell.
+    let mut segs = Vec::with_capacity(ARC_PIECES * n + 1);
+    let first = &a[walk[0]];
+    first.pieces_between(u0, FRAC_PI_3, &mut segs);
+    segs.push(Segment::new(DWELL_CONTROLS[first.to()], dwell.max(0.0)));
+    for &k in &walk[1..n - 1] {
+        segs.extend(a[k].segs.iter().copied());
+    }
+    a[walk[n - 1]].pieces_between(0.0, w1, &mut segs);
+    let mut t =
+        Trajectory { start: Pose::IDENTITY, segments: segs, family: Family::Tangent, line: Some(line) };
+    t.normalize();
+    t
 }
 
 /// A walk's fixed terms for its roots' dwell and time: the first and last
@@ -806,7 +815,7 @@ const ROOT_ULPS: f64 = 2.0;
 /// (1 = it keeps the direction of rotation of the arc before it).
 #[must_use]
 pub fn walk_id(walk: &[usize]) -> Option<u16> {
-    if walk.len() < 2 || walk.len() > 5 {
+    if walk.len() < 2 || walk.len() > MAX_WALK_ARCS {
         return None;
     }
     let a = arcs();
@@ -819,24 +828,33 @@ pub fn walk_id(walk: &[usize]) -> Option<u16> {
     Some(id)
 }
 
+/// Most arcs in a walk that has an id ([`walk_id`]).
+pub const MAX_WALK_ARCS: usize = 5;
+
 /// The walk of an id made by [`walk_id`].
 #[must_use]
 pub fn walk_of_id(id: u16) -> Option<Vec<usize>> {
+    let (walk, len) = walk_arcs_of_id(id)?;
+    Some(walk[..len].to_vec())
+}
+
+/// [`walk_of_id`] in a fixed array (no allocation), with the walk's length.
+#[must_use]
+pub(crate) fn walk_arcs_of_id(id: u16) -> Option<([usize; MAX_WALK_ARCS], usize)> {
     let first = (id & 0xF) as usize;
     if first >= 12 {
         return None;
     }
     let len = ((id >> 4) & 0x3) as usize + 2;
     let a = arcs();
-    let mut walk = Vec::with_capacity(len);
-    walk.push(first);
+    let mut walk = [first; MAX_WALK_ARCS];
     for k in 1..len {
         let prev = &a[walk[k - 1]];
         let keep = id >> (6 + k - 1) & 1 == 1;
         let dir = if keep { prev.dir } else { -prev.dir };
-        walk.push(prev.to() * 2 + usize::from(dir > 0));
+        walk[k] = prev.to() * 2 + usize::from(dir > 0);
     }
-    Some(walk)
+    Some((walk, len))
 }
 
 /// A walk's fixed sums: the heading its arcs before the last turn (`θ` of

@@ -443,10 +443,60 @@ impl Walk<'_> {
 /// of a table node); any value is safe, a good one saves Newton steps.
 #[must_use]
 pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
-    let Some(walk) = tangent::walk_of_id(id) else { return WalkAnswer::NoRoot };
+    match certify_walk(g, id, seed_theta0) {
+        Certified::Root(b) => WalkAnswer::Root(TangentRoot {
+            time: b.time,
+            dwell: b.dwell,
+            line: b.line,
+            walk: b.walk().to_vec(),
+            u0: b.u0,
+            w1: b.w1,
+            end_line: b.end_line,
+        }),
+        Certified::NoRoot => WalkAnswer::NoRoot,
+        Certified::Unsure => WalkAnswer::Unsure,
+    }
+}
+
+/// A walk's best root as [`certify_walk`] finds it: a [`TangentRoot`] with
+/// its walk in a fixed array.
+#[derive(Clone, Copy, Debug)]
+struct WalkRoot {
+    time: f64,
+    dwell: f64,
+    line: SwitchingLine,
+    u0: f64,
+    w1: f64,
+    end_line: SwitchingLine,
+    arcs: [usize; tangent::MAX_WALK_ARCS],
+    len: usize,
+}
+
+impl WalkRoot {
+    fn walk(&self) -> &[usize] {
+        &self.arcs[..self.len]
+    }
+
+    /// [`TangentRoot::trajectory`].
+    fn trajectory(&self) -> Trajectory {
+        tangent::walk_trajectory(self.walk(), self.u0, self.w1, self.dwell, self.line)
+    }
+}
+
+/// [`WalkAnswer`] with a [`WalkRoot`] (no allocation).
+enum Certified {
+    Root(WalkRoot),
+    NoRoot,
+    Unsure,
+}
+
+/// [`solve_walk`], its root's walk not yet in a `Vec`.
+fn certify_walk(g: &Pose, id: u16, seed_theta0: f64) -> Certified {
+    let Some((arcs_of_walk, len)) = tangent::walk_arcs_of_id(id) else { return Certified::NoRoot };
+    let walk = &arcs_of_walk[..len];
     let arcs = tangent::arcs();
     let pieces = arc_pieces();
-    let (h_last, interior_t, interior_x) = tangent::walk_interior(&walk);
+    let (h_last, interior_t, interior_x) = tangent::walk_interior(walk);
     let (i0, i1) = (walk[0], walk[walk.len() - 1]);
     let (first, last) = (&arcs[i0], &arcs[i1]);
     let (root_tol, dwell_tol) = (tangent::root_tolerance(g), tangent::dwell_tolerance(g));
@@ -475,7 +525,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
         }
         let hi = hi.max(lo);
         if hi - lo < INTERVAL_EPS {
-            return WalkAnswer::Unsure;
+            return Certified::Unsure;
         }
         let w = Walk {
             first,
@@ -514,7 +564,7 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
             let (ea, eb) = (w.ends_at(a), w.ends_at(b));
             let mut roots = Roots::new();
             if !w.isolate(a, b, ea.f, eb.f, seed_u, 0, &mut roots) {
-                return WalkAnswer::Unsure;
+                return Certified::Unsure;
             }
             // The window's ends are candidates too, as in the walk search: a
             // root exactly at an end (u0 = π/3, the first arc used up) has no
@@ -536,16 +586,17 @@ pub fn solve_walk(g: &Pose, id: u16, seed_theta0: f64) -> WalkAnswer {
         }
     }
     match best {
-        Some((time, dwell, u0, w1, s, e)) => WalkAnswer::Root(TangentRoot {
+        Some((time, dwell, u0, w1, s, e)) => Certified::Root(WalkRoot {
             time,
             dwell,
             line: SwitchingLine { theta0: s.theta, y0: s.y },
-            walk,
             u0,
             w1,
             end_line: SwitchingLine { theta0: e.theta, y0: e.y },
+            arcs: arcs_of_walk,
+            len,
         }),
-        None => WalkAnswer::NoRoot,
+        None => Certified::NoRoot,
     }
 }
 
@@ -698,12 +749,11 @@ pub(crate) fn solve_seeded(
     let r = corner[cc.nearest_corner];
     let seed = interpolated_seed(&corner, &cc.weights, r);
     let b = match family {
-        Family::Tangent => match solve_walk(&c, r.aux(), seed.0) {
-            WalkAnswer::Root(root) => root,
-            WalkAnswer::NoRoot => return None,
-            WalkAnswer::Unsure => tangent::solve_walk_id(&c, r.aux())?,
-        }
-        .trajectory(),
+        Family::Tangent => match certify_walk(&c, r.aux(), seed.0) {
+            Certified::Root(root) => root.trajectory(),
+            Certified::NoRoot => return None,
+            Certified::Unsure => tangent::solve_walk_id(&c, r.aux())?.trajectory(),
+        },
         // Nodes solved through their reversal store the forward
         // trajectory's own switching line, so both refine the same way.
         Family::Roll | Family::Shuffle => {
