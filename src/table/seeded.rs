@@ -222,25 +222,82 @@ fn arc_pieces() -> &'static ArcPieces {
     })
 }
 
+/// Largest `|x|` for which [`abs_sin_cos`] is within [`ABS_TRIG_ERROR`] of
+/// `(|sin x|, |cos x|)` (the bounds' angles stay below 30).
+pub const ABS_TRIG_RANGE: f64 = 100.0;
+
+/// Error bound of [`abs_sin_cos`] on `|x| ≤` [`ABS_TRIG_RANGE`], far below
+/// [`ANGLE_PAD`], which absorbs it.
+pub const ABS_TRIG_ERROR: f64 = 1e-14;
+
+/// `(|sin x|, |cos x|)` for the interval bounds, without a library call:
+/// `x` reduced by the nearest multiple of `π/2` (in two parts) to
+/// `|r| ≤ π/4`, then Taylor polynomials to `r¹⁵` and `r¹⁶` (truncation
+/// below 1e-16). The bounds called libm's `sin`/`cos` about nine times per
+/// goal, a sixth of the certified walk solve's time.
+#[inline]
+fn abs_sin_cos(x: f64) -> (f64, f64) {
+    // The f64 nearest π/2 and the rest of π/2.
+    const PIO2_HI: f64 = 1.570_796_326_794_896_6;
+    const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+    // Adding and subtracting 1.5·2^52 rounds to the nearest integer.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let k = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let z = r * r;
+    let s = r
+        * (1.0
+            + z * (-1.0 / 6.0
+                + z * (1.0 / 120.0
+                    + z * (-1.0 / 5_040.0
+                        + z * (1.0 / 362_880.0
+                            + z * (-1.0 / 39_916_800.0
+                                + z * (1.0 / 6_227_020_800.0 - z / 1_307_674_368_000.0)))))));
+    let c = 1.0
+        + z * (-0.5
+            + z * (1.0 / 24.0
+                + z * (-1.0 / 720.0
+                    + z * (1.0 / 40_320.0
+                        + z * (-1.0 / 3_628_800.0
+                            + z * (1.0 / 479_001_600.0
+                                + z * (-1.0 / 87_178_291_200.0 + z / 20_922_789_888_000.0)))))));
+    if (k as i64) & 1 == 0 {
+        (s.abs(), c.abs())
+    } else {
+        (c.abs(), s.abs())
+    }
+}
+
+/// `⌈x⌉` for `|x| < 2^52` without a library call.
+#[inline]
+fn ceil_small(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t < x {
+        t + 1.0
+    } else {
+        t
+    }
+}
+
 /// `max |sin x|` over `[lo, hi]`, from above.
 fn max_abs_sin(lo: f64, hi: f64) -> f64 {
     let (lo, hi) = (lo - ANGLE_PAD, hi + ANGLE_PAD);
     // A maximum of |sin| (x = π/2 + kπ) inside?
-    let k = ((lo - FRAC_PI_2) / PI).ceil();
+    let k = ceil_small((lo - FRAC_PI_2) / PI);
     if FRAC_PI_2 + k * PI <= hi {
         return 1.0;
     }
-    lo.sin().abs().max(hi.sin().abs()) + ANGLE_PAD
+    abs_sin_cos(lo).0.max(abs_sin_cos(hi).0) + ANGLE_PAD
 }
 
 /// `min |cos x|` over `[lo, hi]`, from below.
 fn min_abs_cos(lo: f64, hi: f64) -> f64 {
     let (lo, hi) = (lo - ANGLE_PAD, hi + ANGLE_PAD);
-    let k = ((lo - FRAC_PI_2) / PI).ceil();
+    let k = ceil_small((lo - FRAC_PI_2) / PI);
     if FRAC_PI_2 + k * PI <= hi {
         return 0.0;
     }
-    (lo.cos().abs().min(hi.cos().abs()) - ANGLE_PAD).max(0.0)
+    (abs_sin_cos(lo).1.min(abs_sin_cos(hi).1) - ANGLE_PAD).max(0.0)
 }
 
 /// `max |cos x|` over `[lo, hi]`, from above.
@@ -795,6 +852,26 @@ mod tests {
                 (ours - lookup).abs() <= 1e-6 * lookup,
                 "{g:?}: {ours} vs the lookup's {lookup}"
             );
+        }
+    }
+
+    /// The bounds' trigonometry is within [`ABS_TRIG_ERROR`] of libm's on
+    /// seeded random angles up to [`ABS_TRIG_RANGE`], at multiples of `π/4`
+    /// (quadrant edges) and at 0; `ceil_small` is `ceil`.
+    #[test]
+    fn bound_trigonometry_is_libms() {
+        let mut rng = 0x5EED_7A16;
+        let mut xs: Vec<f64> = (0..200_000)
+            .map(|_| ABS_TRIG_RANGE * (2.0 * unit(&mut rng) - 1.0) * unit(&mut rng).powi(3))
+            .collect();
+        xs.extend((-127..=127).map(|k| k as f64 * std::f64::consts::FRAC_PI_4));
+        xs.extend([0.0, -0.0, 1e-300, ABS_TRIG_RANGE, -ABS_TRIG_RANGE]);
+        for x in xs {
+            let (s, c) = abs_sin_cos(x);
+            let err = (s - x.sin().abs()).abs().max((c - x.cos().abs()).abs());
+            assert!(err <= ABS_TRIG_ERROR, "x = {x}: off by {err:e}");
+            let y = x / 3.0;
+            assert_eq!(ceil_small(y), y.ceil(), "ceil({y})");
         }
     }
 
