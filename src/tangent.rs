@@ -293,8 +293,12 @@ pub(crate) fn walk_trajectory(
         segs.extend(a[k].segs.iter().copied());
     }
     a[walk[n - 1]].pieces_between(0.0, w1, &mut segs);
-    let mut t =
-        Trajectory { start: Pose::IDENTITY, segments: segs, family: Family::Tangent, line: Some(line) };
+    let mut t = Trajectory {
+        start: Pose::IDENTITY,
+        segments: segs,
+        family: Family::Tangent,
+        line: Some(line),
+    };
     t.normalize();
     t
 }

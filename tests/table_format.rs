@@ -695,3 +695,20 @@ fn nested_tables_roundtrip_shard_and_look_up_in_the_inner_grid() {
     b[8..12].copy_from_slice(&1u32.to_le_bytes());
     assert!(TableData::from_bytes(&b).is_err());
 }
+
+/// A whole table of a few megabytes moves its records into huge-page-advised
+/// memory when it becomes a `Table` (on Linux), with the same contents, and
+/// a clone of that data keeps them equal.
+#[test]
+fn large_tables_page_their_records() {
+    use omnisynth::table::{PagedRecords, Records, Table};
+    let data =
+        omnisynth::table::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/default.omt")).unwrap();
+    let before = data.records().to_vec();
+    let t = Table::from_data(data).unwrap();
+    assert_eq!(t.records(), &before[..]);
+    let paged = matches!(t.data().records, Records::Paged(_));
+    assert_eq!(paged, cfg!(target_os = "linux"), "paged: {paged}");
+    assert_eq!(t.data().records.clone().as_slice(), &before[..]);
+    assert!(PagedRecords::copy_of(&before[..1000]).is_none(), "small tables stay as they are");
+}

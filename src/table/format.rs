@@ -26,6 +26,7 @@
 //! first problem as [`Error::InvalidTable`] naming it; no input makes them panic.
 
 use super::header::{self, Header, MAX_HEADER_LEN};
+use super::pages::PagedRecords;
 use super::record::{validate_records, NodeRecord};
 use crate::error::{Error, Result};
 use bytemuck::Zeroable;
@@ -61,14 +62,29 @@ pub const PAYLOAD_ALIGN: usize = 64;
 #[derive(Debug)]
 pub struct Aligned<B: ?Sized>(pub B);
 
-/// A table's records: owned, or borrowed from a `'static` byte buffer
-/// (see [`TableData::from_static`]).
-#[derive(Clone, Debug)]
+/// A table's records: owned, borrowed from a `'static` byte buffer (see
+/// [`TableData::from_static`]), or copied into huge-page-advised memory (what
+/// [`Table::from_data`](super::Table::from_data) does with large tables, see
+/// [`pages`](super::pages)).
+#[derive(Debug)]
 pub enum Records {
     /// Records read or copied into memory.
     Owned(Vec<NodeRecord>),
     /// Records used in place from static (embedded) bytes.
     Static(&'static [NodeRecord]),
+    /// Records copied into memory that the OS may back with huge pages.
+    Paged(PagedRecords),
+}
+
+impl Clone for Records {
+    fn clone(&self) -> Records {
+        match self {
+            Records::Owned(v) => Records::Owned(v.clone()),
+            Records::Static(s) => Records::Static(s),
+            Records::Paged(p) => PagedRecords::copy_of(p.as_slice())
+                .map_or_else(|| Records::Owned(p.as_slice().to_vec()), Records::Paged),
+        }
+    }
 }
 
 impl Records {
@@ -77,6 +93,7 @@ impl Records {
         match self {
             Records::Owned(v) => v,
             Records::Static(s) => s,
+            Records::Paged(p) => p.as_slice(),
         }
     }
 
@@ -90,6 +107,7 @@ impl Records {
         match self {
             Records::Owned(v) => v,
             Records::Static(s) => s.to_vec(),
+            Records::Paged(p) => p.as_slice().to_vec(),
         }
     }
 }

@@ -72,9 +72,10 @@
 
 #[cfg(feature = "embedded-table")]
 use super::format::Aligned;
-use super::format::{read, TableData};
+use super::format::{read, Records, TableData};
 use super::grid::{fold, fold_goal, Cell, Corners, GridSpec, Locator, WedgeLayout};
 use super::nested::{TableGrids, BLEND_WIDTH};
+use super::pages::PagedRecords;
 use super::record::NodeRecord;
 use super::seeded;
 use crate::error::{Error, Result};
@@ -381,8 +382,9 @@ impl Table {
         })
     }
 
-    /// Wrap validated table data.
-    pub fn from_data(data: TableData) -> Result<Table> {
+    /// Wrap validated table data. Records of [`MIN_PAGED_BYTES`](super::pages::MIN_PAGED_BYTES)
+    /// or more are moved into huge-page-advised memory ([`PagedRecords`]).
+    pub fn from_data(mut data: TableData) -> Result<Table> {
         let spec = *data.spec();
         spec.validate()?;
         if !data.header.is_whole() {
@@ -400,6 +402,10 @@ impl Table {
                 data.records().len(),
                 grids.node_count()
             )));
+        }
+        // Random reads of the records miss the TLB less on huge pages.
+        if let Some(paged) = PagedRecords::copy_of(data.records()) {
+            data.records = Records::Paged(paged);
         }
         let (outer_recs, inner_recs) = data.records().split_at(spec.node_count() as usize);
         let outer = Level::new(spec, outer_recs);

@@ -7,7 +7,11 @@
 //! * [`header`]: the bincode-encoded file header ([`Header`]);
 //! * [`format`](mod@format): the `.omt` file layout, checksums, validated reading
 //!   ([`read`], [`TableData::from_bytes`], [`TableData::from_static`]) and atomic
-//!   writing ([`write_atomic`]).
+//!   writing ([`write_atomic`]);
+//! * [`pages`]: the records copied into huge-page-advised memory for fast
+//!   random reads ([`PagedRecords`]);
+//! * [`lookup`]: interpolated cost, lower bound and the table-seeded solve
+//!   ([`Table`], with [`seeded`]).
 
 pub mod build;
 pub mod format;
@@ -15,6 +19,7 @@ pub mod grid;
 pub mod header;
 pub mod lookup;
 pub mod nested;
+pub mod pages;
 pub mod record;
 pub mod seeded;
 
@@ -27,4 +32,5 @@ pub use grid::{fold, Cell, GridSpec, Locator};
 pub use header::{Header, Normalisation, Provenance};
 pub use lookup::Table;
 pub use nested::{Part, TableGrids};
+pub use pages::PagedRecords;
 pub use record::NodeRecord;

@@ -237,8 +237,8 @@ pub const ABS_TRIG_ERROR: f64 = 1e-14;
 /// goal, a sixth of the certified walk solve's time.
 #[inline]
 fn abs_sin_cos(x: f64) -> (f64, f64) {
-    // The f64 nearest π/2 and the rest of π/2.
-    const PIO2_HI: f64 = 1.570_796_326_794_896_6;
+    // π/2 as the f64 nearest it plus the rest.
+    const PIO2_HI: f64 = FRAC_PI_2;
     const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
     // Adding and subtracting 1.5·2^52 rounds to the nearest integer.
     const ROUND: f64 = 6_755_399_441_055_744.0;
