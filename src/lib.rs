@@ -55,6 +55,8 @@
 //! wheel `i` sits at `θ + (i−1)·120°`; controls are wheel speeds
 //! `(v1, v2, v3) ∈ [−1, 1]³`. Errors are [`Error`]s, never panics.
 #![deny(missing_docs)]
+// All `unsafe` is in `table::pages` (the huge-page record allocation).
+#![deny(unsafe_code)]
 
 pub mod atlas;
 pub mod error;

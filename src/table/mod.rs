@@ -19,6 +19,7 @@ pub mod grid;
 pub mod header;
 pub mod lookup;
 pub mod nested;
+#[allow(unsafe_code)]
 pub mod pages;
 pub mod record;
 pub mod seeded;
