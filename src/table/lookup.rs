@@ -639,8 +639,8 @@ impl Table {
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
     /// parameters stored at the surrounding nodes when the cell's eight
-    /// corners agree on one candidate (one tangent walk, or one roll/shuffle
-    /// basin), with the full solver ([`solve`](crate::solve())) otherwise:
+    /// corners agree on one candidate (one tangent walk, one roll switching
+    /// line or one shuffle basin; see [`seeded`](mod@super::seeded)), with the full solver ([`solve`](crate::solve())) otherwise:
     /// outside the extent, at the start's position, where the corners
     /// disagree, and when the seeded candidate fails or is slower than the
     /// table predicts.
