@@ -123,8 +123,8 @@ const ANGLE_PAD: f64 = 1e-12;
 /// the residual's evaluation (`~1e-15·(1 + |p|)`).
 const CERT_MARGIN: f64 = 1e-9;
 
-/// Most roots [`Walk::isolate`] reports in one window (a window with more is
-/// left to the walk search, as an undecided one is; one or two is usual).
+/// Most roots the certified walk solve isolates in one window (a window with
+/// more is left to the walk search, as an undecided one is; one or two is usual).
 pub const MAX_WINDOW_ROOTS: usize = 8;
 
 /// The roots found in one window, with their states when Newton has them
@@ -222,11 +222,11 @@ fn arc_pieces() -> &'static ArcPieces {
     })
 }
 
-/// Largest `|x|` for which [`abs_sin_cos`] is within [`ABS_TRIG_ERROR`] of
+/// Largest `|x|` for which the interval bounds' `(|sin x|, |cos x|)` is within [`ABS_TRIG_ERROR`] of
 /// `(|sin x|, |cos x|)` (the bounds' angles stay below 30).
 pub const ABS_TRIG_RANGE: f64 = 100.0;
 
-/// Error bound of [`abs_sin_cos`] on `|x| ≤` [`ABS_TRIG_RANGE`], far below
+/// Error bound of the interval bounds' `(|sin x|, |cos x|)` on `|x| ≤` [`ABS_TRIG_RANGE`], far below
 /// [`ANGLE_PAD`], which absorbs it.
 pub const ABS_TRIG_ERROR: f64 = 1e-14;
 
