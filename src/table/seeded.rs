@@ -222,12 +222,13 @@ fn arc_pieces() -> &'static ArcPieces {
     })
 }
 
-/// Largest `|x|` for which the interval bounds' `(|sin x|, |cos x|)` is within [`ABS_TRIG_ERROR`] of
-/// `(|sin x|, |cos x|)` (the bounds' angles stay below 30).
+/// Largest `|x|` for which the interval bounds' `(|sin x|, |cos x|)` is
+/// within [`ABS_TRIG_ERROR`] of the true values (their angles stay below 30).
 pub const ABS_TRIG_RANGE: f64 = 100.0;
 
-/// Error bound of the interval bounds' `(|sin x|, |cos x|)` on `|x| ≤` [`ABS_TRIG_RANGE`], far below
-/// [`ANGLE_PAD`], which absorbs it.
+/// Error bound of the interval bounds' `(|sin x|, |cos x|)` on
+/// `|x| ≤` [`ABS_TRIG_RANGE`], far below the bounds' angle padding (1e-12),
+/// which absorbs it.
 pub const ABS_TRIG_ERROR: f64 = 1e-14;
 
 /// `(|sin x|, |cos x|)` for the interval bounds, without a library call:
