@@ -12,11 +12,12 @@
 //! median went from 1.67–2.06 µs (embedded records, 4 KiB pages) and
 //! 1.79–1.84 µs (an aligned copy without the advice) to 1.48–1.60 µs.
 //!
-//! Elsewhere, for tables under [`MIN_PAGED_BYTES`], or when the allocation
-//! fails, [`PagedRecords::copy_of`] declines and the records stay as they
-//! are. Where huge pages are not granted the copy still works, on 4 KiB
-//! pages. All of this module's `unsafe` is the allocation, the copy and the
-//! slice view of it.
+//! Elsewhere, for tables under [`MIN_PAGED_BYTES`] or over
+//! [`MAX_PAGED_BYTES`], or when the allocation fails,
+//! [`PagedRecords::copy_of`] declines and the records stay as they are. Where
+//! huge pages are not granted the copy still works, on 4 KiB pages. All of
+//! this module's `unsafe` (the library's only) is the allocation, the advice,
+//! the copy and the slice view of it.
 
 use super::record::NodeRecord;
 use std::alloc::{alloc, dealloc, Layout};
@@ -28,6 +29,11 @@ pub const HUGE_PAGE: usize = 2 << 20;
 /// Records smaller than this stay where they are: a table that fits in a
 /// few base pages' worth of TLB entries gains nothing from the copy.
 pub const MIN_PAGED_BYTES: usize = HUGE_PAGE;
+
+/// Records larger than this stay where they are too: the copy briefly holds
+/// the records twice, which a table near the machine's memory cannot afford
+/// (the default table's records are 6.8 MB).
+pub const MAX_PAGED_BYTES: usize = 256 << 20;
 
 /// Records in a [`HUGE_PAGE`]-aligned allocation advised for huge pages (see
 /// the module docs). Immutable after construction.
@@ -45,11 +51,12 @@ unsafe impl Sync for PagedRecords {}
 
 impl PagedRecords {
     /// A copy of `records` in huge-page-advised memory, or `None` (off
-    /// Linux, under [`MIN_PAGED_BYTES`], or if the allocation fails).
+    /// Linux, under [`MIN_PAGED_BYTES`] or over [`MAX_PAGED_BYTES`], or if
+    /// the allocation fails).
     #[must_use]
     pub fn copy_of(records: &[NodeRecord]) -> Option<PagedRecords> {
         let bytes = std::mem::size_of_val(records);
-        if !cfg!(target_os = "linux") || bytes < MIN_PAGED_BYTES {
+        if !cfg!(target_os = "linux") || !(MIN_PAGED_BYTES..=MAX_PAGED_BYTES).contains(&bytes) {
             return None;
         }
         let size = bytes.checked_next_multiple_of(HUGE_PAGE)?;
