@@ -62,10 +62,16 @@ pub const LM_MU_UP: f64 = 8.0;
 /// Damped solves tried per Newton iteration.
 pub const LM_TRIES: usize = 8;
 
+/// The end `e`'s offset from goal `g`, heading wrapped.
+#[inline]
+fn residual(e: &Pose, g: &Pose) -> [f64; 3] {
+    [e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)]
+}
+
 #[inline]
 fn residual_and_jacobian(z: &[f64; 3], g: &Pose) -> Option<([f64; 3], [[f64; 3]; 3])> {
     let (e, jac) = crate::extremal::endpoint_and_jacobian(z[0], z[1], z[2])?;
-    Some(([e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)], jac))
+    Some((residual(&e, g), jac))
 }
 
 /// [`residual_and_jacobian`] at `z`, keeping the pieces where asked
@@ -105,7 +111,7 @@ impl KeptPieces {
         let (e, jac, n) =
             crate::extremal::endpoint_jacobian_and_pieces(z[0], z[1], z[2], &mut self.buf[slot])?;
         self.count[slot] = n;
-        Some(([e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)], jac))
+        Some((residual(&e, g), jac))
     }
 
     /// The trial step was accepted: its pieces are the current iterate's.
