@@ -71,7 +71,7 @@ fn main() {
         let (_, c) = fold(&g.wrapped());
         let cc = CellCorners::of(&loc, &c);
         let corners = cc.corners;
-        let r = recs[cc.nearest];
+        let r = recs[cc.nearest()];
         let family = r.family().unwrap();
         if cc.agreed_family(recs).is_none() {
             n_dis += 1;

@@ -686,8 +686,6 @@ pub struct CellCorners {
     pub corners: [usize; 8],
     /// The corners' trilinear weights at the goal.
     pub weights: [f64; 8],
-    /// The record index of the nearest corner.
-    pub nearest: usize,
     /// The nearest corner's position in [`CellCorners::corners`].
     pub nearest_corner: usize,
 }
@@ -699,8 +697,7 @@ impl CellCorners {
         let cell = loc.locate(c.x, c.y, c.theta);
         let (b0, b1) = loc.bases(&cell);
         let sy = loc.stride_y();
-        let mut out =
-            CellCorners { cell, corners: [0; 8], weights: [0.0; 8], nearest: 0, nearest_corner: 0 };
+        let mut out = CellCorners { cell, corners: [0; 8], weights: [0.0; 8], nearest_corner: 0 };
         let mut near_d = f64::INFINITY;
         let mut n = 0;
         for (base, dk) in [(b0, cell.ft), (b1, 1.0 - cell.ft)] {
@@ -709,14 +706,20 @@ impl CellCorners {
                     out.corners[n] = base + di + dj;
                     out.weights[n] = (1.0 - dx) * (1.0 - dy) * (1.0 - dk);
                     if dx + dy + dk < near_d {
-                        (out.nearest, out.nearest_corner) = (out.corners[n], n);
-                        near_d = dx + dy + dk;
+                        (out.nearest_corner, near_d) = (n, dx + dy + dk);
                     }
                     n += 1;
                 }
             }
         }
         out
+    }
+
+    /// The record index of the nearest corner.
+    #[inline]
+    #[must_use]
+    pub fn nearest(&self) -> usize {
+        self.corners[self.nearest_corner]
     }
 
     /// The eight corners' records, in the order of [`CellCorners::corners`].
