@@ -382,8 +382,10 @@ impl Table {
         })
     }
 
-    /// Wrap validated table data. Records of [`MIN_PAGED_BYTES`](super::pages::MIN_PAGED_BYTES)
-    /// or more are moved into huge-page-advised memory ([`PagedRecords`]).
+    /// Wrap validated table data. Records of
+    /// [`MIN_PAGED_BYTES`](super::pages::MIN_PAGED_BYTES) to
+    /// [`MAX_PAGED_BYTES`](super::pages::MAX_PAGED_BYTES) are moved into
+    /// huge-page-advised memory ([`PagedRecords`]).
     pub fn from_data(mut data: TableData) -> Result<Table> {
         let spec = *data.spec();
         spec.validate()?;
@@ -640,7 +642,8 @@ impl Table {
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
     /// parameters stored at the surrounding nodes when the cell's eight
     /// corners agree on one candidate (one tangent walk, one roll switching
-    /// line or one shuffle basin; see [`seeded`](mod@super::seeded)), with the full solver ([`solve`](crate::solve())) otherwise:
+    /// line or one shuffle basin; see [`seeded`](mod@super::seeded)), with
+    /// the full solver ([`solve`](crate::solve())) otherwise:
     /// outside the extent, at the start's position, where the corners
     /// disagree, and when the seeded candidate fails or is slower than the
     /// table predicts.
