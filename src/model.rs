@@ -228,6 +228,18 @@ impl Segment {
         Segment { controls, duration }
     }
 
+    /// Wheel speeds during the segment.
+    #[must_use]
+    pub fn controls(&self) -> Controls {
+        self.controls
+    }
+
+    /// Duration (non-negative).
+    #[must_use]
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
     /// The body twist of the segment's controls.
     #[must_use]
     pub fn twist(&self) -> Twist {

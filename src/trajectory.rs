@@ -88,6 +88,24 @@ impl Trajectory {
         self.family
     }
 
+    /// The start pose (world frame).
+    #[must_use]
+    pub fn start(&self) -> Pose {
+        self.start
+    }
+
+    /// The segments, in order.
+    #[must_use]
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// The switching line of the extremal, when known (not for spins).
+    #[must_use]
+    pub fn line(&self) -> Option<SwitchingLine> {
+        self.line
+    }
+
     /// The segment structure as letters, e.g. `"CPCSC"`.
     #[must_use]
     pub fn structure(&self) -> String {
