@@ -1,8 +1,8 @@
 //! Developer aid: show the atlas seeds and Newton outcomes for one goal
 //! (`cargo run --release --example diagnose_goal -- X Y THETA`).
-use omnisynth::atlas::Atlas;
-use omnisynth::search::refine;
-use omnisynth::symmetry::Sym;
+use omnisynth::internal::solver::atlas::Atlas;
+use omnisynth::internal::solver::newton::refine;
+use omnisynth::internal::symmetry::Sym;
 use omnisynth::Pose;
 
 fn main() {
@@ -29,25 +29,28 @@ fn main() {
 #[allow(dead_code)]
 fn words_report(c: &Pose) {
     let mut v = Vec::new();
-    omnisynth::words::solve_short(c, f64::INFINITY, &mut v);
+    omnisynth::internal::solver::words::solve_short(c, f64::INFINITY, &mut v);
     v.sort_by(|a, b| a.time().total_cmp(&b.time()));
     println!(
         "words for {c:?}: {:?}",
         v.iter().take(3).map(|t| (t.time(), t.structure())).collect::<Vec<_>>()
     );
-    let (best, roots) =
-        omnisynth::tangent::best_tangent(c, omnisynth::tangent::WalkSearch::default());
+    let (best, roots) = omnisynth::internal::solver::tangent::best_tangent(
+        c,
+        omnisynth::internal::solver::tangent::WalkSearch::default(),
+    );
     println!("tangent best {:?}", best.map(|b| b.time));
     for r in roots.iter().filter(|r| r.dwell < 0.0 && r.dwell > -0.5) {
         let mut w = r.clone();
         w.dwell = 0.0;
-        let segs = w.trajectory().segments;
+        let traj = w.trajectory();
+        let segs = traj.segments();
         println!(
             "  root D={:.4} T={:.4} {} -> {:?}",
             r.dwell,
             r.time,
             w.trajectory().structure(),
-            omnisynth::words::refine_word(&segs, c).map(|t| t.time())
+            omnisynth::internal::solver::words::refine_word(segs, c).map(|t| t.time())
         );
     }
 }

@@ -1,9 +1,9 @@
 //! Regenerate the embedded extremal atlas, `tables/atlas.bin`
 //! (`cargo run --release --example gen_atlas`): build it from scratch
-//! ([`omnisynth::atlas::Atlas::build`]) and write its compact form. Run it
+//! ([`omnisynth::internal::solver::atlas::Atlas::build`]) and write its compact form. Run it
 //! after any change to the atlas's sweep or bins; `tests/atlas.rs` fails
 //! until the file is current.
-use omnisynth::atlas::Atlas;
+use omnisynth::internal::solver::atlas::Atlas;
 
 fn main() -> std::io::Result<()> {
     let t0 = std::time::Instant::now();

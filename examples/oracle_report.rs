@@ -20,7 +20,7 @@ fn main() {
             t.time(),
             tb,
             t.time() - tb,
-            t.family.name(),
+            t.family().name(),
             t.structure(),
             f[5],
             el

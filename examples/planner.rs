@@ -46,7 +46,7 @@
 //! (a few ms each), while the table's metric evaluations cost tens of ns.
 
 use anyhow::{bail, Context, Result};
-use omnisynth::model::wrap_angle;
+use omnisynth::internal::model::wrap_angle;
 use omnisynth::table::Table;
 use omnisynth::{solve, Pose, Trajectory};
 use std::cell::Cell;

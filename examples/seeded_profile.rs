@@ -2,10 +2,12 @@
 //! `seeded_solve_matches_the_exact_solver`): which path each goal takes, the
 //! certified walk solve against `tangent::solve_walk_id`, and per-goal timings
 //! (one core, timing loops). `PERF_LOOP=1` only loops the seeded path, for `perf`.
-use omnisynth::table::seeded::CellCorners;
-use omnisynth::table::{fold, Locator, Table};
-use omnisynth::trajectory::Family;
-use omnisynth::{search, tangent, Pose};
+use omnisynth::internal::solver::{newton as search, tangent};
+use omnisynth::internal::table::grid::{fold, Locator};
+use omnisynth::internal::table::seeded::CellCorners;
+use omnisynth::table::Table;
+use omnisynth::Family;
+use omnisynth::Pose;
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -89,9 +91,13 @@ fn main() {
                 let s = tangent::solve_walk_id(&c, r.aux());
                 tan_t.push(t0.elapsed().as_secs_f64());
                 let t0 = Instant::now();
-                let f = omnisynth::table::seeded::solve_walk(&c, r.aux(), r.theta0 as f64);
+                let f = omnisynth::internal::solver::tangent::certified::solve_walk_certified(
+                    &c,
+                    r.aux(),
+                    r.theta0 as f64,
+                );
                 fast_t.push(t0.elapsed().as_secs_f64());
-                use omnisynth::table::seeded::WalkAnswer;
+                use omnisynth::internal::solver::tangent::certified::WalkAnswer;
                 match (&f, &s) {
                     (WalkAnswer::Root(a), Some(b)) => {
                         let d = (a.time - b.time).abs();

@@ -23,7 +23,7 @@ pub enum Error {
     TooFar {
         /// Distance from start to goal (model units).
         distance: f64,
-        /// The limit, [`MAX_DISTANCE`](crate::solve::MAX_DISTANCE).
+        /// The limit, [`MAX_DISTANCE`](crate::solver::solve::MAX_DISTANCE).
         limit: f64,
     },
     /// A parameter (grid size, shard, robot dimension, backend name, …) was
@@ -81,6 +81,15 @@ pub enum Error {
         node_count: u64,
         /// Nodes in the whole grid.
         total: u64,
+    },
+    /// A table [`Backend`](crate::table::Backend) failed (no GPU adapter,
+    /// a device error, a build without GPU support).
+    #[error("{message}")]
+    Backend {
+        /// The backend, e.g. `"gpu"`.
+        backend: String,
+        /// What went wrong, as a full message.
+        message: String,
     },
     /// An I/O error, with the path involved.
     #[error("{path}: {source}")]

@@ -3,7 +3,7 @@
 //!
 //! The robot has three omniwheels at 120°, each wheel's speed bounded
 //! independently (model units: centre-to-wheel distance 1, speed bound 1; see
-//! [`robot::Robot`] for physical units). This crate is the lean core a motion
+//! [`Robot`] for physical units). This crate is the lean core a motion
 //! planner links:
 //!
 //! * [`solve()`] — the globally time-optimal [`Trajectory`] between two poses:
@@ -15,8 +15,9 @@
 //!   [`lower_bound`](table::Table::lower_bound) and an exact
 //!   [`solve`](table::Table::solve) seeded from the table — the heuristic and
 //!   steering function of sampling planners;
-//! * [`table::build_cpu`] — the exact table builder on all CPU cores, and the
-//!   checksummed `.omt` file format ([`table::format`]).
+//! * [`table::TableBuilder`] — the exact table builder on all CPU cores (or
+//!   any [`table::Backend`], such as the GPU crate's), writing the
+//!   checksummed `.omt` format of `docs/format.md`.
 //!
 //! The GPU builder (crate `omnisynth-gpu`) and the command line (crate
 //! `omnisynth-cli`, binary `omnisynth`) build on this crate; it depends on
@@ -58,25 +59,84 @@
 // All `unsafe` is in `table::pages` (the huge-page record allocation).
 #![deny(unsafe_code)]
 
-pub mod atlas;
-pub mod error;
-pub mod extremal;
-pub mod model;
-pub mod robot;
-pub mod search;
-pub mod solve;
-pub mod symmetry;
+mod error;
+mod model;
+mod robot;
+mod solver;
+mod symmetry;
 pub mod table;
-pub mod tangent;
 #[cfg(test)]
 mod test_rng;
-pub mod trajectory;
-pub mod words;
+mod trajectory;
 
 pub use error::{Error, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
-pub use solve::{solve, solve_relative};
+pub use robot::Robot;
+pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
+pub use solver::{solve, solve_batch, solve_relative};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
+
+/// The solver's and the table's internals, for the workspace's own crates
+/// (the GPU builder, the tools, the benches): **not part of the public API
+/// and outside semver** — anything here may change in any release.
+#[doc(hidden)]
+pub mod internal {
+    /// The model's constants and helpers beyond the public types.
+    pub mod model {
+        pub use crate::model::*;
+    }
+    /// The D3 symmetry and time reversal.
+    pub mod symmetry {
+        pub use crate::symmetry::*;
+    }
+    /// The solver's parts (see the crate's `src/solver/`).
+    pub mod solver {
+        pub use crate::solver::{atlas, extremal, limits, newton, solve, tangent, words};
+    }
+    /// The table's parts (see the crate's `src/table/`).
+    pub mod table {
+        /// The per-node kernel, the sweeps and the polish.
+        pub mod build {
+            pub use crate::table::build::*;
+        }
+        /// The `.omt` file layout.
+        pub mod format {
+            pub use crate::table::format::*;
+        }
+        /// The folded node grid.
+        pub mod grid {
+            pub use crate::table::grid::*;
+        }
+        /// The table header.
+        pub mod header {
+            pub use crate::table::header::*;
+        }
+        /// The lookup's internals.
+        pub mod lookup {
+            pub use crate::table::lookup::*;
+        }
+        /// The main and inner grids.
+        pub mod nested {
+            pub use crate::table::nested::*;
+        }
+        /// The interpolation's normaliser.
+        pub mod normaliser {
+            pub use crate::table::normaliser::*;
+        }
+        /// Records on huge pages.
+        pub mod pages {
+            pub use crate::table::pages::*;
+        }
+        /// The node record.
+        pub mod record {
+            pub use crate::table::record::*;
+        }
+        /// The table-seeded solve.
+        pub mod seeded {
+            pub use crate::table::seeded::*;
+        }
+    }
+}
 
 /// The README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -5,6 +5,7 @@
 //! ray from the centre to wheel 1; wheel `i` sits at `theta + a_i`,
 //! `a = (0, 2π/3, 4π/3)`, at distance 1. Wheel speeds are bounded by 1.
 
+use crate::error::{Error, Result};
 use glam::DVec2;
 use std::f64::consts::{PI, TAU};
 
@@ -56,6 +57,18 @@ impl Pose {
     #[must_use]
     pub fn position(&self) -> DVec2 {
         DVec2::new(self.x, self.y)
+    }
+
+    /// `Ok` when every coordinate is finite, else [`Error::NonFinite`]
+    /// naming the first coordinate that is not: the check every entry point
+    /// (solver, table, robot, bindings) applies to the poses it is given.
+    pub fn check(&self) -> Result<()> {
+        for (name, value) in [("x", self.x), ("y", self.y), ("theta", self.theta)] {
+            if !value.is_finite() {
+                return Err(Error::NonFinite { name, value });
+            }
+        }
+        Ok(())
     }
 
     /// True when every coordinate is finite.
@@ -216,9 +229,9 @@ impl SegmentKind {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
     /// Wheel speeds during the segment.
-    pub controls: Controls,
+    pub(crate) controls: Controls,
     /// Duration (non-negative).
-    pub duration: f64,
+    pub(crate) duration: f64,
 }
 
 impl Segment {

@@ -87,11 +87,11 @@ impl Robot {
     /// the unit-robot kinematics; for a physical trajectory use
     /// [`Robot::sample`] and [`Robot::end_pose`].
     ///
-    /// Errors: those of [`crate::solve()`] (non-finite coordinates, goals the
+    /// Errors: those of [`crate::solver::solve()`] (non-finite coordinates, goals the
     /// solver does not support).
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
-        crate::solve::check_pose(start)?;
-        crate::solve::check_pose(goal)?;
+        start.check()?;
+        goal.check()?;
         let ms = self.to_model(start);
         let mg = self.to_model(goal);
         if !ms.is_finite() || !mg.is_finite() {
@@ -100,7 +100,7 @@ impl Robot {
                 self.wheel_distance, start.x, start.y, goal.x, goal.y
             )));
         }
-        let t = crate::solve::solve(&ms, &mg)?;
+        let t = crate::solver::solve::solve(&ms, &mg)?;
         Ok(self.trajectory_from_model(&t))
     }
 
@@ -183,7 +183,7 @@ mod tests {
             let r = Robot::new(l, v).unwrap();
             assert!((r.time_scale() - l / v).abs() < 1e-15);
             for &(x, y, th) in &GOALS {
-                let model = crate::solve(&Pose::IDENTITY, &Pose::new(x, y, th)).unwrap();
+                let model = crate::solver::solve(&Pose::IDENTITY, &Pose::new(x, y, th)).unwrap();
                 let phys = r.solve(&Pose::IDENTITY, &Pose::new(x * l, y * l, th)).unwrap();
                 let want = l / v * model.time();
                 assert!(
@@ -222,7 +222,7 @@ mod tests {
         assert_eq!(r.to_model(&p), p);
         assert_eq!(r.from_model(&p), p);
         let a = r.solve(&Pose::IDENTITY, &Pose::new(3.49, -5.91, 1.14)).unwrap();
-        let b = crate::solve(&Pose::IDENTITY, &Pose::new(3.49, -5.91, 1.14)).unwrap();
+        let b = crate::solver::solve(&Pose::IDENTITY, &Pose::new(3.49, -5.91, 1.14)).unwrap();
         assert_eq!(a, b);
     }
 

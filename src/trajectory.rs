@@ -65,16 +65,28 @@ pub struct SwitchingLine {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// The start pose (world frame).
-    pub start: Pose,
+    pub(crate) start: Pose,
     /// The segments, in order.
-    pub segments: Vec<Segment>,
+    pub(crate) segments: Vec<Segment>,
     /// The optimal family this trajectory belongs to.
-    pub family: Family,
+    pub(crate) family: Family,
     /// The switching line of the extremal, when known (not for spins).
-    pub line: Option<SwitchingLine>,
+    pub(crate) line: Option<SwitchingLine>,
 }
 
 impl Trajectory {
+    /// A trajectory from its parts, as given (segments are not merged or
+    /// checked; the solver's own trajectories come from [`crate::solve`]).
+    #[must_use]
+    pub fn new(
+        start: Pose,
+        segments: Vec<Segment>,
+        family: Family,
+        line: Option<SwitchingLine>,
+    ) -> Trajectory {
+        Trajectory { start, segments, family, line }
+    }
+
     /// Total duration (`+0` for a trajectory without segments).
     #[must_use]
     pub fn time(&self) -> f64 {

@@ -2,7 +2,7 @@
 //! exactly what `Atlas::build` computes now (regenerate it with
 //! `cargo run --release --example gen_atlas` after changing the sweep), and
 //! its compact form round-trips.
-use omnisynth::atlas::Atlas;
+use omnisynth::internal::solver::atlas::Atlas;
 
 #[test]
 fn embedded_atlas_matches_a_fresh_build() {

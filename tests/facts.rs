@@ -3,7 +3,9 @@
 
 mod common;
 use common::{angle_diff, integrate_independent, Rng};
-use omnisynth::extremal::{integrate, lambda0, Piece, LAMBDA_TANGENT, MAX_PIECES};
+use omnisynth::internal::solver::extremal::{
+    integrate, lambda0, Piece, LAMBDA_TANGENT, MAX_PIECES,
+};
 use omnisynth::{solve, solve_relative, Error, Family, Pose};
 use std::f64::consts::PI;
 
@@ -90,7 +92,7 @@ fn far_goals_stay_exact() {
             let g = Pose::new(r * a.cos(), r * a.sin(), rng.range(-PI, PI));
             let t = solve_relative(&g).unwrap();
             assert_eq!(t.family(), Family::Tangent, "far goals are tangent-only");
-            let e = integrate_independent(&t.segments);
+            let e = integrate_independent(t.segments());
             let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
             assert!(err < 1e-7, "|p| = {r}: endpoint off by {err:e}");
             assert!(t.time() >= 0.75 * r - 1e-9 && t.time() <= r * 0.9 + 10.0, "{}", t.time());
@@ -139,7 +141,7 @@ fn regression_goals_from_the_ompl_planner() {
     ];
     for g in cases {
         let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
-        let e = integrate_independent(&t.segments);
+        let e = integrate_independent(t.segments());
         let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
         assert!(err < 1e-7, "{g:?}: endpoint off by {err:e}");
         let back = solve_relative(&g.inverse()).unwrap().time();
@@ -156,7 +158,7 @@ fn regression_goals_from_the_ompl_planner() {
 fn meets_verified_bounds(cases: &[(Pose, f64)]) {
     for &(g, bound) in cases {
         let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
-        let e = integrate_independent(&t.segments);
+        let e = integrate_independent(t.segments());
         let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
         assert!(err < 1e-9, "{g:?}: endpoint off by {err:e}");
         assert!(t.time() <= bound * (1.0 + 1e-9), "{g:?}: {} > {bound}", t.time());

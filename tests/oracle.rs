@@ -20,7 +20,7 @@ fn oracle_vectors_are_matched_or_beaten() {
                 continue;
             }
         };
-        let end = integrate_independent(&t.segments);
+        let end = integrate_independent(t.segments());
         let pos_err = ((end.0 - r.gx).powi(2) + (end.1 - r.gy).powi(2)).sqrt();
         let th_err = common::angle_diff(end.2, r.gth).abs();
         if pos_err > 1e-7 || th_err > 1e-7 {
@@ -41,7 +41,7 @@ fn oracle_vectors_are_matched_or_beaten() {
                 r.id,
                 r.t_best,
                 r.t_best - time,
-                t.family,
+                t.family(),
                 t.structure()
             );
         }

@@ -4,8 +4,8 @@
 
 mod common;
 use common::{angle_diff, integrate_independent, Rng};
-use omnisynth::extremal::{lambda0, switching_functions};
-use omnisynth::symmetry::Sym;
+use omnisynth::internal::solver::extremal::{lambda0, switching_functions};
+use omnisynth::internal::symmetry::Sym;
 use omnisynth::{solve_relative, Family, Pose, Trajectory, Twist};
 use rayon::prelude::*;
 
@@ -25,26 +25,26 @@ fn random_goals(seed: u64, n: usize, half_width: f64) -> Vec<Pose> {
 /// Walk the trajectory in its switching-line frame; return the largest change
 /// of λ0 and the number of pieces that break the switching law.
 fn extremal_check(t: &Trajectory) -> (f64, usize) {
-    let line = t.line.expect("non-spin trajectories carry their switching line");
+    let line = t.line().expect("non-spin trajectories carry their switching line");
     let mut p = Pose::new(0.0, line.y0, line.theta0);
     let l0 = lambda0(p.y, p.theta);
     let mut worst: f64 = 0.0;
     let mut broken = 0;
-    for s in &t.segments {
-        let tw = Twist::from_controls(&s.controls);
-        let mid = p.compose(&tw.exp(s.duration / 2.0));
+    for s in t.segments() {
+        let tw = Twist::from_controls(&s.controls());
+        let mid = p.compose(&tw.exp(s.duration() / 2.0));
         let phi = switching_functions(mid.y, mid.theta);
         for i in 0..3 {
-            let ok = if s.controls[i] == 0.0 {
+            let ok = if s.controls()[i] == 0.0 {
                 phi[i].abs() < 1e-6
             } else {
-                phi[i] * s.controls[i] <= 1e-9
+                phi[i] * s.controls()[i] <= 1e-9
             };
             if !ok {
                 broken += 1;
             }
         }
-        p = p.compose(&tw.exp(s.duration));
+        p = p.compose(&tw.exp(s.duration()));
         worst = worst.max((lambda0(p.y, p.theta) - l0).abs());
     }
     (worst, broken)
@@ -69,7 +69,7 @@ fn ten_thousand_random_goals() {
                 errs.push(format!("below a lower bound: T={time}"));
             }
             // endpoint, integrated independently
-            let e = integrate_independent(&t.segments);
+            let e = integrate_independent(t.segments());
             let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
             if err > 1e-7 {
                 errs.push(format!("endpoint off by {err:e}"));
@@ -83,10 +83,10 @@ fn ten_thousand_random_goals() {
             // time reversal
             let tr = solve_relative(&g.inverse()).map(|t| t.time()).unwrap_or(f64::NAN);
             if !((tr - time).abs() <= 1e-9) {
-                errs.push(format!("reversal: {tr} vs {time} ({} {})", t.family, t.structure()));
+                errs.push(format!("reversal: {tr} vs {time} ({} {})", t.family(), t.structure()));
             }
             // λ0 and the switching law
-            if t.family != Family::Spin {
+            if t.family() != Family::Spin {
                 let (dl, broken) = extremal_check(&t);
                 if dl > 1e-7 || broken > 0 {
                     errs.push(format!(
@@ -101,7 +101,7 @@ fn ten_thousand_random_goals() {
             (!errs.is_empty()).then(|| {
                 format!(
                     "goal {k} {g:?} T={time:.9} {} {}: {}",
-                    t.family,
+                    t.family(),
                     t.structure(),
                     errs.join("; ")
                 )

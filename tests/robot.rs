@@ -1,6 +1,6 @@
 //! Physical units through the public API: `T_phys(x, y, θ) = (L/V) · T(x/L, y/L, θ)`.
 
-use omnisynth::{robot::Robot, solve, Error, Pose};
+use omnisynth::{solve, Error, Pose, Robot};
 
 #[test]
 fn physical_time_is_scaled_model_time() {
@@ -12,8 +12,8 @@ fn physical_time_is_scaled_model_time() {
         let t_phys = robot.solve(&Pose::IDENTITY, &goal_m).unwrap();
         assert!((t_phys.time() - 0.4 * t_model.time()).abs() < 1e-9, "goal ({x}, {y}, {th})");
         assert!(robot.end_pose(&t_phys).distance(&goal_m) < 1e-8);
-        for s in &t_phys.segments {
-            assert!(s.controls.iter().all(|c| (-1.0..=1.0).contains(c)));
+        for s in t_phys.segments() {
+            assert!(s.controls().iter().all(|c| (-1.0..=1.0).contains(c)));
         }
     }
 }

@@ -1,14 +1,31 @@
 //! The `.omt` table file: roundtrip, reproducibility, corruption handling,
 //! atomic writes, and the grid's index arithmetic.
 
-use omnisynth::table::format::{self, file_len, payload_offset, ENDIAN_MARKER, PRELUDE_LEN};
-use omnisynth::table::header;
+use omnisynth::internal::table::format::Aligned;
+use omnisynth::internal::table::format::{
+    self, file_len, payload_offset, ENDIAN_MARKER, PRELUDE_LEN,
+};
+use omnisynth::internal::table::header;
 use omnisynth::table::{
-    read, to_bytes, write_atomic, Aligned, GridSpec, Header, NodeRecord, Provenance, TableData,
+    read, to_bytes, write_atomic, GridSpec, Header, NodeRecord, Provenance, TableData,
 };
 use omnisynth::{Error, Family, Pose};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
+
+/// The exact CPU build of `grids` (or one shard `(k, n)` of them): header and records.
+fn build_cpu_grids(
+    grids: &omnisynth::table::TableGrids,
+    shard: Option<(u64, u64)>,
+    command: &str,
+) -> (omnisynth::table::Header, Vec<omnisynth::table::NodeRecord>) {
+    use omnisynth::table::{Cpu, InnerGrid, Shard, TableBuilder};
+    let inner = grids.inner.map_or(InnerGrid::None, InnerGrid::Grid);
+    let shard = shard.map(|(index, count)| Shard { index, count });
+    let b = TableBuilder::new(grids.outer).inner(inner).shard(shard).command(command);
+    let built = b.build(&Cpu).unwrap();
+    (built.header, built.records)
+}
 
 /// SplitMix64: a tiny seeded generator for reproducible corruption.
 struct SplitMix64(u64);
@@ -588,14 +605,14 @@ fn grid_cells_interpolate_wedge_goals() {
                     y += w * p.y;
                     // heading: interpolate along the short way from node k0
                     let base = spec.node_pose_ijk(0, 0, k0).theta;
-                    let d = omnisynth::model::wrap_angle(p.theta - base);
+                    let d = omnisynth::internal::model::wrap_angle(p.theta - base);
                     c += w * (base + d);
                     s += w;
                 }
             }
         }
         assert!((x - g.x).abs() < 1e-9 && (y - g.y).abs() < 1e-9, "{g:?}");
-        assert!(omnisynth::model::wrap_angle(c / s - g.theta).abs() < 1e-9, "{g:?}");
+        assert!(omnisynth::internal::model::wrap_angle(c / s - g.theta).abs() < 1e-9, "{g:?}");
     }
     assert!(!spec.contains(&Pose::new(2.0, 2.0, 0.0)));
     assert!(!spec.contains(&Pose::new(f64::NAN, 0.0, 0.0)));
@@ -645,12 +662,12 @@ fn grid_validation_errors() {
 /// prelude on a version-2 header is refused with a message.
 #[test]
 fn nested_tables_roundtrip_shard_and_look_up_in_the_inner_grid() {
-    use omnisynth::table::build::build_cpu_grids;
-    use omnisynth::table::{Table, TableGrids, FORMAT_VERSION};
+    use omnisynth::internal::table::header::FORMAT_VERSION;
+    use omnisynth::table::{Table, TableGrids};
     let outer = GridSpec::new(2.0, 4, 8).unwrap();
     let inner = GridSpec::new(0.5, 4, 8).unwrap();
     let grids = TableGrids::new(outer, Some(inner)).unwrap();
-    let (h, whole, _) = build_cpu_grids(&grids, None, "nested test", &|_| {}).unwrap();
+    let (h, whole) = build_cpu_grids(&grids, None, "nested test");
     assert_eq!((h.format_version, h.grids()), (FORMAT_VERSION, grids));
     assert_eq!(whole.len() as u64, grids.node_count());
     let bytes = to_bytes(&h, &whole).unwrap();
@@ -661,20 +678,19 @@ fn nested_tables_roundtrip_shard_and_look_up_in_the_inner_grid() {
     // Shards of the combined index, one of them straddling the two grids.
     let mut joined = Vec::new();
     for k in 0..3 {
-        let (hk, mut part, _) = build_cpu_grids(&grids, Some((k, 3)), "shard", &|_| {}).unwrap();
+        let (hk, mut part) = build_cpu_grids(&grids, Some((k, 3)), "shard");
         assert_eq!(hk.first_node, joined.len() as u64);
         joined.append(&mut part);
     }
     assert_eq!(joined.len(), whole.len());
     assert!(joined.iter().zip(&whole).all(|(a, b)| a.to_le_bytes() == b.to_le_bytes()));
     // The inner grid's records are its own grid's build.
-    let (hi, alone, _) = build_cpu_grids(&TableGrids::from(inner), None, "inner", &|_| {}).unwrap();
+    let (hi, alone) = build_cpu_grids(&TableGrids::from(inner), None, "inner");
     assert_eq!(&whole[outer.node_count() as usize..], &alone[..]);
     let nested = Table::from_data(data).unwrap();
     let inner_only =
         Table::from_data(TableData::from_bytes(&to_bytes(&hi, &alone).unwrap()).unwrap()).unwrap();
-    let (hc, outer_recs, _) =
-        build_cpu_grids(&TableGrids::from(outer), None, "outer", &|_| {}).unwrap();
+    let (hc, outer_recs) = build_cpu_grids(&TableGrids::from(outer), None, "outer");
     let outer_only =
         Table::from_data(TableData::from_bytes(&to_bytes(&hc, &outer_recs).unwrap()).unwrap())
             .unwrap();
@@ -701,7 +717,9 @@ fn nested_tables_roundtrip_shard_and_look_up_in_the_inner_grid() {
 /// a clone of that data keeps them equal.
 #[test]
 fn large_tables_page_their_records() {
-    use omnisynth::table::{PagedRecords, Records, Table};
+    use omnisynth::internal::table::format::Records;
+    use omnisynth::internal::table::pages::PagedRecords;
+    use omnisynth::table::Table;
     let data =
         omnisynth::table::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/default.omt")).unwrap();
     let before = data.records().to_vec();

@@ -3,8 +3,9 @@
 
 mod common;
 use common::{angle_diff, integrate_independent, Rng};
-use omnisynth::symmetry::Sym;
-use omnisynth::table::{fold, NodeRecord, Table};
+use omnisynth::internal::symmetry::Sym;
+use omnisynth::internal::table::grid::fold;
+use omnisynth::table::{NodeRecord, Table};
 use omnisynth::{solve_relative, Pose};
 use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_3, PI};
@@ -84,7 +85,7 @@ fn lipschitz_breaks(s: &omnisynth::table::GridSpec, recs: &[NodeRecord]) -> Vec<
                         let kk = (k as i32 + dk).rem_euclid(nt as i32) as u32;
                         let b = s.node_pose_ijk(ii as u32, jj as u32, kk);
                         let d = (a.x - b.x).hypot(a.y - b.y)
-                            + omnisynth::model::wrap_angle(a.theta - b.theta).abs();
+                            + omnisynth::internal::model::wrap_angle(a.theta - b.theta).abs();
                         let tb = time(ii as u32, jj as u32, kk);
                         if ta > tb + d + 1e-5 {
                             out.push(format!("node {a:?}: T = {ta} > {tb} + {d}"));
@@ -294,7 +295,7 @@ fn seeded_solve_matches_the_exact_solver() {
         .filter_map(|g| {
             let a = t.solve(&Pose::IDENTITY, g).unwrap();
             let exact = solve_relative(g).unwrap().time();
-            let (x, y, th) = integrate_independent(&a.segments);
+            let (x, y, th) = integrate_independent(a.segments());
             let off = (x - g.x).hypot(y - g.y) + angle_diff(th, g.theta).abs();
             ((a.time() - exact).abs() > 1e-9 * exact.max(1.0) || off > 1e-7).then(|| {
                 format!("{g:?}: Table::solve {} vs solve {exact}, off by {off:e}", a.time())
@@ -314,8 +315,8 @@ fn seeded_solve_matches_the_exact_solver() {
 /// differ by more than 0.6.)
 #[test]
 fn seeded_rolls_match_the_exact_solver() {
-    use omnisynth::table::seeded::CellCorners;
-    use omnisynth::table::Locator;
+    use omnisynth::internal::table::grid::Locator;
+    use omnisynth::internal::table::seeded::CellCorners;
     use omnisynth::Family;
     let t = table();
     let loc = Locator::new(t.spec());
@@ -335,15 +336,15 @@ fn seeded_rolls_match_the_exact_solver() {
         .filter_map(|(g, a)| {
             let a = a.as_ref()?;
             let exact = solve_relative(g).unwrap().time();
-            let (x, y, th) = integrate_independent(&a.segments);
+            let (x, y, th) = integrate_independent(a.segments());
             let off = (x - g.x).hypot(y - g.y) + angle_diff(th, g.theta).abs();
             ((a.time() - exact).abs() > 1e-9 * exact.max(1.0)
                 || off > 1e-7
-                || a.family != Family::Roll)
+                || a.family() != Family::Roll)
                 .then(|| {
                     format!(
                         "{g:?}: seeded {:?} {} vs solve {exact}, off by {off:e}",
-                        a.family,
+                        a.family(),
                         a.time()
                     )
                 })

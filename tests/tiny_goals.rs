@@ -9,7 +9,7 @@
 
 mod common;
 use common::Rng;
-use omnisynth::model::{first_order_time, goal_size};
+use omnisynth::internal::model::{first_order_time, goal_size};
 use omnisynth::{solve_relative, Pose, Segment};
 use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
@@ -30,8 +30,8 @@ fn integrate_relative(segs: &[Segment]) -> (f64, f64, f64) {
     let a = [0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0];
     let (mut x, mut y, mut th) = (0.0f64, 0.0f64, 0.0f64);
     for s in segs {
-        let v = s.controls;
-        let h = s.duration;
+        let v = s.controls();
+        let h = s.duration();
         let omega = (v[0] + v[1] + v[2]) / 3.0;
         let vx: f64 = -(2.0 / 3.0) * (0..3).map(|i| (th + a[i]).sin() * v[i]).sum::<f64>();
         let vy: f64 = (2.0 / 3.0) * (0..3).map(|i| (th + a[i]).cos() * v[i]).sum::<f64>();
@@ -115,7 +115,7 @@ fn tiny_goals_are_solved_exactly_at_every_scale() {
                 };
                 let time = t.time();
                 // end pose, integrated independently
-                let (x, y, th) = integrate_relative(&t.segments);
+                let (x, y, th) = integrate_relative(t.segments());
                 let end = (x - g.x).hypot(y - g.y).max(angle_gap(th, g.theta).abs()) / size;
                 worst_end = worst_end.max(end);
                 if !(end <= REL) {
@@ -123,7 +123,7 @@ fn tiny_goals_are_solved_exactly_at_every_scale() {
                 }
                 // bounds
                 let p = g.x.hypot(g.y);
-                let th_abs = omnisynth::model::wrap_angle(g.theta).abs();
+                let th_abs = omnisynth::internal::model::wrap_angle(g.theta).abs();
                 let lower = th_abs.max(0.75 * p);
                 if !(time >= lower * (1.0 - REL) && time <= (p + th_abs) * (1.0 + REL)) {
                     errs.push(format!("{tag}: T = {time:e} outside [{lower:e}, {:e}]", p + th_abs));
@@ -154,7 +154,7 @@ fn tiny_goals_are_solved_exactly_at_every_scale() {
                 }
                 match table.solve(&Pose::IDENTITY, &g) {
                     Ok(ts) => {
-                        let (x, y, th) = integrate_relative(&ts.segments);
+                        let (x, y, th) = integrate_relative(ts.segments());
                         let end = (x - g.x).hypot(y - g.y).max(angle_gap(th, g.theta).abs());
                         if !((ts.time() - time).abs() <= REL * size && end <= REL * size) {
                             errs.push(format!(
@@ -185,14 +185,14 @@ fn tiny_goals_are_solved_exactly_at_every_scale() {
 fn below_the_identity_size_is_no_motion() {
     for g in [Pose::new(3e-13, -3e-13, 0.0), Pose::new(0.0, 0.0, 4.9e-13), Pose::IDENTITY] {
         let t = solve_relative(&g).unwrap();
-        assert!(t.segments.is_empty(), "{g:?}: {:?}", t.segments);
+        assert!(t.segments().is_empty(), "{g:?}: {:?}", t.segments());
         assert_eq!(t.time(), 0.0);
     }
     // Just above it, a real (tiny) motion.
     let g = Pose::new(2e-12, 0.0, 0.0);
     let t = solve_relative(&g).unwrap();
-    let (x, y, _) = integrate_relative(&t.segments);
-    assert!((x - g.x).hypot(y - g.y) <= REL * 2e-12, "{:?}", t.segments);
+    let (x, y, _) = integrate_relative(t.segments());
+    assert!((x - g.x).hypot(y - g.y) <= REL * 2e-12, "{:?}", t.segments());
 }
 
 #[test]
@@ -210,7 +210,7 @@ fn reported_tiny_goals() {
         (Pose::new(3e-8, 1e-8, 1e-8), None),
     ] {
         let t = solve_relative(&g).unwrap_or_else(|e| panic!("{g:?}: {e}"));
-        let (x, y, th) = integrate_relative(&t.segments);
+        let (x, y, th) = integrate_relative(t.segments());
         let size = goal_size(&g);
         let end = (x - g.x).hypot(y - g.y).max(angle_gap(th, g.theta).abs());
         assert!(end <= REL * size, "{g:?}: end off by {:e} of its size", end / size);

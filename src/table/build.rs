@@ -13,10 +13,10 @@ use super::nested::TableGrids;
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
-use crate::search;
-use crate::solve::{solve_relative_detailed, unfold_owned};
+use crate::solver::newton;
+use crate::solver::solve::{solve_relative_detailed, unfold_owned};
+use crate::solver::tangent;
 use crate::symmetry::{reverse_segments, Sym};
-use crate::tangent;
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -285,7 +285,7 @@ fn reverse_trajectory(t: &Trajectory) -> Trajectory {
 fn refine_generic(goal: &Pose, theta0: f64, y0: f64, t: f64) -> Option<Trajectory> {
     let (sym, c) = Sym::canonicalize(goal);
     let (th, y) = sym.apply_line(theta0, y0);
-    let sol = search::refine((th, y, t), &c, POLISH_ITERS, t + POLISH_SLACK)?;
+    let sol = newton::refine((th, y, t), &c, POLISH_ITERS, t + POLISH_SLACK)?;
     Some(unfold_owned(sol.trajectory(), sym))
 }
 

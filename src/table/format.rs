@@ -25,7 +25,7 @@
 //! checksums, zero padding, the header's contents, every record) and report the
 //! first problem as [`Error::InvalidTable`] naming it; no input makes them panic.
 
-use super::header::{self, Header, MAX_HEADER_LEN};
+use super::header::{self, Header, FLAT_FORMAT_VERSION, FORMAT_VERSION, MAX_HEADER_LEN};
 use super::pages::PagedRecords;
 use super::record::{validate_records, NodeRecord};
 use crate::error::{Error, Result};
@@ -38,12 +38,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The first eight bytes of every table file.
 pub const MAGIC: [u8; 8] = *b"OMNISYN\0";
-/// The newest format version this build reads and writes: version 2, whose
-/// header may name an inner grid ([`nested`](super::nested)).
-pub const FORMAT_VERSION: u32 = 2;
-/// The format version of tables without an inner grid (written as such, so
-/// that older builds read them).
-pub const FLAT_FORMAT_VERSION: u32 = 1;
 /// Endianness marker, stored little-endian (a file showing `0x04030201` is big-endian).
 pub const ENDIAN_MARKER: u32 = 0x0102_0304;
 /// Length of the fixed prelude before the header (magic, version, marker, header length, header checksum).

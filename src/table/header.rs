@@ -3,11 +3,17 @@
 //! only module that touches bincode; the rest of the file layout is in
 //! [`format`](super::format).
 
-use super::format::{FLAT_FORMAT_VERSION, FORMAT_VERSION};
 use super::grid::GridSpec;
 use super::nested::TableGrids;
 use crate::error::{Error, Result};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
+
+/// The newest format version this build reads and writes: version 2, whose
+/// header may name an inner grid ([`nested`](super::nested)).
+pub const FORMAT_VERSION: u32 = 2;
+/// The format version of tables without an inner grid (written as such, so
+/// that older builds read them).
+pub const FLAT_FORMAT_VERSION: u32 = 1;
 
 /// Largest encoded header accepted or produced, in bytes. Decoding is limited
 /// to this many bytes, so a corrupt string length cannot allocate more.

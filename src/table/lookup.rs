@@ -75,25 +75,19 @@ use super::format::Aligned;
 use super::format::{read, Records, TableData};
 use super::grid::{fold, fold_goal, Cell, Corners, GridSpec, Locator, WedgeLayout};
 use super::nested::{TableGrids, BLEND_WIDTH};
+use super::normaliser::{fmax, node_ratio, normaliser, SQRT3_2};
 use super::pages::PagedRecords;
 use super::record::NodeRecord;
 use super::seeded;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
-use crate::solve::{self, check_pose};
+use crate::solver::solve;
 use crate::trajectory::{Family, Trajectory};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::path::Path;
 #[cfg(feature = "embedded-table")]
 use std::sync::OnceLock;
-
-/// The time scale `c` (model seconds) beyond which the interpolation's
-/// normaliser fades to a constant: `B = Fseg / √(1 + (Fseg/c)²)`. Chosen on
-/// the default table by a scan of `c ∈ [0.25, 2]` against `solve` (smaller
-/// values lose the cone near the start, larger ones let the normaliser's
-/// kinks into the far field).
-pub const CONE_SCALE: f64 = 1.0;
 
 /// Relative rounding of an f32 time (half an ulp, doubled for safety).
 const F32_REL: f64 = 1.2e-7;
@@ -226,17 +220,6 @@ fn half_cot(phi: f64) -> f64 {
     }
 }
 
-/// The normaliser's truncated series `1 − z·q(z)` at `z = π²` (it is 0 for
-/// the exact `(θ/2)·cot(θ/2)`), about 2.6e-3; subtracted in proportion to `z`.
-const SERIES_RESIDUAL_AT_PI: f64 = {
-    let z = PI * PI;
-    let q = (1.0 / 12.0 + z * (1.0 / 720.0)) + z * z * (1.0 / 30_240.0 + z * (1.0 / 1_209_600.0));
-    1.0 - z * q
-};
-
-/// `√3/2`, the wheels' `|sin β_i|`.
-const SQRT3_2: f64 = 0.866_025_403_784_438_6;
-
 /// Two f64 lanes, one per heading slice of a cell (SSE2 `*pd` operations).
 #[derive(Clone, Copy)]
 struct Lanes([f64; 2]);
@@ -307,16 +290,6 @@ fn corner_segment_times(x0: f64, y0: f64, h: f64, phi: Lanes, a: Lanes, b: Lanes
     out
 }
 
-/// `max(a, b)` for operands that are never NaN (one `maxsd`).
-#[inline(always)]
-fn fmax(a: f64, b: f64) -> f64 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
 /// The largest f32 not above `v` (`v` finite).
 fn f32_down(v: f64) -> f32 {
     let f = v as f32;
@@ -324,46 +297,6 @@ fn f32_down(v: f64) -> f32 {
         f.next_down()
     } else {
         f
-    }
-}
-
-/// The interpolation's normaliser `B` at a canonical goal with heading in
-/// `[−π, π]`: the time of the single constant-control segment that reaches
-/// it, [`first_order_time`](crate::model::first_order_time) of the twist `(a·x + b·y, −b·x + a·y, θ)` with
-/// `b = θ/2` and `a = (θ/2)·cot(θ/2)` by its series to `θ⁸` (the series is
-/// accurate enough for any heading here: `B` is a fixed function used
-/// identically at nodes and queries, not a bound), faded to the constant
-/// [`CONE_SCALE`] far from the start. Positive except at the identity, where
-/// it is 0.
-///
-/// The truncated series for `a = (θ/2)·cot(θ/2)` is corrected by
-/// [`SERIES_RESIDUAL_AT_PI`] so that, like the exact `a`, it vanishes at
-/// `θ = ±π`: then `B(x, y, π) = B(x, y, −π)` (the two logarithms are negatives
-/// of each other) and the interpolation has no seam at the heading wrap.
-#[inline(always)]
-#[must_use]
-pub(crate) fn normaliser(x: f64, y: f64, theta: f64) -> f64 {
-    // a = 1 − z·(1/12 + z/720 + z²/30240 + z³/1209600), z = θ², by Estrin's scheme.
-    let z = theta * theta;
-    let z2 = z * z;
-    let q = (1.0 / 12.0 + z * (1.0 / 720.0)) + z2 * (1.0 / 30_240.0 + z * (1.0 / 1_209_600.0));
-    let a = 1.0 - z * (q + SERIES_RESIDUAL_AT_PI * (1.0 / (PI * PI)));
-    let b = 0.5 * theta;
-    let (ux, uy) = (a * x + b * y, a * y - b * x);
-    // first_order_time(ux, uy, θ): wheel speeds θ + u_y and θ − u_y/2 ∓ (√3/2)·u_x.
-    let f = fmax((theta + uy).abs(), (theta - 0.5 * uy).abs() + SQRT3_2 * ux.abs());
-    f / (1.0 + f * f * (1.0 / (CONE_SCALE * CONE_SCALE))).sqrt()
-}
-
-/// `T / B` at a node with stored time `t` (what the cost interpolates; at
-/// the identity `T = B = 0` and the ratio's limit is 1).
-#[inline]
-pub(crate) fn node_ratio(t: f64, node: &Pose) -> f64 {
-    let b = normaliser(node.x, node.y, node.theta);
-    if b > 0.0 {
-        t / b
-    } else {
-        1.0
     }
 }
 
@@ -431,13 +364,13 @@ impl Table {
     ///
     /// # Examples
     /// ```
-    /// use omnisynth::table::{build_cpu, to_bytes, GridSpec, Table};
+    /// use omnisynth::table::{Cpu, GridSpec, InnerGrid, Table, TableBuilder};
     /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
     /// // A small table, written to a temporary directory and read back.
     /// let spec = GridSpec::new(2.0, 4, 8)?;
-    /// let (header, records) = build_cpu(&spec, None, "doctest", &|_| {})?;
+    /// let built = TableBuilder::new(spec).inner(InnerGrid::None).command("doctest").build(&Cpu)?;
     /// let path = std::env::temp_dir().join(format!("omnisynth-doc-{}.omt", std::process::id()));
-    /// std::fs::write(&path, to_bytes(&header, &records)?)?;
+    /// built.write(&path)?;
     /// let table = Table::load(&path)?;
     /// assert_eq!(table.spec(), &spec);
     /// std::fs::remove_file(&path)?;
@@ -588,8 +521,8 @@ impl Table {
     /// # }
     /// ```
     pub fn cost(&self, start: &Pose, goal: &Pose) -> Result<f64> {
-        check_pose(start)?;
-        check_pose(goal)?;
+        start.check()?;
+        goal.check()?;
         let g = start.relative(goal);
         if !self.covers(&g) {
             return Ok(solve::solve_relative(&g)?.time());
@@ -615,8 +548,8 @@ impl Table {
     /// # }
     /// ```
     pub fn lower_bound(&self, start: &Pose, goal: &Pose) -> Result<f64> {
-        check_pose(start)?;
-        check_pose(goal)?;
+        start.check()?;
+        goal.check()?;
         Ok(self.lower_bound_relative(&start.relative(goal)))
     }
 
@@ -643,7 +576,7 @@ impl Table {
     /// parameters stored at the surrounding nodes when the cell's eight
     /// corners agree on one candidate (one tangent walk, one roll switching
     /// line or one shuffle basin; see [`seeded`](mod@super::seeded)), with
-    /// the full solver ([`solve`](crate::solve())) otherwise:
+    /// the full solver ([`solve`](crate::solver::solve())) otherwise:
     /// outside the extent, at the start's position, where the corners
     /// disagree, and when the seeded candidate fails or is slower than the
     /// table predicts.
@@ -662,8 +595,8 @@ impl Table {
     /// # }
     /// ```
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
-        check_pose(start)?;
-        check_pose(goal)?;
+        start.check()?;
+        goal.check()?;
         let g = start.relative(goal);
         let mut t = match self.solve_seeded(&g) {
             Some(t) => t,
@@ -771,12 +704,22 @@ impl Level {
 mod tests {
     use super::*;
     use crate::model::first_order_time;
-    use crate::table::{build_cpu, to_bytes};
+    use crate::table::format::to_bytes;
+    use crate::table::{Built, Cpu, InnerGrid, TableBuilder};
+
+    /// The exact table of the grid `spec` alone (no inner grid).
+    fn build_cpu(spec: &GridSpec) -> Built {
+        TableBuilder::new(*spec)
+            .inner(InnerGrid::None)
+            .command("lookup unit test")
+            .build(&Cpu)
+            .unwrap()
+    }
     use crate::test_rng::unit;
     use std::f64::consts::TAU;
 
     fn small_table(spec: GridSpec) -> Table {
-        let (header, records) = build_cpu(&spec, None, "lookup unit test", &|_| {}).unwrap();
+        let Built { header, records, .. } = build_cpu(&spec);
         Table::from_data(TableData::from_bytes(&to_bytes(&header, &records).unwrap()).unwrap())
             .unwrap()
     }
@@ -830,7 +773,7 @@ mod tests {
                 }
                 let (fast, slow) = (t.lower_bound_relative(&g), reference_bound(&t, &g));
                 assert!((fast - slow).abs() <= 1e-11, "{spec:?} {g:?}: {fast} vs {slow}");
-                let exact = crate::solve::solve_relative(&g).unwrap().time();
+                let exact = crate::solver::solve::solve_relative(&g).unwrap().time();
                 assert!(fast <= exact + 1e-12, "{spec:?} {g:?}: bound {fast} > exact {exact}");
             }
         }
@@ -841,7 +784,7 @@ mod tests {
     #[test]
     fn infinite_node_times_keep_the_bound_admissible() {
         let spec = GridSpec::new(2.0, 4, 8).unwrap();
-        let (header, mut records) = build_cpu(&spec, None, "lookup unit test", &|_| {}).unwrap();
+        let Built { header, mut records, .. } = build_cpu(&spec);
         for r in records.iter_mut() {
             r.time = f32::INFINITY;
         }
@@ -853,7 +796,7 @@ mod tests {
             let (r, a) = (2.0 * unit(&mut rng).sqrt(), TAU * unit(&mut rng));
             let g = Pose::new(r * a.cos(), r * a.sin(), PI * (2.0 * unit(&mut rng) - 1.0));
             let lb = t.lower_bound_relative(&g);
-            let exact = crate::solve::solve_relative(&g).unwrap().time();
+            let exact = crate::solver::solve::solve_relative(&g).unwrap().time();
             assert!(lb.is_finite() && lb <= exact + 1e-12, "{g:?}: {lb} vs {exact}");
         }
     }

@@ -1,37 +1,37 @@
-//! Synthesis tables: grid, file format, builder and lookup.
+//! Synthesis tables: the optimal time at every node of a grid over the
+//! canonical goals, built once ([`TableBuilder`]) and looked up in
+//! nanoseconds ([`Table`]). The file format is specified in
+//! `docs/format.md`; the interpolation, lower bound and seeded solve in
+//! `docs/MATH.md` §8–§10.
 //!
-//! * [`grid`]: the node grid over the canonical wedge of goals ([`GridSpec`]);
-//! * [`nested`]: a table's grids, the main one and a finer one near the start
-//!   ([`TableGrids`]);
-//! * [`record`]: the 16-byte per-node payload ([`NodeRecord`]), also the GPU output;
-//! * [`header`]: the bincode-encoded file header ([`Header`]);
-//! * [`format`](mod@format): the `.omt` file layout, checksums, validated reading
-//!   ([`read`], [`TableData::from_bytes`], [`TableData::from_static`]) and atomic
-//!   writing ([`write_atomic`]);
-//! * [`pages`]: the records copied into huge-page-advised memory for fast
-//!   random reads ([`PagedRecords`]);
-//! * [`lookup`]: interpolated cost, lower bound and the table-seeded solve
-//!   ([`Table`], with [`seeded`]).
+//! The parts, one file each: `grid` (the folded node grid, [`GridSpec`]),
+//! `nested` (a table's main and inner grids, [`TableGrids`]), `record` (the
+//! 16-byte node payload, [`NodeRecord`]), `header` (the bincode header,
+//! [`Header`]), `format` (the `.omt` layout: checksums, validated reads,
+//! atomic writes), `pages` (records on huge pages), `build` (the per-node
+//! kernel and the f64 neighbour sweep), `builder` ([`TableBuilder`] and the
+//! [`Backend`] trait), `normaliser` (the interpolation's `B`), `lookup`
+//! ([`Table`]) and `seeded` (the table-seeded exact solve).
 
-pub mod build;
-pub mod format;
-pub mod grid;
-pub mod header;
-pub mod lookup;
-pub mod nested;
+pub(crate) mod build;
+mod builder;
+pub(crate) mod format;
+pub(crate) mod grid;
+pub(crate) mod header;
+pub(crate) mod lookup;
+pub(crate) mod nested;
+pub(crate) mod normaliser;
 #[allow(unsafe_code)]
-pub mod pages;
-pub mod record;
-pub mod seeded;
+pub(crate) mod pages;
+pub(crate) mod record;
+pub(crate) mod seeded;
 
-pub use build::{build_cpu, build_range, node_kernel, Backend};
-pub use format::{
-    checksum, read, to_bytes, write_atomic, Aligned, Checksum, Records, TableData,
-    FLAT_FORMAT_VERSION, FORMAT_VERSION, MAGIC,
+pub use builder::{
+    Backend, BackendChoice, BuildReport, Built, Cpu, InnerGrid, Shard, TableBuilder,
 };
-pub use grid::{fold, Cell, GridSpec, Locator};
+pub use format::{read, to_bytes, write_atomic, TableData};
+pub use grid::GridSpec;
 pub use header::{Header, Normalisation, Provenance};
 pub use lookup::Table;
-pub use nested::{Part, TableGrids};
-pub use pages::PagedRecords;
+pub use nested::TableGrids;
 pub use record::NodeRecord;

@@ -50,8 +50,8 @@ pub fn integrate_independent(segs: &[omnisynth::Segment]) -> (f64, f64, f64) {
     let a = [0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0];
     let (mut x, mut y, mut th) = (0.0f64, 0.0f64, 0.0f64);
     for s in segs {
-        let v = s.controls;
-        let h = s.duration;
+        let v = s.controls();
+        let h = s.duration();
         let omega = (v[0] + v[1] + v[2]) / 3.0;
         // world velocity at the segment start
         let vx: f64 = -(2.0 / 3.0) * (0..3).map(|i| (th + a[i]).sin() * v[i]).sum::<f64>();

@@ -81,7 +81,7 @@ pub unsafe extern "C" fn omnisynth_trajectory_segment_count(
     t: *const omnisynth_trajectory,
 ) -> usize {
     // SAFETY: forwarded caller contract.
-    or(|| Ok(unsafe { deref(t, "t") }?.inner.segments.len()), 0)
+    or(|| Ok(unsafe { deref(t, "t") }?.inner.segments().len()), 0)
 }
 
 /// Copy the segments into `out`: [`OMNISYNTH_SEGMENT_DOUBLES`] (4) doubles per
@@ -103,7 +103,7 @@ pub unsafe extern "C" fn omnisynth_trajectory_segments(
     status(|| {
         // SAFETY: forwarded caller contract.
         let t = unsafe { deref(t, "t") }?;
-        let segs = &t.inner.segments;
+        let segs = &t.inner.segments();
         if cap > 0 && out.is_null() {
             return Err(Failure::null("out"));
         }
@@ -120,8 +120,13 @@ pub unsafe extern "C" fn omnisynth_trajectory_segments(
         // 4 * cap ≥ 4 * len doubles by the caller's contract.
         let dst =
             unsafe { std::slice::from_raw_parts_mut(out, OMNISYNTH_SEGMENT_DOUBLES * segs.len()) };
-        for (chunk, s) in dst.chunks_exact_mut(OMNISYNTH_SEGMENT_DOUBLES).zip(segs) {
-            chunk.copy_from_slice(&[s.controls[0], s.controls[1], s.controls[2], s.duration]);
+        for (chunk, s) in dst.chunks_exact_mut(OMNISYNTH_SEGMENT_DOUBLES).zip(segs.iter()) {
+            chunk.copy_from_slice(&[
+                s.controls()[0],
+                s.controls()[1],
+                s.controls()[2],
+                s.duration(),
+            ]);
         }
         Ok(())
     })
@@ -171,7 +176,7 @@ pub unsafe extern "C" fn omnisynth_trajectory_start(
             return Err(Failure::null("out"));
         }
         // SAFETY: non-NULL and writable by contract.
-        unsafe { out.write(t.inner.start.into()) };
+        unsafe { out.write(t.inner.start().into()) };
         Ok(())
     })
 }

@@ -60,7 +60,7 @@ fn solve_matches_the_library_and_reaches_the_goal() {
         let time = unsafe { omnisynth_trajectory_time(t.0) };
         assert_eq!(time, lib.time());
         let segs = segments_c(&t);
-        assert_eq!(segs, lib.segments);
+        assert_eq!(segs, lib.segments());
         // Independent integration from the identity, then placed at the start.
         let (x, y, th) = integrate_independent(&segs);
         let rel = omnisynth::Pose::from(s).relative(&g.into());

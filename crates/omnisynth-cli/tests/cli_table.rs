@@ -315,7 +315,7 @@ fn diff_sees_a_changed_node() {
     let mut recs = data.records.clone().into_vec();
     recs[10].time += 0.25;
     recs[11].label = (recs[11].label & !0xFF) | ((recs[11].family_label() as u32 + 1) % 4);
-    data.records = table::Records::Owned(recs);
+    data.records = omnisynth::internal::table::format::Records::Owned(recs);
     let changed = path_in("changed.omt");
     table::write_atomic(&changed, &data.header, data.records()).unwrap();
     let v = json(&run(&["diff", tiny(), &changed, "--json"]), "diff");

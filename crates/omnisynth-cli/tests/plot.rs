@@ -7,17 +7,17 @@ use omnisynth_cli::plot::{
 };
 
 fn hand_trajectory() -> Trajectory {
-    Trajectory {
-        start: Pose::IDENTITY,
-        segments: vec![
+    Trajectory::new(
+        Pose::IDENTITY,
+        vec![
             Segment::new([1.0, -1.0, -1.0], 1.0),
             Segment::new([-1.0, -1.0, -1.0], 0.3),
             Segment::new([0.0, 1.0, -1.0], 2.0),
             Segment::new([-1.0, 1.0, 1.0], 1.5),
         ],
-        family: Family::Tangent,
-        line: None,
-    }
+        Family::Tangent,
+        None,
+    )
 }
 
 fn has_class(n: &roxmltree::Node, class: &str) -> bool {
@@ -127,12 +127,7 @@ fn path_svg_options_and_escaping() {
     assert_eq!(title.text(), Some("a < b & \"c\""));
 
     // A trajectory with no segments still gives a valid drawing.
-    let empty = Trajectory {
-        start: Pose::new(1.0, 2.0, 0.5),
-        segments: vec![],
-        family: Family::Spin,
-        line: None,
-    };
+    let empty = Trajectory::new(Pose::new(1.0, 2.0, 0.5), vec![], Family::Spin, None);
     let svg = path_svg(&empty, &PathPlotOptions::default());
     let doc = roxmltree::Document::parse(&svg).expect("valid XML");
     assert!(doc.descendants().any(|n| has_class(&n, "robot")));
@@ -311,17 +306,17 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// A second hand-made trajectory: a non-identity start, arcs turning both
 /// ways, a translation and a spin, so every drawing branch is exercised.
 fn second_trajectory() -> Trajectory {
-    Trajectory {
-        start: Pose::new(-1.5, 0.75, 2.0),
-        segments: vec![
+    Trajectory::new(
+        Pose::new(-1.5, 0.75, 2.0),
+        vec![
             Segment::new([1.0, 1.0, 1.0], 0.4),
             Segment::new([-1.0, 1.0, 1.0], 1.2),
             Segment::new([1.0, -1.0, 0.0], 0.8),
             Segment::new([1.0, 1.0, -1.0], 2.1),
         ],
-        family: Family::Shuffle,
-        line: None,
-    }
+        Family::Shuffle,
+        None,
+    )
 }
 
 /// The pictures are pinned byte for byte: `path_svg` for two trajectories

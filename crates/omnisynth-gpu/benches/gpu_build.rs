@@ -7,7 +7,8 @@
 
 mod bench {
     use criterion::{BenchmarkId, Criterion, Throughput};
-    use omnisynth::table::{build_range, GridSpec};
+    use omnisynth::internal::table::build::build_range;
+    use omnisynth::table::GridSpec;
     use omnisynth_gpu::gate::gate_and_sweep;
     use omnisynth_gpu::kernels::{
         build_twin,
@@ -22,7 +23,11 @@ mod bench {
         // 240 nodes: |p| ≤ 4, 8 headings.
         let spec = GridSpec::new(4.0, 4, 8).unwrap();
         let n = spec.node_count();
-        let _ = (ArcTable::global(), AtlasTables::global(), omnisynth::atlas::Atlas::global());
+        let _ = (
+            ArcTable::global(),
+            AtlasTables::global(),
+            omnisynth::internal::solver::atlas::Atlas::global(),
+        );
         let mut g = c.benchmark_group("table_build");
         g.sample_size(10)
             .warm_up_time(Duration::from_secs(1))
@@ -36,7 +41,7 @@ mod bench {
                 });
                 g.bench_function(BenchmarkId::new("gpu_pipeline", n), |bch| {
                     bch.iter(|| {
-                        black_box(omnisynth_gpu::build_range_on(&b, &spec, 0..n, &|_| {}).unwrap())
+                        black_box(omnisynth_gpu::pipeline_on(&b, &spec, 0..n, &|_| {}).unwrap())
                     })
                 });
             }

@@ -19,7 +19,8 @@
 //! there is no GPU adapter, 1 when the sample breaks parity (max |ΔT| > 1e-4
 //! or a family label differs).
 
-use omnisynth::table::{node_kernel, GridSpec, NodeRecord};
+use omnisynth::internal::table::build::node_kernel;
+use omnisynth::table::{GridSpec, NodeRecord};
 use omnisynth_gpu::{kernels, GpuBuilder, Kernels};
 use rayon::prelude::*;
 use std::process::ExitCode;
@@ -118,7 +119,7 @@ fn run(spec: &GridSpec, b: &GpuBuilder) -> Result<bool, Box<dyn std::error::Erro
 
     // 1. The whole table through the GPU backend.
     let t0 = Instant::now();
-    let (table, rep) = omnisynth_gpu::build_range_on(b, spec, 0..total, &|_| {})?;
+    let (table, rep) = omnisynth_gpu::pipeline_on(b, spec, 0..total, &|_| {})?;
     let t_build = t0.elapsed().as_secs_f64();
     let g = rep.gate;
     println!(

@@ -15,9 +15,9 @@ use crate::kernels::layout::{ArcTable, AtlasTables, GpuSeed, GridParams, TanSeed
 use crate::kernels::sweep::{run_sweeps, sweep_windows};
 use crate::kernels::tile::{tile_plan, TileLimits, BYTES_PER_NODE, WORKGROUP_SIZE};
 use crate::kernels::{finish, TAN_SEEDS};
-use omnisynth::table::build::SweepStats;
-use omnisynth::table::grid::GridSpec;
-use omnisynth::table::record::NodeRecord;
+use omnisynth::internal::table::build::SweepStats;
+use omnisynth::internal::table::grid::GridSpec;
+use omnisynth::internal::table::record::NodeRecord;
 use std::borrow::Cow;
 use std::ops::Range;
 use std::sync::{mpsc, Arc, Mutex};

@@ -5,11 +5,11 @@
 //! reaches the node's goal in this time". The gate checks it in f64:
 //!
 //! 1. **re-integration** — a roll/shuffle record's stored `(θ0, y0, T)` is
-//!    integrated in f64 ([`omnisynth::extremal::endpoint_of`]); its end must
+//!    integrated in f64 ([`omnisynth::internal::solver::extremal::endpoint_of`]); its end must
 //!    lie within [`MISS_BOUND`] of the goal (the f32 Newton's acceptance
 //!    residual plus the f32 rounding of the integration and of the stored
 //!    parameters). A tangent record's walk must have a root of non-negative
-//!    dwell in f64 ([`omnisynth::tangent::solve_walk_id`]).
+//!    dwell in f64 ([`omnisynth::internal::solver::tangent::solve_walk_id`]).
 //! 2. **polish** — the record is refined in f64 to the exact solver's
 //!    tolerance ([`polish_candidate`]); the polished time may exceed the f32
 //!    one by at most [`GATE_TOL`] (the time the goal error of step 1 can be
@@ -29,13 +29,13 @@
 
 use crate::error::Result;
 use crate::kernels::{ACCEPT, WORDS_HINT};
-use omnisynth::extremal::endpoint_of;
-use omnisynth::table::build::{
+use omnisynth::internal::solver::extremal::endpoint_of;
+use omnisynth::internal::table::build::{
     node_kernel, polish_candidate, suspect_nodes, sweep_f64, SweepStats,
 };
-use omnisynth::table::grid::GridSpec;
-use omnisynth::table::record::NodeRecord;
-use omnisynth::trajectory::Family;
+use omnisynth::internal::table::grid::GridSpec;
+use omnisynth::internal::table::record::NodeRecord;
+use omnisynth::Family;
 use rayon::prelude::*;
 
 /// The f32 rounding of an integrated extremal's end (≤ 24 pieces of ≈ 40
@@ -91,7 +91,10 @@ impl GateStats {
 /// The gate's verdict on one record at `goal`: the polished record, or
 /// `None` (re-solve).
 #[must_use]
-pub fn gate_record(goal: &omnisynth::model::Pose, rec: &NodeRecord) -> Option<NodeRecord> {
+pub fn gate_record(
+    goal: &omnisynth::internal::model::Pose,
+    rec: &NodeRecord,
+) -> Option<NodeRecord> {
     let rec = &NodeRecord { label: rec.label & !WORDS_HINT, ..*rec };
     let t32 = rec.time as f64;
     if !t32.is_finite() {

@@ -14,24 +14,28 @@
 
 #![deny(missing_docs)]
 
+mod backend;
+#[cfg(feature = "device")]
 mod device;
 pub mod error;
 pub mod gate;
 pub mod kernels;
 
 pub use crate::error::{Error, Result};
+#[cfg(feature = "device")]
+pub use backend::Gpu;
+pub use backend::{resolve, Resolved, Twin};
+#[cfg(feature = "device")]
 pub use device::{GpuBuilder, Kernels};
 use gate::GateStats;
-use omnisynth::table::build::SweepStats;
-use omnisynth::table::grid::GridSpec;
-use omnisynth::table::header::{Header, Provenance};
-use omnisynth::table::nested::TableGrids;
-use omnisynth::table::record::NodeRecord;
+use omnisynth::internal::table::build::SweepStats;
+use omnisynth::table::{BuildReport, GridSpec, NodeRecord};
 use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
 /// Run `f`, turning a panic inside wgpu into [`Error::Device`].
+#[cfg_attr(not(feature = "device"), allow(dead_code))]
 fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r,
@@ -47,7 +51,16 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
 }
 
 /// Name (with backend and device type) of the GPU adapter the builder would
+/// use, or `None` when there is none (always `None` without the feature
+/// `device`).
+#[cfg(not(feature = "device"))]
+pub fn adapter_name() -> Option<String> {
+    None
+}
+
+/// Name (with backend and device type) of the GPU adapter the builder would
 /// use, or `None` when there is none.
+#[cfg(feature = "device")]
 pub fn adapter_name() -> Option<String> {
     guarded("probing adapters", || {
         device::probe_adapter().map_err(|reason| Error::NoAdapter { reason })
@@ -57,6 +70,7 @@ pub fn adapter_name() -> Option<String> {
 
 /// Evaluate the nodes `range` of `spec` on the GPU with `kernels`
 /// (`Kernels::Full` gives table records; the others are for tests).
+#[cfg(feature = "device")]
 pub fn run_range(
     spec: &GridSpec,
     range: Range<u64>,
@@ -68,7 +82,7 @@ pub fn run_range(
 
 /// What a GPU build did after its first pass, and where the time went.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct BuildReport {
+pub struct GpuReport {
     /// The f32 neighbour sweeps on the device ([`kernels::sweep`]).
     pub gpu_sweeps: SweepStats,
     /// The f64 gate, sweep and suspect re-solves on the CPU ([`gate`]).
@@ -81,94 +95,70 @@ pub struct BuildReport {
     pub gate_s: f64,
 }
 
-impl BuildReport {
+impl GpuReport {
     /// Add another grid's report (sweep counts are the larger of the two:
     /// the grids sweep independently; times add).
-    pub fn add(&mut self, o: &BuildReport) {
+    pub fn add(&mut self, o: &GpuReport) {
         self.gpu_sweeps.add(&o.gpu_sweeps);
         self.gate.add(&o.gate);
         self.first_pass_s += o.first_pass_s;
         self.gpu_sweep_s += o.gpu_sweep_s;
         self.gate_s += o.gate_s;
     }
-}
 
-/// Build a whole table (or shard `k` of `n`) on the GPU: the header (backend
-/// `"gpu: <adapter>"`, `created_unix = 0`) and the records. Without an
-/// adapter this returns [`Error::NoAdapter`].
-pub fn build_gpu(
-    spec: &GridSpec,
-    shard: Option<(u64, u64)>,
-    command: &str,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Header, Vec<NodeRecord>)> {
-    build_gpu_with_report(spec, shard, command, progress).map(|(h, r, _)| (h, r))
-}
-
-/// [`build_gpu`] with its [`BuildReport`]: the first pass on the device, the
-/// f32 neighbour sweeps on the device until no node improves, then on the
-/// CPU the f64 feasibility gate (every record polished exactly or re-solved),
-/// the f64 sweep and the suspect-node re-solves ([`gate::gate_and_sweep`]).
-pub fn build_gpu_with_report(
-    spec: &GridSpec,
-    shard: Option<(u64, u64)>,
-    command: &str,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Header, Vec<NodeRecord>, BuildReport)> {
-    build_gpu_grids(&TableGrids::from(spec), shard, command, progress)
-}
-
-/// [`build_gpu_with_report`] for a main grid and an optional inner grid
-/// ([`TableGrids`]; or shard `k` of `n` of their combined index): each
-/// grid's part of the range goes through the whole pipeline on its own
-/// grid, and the reports add up.
-pub fn build_gpu_grids(
-    grids: &TableGrids,
-    shard: Option<(u64, u64)>,
-    command: &str,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Header, Vec<NodeRecord>, BuildReport)> {
-    grids.validate()?;
-    let range = grids.shard_range(shard)?;
-    let mut records = omnisynth::table::build::reserve_records(range.end - range.start)?;
-    let parts = grids.parts(&range);
-    let (b, records, report) = guarded("GPU build", move || {
-        let b = GpuBuilder::new(None)?;
-        let mut report = BuildReport::default();
-        for (_, spec, _, local) in parts {
-            let (mut part, r) = build_range_on(&b, &spec, local, progress)?;
-            report.add(&r);
-            records.append(&mut part);
+    /// The library's report of `nodes` nodes built this way, on `adapter`
+    /// (`None` for the twins), with the pass timings and gate counts as
+    /// detail lines.
+    #[must_use]
+    pub fn to_build_report(&self, nodes: u64, adapter: Option<&str>) -> BuildReport {
+        let g = &self.gate;
+        BuildReport {
+            nodes,
+            wall_s: self.first_pass_s + self.gpu_sweep_s + self.gate_s,
+            device_s: if adapter.is_some() { self.first_pass_s + self.gpu_sweep_s } else { 0.0 },
+            cpu_stage_s: self.gate_s,
+            resolved_on_cpu: g.failed + g.words + g.suspects,
+            sweeps: self.gpu_sweeps.sweeps.max(g.sweep.sweeps),
+            improved: self.gpu_sweeps.improved + g.sweep.improved,
+            precision: "f32".to_string(),
+            adapter: adapter.map(str::to_string),
+            details: vec![
+                format!(
+                    "{}: first pass {:.2} s; f32 neighbour sweeps: {} sweeps, {} nodes improved ({:.2} s)",
+                    if adapter.is_some() { "gpu" } else { "twins" },
+                    self.first_pass_s,
+                    self.gpu_sweeps.sweeps,
+                    self.gpu_sweeps.improved,
+                    self.gpu_sweep_s
+                ),
+                format!(
+                    "cpu: f64 gate passed {} nodes, failed {}, words-flagged {} (both re-solved exactly); \
+                     f64 sweep: {} sweeps, {} nodes improved; {} suspects re-solved ({:.2} s)",
+                    g.passed,
+                    g.failed,
+                    g.words,
+                    g.sweep.sweeps,
+                    g.sweep.improved,
+                    g.suspects,
+                    self.gate_s
+                ),
+            ],
         }
-        Ok((b.name().to_string(), records, report))
-    })?;
-    let g = &report.gate;
-    let backend = format!(
-        "gpu: {b} (+ exact cpu for {} of {} nodes: {} failed the f64 gate, {} words-flagged, {} suspects)",
-        g.failed + g.words + g.suspects,
-        records.len(),
-        g.failed,
-        g.words,
-        g.suspects
-    );
-    let mut header = Header::nested(*grids, Provenance::new(backend, command));
-    header.provenance.created_unix = 0;
-    header.first_node = range.start;
-    header.node_count = records.len() as u64;
-    Ok((header, records, report))
+    }
 }
 
 /// The records of the nodes `range` of `spec` through the whole GPU
 /// pipeline on the builder `b` (first pass, device sweeps, CPU gate and f64
-/// sweep), with the report; [`build_gpu_with_report`] without the header.
-pub fn build_range_on(
+/// sweep), with the report.
+#[cfg(feature = "device")]
+pub fn pipeline_on(
     b: &GpuBuilder,
     spec: &GridSpec,
     range: Range<u64>,
     progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Vec<NodeRecord>, BuildReport)> {
+) -> Result<(Vec<NodeRecord>, GpuReport)> {
     let first = range.start;
-    let mut report = BuildReport::default();
+    let mut report = GpuReport::default();
     let t0 = Instant::now();
     let mut records = guarded("GPU build", || b.run(spec, range, Kernels::Full, progress))?;
     report.first_pass_s = t0.elapsed().as_secs_f64();
@@ -181,17 +171,14 @@ pub fn build_range_on(
     Ok((records, report))
 }
 
-/// The GPU build computed on the CPU, step for step: the twins' first pass
-/// ([`kernels::build_twin`]) and sweeps ([`kernels::sweep_twin`]), then the
-/// same gate; for checking the pipeline where no adapter exists.
-pub fn build_twin_table(
-    spec: &GridSpec,
-    range: Range<u64>,
-) -> Result<(Vec<NodeRecord>, BuildReport)> {
+/// The GPU pipeline computed on the CPU, step for step: the twins' first
+/// pass ([`kernels::build_twin`]) and sweeps ([`kernels::sweep_twin`]), then
+/// the same gate; for checking the pipeline where no adapter exists.
+pub fn pipeline_twin(spec: &GridSpec, range: Range<u64>) -> Result<(Vec<NodeRecord>, GpuReport)> {
     spec.validate()?;
     spec.check_range(&range)?;
     let first = range.start;
-    let mut report = BuildReport::default();
+    let mut report = GpuReport::default();
     let t0 = Instant::now();
     let mut records = kernels::build_twin(spec, range);
     report.first_pass_s = t0.elapsed().as_secs_f64();

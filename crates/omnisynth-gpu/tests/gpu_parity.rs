@@ -38,7 +38,13 @@
 mod harness;
 
 use harness::Test;
-use omnisynth::table::{build_cpu, node_kernel, GridSpec, NodeRecord};
+use omnisynth::internal::table::build::node_kernel;
+use omnisynth::table::{Cpu, GridSpec, InnerGrid, NodeRecord, Shard, TableBuilder};
+
+/// The exact CPU table of `spec` alone (no inner grid): its records.
+fn build_cpu(spec: &GridSpec) -> Vec<NodeRecord> {
+    TableBuilder::new(*spec).inner(InnerGrid::None).command("test").build(&Cpu).unwrap().records
+}
 use omnisynth_gpu::kernels::{
     self,
     layout::{ArcTable, AtlasTables},
@@ -225,17 +231,22 @@ mod gpu {
     pub fn no_adapter_child() {
         assert_eq!(omnisynth_gpu::adapter_name(), None);
         let spec = GridSpec::new(1.0, 2, 4).unwrap();
-        match omnisynth_gpu::build_gpu(&spec, None, "test", &|_| {}) {
+        match omnisynth_gpu::Gpu::new() {
             Err(e @ omnisynth_gpu::Error::NoAdapter { .. }) => {
                 let m = e.to_string();
                 assert!(m.contains("no GPU adapter found ("), "{m}");
                 eprintln!("as expected: {m}");
             }
-            other => panic!(
-                "expected Error::NoAdapter, got {:?}",
-                other.map(|(h, r)| (h.provenance, r.len()))
-            ),
+            Err(other) => panic!("expected Error::NoAdapter, got {other:?}"),
+            Ok(g) => panic!("expected Error::NoAdapter, got the adapter {}", g.adapter()),
         }
+        // Asked for by name, the GPU backend is the same error; `auto` falls back.
+        let e = omnisynth_gpu::resolve("gpu".parse().unwrap()).err().unwrap().to_string();
+        assert!(e.contains("no GPU adapter found ("), "{e}");
+        let auto = omnisynth_gpu::resolve("auto".parse().unwrap()).unwrap();
+        assert_eq!(auto.backend.name(), "cpu");
+        let built = TableBuilder::new(spec).build(auto.backend.as_ref()).unwrap();
+        assert_eq!(built.records.len() as u64, spec.node_count());
     }
 
     /// The device's neighbour sweeps against the twin's, from the same
@@ -282,10 +293,11 @@ mod gpu {
         for (r, n, m) in PARITY_GRIDS {
             let spec = GridSpec::new(r, n, m).unwrap();
             let t0 = Instant::now();
-            let (_, gpu, rep) =
-                omnisynth_gpu::build_gpu_with_report(&spec, None, "test", &|_| {}).unwrap();
+            let gpu_backend = omnisynth_gpu::Gpu::new().unwrap();
+            let built = TableBuilder::new(spec).inner(InnerGrid::None).build(&gpu_backend).unwrap();
+            let (gpu, rep) = (built.records, built.report);
             let t_gpu = t0.elapsed().as_secs_f64();
-            let (_, cpu) = build_cpu(&spec, None, "test", &|_| {}).unwrap();
+            let cpu = build_cpu(&spec);
             let d = super::table_diff(&spec, &gpu, &cpu);
             eprintln!(
                 "grid {r}/{n}/{m} ({} nodes, GPU build {t_gpu:.1} s): {d}; {rep:?}",
@@ -302,12 +314,13 @@ mod gpu {
     /// (each grid on its own) against the exact CPU builder: the same
     /// header grids, parity on both grids' nodes.
     pub fn gpu_nested_table_parity() {
-        use omnisynth::table::build::build_cpu_grids;
-        use omnisynth::table::TableGrids;
         let outer = GridSpec::new(3.0, 8, 8).unwrap();
-        let grids = TableGrids::new(outer, Some(GridSpec::new(0.75, 8, 8).unwrap())).unwrap();
-        let (hg, gpu, _) = omnisynth_gpu::build_gpu_grids(&grids, None, "test", &|_| {}).unwrap();
-        let (hc, cpu, _) = build_cpu_grids(&grids, None, "test", &|_| {}).unwrap();
+        let inner = InnerGrid::Grid(GridSpec::new(0.75, 8, 8).unwrap());
+        let grids = inner.grids(outer).unwrap();
+        let builder = TableBuilder::new(outer).inner(inner).command("test");
+        let g = builder.build(&omnisynth_gpu::Gpu::new().unwrap()).unwrap();
+        let c = builder.build(&Cpu).unwrap();
+        let (hg, gpu, hc, cpu) = (g.header, g.records, c.header, c.records);
         assert_eq!((hg.grids(), hg.format_version), (hc.grids(), hc.format_version));
         let n = outer.node_count() as usize;
         for (spec, range) in [(grids.outer, 0..n), (grids.inner.unwrap(), n..gpu.len())] {
@@ -320,18 +333,22 @@ mod gpu {
     /// `build_gpu` end to end on a shard: header, provenance, record count.
     pub fn build_gpu_header_and_shard() {
         let spec = GridSpec::new(2.0, 2, 4).unwrap();
-        let (h, recs) =
-            omnisynth_gpu::build_gpu(&spec, Some((1, 3)), "omnisynth build --backend gpu", &|_| {})
-                .unwrap();
+        let gpu = omnisynth_gpu::Gpu::new().unwrap();
+        let shard = |index| {
+            TableBuilder::new(spec)
+                .inner(InnerGrid::None)
+                .shard(Some(Shard { index, count: 3 }))
+                .command("omnisynth build --backend gpu")
+                .build(&gpu)
+        };
+        let built = shard(1).unwrap();
+        let (h, recs) = (built.header, built.records);
         assert_eq!(recs.len() as u64, spec.shard(1, 3).end - spec.shard(1, 3).start);
         assert!(h.provenance.backend.starts_with("gpu: "), "{}", h.provenance.backend);
         assert_eq!(h.provenance.created_unix, 0);
         assert_eq!(h.provenance.command, "omnisynth build --backend gpu");
-        omnisynth::table::record::validate_records(&recs).unwrap();
-        assert!(matches!(
-            omnisynth_gpu::build_gpu(&spec, Some((3, 3)), "x", &|_| {}),
-            Err(omnisynth_gpu::Error::Library(omnisynth::Error::InvalidArgument { .. }))
-        ));
+        omnisynth::internal::table::record::validate_records(&recs).unwrap();
+        assert!(matches!(shard(3), Err(omnisynth::Error::InvalidArgument { .. })));
     }
 }
 
@@ -346,7 +363,11 @@ fn twin_vs_exact_cpu() {
     let spec = small_grid();
     let total = spec.node_count();
     let idx: Vec<u64> = (0..total).step_by(3).collect();
-    let _ = (ArcTable::global(), AtlasTables::global(), omnisynth::atlas::Atlas::global());
+    let _ = (
+        ArcTable::global(),
+        AtlasTables::global(),
+        omnisynth::internal::solver::atlas::Atlas::global(),
+    );
     let t0 = Instant::now();
     let all = kernels::build_twin(&spec, 0..total);
     let t_twin = t0.elapsed().as_secs_f64();
@@ -489,8 +510,8 @@ fn table_diff(spec: &GridSpec, a: &[NodeRecord], b: &[NodeRecord]) -> TableDiff 
 fn twin_pipeline_parity() {
     for (r, n, m) in [(3.0, 8, 8), (12.0, 6, 6)] {
         let spec = GridSpec::new(r, n, m).unwrap();
-        let (twin, rep) = omnisynth_gpu::build_twin_table(&spec, 0..spec.node_count()).unwrap();
-        let (_, cpu) = build_cpu(&spec, None, "test", &|_| {}).unwrap();
+        let (twin, rep) = omnisynth_gpu::pipeline_twin(&spec, 0..spec.node_count()).unwrap();
+        let cpu = build_cpu(&spec);
         let d = table_diff(&spec, &twin, &cpu);
         eprintln!("twin pipeline, grid {r}/{n}/{m}: {d}; {rep:?}");
         d.assert_parity();
@@ -503,7 +524,7 @@ fn twin_pipeline_parity() {
 /// 0.124575) never gets through unpolished, and a record made 1e-3 too short
 /// on purpose is refused.
 fn gate_rejects_unreachable_claims() {
-    use omnisynth::model::Pose;
+    use omnisynth::internal::model::Pose;
     use omnisynth_gpu::gate::{gate_record, GATE_TOL};
     let spec = GridSpec::new(3.0, 24, 24).unwrap();
     let goal = Pose::new(0.0, 0.125, 0.0);

@@ -39,18 +39,18 @@ fn main() {
         let (time, family, structure, segments) = match &solved {
             Ok(t) => (
                 num(t.time()),
-                format!("{:?}", t.family.name()),
+                format!("{:?}", t.family().name()),
                 format!("{:?}", t.structure()),
                 format!(
                     "[{}]",
-                    t.segments
+                    t.segments()
                         .iter()
                         .map(|s| format!(
                             "[{}, {}, {}, {}]",
-                            num(s.controls[0]),
-                            num(s.controls[1]),
-                            num(s.controls[2]),
-                            num(s.duration)
+                            num(s.controls()[0]),
+                            num(s.controls()[1]),
+                            num(s.controls()[2]),
+                            num(s.duration())
                         ))
                         .collect::<Vec<_>>()
                         .join(", ")

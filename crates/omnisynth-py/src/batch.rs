@@ -4,7 +4,7 @@
 use crate::errors::{panic_message, Failure};
 use crate::poses::Rows;
 use omnisynth::table::Table;
-use omnisynth::{robot::Robot, Error, Pose, Trajectory};
+use omnisynth::{Error, Pose, Robot, Trajectory};
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -207,7 +207,7 @@ pub fn cost_row(t: &Table, start: Option<&Pose>, goal: &Pose) -> omnisynth::Resu
             if !v.is_nan() {
                 return Ok(v);
             }
-            omnisynth::solve::check_pose(goal)?;
+            goal.check()?;
             Ok(omnisynth::solve_relative(goal)?.time())
         }
     }
@@ -238,7 +238,7 @@ pub fn lower_bound_row(t: &Table, start: Option<&Pose>, goal: &Pose) -> omnisynt
     match start {
         Some(s) => t.lower_bound(s, goal),
         None => {
-            omnisynth::solve::check_pose(goal)?;
+            goal.check()?;
             Ok(t.lower_bound_relative(goal))
         }
     }
@@ -252,7 +252,7 @@ pub fn solve_row(start: Option<&Pose>, goal: &Pose) -> omnisynth::Result<Traject
 /// A physical pose (metres, radians) in model units, refused when not finite
 /// there (the same checks as `Robot::solve`).
 pub fn to_model(robot: &Robot, p: &Pose) -> omnisynth::Result<Pose> {
-    omnisynth::solve::check_pose(p)?;
+    p.check()?;
     let m = robot.to_model(p);
     if !m.is_finite() {
         return Err(Error::InvalidArgument {

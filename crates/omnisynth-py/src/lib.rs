@@ -59,8 +59,8 @@ fn solve_batch<'py>(
 #[pyfunction]
 fn first_order_time(goal: &Bound<'_, PyAny>) -> PyResult<f64> {
     let (_, g) = query::single(goal, None)?;
-    omnisynth::solve::check_pose(&g).map_err(|e| errors::lib_err(e, None))?;
-    errors::guard(|| Ok(omnisynth::model::first_order_time(&g)))
+    g.check().map_err(|e| errors::lib_err(e, None))?;
+    errors::guard(|| Ok(omnisynth::internal::model::first_order_time(&g)))
 }
 
 /// The GPU adapter ``build_table(backend="gpu")`` would use, or ``None``
@@ -72,14 +72,7 @@ fn gpu_adapter(py: Python<'_>) -> Option<String> {
 
 /// The adapter name, when this build has the GPU builder.
 pub(crate) fn gpu_adapter_name() -> Option<String> {
-    #[cfg(feature = "gpu")]
-    {
-        std::panic::catch_unwind(omnisynth_gpu::adapter_name).ok().flatten()
-    }
-    #[cfg(not(feature = "gpu"))]
-    {
-        None
-    }
+    std::panic::catch_unwind(omnisynth_gpu::adapter_name).ok().flatten()
 }
 
 /// The native module.

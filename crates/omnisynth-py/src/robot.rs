@@ -8,9 +8,9 @@ use crate::table::PyTable;
 use crate::traj::PyTrajectory;
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, ToPyArray};
-use omnisynth::robot::Robot;
 use omnisynth::table::Table;
 use omnisynth::Pose;
+use omnisynth::Robot;
 use pyo3::prelude::*;
 
 /// A physical three-omniwheel robot: ``wheel_distance`` (metres from the

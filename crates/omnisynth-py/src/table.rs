@@ -4,8 +4,9 @@ use crate::batch::{cost_fast, cost_row, lower_bound_fast, lower_bound_row};
 use crate::errors::{guard, lib_err, panic_message, TableError};
 use crate::query::{numbers, single, solve_one};
 use crate::traj::PyTrajectory;
-use omnisynth::table::{GridSpec, Table, TableGrids};
+use omnisynth::table::{BackendChoice, GridSpec, InnerGrid, Table, TableBuilder};
 use omnisynth::Pose;
+use omnisynth_gpu::resolve;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -222,7 +223,7 @@ fn checked_single(
 ) -> PyResult<(Option<Pose>, Pose)> {
     let (s, g) = single(goal, start)?;
     for p in s.iter().chain(std::iter::once(&g)) {
-        omnisynth::solve::check_pose(p).map_err(|e| lib_err(e, None))?;
+        p.check().map_err(|e| lib_err(e, None))?;
     }
     Ok((s, g))
 }
@@ -370,15 +371,16 @@ pub fn build_table(
         u32::try_from(v).map_err(|_| {
             PyValueError::new_err(format!(
                 "grid {name} must be in 1..={} (got {v})",
-                omnisynth::table::grid::MAX_CELLS
+                omnisynth::internal::table::grid::MAX_CELLS
             ))
         })
     };
     let spec =
         GridSpec::new(extent, cells("xy_cells", xy_cells)?, cells("theta_cells", theta_cells)?)
             .map_err(|e| lib_err(e, None))?;
-    let grids = inner_grids(spec, inner, &cells)?;
-    let backend: omnisynth::table::Backend = backend.parse().map_err(|e| lib_err(e, None))?;
+    let inner = inner_grid(inner, &cells)?;
+    let grids = inner.grids(spec).map_err(|e| lib_err(e, None))?;
+    let choice: BackendChoice = backend.parse().map_err(|e| lib_err(e, None))?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
             let shown = path.display().to_string();
@@ -409,14 +411,16 @@ pub fn build_table(
         callback,
         error: Mutex::new(None),
     };
-    let chosen = choose(backend)?;
+    let resolved = py.detach(|| resolve(choice)).map_err(|e| lib_err(e, None))?;
+    // The provenance names the backend kind, not the adapter.
+    let kind = if resolved.backend.name() == "cpu" { "cpu" } else { "gpu" };
     let command = format!(
         "omnisynth.build_table({:?}, {}, {}, {}, backend={:?}, inner={})",
         path.display().to_string(),
         extent,
         xy_cells,
         theta_cells,
-        chosen.name(),
+        kind,
         grids.inner.map_or("None".to_string(), |g| format!(
             "({}, {}, {})",
             g.extent, g.xy_cells, g.theta_cells
@@ -425,8 +429,12 @@ pub fn build_table(
     let result = py.detach(|| {
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             let tick = |n: u64| prog.tick(n);
-            let built = chosen.build(&grids, &command, &tick)?;
-            omnisynth::table::write_atomic(&path, &built.0, &built.1).map_err(BuildError::Lib)
+            TableBuilder::new(spec)
+                .inner(inner)
+                .command(command)
+                .progress(&tick)
+                .build(resolved.backend.as_ref())?
+                .write(&path)
         }))
     });
     if let Some(e) = prog.error.lock().ok().and_then(|mut s| s.take()) {
@@ -434,8 +442,7 @@ pub fn build_table(
     }
     match result {
         Ok(Ok(())) => PyTable::load_path(py, path),
-        Ok(Err(BuildError::Lib(e))) => Err(lib_err(e, None)),
-        Ok(Err(BuildError::Gpu(m))) => Err(PyRuntimeError::new_err(m)),
+        Ok(Err(e)) => Err(lib_err(e, None)),
         Err(p) => Err(PyRuntimeError::new_err(format!(
             "internal error in omnisynth while building a table: {}",
             panic_message(&*p)
@@ -443,107 +450,31 @@ pub fn build_table(
     }
 }
 
-/// The grids `build_table`'s ``inner`` asks for around `spec`.
-fn inner_grids(
-    spec: GridSpec,
+/// The inner grid `build_table`'s ``inner`` asks for: ``None`` or a string
+/// in the library's syntax (``"auto"``, ``"none"``, ``"R/N/M"``), or a tuple
+/// ``(extent, xy_cells, theta_cells)``.
+fn inner_grid(
     inner: Option<&Bound<'_, PyAny>>,
     cells: &dyn Fn(&str, i64) -> PyResult<u32>,
-) -> PyResult<TableGrids> {
+) -> PyResult<InnerGrid> {
     let usage = "inner must be \"auto\" (or None), \"none\" or (extent, xy_cells, theta_cells)";
-    let Some(v) = inner.filter(|v| !v.is_none()) else { return Ok(TableGrids::auto(spec)) };
+    let Some(v) = inner.filter(|v| !v.is_none()) else { return Ok(InnerGrid::Auto) };
     if let Ok(name) = v.extract::<String>() {
-        return match name.as_str() {
-            "auto" => Ok(TableGrids::auto(spec)),
-            "none" => Ok(TableGrids::from(spec)),
-            other => Err(PyValueError::new_err(format!("{usage} (got {other:?})"))),
-        };
+        return name
+            .parse::<InnerGrid>()
+            .map_err(|e| PyValueError::new_err(format!("{usage} (got {name:?}: {e})")));
     }
     let (r, n, m) = v
         .extract::<(f64, i64, i64)>()
         .map_err(|_| PyTypeError::new_err(format!("{usage} (got {})", type_name(v))))?;
-    let g = GridSpec {
+    Ok(InnerGrid::Grid(GridSpec {
         extent: r,
         xy_cells: cells("inner xy_cells", n)?,
         theta_cells: cells("inner theta_cells", m)?,
-    };
-    TableGrids::new(spec, Some(g)).map_err(|e| lib_err(e, None))
+    }))
 }
 
 /// A Python value's type name, for error messages.
 fn type_name(v: &Bound<'_, PyAny>) -> String {
     v.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string())
-}
-
-/// A failed build.
-enum BuildError {
-    Lib(omnisynth::Error),
-    Gpu(String),
-}
-
-impl From<omnisynth::Error> for BuildError {
-    fn from(e: omnisynth::Error) -> BuildError {
-        BuildError::Lib(e)
-    }
-}
-
-/// The builder that will run.
-enum Chosen {
-    Cpu,
-    #[cfg(feature = "gpu")]
-    Gpu,
-}
-
-/// Header and records of a built table.
-type Built = (omnisynth::table::Header, Vec<omnisynth::table::NodeRecord>);
-
-impl Chosen {
-    fn name(&self) -> &'static str {
-        match self {
-            Chosen::Cpu => "cpu",
-            #[cfg(feature = "gpu")]
-            Chosen::Gpu => "gpu",
-        }
-    }
-
-    fn build(
-        &self,
-        grids: &TableGrids,
-        command: &str,
-        tick: &(dyn Fn(u64) + Sync),
-    ) -> Result<Built, BuildError> {
-        match self {
-            Chosen::Cpu => {
-                let (h, r, _) =
-                    omnisynth::table::build::build_cpu_grids(grids, None, command, tick)?;
-                Ok((h, r))
-            }
-            #[cfg(feature = "gpu")]
-            Chosen::Gpu => omnisynth_gpu::build_gpu_grids(grids, None, command, tick)
-                .map(|(h, r, _)| (h, r))
-                .map_err(|e| match e {
-                    omnisynth_gpu::Error::Library(l) => BuildError::Lib(l),
-                    other => BuildError::Gpu(other.to_string()),
-                }),
-        }
-    }
-}
-
-/// Resolve the backend: `gpu` needs the `gpu` feature, `auto` falls back to the CPU.
-fn choose(backend: omnisynth::table::Backend) -> PyResult<Chosen> {
-    use omnisynth::table::Backend;
-    match backend {
-        Backend::Cpu => Ok(Chosen::Cpu),
-        #[cfg(feature = "gpu")]
-        Backend::Gpu => Ok(Chosen::Gpu),
-        #[cfg(feature = "gpu")]
-        Backend::Auto => {
-            Ok(if crate::gpu_adapter_name().is_some() { Chosen::Gpu } else { Chosen::Cpu })
-        }
-        #[cfg(not(feature = "gpu"))]
-        Backend::Gpu => Err(PyValueError::new_err(
-            "this omnisynth build has no GPU support (cargo feature `gpu`); use backend=\"cpu\"",
-        )),
-        #[cfg(not(feature = "gpu"))]
-        Backend::Auto => Ok(Chosen::Cpu),
-    }
 }

@@ -4,7 +4,7 @@ use crate::errors::guard;
 use crate::poses::pose_tuple;
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, ToPyArray};
-use omnisynth::{robot::Robot, Pose, Trajectory};
+use omnisynth::{Pose, Robot, Trajectory};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -53,7 +53,7 @@ impl PyTrajectory {
     /// The optimal family: ``"spin"``, ``"roll"``, ``"shuffle"`` or ``"tangent"``.
     #[getter]
     fn family(&self) -> &'static str {
-        self.inner.family.name()
+        self.inner.family().name()
     }
 
     /// The segment structure as letters, e.g. ``"CPCSC"`` (C: turn about a
@@ -67,13 +67,13 @@ impl PyTrajectory {
     /// (fractions of the speed bound, in ``[-1, 1]``) and the duration.
     #[getter]
     fn segments<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let s = &self.inner.segments;
+        let s = &self.inner.segments();
         let mut a = Array2::zeros((s.len(), 4));
         for (i, seg) in s.iter().enumerate() {
-            a[[i, 0]] = seg.controls[0];
-            a[[i, 1]] = seg.controls[1];
-            a[[i, 2]] = seg.controls[2];
-            a[[i, 3]] = seg.duration;
+            a[[i, 0]] = seg.controls()[0];
+            a[[i, 1]] = seg.controls()[1];
+            a[[i, 2]] = seg.controls()[2];
+            a[[i, 3]] = seg.duration();
         }
         a.to_pyarray(py)
     }
@@ -87,7 +87,7 @@ impl PyTrajectory {
     /// The start pose ``(x, y, theta)``.
     #[getter]
     fn start(&self) -> (f64, f64, f64) {
-        pose_tuple(&self.inner.start)
+        pose_tuple(&self.inner.start())
     }
 
     /// The pose ``(x, y, theta)`` reached at the end, integrated in closed form.
@@ -106,7 +106,7 @@ impl PyTrajectory {
     /// or ``None`` (spins).
     #[getter]
     fn switching_line(&self) -> Option<(f64, f64)> {
-        self.inner.line.map(|l| (l.theta0, l.y0))
+        self.inner.line().map(|l| (l.theta0, l.y0))
     }
 
     /// The robot whose physical units this trajectory is in, or ``None`` for model units.
@@ -170,9 +170,9 @@ impl PyTrajectory {
         format!(
             "Trajectory(time={:.6}{unit}, family='{}', structure='{}', segments={})",
             self.inner.time(),
-            self.inner.family.name(),
+            self.inner.family().name(),
             self.inner.structure(),
-            self.inner.segments.len()
+            self.inner.segments().len()
         )
     }
 }

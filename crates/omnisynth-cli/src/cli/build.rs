@@ -1,13 +1,12 @@
 //! `omnisynth build`: compute a synthesis table (or one shard of it) and write it.
 
 use super::tables::{
-    check_output_path, command_line, describe_grids, grids_of, parse_inner, parse_shard,
-    write_error, InnerArg,
+    check_output_path, command_line, describe_grids, parse_inner, parse_shard, write_error,
 };
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use omnisynth::table::{self, GridSpec};
+use omnisynth::table::{BackendChoice, BuildReport, GridSpec, InnerGrid, Shard, TableBuilder};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -51,12 +50,12 @@ pub enum BackendArg {
     Auto,
 }
 
-impl From<BackendArg> for table::Backend {
-    fn from(b: BackendArg) -> table::Backend {
+impl From<BackendArg> for BackendChoice {
+    fn from(b: BackendArg) -> BackendChoice {
         match b {
-            BackendArg::Cpu => table::Backend::Cpu,
-            BackendArg::Gpu => table::Backend::Gpu,
-            BackendArg::Auto => table::Backend::Auto,
+            BackendArg::Cpu => BackendChoice::Cpu,
+            BackendArg::Gpu => BackendChoice::Gpu,
+            BackendArg::Auto => BackendChoice::Auto,
         }
     }
 }
@@ -83,7 +82,7 @@ pub struct BuildArgs {
 
     /// Inner grid near the start: auto (extent 6h, spacing h/4, the same headings; none below 16 cells), none, or R/N/M
     #[arg(long, value_name = "auto|none|R/N/M", default_value = "auto", value_parser = parse_inner)]
-    pub inner: InnerArg,
+    pub inner: InnerGrid,
 
     /// Where the nodes are computed
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
@@ -91,7 +90,7 @@ pub struct BuildArgs {
 
     /// Build only shard K of N (contiguous node ranges, numbered from 0), for `merge`
     #[arg(long, value_name = "K/N", value_parser = parse_shard, allow_hyphen_values = true)]
-    pub shard: Option<(u64, u64)>,
+    pub shard: Option<Shard>,
 
     /// No progress bar, notes or summary on stderr
     #[arg(long, short)]
@@ -102,9 +101,10 @@ pub struct BuildArgs {
 pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let spec =
         GridSpec::new(args.extent, args.xy_cells, args.theta_cells).context("invalid grid")?;
-    let grids = grids_of(spec, args.inner).context("invalid --inner grid")?;
     let command = command_line();
-    let range = grids.shard_range(args.shard)?;
+    let builder = TableBuilder::new(spec).inner(args.inner).shard(args.shard).command(command);
+    let grids = builder.grids().context("invalid --inner grid")?;
+    let range = builder.node_range()?;
     let count = range.end - range.start;
     check_output_path(&args.out, "table file")?;
 
@@ -113,7 +113,10 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
             eprintln!("{msg}");
         }
     };
-    let backend = choose_backend(args.backend, &note)?;
+    let resolved = omnisynth_gpu::resolve(args.backend.into()).map_err(|e| anyhow!("{e}"))?;
+    if let Some(n) = &resolved.note {
+        note(n);
+    }
 
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -129,103 +132,37 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let progress = |n: u64| bar.inc(n);
 
     let started = Instant::now();
-    let (header, records, summary) = match backend {
-        Chosen::Cpu => table::build::build_cpu_grids(&grids, args.shard, &command, &progress)
-            .map(|(h, r, s)| (h, r, cpu_summary(&s)))
-            .map_err(|e| e.to_string()),
-        #[cfg(feature = "gpu")]
-        Chosen::Gpu => omnisynth_gpu::build_gpu_grids(&grids, args.shard, &command, &progress)
-            .map(|(h, r, rep)| (h, r, gpu_summary(&rep)))
-            .map_err(|e| e.to_string()),
-    }
-    .map_err(|e| anyhow!("building the table ({}): {e}", describe_grids(&grids)))?;
+    let built = builder
+        .progress(&progress)
+        .build(resolved.backend.as_ref())
+        .map_err(|e| anyhow!("building the table ({}): {e}", describe_grids(&grids)))?;
     bar.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
-    if records.len() as u64 != count {
+    if built.records.len() as u64 != count {
         bail!(
             "the builder returned {} records for {count} nodes; please report this",
-            records.len()
+            built.records.len()
         );
     }
 
-    table::write_atomic(&args.out, &header, &records)
-        .map_err(|e| write_error(&args.out, "table file", e))?;
+    built.write(&args.out).map_err(|e| write_error(&args.out, "table file", e))?;
     if !args.quiet {
         let rate = if secs > 0.0 { count as f64 / secs } else { f64::INFINITY };
         eprintln!(
             "built {count} nodes in {secs:.2} s ({rate:.0} nodes/s, {}) -> {}",
-            header.provenance.backend,
+            built.header.provenance.backend,
             args.out.display()
         );
-        eprintln!("{summary}");
+        eprintln!("{}", summary(&built.report));
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// The CPU build's sweep counts, one line.
-fn cpu_summary(s: &table::build::SweepStats) -> String {
-    format!("f64 neighbour sweep: {} sweeps, {} nodes improved", s.sweeps, s.improved)
-}
-
-/// The GPU build's sweep and gate counts and pass timings, two lines.
-#[cfg(feature = "gpu")]
-fn gpu_summary(r: &omnisynth_gpu::BuildReport) -> String {
-    let g = &r.gate;
-    format!(
-        "gpu: first pass {:.2} s; f32 neighbour sweeps: {} sweeps, {} nodes improved ({:.2} s)\n\
-         cpu: f64 gate passed {} nodes, failed {}, words-flagged {} (both re-solved exactly); \
-         f64 sweep: {} sweeps, {} nodes improved; {} suspects re-solved ({:.2} s)",
-        r.first_pass_s,
-        r.gpu_sweeps.sweeps,
-        r.gpu_sweeps.improved,
-        r.gpu_sweep_s,
-        g.passed,
-        g.failed,
-        g.words,
-        g.sweep.sweeps,
-        g.sweep.improved,
-        g.suspects,
-        r.gate_s
-    )
-}
-
-/// The backend that will run.
-enum Chosen {
-    Cpu,
-    #[cfg(feature = "gpu")]
-    Gpu,
-}
-
-/// Resolve `--backend`: `gpu` needs the feature, `auto` falls back to the CPU.
-fn choose_backend(backend: BackendArg, note: &dyn Fn(&str)) -> Result<Chosen> {
-    match backend {
-        BackendArg::Cpu => Ok(Chosen::Cpu),
-        BackendArg::Gpu => {
-            #[cfg(feature = "gpu")]
-            {
-                if let Some(name) = omnisynth_gpu::adapter_name() {
-                    note(&format!("using GPU adapter {name}"));
-                }
-                Ok(Chosen::Gpu)
-            }
-            #[cfg(not(feature = "gpu"))]
-            {
-                let _ = note;
-                bail!("this build has no GPU support (feature `gpu`); rebuild with it or use --backend cpu")
-            }
-        }
-        BackendArg::Auto => {
-            #[cfg(feature = "gpu")]
-            {
-                if let Some(name) = omnisynth_gpu::adapter_name() {
-                    note(&format!("using GPU adapter {name}"));
-                    return Ok(Chosen::Gpu);
-                }
-                note("no GPU adapter found; building on the CPU");
-            }
-            #[cfg(not(feature = "gpu"))]
-            note("this build has no GPU support (feature `gpu`); building on the CPU");
-            Ok(Chosen::Cpu)
-        }
+/// What the build did, for people: the sweep counts, and the backend's own lines.
+fn summary(r: &BuildReport) -> String {
+    if r.details.is_empty() {
+        format!("f64 neighbour sweep: {} sweeps, {} nodes improved", r.sweeps, r.improved)
+    } else {
+        r.details.join("\n")
     }
 }

@@ -153,8 +153,8 @@ fn write_human(out: &mut impl Write, d: &Diff, a: &Table, args: &DiffArgs) -> io
         let p = spec.node_pose(local);
         let (ii, jj, kk) = spec.ijk(local);
         let which = match part {
-            omnisynth::table::Part::Outer => "",
-            omnisynth::table::Part::Inner => "inner grid ",
+            omnisynth::internal::table::nested::Part::Outer => "",
+            omnisynth::internal::table::nested::Part::Inner => "inner grid ",
         };
         writeln!(
             out,

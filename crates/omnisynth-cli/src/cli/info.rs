@@ -4,7 +4,7 @@ use super::solve::num;
 use super::tables::TableRef;
 use anyhow::{anyhow, Result};
 use clap::Args;
-use omnisynth::table::FORMAT_VERSION;
+use omnisynth::internal::table::header::FORMAT_VERSION;
 use omnisynth::Family;
 use serde_json::{json, Value};
 use std::io::{self, Write};
@@ -179,7 +179,7 @@ fn write_human(
                 num(g.extent),
                 num(g.h()),
                 num(g.dtheta()),
-                num((1.0 - omnisynth::table::nested::BLEND_WIDTH) * g.extent)
+                num((1.0 - omnisynth::internal::table::nested::BLEND_WIDTH) * g.extent)
             )?;
         }
     }

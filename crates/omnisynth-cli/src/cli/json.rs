@@ -12,7 +12,7 @@
 //! A goal at the start is "no motion": time 0, family "none", structure "",
 //! no segments.
 
-use omnisynth::{robot::Robot, Pose, Trajectory};
+use omnisynth::{Pose, Robot, Trajectory};
 use serde_json::{json, Value};
 use std::io::{self, Write};
 
@@ -56,13 +56,13 @@ pub fn solution(s: &Solved, units: Units, line: Option<usize>) -> Value {
     // `+ 0.0` turns a -0 wheel speed into 0.
     let segments: Vec<Value> = s
         .traj
-        .segments
+        .segments()
         .iter()
-        .map(|seg| json!({"controls": seg.controls.map(|c| c + 0.0), "duration": seg.duration}))
+        .map(|seg| json!({"controls": seg.controls().map(|c| c + 0.0), "duration": seg.duration()}))
         .collect();
     let mut v = json!({
         "time": s.traj.time(),
-        "family": if s.traj.segments.is_empty() { "none" } else { s.traj.family.name() },
+        "family": if s.traj.segments().is_empty() { "none" } else { s.traj.family().name() },
         "structure": s.traj.structure(),
         "segments": segments,
         "start": pose_array(&s.start),

@@ -3,7 +3,7 @@
 use super::json::{self, Solved, Units};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use omnisynth::{model::wrap_angle, robot::Robot, Pose};
+use omnisynth::{internal::model::wrap_angle, Pose, Robot};
 use std::ffi::OsString;
 use std::io::{self, Write};
 use std::process::ExitCode;
@@ -163,13 +163,13 @@ pub fn solve_one(start: &Pose, goal: &Pose, units: Units) -> Result<Solved> {
 }
 
 /// Solve many goals from one start with the library's batch entry point
-/// ([`omnisynth::solve::solve_batch`], all cores), each checked as by
+/// ([`omnisynth::solve_batch`], all cores), each checked as by
 /// [`solve_one`]; one result per goal, in order.
 pub fn solve_many(start: &Pose, goals: &[Pose], units: Units) -> Vec<Result<Solved>> {
     let robot = units.robot();
     let ms = robot.to_model(start);
     let pairs: Vec<(Pose, Pose)> = goals.iter().map(|g| (ms, robot.to_model(g))).collect();
-    let solved = omnisynth::solve::solve_batch(&pairs);
+    let solved = omnisynth::solve_batch(&pairs);
     goals
         .iter()
         .zip(pairs.iter().zip(solved))
@@ -241,7 +241,7 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
     } else {
         writeln!(out, "units      model (wheel distance 1, rim speed 1)")?;
     }
-    if s.traj.segments.is_empty() {
+    if s.traj.segments().is_empty() {
         // The goal is the start (or closer to it than the solver resolves).
         writeln!(out, "time       0{tu}")?;
         writeln!(out, "motion     none: the goal is the start (no segments)")?;
@@ -249,30 +249,30 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
         return Ok(());
     }
     writeln!(out, "time       {}{tu}", fixed(s.traj.time()))?;
-    writeln!(out, "family     {}", s.traj.family.name())?;
+    writeln!(out, "family     {}", s.traj.family().name())?;
     writeln!(
         out,
         "structure  {} ({} segments, {} switches)",
         s.traj.structure(),
-        s.traj.segments.len(),
+        s.traj.segments().len(),
         s.traj.switches()
     )?;
     writeln!(out, "end        {}", pose(&s.end))?;
     writeln!(out, "segments   (wheel speeds as fractions of the rim-speed bound)")?;
     writeln!(out, "  #  kind      v1         v2         v3      duration")?;
-    for (i, seg) in s.traj.segments.iter().enumerate() {
+    for (i, seg) in s.traj.segments().iter().enumerate() {
         let kind = match seg.kind() {
             omnisynth::SegmentKind::Spin => "P spin",
             omnisynth::SegmentKind::Arc => "C arc",
             omnisynth::SegmentKind::Line => "S line",
         };
         // `+ 0.0` prints -0 as +0.
-        let [v1, v2, v3] = seg.controls.map(|c| c + 0.0);
+        let [v1, v2, v3] = seg.controls().map(|c| c + 0.0);
         writeln!(
             out,
             "{:>3}  {kind:<6} {v1:>+10.6} {v2:>+10.6} {v3:>+10.6}  {}{tu}",
             i + 1,
-            fixed(seg.duration)
+            fixed(seg.duration())
         )?;
     }
     Ok(())

@@ -2,7 +2,7 @@
 //! messages, the command line as provenance, and describing grids.
 
 use anyhow::{anyhow, bail, Result};
-use omnisynth::table::{self, GridSpec, Table, TableData, TableGrids};
+use omnisynth::table::{self, GridSpec, InnerGrid, Shard, Table, TableData, TableGrids};
 use omnisynth::Error;
 use std::ffi::OsString;
 use std::ops::Deref;
@@ -139,49 +139,9 @@ pub fn describe_grids(g: &TableGrids) -> String {
     }
 }
 
-/// The `--inner` value of `build`: the default inner grid, none, or one given
-/// as `R/N/M` (extent, xy cells, heading cells).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum InnerArg {
-    /// [`TableGrids::auto`]: `6h` with spacing `h/4` (none on grids of fewer than 16 cells).
-    Auto,
-    /// No inner grid.
-    None,
-    /// This grid.
-    Grid(f64, u32, u32),
-}
-
-/// Parse `--inner`: `auto`, `none`, or `R/N/M`.
-pub fn parse_inner(s: &str) -> std::result::Result<InnerArg, String> {
-    let usage =
-        "expected auto, none, or R/N/M (inner extent, xy cells, heading cells; e.g. 0.75/24/48)";
-    match s.trim() {
-        "auto" => return Ok(InnerArg::Auto),
-        "none" => return Ok(InnerArg::None),
-        _ => {}
-    }
-    let parts: Vec<&str> = s.split('/').collect();
-    let [r, n, m] = parts[..] else {
-        return Err(format!("{usage}; got '{s}'"));
-    };
-    let r: f64 = r.trim().parse().map_err(|_| format!("{usage}; R '{r}' is not a number"))?;
-    let cells = |v: &str, name: &str| {
-        v.trim()
-            .parse::<u32>()
-            .map_err(|_| format!("{usage}; {name} '{v}' is not a non-negative integer"))
-    };
-    Ok(InnerArg::Grid(r, cells(n, "N")?, cells(m, "M")?))
-}
-
-/// The grids `--inner` asks for around the main grid `outer`.
-pub fn grids_of(outer: GridSpec, inner: InnerArg) -> omnisynth::Result<TableGrids> {
-    match inner {
-        InnerArg::Auto => Ok(TableGrids::auto(outer)),
-        InnerArg::None => Ok(TableGrids::from(outer)),
-        InnerArg::Grid(r, n, m) => {
-            TableGrids::new(outer, Some(GridSpec { extent: r, xy_cells: n, theta_cells: m }))
-        }
-    }
+/// Parse `--inner`: `auto`, `none`, or `R/N/M` (the library's [`InnerGrid`] syntax).
+pub fn parse_inner(s: &str) -> std::result::Result<InnerGrid, String> {
+    s.parse().map_err(|e: Error| e.to_string())
 }
 
 /// Fail early (before a long computation) when `path` cannot be written:
@@ -205,27 +165,9 @@ pub fn check_output_path(path: &Path, what: &str) -> Result<()> {
     }
 }
 
-/// Parse `K/N` (shard K of N, 0 ≤ K < N).
-pub fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
-    let usage = "expected K/N, shard K of N with 0 <= K < N (e.g. 0/4)";
-    let Some((k, n)) = s.split_once('/') else {
-        return Err(format!("{usage}; got '{s}'"));
-    };
-    let num = |v: &str, name: &str| {
-        v.trim()
-            .parse::<u64>()
-            .map_err(|_| format!("{usage}; {name} '{v}' is not a non-negative integer"))
-    };
-    let (k, n) = (num(k, "K")?, num(n, "N")?);
-    if n == 0 {
-        return Err(format!("{usage}; N must be at least 1"));
-    }
-    if k >= n {
-        return Err(format!(
-            "{usage}; K = {k} is not below N = {n} (shards are numbered 0 to N-1)"
-        ));
-    }
-    Ok((k, n))
+/// Parse `K/N` (shard K of N, 0 ≤ K < N; the library's [`Shard`] syntax).
+pub fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
+    s.parse().map_err(|e: Error| e.to_string())
 }
 
 /// The `--shard K/N` recorded in a provenance command line, if any.
@@ -234,10 +176,10 @@ pub fn shard_in_command(command: &str) -> Option<(u64, u64)> {
     let mut words = command.split_whitespace().map(|w| w.trim_matches('\''));
     while let Some(w) = words.next() {
         if w == "--shard" {
-            return words.next().and_then(|v| parse_shard(v).ok());
+            return words.next().and_then(|v| parse_shard(v).ok()).map(|s| (s.index, s.count));
         }
         if let Some(v) = w.strip_prefix("--shard=") {
-            return parse_shard(v).ok();
+            return parse_shard(v).ok().map(|s| (s.index, s.count));
         }
     }
     None
@@ -257,8 +199,8 @@ mod tests {
 
     #[test]
     fn shards_parse() {
-        assert_eq!(parse_shard("0/1"), Ok((0, 1)));
-        assert_eq!(parse_shard("3/4"), Ok((3, 4)));
+        assert_eq!(parse_shard("0/1"), Ok(Shard { index: 0, count: 1 }));
+        assert_eq!(parse_shard("3/4"), Ok(Shard { index: 3, count: 4 }));
         assert!(parse_shard("4/4").unwrap_err().contains("not below"));
         assert!(parse_shard("0/0").unwrap_err().contains("at least 1"));
         assert!(parse_shard("1").unwrap_err().contains("K/N"));

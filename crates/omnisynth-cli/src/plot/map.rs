@@ -10,7 +10,7 @@
 //! `"heading θ = …"`, all drawn with the built-in [`font`].
 
 use super::font;
-use omnisynth::trajectory::Family;
+use omnisynth::Family;
 use rayon::prelude::*;
 use std::path::Path;
 

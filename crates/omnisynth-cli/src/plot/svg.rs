@@ -18,8 +18,8 @@
 //! Every segment element has `data-index` (its position in the trajectory),
 //! `data-t0`, `data-duration` and a `<title>` tooltip.
 
-use omnisynth::model::{Pose, SegmentKind, WHEEL_ANGLES};
-use omnisynth::trajectory::Trajectory;
+use omnisynth::internal::model::{Pose, SegmentKind, WHEEL_ANGLES};
+use omnisynth::Trajectory;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -151,10 +151,10 @@ fn segment_geometry(traj: &Trajectory, arc_max_step: f64) -> Vec<SegGeom> {
         1f64.to_radians()
     };
     let mut out = Vec::new();
-    let mut pose = traj.start;
+    let mut pose = traj.start();
     let mut t0 = 0.0;
-    for (index, seg) in traj.segments.iter().enumerate() {
-        let d = seg.duration;
+    for (index, seg) in traj.segments().iter().enumerate() {
+        let d = seg.duration();
         if !(d.is_finite() && d > 0.0) {
             continue;
         }
@@ -176,7 +176,7 @@ fn segment_geometry(traj: &Trajectory, arc_max_step: f64) -> Vec<SegGeom> {
                     .collect()
             }
         };
-        out.push(SegGeom { index, kind, t0, duration: d, controls: seg.controls, points });
+        out.push(SegGeom { index, kind, t0, duration: d, controls: seg.controls(), points });
         pose = pose.compose(&seg.displacement(d));
         t0 += d;
     }
@@ -367,7 +367,7 @@ fn open_document(s: &mut String, f: &Frame, width: f64) {
 fn titles(s: &mut String, f: &Frame, traj: &Trajectory, total: f64, title: Option<&str>) {
     let u = f.u;
     let title = title.map(str::to_string).unwrap_or_else(|| {
-        format!("T = {:.3}  {}  {}", total, traj.family.name(), traj.structure())
+        format!("T = {:.3}  {}  {}", total, traj.family().name(), traj.structure())
     });
     let _ = writeln!(
         s,
@@ -378,7 +378,7 @@ fn titles(s: &mut String, f: &Frame, traj: &Trajectory, total: f64, title: Optio
         esc(&title)
     );
     let subtitle =
-        format!("start {}  \u{2192}  goal {}", fmt_pose(&traj.start), fmt_pose(&traj.end_pose()));
+        format!("start {}  \u{2192}  goal {}", fmt_pose(&traj.start()), fmt_pose(&traj.end_pose()));
     let _ = writeln!(
         s,
         "<text id=\"subtitle\" x=\"{}\" y=\"{}\" font-size=\"{}\" fill=\"#444444\" xml:space=\"preserve\">{}</text>",
@@ -693,7 +693,7 @@ pub fn path_svg(traj: &Trajectory, opts: &PathPlotOptions) -> String {
     let geoms = segment_geometry(traj, opts.arc_max_step);
     let times = robot_times(total, opts.robot_every);
     let poses: Vec<Pose> = times.iter().map(|&t| traj.sample(t)).collect();
-    let frame = Frame::fit(&traj.start, &geoms, &poses, opts.margin);
+    let frame = Frame::fit(&traj.start(), &geoms, &poses, opts.margin);
 
     let mut s = String::new();
     open_document(&mut s, &frame, opts.width);

@@ -63,7 +63,7 @@ pub fn rot120(x: f32, y: f32, rot: u32) -> (f32, f32) {
     }
 }
 
-/// [`omnisynth::symmetry::Sym::canonicalize`] in f32.
+/// [`omnisynth::internal::symmetry::Sym::canonicalize`] in f32.
 pub fn canonicalize(g: P3) -> Canon {
     let ang = atan2(g.y, g.x);
     let q = ((-ang + PI / 3.0) / (2.0 * PI / 3.0)).floor();
@@ -86,7 +86,7 @@ pub fn inverse(g: P3) -> P3 {
 
 /// Map a canonical-frame switching line back to the frame of the goal that
 /// was canonicalised with `(rot, reflect)`: the inverse element's
-/// [`omnisynth::symmetry::Sym::apply_line`].
+/// [`omnisynth::internal::symmetry::Sym::apply_line`].
 pub fn unfold_line(rot: u32, reflect: bool, theta0: f32, y0: f32) -> (f32, f32) {
     // (refl ∘ rot^k)⁻¹ = refl ∘ rot^k when reflecting, rot^{-k} otherwise.
     let inv_rot = if reflect { rot } else { (3 - rot) % 3 };
@@ -98,7 +98,7 @@ pub fn unfold_line(rot: u32, reflect: bool, theta0: f32, y0: f32) -> (f32, f32) 
     }
 }
 
-/// [`omnisynth::symmetry::Sym::apply_line`] of the element `(rot, reflect)`.
+/// [`omnisynth::internal::symmetry::Sym::apply_line`] of the element `(rot, reflect)`.
 pub fn apply_line(rot: u32, reflect: bool, theta0: f32, y0: f32) -> (f32, f32) {
     let t = theta0 - (2.0 * PI / 3.0) * rot as f32;
     if reflect {
@@ -151,7 +151,7 @@ pub fn lambda0(theta0: f32, y0: f32) -> f32 {
     f[0].abs() + f[1].abs() + f[2].abs()
 }
 
-/// [`omnisynth::extremal::extremal_controls`]: `v_i = −sign φ_i`, a (nearly) zero
+/// [`omnisynth::internal::solver::extremal::extremal_controls`]: `v_i = −sign φ_i`, a (nearly) zero
 /// `φ_i` taking the sign its rate gives.
 pub fn extremal_controls(y: f32, st: f32, ct: f32) -> [f32; 3] {
     let phi = switching(y, st, ct);
@@ -174,7 +174,7 @@ pub fn extremal_controls(y: f32, st: f32, ct: f32) -> [f32; 3] {
     v
 }
 
-/// The switch-time root of [`omnisynth::extremal::integrate`] in f32: time until wheel `i`'s switching
+/// The switch-time root of [`omnisynth::internal::solver::extremal::integrate`] in f32: time until wheel `i`'s switching
 /// function next crosses zero in the direction that flips `v_i`, from line
 /// offset `y` and heading `θ` (as `sin θ`, `cos θ`); [`BIG`] when never.
 pub fn next_switch(y: f32, st: f32, ct: f32, v: [f32; 3], tw: [f32; 3], i: usize) -> f32 {
@@ -215,7 +215,7 @@ pub fn next_switch(y: f32, st: f32, ct: f32, v: [f32; 3], tw: [f32; 3], i: usize
 
 /// The end of the extremal `(θ0, y0)` after `t` from the identity, as a goal
 /// (relative pose), integrated piece by piece in closed form
-/// ([`omnisynth::extremal::integrate`] then the goal map of MATH.md §4), with its
+/// ([`omnisynth::internal::solver::extremal::integrate`] then the goal map of MATH.md §4), with its
 /// derivatives: `rate = ∂g/∂T` (the end velocity) and `jac = ∂g/∂(θ0, y0)`,
 /// propagated through every piece (the SE(2) flow's Jacobian) and every
 /// switch (the saltation matrix of the switching surface `φ_i = 0`).
@@ -327,8 +327,8 @@ pub fn extremal_end(theta0: f32, y0: f32, t_total: f32) -> End {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use omnisynth::model::Pose;
-    use omnisynth::symmetry::Sym;
+    use omnisynth::internal::model::Pose;
+    use omnisynth::internal::symmetry::Sym;
 
     #[test]
     fn extremal_end_matches_f64() {
@@ -337,13 +337,15 @@ mod tests {
             [(0.3, 0.4), (1.9, -1.2), (-0.7, 1.7), (2.5, 0.05), (0.52, 1.0), (4.0, -1.9)]
         {
             for t in [0.01, 0.5, 1.7, 4.0, 9.0, 12.0] {
-                let Some(want) = omnisynth::extremal::endpoint(th, y0, t) else { continue };
+                let Some(want) = omnisynth::internal::solver::extremal::endpoint(th, y0, t) else {
+                    continue;
+                };
                 let e = extremal_end(th as f32, y0 as f32, t as f32);
                 assert!(e.ok);
                 let d = (e.g.x as f64 - want.x)
                     .abs()
                     .max((e.g.y as f64 - want.y).abs())
-                    .max(omnisynth::model::wrap_angle(e.g.th as f64 - want.theta).abs());
+                    .max(omnisynth::internal::model::wrap_angle(e.g.th as f64 - want.theta).abs());
                 worst = worst.max(d);
                 assert!(d < 2e-4, "({th},{y0},{t}): {e:?} vs {want:?}");
             }
@@ -364,9 +366,11 @@ mod tests {
         ] {
             for t in [0.3, 1.7, 3.6, 6.0, 9.0] {
                 let e = extremal_end(th as f32, y0 as f32, t as f32);
-                let f = |a: f64, b: f64, c: f64| omnisynth::extremal::endpoint(a, b, c).unwrap();
+                let f = |a: f64, b: f64, c: f64| {
+                    omnisynth::internal::solver::extremal::endpoint(a, b, c).unwrap()
+                };
                 let h = 1e-6;
-                if omnisynth::extremal::endpoint(th, y0, t).is_none() {
+                if omnisynth::internal::solver::extremal::endpoint(th, y0, t).is_none() {
                     continue;
                 }
                 let e0 = f(th, y0, t);
@@ -377,7 +381,7 @@ mod tests {
                     let want = [
                         (e1.x - e0.x) / h,
                         (e1.y - e0.y) / h,
-                        omnisynth::model::wrap_angle(e1.theta - e0.theta) / h,
+                        omnisynth::internal::model::wrap_angle(e1.theta - e0.theta) / h,
                     ];
                     let got = [e.d_theta0, e.d_y0, e.rate][k];
                     let got = [got.x as f64, got.y as f64, got.th as f64];

@@ -5,10 +5,10 @@
 //! the CPU twins read the very same numbers.
 
 use bytemuck::{Pod, Zeroable};
-use omnisynth::atlas::Atlas;
-use omnisynth::model::{Pose, Twist};
-use omnisynth::table::grid::GridSpec;
-use omnisynth::tangent;
+use omnisynth::internal::model::{Pose, Twist};
+use omnisynth::internal::solver::atlas::Atlas;
+use omnisynth::internal::solver::tangent;
+use omnisynth::internal::table::grid::GridSpec;
 use std::f64::consts::FRAC_PI_3;
 use std::ops::Range;
 use std::sync::OnceLock;
@@ -61,8 +61,8 @@ pub struct GridParams {
 }
 
 /// Roll/shuffle searches stop at this canonical distance (as the exact
-/// solver's [`omnisynth::solve::GENERIC_RADIUS`]).
-pub const GENERIC_RADIUS: f32 = omnisynth::solve::GENERIC_RADIUS as f32;
+/// solver's [`omnisynth::internal::solver::limits::GENERIC_RADIUS`]).
+pub const GENERIC_RADIUS: f32 = omnisynth::internal::solver::limits::GENERIC_RADIUS as f32;
 
 impl GridParams {
     /// Parameters for the nodes `range` of `spec` (at most `2²⁸` nodes)
@@ -156,11 +156,11 @@ impl ArcTable {
                 e.cum_cos[k] = pose.theta.cos() as f32;
                 if k < np {
                     let s = &arc.segs[k];
-                    let tw = Twist::from_controls(&s.controls);
-                    e.piece[k] = [tw.ux as f32, tw.uy as f32, tw.omega as f32, s.duration as f32];
-                    w += tw.omega.abs() * s.duration;
-                    t += s.duration;
-                    pose = pose.compose(&tw.exp(s.duration));
+                    let tw = Twist::from_controls(&s.controls());
+                    e.piece[k] = [tw.ux as f32, tw.uy as f32, tw.omega as f32, s.duration() as f32];
+                    w += tw.omega.abs() * s.duration();
+                    t += s.duration();
+                    pose = pose.compose(&tw.exp(s.duration()));
                 }
             }
             // The last progress is π/3 exactly (up to rounding of the durations).

@@ -4,14 +4,14 @@
 //! compute kernels, in f32, then sweeps with a third:
 //!
 //! * `tangent_node` — the spin closed form for goals at the origin, otherwise
-//!   the tangent-walk search of [`omnisynth::tangent`] on the canonical goal:
+//!   the tangent-walk search of [`omnisynth::internal::solver::tangent`] on the canonical goal:
 //!   walks of 2..=4 arcs enumerated by walk-id code (no recursion), the
 //!   heading equation for `m ∈ −2..=2`, a 16-sample scan of the offset
 //!   residual with bisection of every sign change, dwell `D ≥ 0`; it also
 //!   keeps the [`TAN_SEEDS`] shortest roots with `D < 0` as seeds;
 //! * `sweep_node` — after the first pass, retries the six neighbours' stored
 //!   extremals at every active node ([`sweep`]);
-//! * `refine_node` — the roll/shuffle search of [`omnisynth::search`]: the
+//! * `refine_node` — the roll/shuffle search of [`omnisynth::internal::solver::newton`]: the
 //!   [`MAX_SEEDS`] shortest atlas seeds of the canonical goal's bin and its
 //!   six face neighbours, then the negative-dwell tangent roots, then the
 //!   same for the time-reversed goal, each refined by damped Newton
@@ -36,7 +36,7 @@
 //! 1e-10; no Lipschitz subdivision of the tangent root scan; at most
 //! [`TAN_SEEDS`] negative-dwell roots as seeds and no duration-space
 //! refinement of near-tangent walks; no "short words" step
-//! ([`omnisynth::words`]) and no fallback search. The first pass alone is
+//! ([`omnisynth::internal::solver::words`]) and no fallback search. The first pass alone is
 //! therefore sometimes worse (larger times) than the exact solver, mostly at
 //! small goals where the short words matter (e.g. the goal (0, 1, 0): 0.97575
 //! against the exact 0.97237), and its f32 times can lie a little *below* the
@@ -60,8 +60,8 @@ pub mod tangent;
 pub mod tile;
 
 use layout::{ArcTable, AtlasTables, GridParams};
-use omnisynth::table::grid::GridSpec;
-use omnisynth::table::record::NodeRecord;
+use omnisynth::internal::table::grid::GridSpec;
+use omnisynth::internal::table::record::NodeRecord;
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -73,8 +73,8 @@ pub use tile::{tile_plan, Tile, TileLimits};
 /// "No candidate" time inside the kernels (WGSL cannot write `inf` as a
 /// constant); [`finish`] turns it into `+∞`.
 pub const BIG: f32 = 1.0e30;
-/// Most constant-control pieces of an integrated extremal (as [`omnisynth::extremal::MAX_PIECES`]).
-pub const MAX_PIECES: u32 = omnisynth::extremal::MAX_PIECES as u32;
+/// Most constant-control pieces of an integrated extremal (as [`omnisynth::internal::solver::extremal::MAX_PIECES`]).
+pub const MAX_PIECES: u32 = omnisynth::internal::solver::extremal::MAX_PIECES as u32;
 /// A switch found less than this before a full period is taken as "now".
 pub const SWITCH_EPS: f32 = 1.0e-4;
 /// Goals with `|p|` at most this are pure rotations.
@@ -91,7 +91,7 @@ pub const ROOT_TOL: f32 = 1.0e-4;
 /// Tangent: dwell accepted down to `−DWELL_TOL · (1 + |x| + |y|)` (f32 rounding of a zero dwell).
 pub const DWELL_TOL: f32 = 4.0e-6;
 /// Tangent: `2/√3`.
-pub const DWELL_SPEED: f32 = omnisynth::tangent::DWELL_SPEED as f32;
+pub const DWELL_SPEED: f32 = omnisynth::internal::solver::tangent::DWELL_SPEED as f32;
 
 /// Tangent: negative-dwell roots kept per node as generic seeds.
 pub const TAN_SEEDS: u32 = 4;
@@ -127,11 +127,12 @@ pub const WORD_DWELL: f32 = 0.5;
 pub const WORD_SLACK: f32 = 0.2;
 /// A reserved label bit the kernels set on a record the short-words step
 /// might improve ([`refine::words_hint`]); the host clears it (valid table
-/// records have it zero, [`omnisynth::table::record::LABEL_RESERVED_MASK`]).
+/// records have it zero, [`omnisynth::internal::table::record::LABEL_RESERVED_MASK`]).
 pub const WORDS_HINT: u32 = 1 << 9;
-const _: () = assert!(WORDS_HINT & omnisynth::table::record::LABEL_RESERVED_MASK == WORDS_HINT);
+const _: () =
+    assert!(WORDS_HINT & omnisynth::internal::table::record::LABEL_RESERVED_MASK == WORDS_HINT);
 /// `2√3`, the tangent level of `λ0` (roll above, shuffle below).
-pub const LAMBDA_TANGENT: f32 = omnisynth::extremal::LAMBDA_TANGENT as f32;
+pub const LAMBDA_TANGENT: f32 = omnisynth::internal::solver::extremal::LAMBDA_TANGENT as f32;
 
 /// The constants the WGSL source must define with the same values
 /// (checked by `tests/wgsl.rs`): name and value as f64.

@@ -1,5 +1,5 @@
 //! Twin of the `refine_node` kernel: the roll/shuffle search of
-//! [`omnisynth::search`] in f32, seeded from the atlas ([`omnisynth::atlas`]) for the
+//! [`omnisynth::internal::solver::newton`] in f32, seeded from the atlas ([`omnisynth::internal::solver::atlas`]) for the
 //! canonical goal and for its time reversal, combined with the tangent
 //! kernel's result into the node's record.
 
@@ -13,7 +13,7 @@ use super::{
     ACCEPT, BIG, GIVE_UP_ITER, LAMBDA_TANGENT, LM_TRIES, MAX_SEEDS, NEWTON_ITERS, POLISH,
     REVERSE_MARGIN, SEED_SLACK, TAN_SEEDS, WORDS_HINT, WORD_DWELL, WORD_SLACK,
 };
-use omnisynth::table::record::NodeRecord;
+use omnisynth::internal::table::record::NodeRecord;
 
 /// Bin side at unit scale (as the atlas's).
 pub const BIN: f32 = 0.2;
@@ -37,7 +37,7 @@ pub fn key_field(v: f32, s: f32) -> u32 {
     ((v / s).floor().clamp(-30000.0, 30000.0) as i32 + 32768) as u32
 }
 
-/// [`omnisynth::atlas::bin_key`] of a canonical goal, as `[lo, hi]` words.
+/// [`omnisynth::internal::solver::atlas::bin_key`] of a canonical goal, as `[lo, hi]` words.
 pub fn bin_key(c: P3) -> [u32; 2] {
     let r = (c.x * c.x + c.y * c.y).sqrt().max(c.th.abs());
     let level = bin_level(r);
@@ -48,7 +48,7 @@ pub fn bin_key(c: P3) -> [u32; 2] {
 }
 
 /// Face neighbour `n` (0..6: x+1, x−1, y+1, y−1, θ+1, θ−1) of a key, as
-/// [`omnisynth::atlas::neighbour_keys`].
+/// [`omnisynth::internal::solver::atlas::neighbour_keys`].
 pub fn neighbour_key(key: [u32; 2], n: u32) -> [u32; 2] {
     let d: u32 = if n & 1 == 0 { 1 } else { 0xFFFF };
     let [lo, hi] = key;
@@ -185,7 +185,7 @@ pub struct Sol {
     pub ok: bool,
 }
 
-/// [`omnisynth::search::refine`] in f32: damped Newton from `seed` towards goal
+/// [`omnisynth::internal::solver::newton::refine`] in f32: damped Newton from `seed` towards goal
 /// `g`, giving up when the duration would exceed `t_cap`.
 pub fn refine_seed(seed: [f32; 3], g: P3, t_cap: f32) -> Sol {
     let fail = Sol::default();
@@ -397,8 +397,8 @@ pub fn words_hint(rec: NodeRecord, tout: &TangentOut) -> NodeRecord {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use omnisynth::atlas;
-    use omnisynth::model::Pose;
+    use omnisynth::internal::model::Pose;
+    use omnisynth::internal::solver::atlas;
 
     #[test]
     fn keys_match_atlas() {

@@ -11,7 +11,7 @@
 //! start line and time seed the same search (next to a tangent optimum whose
 //! dwell turns negative lies a shuffle or roll through nearly the same
 //! line); its walk is not retried, the first pass solved every walk at every
-//! node (the f64 sweep of [`omnisynth::table::build::sweep_f64`] retries
+//! node (the f64 sweep of [`omnisynth::internal::table::build::sweep_f64`] retries
 //! walk ids exactly). A sweep is a Jacobi step: it reads the window's records as they
 //! were before it and writes one record per active node; the host replaces
 //! the records that changed and makes their neighbours the next sweep's
@@ -24,15 +24,15 @@ use super::layout::GridParams;
 use super::refine::{generic_record, reversed_record, try_seed};
 use super::tile::{TileLimits, MAX_TILE_NODES};
 use super::{finish, BIG, SPIN_EPS};
-use omnisynth::table::build::{neighbour, SweepStats};
-use omnisynth::table::grid::GridSpec;
-use omnisynth::table::record::NodeRecord;
+use omnisynth::internal::table::build::{neighbour, SweepStats};
+use omnisynth::internal::table::grid::GridSpec;
+use omnisynth::internal::table::record::NodeRecord;
 use rayon::prelude::*;
 use std::ops::Range;
 
 /// Most sweeps after the first pass (the f64 sweep's bound: a basin moves
 /// one cell per sweep either way).
-pub const MAX_SWEEPS: u32 = omnisynth::table::build::MAX_SWEEPS;
+pub const MAX_SWEEPS: u32 = omnisynth::internal::table::build::MAX_SWEEPS;
 /// A sweep replaces a record only when the neighbour's seed is faster by
 /// more than this: the parity bound between GPU and exact tables. A seed of
 /// the node's own basin re-converges within the f32 Newton acceptance

@@ -1,7 +1,7 @@
 //! Twin of the `tangent_node` kernel: the tangent-walk search of
-//! [`omnisynth::tangent`] in f32 on the canonical goal.
+//! [`omnisynth::internal::solver::tangent`] in f32 on the canonical goal.
 //!
-//! Walks of 2..=4 arcs are enumerated by their [`omnisynth::tangent::walk_id`]
+//! Walks of 2..=4 arcs are enumerated by their [`omnisynth::internal::solver::tangent::walk_id`]
 //! code (bits 0–3 first arc, 4–5 length − 2, 6.. "keeps direction" bits):
 //! one flat loop over the codes `0..512`, no recursion. For each walk and
 //! each `m ∈ −2..=2` the heading equation gives the admissible interval of
@@ -14,7 +14,7 @@ use super::layout::{ArcEntry, ArcTable, GridParams, TanSeed};
 use super::{
     BIG, BISECT_ITERS, DWELL_SPEED, DWELL_TOL, INTERVAL_EPS, ROOT_TOL, SAMPLES, SPIN_EPS, TAN_SEEDS,
 };
-use omnisynth::table::record::NodeRecord;
+use omnisynth::internal::table::record::NodeRecord;
 
 /// A line-frame pose on an arc, with `sin θ` and `cos θ`.
 #[derive(Clone, Copy, Debug, Default)]
@@ -326,8 +326,8 @@ pub fn tangent_node(p: &GridParams, arcs: &ArcTable, l: u32) -> TangentOut {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use omnisynth::model::Pose;
-    use omnisynth::tangent::{best_tangent, walk_id, walk_of_id, WalkSearch};
+    use omnisynth::internal::model::Pose;
+    use omnisynth::internal::solver::tangent::{best_tangent, walk_id, walk_of_id, WalkSearch};
 
     #[test]
     fn codes_are_walk_ids() {

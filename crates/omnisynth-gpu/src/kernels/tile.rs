@@ -1,8 +1,8 @@
 //! Splitting a node range into GPU dispatches ("tiles").
 
 use super::layout::GridParams;
-use omnisynth::table::grid::GridSpec;
-use omnisynth::table::record::NodeRecord;
+use omnisynth::internal::table::grid::GridSpec;
+use omnisynth::internal::table::record::NodeRecord;
 use std::ops::Range;
 
 /// Invocations per workgroup (WGSL `@workgroup_size`).

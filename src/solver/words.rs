@@ -6,14 +6,14 @@
 //! Short goals whose optimum has a very short first, middle or last segment
 //! are found this way. Each converged word is turned back into its switching
 //! line (the line through the two switching points), checked against the
-//! switching law, and handed to [`crate::search::refine`] so the result is a
+//! switching law, and handed to [`crate::solver::newton::refine`] so the result is a
 //! genuine extremal with its `(θ0, y0, T)`.
 
-use crate::extremal::switching_functions;
-use crate::extremal::{lambda0, LAMBDA_TANGENT};
 use crate::model::Segment;
 use crate::model::{wrap_angle, Controls, Pose, Twist, WHEEL_ANGLES};
-use crate::search;
+use crate::solver::extremal::switching_functions;
+use crate::solver::extremal::{lambda0, LAMBDA_TANGENT};
+use crate::solver::newton;
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use std::sync::OnceLock;
 
@@ -92,7 +92,7 @@ fn newton(tw: &[Twist; 3], g: &Pose, mut t: [f64; 3]) -> Option<[f64; 3]> {
         } else if it == WORD_GIVE_UP_ITER && rn > WORD_GIVE_UP_GAIN * first && rn > 1e-8 * size {
             return None;
         }
-        let d = search::solve3(j, [-r[0], -r[1], -r[2]])?;
+        let d = newton::solve3(j, [-r[0], -r[1], -r[2]])?;
         for k in 0..3 {
             t[k] = (t[k] + d[k]).max(0.0);
         }
@@ -114,7 +114,7 @@ fn first_order_durations(tw: &[Twist; 3], g: &Pose) -> Option<[f64; 3]> {
         [tw[0].uy, tw[1].uy, tw[2].uy],
         [tw[0].omega, tw[1].omega, tw[2].omega],
     ];
-    search::solve3(a, [g.x, g.y, g.theta])
+    newton::solve3(a, [g.x, g.y, g.theta])
 }
 
 /// Switching point of wheel `i` at pose `p` (start frame).
@@ -377,7 +377,7 @@ pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
     // Collinearity rows are distances of body points 2 from the centre:
     // their precision is absolute, hence the floor.
     let unit = crate::model::goal_size(g).min(1.0);
-    let tol = (WORD_TOL * unit).max(crate::search::PRECISION_FLOOR);
+    let tol = (WORD_TOL * unit).max(crate::solver::limits::PRECISION_FLOOR);
     let total: f64 = t.iter().sum();
     for _ in 0..WORD_ITERS {
         resid(&t, &mut r);
@@ -466,7 +466,7 @@ pub fn polish(segs: &[Segment], g: &Pose) -> Option<Vec<Segment>> {
                     m[i][j] = jac.iter().map(|col| col[i] * col[j]).sum();
                 }
             }
-            let y = search::solve3(m, r)?;
+            let y = newton::solve3(m, r)?;
             jac.iter().map(|col| -(col[0] * y[0] + col[1] * y[1] + col[2] * y[2])).collect()
         } else {
             // d = −(JᵀJ)⁻¹ Jᵀ r
@@ -581,7 +581,7 @@ const LAW_TOL: f64 = 1e-9;
 
 fn law_holds_all(ctrl: &[Controls], t: &[f64], (theta0, y0): (f64, f64)) -> bool {
     let unit: f64 = t.iter().sum::<f64>().min(1.0);
-    let tol = LAW_TOL * unit + crate::search::PRECISION_FLOOR;
+    let tol = LAW_TOL * unit + crate::solver::limits::PRECISION_FLOOR;
     let mut p = Pose::new(0.0, y0, theta0);
     for (c, &d) in ctrl.iter().zip(t) {
         let tw = Twist::from_controls(c);

@@ -4,79 +4,24 @@
 //! Data flow: validate and make the goal relative (`start⁻¹ ∘ goal`), fold it
 //! into the canonical 60° wedge (MATH.md §3), then take the best of
 //! - the closed-form spin (pure rotations),
-//! - the tangent walks of the lobe graph ([`crate::tangent`]),
+//! - the tangent walks of the lobe graph ([`crate::solver::tangent`]),
 //! - the generic roll/shuffle extremals found from atlas seeds by damped Newton
-//!   ([`crate::search`]), for the goal and for its time reversal,
+//!   ([`crate::solver::newton`]), for the goal and for its time reversal,
 //!
 //! and map the winner back to the caller's frame.
 
-use crate::atlas::Atlas;
 use crate::error::{Error, Result};
 use crate::model::{goal_size, wrap_angle, Pose, Segment};
-use crate::search::{self, Refined};
+use crate::solver::atlas::Atlas;
+use crate::solver::limits::{
+    slack_scale, time_upper_bound, ENDPOINT_REL, GENERIC_RADIUS, IDENTITY_SIZE, MAX_DISTANCE,
+    SPIN_REL, TIE_REL,
+};
+use crate::solver::newton::{self, Refined};
+use crate::solver::tangent::{self, WalkSearch};
+use crate::solver::words;
 use crate::symmetry::{reverse_segments, Sym};
-use crate::tangent::{self, WalkSearch};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
-use crate::words;
-
-/// Beyond this distance only tangent trajectories are optimal (MATH.md §4:
-/// rolls were found out to |p| ≈ 10.5; we keep a margin).
-pub const GENERIC_RADIUS: f64 = 12.0;
-
-/// Reject NaN and ±∞ coordinates with an error naming the coordinate.
-pub fn check_pose(p: &Pose) -> Result<()> {
-    for (name, value) in [("x", p.x), ("y", p.y), ("theta", p.theta)] {
-        if !value.is_finite() {
-            return Err(Error::NonFinite { name, value });
-        }
-    }
-    Ok(())
-}
-
-/// Goals farther than this are refused: f64 cannot place the end of a
-/// trajectory that long within the 1e-7 the solver promises.
-pub const MAX_DISTANCE: f64 = 1.0e6;
-
-/// Goals smaller than this (`max(|p|, |θ|)`, [`goal_size`]) are the
-/// identity: the answer is "no motion", a trajectory without segments and of
-/// time 0 (it ends within this of such a goal). Every goal of size 1e-12 or
-/// more is solved: the threshold sits below, so the rounding of a goal's
-/// inverse or of a change of frame never makes such a goal vanish.
-pub const IDENTITY_SIZE: f64 = 5e-13;
-
-/// Positions closer to the start than this fraction of the heading are solved
-/// as pure rotations: the spin ends within `1e-12·|θ|` of the goal, and the
-/// optimal time exceeds `|θ|` by less than the position.
-pub const SPIN_REL: f64 = 1e-12;
-
-/// Every returned trajectory, composed from the identity, ends within this
-/// fraction of the goal's size ([`goal_size`]); a candidate that misses by
-/// more is polished in its durations ([`words::polish`]) or dropped.
-pub const ENDPOINT_REL: f64 = 1e-10;
-
-/// Candidates whose times differ by less than this fraction of the goal's
-/// size tie; the one with fewer segments is kept.
-pub const TIE_REL: f64 = 1e-12;
-
-/// Relative margin on the upper bound `|p| + |θ|` of the optimal time (spin,
-/// then translate at speed at least 1), so a candidate that ties it is kept.
-pub const UPPER_BOUND_MARGIN: f64 = 1e-9;
-
-/// The factor applied to the solver's time slacks (seeds, words, tangent
-/// roots) for a goal: 1 from the atlas's reference size up, proportional to
-/// the goal's size below it, where every candidate's time is of the order of
-/// the goal's size and seeds are scaled with it ([`Atlas::seeds_scaled`]).
-#[must_use]
-pub fn slack_scale(g: &Pose) -> f64 {
-    (goal_size(g) / crate::atlas::REFERENCE_SIZE).min(1.0)
-}
-
-/// The upper bound `|p| + |wrap θ|` of the optimal time to a relative goal
-/// (a spin, then a translation at speed ≥ 1), with [`UPPER_BOUND_MARGIN`].
-#[must_use]
-pub fn time_upper_bound(g: &Pose) -> f64 {
-    (g.x.hypot(g.y) + wrap_angle(g.theta).abs()) * (1.0 + UPPER_BOUND_MARGIN)
-}
 
 /// A solved goal with how it was found (used by tables to re-solve fast).
 #[derive(Clone, Debug)]
@@ -110,8 +55,8 @@ pub struct Solved {
 /// assert_eq!(solve(&Pose::IDENTITY, &Pose::IDENTITY).unwrap().time(), 0.0);
 /// ```
 pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
-    check_pose(start)?;
-    check_pose(goal)?;
+    start.check()?;
+    goal.check()?;
     let g = start.relative(goal);
     let mut t = solve_relative(&g)?;
     t.start = Pose::new(start.x, start.y, start.theta);
@@ -144,7 +89,7 @@ pub fn solve_relative(g: &Pose) -> Result<Trajectory> {
 
 /// [`solve_relative`] with the details of how the optimum was found.
 pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
-    check_pose(g)?;
+    g.check()?;
     let g = g.wrapped();
     let dist = g.x.hypot(g.y);
     if dist > MAX_DISTANCE {
@@ -257,7 +202,7 @@ struct SeedLimits {
     /// (scaled as `basin`) are not refined.
     slack: f64,
     /// Seeds converging to solutions no faster than the best so far are
-    /// abandoned early ([`search::SLOWER_CONTRACTION`]).
+    /// abandoned early ([`newton::SLOWER_CONTRACTION`]).
     abandon_slower: bool,
 }
 
@@ -571,9 +516,9 @@ fn run_seeds(
         tried += 1;
         // A solution must beat the bound to be kept (tiny goals converge to
         // an absolute floor, polished in consider).
-        let beat = bound + 2.0 * search::ACCEPT_FLOOR;
+        let beat = bound + 2.0 * newton::ACCEPT_FLOOR;
         let abandon = if limits.abandon_slower { beat } else { f64::INFINITY };
-        match search::refine_rough((th, y0, t), target, NEWTON_ITERS, bound + slack, abandon) {
+        match newton::refine_rough((th, y0, t), target, NEWTON_ITERS, bound + slack, abandon) {
             Refined::Converged(sol) => {
                 found.push((sol.theta0, sol.y0, sol.t));
                 if sol.t < beat {

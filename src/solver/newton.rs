@@ -1,6 +1,6 @@
 //! The generic (roll and shuffle) search: damped Newton (Levenberg–Marquardt)
 //! on the extremal parameters `(θ0, y0, T)` so that the extremal from the
-//! identity ends exactly at the goal. Seeds come from the [`crate::atlas`]
+//! identity ends exactly at the goal. Seeds come from the [`crate::solver::atlas`]
 //! and from tangent roots whose dwell came out negative.
 //!
 //! The map `(θ0, y0, T) → goal` is degenerate before the second switch (every
@@ -8,8 +8,9 @@
 //! damping keeps the step finite there and the least-squares step still makes
 //! progress along the directions that matter.
 
-use crate::extremal::{integrate, lambda0, Piece, LAMBDA_TANGENT, MAX_PIECES};
 use crate::model::{wrap_angle, Pose, Segment};
+use crate::solver::extremal::{integrate, lambda0, Piece, LAMBDA_TANGENT, MAX_PIECES};
+use crate::solver::limits::PRECISION_FLOOR;
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 
 /// A converged generic extremal.
@@ -29,14 +30,10 @@ pub const TOL: f64 = 1e-11;
 /// A refinement is accepted when its residual is below this fraction of the
 /// goal's size.
 pub const ACCEPT_REL: f64 = 1e-10;
-/// Absolute floor of the stopping tolerance: the `(θ0, y0, T)`
-/// parametrisation places an end no better than a few ulps of the
-/// line-frame offsets (which are of order 1 whatever the goal's size).
-pub const PRECISION_FLOOR: f64 = 4e-15;
 /// Absolute floor of the acceptance tolerance. Tiny goals accepted at this
-/// floor are polished in duration space ([`crate::words::polish`]) by the
+/// floor are polished in duration space ([`crate::solver::words::polish`]) by the
 /// solver, which never returns a trajectory that misses by more than
-/// [`crate::solve::ENDPOINT_REL`] of the goal's size.
+/// [`crate::solver::solve::ENDPOINT_REL`] of the goal's size.
 pub const ACCEPT_FLOOR: f64 = 1e-13;
 /// Largest Newton step (norm in `(θ0, y0, T)`), so a seed stays near its basin.
 pub const STEP_MAX: f64 = 0.5;
@@ -70,7 +67,7 @@ fn residual(e: &Pose, g: &Pose) -> [f64; 3] {
 
 #[inline]
 fn residual_and_jacobian(z: &[f64; 3], g: &Pose) -> Option<([f64; 3], [[f64; 3]; 3])> {
-    let (e, jac) = crate::extremal::endpoint_and_jacobian(z[0], z[1], z[2])?;
+    let (e, jac) = crate::solver::extremal::endpoint_and_jacobian(z[0], z[1], z[2])?;
     Some((residual(&e, g), jac))
 }
 
@@ -108,8 +105,12 @@ impl KeptPieces {
     /// (`trial` false) or the other one.
     fn eval(&mut self, z: &[f64; 3], g: &Pose, trial: bool) -> Option<([f64; 3], [[f64; 3]; 3])> {
         let slot = self.current ^ usize::from(trial);
-        let (e, jac, n) =
-            crate::extremal::endpoint_jacobian_and_pieces(z[0], z[1], z[2], &mut self.buf[slot])?;
+        let (e, jac, n) = crate::solver::extremal::endpoint_jacobian_and_pieces(
+            z[0],
+            z[1],
+            z[2],
+            &mut self.buf[slot],
+        )?;
         self.count[slot] = n;
         Some((residual(&e, g), jac))
     }
@@ -132,7 +133,7 @@ pub fn endpoint_fast(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
     if !(t >= 0.0) {
         return None;
     }
-    crate::extremal::endpoint_of(theta0, y0, t)
+    crate::solver::extremal::endpoint_of(theta0, y0, t)
 }
 
 fn norm(r: &[f64; 3]) -> f64 {
@@ -164,7 +165,7 @@ pub(crate) fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 
 /// Refine a seed to an exact solution for goal `g` (relative pose from the
 /// identity): damped Newton (Levenberg–Marquardt) with the exact Jacobian of
-/// [`crate::extremal::endpoint_and_jacobian`]. Tolerances are relative to the
+/// [`crate::solver::extremal::endpoint_and_jacobian`]. Tolerances are relative to the
 /// goal's size ([`TOL`], [`ACCEPT_REL`], floored at [`PRECISION_FLOOR`]).
 /// Gives up after `max_iter` iterations or when the duration would exceed
 /// `t_cap`.

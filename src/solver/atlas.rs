@@ -2,7 +2,7 @@
 //! of switching lines `(θ0, y0)`, their endpoints sampled along `T` and indexed
 //! by where they land in the canonical goal wedge. A query looks up its goal's
 //! bin and gets candidate `(θ0, y0, T)` seeds, one per basin, for the damped
-//! Newton refinement of [`crate::search`].
+//! Newton refinement of [`crate::solver::newton`].
 //!
 //! The sweep covers one fundamental domain of the start parameters,
 //! `θ0 ∈ [0, π/3]`, `y0 ∈ [−2, 2]`: the D3 images of these extremals fold onto
@@ -16,8 +16,9 @@
 //! Bins are cubes of side 0.2 in `(x, y, θ)` beyond unit size and halve with
 //! each halving of the goal's size below it, so tiny goals get fine bins.
 
-use crate::extremal::{integrate, Piece, MAX_PIECES};
 use crate::model::{Pose, Twist, WHEEL_ANGLES};
+use crate::solver::extremal::{integrate, Piece, MAX_PIECES};
+use crate::solver::limits::REFERENCE_SIZE;
 use crate::symmetry::Sym;
 use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_3, FRAC_PI_6};
@@ -59,9 +60,6 @@ const FAN_RATIO: f64 = 1.5;
 const FAN_DIRECTIONS: usize = 48;
 /// Seeds kept per bin.
 const PER_BIN: usize = 10;
-/// Goals smaller than this (`max(|p|, |θ|)`) also take the seeds of the same
-/// goal scaled up to this size ([`Atlas::seeds_scaled`]).
-pub const REFERENCE_SIZE: f64 = 1e-2;
 /// Seeds of a scaled goal this close to a double-switch point (in `(θ0, y0)`)
 /// are scaled down with the goal.
 pub const DOUBLE_POINT_RADIUS: f64 = 0.1;
@@ -220,7 +218,7 @@ fn sweep_one(theta0: f64, y0: f64, out: &mut Vec<Entry>) {
 /// in `tables/atlas.bin` (regenerate with `cargo run --release --example
 /// gen_atlas`; `tests/atlas.rs` checks that it is current). Decoding it takes
 /// a few milliseconds, building it most of a second.
-static EMBEDDED: &[u8] = include_bytes!("../tables/atlas.bin");
+static EMBEDDED: &[u8] = include_bytes!("../../tables/atlas.bin");
 
 /// First bytes of the stored atlas (format version 1).
 const MAGIC: &[u8; 8] = b"OMNIATL1";

@@ -1,0 +1,151 @@
+//! The GPU pipeline as a table [`Backend`] ([`Gpu`], and its CPU twin
+//! [`Twin`]), and [`resolve`]: the one place where a backend name
+//! (`cpu`, `gpu`, `auto`) becomes a backend, for the CLI and Python alike.
+
+use crate::{pipeline_twin, Error};
+use omnisynth::table::{Backend, BackendChoice, BuildReport, Cpu, GridSpec, NodeRecord};
+use std::ops::Range;
+
+/// A library error for a GPU-crate error (library errors pass through).
+fn library_error(e: Error) -> omnisynth::Error {
+    match e {
+        Error::Library(l) => l,
+        other => {
+            omnisynth::Error::Backend { backend: "gpu".to_string(), message: other.to_string() }
+        }
+    }
+}
+
+/// The GPU pipeline on one adapter: the f32 kernels and device sweeps, then
+/// the CPU's f64 gate and sweep, so that its tables are the exact tables.
+#[cfg(feature = "device")]
+pub struct Gpu {
+    builder: crate::GpuBuilder,
+}
+
+#[cfg(feature = "device")]
+impl Gpu {
+    /// Open the adapter the builder uses ([`Error::NoAdapter`] when there is none).
+    pub fn new() -> crate::Result<Gpu> {
+        crate::guarded("opening the GPU", || Ok(Gpu { builder: crate::GpuBuilder::new(None)? }))
+    }
+
+    /// The adapter, described.
+    #[must_use]
+    pub fn adapter(&self) -> &str {
+        self.builder.name()
+    }
+
+    /// [`Backend::build_grid`] with the GPU's own report.
+    pub fn pipeline(
+        &self,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> crate::Result<(Vec<NodeRecord>, crate::GpuReport)> {
+        crate::pipeline_on(&self.builder, spec, range, progress)
+    }
+}
+
+#[cfg(feature = "device")]
+impl Backend for Gpu {
+    fn name(&self) -> String {
+        format!("gpu: {}", self.builder.name())
+    }
+
+    fn build_grid(
+        &self,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> omnisynth::Result<(Vec<NodeRecord>, BuildReport)> {
+        let (records, r) = self.pipeline(spec, range, progress).map_err(library_error)?;
+        let report = r.to_build_report(records.len() as u64, Some(self.builder.name()));
+        Ok((records, report))
+    }
+
+    fn provenance(&self, report: &BuildReport) -> String {
+        format!(
+            "{} (+ exact cpu for {} of {} nodes)",
+            self.name(),
+            report.resolved_on_cpu,
+            report.nodes
+        )
+    }
+}
+
+/// The GPU pipeline computed on the CPU by the kernels' f32 twins
+/// ([`crate::kernels`]), step for step, then the same f64 gate: a GPU build
+/// without an adapter, for checking the pipeline.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Twin;
+
+impl Backend for Twin {
+    fn name(&self) -> String {
+        "gpu twins (cpu)".to_string()
+    }
+
+    fn build_grid(
+        &self,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> omnisynth::Result<(Vec<NodeRecord>, BuildReport)> {
+        let n = range.end - range.start;
+        let (records, r) = pipeline_twin(spec, range).map_err(library_error)?;
+        progress(n);
+        Ok((records, r.to_build_report(n, None)))
+    }
+}
+
+/// A resolved backend, and a note for people about how it was chosen (e.g.
+/// `using GPU adapter …`, `no GPU adapter found; building on the CPU`).
+pub struct Resolved {
+    /// The backend to build with.
+    pub backend: Box<dyn Backend>,
+    /// How it was chosen, when that is worth saying.
+    pub note: Option<String>,
+}
+
+/// The backend `choice` names: `cpu` is the exact [`Cpu`] backend; `gpu`
+/// opens the adapter (an error when there is none, or when this build has
+/// no GPU support); `auto` opens the adapter if there is one and falls back
+/// to the CPU otherwise.
+pub fn resolve(choice: BackendChoice) -> omnisynth::Result<Resolved> {
+    match choice {
+        BackendChoice::Cpu => Ok(Resolved { backend: Box::new(Cpu), note: None }),
+        BackendChoice::Gpu => open_gpu().map_err(|e| match e {
+            Some(e) => library_error(e),
+            None => omnisynth::Error::Backend {
+                backend: "gpu".to_string(),
+                message: NO_GPU_SUPPORT.to_string(),
+            },
+        }),
+        BackendChoice::Auto => Ok(open_gpu().unwrap_or_else(|e| Resolved {
+            backend: Box::new(Cpu),
+            note: Some(match e {
+                Some(_) => "no GPU adapter found; building on the CPU".to_string(),
+                None => format!("{NO_GPU_SUPPORT}; building on the CPU"),
+            }),
+        })),
+    }
+}
+
+/// What builds without the feature `device` say about the GPU.
+const NO_GPU_SUPPORT: &str =
+    "this build has no GPU support (feature `gpu`); rebuild with it or use the cpu backend";
+
+/// The GPU backend, or why not: `Some(error)` from the device, `None` when
+/// this build has no GPU support.
+#[cfg(feature = "device")]
+fn open_gpu() -> std::result::Result<Resolved, Option<Error>> {
+    let gpu = Gpu::new().map_err(Some)?;
+    let note = Some(format!("using GPU adapter {}", gpu.adapter()));
+    Ok(Resolved { backend: Box::new(gpu), note })
+}
+
+/// Without the feature `device` there is no GPU.
+#[cfg(not(feature = "device"))]
+fn open_gpu() -> std::result::Result<Resolved, Option<Error>> {
+    Err(None)
+}
