@@ -1,25 +1,12 @@
-//! The `.omt` table file.
+//! The `.omt` table file: validated reading, and atomic writing.
 //!
-//! Layout (all integers little-endian):
-//!
-//! | offset        | size | contents                                                    |
-//! |---------------|------|-------------------------------------------------------------|
-//! | 0             | 8    | magic `b"OMNISYN\0"` ([`MAGIC`])                            |
-//! | 8             | 4    | format version, u32 (1, or [`FORMAT_VERSION`] = 2 with an inner grid) |
-//! | 12            | 4    | endianness marker `0x01020304` written LE ([`ENDIAN_MARKER`]) |
-//! | 16            | 8    | header length `L`, u64 (1..=[`MAX_HEADER_LEN`])             |
-//! | 24            | 8    | [`checksum`] of the header bytes, u64                       |
-//! | 32            | L    | header ([`Header`], bincode; see [`header`]) |
-//! | 32 + L        | pad  | zero bytes up to the next multiple of 64 ([`PAYLOAD_ALIGN`]) |
-//! | P = ⌈(32+L)/64⌉·64 | 16·n | `n = node_count` [`NodeRecord`]s, each `time, theta0, y0, label` |
-//!
-//! and nothing after: the file is exactly `P + 16·n` bytes. The header's
-//! `payload_checksum` is the [`checksum`] of the payload bytes. Records are in
-//! grid index order ([`GridSpec::index`](super::grid::GridSpec::index)): the
-//! main grid's, then (version 2) the inner grid's
-//! ([`TableGrids`](super::nested::TableGrids)).
-//!
-//! The checksum is XXH64 with seed 0, implemented here ([`Checksum`]).
+//! A file is a 32-byte prelude ([`MAGIC`], the format version, the
+//! [`ENDIAN_MARKER`], the header's length and [`checksum`]), the bincode
+//! [`Header`] ([`header`]), zero padding to a multiple of [`PAYLOAD_ALIGN`]
+//! bytes, and one 16-byte [`NodeRecord`] per node, all little-endian. The
+//! format (versions, header fields, checksums, record layout, node order,
+//! inner grid, shards) is specified once, in `docs/format.md` in the
+//! repository.
 //!
 //! Readers validate everything (magic, marker, version, lengths, both
 //! checksums, zero padding, the header's contents, every record) and report the
