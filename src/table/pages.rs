@@ -7,10 +7,8 @@
 //! the reads. [`PagedRecords`] copies the records into an allocation aligned
 //! to [`HUGE_PAGE`] and, on Linux, advises it `MADV_HUGEPAGE` before touching
 //! it, so that transparent huge pages back it where the system allows them
-//! (its `transparent_hugepage` mode `always` or `madvise`). Measured on the
-//! per-goal `Table::solve` bench (2-core Intel Xeon VM, THP `madvise`): the
-//! median went from 1.67–2.06 µs (embedded records, 4 KiB pages) and
-//! 1.79–1.84 µs (an aligned copy without the advice) to 1.48–1.60 µs.
+//! (its `transparent_hugepage` mode `always` or `madvise`). The measured
+//! gain and costs are in `docs/design-notes.md`.
 //!
 //! Elsewhere, for tables under [`MIN_PAGED_BYTES`] or over
 //! [`MAX_PAGED_BYTES`], or when the allocation fails,
