@@ -207,7 +207,7 @@ impl Metric for TableMetric {
     }
 
     fn prefilter(&self, a: &Pose, b: &Pose) -> f64 {
-        // Global bound on the exact time (MATH.md §2): max(|Δθ|, (3/4)|Δp|).
+        // Global bound on the exact time (docs/MATH.md §2): max(|Δθ|, (3/4)|Δp|).
         let dp = (a.x - b.x).hypot(a.y - b.y);
         wrap_angle(a.theta - b.theta).abs().max(0.75 * dp)
     }

@@ -1,4 +1,4 @@
-//! The extremal atlas (MATH.md §7): generic extremals integrated once on a grid
+//! The extremal atlas (docs/MATH.md §7): generic extremals integrated once on a grid
 //! of switching lines `(θ0, y0)`, their endpoints sampled along `T` and indexed
 //! by where they land in the canonical goal wedge. A query looks up its goal's
 //! bin and gets candidate `(θ0, y0, T)` seeds, one per basin, for the damped
@@ -23,7 +23,7 @@ use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_3, FRAC_PI_6};
 use std::sync::OnceLock;
 
-/// Longest extremal swept (MATH.md §4: roll and shuffle searches must reach T ≈ 12).
+/// Longest extremal swept (docs/MATH.md §4: rolls and shuffles are searched out to |p| = 12).
 pub const T_MAX: f64 = 12.5;
 /// Bin side at unit scale and beyond (the f32 twin's `BIN` must agree).
 pub const BIN: f64 = 0.2;
@@ -392,7 +392,7 @@ impl Atlas {
     /// the seeds of the same goal scaled up to that size, scaled back down.
     ///
     /// Short extremals with two or more switches start next to a double-switch
-    /// point `D_k = (π/6 + kπ/3, (−1)^k)` (MATH.md §7), and near it the map
+    /// point `D_k = (π/6 + kπ/3, (−1)^k)` (docs/MATH.md §4), and near it the map
     /// from `(D_k + ρ·d, T)` to the goal is homogeneous to first order: the
     /// goal of size `s` is reached from `(D_k + (s/S)·δ, (s/S)·T)` when the
     /// goal scaled to size `S` is reached from `(D_k + δ, T)`. Seeds of the

@@ -1,4 +1,4 @@
-//! Extremals of the Maximum Principle in switching-line coordinates (MATH.md §4).
+//! Extremals of the Maximum Principle in switching-line coordinates (docs/MATH.md §4).
 //!
 //! In a frame whose X axis is the switching line, wheel `i` runs at
 //! `v_i = −sign(φ_i)` with `φ_i(y, θ) = y − 2 sin(θ + a_i)`: the y coordinate of

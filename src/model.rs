@@ -1,4 +1,4 @@
-//! The vehicle model of MATH.md §1: poses in SE(2), wheel controls, body
+//! The vehicle model of docs/MATH.md §1: poses in SE(2), wheel controls, body
 //! twists and the closed-form motion of a constant-control segment.
 //!
 //! Conventions: the robot's centre is `(x, y)`, `theta` is the angle of the
@@ -117,7 +117,7 @@ pub struct Twist {
 }
 
 impl Twist {
-    /// The body twist produced by wheel speeds `v` (MATH.md §1).
+    /// The body twist produced by wheel speeds `v` (docs/MATH.md §1).
     #[inline]
     #[must_use]
     pub fn from_controls(v: &Controls) -> Twist {
@@ -201,7 +201,7 @@ pub enum SegmentKind {
 }
 
 impl SegmentKind {
-    /// The one-letter symbol used by MATH.md and the oracle (`P`, `C`, `S`).
+    /// The one-letter symbol of trajectory structures (docs/MATH.md §2): `P`, `C`, `S`.
     #[must_use]
     pub fn symbol(&self) -> char {
         match self {

@@ -1,4 +1,4 @@
-//! Physical units: a robot description and the scaling of MATH.md §1.
+//! Physical units: a robot description and the scaling of docs/MATH.md §1.
 //!
 //! The solver works in a normalised model: the distance from the robot's
 //! centre to each wheel is 1 and every wheel's rim speed is bounded by 1. A

@@ -1,4 +1,4 @@
-//! The symmetries of MATH.md §3: the dihedral group D3 (rotation of the goal by
+//! The symmetries of docs/MATH.md §3: the dihedral group D3 (rotation of the goal by
 //! 120° with a relabelling of the wheels, reflection with a mirrored control)
 //! and time reversal. Tables store one 60° wedge; solvers solve the wedge's goal
 //! and map the trajectory back.

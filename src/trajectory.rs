@@ -52,7 +52,7 @@ impl std::fmt::Display for Family {
 
 /// The switching line of an extremal, seen from the trajectory's start:
 /// the start sits at signed distance `y0` from the line, with heading `theta0`
-/// measured from the line's direction (MATH.md §4).
+/// measured from the line's direction (docs/MATH.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SwitchingLine {
     /// Heading of the start relative to the line's direction.

@@ -2,7 +2,7 @@
 //!
 //! An extremal with two switches is three constant-control segments; its
 //! durations `(t1, t2, t3)` map to the goal without the first-switch
-//! degeneracy that stalls Newton in `(θ0, y0, T)` (MATH.md §7, first trap).
+//! degeneracy that stalls Newton in `(θ0, y0, T)` (docs/MATH.md §4, first degeneracy).
 //! Short goals whose optimum has a very short first, middle or last segment
 //! are found this way. Each converged word is turned back into its switching
 //! line (the line through the two switching points), checked against the

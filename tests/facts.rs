@@ -1,4 +1,4 @@
-//! Facts of the paper and of MATH.md: pure rotations, the 120° roll period,
+//! Facts of the paper and of docs/MATH.md: pure rotations, the 120° roll period,
 //! switch-count bounds, far goals, physical bounds and bad input.
 
 mod common;
@@ -58,7 +58,7 @@ fn roll_period_turns_the_heading_by_120_degrees() {
 }
 
 /// Switch counts of returned trajectories respect the paper's bounds: at most
-/// 18 in all, rolls at most 8, shuffles at most 7 (MATH.md §4).
+/// 18 in all, rolls at most 8, shuffles at most 7 (docs/MATH.md §4).
 #[test]
 fn switch_count_bounds() {
     let mut rng = Rng(0xF4C7_0002);

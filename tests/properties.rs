@@ -1,4 +1,4 @@
-//! Seeded property tests on random goals: the bounds of MATH.md §2, the D3
+//! Seeded property tests on random goals: the bounds of docs/MATH.md §2, the D3
 //! symmetry and time reversal of §3, λ0 constant along the returned extremal
 //! with the switching law obeyed, and the triangle inequality.
 

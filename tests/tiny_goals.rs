@@ -21,7 +21,7 @@ const REL: f64 = 1e-9;
 const SCALE_LIMIT_C: f64 = 0.5;
 
 /// Integrate segments from the identity with the world-frame kinematics of
-/// MATH.md §1, written independently of the library, in a form that keeps
+/// docs/MATH.md §1, written independently of the library, in a form that keeps
 /// its relative precision for tiny segments: the displacement of a constant
 /// world velocity `v` turning at `ω` for `h` is `S·v + C·J v` with
 /// `S = sin(ωh)/ω` and `C = 2 sin²(ωh/2)/ω` (no instantaneous centre, whose

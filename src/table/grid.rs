@@ -2,27 +2,18 @@
 //!
 //! A table stores the time-optimal cost (and a little more, see
 //! [`NodeRecord`](super::record::NodeRecord)) at the nodes of a regular grid over
-//! the *canonical* goals of MATH.md §3: positions in the 60° wedge (polar angle
-//! in `[0, π/3]`, `|p| ≤ R`) times all headings. Any goal is brought into the
-//! wedge with [`Sym::canonicalize`](crate::symmetry::Sym::canonicalize).
-//!
-//! The wedge is embedded in a rectangle of nodes so that trilinear
-//! interpolation works anywhere in it:
-//!
-//! * `h = R / N`, node `(i, j, k)` sits at `x = i·h`, `y = (j − 1)·h`,
-//!   `θ = −π + k·(2π/M)`;
-//! * `i ∈ 0..=N` (x from 0 to R);
-//! * `j ∈ 0..=J` with `J = ⌈N·√3/2⌉ + 1`: one row below `y = 0` (so goals with a
-//!   rounding-negative `y` still have a cell) and enough rows above to cover
-//!   `R·sin 60°`;
-//! * `k ∈ 0..M`, periodic in the heading (the cell after `k = M − 1` is `k = 0`).
-//!
-//! Nodes are stored in **heading-major** order, so that one heading slice is one
-//! contiguous block of `(N+1)·(J+1)` records:
+//! the *canonical* goals of docs/MATH.md §3: positions in the 60° wedge (polar
+//! angle in `[0, π/3]`, `|p| ≤ R`) times all headings. Any goal is brought into
+//! the wedge with [`fold`] (or [`Sym::canonicalize`](crate::symmetry::Sym::canonicalize)).
+//! The wedge is embedded in a rectangle of nodes, `(i·h, (j − 1)·h, −π + k·2π/M)`
+//! with `h = R/N`, stored heading-major:
 //!
 //! ```text
-//! index(i, j, k) = (k·(J+1) + j)·(N+1) + i
+//! index(i, j, k) = (k·(J+1) + j)·(N+1) + i,    J = ⌈N·√3/2⌉ + 1
 //! ```
+//!
+//! The node layout is specified, with the rest of the file format, in
+//! docs/format.md.
 
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
@@ -41,7 +32,7 @@ pub const MAX_NODES: u64 = 1 << 34;
 const EDGE_SLACK: f64 = 1e-9;
 
 /// The shape of a table's grid: extent, position resolution and heading
-/// resolution. See the [module documentation](self) for the node layout.
+/// resolution. The node layout is in the [module documentation](self) and docs/format.md.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GridSpec {
     /// `R`: the largest `|p|` covered (model units).
@@ -296,7 +287,7 @@ pub(crate) fn shard_range_of(total: u64, shard: Option<(u64, u64)>) -> Result<Ra
 /// `sin 120°`.
 const SIN_120: f64 = 0.866_025_403_784_438_6;
 
-/// Fold a relative goal into the canonical wedge (MATH.md §3) without
+/// Fold a relative goal into the canonical wedge (docs/MATH.md §3) without
 /// trigonometry: of the three 120° rotations of the position, the one with the
 /// largest x puts the polar angle in `[−60°, 60°]`; a reflection then makes
 /// `y ≥ 0` (the heading flips with it). Returns the element `s` of D3 used and

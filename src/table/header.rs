@@ -16,7 +16,7 @@ pub const MAX_HEADER_LEN: usize = 64 * 1024;
 /// The units the table's times and positions are expressed in.
 ///
 /// Tables are built in model units (wheel distance 1, wheel speed bound 1,
-/// MATH.md §1); a robot with wheel distance `d` and wheel speed `v` scales
+/// docs/MATH.md §1); a robot with wheel distance `d` and wheel speed `v` scales
 /// positions by `d` and times by `d / v`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Normalisation {

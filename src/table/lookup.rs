@@ -1,74 +1,29 @@
 //! Constant-time cost-to-go queries on a synthesis table.
 //!
 //! A query `(start, goal)` is made relative (`start⁻¹ ∘ goal`), folded into the
-//! canonical wedge by the D3 symmetry (MATH.md §3: `T` is invariant; the
-//! lookups fold by three mirrors, the seeded re-solve by [`fold`], which also
-//! returns the group element), and located among the stored cells.
+//! canonical wedge by the D3 symmetry (the lookups by three mirrors, the seeded
+//! re-solve by [`fold`], which also returns the group element), and located
+//! among the stored cells.
 //!
-//! **Interpolation.** `T` has a cone at the start (`T(s·q)/s → F(q)` as
-//! `s → 0`, with `F` = [`first_order_time`](crate::model::first_order_time)),
-//! which trilinear interpolation of `T` itself cannot follow on a grid of
-//! `h = 0.125`. The lookup therefore interpolates the *ratio* `T / B` at the
-//! eight surrounding nodes (periodic in the heading) and multiplies by `B` at
-//! the query, where `B` is a cheap closed-form normaliser: the time of the
-//! single constant-control segment that reaches the goal (`F` of the goal's
-//! SE(2) logarithm, which carries the cone), faded to a constant far from the
-//! start (`B = Fseg / √(1 + (Fseg/c)²)`, `c` = [`CONE_SCALE`]) so that its own
-//! kinks (planes through the origin) do not spoil the smooth far field. The
-//! ratios are computed when a table is loaded, from the stored times and the
-//! node poses: no build-time cost and no format change. `B` is D3-invariant,
-//! so the query's `B` is computed from the unfolded goal, beside the fold and
-//! the loads rather than after them.
+//! * [`Table::cost`] interpolates `T / B` trilinearly at the eight corners
+//!   (periodic in the heading) and multiplies by `B` at the query, `B` the
+//!   closed-form normaliser that carries the cone of `T` at the start (the
+//!   time of the single constant-control segment to the goal, faded to
+//!   [`CONE_SCALE`] far from it); near the start it reads the inner grid,
+//!   blended to the main grid at the inner grid's edge. Outside the extent it
+//!   answers with the exact solver, never by clamping ([`Table::covers`]).
+//! * [`Table::lower_bound`] takes, over the cell's eight nodes, the node's
+//!   stored time less the time of the single segment from the query to the
+//!   node, and the global bounds `|θ|` and `(3/4)|p|`; the triangle
+//!   inequality makes it admissible for any nodes.
+//! * [`Table::solve`] re-solves exactly from the cell's stored parameters
+//!   ([`seeded`](mod@super::seeded)).
 //!
-//! **Outside the extent** (`|p| > R`) the lookup does not clamp: it answers
-//! with the exact solver, which beyond the roll/shuffle region is the
-//! tangent-walk search alone (MATH.md §4), tens of microseconds instead of
-//! nanoseconds. [`Table::covers`] tells which regime a query is in.
-//!
-//! **Admissible bound.** For any node `n` and canonical query `q`, with
-//! `δ = q⁻¹ ∘ n` (so `n = q ∘ δ`: reach `q`, then make the motion `δ` in
-//! its frame), the triangle inequality gives `T(n) ≤ T(q) + T(δ)`, so
-//! `T(q) ≥ T(n) − T(δ)`. Any trajectory that reaches `δ` bounds `T(δ)` from
-//! above; the single constant-control segment along the SE(2) logarithm of
-//! `δ` (twist `u = log δ`, wheel speeds `v(u)/t`, time `t = max_i |v_i(u)|`
-//! = `F(log δ)`) is one, and for the small offsets to a cell's corners it is
-//! far tighter than translating and then spinning. [`Table::lower_bound`]
-//! takes the largest such bound over the cell's eight nodes and the global
-//! bounds `|θ|` and `(3/4)|p|` of MATH.md §2. The argument holds for *any*
-//! nodes, so the bound stays admissible even where a goal would be placed
-//! in a neighbouring cell.
-//!
-//! *How it is computed.* With `φ = θ_n − θ_q` (wrapped) and `Δ = p_n − p_q`,
-//! `log δ = (u, φ)` with `u = A(φ)·R(−θ_q)·Δ`, where `A(φ)` is multiplication
-//! by `hc(φ) − iφ/2` (`hc(φ) = (φ/2)·cot(φ/2)`) in complex notation. Wheel
-//! `i`'s speed `w_i·u + φ` is then `c_i·Δ + φ` with
-//! `c_i = e^{iθ_q}·(hc(φ) + iφ/2)·w_i`; with `a + ib` that factor,
-//! `U = a·Δx + b·Δy` and `V = b·Δx − a·Δy`, the three speeds are `φ − V` and
-//! `φ + V/2 ∓ (√3/2)·U`, so `F(log δ) = max(|φ − V|, |φ + V/2| + (√3/2)·|U|)`.
-//! Both `φ` are per-slice constants (`−ε` and `Δθ − ε`, `ε = ft·Δθ`), and
-//! with `θ_q = θ_k + ε` the factors are `e^{iθ_k}·(hc(ε) + iε/2)` and
-//! `e^{iθ_k1}·(hc(Δθ − ε) − i(Δθ − ε)/2)`: two table entries and one short
-//! series (grids with `Δθ ≤ SERIES_MAX_ANGLE` = 0.25; coarser grids call the
-//! library functions), no trigonometry per corner. `U` and `V` step by
-//! `(a·h, b·h)` and `(b·h, −a·h)` between corners; the two slices run in
-//! the two f64 lanes of an SSE2 register.
-//!
-//! *Rounding.* Each corner term is `T̃(n)·(1 − ε32) − F̃(log δ̃)`, less
-//! `LB_SLACK·(1 + R)` once: `T̃` the stored f32 time, within `ε32` =
-//! `F32_REL` (twice the f32 rounding) of the exact optimum; `F̃` computed in
-//! f64 from offsets whose rounding is `~2^-52·R`, with series truncated below
-//! 1e-16, so `|F̃ − F| ≤ 1e-14·(1 + R)`, far below the slack. A node whose
-//! stored time is not finite (allowed by the format, not produced by the
-//! builders) holds the global bound of its own pose, rounded down to f32,
-//! which is a true lower bound on `T(n)`. The bound never exceeds the exact
-//! time, provided each node holds the exact optimum, which the builder
-//! guarantees and the tests check (10^5 random goals).
-//!
-//! **Memory.** The two per-node arrays the lookups read (`T / B` and the
-//! bound's times, f32) hold only the nodes of cells that canonical goals can
-//! fall in (a compact wedge layout: 64% of the grid,
-//! 1.03 MB each for the default table instead of 1.6 MB), so that more of
-//! them stays in the caches under random queries.
+//! The derivations (why the ratio, the fade, the blend, the bound's argument,
+//! its evaluation without trigonometry per corner and its rounding slack) are
+//! in docs/MATH.md §8 and §9. The two per-node arrays the lookups read (`T / B`
+//! and the bound's times, f32) hold only the nodes of cells that canonical
+//! goals can reach (64% of the grid), so that more of them stays in the caches.
 
 #[cfg(feature = "embedded-table")]
 use super::format::Aligned;
@@ -148,7 +103,7 @@ struct Level {
     /// `T / B` at every stored node (`B` the normaliser), for the interpolation.
     ratio: Vec<f32>,
     /// The lower bound's node times: the stored time, or where that is not
-    /// finite the global bound of the node's pose (see the module docs).
+    /// finite the global bound of the node's pose (docs/MATH.md §9).
     bound: Vec<f32>,
     /// `e^{iθ_k}` of every heading slice, as `(cos, sin)`.
     turn: Vec<(f64, f64)>,
@@ -284,7 +239,7 @@ impl std::ops::Mul for Lanes {
 /// of both heading slices of a cell, `[(i, j), (i+1, j), (i, j+1), (i+1, j+1)]`,
 /// one slice per lane: `(x0, y0)` is `p_n − p_q` of the low corner, `h` the
 /// node spacing, `phi` the slices' heading offsets and `a + ib` their factors
-/// `s(φ)·e^{i(θ_q + φ/2)}` (module docs). With `U = a·Δx + b·Δy` and
+/// `s(φ)·e^{i(θ_q + φ/2)}` (docs/MATH.md §9). With `U = a·Δx + b·Δy` and
 /// `V = b·Δx − a·Δy` the wheel speeds are `φ − V` and `φ + V/2 ∓ (√3/2)·U`,
 /// so the time is `max(|φ − V|, |φ + V/2| + (√3/2)·|U|)`; `U` and `V` step
 /// by `(a·h, b·h)` and `(b·h, −a·h)` from corner to corner.
@@ -598,7 +553,7 @@ impl Table {
     }
 
     /// A lower bound on the exact time from `start` to `goal` (admissible for
-    /// A*; see the module documentation for the argument). Outside the extent
+    /// A*; the argument is in docs/MATH.md §9). Outside the extent
     /// it is the global bound `max(|θ|, (3/4)|p|)`.
     ///
     /// # Examples
@@ -719,7 +674,7 @@ impl Level {
     }
 
     /// The largest corner bound `T̃(n)·(1 − ε32) − F(log(q⁻¹∘n))` over the
-    /// eight nodes of the canonical goal `q`'s cell (module docs), before
+    /// eight nodes of the canonical goal `q`'s cell (docs/MATH.md §9), before
     /// the slack and the global bound.
     #[inline(always)]
     fn bound_at(&self, q: &Pose) -> f64 {

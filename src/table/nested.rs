@@ -1,21 +1,18 @@
 //! A table's grids: the main grid and an optional finer *inner* grid near the start.
 //!
-//! The optimal time has a cone at the start (`T(s·q)/s → F(q)` as `s → 0`,
-//! MATH.md §2): it is not smooth on the scale of the main grid's spacing
-//! where both `|p|` and `|θ|` are small, which is where a planner's short
-//! edges are. An inner grid over the same canonical wedge with a smaller
-//! extent and a finer spacing (by default `R_in = 6h` with spacing `h/4`,
-//! [`TableGrids::auto`]) follows it: the lookups interpolate in the inner
-//! grid for `|p| ≤ R_in` and in the main grid beyond, with a linear blend
-//! over the outermost [`BLEND_WIDTH`] of the inner disc so that the cost has
-//! no step at `R_in`.
+//! The optimal time has a cone at the start, so it is not smooth on the main
+//! grid's scale where both `|p|` and `|θ|` are small, which is where a
+//! planner's short edges are. An inner grid over the same canonical wedge,
+//! with a smaller extent and a finer spacing (by default `R_in = 6h` with
+//! spacing `h/4`, [`TableGrids::auto`]), follows it: the lookups use it for
+//! `|p| ≤ R_in`, blended linearly to the main grid over the outermost
+//! [`BLEND_WIDTH`] of its disc (docs/MATH.md §8).
 //!
 //! A file stores the main grid's records first, then the inner grid's (each
-//! in its own [`GridSpec::index`] order): node `n` of the table is node `n`
-//! of the main grid for `n < N_main` and node `n − N_main` of the inner grid
-//! after. Shards are contiguous ranges of that combined index
-//! ([`TableGrids::shard`]); builders split a range into its parts
-//! ([`TableGrids::parts`]) and build each on its own grid.
+//! in its own [`GridSpec::index`] order; docs/format.md). Shards are
+//! contiguous ranges of that combined index ([`TableGrids::shard`]); builders
+//! split a range into its parts ([`TableGrids::parts`]) and build each on its
+//! own grid.
 
 use super::grid::GridSpec;
 use crate::error::{Error, Result};

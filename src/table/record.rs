@@ -22,7 +22,7 @@ pub const LABEL_AUX_SHIFT: u32 = 16;
 /// * bits 9..16: reserved, zero;
 /// * bits 16..32: a family-specific index (the tangent walk id), see [`NodeRecord::aux`].
 ///
-/// `theta0` and `y0` are the switching-line parameters of the extremal (MATH.md
+/// `theta0` and `y0` are the switching-line parameters of the extremal (docs/MATH.md
 /// §4), for seeding a refinement; families without them store whatever the
 /// builder chose (the format does not interpret them).
 #[repr(C)]

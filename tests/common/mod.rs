@@ -43,7 +43,7 @@ pub fn angle_diff(a: f64, b: f64) -> f64 {
 }
 
 /// Integrate wheel-speed segments from the identity with the world-frame
-/// kinematics of MATH.md §1, written independently of the library: each
+/// kinematics of docs/MATH.md §1, written independently of the library: each
 /// constant-control segment is a rotation about its instantaneous centre
 /// (or a translation), composed in the world frame.
 pub fn integrate_independent(segs: &[omnisynth::Segment]) -> (f64, f64, f64) {

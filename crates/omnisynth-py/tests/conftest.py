@@ -84,7 +84,7 @@ def rust_values(starts, goals, tmp_path):
 
 def integrate_independent(segments, start=(0.0, 0.0, 0.0)):
     """Integrate wheel-speed segments with the world-frame kinematics of
-    MATH.md section 1, written independently of the library (a port of
+    docs/MATH.md §1, written independently of the library (a port of
     tests/common/mod.rs): each segment is a rotation about its instantaneous
     centre, or a translation."""
     a = [0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0]

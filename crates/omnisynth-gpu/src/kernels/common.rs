@@ -215,7 +215,7 @@ pub fn next_switch(y: f32, st: f32, ct: f32, v: [f32; 3], tw: [f32; 3], i: usize
 
 /// The end of the extremal `(θ0, y0)` after `t` from the identity, as a goal
 /// (relative pose), integrated piece by piece in closed form
-/// ([`omnisynth::extremal::integrate`] then the goal map of MATH.md §4), with its
+/// ([`omnisynth::extremal::integrate`] then the goal map of docs/MATH.md §4), with its
 /// derivatives: `rate = ∂g/∂T` (the end velocity) and `jac = ∂g/∂(θ0, y0)`,
 /// propagated through every piece (the SE(2) flow's Jacobian) and every
 /// switch (the saltation matrix of the switching surface `φ_i = 0`).
