@@ -5,7 +5,7 @@
 
 use crate::model::{goal_size, wrap_angle, Pose};
 
-/// Beyond this distance only tangent trajectories are optimal (MATH.md §4:
+/// Beyond this distance only tangent trajectories are optimal (docs/MATH.md §4, measured:
 /// rolls were found out to |p| ≈ 10.5; we keep a margin).
 pub const GENERIC_RADIUS: f64 = 12.0;
 

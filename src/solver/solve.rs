@@ -2,7 +2,7 @@
 //! shuffle, tangent) of the time to reach a goal.
 //!
 //! Data flow: validate and make the goal relative (`start⁻¹ ∘ goal`), fold it
-//! into the canonical 60° wedge (MATH.md §3), then take the best of
+//! into the canonical 60° wedge (docs/MATH.md §3), then take the best of
 //! - the closed-form spin (pure rotations),
 //! - the tangent walks of the lobe graph ([`crate::solver::tangent`]),
 //! - the generic roll/shuffle extremals found from atlas seeds by damped Newton
@@ -103,7 +103,7 @@ pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
     }
     let (sym, c) = Sym::canonicalize(&g);
     let Some(best) = solve_canonical(&c) else {
-        // Time reversal (MATH.md §3): T(q) = T(q⁻¹), and the searches seeded
+        // Time reversal (docs/MATH.md §3): T(q) = T(q⁻¹), and the searches seeded
         // from q⁻¹'s own tangent roots and atlas bins can succeed where q's
         // found nothing.
         let (sym_r, cr) = Sym::canonicalize(&g.inverse().wrapped());
@@ -177,13 +177,9 @@ const SEED_SLACK: f64 = 0.6;
 /// Seeds this close (in θ0 and y0) to a converged solution share its basin.
 const BASIN: f64 = 0.03;
 /// Goals nearer the start than this refine up to [`MAX_SEEDS_CROWDED`] seeds
-/// and skip none for sharing a basin: there distinct optima crowd closer
-/// together in `(θ0, y0, T)` than [`BASIN`], and the seed skipped next to one
-/// solution converges to another, faster one. Measured on 20,000 seeded
-/// goals with `|p|` log-uniform in `[1e-5, 1]` and `|θ| ≤ |p|` (nearly
-/// straight short moves): with the skip and [`MAX_SEEDS`], 712 (3.6%) came
-/// out up to 0.5% slower than the optimum; every miss had `|p| < 0.5`, and
-/// none of 20,000 goals with `|p|` in `[0.5, 3]` did.
+/// and skip none for sharing a basin: distinct optima crowd closer than
+/// [`BASIN`] there, and a skipped seed can converge to a faster one
+/// (measured: docs/design-notes.md).
 const CROWDED_RADIUS: f64 = 1.0;
 /// Seeds tried per goal direction, at most, nearer than [`CROWDED_RADIUS`]
 /// (with 40 seeds and no skip, 23 of the 712 misses above remained).

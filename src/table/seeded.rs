@@ -1,57 +1,17 @@
 //! The table-seeded exact re-solve behind [`Table::solve`](super::Table::solve).
 //!
-//! A query is folded into the canonical wedge and located among the stored
-//! cells. Where the cell's eight corners agree on one candidate (all tangent
-//! with one walk id; all roll with switching lines within
-//! [`SEEDED_ROLL_AGREE`] of the nearest corner's; all shuffle with switching
-//! lines and times within [`SEEDED_AGREE`] of it), that candidate is
-//! re-solved exactly at the query; everywhere else, and whenever the seeded
-//! candidate fails or is slower than the table predicts (the main grid's
-//! interpolation, computed from the corners' records), the caller runs the
-//! full solver. Trying each corner's candidate where the corners disagree is
-//! not enough: a third walk can be optimal on a sliver thinner than a cell
-//! between two others (seen on random goals: walk 6 between the regions of
-//! walks 70 and 5 at |p| ≈ 9.5; measured, the best corner walk missed the
-//! optimum in 0.9% of such cells, 0.2% with the walks of the 64 nodes
-//! around), and two shuffle basins can differ by 1e-4 in
-//! time. Those cells go to the full solver, which is exact by definition.
-//!
-//! **One tangent walk, certified** ([`solve_walk`]). The walk search of
-//! [`tangent`] samples the walk's offset residual over its whole admissible
-//! start-progress interval for five heading windings and bisects every sign
-//! change to machine precision (about 8 µs). Here the same residual
-//!
-//! `f(u) = y_e(w1(u)) − y_s(u) − (g_x sin θ(u) + g_y cos θ(u))`,
-//!
-//! (`u` the start progress on the first arc, `θ(u) = θ_from + d0·u` the start
-//! heading, `w1 = A + B·u` the end progress on the last arc, `B = ±1`) is
-//! solved with a proof that no root is missed:
-//!
-//! * a root needs `|g_x sin θ + g_y cos θ| = |p|·|sin(θ + β)| = |y_e − y_s|
-//!   ≤ Y_SPAN`, so only two narrow windows of `θ` around `−β` and `π − β`
-//!   can hold one (the same windows as the walk search);
-//! * on an interval of `u`, `|f'| ≥ |p|·min|cos(θ + β)| − max|y_s'| −
-//!   max|y_e'|`, with each arc piece's `|dy/dw| = (|u|/|ω|)·|sin(θ + γ)|`
-//!   bounded over the interval's headings: where this is positive, `f` is
-//!   strictly monotone and the interval holds at most one root, which exists
-//!   iff the end values differ in sign and is found by a safeguarded Newton
-//!   iteration (bracketed, a bisection step whenever Newton leaves the
-//!   bracket) to machine precision;
-//! * where it is not, `|f(a)| + |f(b)| > L·(b − a)` (`L` an upper bound of
-//!   `|f'|` over the interval) proves the interval empty, and otherwise the
-//!   interval is halved, at most [`MAX_SPLIT_DEPTH`] times; an interval still
-//!   undecided then makes the answer [`WalkAnswer::Unsure`] (the caller uses
-//!   [`tangent::solve_walk_id`]).
-//!
-//! Every root found gets its dwell and time exactly as in the walk search, and
-//! the best one with dwell ≥ −tolerance is the walk's answer: the same root
-//! that [`tangent::solve_walk_id`] returns, found with about a tenth of the
-//! residual evaluations. The stored line heading of the nearest corner seeds
-//! Newton in its bracket.
-//!
-//! **Roll and shuffle.** A damped Newton refinement of the extremal's
-//! `(θ0, y0, T)` from the corners' values interpolated at the query, with
-//! little initial damping ([`SEEDED_LM_MU0`]).
+//! A query is folded and located in the main grid. Where the cell's eight
+//! corners agree on one candidate (all tangent with one walk id; all roll
+//! with lines within [`SEEDED_ROLL_AGREE`] of the nearest corner's; all
+//! shuffle with lines and times within [`SEEDED_AGREE`]), that candidate is
+//! re-solved exactly: a walk by the certified one-walk solve
+//! ([`solve_walk_certified`](crate::solver::tangent::certified::solve_walk_certified);
+//! when it is unsure, by [`tangent::solve_walk_id`]), a roll or shuffle by a
+//! damped Newton refine from the corners' interpolated `(θ0, y0, T)`.
+//! Elsewhere, and when the answer is slower than the interpolated cost by
+//! more than [`SEEDED_ACCEPT_REL`], the caller runs the full solver. The
+//! argument, and what is proved and what measured, is in docs/MATH.md §10;
+//! the rejected alternatives are in docs/design-notes.md.
 
 use super::grid::{fold, Cell, GridSpec, Locator};
 use super::normaliser::{node_ratio, normaliser};
@@ -71,11 +31,9 @@ pub const SEEDED_MIN_RADIUS: f64 = 1e-9;
 pub const SEEDED_MAX_ITER: usize = 20;
 
 /// Levenberg–Marquardt damping at the start of a roll/shuffle refinement
-/// from the corners' interpolated `(θ0, y0, T)`. With the solver's
-/// [`newton::LM_MU0`] (1e-3) most of these seeds need four evaluations of
-/// the extremal; with 1e-6 most need three (1.62 → 1.23 µs median on 12,366
-/// goals in agreeing roll cells), and one of them did not converge (it goes
-/// to the full solver); with 1e-9, 310 did not.
+/// from the corners' interpolated `(θ0, y0, T)`: smaller than the solver's
+/// [`newton::LM_MU0`], since these seeds start close (measured:
+/// docs/design-notes.md).
 pub const SEEDED_LM_MU0: f64 = 1e-6;
 
 /// Shuffle corners agree (share one basin) when their stored `θ0`, `y0`
@@ -86,15 +44,11 @@ pub const SEEDED_LM_MU0: f64 = 1e-6;
 /// basin 5.4e-5 slower than the optimum).
 pub const SEEDED_AGREE: f64 = 0.1;
 
-/// Roll corners agree when their stored switching lines (`θ0` and `y0`) are
-/// within this of the nearest corner's; their times are not compared (a
-/// cell's corner times differ by 0.1 to 0.25 in a smooth roll basin, so a
-/// time test like the shuffles' would leave every roll cell to the full
-/// solver). Measured on the 194,073 goals in all-roll cells among 10^6
-/// seeded random goals in the extent: refining from the nearest corner was
-/// never slower than the full solver while the lines' largest deviation was
-/// below 0.4 (151,957 goals), and slower on 33 of 21,256 goals between 0.4
-/// and 0.6 (by 1e-3 to 4e-3, another roll basin), so half of 0.4 is used.
+/// Roll corners agree when their stored `θ0` and `y0` are within this of
+/// the nearest corner's; times are not compared (in one smooth roll basin
+/// they differ by 0.1–0.25). It is half of the 0.4 below which refining
+/// from the nearest corner was never slower than the full solver
+/// (docs/MATH.md §10, docs/design-notes.md).
 pub const SEEDED_ROLL_AGREE: f64 = 0.2;
 
 /// A seeded answer slower than the interpolated cost by more than this

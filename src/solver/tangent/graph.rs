@@ -177,7 +177,7 @@ pub fn arcs() -> &'static [Arc; 12] {
     static ARCS: OnceLock<[Arc; 12]> = OnceLock::new();
     ARCS.get_or_init(|| {
         let (tc, tp) = outer_arc_times();
-        // Lobe 0, from MATH.md §5.
+        // Lobe 0, from docs/MATH.md §5.
         let inner0 = vec![Segment::new([1.0, 1.0, -1.0], PI)];
         let outer0 = vec![
             Segment::new([1.0, -1.0, -1.0], tc),
