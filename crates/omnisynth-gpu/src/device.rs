@@ -1,20 +1,22 @@
 //! Everything that touches wgpu: adapter, device, pipelines, buffers,
 //! dispatch and read-back.
 //!
-//! One [`GpuBuilder`] holds a device with the three pipelines of
-//! `shaders/table.wgsl` (`goal_node`, `tangent_node`, `refine_node`) and one
-//! bind group over fixed buffers sized for the largest tile. A node range is
-//! split by [`tile_plan`]; each tile is one submit (uniform update, the
-//! kernels, a copy into a staging buffer) followed by a blocking map of the
-//! staging buffer. wgpu errors never panic: they are collected by an
-//! uncaptured-error handler and turned into [`Error::Device`], and any panic
-//! inside wgpu is caught at the API boundary ([`super::build_gpu`]).
+//! One [`GpuBuilder`] holds a device with the four pipelines of the joined
+//! kernel source [`crate::shader::SOURCE`] (`goal_node`, `tangent_node`,
+//! `refine_node`, `sweep_node`) and one bind group over fixed buffers sized
+//! for the largest tile. A node range is split by [`tile_plan`]; each tile is
+//! one submit (uniform update, the kernels, a copy into a staging buffer)
+//! followed by a blocking map of the staging buffer. wgpu errors never
+//! panic: they are collected by an uncaptured-error handler and turned into
+//! [`Error::Device`], and any panic inside wgpu is caught at the API boundary
+//! ([`super::build_gpu`]).
 
 use crate::error::{Error, Result};
 use crate::kernels::layout::{ArcTable, AtlasTables, GpuSeed, GridParams, TanSeed};
 use crate::kernels::sweep::{run_sweeps, sweep_windows};
 use crate::kernels::tile::{tile_plan, TileLimits, BYTES_PER_NODE, WORKGROUP_SIZE};
 use crate::kernels::{finish, TAN_SEEDS};
+use crate::shader;
 use omnisynth::table::build::SweepStats;
 use omnisynth::table::grid::GridSpec;
 use omnisynth::table::record::NodeRecord;
@@ -22,9 +24,6 @@ use std::borrow::Cow;
 use std::ops::Range;
 use std::sync::{mpsc, Arc, Mutex};
 use wgpu::util::DeviceExt;
-
-/// The WGSL source of the kernels.
-pub const SHADER: &str = include_str!("../../../shaders/table.wgsl");
 
 /// Which kernels a run dispatches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -225,7 +224,7 @@ fn buffer(
     })
 }
 
-/// The first pass's buffers and bind group (bindings 0..8 of `table.wgsl`)
+/// The first pass's buffers and bind group (bindings 0..8 of `shaders/layout.wgsl`)
 /// for tiles of at most `tile_nodes` nodes.
 struct FirstPass {
     bind: wgpu::BindGroup,
@@ -289,8 +288,8 @@ impl GpuBuilder {
         let (device, queue) = open_device(&adapter, &name, required, &errors)?;
         let limits = device_tile_limits(&device, max_nodes_per_dispatch);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("table.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(SHADER)),
+            label: Some("omnisynth table kernels"),
+            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(shader::SOURCE)),
         });
         let uniform = wgpu::BufferBindingType::Uniform;
         let (layout, pl) = layouts(

@@ -1,5 +1,5 @@
-//! The GPU table builder (feature `gpu`): the WGSL kernels of
-//! `shaders/table.wgsl` dispatched through wgpu, tile by tile.
+//! The GPU table builder (feature `gpu`): WGSL compute kernels dispatched
+//! through wgpu, tile by tile.
 //!
 //! The kernels evaluate every node in f32 (see [`crate::kernels`] for the
 //! algorithm and its CPU twins): spin, the tangent walks, and the
@@ -11,6 +11,14 @@
 //! exact solver's tolerance or re-solved exactly, and the f64 sweep of the
 //! CPU builder runs over the result. All wgpu code is in one private module,
 //! `device`.
+//!
+//! The WGSL lives in `shaders/`, one file per stage (`layout`, `fmath`,
+//! `common`, `tangent`, `refine`, `sweep`, `entry`), joined in that order
+//! into one module by [`shader`] ([`shader::SOURCE`] is what the pipelines,
+//! the naga tests and the benches compile). Each stage file `X.wgsl` has its
+//! f32 CPU twin in [`kernels`]`::X`, function for function under the same
+//! names; `tests/wgsl.rs` checks the pairing both ways, with the constants
+//! and struct layouts ([`kernels`] has the table and the two naming rules).
 
 #![deny(missing_docs)]
 
@@ -18,6 +26,7 @@ mod device;
 pub mod error;
 pub mod gate;
 pub mod kernels;
+pub mod shader;
 
 pub use crate::error::{Error, Result};
 pub use device::{GpuBuilder, Kernels};

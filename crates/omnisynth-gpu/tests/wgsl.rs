@@ -1,8 +1,12 @@
-//! The WGSL kernels parse and validate with naga (no GPU needed), and define
-//! the constants their CPU twins use with the same values.
+//! The WGSL kernels parse and validate with naga (no GPU needed); they
+//! define the constants their twins use with the same values, and the
+//! structs the host shares with the same layouts.
 
+use omnisynth_gpu::shader::{FILES, SOURCE};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+/// The `.wgsl` files in `shaders/`, sorted.
 fn shader_files() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders");
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -15,31 +19,46 @@ fn shader_files() -> Vec<PathBuf> {
     v
 }
 
-fn parse(path: &Path) -> naga::Module {
-    let src = std::fs::read_to_string(path).unwrap();
-    naga::front::wgsl::parse_str(&src)
-        .unwrap_or_else(|e| panic!("{}:\n{}", path.display(), e.emit_to_string(&src)))
+/// The joined kernel source as naga reads it.
+fn module() -> naga::Module {
+    naga::front::wgsl::parse_str(SOURCE)
+        .unwrap_or_else(|e| panic!("joined shaders:\n{}", e.emit_to_string(SOURCE)))
+}
+
+/// Every `.wgsl` file in `shaders/` is one of the joined files, with the
+/// text on disk.
+#[test]
+fn every_shader_file_is_joined() {
+    let on_disk: BTreeSet<String> = shader_files()
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let joined: BTreeSet<String> = FILES.iter().map(|(name, _)| name.to_string()).collect();
+    assert_eq!(joined.len(), FILES.len(), "a file is joined twice");
+    assert_eq!(on_disk, joined, "shaders/ and omnisynth_gpu::shader::FILES differ");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders");
+    for (name, text) in FILES {
+        assert_eq!(std::fs::read_to_string(dir.join(name)).unwrap(), *text, "{name}");
+    }
 }
 
 #[test]
-fn every_shader_parses_and_validates() {
-    for path in shader_files() {
-        let module = parse(&path);
-        let mut v = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        );
-        if let Err(e) = v.validate(&module) {
-            let src = std::fs::read_to_string(&path).unwrap();
-            panic!("{} does not validate:\n{}", path.display(), e.emit_to_string(&src));
-        }
-        eprintln!(
-            "{}: {} functions, {} entry points",
-            path.display(),
-            module.functions.len(),
-            module.entry_points.len()
-        );
+fn joined_source_parses_and_validates() {
+    let module = module();
+    let mut v = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    );
+    if let Err(e) = v.validate(&module) {
+        panic!("the joined shaders do not validate:\n{}", e.emit_to_string(SOURCE));
     }
+    eprintln!(
+        "{} files, {} lines: {} functions, {} entry points",
+        FILES.len(),
+        SOURCE.lines().count(),
+        module.functions.len(),
+        module.entry_points.len()
+    );
 }
 
 /// The value of a module-scope constant whose initializer is a literal.
@@ -55,11 +74,10 @@ fn constant(module: &naga::Module, name: &str) -> Option<f64> {
 
 #[test]
 fn kernels_share_the_twins_constants() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders/table.wgsl");
-    let module = parse(&path);
+    let module = module();
     for &(name, want) in omnisynth_gpu::kernels::SHARED_CONSTANTS {
         let got =
-            constant(&module, name).unwrap_or_else(|| panic!("table.wgsl lacks constant {name}"));
+            constant(&module, name).unwrap_or_else(|| panic!("the shaders lack constant {name}"));
         // f32 constants must be the very same f32 (compare as f32 bits).
         assert_eq!(
             (got as f32).to_bits(),
@@ -85,8 +103,7 @@ fn struct_layouts_match_rust() {
     use omnisynth::table::NodeRecord;
     use omnisynth_gpu::kernels::layout::{ArcEntry, ArcTable, GpuSeed, GridParams, TanSeed};
     use std::mem::{offset_of, size_of};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders/table.wgsl");
-    let module = parse(&path);
+    let module = module();
     let layout = |name: &str| -> (u32, Vec<(String, u32)>) {
         let ty = module
             .types

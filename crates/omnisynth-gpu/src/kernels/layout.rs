@@ -1,8 +1,10 @@
-//! The structs the host shares with the WGSL kernels (`shaders/table.wgsl`):
+//! The structs the host shares with the WGSL kernels (declared in
+//! `shaders/layout.wgsl`; `tests/wgsl.rs` checks sizes and offsets):
 //! `#[repr(C)]`, [`bytemuck::Pod`], laid out by WGSL's uniform/storage rules
 //! (every struct a multiple of 16 bytes where it sits in a uniform buffer).
 //! Their contents are computed here, on the host, once, so that the GPU and
-//! the CPU twins read the very same numbers.
+//! the CPU twins read the very same numbers. A host module: its functions
+//! have no WGSL counterpart.
 
 use bytemuck::{Pod, Zeroable};
 use omnisynth::atlas::Atlas;
