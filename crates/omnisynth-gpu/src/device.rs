@@ -12,10 +12,10 @@
 //! ([`super::build_gpu`]).
 
 use crate::error::{Error, Result};
+use crate::kernels::host::{finish, run_sweeps, sweep_windows};
 use crate::kernels::layout::{ArcTable, AtlasTables, GpuSeed, GridParams, TanSeed};
-use crate::kernels::sweep::{run_sweeps, sweep_windows};
 use crate::kernels::tile::{tile_plan, TileLimits, BYTES_PER_NODE, WORKGROUP_SIZE};
-use crate::kernels::{finish, TAN_SEEDS};
+use crate::kernels::TAN_SEEDS;
 use crate::shader;
 use omnisynth::table::build::SweepStats;
 use omnisynth::table::grid::GridSpec;

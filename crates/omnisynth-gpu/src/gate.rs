@@ -181,7 +181,7 @@ fn resolve(spec: &GridSpec, first: u64, records: &mut [NodeRecord], which: &[usi
 
 /// The nodes `which` and their face neighbours in the range.
 fn around(spec: &GridSpec, first: u64, len: usize, which: &[usize]) -> Vec<usize> {
-    let mut v: Vec<usize> = crate::kernels::sweep::next_active(spec, first, len, which)
+    let mut v: Vec<usize> = crate::kernels::host::next_active(spec, first, len, which)
         .into_iter()
         .map(|l| l as usize)
         .chain(which.iter().copied())

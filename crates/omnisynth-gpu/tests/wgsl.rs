@@ -1,9 +1,10 @@
-//! The WGSL kernels parse and validate with naga (no GPU needed); they
-//! define the constants their twins use with the same values, and the
-//! structs the host shares with the same layouts.
+//! The WGSL kernels parse and validate with naga (no GPU needed); every WGSL
+//! function has its CPU twin of the same name in the twin file of its stage
+//! and vice versa; the kernels define the constants their twins use with the
+//! same values, and the structs the host shares with the same layouts.
 
 use omnisynth_gpu::shader::{FILES, SOURCE};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The `.wgsl` files in `shaders/`, sorted.
@@ -59,6 +60,171 @@ fn joined_source_parses_and_validates() {
         module.functions.len(),
         module.entry_points.len()
     );
+}
+
+/// Shader files with their functions' twin file under `src/kernels/`.
+const TWIN_FILES: &[(&str, &str)] = &[
+    ("fmath.wgsl", "fmath.rs"),
+    ("common.wgsl", "common.rs"),
+    ("tangent.wgsl", "tangent.rs"),
+    ("refine.wgsl", "refine.rs"),
+    ("sweep.wgsl", "sweep.rs"),
+    // goal_node's twin; the other entry points' twins are in their stage's file.
+    ("entry.wgsl", "mod.rs"),
+];
+
+/// Shader files of declarations only (constants, structs, bindings: their
+/// twins are checked by the constant and layout tests below).
+const DECLARATION_FILES: &[&str] = &["layout.wgsl"];
+
+/// WGSL functions without a Rust twin, each with the reason.
+const WGSL_ONLY: &[(&str, &str)] = &[(
+    "local_index",
+    "an invocation's node index `gid.x + gid.y * row_stride` in a 2-D dispatch: \
+     the twins are called with the node index itself",
+)];
+
+/// The prefix of `fmath.wgsl`'s functions (WGSL has built-ins of the twins' names).
+const FMATH_PREFIX: &str = "fm_";
+
+/// Names of the functions declared in WGSL text (`fn name(` at the start of
+/// a line, entry points included), in order.
+fn wgsl_fns(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|l| l.trim_start().strip_prefix("fn "))
+        .map(|rest| rest.split(|c: char| c == '(' || c.is_whitespace()).next().unwrap().to_string())
+        .collect()
+}
+
+/// Names of the functions declared in a Rust source file outside its test
+/// module (`fn name(` or `fn name<`, after visibility and `const`/`unsafe`).
+fn rust_fns(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out = Vec::new();
+    let mut lines = text.lines();
+    while let Some(line) = lines.next() {
+        let mut l = line.trim_start();
+        if l == "#[cfg(test)]" {
+            let next = lines.next().unwrap_or_default();
+            assert_eq!(next, "mod tests {", "{}: #[cfg(test)] on something else", path.display());
+            // The test module is the file's last item.
+            assert_eq!(text.trim_end().lines().last(), Some("}"), "{}", path.display());
+            break;
+        }
+        for p in ["pub(crate) ", "pub(super) ", "pub ", "const ", "unsafe "] {
+            l = l.strip_prefix(p).unwrap_or(l);
+        }
+        if let Some(rest) = l.strip_prefix("fn ") {
+            let name = rest.split(['(', '<']).next().unwrap();
+            out.push(name.trim().to_string());
+        }
+    }
+    out
+}
+
+/// The Rust twin `(file under src/kernels/, function)` of the WGSL function
+/// `name` of shader file `file` (`entries`: the entry points' names).
+fn twin_of(file: &str, name: &str, entries: &BTreeSet<String>) -> Result<(String, String), String> {
+    let twin_file = |f: &str| TWIN_FILES.iter().find(|(w, _)| *w == f).map(|(_, r)| r.to_string());
+    let own = twin_file(file).ok_or_else(|| format!("{file} has functions but no twin file"))?;
+    if entries.contains(name) {
+        // Entry point `S_node`: the Rust `S_node` of stage S's twin file
+        // (`goal_node`, with no stage file, in the entry file's twin).
+        let stage = name
+            .strip_suffix("_node")
+            .ok_or_else(|| format!("entry point {name} ({file}) is not named `<stage>_node`"))?;
+        let f = twin_file(&format!("{stage}.wgsl")).unwrap_or(own);
+        return Ok((f, name.to_string()));
+    }
+    if file == "fmath.wgsl" {
+        let bare = name
+            .strip_prefix(FMATH_PREFIX)
+            .ok_or_else(|| format!("{file}: {name} lacks the `{FMATH_PREFIX}` prefix"))?;
+        return Ok((own, bare.to_string()));
+    }
+    // The per-node body `S_eval` of entry point `S_node`, in `S.wgsl`: the
+    // Rust twin has no buffers to write, so it is `S_node` itself.
+    if let Some(stage) = name.strip_suffix("_eval") {
+        let node = format!("{stage}_node");
+        if entries.contains(&node) && file == format!("{stage}.wgsl") {
+            return Ok((own, node));
+        }
+    }
+    Ok((own, name.to_string()))
+}
+
+/// Every WGSL function has a Rust function of the same name (by the rules
+/// of [`twin_of`]) in the twin file of its stage, and every function of a
+/// twin file is some WGSL function's twin.
+#[test]
+fn every_function_has_its_twin() {
+    let module = module();
+    let entries: BTreeSet<String> = module.entry_points.iter().map(|e| e.name.clone()).collect();
+    let in_module: BTreeSet<String> = module
+        .functions
+        .iter()
+        .filter_map(|(_, f)| f.name.clone())
+        .chain(entries.iter().cloned())
+        .collect();
+    let kernels = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/kernels");
+    let mut errors = Vec::new();
+    // What each twin file must define: function -> the WGSL functions it twins.
+    let mut expected: BTreeMap<String, BTreeMap<String, Vec<String>>> =
+        TWIN_FILES.iter().map(|(_, r)| (r.to_string(), BTreeMap::new())).collect();
+    let mut found = BTreeSet::new();
+    let files: BTreeSet<&str> = FILES.iter().map(|(f, _)| *f).collect();
+    let declared: BTreeSet<&str> =
+        TWIN_FILES.iter().map(|(w, _)| *w).chain(DECLARATION_FILES.iter().copied()).collect();
+    assert_eq!(files, declared, "every joined file is a twin or declaration file, and no other");
+    for (file, text) in FILES {
+        let fns = wgsl_fns(text);
+        if DECLARATION_FILES.contains(file) && !fns.is_empty() {
+            errors.push(format!("{file} holds declarations only, but defines {fns:?}"));
+        }
+        for name in fns {
+            if !found.insert(name.clone()) {
+                errors.push(format!("{file}: function {name} defined twice"));
+            }
+            if WGSL_ONLY.iter().any(|(n, _)| *n == name) {
+                continue;
+            }
+            match twin_of(file, &name, &entries) {
+                Ok((rfile, rname)) => expected
+                    .entry(rfile)
+                    .or_default()
+                    .entry(rname)
+                    .or_default()
+                    .push(format!("{file}: {name}")),
+                Err(e) => errors.push(e),
+            }
+        }
+    }
+    // The line scan saw exactly the functions naga saw.
+    assert_eq!(found, in_module, "`fn name(` lines vs naga's functions and entry points");
+    for (name, why) in WGSL_ONLY {
+        assert!(found.contains(*name), "WGSL_ONLY lists {name}, which no shader defines ({why})");
+    }
+    for (rfile, want) in &expected {
+        let have: BTreeSet<String> = rust_fns(&kernels.join(rfile)).into_iter().collect();
+        for (rname, from) in want {
+            if !have.contains(rname) {
+                errors.push(format!(
+                    "WGSL {} has no twin: no fn {rname} in src/kernels/{rfile}",
+                    from.join(", ")
+                ));
+            }
+        }
+        for rname in &have {
+            if !want.contains_key(rname) {
+                errors.push(format!(
+                    "src/kernels/{rfile}: fn {rname} has no WGSL twin (host-only code belongs \
+                     in kernels/host.rs, tile.rs or layout.rs)"
+                ));
+            }
+        }
+        eprintln!("src/kernels/{rfile}: {} functions paired", have.len());
+    }
+    assert!(errors.is_empty(), "WGSL/Rust twins do not pair:\n  {}", errors.join("\n  "));
 }
 
 /// The value of a module-scope constant whose initializer is a literal.

@@ -1,6 +1,6 @@
-//! Per-node building blocks shared by the twins (and, function for
-//! function, by `shaders/table.wgsl`): the node's goal, the D3
-//! canonicalisation, body twists and the f32 extremal integrator.
+//! Per-node building blocks shared by the twins: the node's goal, the D3
+//! canonicalisation, body twists and the f32 extremal integrator. WGSL twin:
+//! `shaders/common.wgsl`, function for function.
 
 use super::fmath::{asin, atan2, rem_euclid, sincos, wrap, PI, TWO_PI};
 use super::layout::GridParams;
@@ -17,12 +17,32 @@ pub struct P3 {
     pub th: f32,
 }
 
-/// `cos a_i` of the wheel angles `a = (0, 2π/3, 4π/3)`.
-pub const WHEEL_COS: [f32; 3] = [1.0, -0.5, -0.5];
-/// `sin a_i` of the wheel angles.
-pub const WHEEL_SIN: [f32; 3] = [0.0, 0.866_025_4, -0.866_025_4];
+/// `sin 120° = √3/2`.
+pub const SIN_120: f32 = 0.866_025_4;
 /// `1/√3`.
 pub const INV_SQRT3: f32 = 0.577_350_26;
+
+/// `cos a_i` of wheel `i`'s angle, `a = (0, 2π/3, 4π/3)`.
+#[inline]
+pub fn wheel_cos(i: usize) -> f32 {
+    if i == 0 {
+        1.0
+    } else {
+        -0.5
+    }
+}
+
+/// `sin a_i` of wheel `i`'s angle.
+#[inline]
+pub fn wheel_sin(i: usize) -> f32 {
+    if i == 1 {
+        SIN_120
+    } else if i == 2 {
+        -SIN_120
+    } else {
+        0.0
+    }
+}
 
 /// `(i, j, k)` of the dispatch's local node `l` (see [`GridParams`]).
 #[inline]
@@ -55,9 +75,9 @@ pub struct Canon {
 #[inline]
 pub fn rot120(x: f32, y: f32, rot: u32) -> (f32, f32) {
     if rot == 1 {
-        (-0.5 * x - WHEEL_SIN[1] * y, WHEEL_SIN[1] * x - 0.5 * y)
+        (-0.5 * x - SIN_120 * y, SIN_120 * x - 0.5 * y)
     } else if rot == 2 {
-        (-0.5 * x + WHEEL_SIN[1] * y, -WHEEL_SIN[1] * x - 0.5 * y)
+        (-0.5 * x + SIN_120 * y, -SIN_120 * x - 0.5 * y)
     } else {
         (x, y)
     }
@@ -139,7 +159,7 @@ pub fn twist_exp(tw: [f32; 3], t: f32) -> [f32; 5] {
 pub fn switching(y: f32, st: f32, ct: f32) -> [f32; 3] {
     let mut out = [0.0; 3];
     for i in 0..3 {
-        out[i] = y - 2.0 * (st * WHEEL_COS[i] + ct * WHEEL_SIN[i]);
+        out[i] = y - 2.0 * (st * wheel_cos(i) + ct * wheel_sin(i));
     }
     out
 }
@@ -161,11 +181,11 @@ pub fn extremal_controls(y: f32, st: f32, ct: f32) -> [f32; 3] {
     }
     for i in 0..3 {
         if phi[i].abs() < 1e-6 {
-            let ci = ct * WHEEL_COS[i] - st * WHEEL_SIN[i];
+            let ci = ct * wheel_cos(i) - st * wheel_sin(i);
             let mut r = 0.0;
             for j in 0..3 {
                 if j != i {
-                    r += (ct * WHEEL_COS[j] - st * WHEEL_SIN[j] - ci) * v[j];
+                    r += (ct * wheel_cos(j) - st * wheel_sin(j) - ci) * v[j];
                 }
             }
             v[i] = if r > 0.0 { -1.0 } else { 1.0 };
@@ -178,8 +198,8 @@ pub fn extremal_controls(y: f32, st: f32, ct: f32) -> [f32; 3] {
 /// function next crosses zero in the direction that flips `v_i`, from line
 /// offset `y` and heading `θ` (as `sin θ`, `cos θ`); [`BIG`] when never.
 pub fn next_switch(y: f32, st: f32, ct: f32, v: [f32; 3], tw: [f32; 3], i: usize) -> f32 {
-    let bx = -2.0 * WHEEL_COS[i];
-    let by = -2.0 * WHEEL_SIN[i];
+    let bx = -2.0 * wheel_cos(i);
+    let by = -2.0 * wheel_sin(i);
     let want = v[i];
     if tw[2].abs() < 1e-6 {
         let rate = st * tw[0] + ct * tw[1];
@@ -297,7 +317,7 @@ pub fn extremal_end(theta0: f32, y0: f32, t_total: f32) -> End {
             v[who] = -v[who];
             let fp = line_velocity(v, st, ct);
             // ∇φ = (0, 1, −2 cos(θ + a_i)); saltation S += (f⁺ − f⁻)(∇φ·S)/(∇φ·f⁻).
-            let gth = -2.0 * (ct * WHEEL_COS[who] - st * WHEEL_SIN[who]);
+            let gth = -2.0 * (ct * wheel_cos(who) - st * wheel_sin(who));
             let den = fm[1] + gth * fm[2];
             if den.abs() > 1e-7 {
                 for c in 0..2 {

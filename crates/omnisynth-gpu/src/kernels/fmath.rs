@@ -1,6 +1,7 @@
 //! f32 elementary functions shared, operation for operation, by the WGSL
-//! kernels (`shaders/table.wgsl`, the functions of the same names) and their
-//! CPU twins.
+//! kernels and their CPU twins. WGSL twin: `shaders/fmath.wgsl`, where each
+//! function carries an `fm_` prefix (`fm_sincos` is [`sincos`]): WGSL has
+//! built-ins of these names.
 //!
 //! WGSL's built-in `sin`, `cos`, `atan2` and `asin` have loose accuracy
 //! requirements (absolute error 2⁻¹¹ for `sin`, 4096 ULP for `atan2`) and

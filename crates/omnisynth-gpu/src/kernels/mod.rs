@@ -1,4 +1,34 @@
-//! CPU twins of the GPU table builder's WGSL kernels (`shaders/table.wgsl`).
+//! CPU twins of the GPU table builder's WGSL kernels (the files of
+//! `shaders/`, joined by [`crate::shader`]).
+//!
+//! # Twin files
+//!
+//! The WGSL is split by stage, and each stage's file has a twin module here
+//! with the same functions: same names, same structure, same constants.
+//!
+//! | WGSL (`shaders/`) | Rust twin (`kernels/`) | stage |
+//! |---|---|---|
+//! | `layout.wgsl` | constants here ([`SHARED_CONSTANTS`]), structs in [`layout`] | shared declarations and bindings |
+//! | `fmath.wgsl` | [`fmath`] | f32 elementary functions |
+//! | `common.wgsl` | [`common`] | node goal, D3 canonicalisation, extremal integrator |
+//! | `tangent.wgsl` | [`tangent`] | the tangent-walk search |
+//! | `refine.wgsl` | [`refine`] | the roll/shuffle Newton search, the node's record |
+//! | `sweep.wgsl` | [`sweep`] | the neighbour sweep |
+//! | `entry.wgsl` | [`goal_node`] here, [`tangent_node`], [`refine_node`], [`sweep_node`] | the entry points |
+//!
+//! `tests/wgsl.rs` checks, in both directions, that every WGSL function has
+//! a Rust function of the same name in its stage's twin file: `fm_X` in
+//! `fmath.wgsl` is [`fmath`]`::X` (WGSL has built-ins of those names), and an
+//! entry point `S_node` and its per-node body `S_eval` are both the one Rust
+//! `S_node` of module `S` (a twin has no buffers to write: it returns the
+//! record). `local_index` (invocation to node index) is the one WGSL function
+//! without a twin: the twins are called with the node index itself. It also
+//! checks the constants against [`SHARED_CONSTANTS`] and the structs against
+//! [`layout`]'s. Code that runs only on the host has no place in a twin
+//! file: the tile plan ([`tile`]), the shared tables ([`layout`]) and the
+//! first-pass and sweep loops ([`host`]).
+//!
+//! # The kernels
 //!
 //! The GPU builder ([`crate::GpuBuilder`]) evaluates every table node with two
 //! compute kernels, in f32, then sweeps with a third:
@@ -23,13 +53,11 @@
 //!   the tangent result is the node's [`NodeRecord`] (family tangent, or roll
 //!   when `λ0 > 2√3`, shuffle otherwise; bit 8 for the reversal).
 //!
-//! Each kernel has a twin here with the same name, the same structure and the
-//! same constants ([`tangent::tangent_node`], [`refine::refine_node`];
-//! `tests/wgsl.rs` checks the constants): a pure per-node function that
-//! [`build_twin`]'s rayon loop and the parity tests call. Shared tables (the
-//! twelve arcs, the atlas) are computed on the host once ([`layout`]) and
-//! read by both. The elementary functions are the polynomial ones of
-//! [`fmath`] on both sides.
+//! Each kernel's twin ([`tangent::tangent_node`], [`refine::refine_node`],
+//! [`sweep::sweep_node`]) is a pure per-node function that [`build_twin`]'s
+//! rayon loop and the parity tests call. Shared tables (the twelve arcs, the
+//! atlas) are computed on the host once ([`layout`]) and read by both. The
+//! elementary functions are the polynomial ones of [`fmath`] on both sides.
 //!
 //! **Differences from the exact CPU builder** ([`omnisynth::table::node_kernel`]):
 //! f32 arithmetic; Newton accepted at a residual of [`ACCEPT`] rather than
@@ -51,22 +79,23 @@
 //! or re-solves it exactly (flagged nodes, records whose extremal does not
 //! reach the goal), then runs the exact builder's f64 neighbour sweep.
 
+// Twin modules: functions paired one to one with `shaders/` (tests/wgsl.rs).
 pub mod common;
 pub mod fmath;
-pub mod layout;
 pub mod refine;
 pub mod sweep;
 pub mod tangent;
+// Host modules: no WGSL counterpart.
+pub mod host;
+pub mod layout;
 pub mod tile;
 
-use layout::{ArcTable, AtlasTables, GridParams};
-use omnisynth::table::grid::GridSpec;
+use layout::GridParams;
 use omnisynth::table::record::NodeRecord;
-use rayon::prelude::*;
-use std::ops::Range;
 
+pub use host::{build_twin, finish, node_twin, sweep_twin};
 pub use refine::refine_node;
-pub use sweep::{sweep_node, sweep_twin};
+pub use sweep::sweep_node;
 pub use tangent::tangent_node;
 pub use tile::{tile_plan, Tile, TileLimits};
 
@@ -167,7 +196,7 @@ pub const SHARED_CONSTANTS: &[(&str, f64)] = &[
     ("DP2", fmath::DP2 as f64),
     ("DP3", fmath::DP3 as f64),
     ("INV_SQRT3", common::INV_SQRT3 as f64),
-    ("SIN_120", common::WHEEL_SIN[1] as f64),
+    ("SIN_120", common::SIN_120 as f64),
     ("WORKGROUP_SIZE", tile::WORKGROUP_SIZE as f64),
     ("SWEEP_MARGIN", sweep::SWEEP_MARGIN as f64),
     ("NO_NODE", sweep::NO_NODE as f64),
@@ -176,46 +205,10 @@ pub const SHARED_CONSTANTS: &[(&str, f64)] = &[
     ("WORDS_HINT", WORDS_HINT as f64),
 ];
 
-/// The stored form of a kernel's record: the "no candidate" time [`BIG`]
-/// becomes `+∞`.
-#[inline]
-pub fn finish(mut r: NodeRecord) -> NodeRecord {
-    if r.time >= BIG {
-        r.time = f32::INFINITY;
-    }
-    r
-}
-
-/// The probe kernel's twin (`goal_node`): the node's goal in the record's
-/// float fields and the local index in `label` (host-plumbing checks).
+/// The `goal_node` entry point's twin (a probe kernel, no per-node body):
+/// the node's goal in the record's float fields and the local index in
+/// `label` (host-plumbing checks).
 pub fn goal_node(p: &GridParams, l: u32) -> NodeRecord {
     let g = common::node_goal(p, l);
     NodeRecord { time: g.x, theta0: g.y, y0: g.th, label: l }
-}
-
-/// One node through both twins: what the GPU writes for it.
-pub fn node_twin(
-    p: &GridParams,
-    arcs: &ArcTable,
-    atlas: &layout::AtlasView<'_>,
-    l: u32,
-) -> NodeRecord {
-    let t = tangent_node(p, arcs, l);
-    finish(refine_node(p, atlas, l, &t))
-}
-
-/// The GPU builder's result computed on the CPU: the nodes `range` of
-/// `spec` through the twins, in parallel, tiled exactly as the GPU dispatches.
-pub fn build_twin(spec: &GridSpec, range: Range<u64>) -> Vec<NodeRecord> {
-    let arcs = ArcTable::global();
-    let atlas = AtlasTables::global();
-    let view = atlas.view();
-    let mut out = Vec::with_capacity((range.end - range.start) as usize);
-    for tile in tile_plan(spec, range, &TileLimits::default()) {
-        let p = tile.params(spec);
-        let v: Vec<NodeRecord> =
-            (0..p.count).into_par_iter().map(|l| node_twin(&p, arcs, &view, l)).collect();
-        out.extend(v);
-    }
-    out
 }

@@ -2,6 +2,9 @@
 //! [`omnisynth::search`] in f32, seeded from the atlas ([`omnisynth::atlas`]) for the
 //! canonical goal and for its time reversal, combined with the tangent
 //! kernel's result into the node's record.
+//!
+//! WGSL twin: `shaders/refine.wgsl` (`refine_eval` there is [`refine_node`]
+//! here, the entry point `refine_node` is in `shaders/entry.wgsl`).
 
 use super::common::{
     apply_line, canonicalize, extremal_end, inverse, lambda0, node_goal, unfold_line, Canon, P3,

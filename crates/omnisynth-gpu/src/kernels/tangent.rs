@@ -7,6 +7,10 @@
 //! each `m ∈ −2..=2` the heading equation gives the admissible interval of
 //! the start progress `u0`, the offset residual is sampled at 17 points, each
 //! sign change is bisected, and the along-line equation gives the dwell `D`.
+//!
+//! WGSL twin: `shaders/tangent.wgsl` (`tangent_eval` there is
+//! [`tangent_node`] here, the entry point `tangent_node` is in
+//! `shaders/entry.wgsl`).
 
 use super::common::{canonicalize, node_goal, twist_exp, unfold_line, P3};
 use super::fmath::{wrap, THIRD_PI, TWO_PI};
@@ -87,8 +91,10 @@ pub struct TanBest {
 }
 
 /// An unused seed slot.
-pub const NO_SEED: TanSeed =
-    TanSeed { theta0: 0.0, y0: 0.0, t: BIG, end_theta: 0.0, end_y: 0.0, dwell: 0.0, pad: [0.0; 2] };
+#[inline]
+pub const fn no_seed() -> TanSeed {
+    TanSeed { theta0: 0.0, y0: 0.0, t: BIG, end_theta: 0.0, end_y: 0.0, dwell: 0.0, pad: [0.0; 2] }
+}
 
 /// Insert a negative-dwell root, keeping the [`TAN_SEEDS`] shortest, sorted.
 pub fn neg_insert(best: &mut TanBest, s: TanSeed) {
@@ -217,7 +223,7 @@ pub fn tangent_search(arcs: &ArcTable, g: P3) -> TanBest {
         theta0: 0.0,
         y0: 0.0,
         walk: 0,
-        neg: [NO_SEED; TAN_SEEDS as usize],
+        neg: [no_seed(); TAN_SEEDS as usize],
         n_neg: 0,
     };
     for code in 0u32..512 {
@@ -312,7 +318,7 @@ pub fn tangent_node(p: &GridParams, arcs: &ArcTable, l: u32) -> TangentOut {
     let g = node_goal(p, l);
     if (g.x * g.x + g.y * g.y).sqrt() <= SPIN_EPS {
         let rec = NodeRecord { time: wrap(g.th).abs(), theta0: 0.0, y0: 0.0, label: 0 };
-        return TangentOut { rec, seeds: [NO_SEED; TAN_SEEDS as usize] };
+        return TangentOut { rec, seeds: [no_seed(); TAN_SEEDS as usize] };
     }
     let cn = canonicalize(g);
     let best = tangent_search(arcs, cn.c);
