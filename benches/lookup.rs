@@ -15,19 +15,9 @@ use criterion::{Criterion, Throughput};
 use omnisynth::internal::table::build::build_range;
 use omnisynth::table::{GridSpec, Table};
 use omnisynth::Pose;
+use omnisynth_testkit::Rng;
 use std::hint::black_box;
 use std::time::Instant;
-
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn queries(n: usize, r: f64) -> Vec<Pose> {
     let mut rng = Rng(21);

@@ -4,18 +4,8 @@
 //! of size s in random directions with heading 0, tiny (|θ| ≤ s) or random.
 use criterion::{criterion_group, criterion_main, Criterion};
 use omnisynth::{solve_relative, Pose};
+use omnisynth_testkit::Rng;
 use std::hint::black_box;
-
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// Goals with |p| uniform in [r0, r1], uniform bearing and heading.
 pub fn goals(seed: u64, n: usize, r0: f64, r1: f64) -> Vec<Pose> {

@@ -23,7 +23,7 @@ pub enum Error {
     TooFar {
         /// Distance from start to goal (model units).
         distance: f64,
-        /// The limit, [`MAX_DISTANCE`](crate::solver::solve::MAX_DISTANCE).
+        /// The limit, [`MAX_DISTANCE`](crate::MAX_DISTANCE).
         limit: f64,
     },
     /// A parameter (grid size, shard, robot dimension, backend name, …) was
@@ -69,7 +69,7 @@ pub enum Error {
         supported: u32,
     },
     /// The table is one shard of a larger grid; lookups need the whole grid
-    /// (merge the shards first, see [`table::format`](crate::table::format)).
+    /// (merge the shards first: docs/format.md).
     #[error(
         "table is a shard (nodes {first_node}..{} of {total}); merge all shards into one table before lookups",
         first_node + node_count

@@ -65,15 +65,13 @@ mod robot;
 mod solver;
 mod symmetry;
 pub mod table;
-#[cfg(test)]
-mod test_rng;
 mod trajectory;
 
 pub use error::{Error, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
-pub use solver::{solve, solve_batch, solve_relative};
+pub use solver::solve::{solve, solve_batch, solve_relative};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
 
 /// The solver's and the table's internals, for the workspace's own crates
@@ -142,3 +140,8 @@ pub mod internal {
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+/// The planner guide's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/planner.md")]
+pub struct PlannerDoctests;

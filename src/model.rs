@@ -293,7 +293,7 @@ impl Segment {
 /// larger scales (arcs beat straight lines).
 ///
 /// ```
-/// use omnisynth::model::{first_order_time, Pose};
+/// use omnisynth::internal::model::{first_order_time, Pose};
 /// assert_eq!(first_order_time(&Pose::new(0.0, 0.0, 0.5)), 0.5);
 /// let t = first_order_time(&Pose::new(1e-7, 0.0, 0.0));
 /// assert!((t - 3f64.sqrt() / 2.0 * 1e-7).abs() < 1e-20);

@@ -14,7 +14,7 @@
 //! a control of `1.0` means "the wheel's rim turns at the full speed `V`".
 //!
 //! ```
-//! use omnisynth::{robot::Robot, Pose};
+//! use omnisynth::{Pose, Robot};
 //! let robot = Robot::new(0.2, 0.5).unwrap(); // wheels 20 cm from the centre, rims at most 0.5 m/s
 //! let traj = robot.solve(&Pose::IDENTITY, &Pose::new(0.0, 0.0, 0.3)).unwrap();
 //! // A pure rotation of 0.3 rad takes 0.3 model time units, i.e. 0.3 · 0.4 s.
@@ -87,7 +87,7 @@ impl Robot {
     /// the unit-robot kinematics; for a physical trajectory use
     /// [`Robot::sample`] and [`Robot::end_pose`].
     ///
-    /// Errors: those of [`crate::solver::solve()`] (non-finite coordinates, goals the
+    /// Errors: those of [`crate::solve()`] (non-finite coordinates, goals the
     /// solver does not support).
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
         start.check()?;

@@ -215,7 +215,7 @@ fn sweep_one(theta0: f64, y0: f64, out: &mut Vec<Entry>) {
 }
 
 /// The atlas computed by [`Atlas::build`] and stored by [`Atlas::to_bytes`]
-/// in `tables/atlas.bin` (regenerate with `cargo run --release --example
+/// in `tables/atlas.bin` (regenerate with `cargo run --release -p omnisynth-tools --bin
 /// gen_atlas`; `tests/atlas.rs` checks that it is current). Decoding it takes
 /// a few milliseconds, building it most of a second.
 static EMBEDDED: &[u8] = include_bytes!("../../tables/atlas.bin");

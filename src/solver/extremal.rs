@@ -446,7 +446,7 @@ pub fn endpoint(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::unit;
+    use omnisynth_testkit::unit;
 
     /// The turn's trigonometry from the crossing's geometry is that of the
     /// switch time, `sin_cos(ω·dt)`, to a few ulps, on seeded random states

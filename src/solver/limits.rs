@@ -27,7 +27,7 @@ pub const SPIN_REL: f64 = 1e-12;
 
 /// Every returned trajectory, composed from the identity, ends within this
 /// fraction of the goal's size ([`goal_size`]); a candidate that misses by
-/// more is polished in its durations ([`words::polish`]) or dropped.
+/// more is polished in its durations ([`words::polish`](super::words::polish)) or dropped.
 pub const ENDPOINT_REL: f64 = 1e-10;
 
 /// Candidates whose times differ by less than this fraction of the goal's
@@ -41,7 +41,7 @@ pub const UPPER_BOUND_MARGIN: f64 = 1e-9;
 /// The factor applied to the solver's time slacks (seeds, words, tangent
 /// roots) for a goal: 1 from the atlas's reference size up, proportional to
 /// the goal's size below it, where every candidate's time is of the order of
-/// the goal's size and seeds are scaled with it ([`Atlas::seeds_scaled`]).
+/// the goal's size and seeds are scaled with it ([`Atlas::seeds_scaled`](super::atlas::Atlas::seeds_scaled)).
 #[must_use]
 pub fn slack_scale(g: &Pose) -> f64 {
     (goal_size(g) / REFERENCE_SIZE).min(1.0)

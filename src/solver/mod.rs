@@ -24,4 +24,4 @@ pub mod solve;
 pub mod tangent;
 pub mod words;
 
-pub use solve::{solve, solve_batch, solve_relative};
+pub use solve::solve;

@@ -33,7 +33,7 @@ pub const ACCEPT_REL: f64 = 1e-10;
 /// Absolute floor of the acceptance tolerance. Tiny goals accepted at this
 /// floor are polished in duration space ([`crate::solver::words::polish`]) by the
 /// solver, which never returns a trajectory that misses by more than
-/// [`crate::solver::solve::ENDPOINT_REL`] of the goal's size.
+/// [`crate::ENDPOINT_REL`] of the goal's size.
 pub const ACCEPT_FLOOR: f64 = 1e-13;
 /// Largest Newton step (norm in `(θ0, y0, T)`), so a seed stays near its basin.
 pub const STEP_MAX: f64 = 0.5;
@@ -379,7 +379,7 @@ impl Solution {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::unit;
+    use omnisynth_testkit::unit;
     use std::f64::consts::TAU;
 
     /// A refinement that keeps its pieces ([`refine_close`]) returns, for

@@ -68,7 +68,7 @@ pub fn solve(start: &Pose, goal: &Pose) -> Result<Trajectory> {
 /// are still solved.
 ///
 /// ```
-/// use omnisynth::{solve::solve_batch, Pose};
+/// use omnisynth::{solve_batch, Pose};
 /// let pairs = [
 ///     (Pose::IDENTITY, Pose::new(1.0, 0.5, 0.3)),
 ///     (Pose::IDENTITY, Pose::new(f64::NAN, 0.0, 0.0)),
@@ -547,7 +547,7 @@ fn reverse(t: &Trajectory) -> Trajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::unit;
+    use omnisynth_testkit::unit;
 
     /// Limits that refine every seed the atlas and the tangent roots offer
     /// (and more slack): the reference for the solver's own limits.

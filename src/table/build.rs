@@ -8,8 +8,6 @@
 //! `solve`, and the GPU parity tests compare the GPU kernels' f32 twin with it.
 
 use super::grid::GridSpec;
-use super::header::{Header, Provenance};
-use super::nested::TableGrids;
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
@@ -21,32 +19,6 @@ use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
-
-/// Where a table is computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    /// The exact f64 solver on all CPU cores.
-    Cpu,
-    /// The GPU compute kernels (feature `gpu`).
-    Gpu,
-    /// A GPU adapter if one is found, the CPU otherwise.
-    Auto,
-}
-
-impl std::str::FromStr for Backend {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Backend> {
-        match s {
-            "cpu" => Ok(Backend::Cpu),
-            "gpu" => Ok(Backend::Gpu),
-            "auto" => Ok(Backend::Auto),
-            other => Err(Error::invalid(
-                "backend",
-                format!("unknown backend `{other}` (expected cpu, gpu or auto)"),
-            )),
-        }
-    }
-}
 
 /// Nodes handed to one rayon task (and progress granularity).
 const CHUNK: usize = 64;
@@ -118,72 +90,6 @@ pub fn reserve_records(n: u64) -> Result<Vec<NodeRecord>> {
     let mut v = Vec::new();
     v.try_reserve_exact(n).map_err(|_| too_big())?;
     Ok(v)
-}
-
-/// Build a whole table (or one shard `k` of `n`) on the CPU: the header and the records.
-///
-/// Every node is solved exactly ([`node_kernel`]), then the f64 neighbour
-/// sweep ([`sweep_f64`]) runs over the range as a consistency pass (a shard
-/// sweeps only within itself).
-pub fn build_cpu(
-    spec: &GridSpec,
-    shard: Option<(u64, u64)>,
-    command: &str,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Header, Vec<NodeRecord>)> {
-    build_cpu_with_stats(spec, shard, command, progress).map(|(h, r, _)| (h, r))
-}
-
-/// [`build_cpu`] with what its neighbour sweep did.
-pub fn build_cpu_with_stats(
-    spec: &GridSpec,
-    shard: Option<(u64, u64)>,
-    command: &str,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Header, Vec<NodeRecord>, SweepStats)> {
-    build_cpu_grids(&TableGrids::from(spec), shard, command, progress)
-}
-
-/// Build a table of a main grid and an optional inner grid
-/// ([`TableGrids`]; or shard `k` of `n` of their combined index) on the
-/// CPU, with what the neighbour sweeps did. Each grid's part of the range is
-/// solved node by node ([`node_kernel`]) and swept within itself
-/// ([`sweep_f64`]).
-///
-/// # Examples
-/// ```
-/// use omnisynth::table::build::build_cpu_grids;
-/// use omnisynth::table::{GridSpec, TableGrids};
-/// # fn main() -> Result<(), omnisynth::Error> {
-/// let outer = GridSpec::new(2.0, 2, 4)?;
-/// let grids = TableGrids::new(outer, Some(GridSpec::new(0.5, 2, 4)?))?;
-/// let (header, records, _) = build_cpu_grids(&grids, None, "doctest", &|_| {})?;
-/// assert_eq!(records.len() as u64, grids.node_count());
-/// assert_eq!(header.grids(), grids);
-/// # Ok(())
-/// # }
-/// ```
-pub fn build_cpu_grids(
-    grids: &TableGrids,
-    shard: Option<(u64, u64)>,
-    command: &str,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Header, Vec<NodeRecord>, SweepStats)> {
-    grids.validate()?;
-    let range = grids.shard_range(shard)?;
-    let mut records = reserve_records(range.end - range.start)?;
-    let mut stats = SweepStats::default();
-    for (_, spec, _, local) in grids.parts(&range) {
-        let first = local.start;
-        let mut part = build_range(&spec, local, progress)?;
-        stats.add(&sweep_f64(&spec, first, &mut part, None));
-        records.append(&mut part);
-    }
-    let mut header = Header::nested(*grids, Provenance::new("cpu", command));
-    header.provenance.created_unix = 0; // reproducible bytes: the build time is not recorded
-    header.first_node = range.start;
-    header.node_count = records.len() as u64;
-    Ok((header, records, stats))
 }
 
 /// Records (indices into `records`, which hold nodes `first..`) whose time

@@ -46,7 +46,7 @@ pub struct Aligned<B: ?Sized>(pub B);
 /// A table's records: owned, borrowed from a `'static` byte buffer (see
 /// [`TableData::from_static`]), or copied into huge-page-advised memory (what
 /// [`Table::from_data`](super::Table::from_data) does with large tables, see
-/// [`pages`](super::pages)).
+/// `pages`).
 #[derive(Debug)]
 pub enum Records {
     /// Records read or copied into memory.

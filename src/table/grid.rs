@@ -32,7 +32,7 @@ pub const MAX_NODES: u64 = 1 << 34;
 const EDGE_SLACK: f64 = 1e-9;
 
 /// The shape of a table's grid: extent, position resolution and heading
-/// resolution. The node layout is in the [module documentation](self) and docs/format.md.
+/// resolution. The node layout is in docs/format.md.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GridSpec {
     /// `R`: the largest `|p|` covered (model units).
@@ -300,7 +300,7 @@ const SIN_120: f64 = 0.866_025_403_784_438_6;
 ///
 /// # Examples
 /// ```
-/// use omnisynth::table::grid::fold;
+/// use omnisynth::internal::table::grid::fold;
 /// use omnisynth::Pose;
 /// let (sym, c) = fold(&Pose::new(-1.0, -0.5, 0.3));
 /// let ang = c.y.atan2(c.x);
@@ -607,7 +607,7 @@ fn axis(u: f64, cells: u32) -> (u32, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::unit;
+    use omnisynth_testkit::unit;
 
     #[test]
     fn j_max_matches_formula() {

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
 /// The newest format version this build reads and writes: version 2, whose
-/// header may name an inner grid ([`nested`](super::nested)).
+/// header may name an inner grid ([`TableGrids`]).
 pub const FORMAT_VERSION: u32 = 2;
 /// The format version of tables without an inner grid (written as such, so
 /// that older builds read them).
@@ -92,7 +92,7 @@ pub struct Header {
     /// Checksum of the payload bytes (filled in by the writer; see
     /// [`format::checksum`](super::format::checksum)).
     pub payload_checksum: u64,
-    /// The finer grid near the start ([`nested`](super::nested)), whose
+    /// The finer grid near the start ([`TableGrids`]), whose
     /// records follow the main grid's. Format version 2; files of version 1
     /// have none.
     pub inner: Option<GridSpec>,

@@ -65,7 +65,7 @@ static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("../../tables/default
 /// A loaded synthesis table: validated records plus the arrays the lookups
 /// read (node times divided by the normaliser, and the lower bound's node
 /// values), in a compact layout of the canonical wedge's cells, for the main
-/// grid and the inner grid near the start ([`nested`](super::nested)).
+/// grid and the inner grid near the start ([`TableGrids`]).
 pub struct Table {
     data: TableData,
     spec: GridSpec,
@@ -530,8 +530,8 @@ impl Table {
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
     /// parameters stored at the surrounding nodes when the cell's eight
     /// corners agree on one candidate (one tangent walk, one roll switching
-    /// line or one shuffle basin; see [`seeded`](mod@super::seeded)), with
-    /// the full solver ([`solve`](crate::solver::solve())) otherwise:
+    /// line or one shuffle basin; docs/MATH.md §10), with
+    /// the full solver ([`solve`](crate::solve())) otherwise:
     /// outside the extent, at the start's position, where the corners
     /// disagree, and when the seeded candidate fails or is slower than the
     /// table predicts.
@@ -563,8 +563,7 @@ impl Table {
 
     /// The seeded path of [`Table::solve`] alone, for a relative goal: the
     /// exact optimum re-solved from the cell's stored parameters, or `None`
-    /// where [`Table::solve`] calls the full solver (see
-    /// [`seeded`](mod@super::seeded)).
+    /// where [`Table::solve`] calls the full solver (docs/MATH.md §10).
     #[must_use]
     pub fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
         if !g.is_finite() || !self.covers(g) {
@@ -670,7 +669,7 @@ mod tests {
             .build(&Cpu)
             .unwrap()
     }
-    use crate::test_rng::unit;
+    use omnisynth_testkit::unit;
     use std::f64::consts::TAU;
 
     fn small_table(spec: GridSpec) -> Table {

@@ -45,7 +45,7 @@ pub(crate) fn fmax(a: f64, b: f64) -> f64 {
 /// it is 0.
 ///
 /// The truncated series for `a = (θ/2)·cot(θ/2)` is corrected by
-/// [`SERIES_RESIDUAL_AT_PI`] so that, like the exact `a`, it vanishes at
+/// the series residual at `π` so that, like the exact `a`, it vanishes at
 /// `θ = ±π`: then `B(x, y, π) = B(x, y, −π)` (the two logarithms are negatives
 /// of each other) and the interpolation has no seam at the heading wrap.
 #[inline(always)]

@@ -231,7 +231,7 @@ pub(crate) fn solve_seeded(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::unit;
+    use omnisynth_testkit::unit;
     use std::f64::consts::{FRAC_PI_3, PI};
 
     /// The seeded solve's acceptance interpolation, from the corners'

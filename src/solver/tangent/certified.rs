@@ -574,7 +574,7 @@ pub(crate) fn certify_walk(g: &Pose, id: u16, seed_theta0: f64) -> Certified {
 mod tests {
     use super::*;
     use crate::solver::tangent;
-    use crate::test_rng::unit;
+    use omnisynth_testkit::unit;
 
     /// The bounds' trigonometry is within [`ABS_TRIG_ERROR`] of libm's on
     /// seeded random angles up to [`ABS_TRIG_RANGE`], at multiples of `π/4`

@@ -59,7 +59,7 @@
 //! atlas) are computed on the host once ([`layout`]) and read by both. The
 //! elementary functions are the polynomial ones of [`fmath`] on both sides.
 //!
-//! **Differences from the exact CPU builder** ([`omnisynth::table::node_kernel`]):
+//! **Differences from the exact CPU builder** ([`node_kernel`](omnisynth::internal::table::build::node_kernel)):
 //! f32 arithmetic; Newton accepted at a residual of [`ACCEPT`] rather than
 //! 1e-10; no Lipschitz subdivision of the tangent root scan; at most
 //! [`TAN_SEEDS`] negative-dwell roots as seeds and no duration-space

@@ -7,8 +7,7 @@
 //! scale limit `T(s·q)/s → first_order_time(q)`. The default table's `cost`,
 //! `lower_bound` and `solve` are checked on the same goals.
 
-mod common;
-use common::Rng;
+use crate::common::Rng;
 use omnisynth::internal::model::{first_order_time, goal_size};
 use omnisynth::{solve_relative, Pose, Segment};
 use rayon::prelude::*;
@@ -54,7 +53,7 @@ fn angle_gap(a: f64, b: f64) -> f64 {
     if d > -PI && d <= PI {
         d
     } else {
-        common::angle_diff(a, b)
+        crate::common::angle_diff(a, b)
     }
 }
 

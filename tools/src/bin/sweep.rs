@@ -1,5 +1,5 @@
 //! Developer aid: a large seeded sweep of random goals checking time reversal
-//! and the bounds (`cargo run --release --example sweep -- N SEED RADIUS`).
+//! and the bounds (`cargo run --release -p omnisynth-tools --bin sweep -- N SEED RADIUS`).
 use omnisynth::{solve_relative, Pose};
 use rayon::prelude::*;
 fn main() {

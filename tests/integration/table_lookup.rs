@@ -1,8 +1,7 @@
 //! The shipped default table against the exact solver: node values, the
 //! admissible lower bound, interpolation accuracy and the seeded re-solve.
 
-mod common;
-use common::{angle_diff, integrate_independent, Rng};
+use crate::common::{angle_diff, integrate_independent, Rng};
 use omnisynth::internal::symmetry::Sym;
 use omnisynth::internal::table::grid::fold;
 use omnisynth::table::{NodeRecord, Table};

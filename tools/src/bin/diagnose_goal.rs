@@ -1,5 +1,5 @@
 //! Developer aid: show the atlas seeds and Newton outcomes for one goal
-//! (`cargo run --release --example diagnose_goal -- X Y THETA`).
+//! (`cargo run --release -p omnisynth-tools --bin diagnose_goal -- X Y THETA`).
 use omnisynth::internal::solver::atlas::Atlas;
 use omnisynth::internal::solver::newton::refine;
 use omnisynth::internal::symmetry::Sym;

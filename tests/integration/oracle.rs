@@ -2,8 +2,7 @@
 //! known time, and its trajectory, integrated here by independent code, reaches
 //! the goal.
 
-mod common;
-use common::{integrate_independent, oracle_rows};
+use crate::common::{integrate_independent, oracle_rows};
 use omnisynth::{solve, Pose};
 
 #[test]
@@ -22,7 +21,7 @@ fn oracle_vectors_are_matched_or_beaten() {
         };
         let end = integrate_independent(t.segments());
         let pos_err = ((end.0 - r.gx).powi(2) + (end.1 - r.gy).powi(2)).sqrt();
-        let th_err = common::angle_diff(end.2, r.gth).abs();
+        let th_err = crate::common::angle_diff(end.2, r.gth).abs();
         if pos_err > 1e-7 || th_err > 1e-7 {
             failures.push(format!("id {}: endpoint off by {pos_err:e} / {th_err:e}", r.id));
         }

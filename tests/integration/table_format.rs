@@ -10,6 +10,7 @@ use omnisynth::table::{
     read, to_bytes, write_atomic, GridSpec, Header, NodeRecord, Provenance, TableData,
 };
 use omnisynth::{Error, Family, Pose};
+use omnisynth_testkit::Rng as SplitMix64;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -25,25 +26,6 @@ fn build_cpu_grids(
     let b = TableBuilder::new(grids.outer).inner(inner).shard(shard).command(command);
     let built = b.build(&Cpu).unwrap();
     (built.header, built.records)
-}
-
-/// SplitMix64: a tiny seeded generator for reproducible corruption.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 fn small_spec() -> GridSpec {

@@ -1,6 +1,6 @@
 //! The embedded extremal atlas (`tables/atlas.bin`) is current: it decodes to
 //! exactly what `Atlas::build` computes now (regenerate it with
-//! `cargo run --release --example gen_atlas` after changing the sweep), and
+//! `cargo run --release -p omnisynth-tools --bin gen_atlas` after changing the sweep), and
 //! its compact form round-trips.
 use omnisynth::internal::solver::atlas::Atlas;
 
@@ -8,8 +8,15 @@ use omnisynth::internal::solver::atlas::Atlas;
 fn embedded_atlas_matches_a_fresh_build() {
     let stored = Atlas::embedded().expect("tables/atlas.bin decodes");
     let built = Atlas::build();
-    assert_eq!(stored.size(), built.size(), "regenerate: cargo run --release --example gen_atlas");
-    assert!(stored == built, "tables/atlas.bin is stale: cargo run --release --example gen_atlas");
+    assert_eq!(
+        stored.size(),
+        built.size(),
+        "regenerate: cargo run --release -p omnisynth-tools --bin gen_atlas"
+    );
+    assert!(
+        stored == built,
+        "tables/atlas.bin is stale: cargo run --release -p omnisynth-tools --bin gen_atlas"
+    );
     assert_eq!(Atlas::from_bytes(&built.to_bytes()).as_ref(), Some(&built));
     let (bins, seeds) = built.size();
     assert!(bins > 10_000 && seeds > bins, "{bins} bins, {seeds} seeds");

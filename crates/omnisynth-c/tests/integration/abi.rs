@@ -2,11 +2,8 @@
 //! library's exact solver and table, segments integrate (independently) to the
 //! goal, and every bad input gives its status code and a message.
 
-#[path = "../../../tests/common/mod.rs"]
-mod common;
-
-use common::{angle_diff, integrate_independent, Rng};
 use omnisynth_c::*;
+use omnisynth_testkit::{angle_diff, Rng};
 use std::ffi::{c_char, CStr, CString};
 use std::ptr;
 
@@ -36,6 +33,11 @@ fn solve_c(start: omnisynth_pose, goal: omnisynth_pose) -> Owned {
     assert_eq!(rc, OMNISYNTH_OK, "{}", last());
     assert!(!t.is_null());
     Owned(t)
+}
+
+/// The end of `segs` from the identity by the testkit's independent integrator.
+fn integrate_independent(segs: &[omnisynth::Segment]) -> (f64, f64, f64) {
+    omnisynth_testkit::integrate(segs.iter().map(|s| (s.controls(), s.duration())))
 }
 
 fn segments_c(t: &Owned) -> Vec<omnisynth::Segment> {
@@ -80,7 +82,7 @@ fn solve_matches_the_library_and_reaches_the_goal() {
 
 #[test]
 fn oracle_goals_are_never_beaten_by_more_than_the_oracle_tolerance() {
-    for row in common::oracle_rows().iter().step_by(7) {
+    for row in omnisynth_testkit::oracle_rows().iter().step_by(7) {
         let t = solve_c(pose(0.0, 0.0, 0.0), pose(row.gx, row.gy, row.gth));
         // SAFETY: live trajectory.
         let time = unsafe { omnisynth_trajectory_time(t.0) };

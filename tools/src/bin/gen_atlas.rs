@@ -1,5 +1,5 @@
 //! Regenerate the embedded extremal atlas, `tables/atlas.bin`
-//! (`cargo run --release --example gen_atlas`): build it from scratch
+//! (`cargo run --release -p omnisynth-tools --bin gen_atlas`): build it from scratch
 //! ([`omnisynth::internal::solver::atlas::Atlas::build`]) and write its compact form. Run it
 //! after any change to the atlas's sweep or bins; `tests/atlas.rs` fails
 //! until the file is current.

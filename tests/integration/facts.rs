@@ -1,8 +1,7 @@
 //! Facts of the paper and of docs/MATH.md: pure rotations, the 120° roll period,
 //! switch-count bounds, far goals, physical bounds and bad input.
 
-mod common;
-use common::{angle_diff, integrate_independent, Rng};
+use crate::common::{angle_diff, integrate_independent, Rng};
 use omnisynth::internal::solver::extremal::{
     integrate, lambda0, Piece, LAMBDA_TANGENT, MAX_PIECES,
 };

@@ -8,25 +8,9 @@ use omnisynth::internal::table::seeded::CellCorners;
 use omnisynth::table::Table;
 use omnisynth::Family;
 use omnisynth::Pose;
+use omnisynth_testkit::Rng;
 use std::f64::consts::PI;
 use std::time::Instant;
-
-struct Rng(u64);
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.unit()
-    }
-}
 
 fn main() {
     let t = Table::embedded();

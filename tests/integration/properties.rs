@@ -2,8 +2,7 @@
 //! symmetry and time reversal of §3, λ0 constant along the returned extremal
 //! with the switching law obeyed, and the triangle inequality.
 
-mod common;
-use common::{angle_diff, integrate_independent, Rng};
+use crate::common::{angle_diff, integrate_independent, Rng};
 use omnisynth::internal::solver::extremal::{lambda0, switching_functions};
 use omnisynth::internal::symmetry::Sym;
 use omnisynth::{solve_relative, Family, Pose, Trajectory, Twist};

@@ -1,5 +1,5 @@
 //! How far from the start each family is optimal, measured on a table's nodes
-//! (`cargo run --release --example family_extent [-- TABLE]`).
+//! (`cargo run --release -p omnisynth-tools --bin family_extent [-- TABLE]`).
 use omnisynth::table::Table;
 use omnisynth::Family;
 fn main() {

@@ -372,14 +372,8 @@ fn bad_plot_arguments() {
 /// nothing panics. (Found while writing it: nothing; kept as a regression net.)
 #[test]
 fn batch_parser_fuzz() {
-    let mut state = 0x0F0F_F00Du64;
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    };
+    let mut rng = omnisynth_testkit::Rng::new(0x0F0F_F00D);
+    let mut next = move || rng.next_u64();
     let atoms: [&[u8]; 24] = [
         b"0",
         b"1.5",

@@ -1,27 +1,16 @@
 //! Developer aid: per-scale figures for goals near the start (issue 13):
 //! solved, worst relative endpoint error, median and max time per goal.
 //!
-//! `cargo run --release --example tiny_sweep -- [PER_KIND] [TIMEOUT_S] [EXPONENT]`
+//! `cargo run --release -p omnisynth-tools --bin tiny_sweep -- [PER_KIND] [TIMEOUT_S] [EXPONENT]`
 //!
 //! Goals per scale s in 1e-12 … 1: random directions with heading 0, heading
 //! tiny (|θ| ≤ s) and heading random; pure rotations; positions on the
 //! symmetry axes (polar angle k·30°) with heading 0 and ±s. A goal that runs
 //! past TIMEOUT_S seconds ends the scale (reported as a timeout).
 use omnisynth::{solve_relative, Pose};
+use omnisynth_testkit::Rng;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-
-/// SplitMix64, as in tests/common/mod.rs.
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn goals(s: f64, per_kind: usize, seed: u64) -> Vec<Pose> {
     let mut rng = Rng(seed);

@@ -1,0 +1,15 @@
+//! The library's integration tests, in one binary (one link instead of ten).
+//! Each module is one subject; `common` holds their shared helpers.
+
+mod common;
+
+mod atlas;
+mod facts;
+mod lean;
+mod oracle;
+mod properties;
+mod robot;
+mod table_build;
+mod table_format;
+mod table_lookup;
+mod tiny_goals;
