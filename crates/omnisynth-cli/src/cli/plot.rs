@@ -167,15 +167,7 @@ fn run_map(args: MapArgs) -> Result<ExitCode> {
     };
     let theta = args.theta;
     let t: &omnisynth::table::Table = &table;
-    let eval = move |x: f64, y: f64| {
-        let g = Pose::new(x, y, theta);
-        if !t.covers(&g) {
-            return None;
-        }
-        let family = t.family_at(&g)?;
-        let cost = t.cost_relative(&g);
-        cost.is_finite().then_some((cost, family))
-    };
+    let eval = move |x: f64, y: f64| plot::table_eval(t, &Pose::new(x, y, theta));
     plot::write_map_png(&args.out, &opts, eval)
         .map_err(|e| write_error(&args.out, "PNG file", e))?;
     Ok(ExitCode::SUCCESS)

@@ -357,6 +357,13 @@ fn normalised(opts: &MapOptions) -> MapOptions {
 
 /// `eval` at every plot pixel centre, in parallel.
 fn evaluate(o: &MapOptions, eval: impl Fn(f64, f64) -> Option<(f64, Family)> + Sync) -> Values {
+    evaluate_grid(o, eval)
+}
+
+/// `eval(x, y)` at the centre of every plot pixel ([`MapOptions::pixel_centre`]),
+/// in parallel with rayon: `size × size` values, row-major from the top-left
+/// (the order [`render_map`] draws them in). `o.size` is used as given.
+pub fn evaluate_grid<T: Send>(o: &MapOptions, eval: impl Fn(f64, f64) -> T + Sync) -> Vec<T> {
     let n = o.size as usize;
     (0..n * n)
         .into_par_iter()
@@ -365,6 +372,20 @@ fn evaluate(o: &MapOptions, eval: impl Fn(f64, f64) -> Option<(f64, Family)> + S
             eval(x, y)
         })
         .collect()
+}
+
+/// The synthesis-map evaluator of a table at the relative goal `g`: the
+/// interpolated optimal time and the family stored at the nearest node, or
+/// `None` outside the table's extent (or where its time is not finite).
+/// `omnisynth plot map` and `omnisynth explore` draw with it.
+#[must_use]
+pub fn table_eval(t: &omnisynth::table::Table, g: &omnisynth::Pose) -> Option<(f64, Family)> {
+    if !t.covers(g) {
+        return None;
+    }
+    let family = t.family_at(g)?;
+    let cost = t.cost_relative(g);
+    cost.is_finite().then_some((cost, family))
 }
 
 /// The legend's rows: each family, "no answer", and the contour step when

@@ -13,8 +13,8 @@ pub mod map;
 pub mod svg;
 
 pub use map::{
-    contour_colour, family_colour, map_png, render_map, write_map_png, Image, MapOptions,
-    PixelRect, NONE_COLOUR,
+    contour_colour, evaluate_grid, family_colour, map_png, render_map, table_eval, write_map_png,
+    Image, MapOptions, PixelRect, NONE_COLOUR,
 };
 pub use svg::{kind_colour, path_svg, write_path_svg, PathPlotOptions};
 
