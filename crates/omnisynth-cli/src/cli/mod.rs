@@ -11,6 +11,7 @@
 pub mod batch;
 pub mod build;
 pub mod diff;
+pub mod explore;
 pub mod info;
 pub mod json;
 pub mod lookup;
@@ -90,6 +91,9 @@ pub enum Command {
     Diff(diff::DiffArgs),
     /// Draw an optimal path (SVG) or a synthesis map (PNG)
     Plot(plot::PlotArgs),
+    /// Explore the synthesis map and optimal paths in the browser (a local web app)
+    #[command(long_about = explore::LONG_ABOUT)]
+    Explore(explore::ExploreArgs),
 }
 
 /// Parse the command line, run the subcommand and turn its outcome into an exit status.
@@ -106,6 +110,7 @@ pub fn main() -> ExitCode {
         Command::Info(args) => info::run(args),
         Command::Diff(args) => diff::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Explore(args) => explore::run(args),
     };
     match result {
         Ok(code) => code,
