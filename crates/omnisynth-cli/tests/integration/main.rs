@@ -4,5 +4,6 @@
 
 mod cli;
 mod cli_table;
+mod explore;
 mod hardening;
 mod plot;

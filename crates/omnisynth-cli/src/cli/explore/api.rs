@@ -12,7 +12,7 @@ use super::route::{status, Reply};
 use super::State;
 use crate::cli::json::{self, Units};
 use crate::cli::solve::solve_one;
-use omnisynth::model::WHEEL_ANGLES;
+use omnisynth::internal::model::WHEEL_ANGLES;
 use omnisynth::table::Table;
 use omnisynth::{Family, Pose, SegmentKind, Trajectory};
 use omnisynth_cli::plot::{evaluate_grid, family_colour, kind_colour, table_eval, MapOptions};

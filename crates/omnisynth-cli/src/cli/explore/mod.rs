@@ -16,7 +16,7 @@ use super::solve::units_of;
 use super::tables::TableRef;
 use anyhow::{anyhow, Result};
 use clap::Args;
-use omnisynth::robot::Robot;
+use omnisynth::Robot;
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener};
 use std::path::PathBuf;

@@ -6,7 +6,7 @@
 //! headers and bodies: the server never panics, never answers 500, answers
 //! every request with a well-formed reply, and still answers afterwards.
 
-use omnisynth::{robot::Robot, Pose};
+use omnisynth::{Pose, Robot};
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpStream};
