@@ -130,6 +130,18 @@ impl Error {
     }
 }
 
+/// The message of a caught panic's payload (`panic!` with a literal or a
+/// formatted message; "unknown panic" otherwise), for the bindings and the
+/// GPU crate, which turn panics into errors at their boundaries.
+#[must_use]
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
 /// Result alias.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 

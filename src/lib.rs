@@ -79,6 +79,8 @@ pub use trajectory::{Family, SwitchingLine, Trajectory};
 /// and outside semver** — anything here may change in any release.
 #[doc(hidden)]
 pub mod internal {
+    pub use crate::error::panic_message;
+
     /// The model's constants and helpers beyond the public types.
     pub mod model {
         pub use crate::model::*;

@@ -65,11 +65,7 @@ pub(crate) fn set_last_error(message: &str) {
 
 /// The text of a caught panic payload.
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    let what = payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown payload".to_string());
+    let what = omnisynth::internal::panic_message(payload);
     format!("internal error (Rust panic caught at the C boundary): {what}")
 }
 

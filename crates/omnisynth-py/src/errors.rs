@@ -103,10 +103,4 @@ impl From<omnisynth::Error> for Failure {
     }
 }
 
-/// The message of a panic payload.
-pub fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<String>()
-        .cloned()
-        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-        .unwrap_or_else(|| "unknown panic".into())
-}
+pub use omnisynth::internal::panic_message;

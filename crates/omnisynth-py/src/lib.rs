@@ -16,6 +16,7 @@ mod query;
 mod robot;
 mod table;
 mod traj;
+mod units;
 
 use batch::solve_row;
 use pyo3::prelude::*;
@@ -89,7 +90,7 @@ fn _omnisynth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrajectory>()?;
     m.add_class::<table::PyTable>()?;
     m.add_class::<table::PyGridSpec>()?;
-    m.add_class::<robot::PyRobot>()?;
+    m.add_class::<units::PyRobot>()?;
     m.add("TableError", m.py().get_type::<errors::TableError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("GPU_SUPPORT", cfg!(feature = "gpu"))?;

@@ -6,31 +6,13 @@ use crate::poses::{pose_tuple, Poses};
 use crate::query::{numbers, solve_many, solve_one};
 use crate::table::PyTable;
 use crate::traj::PyTrajectory;
+use crate::units::PyRobot;
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, ToPyArray};
 use omnisynth::table::Table;
 use omnisynth::Pose;
 use omnisynth::Robot;
 use pyo3::prelude::*;
-
-/// A physical three-omniwheel robot: ``wheel_distance`` (metres from the
-/// centre to each wheel's contact point) and ``rim_speed`` (the largest rim
-/// speed of any wheel, metres per second).
-///
-/// Its methods take poses in metres and radians and answer in seconds:
-/// ``T_phys = (L / V) · T(p / L, θ)``. Raises ``ValueError`` unless both
-/// numbers are finite and positive.
-#[pyclass(frozen, name = "Robot", module = "omnisynth")]
-#[derive(Clone, Copy)]
-pub struct PyRobot {
-    r: Robot,
-}
-
-impl From<Robot> for PyRobot {
-    fn from(r: Robot) -> PyRobot {
-        PyRobot { r }
-    }
-}
 
 /// The table a robot query uses: the given one or the embedded default.
 fn table_of<'a>(table: &'a Option<PyRef<'a, PyTable>>) -> PyResult<&'a Table> {

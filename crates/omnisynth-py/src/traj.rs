@@ -111,8 +111,8 @@ impl PyTrajectory {
 
     /// The robot whose physical units this trajectory is in, or ``None`` for model units.
     #[getter]
-    fn robot(&self) -> Option<crate::robot::PyRobot> {
-        self.robot.map(crate::robot::PyRobot::from)
+    fn robot(&self) -> Option<crate::units::PyRobot> {
+        self.robot.map(crate::units::PyRobot::from)
     }
 
     /// The pose ``(x, y, theta)`` at time ``t``, clamped to ``[0, time]``.

@@ -6,8 +6,8 @@
 //! rayon in chunks of whatever has arrived (so a slow pipe still gets prompt
 //! answers), and printed in input order, flushed after every chunk.
 
+use super::goals::solve_many;
 use super::json::{self, Units};
-use super::solve::solve_many;
 use anyhow::{anyhow, Context, Result};
 use omnisynth::Pose;
 use rayon::prelude::*;

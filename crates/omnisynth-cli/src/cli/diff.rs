@@ -159,9 +159,9 @@ fn write_human(out: &mut impl Write, d: &Diff, a: &Table, args: &DiffArgs) -> io
         writeln!(
             out,
             "worst node        {i} ({which}i {ii}, j {jj}, k {kk}; goal {}, {}, {})",
-            super::solve::num(p.x),
-            super::solve::num(p.y),
-            super::solve::num(p.theta)
+            super::goals::num(p.x),
+            super::goals::num(p.y),
+            super::goals::num(p.theta)
         )?;
     }
     Ok(())

@@ -1,6 +1,6 @@
 //! `omnisynth info`: what a table file holds.
 
-use super::solve::num;
+use super::goals::num;
 use super::tables::TableRef;
 use anyhow::{anyhow, Result};
 use clap::Args;

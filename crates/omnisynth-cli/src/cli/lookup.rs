@@ -1,7 +1,7 @@
 //! `omnisynth lookup`: the cost-to-go (and an admissible lower bound) from a synthesis table.
 
+use super::goals::{check_finite, num, start_of, units_of};
 use super::json::{self, Units};
-use super::solve::{check_finite, num, start_of, units_of};
 use super::tables::TableRef;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;

@@ -12,6 +12,7 @@ pub mod batch;
 pub mod build;
 pub mod diff;
 pub mod explore;
+pub mod goals;
 pub mod info;
 pub mod json;
 pub mod lookup;

@@ -1,8 +1,8 @@
 //! `omnisynth plot path` (SVG of an optimal trajectory) and `omnisynth plot map`
 //! (PNG of the synthesis map at one heading).
 
+use super::goals::{check_finite, solve_one};
 use super::json::Units;
-use super::solve::{check_finite, solve_one};
 use super::tables::{check_output_path, write_error, TableRef};
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};

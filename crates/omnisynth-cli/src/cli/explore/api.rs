@@ -8,10 +8,10 @@
 //! robot given to the server (`--wheel-distance`, `--rim-speed`).
 
 use super::params::Params;
-use super::route::{status, Reply};
+use super::reply::{status, ApiError, Reply};
 use super::State;
+use crate::cli::goals::solve_one;
 use crate::cli::json::{self, Units};
-use crate::cli::solve::solve_one;
 use omnisynth::internal::model::WHEEL_ANGLES;
 use omnisynth::table::Table;
 use omnisynth::{Family, Pose, SegmentKind, Trajectory};
@@ -40,41 +40,6 @@ const SOLVE_PARAMS: &[&str] = &["x", "y", "theta", "x0", "y0", "theta0", "units"
 
 /// Parameters of `/api/map`.
 const MAP_PARAMS: &[&str] = &["theta", "size", "extent", "x0", "y0", "theta0", "units"];
-
-/// A request the API does not answer with a result: the HTTP status and a
-/// one-line message (sent as `{"error": message}`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ApiError {
-    /// The HTTP status: 400 bad parameter, 422 no trajectory, 503 busy.
-    pub status: u16,
-    /// What is wrong, naming the parameter.
-    pub message: String,
-}
-
-impl ApiError {
-    /// A bad parameter (400).
-    pub fn bad(message: impl Into<String>) -> ApiError {
-        ApiError { status: status::BAD_REQUEST, message: message.into() }
-    }
-
-    /// All permits of a computation are in use (503; the client retries).
-    pub fn busy(what: &str, permits: usize) -> ApiError {
-        ApiError {
-            status: status::SERVICE_UNAVAILABLE,
-            message: format!("busy: {permits} {what} are running already; retry shortly"),
-        }
-    }
-
-    /// The answer as a reply: `{"error": message}` with the status.
-    #[must_use]
-    pub fn into_reply(self) -> Reply {
-        let mut r = Reply::error(self.status, &self.message);
-        if self.status == status::SERVICE_UNAVAILABLE {
-            r.headers.push(("Retry-After", "1".into()));
-        }
-        r
-    }
-}
 
 /// The units of a request: `units=model` or `units=si` (also `physical`),
 /// the server's default without it.

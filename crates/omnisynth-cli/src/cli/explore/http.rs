@@ -12,7 +12,8 @@
 //! remainder of an unread body when the request is dropped, and it bounds
 //! neither the request head nor the number of connections.)
 
-use super::route::{self, status, Reply, Request};
+use super::reply::{status, Reply};
+use super::route::{self, Request};
 use super::{Limits, State};
 use std::io::{self, Read, Write};
 use std::net::{Shutdown, TcpListener, TcpStream};

@@ -9,10 +9,11 @@ pub mod api;
 pub mod assets;
 pub mod http;
 pub mod params;
+pub mod reply;
 pub mod route;
 
+use super::goals::units_of;
 use super::json::Units;
-use super::solve::units_of;
 use super::tables::TableRef;
 use anyhow::{anyhow, Result};
 use clap::Args;

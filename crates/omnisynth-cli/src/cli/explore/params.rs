@@ -3,7 +3,7 @@
 //! (`{"x": 1, "y": 2, "theta": 0.5}`), checked into typed values with errors
 //! that name the parameter.
 
-use super::api::ApiError;
+use super::reply::ApiError;
 use serde_json::Value;
 
 /// At most this many parameters in one request.
