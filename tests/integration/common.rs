@@ -8,3 +8,17 @@ pub use omnisynth_testkit::{angle_diff, oracle_rows, Rng};
 pub fn integrate_independent(segs: &[omnisynth::Segment]) -> (f64, f64, f64) {
     omnisynth_testkit::integrate(segs.iter().map(|s| (s.controls(), s.duration())))
 }
+
+/// The exact CPU build of `grids` (or one shard `(k, n)` of them): header and records.
+pub fn build_cpu_grids(
+    grids: &omnisynth::table::TableGrids,
+    shard: Option<(u64, u64)>,
+    command: &str,
+) -> (omnisynth::table::Header, Vec<omnisynth::table::NodeRecord>) {
+    use omnisynth::table::{Cpu, InnerGrid, Shard, TableBuilder};
+    let inner = grids.inner.map_or(InnerGrid::None, InnerGrid::Grid);
+    let shard = shard.map(|(index, count)| Shard { index, count });
+    let b = TableBuilder::new(grids.outer).inner(inner).shard(shard).command(command);
+    let built = b.build(&Cpu).unwrap();
+    (built.header, built.records)
+}

@@ -1,22 +1,9 @@
 //! The CPU builder: reproducible bytes, shards that tile the whole build, and
 //! suspect-node detection.
 
+use crate::common::build_cpu_grids;
 use omnisynth::internal::table::build::suspect_nodes;
 use omnisynth::table::{to_bytes, GridSpec};
-
-/// The exact CPU build of `grids` (or one shard `(k, n)` of them): header and records.
-fn build_cpu_grids(
-    grids: &omnisynth::table::TableGrids,
-    shard: Option<(u64, u64)>,
-    command: &str,
-) -> (omnisynth::table::Header, Vec<omnisynth::table::NodeRecord>) {
-    use omnisynth::table::{Cpu, InnerGrid, Shard, TableBuilder};
-    let inner = grids.inner.map_or(InnerGrid::None, InnerGrid::Grid);
-    let shard = shard.map(|(index, count)| Shard { index, count });
-    let b = TableBuilder::new(grids.outer).inner(inner).shard(shard).command(command);
-    let built = b.build(&Cpu).unwrap();
-    (built.header, built.records)
-}
 
 #[test]
 fn rebuild_gives_identical_bytes_and_shards_tile_the_build() {

@@ -1,6 +1,7 @@
 //! The `.omt` table file: roundtrip, reproducibility, corruption handling,
 //! atomic writes, and the grid's index arithmetic.
 
+use crate::common::build_cpu_grids;
 use omnisynth::internal::table::format::Aligned;
 use omnisynth::internal::table::format::{
     self, file_len, payload_offset, ENDIAN_MARKER, PRELUDE_LEN,
@@ -13,20 +14,6 @@ use omnisynth::{Error, Family, Pose};
 use omnisynth_testkit::Rng as SplitMix64;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-
-/// The exact CPU build of `grids` (or one shard `(k, n)` of them): header and records.
-fn build_cpu_grids(
-    grids: &omnisynth::table::TableGrids,
-    shard: Option<(u64, u64)>,
-    command: &str,
-) -> (omnisynth::table::Header, Vec<omnisynth::table::NodeRecord>) {
-    use omnisynth::table::{Cpu, InnerGrid, Shard, TableBuilder};
-    let inner = grids.inner.map_or(InnerGrid::None, InnerGrid::Grid);
-    let shard = shard.map(|(index, count)| Shard { index, count });
-    let b = TableBuilder::new(grids.outer).inner(inner).shard(shard).command(command);
-    let built = b.build(&Cpu).unwrap();
-    (built.header, built.records)
-}
 
 fn small_spec() -> GridSpec {
     GridSpec { extent: 2.0, xy_cells: 4, theta_cells: 6 }
