@@ -8,9 +8,9 @@
 //! `lower_bound` and `solve` are checked on the same goals.
 
 mod common;
-use common::Rng;
+use common::{angle_gap, integrate_relative, Rng};
 use omnisynth::model::{first_order_time, goal_size};
-use omnisynth::{solve_relative, Pose, Segment};
+use omnisynth::{solve_relative, Pose};
 use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 
@@ -19,44 +19,6 @@ const REL: f64 = 1e-9;
 /// `|T(s·q)/s − first_order_time(q)| ≤ SCALE_LIMIT_C · s · first_order_time(q)`
 /// (plus [`REL`]): T/s converges linearly in s (measured constant ≈ 0.03).
 const SCALE_LIMIT_C: f64 = 0.5;
-
-/// Integrate segments from the identity with the world-frame kinematics of
-/// MATH.md §1, written independently of the library, in a form that keeps
-/// its relative precision for tiny segments: the displacement of a constant
-/// world velocity `v` turning at `ω` for `h` is `S·v + C·J v` with
-/// `S = sin(ωh)/ω` and `C = 2 sin²(ωh/2)/ω` (no instantaneous centre, whose
-/// distance of 4 would swamp a displacement of 1e-12).
-fn integrate_relative(segs: &[Segment]) -> (f64, f64, f64) {
-    let a = [0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0];
-    let (mut x, mut y, mut th) = (0.0f64, 0.0f64, 0.0f64);
-    for s in segs {
-        let v = s.controls;
-        let h = s.duration;
-        let omega = (v[0] + v[1] + v[2]) / 3.0;
-        let vx: f64 = -(2.0 / 3.0) * (0..3).map(|i| (th + a[i]).sin() * v[i]).sum::<f64>();
-        let vy: f64 = (2.0 / 3.0) * (0..3).map(|i| (th + a[i]).cos() * v[i]).sum::<f64>();
-        let (sf, cf) = if omega == 0.0 {
-            (h, 0.0)
-        } else {
-            let half = (0.5 * omega * h).sin();
-            ((omega * h).sin() / omega, 2.0 * half * half / omega)
-        };
-        x += sf * vx - cf * vy;
-        y += sf * vy + cf * vx;
-        th += omega * h;
-    }
-    (x, y, th)
-}
-
-/// `a − b` wrapped to (−π, π], exact for small differences.
-fn angle_gap(a: f64, b: f64) -> f64 {
-    let d = a - b;
-    if d > -PI && d <= PI {
-        d
-    } else {
-        common::angle_diff(a, b)
-    }
-}
 
 /// A goal and whether its whole pose scales with `s` (so the scale limit applies).
 struct Goal {
