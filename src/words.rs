@@ -544,12 +544,9 @@ fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
 fn certify(ctrl: &[Controls], flips: &[usize], t: &[f64]) -> Option<Trajectory> {
     let tw: Vec<Twist> = ctrl.iter().map(Twist::from_controls).collect();
     let p1 = tw[0].exp(t[0]);
-    let p2 = p1.compose(&tw[1].exp(t[1]));
     let s1 = switch_point(&p1, flips[0]);
-    let s2 = switch_point(&p2, flips[1]);
-    let (dx, dy) = (s2.0 - s1.0, s2.1 - s1.1);
-    let total: f64 = t.iter().sum();
-    if !(dx.hypot(dy) >= LINE_SPAN_MIN * total.min(1.0)) {
+    let (dx, dy) = switch_chord(&p1, &tw[1].exp(t[1]), flips[0], flips[1]);
+    if !(dx.hypot(dy) > 0.0) {
         return None;
     }
     for sign in [1.0, -1.0] {
@@ -572,9 +569,23 @@ fn certify(ctrl: &[Controls], flips: &[usize], t: &[f64]) -> Option<Trajectory> 
     None
 }
 
-/// Two switching points closer than this (relative to the word's duration,
-/// at most 1) do not fix a line.
-const LINE_SPAN_MIN: f64 = 1e-9;
+/// The chord `S_j(p1 ∘ d) − S_i(p1)` from the switching point of wheel `i`
+/// at pose `p1` to that of wheel `j` after the displacement `d`, with the
+/// relative precision of `d` however short it is:
+/// `R(θ1)·(d_xy − 2·(e(a_j + d_θ) − e(a_i)))` with `e(a) = (cos a, sin a)`,
+/// the difference of the unit vectors taken by sum-to-product. (The
+/// difference of the two points, each of size 2, loses the chord of a
+/// segment of 1e-10 to rounding: a spin–arc–spin word with so short an arc,
+/// the optimum next to a pure rotation, got no line, issue 19.)
+fn switch_chord(p1: &Pose, d: &Pose, i: usize, j: usize) -> (f64, f64) {
+    let half = 0.5 * (WHEEL_ANGLES[j] - WHEEL_ANGLES[i] + d.theta);
+    let mid = 0.5 * (WHEEL_ANGLES[j] + WHEEL_ANGLES[i] + d.theta);
+    let sh = half.sin();
+    let (ex, ey) = (-2.0 * mid.sin() * sh, 2.0 * mid.cos() * sh);
+    let (bx, by) = (d.x - 2.0 * ex, d.y - 2.0 * ey);
+    let (s, c) = p1.theta.sin_cos();
+    (c * bx - s * by, s * bx + c * by)
+}
 /// Tolerance of the switching law (`φ_i·v_i ≤ tol`), relative to the word's
 /// duration (at most 1): switching functions change at a rate of order 1.
 const LAW_TOL: f64 = 1e-9;
