@@ -277,7 +277,17 @@ impl SeedLimits {
 const NEWTON_ITERS: usize = 30;
 
 /// Keep `t` in `best` if it is faster and reaches `goal` within
-/// [`ENDPOINT_REL`] of its size (polished in its durations if it misses).
+/// [`ENDPOINT_REL`] of its size (polished in its durations if it misses by
+/// more than [`TIE_REL`] of it, kept as it is if that fails within
+/// [`ENDPOINT_REL`]).
+///
+/// Candidates are ranked by the time they prove ([`proven_time`]), not by
+/// their own time: one that misses the goal by `m` can be up to `m` faster
+/// than one that reaches it. Next to a pure rotation (`|p|` far below the
+/// goal's size `|θ|`) a spin, which ignores the position and ends within
+/// [`ENDPOINT_REL`] of the goal, undercut the optimum `|θ| + O(|p|)` (issue
+/// 19); and a candidate polished for `q` but not for `q⁻¹` broke
+/// `T(q) = T(q⁻¹)` by its miss.
 fn consider(
     best: &mut Option<Solved>,
     mut t: Trajectory,
@@ -285,34 +295,67 @@ fn consider(
     reversed: bool,
     goal: &Pose,
 ) {
-    let faster = |t: &Trajectory, best: &Option<Solved>, margin: f64| {
-        best.as_ref().is_none_or(|b| t.time() < b.trajectory.time() + margin)
-    };
+    let best_proven = best.as_ref().map(|b| proven_time(&b.trajectory, goal));
     // A miss of `m` can change the time by about `m` once polished.
-    let miss = t.end_pose_from_identity().distance(goal);
-    if !faster(&t, best, 2.0 * miss) {
+    let end = t.end_pose_from_identity();
+    let miss = end.distance(goal);
+    if best_proven.is_some_and(|bp| !(t.time() < bp + 2.0 * miss)) {
         return;
     }
-    if !(miss <= ENDPOINT_REL * goal_size(goal)) {
-        let Some(segs) = words::polish(&t.segments, goal) else { return };
-        t.segments = segs;
-        t.normalize();
+    let size = goal_size(goal);
+    let mut proven = t.time() + gap(&end, goal);
+    if !(miss <= TIE_REL * size) {
+        match words::polish(&t.segments, goal) {
+            Some(segs) => {
+                t.segments = segs;
+                t.normalize();
+                proven = proven_time(&t, goal);
+            }
+            None if miss <= ENDPOINT_REL * size => {}
+            None => return,
+        }
     }
     // Within TIE_REL of the best time, the simpler trajectory wins (a
-    // chattering word can tie a singular translation to rounding).
-    let tie = TIE_REL * goal_size(goal);
-    let better = best.as_ref().is_none_or(|b| {
-        let (tb, nb) = (b.trajectory.time(), b.trajectory.segments.len());
-        t.time() < tb - tie || (t.time() < tb + tie && t.segments.len() < nb)
+    // chattering word can tie a singular translation to rounding), unless
+    // it misses the goal by more than the tie and the other does not.
+    let tie = TIE_REL * size;
+    let better = best.as_ref().zip(best_proven).is_none_or(|(b, bp)| {
+        let nb = b.trajectory.segments.len();
+        let (exact, exact_b) = (proven - t.time() <= tie, bp - b.trajectory.time() <= tie);
+        let simpler = (exact && !exact_b) || (exact == exact_b && t.segments.len() < nb);
+        proven < bp - tie || (proven < bp + tie && simpler)
     });
     if better {
         *best = Some(Solved { trajectory: t, walk, reversed });
     }
 }
 
-/// The best time so far, or the upper bound `ub` if lower.
+/// The time a trajectory from the identity proves for `goal`: its own time
+/// plus the spin and the translation (at speed at least 1) from its end to
+/// the goal, `T + |Δp| + |Δθ|`, an upper bound of the optimum however far it
+/// misses, and `T` for one that reaches the goal.
+fn proven_time(t: &Trajectory, goal: &Pose) -> f64 {
+    t.time() + gap(&t.end_pose_from_identity(), goal)
+}
+
+/// `|Δp| + |Δθ|` from `end` to `goal`: a bound of the time between them.
+fn gap(end: &Pose, goal: &Pose) -> f64 {
+    (end.x - goal.x).hypot(end.y - goal.y) + wrap_angle(end.theta - goal.theta).abs()
+}
+
+/// The best time so far, or the upper bound `ub` if lower: the bound that
+/// prunes seeds (a seed converging to the best's own optimum, within its
+/// miss, need not be refined).
 fn best_time(best: &Option<Solved>, ub: f64) -> f64 {
     best.as_ref().map_or(ub, |b| b.trajectory.time().min(ub))
+}
+
+/// The best time proven so far for `goal` ([`proven_time`]), or the upper
+/// bound `ub` if lower: the bound of the two-switch words, which are the
+/// exact candidates next to a pure rotation, where the best so far can be a
+/// spin that misses the position and whose own time is below the optimum.
+fn best_proven_time(best: &Option<Solved>, ub: f64, goal: &Pose) -> f64 {
+    best.as_ref().map_or(ub, |b| proven_time(&b.trajectory, goal).min(ub))
 }
 
 /// Solve a canonical goal: best over tangent and generic candidates for the
@@ -463,11 +506,11 @@ fn solve_canonical_searches(c: &Pose, limits: SeedLimits) -> Option<Solved> {
         // solutions of the two; trying both keeps T(q) = T(q⁻¹)).
         if c.position().length() < SHORT_GOAL {
             let mut sols = Vec::new();
-            words::solve_short(c, best_time(&best, ub), &mut sols);
+            words::solve_short(c, best_proven_time(&best, ub, c), &mut sols);
             for t in sols.drain(..) {
                 consider(&mut best, t, None, false, c);
             }
-            words::solve_short(&cr, best_time(&best, ub), &mut sols);
+            words::solve_short(&cr, best_proven_time(&best, ub, c), &mut sols);
             for t in sols {
                 consider(&mut best, reverse(&unfold_owned(t, sym_r)), None, true, c);
             }
@@ -569,9 +612,12 @@ fn run_seeds(
             continue;
         }
         tried += 1;
-        // A solution must beat the bound to be kept (tiny goals converge to
-        // an absolute floor, polished in consider).
-        let beat = bound + 2.0 * search::ACCEPT_FLOOR;
+        // A solution must beat the bound by the tie to be kept (tiny goals
+        // converge to an absolute floor, polished in consider): seeds
+        // converging to the best's own optimum are abandoned, whichever side
+        // of it their rounding falls (consider keeps the candidate that
+        // reaches the goal, not the one whose time undershoots).
+        let beat = bound - TIE_REL * goal_size(c) + 2.0 * search::ACCEPT_FLOOR;
         let abandon = if limits.abandon_slower { beat } else { f64::INFINITY };
         match search::refine_rough((th, y0, t), target, NEWTON_ITERS, bound + slack, abandon) {
             Refined::Converged(sol) => {
