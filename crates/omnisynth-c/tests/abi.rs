@@ -354,3 +354,67 @@ fn version_is_the_crate_version() {
     let v = unsafe { CStr::from_ptr(omnisynth_version()) };
     assert_eq!(v.to_str().unwrap(), env!("CARGO_PKG_VERSION"));
 }
+
+/// Nearly pure rotations (issue 19: `|p| ~ 1e-10` came back a full turn too
+/// slow or failed): through the C ABI, seeded goals with `|p|` log-uniform in
+/// `[1e-12, 1e-2]` and any heading, and the goals of the issue, get the
+/// library's times and segments bit for bit, within the bounds
+/// `|θ| ≤ T ≤ |p| + |θ|` and with the time of the reversed goal (to 5e-12
+/// of the goal's size, as tests/rotations.rs), ending at the goal; the
+/// table's cost, bound and seeded solve are the library's as well.
+#[test]
+fn nearly_pure_rotations_match_the_library() {
+    let lib_table = omnisynth::table::Table::embedded();
+    let table = omnisynth_table_embedded();
+    let mut rng = Rng(0x0019_c0de);
+    let mut goals: Vec<omnisynth_pose> = (0..150)
+        .map(|_| {
+            let r = 10f64.powf(rng.range(-12.0, -2.0));
+            let b = rng.range(-3.0, 3.0);
+            pose(r * b.cos(), r * b.sin(), rng.range(-std::f64::consts::PI, std::f64::consts::PI))
+        })
+        .collect();
+    goals.extend([
+        pose(2.7337779416138433e-10, -3.0348974847766556e-10, -2.0920365965222665),
+        pose(1.207047428129344e-10, 3.334426205043659e-10, 1.357405993607422),
+    ]);
+    let origin = pose(0.0, 0.0, 0.0);
+    for g in goals {
+        let q: omnisynth::Pose = g.into();
+        let lib = omnisynth::solve(&omnisynth::Pose::IDENTITY, &q).unwrap();
+        let t = solve_c(origin, g);
+        // SAFETY: live trajectory.
+        let time = unsafe { omnisynth_trajectory_time(t.0) };
+        assert_eq!(time, lib.time(), "{g:?}");
+        let segs = segments_c(&t);
+        assert_eq!(segs, lib.segments(), "{g:?}");
+        let (p, th) = (g.x.hypot(g.y), g.theta.abs());
+        let tol = 5e-12 * p.max(th);
+        assert!(time >= th - tol && time <= p + th + tol, "{g:?}: T = {time}");
+        let back = solve_c(origin, q.inverse().into());
+        // SAFETY: live trajectory.
+        let back_time = unsafe { omnisynth_trajectory_time(back.0) };
+        assert!((back_time - time).abs() <= tol, "{g:?}: T = {time}, reversed {back_time}");
+        let (x, y, h) = common::integrate_relative(&segs);
+        let end = (x - g.x).hypot(y - g.y).max(common::angle_gap(h, g.theta).abs());
+        assert!(end <= 1e-9 * p.max(th), "{g:?}: ends {end:e} away");
+        let (mut cost, mut bound, mut ts) = (0.0, 0.0, ptr::null_mut());
+        // SAFETY: one pose in, one value out; writable trajectory out.
+        unsafe {
+            assert_eq!(omnisynth_table_cost(table, ptr::null(), &g, 1, &mut cost), OMNISYNTH_OK);
+            assert_eq!(
+                omnisynth_table_lower_bound(table, ptr::null(), &g, 1, &mut bound),
+                OMNISYNTH_OK
+            );
+            assert_eq!(omnisynth_table_solve(table, origin, g, &mut ts), OMNISYNTH_OK);
+        }
+        let ts = Owned(ts);
+        let id = omnisynth::Pose::IDENTITY;
+        assert_eq!(cost, lib_table.cost(&id, &q).unwrap(), "{g:?}");
+        assert_eq!(bound, lib_table.lower_bound(&id, &q).unwrap(), "{g:?}");
+        assert!(bound <= time + tol, "{g:?}: bound {bound} above T = {time}");
+        // SAFETY: live trajectory.
+        let table_time = unsafe { omnisynth_trajectory_time(ts.0) };
+        assert_eq!(table_time, lib_table.solve(&id, &q).unwrap().time(), "{g:?}");
+    }
+}

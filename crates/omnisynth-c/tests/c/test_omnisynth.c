@@ -139,6 +139,43 @@ static void test_solve(void) {
     omnisynth_trajectory_free(spin);
 }
 
+/* The time of goal g from the origin, and its segments in buf (NAN on failure). */
+static double solve_time(omnisynth_pose g, double *buf, size_t cap, size_t *n) {
+    omnisynth_trajectory *t = NULL;
+    if (omnisynth_solve(pose(0.0, 0.0, 0.0), g, &t) != OMNISYNTH_OK) return NAN;
+    double time = omnisynth_trajectory_time(t);
+    *n = omnisynth_trajectory_segment_count(t);
+    if (*n > cap || omnisynth_trajectory_segments(t, buf, *n) != OMNISYNTH_OK) time = NAN;
+    omnisynth_trajectory_free(t);
+    return time;
+}
+
+/*
+ * Nearly pure rotations (issue 19): goals with |p| ~ 1e-10 came back a full
+ * turn too slow or with no solution. Each is solved within the bounds
+ * |theta| <= T <= |p| + |theta|, with the time of the reversed goal (to 5e-12
+ * of the goal's size) and ends at the goal.
+ */
+static void test_nearly_pure_rotations(void) {
+    omnisynth_pose goals[5] = {pose(2.7337779416138433e-10, -3.0348974847766556e-10, -2.0920365965222665),
+                               pose(3.426193221678916e-10, -1.911342501518823e-10, -2.3180324552250964),
+                               pose(1.207047428129344e-10, 3.334426205043659e-10, 1.357405993607422),
+                               pose(-3.514418493838346e-10, 4.7352324209328285e-11, -1.357405993607422),
+                               pose(1e-12, -2e-12, 3.0)};
+    double buf[4 * 32];
+    for (int g = 0; g < 5; g++) {
+        omnisynth_pose q = goals[g];
+        double p = hypot(q.x, q.y), th = fabs(q.theta), tol = 5e-12 * fmax(p, th);
+        size_t n = 0;
+        double time = solve_time(q, buf, 32, &n);
+        CHECK(time >= th - tol && time <= p + th + tol);
+        CHECK(close_pose(integrate(buf, n), q, 1e-9 * fmax(p, th)));
+        double c = cos(q.theta), s = sin(q.theta);
+        omnisynth_pose inv = pose(-(c * q.x + s * q.y), -(-s * q.x + c * q.y), -q.theta);
+        CHECK(fabs(solve_time(inv, buf, 32, &n) - time) <= tol);
+    }
+}
+
 static void test_solve_errors(void) {
     omnisynth_pose origin = pose(0.0, 0.0, 0.0);
     omnisynth_trajectory *t = (omnisynth_trajectory *)&passed; /* must be reset to NULL */
@@ -312,6 +349,7 @@ int main(int argc, char **argv) {
     CHECK(strlen(omnisynth_last_error()) == 0);
     test_misc();
     test_solve();
+    test_nearly_pure_rotations();
     test_solve_errors();
     test_tables(argv[1]);
     test_table_errors(argv[1], argv[2]);
