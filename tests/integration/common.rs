@@ -1,12 +1,18 @@
 //! Helpers shared by the integration tests, on top of the workspace's
 //! testkit (seeded generator, independent integrator, reference goals).
 
-pub use omnisynth_testkit::{angle_diff, oracle_rows, Rng};
+pub use omnisynth_testkit::{angle_diff, angle_gap, oracle_rows, Rng};
 
 /// The end of `segs` from the identity by the testkit's independent
 /// integrator (not the library's).
 pub fn integrate_independent(segs: &[omnisynth::Segment]) -> (f64, f64, f64) {
     omnisynth_testkit::integrate(segs.iter().map(|s| (s.controls(), s.duration())))
+}
+
+/// The end of `segs` from the identity by the testkit's independent
+/// integrator in its relative-precision form (tiny segments).
+pub fn integrate_relative(segs: &[omnisynth::Segment]) -> (f64, f64, f64) {
+    omnisynth_testkit::integrate_relative(segs.iter().map(|s| (s.controls(), s.duration())))
 }
 
 /// The exact CPU build of `grids` (or one shard `(k, n)` of them): header and records.

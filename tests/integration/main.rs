@@ -9,6 +9,7 @@ mod lean;
 mod oracle;
 mod properties;
 mod robot;
+mod rotations;
 mod table_build;
 mod table_format;
 mod table_lookup;

@@ -119,6 +119,42 @@ pub fn integrate(segments: impl IntoIterator<Item = ([f64; 3], f64)>) -> (f64, f
     integrate_from((0.0, 0.0, 0.0), segments)
 }
 
+/// [`integrate`] in a form that keeps its relative precision for tiny
+/// segments: the displacement of a constant world velocity `v` turning at
+/// `ω` for `h` is `S·v + C·J v` with `S = sin(ωh)/ω` and
+/// `C = 2 sin²(ωh/2)/ω` (no instantaneous centre, whose distance of 4 would
+/// swamp a displacement of 1e-12).
+pub fn integrate_relative(segments: impl IntoIterator<Item = ([f64; 3], f64)>) -> (f64, f64, f64) {
+    let a = [0.0, 2.0 * PI / 3.0, 4.0 * PI / 3.0];
+    let (mut x, mut y, mut th) = (0.0f64, 0.0f64, 0.0f64);
+    for (v, h) in segments {
+        let omega = (v[0] + v[1] + v[2]) / 3.0;
+        let vx: f64 = -(2.0 / 3.0) * (0..3).map(|i| (th + a[i]).sin() * v[i]).sum::<f64>();
+        let vy: f64 = (2.0 / 3.0) * (0..3).map(|i| (th + a[i]).cos() * v[i]).sum::<f64>();
+        let (sf, cf) = if omega == 0.0 {
+            (h, 0.0)
+        } else {
+            let half = (0.5 * omega * h).sin();
+            ((omega * h).sin() / omega, 2.0 * half * half / omega)
+        };
+        x += sf * vx - cf * vy;
+        y += sf * vy + cf * vx;
+        th += omega * h;
+    }
+    (x, y, th)
+}
+
+/// `a − b` wrapped to `(−π, π]`, exact for small differences.
+#[must_use]
+pub fn angle_gap(a: f64, b: f64) -> f64 {
+    let d = a - b;
+    if d > -PI && d <= PI {
+        d
+    } else {
+        angle_diff(a, b)
+    }
+}
+
 /// One reference goal of `tests/data/oracle_vectors.csv`: the best time an
 /// independent optimiser found from the identity (an upper bound of the
 /// optimum) and the structure it found.
