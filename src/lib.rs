@@ -59,7 +59,9 @@
 // All `unsafe` is in `table::pages` (the huge-page record allocation).
 #![deny(unsafe_code)]
 
+mod commands;
 mod error;
+mod frame;
 mod model;
 mod robot;
 mod solver;
@@ -67,7 +69,9 @@ mod symmetry;
 pub mod table;
 mod trajectory;
 
+pub use commands::{BaseTwist, Command, MAX_COMMANDS};
 pub use error::{Error, Result};
+pub use frame::Frame;
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};

@@ -22,6 +22,7 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::frame::Frame;
 use crate::model::{Pose, Segment};
 use crate::trajectory::{SwitchingLine, Trajectory};
 
@@ -32,14 +33,19 @@ pub struct Robot {
     pub wheel_distance: f64,
     /// Largest rim (ground-contact) speed of any wheel, in metres per second (`V`).
     pub rim_speed: f64,
+    /// The ROS `base_link` frame and wheel radius, for velocity commands
+    /// (`src/commands.rs`; [`Frame::DEFAULT`] unless set with [`Robot::with_frame`]).
+    #[serde(default)]
+    pub frame: Frame,
 }
 
 impl Robot {
     /// The normalised robot of the model: `L = 1`, `V = 1` (physical units equal model units).
-    pub const UNIT: Robot = Robot { wheel_distance: 1.0, rim_speed: 1.0 };
+    pub const UNIT: Robot = Robot { wheel_distance: 1.0, rim_speed: 1.0, frame: Frame::DEFAULT };
 
     /// A robot with centre-to-wheel distance `wheel_distance` (m) and rim-speed
-    /// bound `rim_speed` (m/s).
+    /// bound `rim_speed` (m/s), with the default frame ([`Frame::DEFAULT`]:
+    /// `base_link` +x towards wheel 1, no wheel radius).
     ///
     /// Both must be finite and strictly positive; otherwise
     /// [`Error::InvalidArgument`] names the offending parameter.
@@ -50,7 +56,7 @@ impl Robot {
             wheel_distance,
         )?;
         check_positive("rim_speed", "rim speed (wheel speed bound, metres per second)", rim_speed)?;
-        let r = Robot { wheel_distance, rim_speed };
+        let r = Robot { wheel_distance, rim_speed, frame: Frame::DEFAULT };
         let s = r.time_scale();
         if !(s.is_finite() && s > 0.0) {
             return Err(Error::invalid("time_scale", format!(

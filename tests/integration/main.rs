@@ -4,6 +4,7 @@
 mod common;
 
 mod atlas;
+mod commands;
 mod facts;
 mod lean;
 mod oracle;

@@ -119,6 +119,35 @@ pub fn integrate(segments: impl IntoIterator<Item = ([f64; 3], f64)>) -> (f64, f
     integrate_from((0.0, 0.0, 0.0), segments)
 }
 
+/// Integrate body twists `((v_x, v_y, ω), duration)` — velocities in the
+/// moving body frame, turn rate about +z — from `start = (x, y, yaw)`, each
+/// held constant for its duration: a rotation about its instantaneous centre
+/// (or a translation), composed in the world frame. The twists of velocity
+/// commands (`base_link`, REP 103) integrate back to the robot's path this way.
+pub fn integrate_twists(
+    start: (f64, f64, f64),
+    twists: impl IntoIterator<Item = ((f64, f64, f64), f64)>,
+) -> (f64, f64, f64) {
+    let (mut x, mut y, mut yaw) = start;
+    for ((bx, by, omega), h) in twists {
+        let (s, c) = yaw.sin_cos();
+        // World velocity at the start of the hold.
+        let (vx, vy) = (c * bx - s * by, s * bx + c * by);
+        if omega.abs() < 1e-12 {
+            x += vx * h;
+            y += vy * h;
+        } else {
+            let (cx, cy) = (x - vy / omega, y + vx / omega);
+            let (s2, c2) = (omega * h).sin_cos();
+            let (dx, dy) = (x - cx, y - cy);
+            x = cx + c2 * dx - s2 * dy;
+            y = cy + s2 * dx + c2 * dy;
+            yaw += omega * h;
+        }
+    }
+    (x, y, yaw)
+}
+
 /// One reference goal of `tests/data/oracle_vectors.csv`: the best time an
 /// independent optimiser found from the identity (an upper bound of the
 /// optimum) and the structure it found.
