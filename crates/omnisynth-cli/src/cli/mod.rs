@@ -15,6 +15,7 @@ pub mod explore;
 pub mod goals;
 pub mod info;
 pub mod json;
+pub mod lattice;
 pub mod lookup;
 pub mod merge;
 pub mod plot;
@@ -95,6 +96,9 @@ pub enum Command {
     /// Explore the synthesis map and optimal paths in the browser (a local web app)
     #[command(long_about = explore::LONG_ABOUT)]
     Explore(explore::ExploreArgs),
+    /// Write (or --check) a Nav2 State Lattice primitive file of time-optimal motions
+    #[command(long_about = lattice::LONG_ABOUT, after_long_help = lattice::AFTER_LONG_HELP)]
+    Lattice(lattice::LatticeArgs),
 }
 
 /// Parse the command line, run the subcommand and turn its outcome into an exit status.
@@ -112,6 +116,7 @@ pub fn main() -> ExitCode {
         Command::Diff(args) => diff::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Explore(args) => explore::run(args),
+        Command::Lattice(args) => lattice::run(args),
     };
     match result {
         Ok(code) => code,

@@ -4,7 +4,8 @@ use super::goals::{num, solve_one, start_of, units_of};
 use super::json::{self, Solved, Units};
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
-use omnisynth::Pose;
+use omnisynth::{Frame, Pose, Robot, Trajectory};
+use serde_json::{json, Value};
 use std::ffi::OsString;
 use std::io::{self, Write};
 use std::process::ExitCode;
@@ -42,6 +43,9 @@ its place and the batch goes on; the exit status is then 2.
 JSON fields: time, family (spin|roll|shuffle|tangent), structure,
 segments [{controls: [v1, v2, v3], duration}], start, goal and end as
 [x, y, theta], units (model|SI), robot (SI only) and, in batch mode, line.
+With --commands HZ also commands {rate, dt, frame {forward, wheel_radius},
+switch_times, samples [{t, duration, segment, twist: [vx, vy, omega],
+wheel_speeds, [wheel_rates]}]}.
 
 Exit status: 0 success; 1 error (one `error: ...` line on stderr);
 2 usage error, or some batch lines failed.
@@ -51,6 +55,7 @@ Examples:
   omnisynth solve -1 -2 -0.5 --json
   omnisynth solve 1 0 0 --from 0.5 0.5 1.57
   omnisynth solve 0.7 -1.2 1.14 --wheel-distance 0.2 --rim-speed 0.5
+  omnisynth solve 0.4 0.1 0.5 --wheel-distance 0.15 --rim-speed 1 --json --commands 50
   printf 'x,y,theta\\n1,2,0.5\\n0,0,3\\n' | omnisynth solve --batch -";
 
 /// Arguments of `omnisynth solve`.
@@ -95,6 +100,30 @@ pub struct SolveArgs {
     /// L/V seconds. Wheel speeds stay fractions of V.
     #[arg(long, value_name = "V", requires = "wheel_distance", allow_hyphen_values = true)]
     pub rim_speed: Option<f64>,
+
+    /// With --json: add the velocity commands sampled at HZ (and at every switch)
+    ///
+    /// The JSON gains a `commands` object: per sample its time, how long to
+    /// hold it, the segment in force, the base_link twist [vx, vy, omega]
+    /// (REP 103), the wheels' rim speeds and, with --wheel-radius, their
+    /// rates in rad/s. The last sample, at the end time, stops the robot.
+    #[arg(
+        long,
+        value_name = "HZ",
+        requires = "json",
+        conflicts_with = "batch",
+        allow_hyphen_values = true
+    )]
+    pub commands: Option<f64>,
+
+    /// With --commands: angle (radians, CCW) from wheel 1's ray to base_link's
+    /// +x axis (default 0: base_link x points at wheel 1)
+    #[arg(long, value_name = "RAD", requires = "commands", allow_hyphen_values = true)]
+    pub forward: Option<f64>,
+
+    /// With --commands: the wheel radius in metres, for wheel rates in rad/s
+    #[arg(long, value_name = "M", requires = "commands", allow_hyphen_values = true)]
+    pub wheel_radius: Option<f64>,
 }
 
 /// Run `omnisynth solve`.
@@ -111,7 +140,16 @@ pub fn run(args: SolveArgs) -> Result<ExitCode> {
     let solved = solve_one(&start, &goal, units)?;
     let mut out = io::stdout().lock();
     let written = if args.json {
-        json::write_line(&mut out, &json::solution(&solved, units, None))
+        let mut v = json::solution(&solved, units, None);
+        if let Some(hz) = args.commands {
+            let frame = Frame::new(args.forward.unwrap_or(0.0), args.wheel_radius)?;
+            let robot = units.robot().with_frame(frame)?;
+            let value = commands_json(&robot, &solved.traj, hz)?;
+            v.as_object_mut()
+                .expect("a solution is a JSON object")
+                .insert("commands".into(), value);
+        }
+        json::write_line(&mut out, &v)
     } else {
         write_human(&mut out, &solved, units)
     }
@@ -122,6 +160,39 @@ pub fn run(args: SolveArgs) -> Result<ExitCode> {
         Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
         Err(e) => Err(anyhow!(e).context("writing to stdout")),
     }
+}
+
+/// The `commands` object of `--commands HZ`: the trajectory's velocity
+/// commands every `1/HZ` seconds and at every switch (`Robot::commands`).
+fn commands_json(robot: &Robot, traj: &Trajectory, hz: f64) -> Result<Value> {
+    if !(hz.is_finite() && hz > 0.0) {
+        bail!("--commands takes a control rate in Hz, a finite number greater than 0 (got {hz})");
+    }
+    let dt = 1.0 / hz;
+    let samples: Vec<Value> = robot
+        .commands(traj, dt)?
+        .iter()
+        .map(|c| {
+            let mut s = json!({
+                "t": c.t,
+                "duration": c.duration,
+                "segment": c.segment,
+                "twist": [c.twist.vx + 0.0, c.twist.vy + 0.0, c.twist.omega + 0.0],
+                "wheel_speeds": c.wheel_speeds,
+            });
+            if let Some(w) = c.wheel_rates {
+                s.as_object_mut().expect("json! object").insert("wheel_rates".into(), json!(w));
+            }
+            s
+        })
+        .collect();
+    Ok(json!({
+        "rate": hz,
+        "dt": dt,
+        "frame": {"forward": robot.frame.forward, "wheel_radius": robot.frame.wheel_radius},
+        "switch_times": robot.switch_times(traj),
+        "samples": samples,
+    }))
 }
 
 /// The human-readable report of one solution.

@@ -4,6 +4,8 @@
 
 mod cli;
 mod cli_table;
+mod commands;
 mod explore;
 mod hardening;
+mod lattice;
 mod plot;
