@@ -7,7 +7,9 @@
 #     and runs it under valgrind: any invalid read/write or a definite or
 #     indirect leak fails (Rust's std and rayon keep "still reachable" and
 #     thread-stack "possibly lost" blocks, which do not count);
-#  4. builds examples/ompl with CMake and runs its test through ctest.
+#  4. builds examples/ompl with CMake and runs its test through ctest;
+#  5. configures examples/ros2 without ROS (ament_cmake absent: its ROS-free
+#     demo of the node's planning code) and runs the demo's test.
 # Exits non-zero on any failure.
 set -euo pipefail
 
@@ -55,4 +57,9 @@ echo "== OMPL example (CMake)"
 CARGO_TARGET_DIR="$target_dir" cmake -S "$root/examples/ompl" -B "$work/ompl" -DCMAKE_BUILD_TYPE=Release
 CARGO_TARGET_DIR="$target_dir" cmake --build "$work/ompl" -j"$(nproc)"
 (cd "$work/ompl" && ctest --output-on-failure -V)
-echo "ci.sh: C ABI and OMPL example OK"
+
+echo "== ROS 2 example without ROS (CMake: the planning code and its demo)"
+CARGO_TARGET_DIR="$target_dir" cmake -S "$root/examples/ros2" -B "$work/ros2" -DCMAKE_BUILD_TYPE=Release
+CARGO_TARGET_DIR="$target_dir" cmake --build "$work/ros2" -j"$(nproc)"
+(cd "$work/ros2" && ctest --output-on-failure)
+echo "ci.sh: C ABI, OMPL and ROS 2 examples OK"

@@ -103,6 +103,35 @@ typedef struct omnisynth_table omnisynth_table;
 typedef struct omnisynth_trajectory omnisynth_trajectory;
 
 /**
+ * A physical robot and its `base_link` frame (passed by value).
+ *
+ * `wheel_distance` (m, centre to each wheel) and `rim_speed` (m/s, the
+ * wheels' speed bound) must be finite and positive; `forward` is the angle
+ * (radians, counter-clockwise) from the ray centre → wheel 1 to `base_link`'s
+ * +x axis, so a `base_link` yaw is the model's heading plus `forward`;
+ * `wheel_radius` (m) gives wheel rates in rad/s, and 0 means unknown (the
+ * rates are then NaN).
+ */
+typedef struct omnisynth_robot {
+  /**
+   * Centre-to-wheel distance `L` (m).
+   */
+  double wheel_distance;
+  /**
+   * Rim-speed bound `V` (m/s).
+   */
+  double rim_speed;
+  /**
+   * Angle from wheel 1's ray to `base_link` +x (rad).
+   */
+  double forward;
+  /**
+   * Wheel radius (m), or 0 when unknown.
+   */
+  double wheel_radius;
+} omnisynth_robot;
+
+/**
  * A pose: centre `(x, y)` and heading `theta`, the angle (radians) of the ray
  * from the centre to wheel 1; wheel `i` sits at `theta + (i−1)·120°`.
  */
@@ -121,6 +150,44 @@ typedef struct omnisynth_pose {
   double theta;
 } omnisynth_pose;
 
+/**
+ * One velocity command: in force from `t` for `duration` seconds.
+ */
+typedef struct omnisynth_command {
+  /**
+   * Seconds from the trajectory's start.
+   */
+  double t;
+  /**
+   * How long the command holds (until the next sample; 0 for the final stop).
+   */
+  double duration;
+  /**
+   * The segment in force (the segment count for the final stop).
+   */
+  size_t segment;
+  /**
+   * `base_link` velocity along +x (m/s): `geometry_msgs/Twist` `linear.x`.
+   */
+  double vx;
+  /**
+   * `base_link` velocity along +y (m/s): `linear.y`.
+   */
+  double vy;
+  /**
+   * Turn rate (rad/s, counter-clockwise): `angular.z`.
+   */
+  double omega;
+  /**
+   * The wheels' rim speeds (m/s; positive pushes the robot counter-clockwise).
+   */
+  double wheel_speed[3];
+  /**
+   * The wheels' rates (rad/s), NaN without a wheel radius.
+   */
+  double wheel_rate[3];
+} omnisynth_command;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -129,6 +196,47 @@ extern "C" {
  * The version of this library, e.g. `"0.1.0"` (a static string; never NULL).
  */
 const char *omnisynth_version(void);
+
+/**
+ * A `base_link` pose of `robot` (metres; yaw of `base_link`'s +x axis) in
+ * the model units of [`omnisynth_solve`]: `(x / L, y / L, yaw − forward)`.
+ *
+ * Errors: [`OMNISYNTH_ERR_NULL`] (`out`), [`OMNISYNTH_ERR_INVALID_ARGUMENT`]
+ * (a bad robot), [`OMNISYNTH_ERR_NON_FINITE`] (a NaN or infinite coordinate).
+ *
+ * # Safety
+ * `out` is NULL or writable.
+ */
+int omnisynth_robot_model_pose(struct omnisynth_robot robot,
+                               struct omnisynth_pose base,
+                               struct omnisynth_pose *out);
+
+/**
+ * The velocity commands of trajectory `t` (model units, from
+ * [`omnisynth_solve`]) driven by `robot`, sampled every `dt` seconds **and**
+ * at every switch time, ending with a stop at the end time: no sample
+ * straddles a switch, and holding each command for its `duration`
+ * reproduces the trajectory.
+ *
+ * `*count` receives the number of commands. When `cap` (the capacity of
+ * `out`, in commands) is smaller, nothing is written to `out` and the status
+ * is [`OMNISYNTH_ERR_BUFFER_TOO_SMALL`]: call once with `out = NULL, cap =
+ * 0` for the count, then with a buffer that large.
+ *
+ * Errors: [`OMNISYNTH_ERR_NULL`] (`t`, `count`, or `out` with `cap > 0`),
+ * [`OMNISYNTH_ERR_INVALID_ARGUMENT`] (a bad robot, `dt` not a finite
+ * positive number or more than 1e7 samples), [`OMNISYNTH_ERR_BUFFER_TOO_SMALL`].
+ *
+ * # Safety
+ * `t` is NULL or a live trajectory; `out` is NULL or writable for `cap`
+ * commands; `count` is NULL or writable.
+ */
+int omnisynth_trajectory_commands(const struct omnisynth_trajectory *t,
+                                  struct omnisynth_robot robot,
+                                  double dt,
+                                  struct omnisynth_command *out,
+                                  size_t cap,
+                                  size_t *count);
 
 /**
  * The message of the last failed call on the calling thread.

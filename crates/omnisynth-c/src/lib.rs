@@ -18,15 +18,21 @@
 //!   with the matching `*_free` function (which accepts NULL). The embedded
 //!   table is static: freeing it is a no-op.
 //! * Units are the library's model units: centre-to-wheel distance 1 and
-//!   wheel-speed bound 1 (scale by `L` and `L/V` for a physical robot).
+//!   wheel-speed bound 1 (scale by `L` and `L/V` for a physical robot);
+//!   the velocity commands ([`omnisynth_trajectory_commands`]) are in SI
+//!   units and ROS's `base_link` frame of an [`omnisynth_robot`].
 #![deny(missing_docs)]
 // The C names are the ABI; Rust's naming conventions yield to them.
 #![allow(non_camel_case_types)]
 
+mod commands;
 mod guard;
 mod table;
 mod trajectory;
 
+pub use commands::{
+    omnisynth_command, omnisynth_robot, omnisynth_robot_model_pose, omnisynth_trajectory_commands,
+};
 pub use guard::{omnisynth_last_error, omnisynth_status_string};
 pub use table::{
     omnisynth_table, omnisynth_table_cost, omnisynth_table_embedded, omnisynth_table_free,

@@ -10,8 +10,7 @@ use crate::units::PyRobot;
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, ToPyArray};
 use omnisynth::table::Table;
-use omnisynth::Pose;
-use omnisynth::Robot;
+use omnisynth::{Frame, Pose, Robot};
 use pyo3::prelude::*;
 
 /// The table a robot query uses: the given one or the embedded default.
@@ -25,8 +24,44 @@ fn table_of<'a>(table: &'a Option<PyRef<'a, PyTable>>) -> PyResult<&'a Table> {
 #[pymethods]
 impl PyRobot {
     #[new]
-    fn new(wheel_distance: f64, rim_speed: f64) -> PyResult<PyRobot> {
-        Robot::new(wheel_distance, rim_speed).map(PyRobot::from).map_err(|e| lib_err(e, None))
+    #[pyo3(signature = (wheel_distance, rim_speed, *, forward = 0.0, wheel_radius = None))]
+    fn new(
+        wheel_distance: f64,
+        rim_speed: f64,
+        forward: f64,
+        wheel_radius: Option<f64>,
+    ) -> PyResult<PyRobot> {
+        Robot::new(wheel_distance, rim_speed)
+            .and_then(|r| r.with_frame(Frame::new(forward, wheel_radius)?))
+            .map(PyRobot::from)
+            .map_err(|e| lib_err(e, None))
+    }
+
+    /// The angle (radians, counter-clockwise) from wheel 1's ray to
+    /// ``base_link``'s +x axis: a ``base_link`` yaw is ``theta + forward``.
+    #[getter]
+    fn forward(&self) -> f64 {
+        self.r.frame.forward
+    }
+
+    /// The wheel radius in metres (for wheel rates in rad/s), or ``None``.
+    #[getter]
+    fn wheel_radius(&self) -> Option<f64> {
+        self.r.frame.wheel_radius
+    }
+
+    /// :meth:`solve` between ``base_link`` poses ``(x, y, yaw)``: the yaw of
+    /// ``base_link``'s +x axis instead of the heading to wheel 1.
+    #[pyo3(signature = (goal, start = None))]
+    fn solve_base(
+        &self,
+        py: Python<'_>,
+        goal: &Bound<'_, PyAny>,
+        start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyTrajectory> {
+        let r = self.r;
+        let t = solve_one(py, goal, start, |s, g| r.solve_base(s.unwrap_or(&Pose::IDENTITY), g))?;
+        Ok(PyTrajectory::physical(t, r))
     }
 
     /// Centre-to-wheel distance ``L`` in metres.
@@ -156,7 +191,17 @@ impl PyRobot {
     }
 
     fn __repr__(&self) -> String {
-        format!("Robot(wheel_distance={}, rim_speed={})", self.r.wheel_distance, self.r.rim_speed)
+        let mut s = format!(
+            "Robot(wheel_distance={}, rim_speed={}",
+            self.r.wheel_distance, self.r.rim_speed
+        );
+        if self.r.frame != Frame::DEFAULT {
+            s.push_str(&format!(", forward={:?}", self.r.frame.forward));
+            if let Some(w) = self.r.frame.wheel_radius {
+                s.push_str(&format!(", wheel_radius={w:?}"));
+            }
+        }
+        s + ")"
     }
 }
 

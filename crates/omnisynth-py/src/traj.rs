@@ -1,12 +1,13 @@
 //! The Python `Trajectory`: an exact optimal trajectory, in model or physical units.
 
-use crate::errors::guard;
+use crate::errors::{guard, lib_err};
 use crate::poses::pose_tuple;
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, ToPyArray};
 use omnisynth::{Pose, Robot, Trajectory};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 /// Most poses `sample_many` returns (a larger request is a `ValueError`).
 pub const MAX_SAMPLES: f64 = 1.0e7;
@@ -163,6 +164,56 @@ impl PyTrajectory {
             a[[i, 2]] = p.theta;
         }
         Ok(a.to_pyarray(py))
+    }
+
+    /// The velocity commands every ``dt`` seconds **and** at every switch
+    /// time (no sample straddles a switch), ending with a stop at the end
+    /// time, as a dict of NumPy arrays with one row per sample:
+    ///
+    /// * ``t``, ``duration`` -- ``(k,)``: when each sample starts and how long
+    ///   it holds (until the next; 0 for the final stop);
+    /// * ``segment`` -- ``(k,)`` int64: the segment in force (the number of
+    ///   segments for the final stop);
+    /// * ``twist`` -- ``(k, 3)``: ``(vx, vy, omega)`` in ``base_link``
+    ///   (``geometry_msgs/Twist``'s ``linear.x``, ``linear.y``, ``angular.z``);
+    /// * ``wheel_speeds`` -- ``(k, 3)``: rim speeds (m/s);
+    /// * ``wheel_rates`` -- ``(k, 3)`` rad/s, or ``None`` without a wheel radius;
+    /// * ``switch_times`` -- ``(n - 1,)``: when each segment gives way to the next.
+    ///
+    /// Units and frame are the robot's (model units and the default frame
+    /// for a model-unit trajectory). Raises ``ValueError`` when ``dt`` is not
+    /// a finite positive number or gives more than ten million samples.
+    fn commands<'py>(&self, py: Python<'py>, dt: f64) -> PyResult<Bound<'py, PyDict>> {
+        let robot = self.robot.unwrap_or(Robot::UNIT);
+        let cmds =
+            py.detach(|| guard(|| robot.commands(&self.inner, dt).map_err(|e| lib_err(e, None))))?;
+        let k = cmds.len();
+        let (mut twist, mut speeds, mut rates) =
+            (Array2::zeros((k, 3)), Array2::zeros((k, 3)), Array2::zeros((k, 3)));
+        for (i, c) in cmds.iter().enumerate() {
+            let tw = [c.twist.vx, c.twist.vy, c.twist.omega];
+            for j in 0..3 {
+                twist[[i, j]] = tw[j];
+                speeds[[i, j]] = c.wheel_speeds[j];
+                rates[[i, j]] = c.wheel_rates.map_or(f64::NAN, |w| w[j]);
+            }
+        }
+        let d = PyDict::new(py);
+        d.set_item("t", cmds.iter().map(|c| c.t).collect::<Vec<_>>().to_pyarray(py))?;
+        d.set_item("duration", cmds.iter().map(|c| c.duration).collect::<Vec<_>>().to_pyarray(py))?;
+        d.set_item(
+            "segment",
+            cmds.iter().map(|c| c.segment as i64).collect::<Vec<_>>().to_pyarray(py),
+        )?;
+        d.set_item("twist", twist.to_pyarray(py))?;
+        d.set_item("wheel_speeds", speeds.to_pyarray(py))?;
+        if robot.frame.wheel_radius.is_some() {
+            d.set_item("wheel_rates", rates.to_pyarray(py))?;
+        } else {
+            d.set_item("wheel_rates", py.None())?;
+        }
+        d.set_item("switch_times", robot.switch_times(&self.inner).to_pyarray(py))?;
+        Ok(d)
     }
 
     fn __repr__(&self) -> String {

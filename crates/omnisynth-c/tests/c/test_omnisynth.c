@@ -304,6 +304,99 @@ static void test_misc(void) {
     CHECK(strcmp(omnisynth_status_string(-3), "unknown status") == 0);
 }
 
+/*
+ * Velocity commands: a robot with base_link +x opposite wheel 1 and 3 cm
+ * wheels; the commands, held for their durations and integrated here in
+ * base_link (a rotation about the instantaneous centre), reach the goal; every
+ * switch time is a sample time; the errors.
+ */
+static void test_commands(void) {
+    omnisynth_robot robot = {0.15, 1.0, PI, 0.03};
+    omnisynth_pose start_base = pose(0.1, -0.2, 0.3), goal_base = pose(0.5, 0.1, 2.0);
+    omnisynth_pose ms, mg;
+    CHECK(omnisynth_robot_model_pose(robot, start_base, &ms) == OMNISYNTH_OK);
+    CHECK(omnisynth_robot_model_pose(robot, goal_base, &mg) == OMNISYNTH_OK);
+    CHECK(fabs(ms.x - 0.1 / 0.15) < 1e-15 && fabs(ms.theta - (0.3 - PI)) < 1e-15);
+    omnisynth_trajectory *t = NULL;
+    CHECK(omnisynth_solve(ms, mg, &t) == OMNISYNTH_OK);
+    size_t count = 0;
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, NULL, 0, &count),
+              OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+    CHECK(count > 2);
+    omnisynth_command *c = calloc(count, sizeof *c);
+    CHECK(c != NULL);
+    if (c == NULL) return;
+    size_t again = 0;
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, c, count - 1, &again),
+              OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+    CHECK(again == count && c[0].duration == 0.0 && c[0].t == 0.0);
+    CHECK(omnisynth_trajectory_commands(t, robot, 0.02, c, count, &again) == OMNISYNTH_OK);
+    CHECK(again == count);
+    double x = start_base.x, y = start_base.y, yaw = start_base.theta;
+    for (size_t k = 0; k < count; k++) {
+        double h = c[k].duration, w = c[k].omega;
+        double vx = cos(yaw) * c[k].vx - sin(yaw) * c[k].vy;
+        double vy = sin(yaw) * c[k].vx + cos(yaw) * c[k].vy;
+        if (fabs(w) < 1e-12) {
+            x += vx * h;
+            y += vy * h;
+        } else {
+            double cx = x - vy / w, cy = y + vx / w, dx = x - cx, dy = y - cy;
+            x = cx + cos(w * h) * dx - sin(w * h) * dy;
+            y = cy + sin(w * h) * dx + cos(w * h) * dy;
+            yaw += w * h;
+        }
+        for (int i = 0; i < 3; i++) {
+            CHECK(fabs(c[k].wheel_speed[i]) <= 1.0 + 1e-12);
+            CHECK(fabs(c[k].wheel_rate[i] * 0.03 - c[k].wheel_speed[i]) < 1e-12);
+        }
+        if (k + 1 < count) CHECK(fabs(c[k].t + c[k].duration - c[k + 1].t) < 1e-15);
+    }
+    CHECK(hypot(x - goal_base.x, y - goal_base.y) < 1e-9);
+    CHECK(fabs(angle_diff(yaw, goal_base.theta)) < 1e-9);
+    CHECK(c[count - 1].segment == omnisynth_trajectory_segment_count(t));
+    CHECK(c[count - 1].vx == 0.0 && c[count - 1].omega == 0.0);
+    /* Every switch (in seconds: model time times L/V) is a sample time. */
+    size_t n = omnisynth_trajectory_segment_count(t);
+    double *seg = calloc(4 * n, sizeof *seg);
+    CHECK(seg != NULL && omnisynth_trajectory_segments(t, seg, n) == OMNISYNTH_OK);
+    double sw = 0.0;
+    for (size_t j = 0; seg != NULL && j + 1 < n; j++) {
+        sw += seg[4 * j + 3] * 0.15;
+        int found = 0;
+        for (size_t k = 0; k < count; k++) {
+            if (fabs(c[k].t - sw) < 1e-12 && c[k].segment == j + 1) found = 1;
+        }
+        CHECK(found);
+    }
+    free(seg);
+    /* No wheel radius: NaN rates. */
+    omnisynth_robot plain = {0.15, 1.0, 0.0, 0.0};
+    CHECK(omnisynth_trajectory_commands(t, plain, 0.02, c, count, &again) == OMNISYNTH_OK);
+    CHECK(isnan(c[0].wheel_rate[0]) && !isnan(c[0].wheel_speed[0]));
+    /* Errors. */
+    omnisynth_robot bad = {0.0, 1.0, 0.0, 0.0};
+    CHECK_ERR(omnisynth_trajectory_commands(t, bad, 0.02, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    bad = robot;
+    bad.wheel_radius = -1.0;
+    CHECK_ERR(omnisynth_trajectory_commands(t, bad, 0.02, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.0, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, NAN, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK_ERR(omnisynth_trajectory_commands(NULL, robot, 0.02, c, count, &again),
+              OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, c, count, NULL), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, NULL, 5, &again), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_robot_model_pose(robot, pose(NAN, 0, 0), &ms), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_robot_model_pose(robot, start_base, NULL), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_robot_model_pose(bad, start_base, &ms), OMNISYNTH_ERR_INVALID_ARGUMENT);
+    free(c);
+    omnisynth_trajectory_free(t);
+}
+
 int main(int argc, char **argv) {
     if (argc != 3) {
         fprintf(stderr, "usage: %s TABLE.omt SCRATCH_DIR\n", argv[0]);
@@ -313,6 +406,7 @@ int main(int argc, char **argv) {
     test_misc();
     test_solve();
     test_solve_errors();
+    test_commands();
     test_tables(argv[1]);
     test_table_errors(argv[1], argv[2]);
     printf("omnisynth C ABI %s: %d passed, %d failed\n", omnisynth_version(), passed, failed);

@@ -450,6 +450,7 @@ fn help_points_to_a_reference_that_covers_every_flag() {
         &["diff"],
         &["plot", "path"],
         &["plot", "map"],
+        &["lattice"],
     ];
     for cmd in commands {
         let title = format!("## `omnisynth {}`", cmd.join(" "));

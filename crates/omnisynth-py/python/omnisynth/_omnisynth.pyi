@@ -55,6 +55,11 @@ class Trajectory:
         """The pose at time t, clamped to [0, time]."""
     def sample_many(self, dt: float) -> FloatArray:
         """Poses every dt from start to end (both included), shape (k, 3)."""
+    def commands(self, dt: float) -> dict[str, Optional[npt.NDArray[np.generic]]]:
+        """Velocity commands every dt and at every switch, ending with a stop:
+        arrays t, duration (k,), segment (k,) int64, twist (k, 3) = (vx, vy,
+        omega) in base_link, wheel_speeds (k, 3) m/s, wheel_rates (k, 3) rad/s
+        or None, switch_times (n - 1,)."""
 
 class GridSpec:
     """The grid of a table."""
@@ -112,16 +117,25 @@ class Table:
     def backend(self) -> str: ...
 
 class Robot:
-    """A physical robot: wheel_distance (m), rim_speed (m/s)."""
+    """A physical robot: wheel_distance (m), rim_speed (m/s); its base_link
+    frame (forward: radians from wheel 1's ray to base_link +x) and wheel_radius (m)."""
 
-    def __init__(self, wheel_distance: float, rim_speed: float) -> None: ...
+    def __init__(
+        self, wheel_distance: float, rim_speed: float, *, forward: float = 0.0, wheel_radius: Optional[float] = None
+    ) -> None: ...
     @property
     def wheel_distance(self) -> float: ...
     @property
     def rim_speed(self) -> float: ...
     @property
     def time_scale(self) -> float: ...
+    @property
+    def forward(self) -> float: ...
+    @property
+    def wheel_radius(self) -> Optional[float]: ...
     def solve(self, goal: PoseLike, start: Optional[PoseLike] = None) -> Trajectory: ...
+    def solve_base(self, goal: PoseLike, start: Optional[PoseLike] = None) -> Trajectory:
+        """solve() between base_link poses (x, y, yaw of base_link's +x axis)."""
     @overload
     def solve_batch(self, goals: PosesLike, starts: Optional[Union[PoseLike, PosesLike]] = None) -> list[Trajectory]: ...
     @overload
