@@ -287,6 +287,15 @@ fn lengths_that_disagree_with_the_poses_are_caught() {
         ok && out.contains("the poses' path length (ordinary convention) for all 8 primitives"),
         "{out}"
     );
+    // Ordinary files may step up to √2 cells (Nav2 checks no closer), not more.
+    doc["primitives"][0]["poses"].as_array_mut().unwrap().remove(1);
+    std::fs::write(&fixed, doc.to_string()).unwrap();
+    let (ok, out, _) = check(&fixed);
+    assert!(
+        !ok && out
+            .contains("trajectory_id 0: consecutive poses 0.1000 m apart, more than √2 cells"),
+        "{out}"
+    );
 }
 
 /// A change to a lattice file.
@@ -391,7 +400,7 @@ fn nav2s_rules_broken_in_a_copy_are_caught() {
                 let p = d["primitives"][i]["poses"].as_array_mut().unwrap();
                 p.drain(0..p.len() - 1);
             }),
-            "more than the grid resolution",
+            "more than one cell",
         ),
         (
             "fast",

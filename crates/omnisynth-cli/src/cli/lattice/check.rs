@@ -2,7 +2,8 @@
 //! (the keys and types `nav2_smac_planner/utils.hpp` reads, which it throws
 //! on), then what the planner relies on without checking (primitives sorted
 //! by start heading with every heading covered, end poses on grid cells and
-//! heading bins, yaws in `[0, 2π)`, poses no more than a cell apart), then
+//! heading bins, yaws in `[0, 2π)`, poses no more than √2 cells apart, the
+//! spacing of Nav2's collision checks, and one cell in ours), then
 //! `trajectory_length` against the file's declared convention: the path
 //! length of its poses for ordinary files, `nominal_speed × time` for ours
 //! (with the poses' path bounded by the robot's top speed).
@@ -12,7 +13,7 @@ use super::schema::{
     ROBOT_KEY, ROTATION_LENGTH, STRAIGHT_ARC, TIME_CONVENTION, TIME_KEY, YAW_STEP_KEY,
 };
 use serde_json::{Map, Value};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{PI, SQRT_2, TAU};
 
 /// The centre's top speed over the rim speed (arcs, docs/MATH.md §2).
 const TOP_SPEED_PER_RIM: f64 = 4.0 / 3.0;
@@ -486,10 +487,15 @@ fn check_poses(meta: &Meta, p: &Prim, what: &str, r: &mut Report, s: &mut Stats)
     }
     let walk = Walk::of(meta, p);
     s.max_step = s.max_step.max(walk.step);
-    if walk.step > res * (1.0 + 1e-6) + ROUNDING {
+    let (cells, why) = match meta.convention {
+        Convention::Time { .. } => (1.0, "one cell, as omnisynth samples"),
+        Convention::PathLength => (SQRT_2, "√2 cells, Nav2's collision-check spacing"),
+    };
+    if walk.step > cells * res * (1.0 + 1e-6) + ROUNDING {
         r.problem(format!(
-            "{what}: consecutive poses {:.4} m apart, more than the grid resolution {res} m (Nav2 collision-checks only the poses listed)",
-            walk.step
+            "{what}: consecutive poses {:.4} m apart, more than {why} ({:.4} m; Nav2 collision-checks only the poses listed)",
+            walk.step,
+            cells * res
         ));
     }
 }
