@@ -1,5 +1,6 @@
 //! The library's error type.
 
+use std::fmt::{Display, LowerExp};
 use thiserror::Error;
 
 /// Everything that can go wrong in omnisynth's library calls.
@@ -19,7 +20,11 @@ pub enum Error {
         value: f64,
     },
     /// The goal is farther from the start than the solver supports.
-    #[error("goal distance {distance:.3e} exceeds the solver's limit of {limit:.0e} model units")]
+    #[error(
+        "goal distance {} exceeds the solver's limit of {} model units",
+        fmt_num(*distance),
+        fmt_num(*limit)
+    )]
     TooFar {
         /// Distance from start to goal (model units).
         distance: f64,
@@ -36,7 +41,12 @@ pub enum Error {
         message: String,
     },
     /// No candidate family reached the goal (a solver bug: please report the goal).
-    #[error("no trajectory found to goal ({x}, {y}, {theta}); please report this goal")]
+    #[error(
+        "no trajectory found to goal ({}, {}, {}); please report this goal",
+        fmt_num(*x),
+        fmt_num(*y),
+        fmt_num(*theta)
+    )]
     NoSolution {
         /// Goal x.
         x: f64,
@@ -91,6 +101,16 @@ pub enum Error {
         /// What went wrong, as a full message.
         message: String,
     },
+    /// A table file was not written because the output path holds something
+    /// a table must not replace (see [`OutputRefusal`]); the path is left as
+    /// it was.
+    #[error("{path}: {kind}")]
+    OutputRefused {
+        /// The output path.
+        path: String,
+        /// What is there.
+        kind: OutputRefusal,
+    },
     /// An I/O error, with the path involved.
     #[error("{path}: {source}")]
     Io {
@@ -100,6 +120,56 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// Why an output path was refused ([`Error::OutputRefused`]): a table is
+/// written only to a new path or over a writable regular file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Error)]
+#[non_exhaustive]
+pub enum OutputRefusal {
+    /// A symbolic link (neither it nor its target is replaced).
+    #[error("it is a symbolic link; refusing to replace it (give the link's target, or remove the link first)")]
+    Symlink,
+    /// A directory.
+    #[error("it is a directory; refusing to replace it")]
+    Directory,
+    /// A named pipe.
+    #[error("it is a named pipe (FIFO), not a regular file; refusing to replace it")]
+    Fifo,
+    /// A Unix socket.
+    #[error("it is a socket, not a regular file; refusing to replace it")]
+    Socket,
+    /// A character device node.
+    #[error("it is a character device, not a regular file; refusing to replace it")]
+    CharDevice,
+    /// A block device node.
+    #[error("it is a block device, not a regular file; refusing to replace it")]
+    BlockDevice,
+    /// Another kind of file that is not a regular file.
+    #[error("it is not a regular file; refusing to replace it")]
+    NotRegular,
+    /// A regular file without write permission.
+    #[error("it is read-only (mode {mode:04o}); refusing to replace it (make it writable, or remove it first)")]
+    ReadOnly {
+        /// Its permission bits.
+        mode: u32,
+    },
+}
+
+/// A number for a message: as Rust writes it (the shortest decimal that reads
+/// back to the same value) between 1e-4 and 1e9 in magnitude, in exponent
+/// form (`1e300`, `-2.5e-7`, also shortest) beyond, `0` for both zeros. Never
+/// hundreds of digits, and two different values never print the same.
+#[must_use]
+pub fn fmt_num<T: Copy + Into<f64> + Display + LowerExp>(v: T) -> String {
+    let x: f64 = v.into();
+    if x == 0.0 {
+        "0".into()
+    } else if !x.is_finite() || (1e-4..1e9).contains(&x.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 fn path_prefix(path: &Option<String>) -> String {
@@ -148,6 +218,37 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_are_short_and_distinct() {
+        assert_eq!(fmt_num(1e300), "1e300");
+        assert_eq!(fmt_num(-1e-300), "-1e-300");
+        assert_eq!(fmt_num(0.5), "0.5");
+        assert_eq!(fmt_num(-0.0), "0");
+        assert_eq!(fmt_num(1e6), "1000000");
+        assert_eq!(fmt_num(1_000_000.000_1), "1000000.0001");
+        assert_eq!(fmt_num(f64::NAN), "NaN");
+        assert_eq!(fmt_num(f64::NEG_INFINITY), "-inf");
+        assert_eq!(fmt_num(-3.0e38_f32), "-3e38");
+        assert_eq!(fmt_num(0.1_f32), "0.1");
+        assert_eq!(fmt_num(f64::MIN_POSITIVE), "2.2250738585072014e-308");
+    }
+
+    /// A distance just beyond the limit does not read as equal to it, and
+    /// huge values stay short.
+    #[test]
+    fn too_far_reads_as_beyond() {
+        let e = Error::TooFar { distance: 1_000_000.000_1, limit: 1e6 };
+        assert_eq!(
+            e.to_string(),
+            "goal distance 1000000.0001 exceeds the solver's limit of 1000000 model units"
+        );
+        let e = Error::NoSolution { x: 1e300, y: -1e-300, theta: 0.5 };
+        assert_eq!(
+            e.to_string(),
+            "no trajectory found to goal (1e300, -1e-300, 0.5); please report this goal"
+        );
+    }
 
     #[test]
     fn table_errors_name_their_file() {

@@ -67,7 +67,7 @@ mod symmetry;
 pub mod table;
 mod trajectory;
 
-pub use error::{Error, Result};
+pub use error::{Error, OutputRefusal, Result};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
@@ -79,7 +79,7 @@ pub use trajectory::{Family, SwitchingLine, Trajectory};
 /// and outside semver** — anything here may change in any release.
 #[doc(hidden)]
 pub mod internal {
-    pub use crate::error::panic_message;
+    pub use crate::error::{fmt_num, panic_message};
 
     /// The model's constants and helpers beyond the public types.
     pub mod model {

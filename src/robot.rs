@@ -21,7 +21,7 @@
 //! assert!((traj.time() - 0.12).abs() < 1e-12);
 //! ```
 
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use crate::model::{Pose, Segment};
 use crate::trajectory::{SwitchingLine, Trajectory};
 
@@ -53,9 +53,11 @@ impl Robot {
         let r = Robot { wheel_distance, rim_speed };
         let s = r.time_scale();
         if !(s.is_finite() && s > 0.0) {
-            return Err(Error::invalid("time_scale", format!(
-                "time scale wheel distance / rim speed = {wheel_distance} / {rim_speed} is not a positive finite number"
-            )));
+            let (l, v) = (fmt_num(wheel_distance), fmt_num(rim_speed));
+            return Err(Error::invalid(
+                "time_scale",
+                format!("time scale wheel distance / rim speed = {l} / {v} is not a positive finite number"),
+            ));
         }
         Ok(r)
     }
@@ -97,7 +99,11 @@ impl Robot {
         if !ms.is_finite() || !mg.is_finite() {
             return Err(Error::invalid("pose", format!(
                 "pose out of range for a robot with wheel distance {} m: start ({}, {}), goal ({}, {})",
-                self.wheel_distance, start.x, start.y, goal.x, goal.y
+                fmt_num(self.wheel_distance),
+                fmt_num(start.x),
+                fmt_num(start.y),
+                fmt_num(goal.x),
+                fmt_num(goal.y)
             )));
         }
         let t = crate::solver::solve::solve(&ms, &mg)?;
@@ -162,7 +168,10 @@ fn check_positive(name: &'static str, what: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid(name, format!("{what} must be a finite number greater than 0, got {v}")))
+        Err(Error::invalid(
+            name,
+            format!("{what} must be a finite number greater than 0, got {}", fmt_num(v)),
+        ))
     }
 }
 

@@ -11,6 +11,12 @@
 //! Readers validate everything (magic, marker, version, lengths, both
 //! checksums, zero padding, the header's contents, every record) and report the
 //! first problem as [`Error::InvalidTable`] naming it; no input makes them panic.
+//!
+//! Writers replace only new paths and writable regular files, through a
+//! temporary file renamed over the target; [`output`] holds that policy, the
+//! temporary files' names and the removal of those that dead writers left.
+
+pub mod output;
 
 use super::header::{self, Header, FLAT_FORMAT_VERSION, FORMAT_VERSION, MAX_HEADER_LEN};
 use super::pages::PagedRecords;
@@ -20,8 +26,7 @@ use bytemuck::Zeroable;
 use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Read, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 /// The first eight bytes of every table file.
 pub const MAGIC: [u8; 8] = *b"OMNISYN\0";
@@ -524,37 +529,35 @@ pub fn to_bytes(header: &Header, records: &[NodeRecord]) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
 fn io_err(path: &Path, source: std::io::Error) -> Error {
     Error::Io { path: path.display().to_string(), source }
 }
 
-/// Write a table atomically: the bytes of [`to_bytes`] go to a temporary file
-/// `.<name>.<pid>.<counter>.tmp` in the target's directory, which is flushed,
-/// fsynced and renamed over `path`. On any failure the temporary file is
-/// removed and an existing `path` is left untouched. The header's
-/// `node_count` and `payload_checksum` are filled in here.
+/// Write a table atomically: the bytes of [`to_bytes`] go to a temporary
+/// file `.<name>.<pid>.<counter>.tmp` in the target's directory
+/// ([`output::create_temp`]), which is flushed, fsynced and renamed over
+/// `path`. The header's `node_count` and `payload_checksum` are filled in
+/// here.
+///
+/// The target must be a new path or a writable regular file
+/// ([`output::check_target`], checked before writing and again just before
+/// the rename): a symbolic link, directory, FIFO, socket, device node or
+/// read-only file is refused with [`Error::OutputRefused`] and left as it
+/// is. A replaced file keeps its permission bits. Temporary files of this
+/// target left by writers that died are removed first
+/// ([`output::remove_stale_temps`]). On any failure the temporary file is
+/// removed and an existing `path` is left untouched.
 ///
 /// Errors: [`Error::InvalidTable`] for contents that cannot be written (see
-/// [`to_bytes`]), [`Error::Io`] with the path involved for I/O failures.
+/// [`to_bytes`]), [`Error::OutputRefused`] for a path that must not be
+/// replaced, [`Error::Io`] with the path involved for I/O failures.
 pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeRecord]) -> Result<()> {
     let path = path.as_ref();
     let prepared = prepare(header, records)?;
-    let name = path.file_name().ok_or_else(|| {
-        io_err(
-            path,
-            std::io::Error::new(std::io::ErrorKind::InvalidInput, "table path has no file name"),
-        )
-    })?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
-    let file =
-        File::options().write(true).create_new(true).open(&tmp).map_err(|e| io_err(&tmp, e))?;
+    let (dir, name) = output::split_target(path)?;
+    output::check_target(path)?;
+    output::remove_stale_temps(path);
+    let (tmp, file) = output::create_temp(&dir, &name)?;
     let written = (|| -> std::io::Result<()> {
         let mut w = BufWriter::with_capacity(1 << 20, file);
         w.write_all(&prepared.front)?;
@@ -566,9 +569,16 @@ pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeReco
         let _ = std::fs::remove_file(&tmp);
         return Err(io_err(&tmp, e));
     }
-    if let Err(e) = std::fs::rename(&tmp, path) {
+    // The target may have changed while the table was written.
+    let replaced = (|| {
+        if let Some(perms) = output::check_target(path)? {
+            std::fs::set_permissions(&tmp, perms).map_err(|e| io_err(&tmp, e))?;
+        }
+        std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+    })();
+    if let Err(e) = replaced {
         let _ = std::fs::remove_file(&tmp);
-        return Err(io_err(path, e));
+        return Err(e);
     }
     // Make the rename durable (best effort: not every platform can fsync a directory).
     #[cfg(unix)]
@@ -679,5 +689,171 @@ mod tests {
         assert_eq!(A.0.len(), 5);
         assert_eq!(A.0.as_ptr() as usize % 64, 0);
         assert_eq!(std::mem::align_of::<Aligned<[u8; 3]>>(), 64);
+    }
+
+    /// A small valid table, as header and records.
+    fn small_table() -> (Header, Vec<NodeRecord>) {
+        use crate::table::{Cpu, GridSpec, InnerGrid, TableBuilder};
+        let spec = GridSpec::new(2.0, 4, 6).unwrap();
+        let built = TableBuilder::new(spec)
+            .inner(InnerGrid::None)
+            .command("format test")
+            .build(&Cpu)
+            .unwrap();
+        (built.header, built.records)
+    }
+
+    /// A fresh scratch directory under the target directory.
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("omnisynth-format-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// Files in `dir` other than `keep`.
+    fn others(dir: &Path, keep: &[&str]) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| !keep.contains(&n.as_str()))
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// Paths that are not regular files, and symbolic links, are refused
+    /// with a typed error and left exactly as they were; nothing else is left
+    /// behind.
+    #[cfg(unix)]
+    #[test]
+    fn special_targets_are_refused_and_kept() {
+        use crate::error::OutputRefusal;
+        use std::os::unix::fs::FileTypeExt;
+        let (h, r) = small_table();
+        let d = scratch("special");
+        let status = |c: &mut std::process::Command| c.status().unwrap().success();
+        // A FIFO.
+        let fifo = d.join("f.omt");
+        assert!(status(std::process::Command::new("mkfifo").arg(&fifo)));
+        let e = write_atomic(&fifo, &h, &r).unwrap_err();
+        assert!(matches!(&e, Error::OutputRefused { kind: OutputRefusal::Fifo, .. }), "{e:?}");
+        assert!(e.to_string().contains("named pipe"), "{e}");
+        assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+        // A symbolic link to a regular file: neither is replaced.
+        let target = d.join("target.omt");
+        std::fs::write(&target, b"keep me").unwrap();
+        let link = d.join("l.omt");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let e = write_atomic(&link, &h, &r).unwrap_err();
+        assert!(matches!(e, Error::OutputRefused { kind: OutputRefusal::Symlink, .. }), "{e:?}");
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
+        // A dangling link.
+        let dangling = d.join("dangling.omt");
+        std::os::unix::fs::symlink(d.join("nowhere"), &dangling).unwrap();
+        let e = write_atomic(&dangling, &h, &r).unwrap_err();
+        assert!(matches!(e, Error::OutputRefused { kind: OutputRefusal::Symlink, .. }), "{e:?}");
+        assert!(!d.join("nowhere").exists());
+        // A directory.
+        let sub = d.join("sub.omt");
+        std::fs::create_dir(&sub).unwrap();
+        let e = write_atomic(&sub, &h, &r).unwrap_err();
+        assert!(matches!(e, Error::OutputRefused { kind: OutputRefusal::Directory, .. }), "{e:?}");
+        assert!(sub.is_dir());
+        // A socket.
+        let sock = d.join("s.omt");
+        let _listener = std::os::unix::net::UnixListener::bind(&sock).unwrap();
+        let e = write_atomic(&sock, &h, &r).unwrap_err();
+        assert!(matches!(e, Error::OutputRefused { kind: OutputRefusal::Socket, .. }), "{e:?}");
+        assert!(std::fs::symlink_metadata(&sock).unwrap().file_type().is_socket());
+        // A character device (a copy of /dev/full's node; creating one needs root).
+        let dev = d.join("full.omt");
+        if status(std::process::Command::new("mknod").arg(&dev).args(["c", "1", "7"])) {
+            let e = write_atomic(&dev, &h, &r).unwrap_err();
+            assert!(
+                matches!(e, Error::OutputRefused { kind: OutputRefusal::CharDevice, .. }),
+                "{e:?}"
+            );
+            assert!(std::fs::symlink_metadata(&dev).unwrap().file_type().is_char_device());
+            std::fs::remove_file(&dev).unwrap();
+        }
+        assert_eq!(
+            others(&d, &["f.omt", "target.omt", "l.omt", "dangling.omt", "sub.omt", "s.omt"]),
+            Vec::<String>::new()
+        );
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// A replaced file keeps its permission bits; a read-only one is refused
+    /// and keeps its contents and mode.
+    #[cfg(unix)]
+    #[test]
+    fn permissions_are_kept_and_read_only_files_refused() {
+        use crate::error::OutputRefusal;
+        use std::os::unix::fs::PermissionsExt;
+        let (h, r) = small_table();
+        let d = scratch("perms");
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o7777;
+        let f = d.join("t.omt");
+        std::fs::write(&f, b"old").unwrap();
+        std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o640)).unwrap();
+        write_atomic(&f, &h, &r).unwrap();
+        assert_eq!(mode(&f), 0o640);
+        assert_eq!(read(&f).unwrap().records(), &r[..]);
+        let ro = d.join("ro.omt");
+        std::fs::write(&ro, b"old").unwrap();
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+        let e = write_atomic(&ro, &h, &r).unwrap_err();
+        assert!(
+            matches!(e, Error::OutputRefused { kind: OutputRefusal::ReadOnly { mode: 0o444 }, .. }),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("read-only (mode 0444)"), "{e}");
+        assert_eq!(std::fs::read(&ro).unwrap(), b"old");
+        assert_eq!(mode(&ro), 0o444);
+        assert_eq!(others(&d, &["t.omt", "ro.omt"]), Vec::<String>::new());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// The temporary file of a writer killed with SIGKILL is removed by the
+    /// next write to the same target; those of live processes and of other
+    /// targets are not.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn stale_temporaries_of_killed_writers_are_removed() {
+        let (h, r) = small_table();
+        let d = scratch("stale");
+        let target = d.join("t.omt");
+        // A writer that creates its temporary file (named by its own pid) and hangs.
+        let mut child = std::process::Command::new("sh")
+            .arg("-c")
+            .arg("head -c 100000 /dev/zero > .t.omt.$$.0.tmp && echo ready && exec sleep 60")
+            .current_dir(&d)
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        std::io::BufRead::read_line(
+            &mut std::io::BufReader::new(child.stdout.take().unwrap()),
+            &mut line,
+        )
+        .unwrap();
+        assert_eq!(line.trim(), "ready");
+        let dead = child.id();
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        let stale = format!(".t.omt.{dead}.0.tmp");
+        assert!(d.join(&stale).exists());
+        // A live process's (ours) and another target's temporaries stay.
+        let live = format!(".t.omt.{}.999.tmp", std::process::id());
+        let other = format!(".u.omt.{dead}.0.tmp");
+        std::fs::write(d.join(&live), b"").unwrap();
+        std::fs::write(d.join(&other), b"").unwrap();
+        write_atomic(&target, &h, &r).unwrap();
+        assert!(!d.join(&stale).exists(), "the dead writer's temporary file is still there");
+        assert_eq!(others(&d, &["t.omt"]), vec![live, other]);
+        let _ = std::fs::remove_dir_all(&d);
     }
 }

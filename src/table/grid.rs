@@ -15,7 +15,7 @@
 //! The node layout is specified, with the rest of the file format, in
 //! docs/format.md.
 
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use crate::model::{wrap_angle, Pose};
 use crate::symmetry::Sym;
 use std::f64::consts::{PI, TAU};
@@ -58,7 +58,7 @@ impl GridSpec {
         if !(self.extent.is_finite() && self.extent > 0.0) {
             return Err(Error::invalid(
                 "extent",
-                format!("grid extent must be finite and > 0 (got {})", self.extent),
+                format!("grid extent must be finite and > 0 (got {})", fmt_num(self.extent)),
             ));
         }
         if !(1..=MAX_CELLS).contains(&self.xy_cells) {

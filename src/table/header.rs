@@ -5,7 +5,7 @@
 
 use super::grid::GridSpec;
 use super::nested::TableGrids;
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
 /// The newest format version this build reads and writes: version 2, whose
@@ -185,7 +185,8 @@ impl Header {
         for (name, v) in [("wheel_distance", n.wheel_distance), ("wheel_speed", n.wheel_speed)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::table(format!(
-                    "normalisation {name} must be finite and > 0 (got {v})"
+                    "normalisation {name} must be finite and > 0 (got {})",
+                    fmt_num(v)
                 )));
             }
         }
@@ -265,7 +266,7 @@ fn decode_as<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
         )));
     }
     let (h, used): (T, usize) = bincode::serde::decode_from_slice(bytes, config())
-        .map_err(|e| Error::table(format!("cannot decode header: {e}")))?;
+        .map_err(|e| Error::table(format!("cannot decode header: {}", decode_error_words(&e))))?;
     if used != bytes.len() {
         return Err(Error::table(format!(
             "header has {} trailing bytes (decoded {used} of {})",
@@ -274,6 +275,34 @@ fn decode_as<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T> {
         )));
     }
     Ok(h)
+}
+
+/// A bincode decoding error in words (bincode's own `Display` is its
+/// `Debug` dump).
+fn decode_error_words(e: &bincode::error::DecodeError) -> String {
+    use bincode::error::DecodeError as D;
+    match e {
+        D::UnexpectedEnd { .. } | D::Io { .. } => "it ends before its last field".into(),
+        D::LimitExceeded => "a length field exceeds the decoder's limit".into(),
+        D::InvalidIntegerType { .. } | D::NonZeroTypeIsZero { .. } => {
+            "an integer field is malformed".into()
+        }
+        D::UnexpectedVariant { type_name, found, .. } => {
+            let what = type_name.rsplit("::").next().unwrap_or(type_name);
+            let what = what.split('<').next().unwrap_or(what);
+            format!("a field of type {what} has the unknown tag {found}")
+        }
+        D::Utf8 { inner } => format!("a text field is not valid UTF-8 ({inner})"),
+        D::InvalidCharEncoding(_) => "a character field is not valid UTF-8".into(),
+        D::InvalidBooleanValue(v) => format!("a yes/no field holds {v} (not 0 or 1)"),
+        D::ArrayLengthMismatch { required, found } => {
+            format!("an array field has {found} elements instead of {required}")
+        }
+        D::OutsideUsizeRange(v) => format!("a length field ({v}) is out of range"),
+        D::Other(m) => (*m).to_string(),
+        D::OtherString(m) => m.clone(),
+        _ => "its bytes do not form a header".into(),
+    }
 }
 
 #[cfg(test)]
@@ -349,6 +378,39 @@ mod tests {
         big[off..off + 8].copy_from_slice(&(60_000u64).to_le_bytes());
         assert!(decode(&big, 1).is_err());
         assert!(decode(&vec![0u8; MAX_HEADER_LEN + 1], 1).is_err());
+    }
+
+    /// Every decoding failure is said in words: no debug dumps of the
+    /// decoder's error values.
+    #[test]
+    fn decode_errors_are_words() {
+        let nested = Header::nested(
+            TableGrids::auto(GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 }),
+            sample().provenance,
+        );
+        for (h, version) in [(sample(), FLAT_FORMAT_VERSION), (nested, FORMAT_VERSION)] {
+            let b = encode(&h).unwrap();
+            let mut bad: Vec<Vec<u8>> = (0..b.len()).map(|n| b[..n].to_vec()).collect();
+            for i in 0..b.len() {
+                for v in [0xFF, 0x80, 0x02] {
+                    let mut c = b.clone();
+                    c[i] = v;
+                    bad.push(c);
+                }
+            }
+            for c in bad {
+                let Err(e) = decode(&c, version) else { continue };
+                let m = e.to_string();
+                assert!(m.starts_with("table file: "), "{m}");
+                assert!(!m.contains(['{', '}']) && !m.contains("inner:"), "{m}");
+            }
+            // Invalid UTF-8 in the command string.
+            let at = b.windows(9).position(|w| w == b"omnisynth").unwrap();
+            let mut c = b.clone();
+            c[at] = 0xFF;
+            let m = decode(&c, version).unwrap_err().to_string();
+            assert!(m.contains("cannot decode header: a text field is not valid UTF-8"), "{m}");
+        }
     }
 
     #[test]

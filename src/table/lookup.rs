@@ -36,6 +36,7 @@ use super::record::NodeRecord;
 use super::seeded;
 use crate::error::{Error, Result};
 use crate::model::{wrap_angle, Pose};
+use crate::solver::limits::MAX_DISTANCE;
 use crate::solver::solve;
 use crate::trajectory::{Family, Trajectory};
 use rayon::prelude::*;
@@ -476,9 +477,7 @@ impl Table {
     /// # }
     /// ```
     pub fn cost(&self, start: &Pose, goal: &Pose) -> Result<f64> {
-        start.check()?;
-        goal.check()?;
-        let g = start.relative(goal);
+        let g = checked_relative(start, goal)?;
         if !self.covers(&g) {
             return Ok(solve::solve_relative(&g)?.time());
         }
@@ -487,7 +486,10 @@ impl Table {
 
     /// A lower bound on the exact time from `start` to `goal` (admissible for
     /// A*; the argument is in docs/MATH.md §9). Outside the extent
-    /// it is the global bound `max(|θ|, (3/4)|p|)`.
+    /// it is the global bound `max(|θ|, (3/4)|p|)`. Refuses what
+    /// [`Table::cost`] refuses, with the same error: non-finite poses
+    /// ([`Error::NonFinite`]) and goals beyond
+    /// [`MAX_DISTANCE`](crate::MAX_DISTANCE) ([`Error::TooFar`]).
     ///
     /// # Examples
     /// ```
@@ -503,12 +505,13 @@ impl Table {
     /// # }
     /// ```
     pub fn lower_bound(&self, start: &Pose, goal: &Pose) -> Result<f64> {
-        start.check()?;
-        goal.check()?;
-        Ok(self.lower_bound_relative(&start.relative(goal)))
+        Ok(self.lower_bound_relative(&checked_relative(start, goal)?))
     }
 
-    /// [`Table::lower_bound`] for a relative goal.
+    /// [`Table::lower_bound`] for a relative goal (no validation; NaN for
+    /// goals beyond [`MAX_DISTANCE`](crate::MAX_DISTANCE), which
+    /// [`Table::lower_bound`] refuses, as [`Table::cost_relative`] is NaN
+    /// there).
     #[inline]
     #[must_use]
     pub fn lower_bound_relative(&self, g: &Pose) -> f64 {
@@ -516,7 +519,7 @@ impl Table {
         let r2 = g.x * g.x + g.y * g.y;
         let global = fmax(th.abs(), 0.75 * r2.sqrt());
         if !(r2 <= self.extent2) || !th.is_finite() {
-            return global;
+            return if refuse_too_far(g).is_err() { f64::NAN } else { global };
         }
         let q = fold_goal(g.x, g.y, th);
         let q = Pose::new(q.0, q.1, q.2);
@@ -550,9 +553,7 @@ impl Table {
     /// # }
     /// ```
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
-        start.check()?;
-        goal.check()?;
-        let g = start.relative(goal);
+        let g = checked_relative(start, goal)?;
         let mut t = match self.solve_seeded(&g) {
             Some(t) => t,
             None => solve::solve_relative(&g)?,
@@ -595,6 +596,40 @@ impl Table {
         let kk = if cell.ft > 0.5 { cell.k1 } else { cell.k };
         self.records()[self.spec.index(ii, jj, kk) as usize].family()
     }
+}
+
+/// `MAX_DISTANCE²` less a margin: relative goals with `|p|²` up to this are
+/// within the limit whatever the rounding of `|p|`.
+const WITHIN_LIMIT2: f64 = MAX_DISTANCE * MAX_DISTANCE * (1.0 - 1e-9);
+
+/// [`Error::TooFar`] for a relative goal the solver refuses as too far, by
+/// the solver's own test (`hypot(x, y) > MAX_DISTANCE`, computed only near
+/// and beyond the limit).
+#[inline]
+fn refuse_too_far(g: &Pose) -> Result<()> {
+    if g.x * g.x + g.y * g.y <= WITHIN_LIMIT2 {
+        return Ok(());
+    }
+    let distance = g.x.hypot(g.y);
+    if distance > MAX_DISTANCE {
+        return Err(Error::TooFar { distance, limit: MAX_DISTANCE });
+    }
+    Ok(())
+}
+
+/// The relative goal of a checked table query, refused exactly as the
+/// solver refuses it (`solve_relative`: a non-finite coordinate, then a goal
+/// beyond [`MAX_DISTANCE`]), inside the extent as outside: every checked
+/// entry point ([`Table::cost`], [`Table::lower_bound`], [`Table::solve`])
+/// refuses the same inputs with the same error.
+#[inline]
+fn checked_relative(start: &Pose, goal: &Pose) -> Result<Pose> {
+    start.check()?;
+    goal.check()?;
+    let g = start.relative(goal);
+    g.check()?;
+    refuse_too_far(&g)?;
+    Ok(g)
 }
 
 impl Level {
@@ -753,5 +788,56 @@ mod tests {
             let exact = crate::solver::solve::solve_relative(&g).unwrap().time();
             assert!(lb.is_finite() && lb <= exact + 1e-12, "{g:?}: {lb} vs {exact}");
         }
+    }
+
+    /// Every checked entry point refuses the same inputs with the same
+    /// error as the solver (non-finite poses, relative goals beyond the 1e6
+    /// limit, inside the extent or not), and answers just inside the limit.
+    #[test]
+    fn entry_points_refuse_alike() {
+        use std::mem::discriminant;
+        let t = small_table(GridSpec::new(2.0, 4, 8).unwrap());
+        let o = Pose::IDENTITY;
+        let cases = [
+            (o, Pose::new(f64::NAN, 0.0, 0.0)),
+            (o, Pose::new(0.0, f64::INFINITY, 0.0)),
+            (o, Pose::new(0.0, 0.0, f64::NEG_INFINITY)),
+            (Pose::new(0.0, f64::NAN, 0.0), Pose::new(1.0, 0.0, 0.0)),
+            (o, Pose::new(2e6, 0.0, 0.0)),
+            (o, Pose::new(MAX_DISTANCE.next_up(), 0.0, 0.0)),
+            (o, Pose::new(8e5, -8e5, 0.3)),
+            (Pose::new(1e6, 0.0, 0.0), Pose::new(-1e6, 0.0, 0.0)),
+            (o, Pose::new(1e300, 1e300, 0.0)),
+            (Pose::new(1.7e308, 0.0, 0.0), Pose::new(-1.7e308, 0.0, 0.0)),
+            (Pose::new(0.0, 0.0, -1.7e308), Pose::new(0.0, 0.0, 1.7e308)),
+        ];
+        for (s, g) in cases {
+            let want = match crate::solver::solve::solve(&s, &g) {
+                Err(e) => e,
+                Ok(tr) => panic!("{s:?} -> {g:?}: the solver answered {}", tr.time()),
+            };
+            let got = [
+                ("cost", t.cost(&s, &g).map(|_| ())),
+                ("lower_bound", t.lower_bound(&s, &g).map(|_| ())),
+                ("solve", t.solve(&s, &g).map(|_| ())),
+                ("cost_batch", t.cost_batch(&[(s, g)]).pop().unwrap().map(|_| ())),
+            ];
+            for (name, r) in got {
+                let e = r.expect_err(&format!("{name} answered {s:?} -> {g:?}"));
+                assert_eq!(discriminant(&e), discriminant(&want), "{name} {s:?} -> {g:?}: {e}");
+                assert_eq!(e.to_string(), want.to_string(), "{name} {s:?} -> {g:?}");
+            }
+            if s == o && g.is_finite() {
+                assert!(t.lower_bound_relative(&g).is_nan(), "{g:?}");
+                assert!(t.cost_relative(&g).is_nan(), "{g:?}");
+            }
+        }
+        // Just inside the limit every entry point answers.
+        let g = Pose::new(MAX_DISTANCE, 0.0, 0.0);
+        let exact = crate::solver::solve::solve(&o, &g).unwrap().time();
+        assert!(t.lower_bound(&o, &g).unwrap() <= exact);
+        assert_eq!(t.cost(&o, &g).unwrap(), exact);
+        assert_eq!(t.solve(&o, &g).unwrap().time(), exact);
+        assert_eq!(t.lower_bound_relative(&g), t.lower_bound(&o, &g).unwrap());
     }
 }

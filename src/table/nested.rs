@@ -15,7 +15,7 @@
 //! own grid.
 
 use super::grid::GridSpec;
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use crate::model::Pose;
 use std::ops::Range;
 
@@ -112,7 +112,8 @@ impl TableGrids {
                     "inner grid",
                     format!(
                         "inner grid: its extent {} must be below the main grid's {}",
-                        inner.extent, self.outer.extent
+                        fmt_num(inner.extent),
+                        fmt_num(self.outer.extent)
                     ),
                 ));
             }

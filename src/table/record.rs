@@ -1,6 +1,6 @@
 //! The per-node payload of a table, which is also the GPU builder's output struct.
 
-use crate::error::{Error, Result};
+use crate::error::{fmt_num, Error, Result};
 use crate::trajectory::Family;
 
 /// Mask of the family label in [`NodeRecord::label`] (bits 0..8).
@@ -114,7 +114,10 @@ impl NodeRecord {
             return Err(Error::table(format!("record {index}: time is NaN")));
         }
         if self.time < 0.0 {
-            return Err(Error::table(format!("record {index}: time {} is negative", self.time)));
+            return Err(Error::table(format!(
+                "record {index}: time {} is negative",
+                fmt_num(self.time)
+            )));
         }
         if self.family().is_none() {
             return Err(Error::table(format!(
