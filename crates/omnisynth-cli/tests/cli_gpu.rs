@@ -1,5 +1,5 @@
-//! `omnisynth build --backend gpu` end to end (needs a GPU adapter; lavapipe
-//! in CI). Under the GPU crate's small harness (`harness = false`): without
+//! `omnisynth build --backend gpu` end to end, and its `--quiet` (needs a
+//! GPU adapter; lavapipe in CI). Under the GPU crate's small harness (`harness = false`): without
 //! an adapter, or built without the `gpu` feature, the test shows as ignored
 //! with the reason; with `CI` set a missing adapter fails it.
 
@@ -49,12 +49,58 @@ fn cli_gpu_build_and_diff_against_cpu() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `build --quiet` on the GPU prints nothing, also where `XDG_RUNTIME_DIR`
+/// is unset, empty or relative (the Vulkan layers' Wayland probe printed
+/// `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` lines
+/// there, which read as our own error line), with backend `gpu` and `auto`;
+/// and no private runtime directory is left behind.
+#[cfg(feature = "gpu")]
+fn quiet_gpu_builds_print_nothing_without_a_runtime_dir() {
+    let bin = env!("CARGO_BIN_EXE_omnisynth");
+    let dir = std::env::temp_dir().join(format!("omnisynth-gpu-quiet-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("q.omt");
+    let grid = ["--extent", "2", "--xy-cells", "4", "--theta-cells", "6", "--quiet"];
+    let leftovers = || {
+        std::fs::read_dir(std::env::temp_dir())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with("omnisynth-runtime-"))
+            .count()
+    };
+    let before = leftovers();
+    for runtime in [None, Some(""), Some("relative/dir")] {
+        for backend in ["gpu", "auto"] {
+            let mut c = std::process::Command::new(bin);
+            c.args(["build", "--out", out.to_str().unwrap(), "--backend", backend]).args(grid);
+            match runtime {
+                None => c.env_remove("XDG_RUNTIME_DIR"),
+                Some(v) => c.env("XDG_RUNTIME_DIR", v),
+            };
+            let o = c.output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(o.status.success(), "{backend}, XDG_RUNTIME_DIR {runtime:?}: {err}");
+            assert_eq!(err, "", "{backend}, XDG_RUNTIME_DIR {runtime:?}: --quiet printed");
+            assert!(o.stdout.is_empty());
+        }
+    }
+    assert_eq!(leftovers(), before, "a private runtime directory was left behind");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn main() {
     let name = "cli_gpu_build_and_diff_against_cpu";
+    let quiet = "quiet_gpu_builds_print_nothing_without_a_runtime_dir";
     #[cfg(feature = "gpu")]
-    let tests = vec![Test::gpu(name, cli_gpu_build_and_diff_against_cpu)];
+    let tests = vec![
+        Test::gpu(name, cli_gpu_build_and_diff_against_cpu),
+        Test::gpu(quiet, quiet_gpu_builds_print_nothing_without_a_runtime_dir),
+    ];
     #[cfg(not(feature = "gpu"))]
-    let tests = vec![Test::cpu(name, || {}).ignored("built without the `gpu` feature")];
+    let tests = vec![
+        Test::cpu(name, || {}).ignored("built without the `gpu` feature"),
+        Test::cpu(quiet, || {}).ignored("built without the `gpu` feature"),
+    ];
     harness::run(tests, || {
         #[cfg(feature = "gpu")]
         {

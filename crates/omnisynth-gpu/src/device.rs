@@ -36,8 +36,81 @@ pub enum Kernels {
     Full,
 }
 
+/// A private, empty `XDG_RUNTIME_DIR` while wgpu initialises, where the
+/// environment has none.
+///
+/// Vulkan layers (Mesa's device-select) connect to a Wayland display while
+/// the instance is created and the adapters are enumerated; without a valid
+/// `XDG_RUNTIME_DIR` (unset, empty or relative) libwayland prints
+/// `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` on
+/// stderr, once per instance, which reads as the CLI's own error line and
+/// breaks `build --quiet`. With a private directory (mode 0700, empty) the
+/// connection fails quietly, as it does on any machine without a display.
+/// The variable's previous value (or its absence) is restored and the
+/// directory removed when the guard drops, so nothing of it outlives the
+/// initialisation. Process-wide: the guards
+/// of concurrent initialisations are serialised by one lock (the
+/// environment is shared by every thread; C code reading it during that
+/// moment sees the private directory).
+struct RuntimeDir {
+    /// The directory made for this initialisation, if the environment had
+    /// no valid one, and the variable's value before.
+    made: Option<(std::path::PathBuf, Option<std::ffi::OsString>)>,
+    _serial: std::sync::MutexGuard<'static, ()>,
+}
+
+/// The environment variable libwayland reads.
+const RUNTIME_DIR_VAR: &str = "XDG_RUNTIME_DIR";
+
+impl RuntimeDir {
+    /// Set a private `XDG_RUNTIME_DIR` unless the environment has a valid one.
+    fn enter() -> RuntimeDir {
+        static SERIAL: Mutex<()> = Mutex::new(());
+        let serial = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+        let before = std::env::var_os(RUNTIME_DIR_VAR);
+        let valid = before.as_ref().is_some_and(|v| std::path::Path::new(v).is_absolute());
+        let made = if valid { None } else { Self::make_private() };
+        if let Some(d) = &made {
+            std::env::set_var(RUNTIME_DIR_VAR, d);
+        }
+        RuntimeDir { made: made.map(|d| (d, before)), _serial: serial }
+    }
+
+    /// A new empty directory only this user can enter (`None` if none can be made).
+    #[cfg(unix)]
+    fn make_private() -> Option<std::path::PathBuf> {
+        use std::os::unix::fs::DirBuilderExt;
+        static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let base = std::env::temp_dir();
+        (0..16).find_map(|_| {
+            let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let d = base.join(format!("omnisynth-runtime-{}-{n}", std::process::id()));
+            std::fs::DirBuilder::new().mode(0o700).create(&d).ok().map(|_| d)
+        })
+    }
+
+    /// No Wayland off Unix: nothing to stand in for.
+    #[cfg(not(unix))]
+    fn make_private() -> Option<std::path::PathBuf> {
+        None
+    }
+}
+
+impl Drop for RuntimeDir {
+    fn drop(&mut self) {
+        if let Some((d, before)) = self.made.take() {
+            match before {
+                Some(v) => std::env::set_var(RUNTIME_DIR_VAR, v),
+                None => std::env::remove_var(RUNTIME_DIR_VAR),
+            }
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
 /// The instance's backends: `WGPU_BACKEND` if set, else the primary ones
-/// (Vulkan, Metal, DX12).
+/// (Vulkan, Metal, DX12). Callers hold a [`RuntimeDir`] while it and its
+/// adapters are created.
 fn instance() -> wgpu::Instance {
     let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
     wgpu::Instance::new(wgpu::InstanceDescriptor {
@@ -63,6 +136,7 @@ fn describe(info: &wgpu::AdapterInfo) -> String {
 
 /// The adapter the builder would use, described, or why there is none.
 pub fn probe_adapter() -> std::result::Result<String, String> {
+    let _runtime = RuntimeDir::enter();
     let inst = instance();
     let a = request_adapter(&inst)?;
     Ok(describe(&a.get_info()))
@@ -280,12 +354,14 @@ impl GpuBuilder {
     /// the shared tables. `max_nodes_per_dispatch` caps a tile (watchdogs);
     /// `None` keeps [`TileLimits::default`]'s.
     pub fn new(max_nodes_per_dispatch: Option<u32>) -> Result<GpuBuilder> {
+        let runtime = RuntimeDir::enter();
         let inst = instance();
         let adapter = request_adapter(&inst).map_err(|reason| Error::NoAdapter { reason })?;
         let name = describe(&adapter.get_info());
         let required = required_limits(&adapter.limits(), &name)?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let (device, queue) = open_device(&adapter, &name, required, &errors)?;
+        drop(runtime);
         let limits = device_tile_limits(&device, max_nodes_per_dispatch);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("omnisynth table kernels"),
