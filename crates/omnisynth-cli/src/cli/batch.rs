@@ -8,6 +8,7 @@
 
 use super::goals::solve_many;
 use super::json::{self, Units};
+use super::output::{answer_stdout, write_failure};
 use anyhow::{anyhow, Context, Result};
 use omnisynth::Pose;
 use rayon::prelude::*;
@@ -173,12 +174,17 @@ pub fn run_chunked(
     path: &OsString,
     answer: impl Fn(&[(usize, Pose)]) -> Vec<Result<serde_json::Value>>,
 ) -> Result<ExitCode> {
+    // Fail before reading anything when the answers cannot be written.
+    let stdout = match answer_stdout() {
+        Ok(s) => s,
+        Err(e) => return write_failure(e),
+    };
     let source = open(path)?;
     let shown = if path == "-" { "stdin".to_string() } else { path.to_string_lossy().into_owned() };
     let (tx, rx) = mpsc::sync_channel::<Msg>(4 * CHUNK);
     let reader = std::thread::spawn(move || read_lines(source, tx));
 
-    let mut out = io::BufWriter::new(io::stdout().lock());
+    let mut out = io::BufWriter::new(stdout);
     let mut any_failed = false;
     let mut seen_content = false;
     let mut read_error = None;
@@ -263,10 +269,8 @@ pub fn run_chunked(
     if let Some(e) = read_error {
         return Err(anyhow!(e).context(format!("reading batch input {shown}")));
     }
-    match write_error {
-        Some(e) if e.kind() == io::ErrorKind::BrokenPipe => return Ok(ExitCode::FAILURE),
-        Some(e) => return Err(anyhow!(e).context("writing to stdout")),
-        None => {}
+    if let Some(e) = write_error {
+        return write_failure(e);
     }
     Ok(if any_failed { ExitCode::from(2) } else { ExitCode::SUCCESS })
 }

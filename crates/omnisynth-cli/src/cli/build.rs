@@ -1,7 +1,7 @@
 //! `omnisynth build`: compute a synthesis table (or one shard of it) and write it.
 
 use super::tables::{
-    check_output_path, command_line, describe_grids, parse_inner, parse_shard, write_error,
+    check_table_output, command_line, describe_grids, parse_inner, parse_shard, write_error,
 };
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
@@ -106,7 +106,7 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let grids = builder.grids().context("invalid --inner grid")?;
     let range = builder.node_range()?;
     let count = range.end - range.start;
-    check_output_path(&args.out, "table file")?;
+    check_table_output(&args.out)?;
 
     let note = |msg: &str| {
         if !args.quiet {

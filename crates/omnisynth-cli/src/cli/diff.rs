@@ -1,7 +1,8 @@
 //! `omnisynth diff`: compare two tables of the same grid node by node.
 
+use super::output::write_answer;
 use super::tables::{describe_grids, load_table};
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 use omnisynth::table::Table;
 use serde_json::json;
@@ -114,28 +115,23 @@ pub fn run(args: DiffArgs) -> Result<ExitCode> {
         );
     }
     let d = compare(&a, &b);
-    let mut out = io::stdout().lock();
-    let written = if args.json {
-        super::json::write_line(
-            &mut out,
-            &json!({
-                "nodes": d.nodes,
-                // JSON has no infinity: a node finite in one table and not in
-                // the other makes this null (the text report counts them).
-                "max_abs_dt": d.max_abs_dt,
-                "p99_abs_dt": d.p99_abs_dt,
-                "label_mismatches": d.label_mismatches,
-            }),
-        )
-    } else {
-        write_human(&mut out, &d, &a, &args)
-    }
-    .and_then(|_| out.flush());
-    match written {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
-        Err(e) => Err(anyhow!(e).context("writing to stdout")),
-    }
+    write_answer(|out| {
+        if args.json {
+            super::json::write_line(
+                out,
+                &json!({
+                    "nodes": d.nodes,
+                    // JSON has no infinity: a node finite in one table and not in
+                    // the other makes this null (the text report counts them).
+                    "max_abs_dt": d.max_abs_dt,
+                    "p99_abs_dt": d.p99_abs_dt,
+                    "label_mismatches": d.label_mismatches,
+                }),
+            )
+        } else {
+            write_human(out, &d, &a, &args)
+        }
+    })
 }
 
 fn write_human(out: &mut impl Write, d: &Diff, a: &Table, args: &DiffArgs) -> io::Result<()> {

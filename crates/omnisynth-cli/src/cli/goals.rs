@@ -5,7 +5,8 @@
 
 use super::json::{Solved, Units};
 use anyhow::{bail, Context, Result};
-use omnisynth::{internal::model::wrap_angle, Pose, Robot};
+use omnisynth::internal::{fmt_num, model::wrap_angle};
+use omnisynth::{Pose, Robot};
 
 /// The units of `--wheel-distance L --rim-speed V` (model units without them).
 pub fn units_of(wheel_distance: Option<f64>, rim_speed: Option<f64>) -> Result<Units> {
@@ -85,7 +86,9 @@ fn finish_one(
     let (ms, mg, me) = (robot.to_model(start), robot.to_model(goal), robot.to_model(&end));
     let scale = 1.0 + (mg.x - ms.x).hypot(mg.y - ms.y);
     let pos_miss = (me.x - mg.x).hypot(me.y - mg.y);
-    let th_miss = wrap_angle(me.theta - mg.theta).abs();
+    // Both headings wrapped first: a huge goal heading minus the end's would
+    // lose the difference to rounding.
+    let th_miss = wrap_angle(wrap_angle(me.theta) - wrap_angle(mg.theta)).abs();
     let reached = pos_miss <= 1e-6 * scale && th_miss <= 1e-6; // false for NaN
     if !traj.time().is_finite() || !reached {
         bail!(
@@ -110,11 +113,20 @@ pub fn tuple(p: &Pose) -> String {
     format!("({}, {}, {})", num(p.x), num(p.y), num(p.theta))
 }
 
-/// A number as Rust prints it, in exponent form when very large or small.
+/// A number in its shortest exact form, in exponent form when very large or
+/// small (the library's [`fmt_num`]: never hundreds of digits).
 pub fn num(v: f64) -> String {
-    if v == 0.0 || (1e-4..1e9).contains(&v.abs()) {
-        format!("{}", v + 0.0)
+    fmt_num(v)
+}
+
+/// A time with nine decimals, in exponent form (ten significant digits) when
+/// huge or tiny: the times of the human-readable reports.
+pub fn fixed(v: f64) -> String {
+    if v != 0.0 && v.abs() < 1e-3 {
+        format!("{v:.9e}")
+    } else if v.abs() < 1e9 {
+        format!("{v:.9}")
     } else {
-        format!("{v:e}")
+        format!("{v:.9e}")
     }
 }

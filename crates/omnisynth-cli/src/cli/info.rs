@@ -1,8 +1,9 @@
 //! `omnisynth info`: what a table file holds.
 
 use super::goals::num;
+use super::output::write_answer;
 use super::tables::TableRef;
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use clap::Args;
 use omnisynth::internal::table::header::FORMAT_VERSION;
 use omnisynth::Family;
@@ -77,47 +78,44 @@ pub fn run(args: InfoArgs) -> Result<ExitCode> {
     let st = stats(&table);
     let h = &table.data().header;
     let s = table.spec();
-    let mut out = io::stdout().lock();
-    let written = if args.json {
-        let families: serde_json::Map<String, Value> =
-            Family::ALL.iter().map(|f| (f.name().to_string(), json!(st.families[f.label() as usize]))).collect();
-        let v = json!({
-            "file": table.name(),
-            "file_bytes": file_bytes,
-            "format_version": h.format_version,
-            "spec": {"extent": s.extent, "xy_cells": s.xy_cells, "theta_cells": s.theta_cells},
-            "nodes": table.grids().node_count(),
-            "inner": table.grids().inner.map(|g| json!({
-                "extent": g.extent, "xy_cells": g.xy_cells, "theta_cells": g.theta_cells,
-                "nodes": g.node_count(), "h": g.h(), "dtheta": g.dtheta(),
-            })),
-            "dims": [s.nx(), s.ny(), s.nt()],
-            "extent": s.extent,
-            "h": s.h(),
-            "dtheta": s.dtheta(),
-            "normalisation": {"wheel_distance": h.normalisation.wheel_distance, "wheel_speed": h.normalisation.wheel_speed},
-            "provenance": {
-                "backend": h.provenance.backend,
-                "crate_version": h.provenance.crate_version,
-                "command": h.provenance.command,
-                "created_unix": h.provenance.created_unix,
-            },
-            "checksum": {"payload": format!("0x{:016x}", h.payload_checksum), "status": "valid"},
-            "families": families,
-            "reversed": st.reversed,
-            "time": {"min": finite_or_null(st.min), "max": finite_or_null(st.max)},
-            "infinite_times": st.infinite,
-        });
-        super::json::write_line(&mut out, &v)
-    } else {
-        write_human(&mut out, &table, file_bytes, &st)
-    }
-    .and_then(|_| out.flush());
-    match written {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
-        Err(e) => Err(anyhow!(e).context("writing to stdout")),
-    }
+    write_answer(|out| {
+        if args.json {
+            let families: serde_json::Map<String, Value> = Family::ALL
+                .iter()
+                .map(|f| (f.name().to_string(), json!(st.families[f.label() as usize])))
+                .collect();
+            let v = json!({
+                "file": table.name(),
+                "file_bytes": file_bytes,
+                "format_version": h.format_version,
+                "spec": {"extent": s.extent, "xy_cells": s.xy_cells, "theta_cells": s.theta_cells},
+                "nodes": table.grids().node_count(),
+                "inner": table.grids().inner.map(|g| json!({
+                    "extent": g.extent, "xy_cells": g.xy_cells, "theta_cells": g.theta_cells,
+                    "nodes": g.node_count(), "h": g.h(), "dtheta": g.dtheta(),
+                })),
+                "dims": [s.nx(), s.ny(), s.nt()],
+                "extent": s.extent,
+                "h": s.h(),
+                "dtheta": s.dtheta(),
+                "normalisation": {"wheel_distance": h.normalisation.wheel_distance, "wheel_speed": h.normalisation.wheel_speed},
+                "provenance": {
+                    "backend": h.provenance.backend,
+                    "crate_version": h.provenance.crate_version,
+                    "command": h.provenance.command,
+                    "created_unix": h.provenance.created_unix,
+                },
+                "checksum": {"payload": format!("0x{:016x}", h.payload_checksum), "status": "valid"},
+                "families": families,
+                "reversed": st.reversed,
+                "time": {"min": finite_or_null(st.min), "max": finite_or_null(st.max)},
+                "infinite_times": st.infinite,
+            });
+            super::json::write_line(out, &v)
+        } else {
+            write_human(out, &table, file_bytes, &st)
+        }
+    })
 }
 
 fn finite_or_null(v: f64) -> Value {

@@ -2,15 +2,15 @@
 //! (not derived from the library's types) so that they are a stable contract:
 //!
 //! ```text
-//! {"time": f64, "family": "spin"|"roll"|"shuffle"|"tangent"|"none", "structure": "CSC",
+//! {"time": f64, "family": "spin"|"roll"|"shuffle"|"tangent", "structure": "CSC",
 //!  "segments": [{"controls": [v1, v2, v3], "duration": h}, ...],
 //!  "start": [x, y, theta], "goal": [x, y, theta], "end": [x, y, theta],
 //!  "units": "model"|"SI", ["robot": {"wheel_distance": L, "rim_speed": V}], ["line": N]}
 //! {"error": "line N: ...", "line": N}
 //! ```
 //!
-//! A goal at the start is "no motion": time 0, family "none", structure "",
-//! no segments.
+//! A goal at the start is "no motion": a spin of duration 0 (time 0, family
+//! "spin", structure "", no segments), as the library, Python and C say.
 
 use omnisynth::{Pose, Robot, Trajectory};
 use serde_json::{json, Value};
@@ -62,7 +62,7 @@ pub fn solution(s: &Solved, units: Units, line: Option<usize>) -> Value {
         .collect();
     let mut v = json!({
         "time": s.traj.time(),
-        "family": if s.traj.segments().is_empty() { "none" } else { s.traj.family().name() },
+        "family": s.traj.family().name(),
         "structure": s.traj.structure(),
         "segments": segments,
         "start": pose_array(&s.start),

@@ -1,7 +1,8 @@
 //! `omnisynth lookup`: the cost-to-go (and an admissible lower bound) from a synthesis table.
 
-use super::goals::{check_finite, num, start_of, units_of};
+use super::goals::{check_finite, fixed, num, start_of, tuple, units_of};
 use super::json::{self, Units};
+use super::output::write_answer;
 use super::tables::TableRef;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
@@ -137,9 +138,10 @@ pub fn lookup_one(
         * ts;
     if !cost.is_finite() || cost < 0.0 {
         bail!(
-            "the table gave no finite cost for goal {} from {} (got {cost}); please report this goal",
+            "the table gave no finite cost for goal {} from {} (got {}); please report this goal",
             tuple(goal),
-            tuple(start)
+            tuple(start),
+            num(cost)
         );
     }
     let bound = if bound {
@@ -216,18 +218,13 @@ pub fn run(args: LookupArgs) -> Result<ExitCode> {
     }
     let goal = goal.ok_or_else(|| anyhow!("a goal X Y THETA (or --batch FILE) is required"))?;
     let a = lookup_one(&table, &start, &goal, units, args.bound)?;
-    let mut out = io::stdout().lock();
-    let written = if args.json {
-        json::write_line(&mut out, &answer_json(&a, &start, &goal, units, &name, None))
-    } else {
-        write_human(&mut out, &a, &start, &goal, units, &table)
-    }
-    .and_then(|_| out.flush());
-    match written {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
-        Err(e) => Err(anyhow!(e).context("writing to stdout")),
-    }
+    write_answer(|out| {
+        if args.json {
+            json::write_line(out, &answer_json(&a, &start, &goal, units, &name, None))
+        } else {
+            write_human(out, &a, &start, &goal, units, &table)
+        }
+    })
 }
 
 fn write_human(
@@ -256,9 +253,9 @@ fn write_human(
     } else {
         writeln!(out, "units      model (wheel distance 1, rim speed 1)")?;
     }
-    writeln!(out, "cost       {:.9}{tu}", a.cost)?;
+    writeln!(out, "cost       {}{tu}", fixed(a.cost))?;
     if let Some(b) = a.bound {
-        writeln!(out, "bound      {b:.9}{tu} (admissible lower bound)")?;
+        writeln!(out, "bound      {}{tu} (admissible lower bound)", fixed(b))?;
     }
     let how = match a.method {
         "interpolated" => "trilinear, from the table's nodes",
@@ -282,8 +279,4 @@ fn write_human(
         s.nt()
     )?;
     Ok(())
-}
-
-fn tuple(p: &Pose) -> String {
-    format!("({}, {}, {})", num(p.x), num(p.y), num(p.theta))
 }

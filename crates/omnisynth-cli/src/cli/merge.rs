@@ -1,7 +1,7 @@
 //! `omnisynth merge`: join the shards of a distributed build into one table.
 
 use super::tables::{
-    check_output_path, command_line, describe_grids, read_data, shard_in_command, write_error,
+    check_table_output, command_line, describe_grids, read_data, shard_in_command, write_error,
 };
 use anyhow::{bail, Result};
 use clap::Args;
@@ -45,7 +45,7 @@ struct Part {
 
 /// Run `omnisynth merge`.
 pub fn run(args: MergeArgs) -> Result<ExitCode> {
-    check_output_path(&args.out, "table file")?;
+    check_table_output(&args.out)?;
     let mut parts = Vec::with_capacity(args.parts.len());
     for p in &args.parts {
         let data = read_data(p, "table part")?;

@@ -17,6 +17,7 @@ pub mod info;
 pub mod json;
 pub mod lookup;
 pub mod merge;
+pub mod output;
 pub mod plot;
 pub mod solve;
 pub mod tables;

@@ -1,8 +1,9 @@
 //! `omnisynth solve`: one goal from the command line, or a CSV batch of goals.
 
-use super::goals::{num, solve_one, start_of, units_of};
+use super::goals::{fixed, num, solve_one, start_of, units_of};
 use super::json::{self, Solved, Units};
-use anyhow::{anyhow, bail, Result};
+use super::output::write_answer;
+use anyhow::{bail, Result};
 use clap::Args;
 use omnisynth::Pose;
 use std::ffi::OsString;
@@ -109,19 +110,13 @@ pub fn run(args: SolveArgs) -> Result<ExitCode> {
     };
     let goal = Pose::new(x, y, theta);
     let solved = solve_one(&start, &goal, units)?;
-    let mut out = io::stdout().lock();
-    let written = if args.json {
-        json::write_line(&mut out, &json::solution(&solved, units, None))
-    } else {
-        write_human(&mut out, &solved, units)
-    }
-    .and_then(|_| out.flush());
-    match written {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        // A closed pipe (`| head`) is not worth a message.
-        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
-        Err(e) => Err(anyhow!(e).context("writing to stdout")),
-    }
+    write_answer(|out| {
+        if args.json {
+            json::write_line(out, &json::solution(&solved, units, None))
+        } else {
+            write_human(out, &solved, units)
+        }
+    })
 }
 
 /// The human-readable report of one solution.
@@ -145,9 +140,14 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
         writeln!(out, "units      model (wheel distance 1, rim speed 1)")?;
     }
     if s.traj.segments().is_empty() {
-        // The goal is the start (or closer to it than the solver resolves).
+        // The goal is the start (or closer to it than the solver resolves):
+        // a spin of duration 0.
         writeln!(out, "time       0{tu}")?;
-        writeln!(out, "motion     none: the goal is the start (no segments)")?;
+        writeln!(
+            out,
+            "family     {} (of duration 0: the goal is the start, no segments)",
+            s.traj.family().name()
+        )?;
         writeln!(out, "end        {}", pose(&s.end))?;
         return Ok(());
     }
@@ -179,16 +179,4 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
         )?;
     }
     Ok(())
-}
-
-/// A duration with nine decimals, in exponent form when huge or tiny (ten
-/// significant digits for goals near the start).
-fn fixed(v: f64) -> String {
-    if v != 0.0 && v.abs() < 1e-3 {
-        format!("{v:.9e}")
-    } else if v.abs() < 1e9 {
-        format!("{v:.9}")
-    } else {
-        format!("{v:.9e}")
-    }
 }

@@ -2,6 +2,7 @@
 //! messages, the command line as provenance, and describing grids.
 
 use anyhow::{anyhow, bail, Result};
+use omnisynth::internal::{fmt_num, table::format::output};
 use omnisynth::table::{self, GridSpec, InnerGrid, Shard, Table, TableData, TableGrids};
 use omnisynth::Error;
 use std::ffi::OsString;
@@ -118,7 +119,7 @@ pub fn shell_quote(arg: &OsString) -> String {
 pub fn describe_spec(s: &GridSpec) -> String {
     format!(
         "extent {}, {} xy cells, {} heading cells ({} nodes)",
-        s.extent,
+        fmt_num(s.extent),
         s.xy_cells,
         s.theta_cells,
         s.node_count()
@@ -145,24 +146,34 @@ pub fn parse_inner(s: &str) -> std::result::Result<InnerGrid, String> {
 }
 
 /// Fail early (before a long computation) when `path` cannot be written:
-/// its directory must exist, and `path` must not be a directory.
+/// its directory must exist, and `path` must be new or a writable regular
+/// file, not a symbolic link (the library's policy for table files, which
+/// every `--out` follows: `output::check_target`).
 pub fn check_output_path(path: &Path, what: &str) -> Result<()> {
     let shown = path.display();
     if path.as_os_str().is_empty() {
         bail!("the {what} path is empty");
-    }
-    if path.is_dir() {
-        bail!("cannot write {what} {shown}: it is a directory");
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
     match std::fs::metadata(dir) {
-        Ok(m) if m.is_dir() => Ok(()),
+        Ok(m) if m.is_dir() => {}
         Ok(_) => bail!("cannot write {what} {shown}: {} is not a directory", dir.display()),
         Err(e) => bail!("cannot write {what} {shown}: directory {}: {e}", dir.display()),
     }
+    output::check_target(path).map_err(|e| write_error(path, what, e))?;
+    Ok(())
+}
+
+/// [`check_output_path`] for a table file, and the removal of the temporary
+/// files of earlier writes of it whose process is gone (a killed build's):
+/// before the build, so that their space is free for it.
+pub fn check_table_output(path: &Path) -> Result<()> {
+    check_output_path(path, "table file")?;
+    output::remove_stale_temps(path);
+    Ok(())
 }
 
 /// Parse `K/N` (shard K of N, 0 ≤ K < N; the library's [`Shard`] syntax).
@@ -189,6 +200,9 @@ pub fn shard_in_command(command: &str) -> Option<(u64, u64)> {
 pub fn write_error(path: &Path, what: &str, e: Error) -> anyhow::Error {
     match e {
         Error::Io { source, .. } => anyhow!("cannot write {what} {}: {source}", path.display()),
+        Error::OutputRefused { kind, .. } => {
+            anyhow!("cannot write {what} {}: {kind}", path.display())
+        }
         other => anyhow!("cannot write {what} {}: {other}", path.display()),
     }
 }

@@ -514,12 +514,14 @@ fn identity_goal_is_no_motion() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("time       0\n"), "{text}");
-    assert!(text.contains("no motion") || text.contains("none"), "{text}");
+    // No motion is a spin of duration 0, named as the library, Python and C name it.
+    assert!(text.contains("family     spin (of duration 0"), "{text}");
     assert!(!text.contains("-0.0"), "{text}");
     assert!(!text.contains("structure"), "no empty structure line: {text}");
     let v = solve_json(&strs(&[&"solve", &0, &0, &0, &"--json"]));
     assert_eq!(f(&v["time"]), 0.0);
-    assert_eq!(v["family"], "none");
+    assert_eq!(v["family"], "spin");
+    assert_eq!(v["structure"], "");
     assert_eq!(v["segments"].as_array().map(Vec::len), Some(0));
 }
 

@@ -10,11 +10,11 @@ use std::sync::OnceLock;
 
 const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
 
-fn run(args: &[&str]) -> Output {
+pub(crate) fn run(args: &[&str]) -> Output {
     Command::new(BIN).args(args).output().expect("run omnisynth")
 }
 
-fn run_stdin(args: &[&str], input: &[u8]) -> Output {
+pub(crate) fn run_stdin(args: &[&str], input: &[u8]) -> Output {
     let mut child = Command::new(BIN)
         .args(args)
         .stdin(Stdio::piped())
@@ -26,12 +26,12 @@ fn run_stdin(args: &[&str], input: &[u8]) -> Output {
     child.wait_with_output().unwrap()
 }
 
-fn stderr(o: &Output) -> String {
+pub(crate) fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// Non-zero exit, exactly one `error: ...` line on stderr, no panic; returns the line.
-fn fails(args: &[&str]) -> String {
+pub(crate) fn fails(args: &[&str]) -> String {
     let o = run(args);
     let err = stderr(&o);
     assert!(!o.status.success(), "{args:?}: exit status {:?}, stderr {err}", o.status);
@@ -42,7 +42,7 @@ fn fails(args: &[&str]) -> String {
     err
 }
 
-fn scratch() -> &'static Path {
+pub(crate) fn scratch() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
@@ -53,12 +53,12 @@ fn scratch() -> &'static Path {
     })
 }
 
-fn path_in(name: &str) -> String {
+pub(crate) fn path_in(name: &str) -> String {
     scratch().join(name).display().to_string()
 }
 
 /// A small table built by the binary (extent 2, 4 xy cells, 6 heading cells).
-fn small() -> &'static str {
+pub(crate) fn small() -> &'static str {
     static T: OnceLock<String> = OnceLock::new();
     T.get_or_init(|| {
         let out = path_in("small.omt");
@@ -82,7 +82,7 @@ fn small() -> &'static str {
 }
 
 /// A copy of the small table's bytes, changed by `edit`, written to `name`.
-fn broken(name: &str, edit: impl FnOnce(&mut Vec<u8>)) -> String {
+pub(crate) fn broken(name: &str, edit: impl FnOnce(&mut Vec<u8>)) -> String {
     let mut bytes = std::fs::read(small()).unwrap();
     edit(&mut bytes);
     let p = path_in(name);

@@ -1,7 +1,9 @@
 //! The CLI's integration tests, in one binary (one link instead of four):
 //! the subcommands end to end, the table subcommands, bad input and faults,
-//! and the pinned pictures. (`cli_gpu` has its own harness.)
+//! the boundaries of issue 28 (output paths, closed stdout, messages), and
+//! the pinned pictures. (`cli_gpu` has its own harness.)
 
+mod bounds;
 mod cli;
 mod cli_table;
 mod explore;
