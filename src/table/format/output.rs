@@ -155,15 +155,26 @@ pub fn parse_temp_name(file: &OsStr, name: &OsStr) -> Option<(u32, u64)> {
     Some((pid.parse().ok()?, n.parse().ok()?))
 }
 
-/// Create this process's next temporary file for the target `dir/name`
-/// (exclusively: an existing file of that name is an error, never reused).
-/// Errors: [`Error::Io`] with the temporary file's path.
+/// How many counter values [`create_temp`] tries past names that exist.
+const TEMP_ATTEMPTS: u32 = 64;
+
+/// Create this process's next temporary file for the target `dir/name`,
+/// exclusively: a file of that name that exists (left by an earlier process
+/// that had this process id) is never reused; the next counter value is
+/// tried instead. Errors: [`Error::Io`] with the temporary file's path.
 pub fn create_temp(dir: &Path, name: &OsStr) -> Result<(PathBuf, File)> {
-    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = temp_path(dir, name, std::process::id(), n);
-    let file =
-        File::options().write(true).create_new(true).open(&tmp).map_err(|e| io_err(&tmp, e))?;
-    Ok((tmp, file))
+    let mut attempt = 0;
+    loop {
+        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+        let tmp = temp_path(dir, name, std::process::id(), n);
+        match File::options().write(true).create_new(true).open(&tmp) {
+            Ok(file) => return Ok((tmp, file)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < TEMP_ATTEMPTS => {
+                attempt += 1;
+            }
+            Err(e) => return Err(io_err(&tmp, e)),
+        }
+    }
 }
 
 /// Whether the process `pid` may still be running: `Some(false)` when the
@@ -228,6 +239,28 @@ mod tests {
         {
             assert_eq!(parse_temp_name(OsStr::new(bad), OsStr::new("t.omt")), None, "{bad}");
         }
+    }
+
+    /// Names left by an earlier process with this process id are skipped,
+    /// not reused and not an error.
+    #[test]
+    fn temporaries_skip_names_that_exist() {
+        let d = std::env::temp_dir().join(format!("omnisynth-temp-skip-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let name = OsStr::new("t.omt");
+        let next = TEMP_COUNTER.load(Ordering::Relaxed);
+        let taken: Vec<PathBuf> =
+            (next..next + 3).map(|n| temp_path(&d, name, std::process::id(), n)).collect();
+        for t in &taken {
+            std::fs::write(t, b"old").unwrap();
+        }
+        let (tmp, _file) = create_temp(&d, name).unwrap();
+        assert!(!taken.contains(&tmp), "{tmp:?}");
+        for t in &taken {
+            assert_eq!(std::fs::read(t).unwrap(), b"old");
+        }
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]
