@@ -1,17 +1,19 @@
 //! Batch evaluation: one row function over many poses, on all cores, with
-//! the first failing row reported (the lowest index, whatever the schedule).
+//! the first failing row reported (the lowest index, whatever the schedule),
+//! in rounds that Ctrl-C interrupts ([`crate::rounds`]).
 
 use crate::errors::{panic_message, Failure};
 use crate::poses::Rows;
+use crate::rounds::{in_rounds, Rows as RoundRows};
+use omnisynth::internal::fmt_num;
 use omnisynth::table::Table;
 use omnisynth::{Error, Pose, Robot, Trajectory};
-use rayon::prelude::*;
+use pyo3::prelude::*;
+use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Rows handed to one rayon task by the cheap (table) batches.
-pub const CHUNK: usize = 4096;
-
-/// Cheap batches with fewer rows than this run on the calling thread (the
+/// Cheap batches with at most this many rows run on the calling thread (the
 /// rayon hand-off costs more than the work).
 pub const SERIAL_MAX: usize = 4096;
 
@@ -27,9 +29,9 @@ impl<F: Fn(Option<&Pose>, &Pose) -> f64 + Sync> FastFn for F {}
 pub trait SlowFn: Fn(Option<&Pose>, &Pose) -> omnisynth::Result<f64> + Sync {}
 impl<F: Fn(Option<&Pose>, &Pose) -> omnisynth::Result<f64> + Sync> SlowFn for F {}
 
-/// `fast` over rows `first..first + out.len()`; `Err(first)` if it panicked.
+/// `fast` over rows `first..first + out.len()`; the failure at `first` if it panicked.
 #[inline(always)]
-fn fill_chunk(
+fn fill_block(
     out: &mut [f64],
     first: usize,
     goal: impl Fn(usize) -> Pose,
@@ -47,79 +49,93 @@ fn fill_chunk(
 }
 
 /// One number per row of `goals` (and `starts`): `fast` on all rows in
-/// parallel chunks, then `slow` on the rows where `fast` gave NaN, in order,
+/// parallel blocks, then `slow` on the rows where `fast` gave NaN, in order,
 /// so the first failing row is the one reported. `fast` must equal `slow`
 /// wherever `slow` succeeds: then a batch equals the single-query calls
 /// (which use `slow`) element for element.
 ///
 /// `bulk`, when given, replaces `fast` for goals without starts: the
 /// library's own slice loop (e.g. `Table::cost_slice`), run on a C-contiguous
-/// float64 array in place, on a copy of other layouts.
+/// float64 array in place, on a copy of each block of other layouts.
+///
+/// The rows run in rounds ([`in_rounds`]): Ctrl-C (any exception a signal
+/// handler raises) ends the batch between rounds, as the outer `Err`.
 pub fn map_f64(
+    py: Python<'_>,
     goals: &Rows,
     starts: Option<&Rows>,
     n: usize,
     fast: impl FastFn,
     slow: impl SlowFn,
     bulk: Option<BulkFn<'_>>,
-) -> Result<Vec<f64>, RowFailure> {
-    let mut out = vec![0.0; n];
-    if let (Some(bulk), None) = (bulk, starts) {
-        // In place when the array is laid out as poses, else copied once
-        // (a pass over memory costs less than the generic per-row loop).
-        let copied: Vec<Pose>;
-        let in_place = match goals {
-            Rows::Flat(a) => as_poses(a),
-            _ => None,
-        };
-        let poses = match in_place {
-            Some(p) => p,
-            None => {
-                copied = (0..n).into_par_iter().with_min_len(CHUNK).map(|i| goals.get(i)).collect();
-                &copied
-            }
-        };
-        let r = catch_unwind(AssertUnwindSafe(|| bulk(poses, &mut out)));
-        let panicked = r.err().map(|p| (0, Failure::Panic(panic_message(&*p))));
-        return checked_pass(out, goals, starts, panicked, &slow);
-    }
+) -> PyResult<Result<Vec<f64>, RowFailure>> {
+    let bulk = bulk.filter(|_| starts.is_none());
+    // In place when the array is laid out as poses.
+    let in_place = match (bulk, goals) {
+        (Some(_), Rows::Flat(a)) => as_poses(a),
+        _ => None,
+    };
     // One monomorphised loop per input layout.
-    let chunk = |c: usize, o: &mut [f64]| -> Option<RowFailure> {
-        let first = c * CHUNK;
-        match (goals, starts) {
-            (Rows::Flat(a), None) => fill_chunk(
-                o,
+    let block = |r: Range<usize>, stop: &AtomicBool| -> (Vec<f64>, Option<RowFailure>) {
+        let mut out = vec![0.0; r.len()];
+        let first = r.start;
+        let panicked = match (bulk, goals, starts) {
+            (Some(bulk), ..) => {
+                let copied: Vec<Pose>;
+                let poses = match in_place {
+                    Some(p) => &p[r],
+                    None => {
+                        copied = r.map(|i| goals.get(i)).collect();
+                        &copied
+                    }
+                };
+                catch_unwind(AssertUnwindSafe(|| bulk(poses, &mut out)))
+                    .err()
+                    .map(|p| (first, Failure::Panic(panic_message(&*p))))
+            }
+            (None, Rows::Flat(a), None) => fill_block(
+                &mut out,
                 first,
                 |i| Pose::new(a[3 * i], a[3 * i + 1], a[3 * i + 2]),
                 |_| None,
                 &fast,
             ),
-            (g, None) => fill_chunk(o, first, |i| g.get(i), |_| None, &fast),
-            (g, Some(s)) => fill_chunk(o, first, |i| g.get(i), |i| Some(s.get(i)), &fast),
+            (None, g, None) => fill_block(&mut out, first, |i| g.get(i), |_| None, &fast),
+            (None, g, Some(s)) => {
+                fill_block(&mut out, first, |i| g.get(i), |i| Some(s.get(i)), &fast)
+            }
+        };
+        if panicked.is_some() {
+            stop.store(true, Ordering::Relaxed);
         }
+        (out, panicked)
     };
-    let panicked = if n <= SERIAL_MAX {
-        out.chunks_mut(CHUNK).enumerate().find_map(|(c, ch)| chunk(c, ch))
-    } else {
-        out.par_chunks_mut(CHUNK)
-            .enumerate()
-            .filter_map(|(c, ch)| chunk(c, ch))
-            .min_by_key(|(row, _)| *row)
-    };
-    checked_pass(out, goals, starts, panicked, &slow)
+    let mut out = Vec::with_capacity(n);
+    let rows = RoundRows { n, parallel: n > SERIAL_MAX };
+    let done = in_rounds(py, rows, block, |_, blocks| {
+        for (first, (values, panicked)) in blocks {
+            if let Some(f) = panicked {
+                return Err(f);
+            }
+            debug_assert_eq!(out.len(), first, "the blocks of a round are in row order");
+            out.extend(values);
+            checked_pass(&mut out, first, goals, starts, &slow)?;
+        }
+        Ok(())
+    })?;
+    Ok(done.map(|()| out))
 }
 
 /// The checked path where the fast one had no answer (NaN: bad rows, failed
-/// solves), in row order; a panic counts from the first row it may concern.
+/// solves), for rows `first..` of `out`, in row order.
 fn checked_pass(
-    mut out: Vec<f64>,
+    out: &mut [f64],
+    first: usize,
     goals: &Rows,
     starts: Option<&Rows>,
-    panicked: Option<RowFailure>,
     slow: &impl SlowFn,
-) -> Result<Vec<f64>, RowFailure> {
-    let stop = panicked.as_ref().map_or(out.len(), |(row, _)| *row);
-    for i in 0..stop {
+) -> Result<(), RowFailure> {
+    for i in first..out.len() {
         if out[i].is_nan() {
             let g = goals.get(i);
             let s = starts.map(|s| s.get(i));
@@ -130,10 +146,7 @@ fn checked_pass(
             }
         }
     }
-    match panicked {
-        Some(f) => Err(f),
-        None => Ok(out),
-    }
+    Ok(())
 }
 
 /// A whole-slice function (the library's own batch loop, e.g.
@@ -163,27 +176,39 @@ fn as_poses(flat: &[f64]) -> Option<&[Pose]> {
     Some(unsafe { std::slice::from_raw_parts(flat.as_ptr().cast::<Pose>(), flat.len() / 3) })
 }
 
-/// `f(i)` for `i in 0..n`, one row per rayon task (for expensive rows).
-pub fn map_each<T, F>(n: usize, f: F) -> Result<Vec<T>, RowFailure>
+/// `f(i)` for `i in 0..n` on all cores (for expensive rows), in rounds
+/// ([`in_rounds`]: Ctrl-C ends the batch as the outer `Err`); the first
+/// failing row ends the batch (the lowest index, whatever the schedule).
+pub fn map_each<T, F>(py: Python<'_>, n: usize, f: F) -> PyResult<Result<Vec<T>, RowFailure>>
 where
     T: Send,
     F: Fn(usize) -> Result<T, Failure> + Sync,
 {
-    let results: Vec<Result<T, Failure>> = (0..n)
-        .into_par_iter()
-        .map(|i| match catch_unwind(AssertUnwindSafe(|| f(i))) {
-            Ok(r) => r,
-            Err(p) => Err(Failure::Panic(panic_message(&*p))),
-        })
-        .collect();
-    let mut out = Vec::with_capacity(n);
-    for (i, r) in results.into_iter().enumerate() {
-        match r {
-            Ok(v) => out.push(v),
-            Err(e) => return Err((i, e)),
+    let block = |r: Range<usize>, stop: &AtomicBool| -> Vec<Result<T, Failure>> {
+        let v: Vec<Result<T, Failure>> = r
+            .map(|i| match catch_unwind(AssertUnwindSafe(|| f(i))) {
+                Ok(r) => r,
+                Err(p) => Err(Failure::Panic(panic_message(&*p))),
+            })
+            .collect();
+        if v.iter().any(Result::is_err) {
+            stop.store(true, Ordering::Relaxed);
         }
-    }
-    Ok(out)
+        v
+    };
+    let mut out = Vec::with_capacity(n);
+    let done = in_rounds(py, RoundRows { n, parallel: n > 1 }, block, |_, blocks| {
+        for (first, results) in blocks {
+            for (k, r) in results.into_iter().enumerate() {
+                match r {
+                    Ok(v) => out.push(v),
+                    Err(e) => return Err((first + k, e)),
+                }
+            }
+        }
+        Ok(())
+    })?;
+    Ok(done.map(|()| out))
 }
 
 /// Start and goal of row `i` (`None` start: the origin facing θ = 0).
@@ -222,7 +247,8 @@ pub fn cost_fast(t: &Table, start: Option<&Pose>, goal: &Pose) -> f64 {
     }
 }
 
-/// [`lower_bound_row`] without the error: NaN where it fails.
+/// [`lower_bound_row`] without the error: NaN where it fails
+/// (`lower_bound_relative` is NaN beyond the solver's limit).
 #[inline]
 pub fn lower_bound_fast(t: &Table, start: Option<&Pose>, goal: &Pose) -> f64 {
     match start {
@@ -232,14 +258,19 @@ pub fn lower_bound_fast(t: &Table, start: Option<&Pose>, goal: &Pose) -> f64 {
     }
 }
 
-/// The admissible lower bound of one query, as `Table::lower_bound` defines it.
+/// The admissible lower bound of one query, as `Table::lower_bound` defines
+/// it, refusing what it refuses (from the origin without the start
+/// transform, as [`lower_bound_fast`] does).
 #[inline]
 pub fn lower_bound_row(t: &Table, start: Option<&Pose>, goal: &Pose) -> omnisynth::Result<f64> {
     match start {
         Some(s) => t.lower_bound(s, goal),
         None => {
-            goal.check()?;
-            Ok(t.lower_bound_relative(goal))
+            let v = lower_bound_fast(t, None, goal);
+            if !v.is_nan() {
+                return Ok(v);
+            }
+            t.lower_bound(&Pose::IDENTITY, goal)
         }
     }
 }
@@ -259,7 +290,9 @@ pub fn to_model(robot: &Robot, p: &Pose) -> omnisynth::Result<Pose> {
             name: "pose",
             message: format!(
                 "pose ({}, {}) out of range for a robot with wheel distance {} m",
-                p.x, p.y, robot.wheel_distance
+                fmt_num(p.x),
+                fmt_num(p.y),
+                fmt_num(robot.wheel_distance)
             ),
         });
     }

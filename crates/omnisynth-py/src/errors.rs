@@ -9,7 +9,8 @@ pyo3::create_exception!(
     TableError,
     PyOSError,
     "A table file is missing, unreadable, corrupt, of an unsupported format version, \
-     or a shard that must be merged first. A subclass of OSError; `errno` and `filename` \
+     or a shard that must be merged first; or an output path is not one a table may \
+     replace (a symbolic link, directory, FIFO, device or read-only file). A subclass of OSError; `errno` and `filename` \
      are set when the cause was an operating-system error."
 );
 
@@ -22,7 +23,8 @@ fn row_prefix(row: Row) -> String {
 }
 
 /// Map a library error to its Python exception: `ValueError` for bad poses and
-/// arguments, `TableError` for table files, `RuntimeError` for solver failures.
+/// arguments, `TableError` for table files (also an output path a table must
+/// not replace), `RuntimeError` for solver failures.
 pub fn lib_err(e: omnisynth::Error, row: Row) -> PyErr {
     use omnisynth::Error as E;
     let msg = format!("{}{e}", row_prefix(row));
@@ -30,9 +32,10 @@ pub fn lib_err(e: omnisynth::Error, row: Row) -> PyErr {
         E::NonFinite { .. } | E::TooFar { .. } | E::InvalidArgument { .. } => {
             PyValueError::new_err(msg)
         }
-        E::InvalidTable { .. } | E::UnsupportedVersion { .. } | E::IsShard { .. } => {
-            TableError::new_err(msg)
-        }
+        E::InvalidTable { .. }
+        | E::UnsupportedVersion { .. }
+        | E::IsShard { .. }
+        | E::OutputRefused { .. } => TableError::new_err(msg),
         E::Io { path, source } => table_io_err(msg, &path, &source, row),
         _ => PyRuntimeError::new_err(msg),
     }

@@ -14,6 +14,7 @@ mod errors;
 mod poses;
 mod query;
 mod robot;
+mod rounds;
 mod table;
 mod traj;
 mod units;

@@ -10,7 +10,7 @@ use numpy::{
 use omnisynth::Pose;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyList, PyTuple};
+use pyo3::types::{PyBytes, PyList, PyString, PyTuple};
 
 /// Poses as given: one pose, or a borrowed `(n, 3)` array.
 pub enum Poses<'py> {
@@ -142,18 +142,54 @@ fn three(a: Bound<'_, PyAny>, b: Bound<'_, PyAny>, c: Bound<'_, PyAny>) -> Optio
     Some(Pose::new(x, y, t))
 }
 
-/// `obj` as a NumPy array of a real numeric dtype.
+/// The longest `repr` of a refused value quoted in a message.
+const REPR_MAX: usize = 60;
+
+/// `obj`'s `repr`, cut to [`REPR_MAX`] characters.
+fn short_repr(obj: &Bound<'_, PyAny>) -> String {
+    let r = obj.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+    if r.chars().count() <= REPR_MAX {
+        return r;
+    }
+    format!("{}...", r.chars().take(REPR_MAX).collect::<String>())
+}
+
+/// `obj` as a NumPy array of a real numeric dtype. Text is refused, not
+/// parsed: NumPy would turn `('1', '2', '3')` into numbers.
 fn as_numeric_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyAny>> {
-    let arr = if obj.cast::<PyUntypedArray>().is_ok() {
+    let py = obj.py();
+    let not_text = || {
+        PyTypeError::new_err(format!(
+            "{what} must be numbers, not text (got {}); convert with float() first",
+            short_repr(obj)
+        ))
+    };
+    let asarray = || PyModule::import(py, "numpy")?.getattr("asarray");
+    let shape_err = |e: PyErr| {
+        PyTypeError::new_err(format!(
+            "{what} must be one pose (x, y, theta) or an (n, 3) array of numbers: {}",
+            e.value(py)
+        ))
+    };
+    let raw = if obj.cast::<PyUntypedArray>().is_ok() {
         obj.clone()
     } else {
-        let np = PyModule::import(obj.py(), "numpy")?;
-        np.getattr("asarray")?.call1((obj, np.getattr("float64")?)).map_err(|e| {
-            PyTypeError::new_err(format!(
-                "{what} must be one pose (x, y, theta) or an (n, 3) array of numbers: {}",
-                e.value(obj.py())
-            ))
-        })?
+        asarray()?.call1((obj,)).map_err(shape_err)?
+    };
+    let arr = match raw.cast::<PyUntypedArray>()?.dtype().kind() {
+        b'U' | b'S' => return Err(not_text()),
+        b'O' => {
+            // Python objects: numbers (Decimal, Fraction, …) are converted,
+            // text is not.
+            for x in raw.getattr("flat")?.try_iter()? {
+                let x = x?;
+                if x.is_instance_of::<PyString>() || x.is_instance_of::<PyBytes>() {
+                    return Err(not_text());
+                }
+            }
+            asarray()?.call1((raw, "float64")).map_err(shape_err)?
+        }
+        _ => raw,
     };
     let kind = arr.cast::<PyUntypedArray>()?.dtype().kind();
     if !matches!(kind, b'f' | b'i' | b'u' | b'b') {

@@ -1,5 +1,6 @@
 //! The shape-polymorphic calls: one pose in, a float out; an `(n, 3)` array
-//! in, an `(n,)` array out (computed with the GIL released).
+//! in, an `(n,)` array out (computed with the GIL released, in rounds that
+//! Ctrl-C interrupts).
 
 use crate::batch::{self, pair, FastFn, SlowFn};
 use crate::errors::{guard, guard_lib, Failure};
@@ -37,7 +38,7 @@ pub fn numbers<'py>(
             Ok(v.into_pyobject(py)?.into_any())
         }
         Some(n) => {
-            let out = py.detach(|| batch::map_f64(&gr, sr.as_ref(), n, &fast, &slow, bulk));
+            let out = batch::map_f64(py, &gr, sr.as_ref(), n, &fast, &slow, bulk)?;
             let v = out.map_err(|(row, e)| e.into_py(Some(row)))?;
             Ok(PyArray1::from_vec(py, v).into_any())
         }
@@ -63,12 +64,11 @@ pub fn solve_many<'py>(
         f(s.as_ref(), &g).map_err(Failure::Lib)
     };
     if times {
-        let out =
-            py.detach(|| batch::map_each(n, |i| run(i, (&gr, sr.as_ref())).map(|t| t.time())));
+        let out = batch::map_each(py, n, |i| run(i, (&gr, sr.as_ref())).map(|t| t.time()))?;
         let v = out.map_err(|(row, e)| e.into_py(Some(row)))?;
         return Ok(PyArray1::from_vec(py, v).into_any());
     }
-    let out = py.detach(|| batch::map_each(n, |i| run(i, (&gr, sr.as_ref()))));
+    let out = batch::map_each(py, n, |i| run(i, (&gr, sr.as_ref())))?;
     let v = out.map_err(|(row, e)| e.into_py(Some(row)))?;
     let items = v.into_iter().map(|t| Py::new(py, wrap(t))).collect::<PyResult<Vec<_>>>()?;
     Ok(PyList::new(py, items)?.into_any())
