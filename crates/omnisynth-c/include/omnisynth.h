@@ -183,9 +183,12 @@ void omnisynth_table_free(struct omnisynth_table *t);
  * model units for the embedded table), the exact solver outside it.
  *
  * `starts` may be NULL (every start at the origin, heading 0). `goals` and
- * `out` may be NULL only when `n` is 0. Every pair is answered; a pair with a
- * NaN or infinite coordinate gets NaN, and the status is that of the first
- * failing pair (its index is in the message).
+ * `out` may be NULL only when `n` is 0. Every pair is answered; a pair the
+ * solver refuses ([`OMNISYNTH_ERR_NON_FINITE`]: a NaN or infinite
+ * coordinate; [`OMNISYNTH_ERR_TOO_FAR`]: a goal more than 1e6 model units
+ * from its start) gets NaN, and the status is that of the first failing
+ * pair (its index is in the message, which is otherwise
+ * [`omnisynth_solve`]'s for that pair).
  *
  * # Safety
  * `t` is NULL or a live table; `starts` and `goals` are NULL or readable for
@@ -200,7 +203,8 @@ int omnisynth_table_cost(const struct omnisynth_table *t,
 /**
  * A lower bound on the exact optimal time for each pair, admissible for A*
  * (it never exceeds the exact time). Arguments and errors as for
- * [`omnisynth_table_cost`].
+ * [`omnisynth_table_cost`]: the same pairs are refused, with the same
+ * status and message.
  *
  * # Safety
  * As for [`omnisynth_table_cost`].

@@ -1,7 +1,8 @@
 /*
  * The C ABI of omnisynth exercised from C: normal use and every error path
  * (NULL pointers, NaN and infinite poses, a goal too far, a missing, a
- * garbage, a bit-flipped and a truncated table file, too-small buffers).
+ * garbage, a bit-flipped and a truncated table file, too-small buffers), and
+ * every table entry point refusing what the solver refuses.
  * crates/omnisynth-c/ci.sh compiles it with -std=c11 -Wall -Wextra -Werror
  * and runs it under valgrind.
  *
@@ -295,6 +296,43 @@ static void test_table_errors(const char *table_path, const char *scratch) {
     CHECK_ERR(omnisynth_table_solve(emb, goals[0], goals[0], NULL), OMNISYNTH_ERR_NULL);
 }
 
+/*
+ * Every table entry point refuses what omnisynth_solve refuses, with the same
+ * status and message (batches prefix "pair 0: "); beyond the 1e6 limit too,
+ * where omnisynth_table_lower_bound used to answer. The identity is a spin.
+ */
+static void test_refused_alike(void) {
+    const omnisynth_table *emb = omnisynth_table_embedded();
+    omnisynth_pose o = pose(0.0, 0.0, 0.0);
+    omnisynth_pose cases[][2] = {
+        {o, {NAN, 0.0, 0.0}},        {o, {0.0, INFINITY, 0.0}},   {{0.0, NAN, 0.0}, {1.0, 0.0, 0.0}},
+        {o, {2e6, 0.0, 0.0}},        {o, {8e5, -8e5, 0.3}},       {{1e6, 0.0, 0.0}, {-1e6, 0.0, 0.0}},
+        {o, {1e300, 1e300, 0.0}},
+    };
+    char want[512];
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        omnisynth_pose s = cases[i][0], g = cases[i][1];
+        omnisynth_trajectory *t = NULL;
+        int code = omnisynth_solve(s, g, &t);
+        CHECK(code != OMNISYNTH_OK && t == NULL);
+        snprintf(want, sizeof want, "pair 0: %s", omnisynth_last_error());
+        CHECK(strlen(want) < 200);
+        double v = 0.0;
+        CHECK(omnisynth_table_cost(emb, &s, &g, 1, &v) == code);
+        CHECK(strcmp(omnisynth_last_error(), want) == 0 && isnan(v));
+        v = 0.0;
+        CHECK(omnisynth_table_lower_bound(emb, &s, &g, 1, &v) == code);
+        CHECK(strcmp(omnisynth_last_error(), want) == 0 && isnan(v));
+        CHECK(omnisynth_table_solve(emb, s, g, &t) == code && t == NULL);
+        CHECK(strcmp(omnisynth_last_error(), want + strlen("pair 0: ")) == 0);
+    }
+    omnisynth_trajectory *id = NULL;
+    CHECK(omnisynth_solve(o, o, &id) == OMNISYNTH_OK);
+    CHECK(strcmp(omnisynth_trajectory_family(id), "spin") == 0);
+    CHECK(omnisynth_trajectory_segment_count(id) == 0);
+    omnisynth_trajectory_free(id);
+}
+
 static void test_misc(void) {
     const char *v = omnisynth_version();
     CHECK(v != NULL && strlen(v) >= 5 && strchr(v, '.') != NULL);
@@ -315,6 +353,7 @@ int main(int argc, char **argv) {
     test_solve_errors();
     test_tables(argv[1]);
     test_table_errors(argv[1], argv[2]);
+    test_refused_alike();
     printf("omnisynth C ABI %s: %d passed, %d failed\n", omnisynth_version(), passed, failed);
     return failed == 0 ? 0 : 1;
 }

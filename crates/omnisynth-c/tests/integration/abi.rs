@@ -356,3 +356,91 @@ fn version_is_the_crate_version() {
     let v = unsafe { CStr::from_ptr(omnisynth_version()) };
     assert_eq!(v.to_str().unwrap(), env!("CARGO_PKG_VERSION"));
 }
+
+/// The status and message of a failed call, or `None` on success.
+fn outcome(rc: i32) -> Option<(i32, String)> {
+    (rc != OMNISYNTH_OK).then(|| (rc, last()))
+}
+
+/// Every table entry point refuses what `omnisynth_solve` refuses, with the
+/// same status and message (batches prefix the pair), among them goals
+/// beyond the 1e6 limit, which `omnisynth_table_lower_bound` answered (issue
+/// 28); just inside the limit they all answer.
+#[test]
+fn every_table_entry_point_refuses_alike() {
+    let o = pose(0.0, 0.0, 0.0);
+    let refused = [
+        (o, pose(f64::NAN, 0.0, 0.0)),
+        (o, pose(0.0, f64::INFINITY, 0.0)),
+        (o, pose(0.0, 0.0, f64::NEG_INFINITY)),
+        (pose(0.0, f64::NAN, 0.0), pose(1.0, 0.0, 0.0)),
+        (o, pose(2e6, 0.0, 0.0)),
+        (o, pose(1e6_f64.next_up(), 0.0, 0.0)),
+        (o, pose(8e5, -8e5, 0.3)),
+        (pose(1e6, 0.0, 0.0), pose(-1e6, 0.0, 0.0)),
+        (o, pose(1e300, 1e300, 0.0)),
+    ];
+    let t = omnisynth_table_embedded();
+    for (s, g) in refused {
+        let mut traj = ptr::null_mut();
+        // SAFETY: `traj` is writable.
+        let want = outcome(unsafe { omnisynth_solve(s, g, &mut traj) })
+            .unwrap_or_else(|| panic!("omnisynth_solve answered {s:?} -> {g:?}"));
+        let starts: [*const omnisynth_pose; 2] = [&s, ptr::null()];
+        type Batch = unsafe extern "C" fn(
+            *const omnisynth_table,
+            *const omnisynth_pose,
+            *const omnisynth_pose,
+            usize,
+            *mut f64,
+        ) -> i32;
+        let calls: [(&str, Batch); 2] =
+            [("cost", omnisynth_table_cost), ("lower_bound", omnisynth_table_lower_bound)];
+        for start in starts {
+            if start.is_null() && s != o {
+                continue;
+            }
+            for (name, call) in calls {
+                let mut v = [0.0];
+                // SAFETY: a live table; one pose in, one double out.
+                let rc = unsafe { call(t, start, &g, 1, v.as_mut_ptr()) };
+                let (code, msg) = outcome(rc)
+                    .unwrap_or_else(|| panic!("{name} answered {s:?} -> {g:?} with {}", v[0]));
+                assert_eq!(code, want.0, "{name} {s:?} -> {g:?}: {msg}");
+                assert_eq!(msg.strip_prefix("pair 0: "), Some(want.1.as_str()), "{name}");
+                assert!(v[0].is_nan(), "{name}: {}", v[0]);
+            }
+        }
+        // SAFETY: a live table, `traj` writable.
+        let (code, msg) = outcome(unsafe { omnisynth_table_solve(t, s, g, &mut traj) })
+            .unwrap_or_else(|| panic!("omnisynth_table_solve answered {g:?}"));
+        assert_eq!((code, msg), want.clone(), "omnisynth_table_solve {s:?} -> {g:?}");
+        assert!(traj.is_null());
+        assert!(want.1.len() < 200, "{}", want.1);
+    }
+    let g = pose(1e6, 0.0, 0.0);
+    let exact = omnisynth::solve(&o.into(), &g.into()).unwrap().time();
+    let (mut c, mut b) = ([0.0], [0.0]);
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!(omnisynth_table_cost(t, ptr::null(), &g, 1, c.as_mut_ptr()), OMNISYNTH_OK);
+        assert_eq!(
+            omnisynth_table_lower_bound(t, ptr::null(), &g, 1, b.as_mut_ptr()),
+            OMNISYNTH_OK
+        );
+    }
+    assert_eq!(c[0], exact);
+    assert!(b[0] <= exact);
+}
+
+/// No motion is a spin of duration 0 here too, as in the library, Python
+/// and the CLI.
+#[test]
+fn the_identity_is_a_spin() {
+    let t = solve_c(pose(1.0, 2.0, 0.5), pose(1.0, 2.0, 0.5));
+    // SAFETY: a live trajectory; the family is a static string.
+    let family = unsafe { CStr::from_ptr(omnisynth_trajectory_family(t.0)) };
+    assert_eq!(family.to_str(), Ok("spin"));
+    // SAFETY: live trajectory.
+    assert_eq!(unsafe { omnisynth_trajectory_segment_count(t.0) }, 0);
+}
