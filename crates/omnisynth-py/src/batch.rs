@@ -17,6 +17,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// rayon hand-off costs more than the work).
 pub const SERIAL_MAX: usize = 4096;
 
+/// Rows in the first block of a number batch: cheap lookups (nanoseconds)
+/// grow from here by time, exact solves outside a table's extent (tens to
+/// hundreds of microseconds) keep a block well inside a round.
+const FIRST_BLOCK: usize = 64;
+
 /// A failing row: its index and what went wrong.
 pub type RowFailure = (usize, Failure);
 
@@ -54,9 +59,10 @@ fn fill_block(
 /// wherever `slow` succeeds: then a batch equals the single-query calls
 /// (which use `slow`) element for element.
 ///
-/// `bulk`, when given, replaces `fast` for goals without starts: the
-/// library's own slice loop (e.g. `Table::cost_slice`), run on a C-contiguous
-/// float64 array in place, on a copy of each block of other layouts.
+/// `bulk`, when given, replaces `fast` for goals without starts in batches of
+/// more than [`SERIAL_MAX`] rows: the library's own slice loop (e.g.
+/// `Table::cost_slice`), run on a C-contiguous float64 array in place, on a
+/// copy of each block of other layouts.
 ///
 /// The rows run in rounds ([`in_rounds`]): Ctrl-C (any exception a signal
 /// handler raises) ends the batch between rounds, as the outer `Err`.
@@ -69,7 +75,11 @@ pub fn map_f64(
     slow: impl SlowFn,
     bulk: Option<BulkFn<'_>>,
 ) -> PyResult<Result<Vec<f64>, RowFailure>> {
-    let bulk = bulk.filter(|_| starts.is_none());
+    // The library's slice loop spreads each block over the pool: for blocks
+    // on every thread; a small batch's blocks on the calling thread run the
+    // same per-row function without that hand-off.
+    let parallel = n > SERIAL_MAX;
+    let bulk = bulk.filter(|_| starts.is_none() && parallel);
     // In place when the array is laid out as poses.
     let in_place = match (bulk, goals) {
         (Some(_), Rows::Flat(a)) => as_poses(a),
@@ -111,7 +121,7 @@ pub fn map_f64(
         (out, panicked)
     };
     let mut out = Vec::with_capacity(n);
-    let rows = RoundRows { n, parallel: n > SERIAL_MAX };
+    let rows = RoundRows { n, parallel, first_block: FIRST_BLOCK };
     let done = in_rounds(py, rows, block, |_, blocks| {
         for (first, (values, panicked)) in blocks {
             if let Some(f) = panicked {
@@ -197,7 +207,8 @@ where
         v
     };
     let mut out = Vec::with_capacity(n);
-    let done = in_rounds(py, RoundRows { n, parallel: n > 1 }, block, |_, blocks| {
+    let rows = RoundRows { n, parallel: n > 1, first_block: 1 };
+    let done = in_rounds(py, rows, block, |_, blocks| {
         for (first, results) in blocks {
             for (k, r) in results.into_iter().enumerate() {
                 match r {

@@ -26,25 +26,32 @@ pub const BLOCK_TIME: Duration = Duration::from_micros(500);
 /// The largest block, in rows.
 const MAX_BLOCK: usize = 1 << 16;
 
-/// What a round needs: the rows, and whether to use every thread.
+/// What a round needs: the rows, whether to use every thread, and the size
+/// of the first block.
 pub struct Rows {
     /// The number of rows.
     pub n: usize,
     /// Use every rayon thread (otherwise only the calling thread).
     pub parallel: bool,
+    /// Rows in each thread's first block (later blocks are sized by time):
+    /// small for rows that may each take milliseconds.
+    pub first_block: usize,
 }
 
 /// One thread's share of a round: blocks of rows `cursor..`, until `deadline`,
-/// `stop`, or the end; each block's result with its first row.
+/// `stop`, or the end; each block's result with its first row. Its blocks
+/// start at `hint` rows, and the size it ends with is left in `hint` for the
+/// next round.
 fn take_blocks<B>(
     n: usize,
     cursor: &AtomicUsize,
     deadline: Instant,
     stop: &AtomicBool,
+    hint: &AtomicUsize,
     block: &(dyn Fn(Range<usize>, &AtomicBool) -> B + Sync),
 ) -> Vec<(usize, B)> {
     let mut done = Vec::new();
-    let mut size = 1usize;
+    let mut size = hint.load(Ordering::Relaxed).max(1);
     // At least one block per thread and round, however late it starts.
     while !stop.load(Ordering::Relaxed) && (done.is_empty() || Instant::now() < deadline) {
         let first = cursor.fetch_add(size, Ordering::Relaxed);
@@ -61,6 +68,7 @@ fn take_blocks<B>(
             size = (size / 2).max(1);
         }
     }
+    hint.store(size, Ordering::Relaxed);
     done
 }
 
@@ -71,6 +79,7 @@ fn round<B: Send>(
     rows: &Rows,
     at: usize,
     deadline: Instant,
+    hint: &AtomicUsize,
     block: &(dyn Fn(Range<usize>, &AtomicBool) -> B + Sync),
 ) -> (Vec<(usize, B)>, usize) {
     let cursor = AtomicUsize::new(at);
@@ -78,12 +87,12 @@ fn round<B: Send>(
     let mut blocks = if rows.parallel {
         let all = Mutex::new(Vec::new());
         rayon::broadcast(|_| {
-            let mine = take_blocks(rows.n, &cursor, deadline, &stop, block);
+            let mine = take_blocks(rows.n, &cursor, deadline, &stop, hint, block);
             all.lock().unwrap_or_else(|p| p.into_inner()).extend(mine);
         });
         all.into_inner().unwrap_or_else(|p| p.into_inner())
     } else {
-        take_blocks(rows.n, &cursor, deadline, &stop, block)
+        take_blocks(rows.n, &cursor, deadline, &stop, hint, block)
     };
     blocks.sort_unstable_by_key(|(first, _)| *first);
     // Every block taken was finished: the rows done are those below the cursor.
@@ -105,10 +114,11 @@ pub fn in_rounds<B: Send, E: Send>(
     mut consume: impl FnMut(Range<usize>, Vec<(usize, B)>) -> Result<(), E> + Send,
 ) -> PyResult<Result<(), E>> {
     let mut at = 0;
+    let hint = AtomicUsize::new(rows.first_block);
     while at < rows.n {
         let start = at;
         let r = py.detach(|| {
-            let (blocks, end) = round(&rows, start, Instant::now() + ROUND, &block);
+            let (blocks, end) = round(&rows, start, Instant::now() + ROUND, &hint, &block);
             consume(start..end, blocks).map(|()| end)
         });
         match r {

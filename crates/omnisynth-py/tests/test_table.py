@@ -178,8 +178,13 @@ def test_out_of_range_goals(table):
         table.cost([[1, 0, 0], [20, 0, 0], [3e6, 1, 0], [np.nan, 0, 0]])
     with pytest.raises(ValueError, match="exceeds"):
         table.solve((5e6, 0.0, 0.0))
-    # The lower bound is defined everywhere finite (the global bound far out).
-    assert table.lower_bound((2e6, 0.0, 0.0)) == pytest.approx(1.5e6)
+    # The lower bound refuses what cost refuses (issue 28), and far out
+    # within the limit it is the global bound (3/4)|p|.
+    with pytest.raises(ValueError, match="exceeds the solver's limit"):
+        table.lower_bound((2e6, 0.0, 0.0))
+    with pytest.raises(ValueError, match=r"^row 1: goal distance .* exceeds"):
+        table.lower_bound([[1, 0, 0], [3e6, 1, 0]])
+    assert table.lower_bound((5e5, 0.0, 0.0)) == pytest.approx(3.75e5)
     for fn in (table.solve, table.family_at, table.covers):
         with pytest.raises(ValueError, match="not finite"):
             fn((np.nan, 0.0, 0.0))
