@@ -435,13 +435,13 @@ fn write_atomic_failures_leave_nothing() {
     assert_ne!(std::fs::read(&target).unwrap(), v1);
     assert!(tmp_files(&dir).is_empty());
 
-    // failure after the temp file is written: the target is a non-empty directory,
-    // so the rename fails; the temp file must be cleaned up
+    // a directory at the target is refused (before any temporary file is
+    // written, and again before the rename) and left as it is
     let blocker = dir.join("blocked.omt");
     std::fs::create_dir(&blocker).unwrap();
     std::fs::write(blocker.join("keep"), b"x").unwrap();
     let r = write_atomic(&blocker, &small_header(), &recs);
-    assert!(matches!(r, Err(Error::Io { .. })), "{r:?}");
+    assert!(matches!(r, Err(Error::OutputRefused { .. })), "{r:?}");
     assert!(blocker.join("keep").exists());
     assert!(tmp_files(&dir).is_empty(), "{:?}", tmp_files(&dir));
 

@@ -203,7 +203,7 @@ fn is_stale(path: &Path, pid: u32) -> bool {
 }
 
 /// Remove the temporary files of the target `path` ([`temp_path`], in its
-/// directory) left by writers that are gone ([`is_stale`]); returns the
+/// directory) left by writers that are gone (see the module doc); returns the
 /// files removed. Best effort: a directory that cannot be listed, or a file
 /// that cannot be removed, is left as it is. Only regular files are removed.
 pub fn remove_stale_temps(path: &Path) -> Vec<PathBuf> {
