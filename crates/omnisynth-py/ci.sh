@@ -21,7 +21,8 @@ PY="$VENV/bin/python"
 "$PY" -m pip install -q --no-build-isolation ./crates/omnisynth-py
 cargo build --release -p omnisynth-py --example rust_values
 
-# wgpu's Vulkan loader wants a runtime dir (lavapipe serves the GPU tests).
+# A runtime dir for the GPU tests (lavapipe serves them); without one the GPU
+# crate makes a private one while wgpu initialises (issue 28).
 if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -d "$XDG_RUNTIME_DIR" ]; then
   export XDG_RUNTIME_DIR="$(mktemp -d)"
   chmod 700 "$XDG_RUNTIME_DIR"

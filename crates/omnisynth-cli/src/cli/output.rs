@@ -30,7 +30,6 @@ static RECORD_STDOUT_AT_START: extern "C" fn() = record_stdout_at_start;
 extern "C" fn record_stdout_at_start() {
     // SAFETY: `fcntl(1, F_GETFD)` only reads descriptor 1's flags; it fails
     // (EBADF) exactly when the descriptor is not open.
-    #[allow(unsafe_code)]
     let closed = unsafe { libc::fcntl(1, libc::F_GETFD) } == -1;
     STDOUT_CLOSED_AT_START.store(closed, Ordering::Relaxed);
 }
