@@ -70,7 +70,7 @@ pub mod table;
 mod trajectory;
 
 pub use commands::{BaseTwist, Command, MAX_COMMANDS};
-pub use error::{Error, Result};
+pub use error::{Error, OutputRefusal, Result};
 pub use frame::Frame;
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
@@ -83,7 +83,7 @@ pub use trajectory::{Family, SwitchingLine, Trajectory};
 /// and outside semver** — anything here may change in any release.
 #[doc(hidden)]
 pub mod internal {
-    pub use crate::error::panic_message;
+    pub use crate::error::{fmt_num, panic_message};
 
     /// The model's constants and helpers beyond the public types.
     pub mod model {

@@ -18,6 +18,7 @@ pub mod json;
 pub mod lattice;
 pub mod lookup;
 pub mod merge;
+pub mod output;
 pub mod plot;
 pub mod solve;
 pub mod tables;

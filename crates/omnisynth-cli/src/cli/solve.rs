@@ -1,8 +1,9 @@
 //! `omnisynth solve`: one goal from the command line, or a CSV batch of goals.
 
-use super::goals::{num, solve_one, start_of, units_of};
+use super::goals::{fixed, num, solve_one, start_of, units_of};
 use super::json::{self, Solved, Units};
-use anyhow::{anyhow, bail, Result};
+use super::output::write_answer;
+use anyhow::{bail, Result};
 use clap::Args;
 use omnisynth::{Frame, Pose, Robot, Trajectory};
 use serde_json::{json, Value};
@@ -138,28 +139,25 @@ pub fn run(args: SolveArgs) -> Result<ExitCode> {
     };
     let goal = Pose::new(x, y, theta);
     let solved = solve_one(&start, &goal, units)?;
-    let mut out = io::stdout().lock();
-    let written = if args.json {
-        let mut v = json::solution(&solved, units, None);
-        if let Some(hz) = args.commands {
+    let commands = match args.commands {
+        Some(hz) if args.json => {
             let frame = Frame::new(args.forward.unwrap_or(0.0), args.wheel_radius)?;
             let robot = units.robot().with_frame(frame)?;
-            let value = commands_json(&robot, &solved.traj, hz)?;
-            v.as_object_mut()
-                .expect("a solution is a JSON object")
-                .insert("commands".into(), value);
+            Some(commands_json(&robot, &solved.traj, hz)?)
         }
-        json::write_line(&mut out, &v)
-    } else {
-        write_human(&mut out, &solved, units)
-    }
-    .and_then(|_| out.flush());
-    match written {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        // A closed pipe (`| head`) is not worth a message.
-        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
-        Err(e) => Err(anyhow!(e).context("writing to stdout")),
-    }
+        _ => None,
+    };
+    write_answer(|out| {
+        if args.json {
+            let mut v = json::solution(&solved, units, None);
+            if let (Some(value), Some(obj)) = (commands, v.as_object_mut()) {
+                obj.insert("commands".into(), value);
+            }
+            json::write_line(out, &v)
+        } else {
+            write_human(out, &solved, units)
+        }
+    })
 }
 
 /// The `commands` object of `--commands HZ`: the trajectory's velocity
@@ -216,9 +214,14 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
         writeln!(out, "units      model (wheel distance 1, rim speed 1)")?;
     }
     if s.traj.segments().is_empty() {
-        // The goal is the start (or closer to it than the solver resolves).
+        // The goal is the start (or closer to it than the solver resolves):
+        // a spin of duration 0.
         writeln!(out, "time       0{tu}")?;
-        writeln!(out, "motion     none: the goal is the start (no segments)")?;
+        writeln!(
+            out,
+            "family     {} (of duration 0: the goal is the start, no segments)",
+            s.traj.family().name()
+        )?;
         writeln!(out, "end        {}", pose(&s.end))?;
         return Ok(());
     }
@@ -250,16 +253,4 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
         )?;
     }
     Ok(())
-}
-
-/// A duration with nine decimals, in exponent form when huge or tiny (ten
-/// significant digits for goals near the start).
-fn fixed(v: f64) -> String {
-    if v != 0.0 && v.abs() < 1e-3 {
-        format!("{v:.9e}")
-    } else if v.abs() < 1e9 {
-        format!("{v:.9}")
-    } else {
-        format!("{v:.9e}")
-    }
 }
