@@ -91,6 +91,10 @@ pub enum Error {
         /// What went wrong, as a full message.
         message: String,
     },
+    /// A wheel layout is not valid (too few or too many wheels, a row that is
+    /// not finite or zero, rows that leave some twist unbounded).
+    #[error("invalid wheel layout: {0}")]
+    InvalidLayout(crate::layout::LayoutError),
     /// An I/O error, with the path involved.
     #[error("{path}: {source}")]
     Io {

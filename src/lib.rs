@@ -60,6 +60,7 @@
 #![deny(unsafe_code)]
 
 mod error;
+mod layout;
 mod model;
 mod robot;
 mod solver;
@@ -68,6 +69,10 @@ pub mod table;
 mod trajectory;
 
 pub use error::{Error, Result};
+pub use layout::{
+    Facet, Layout, LayoutClass, LayoutError, LayoutSpec, LayoutSym, Translation, MAX_WHEELS,
+    MIN_WHEELS,
+};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};

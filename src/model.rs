@@ -119,7 +119,7 @@ impl Pose {
 pub type Controls = [f64; 3];
 
 /// Body-frame twist of a constant control: linear velocity `(ux, uy)` and turn rate `omega`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Twist {
     /// Velocity along the body x axis (towards wheel 1).
     pub ux: f64,
@@ -225,23 +225,48 @@ impl SegmentKind {
     }
 }
 
-/// One constant-control piece of a trajectory.
+/// One constant-control piece of a trajectory: a body twist held for a
+/// duration. A kiwi segment is given by its three wheel speeds (the twist
+/// follows, docs/MATH.md §1); a segment of another wheel layout by its twist
+/// ([`Segment::from_twist`]), whose wheel speeds are
+/// [`Layout::wheel_speeds`](crate::Layout::wheel_speeds).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
-    /// Wheel speeds during the segment.
+    /// Wheel speeds during the segment: the kiwi's three; for another
+    /// layout, the speeds of its first three wheels.
     pub(crate) controls: Controls,
     /// Duration (non-negative).
     pub(crate) duration: f64,
+    /// The body twist (from the kiwi's controls, or given).
+    pub(crate) twist: Twist,
 }
 
 impl Segment {
-    /// A segment from its controls and duration.
+    /// A kiwi segment from its wheel speeds and duration.
     #[must_use]
+    #[inline]
     pub fn new(controls: Controls, duration: f64) -> Self {
-        Segment { controls, duration }
+        Segment { controls, duration, twist: Twist::from_controls(&controls) }
     }
 
-    /// Wheel speeds during the segment.
+    /// A segment of any layout from its body twist and duration; `first3`
+    /// are the speeds of the layout's first three wheels (what
+    /// [`Segment::controls`] returns).
+    #[must_use]
+    pub fn from_twist(twist: Twist, first3: Controls, duration: f64) -> Self {
+        Segment { controls: first3, duration, twist }
+    }
+
+    /// The same segment with another duration.
+    #[must_use]
+    #[inline]
+    pub fn with_duration(&self, duration: f64) -> Self {
+        Segment { duration, ..*self }
+    }
+
+    /// Wheel speeds during the segment: all three of the kiwi's; for another
+    /// layout only its first three wheels' (all of them:
+    /// [`Layout::wheel_speeds`](crate::Layout::wheel_speeds)).
     #[must_use]
     pub fn controls(&self) -> Controls {
         self.controls
@@ -253,10 +278,11 @@ impl Segment {
         self.duration
     }
 
-    /// The body twist of the segment's controls.
+    /// The body twist of the segment.
     #[must_use]
+    #[inline]
     pub fn twist(&self) -> Twist {
-        Twist::from_controls(&self.controls)
+        self.twist
     }
 
     /// Displacement in the segment's start frame after `t` (clamped to the duration).

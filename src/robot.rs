@@ -22,7 +22,7 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::model::{Pose, Segment};
+use crate::model::Pose;
 use crate::trajectory::{SwitchingLine, Trajectory};
 
 /// A physical three-omniwheel robot: its size and the speed limit of its wheels.
@@ -110,11 +110,7 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.from_model(&t.start),
-            segments: t
-                .segments
-                .iter()
-                .map(|seg| Segment::new(seg.controls, seg.duration * s))
-                .collect(),
+            segments: t.segments.iter().map(|seg| seg.with_duration(seg.duration * s)).collect(),
             family: t.family,
             line: t
                 .line
@@ -127,11 +123,7 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.to_model(&t.start),
-            segments: t
-                .segments
-                .iter()
-                .map(|seg| Segment::new(seg.controls, seg.duration / s))
-                .collect(),
+            segments: t.segments.iter().map(|seg| seg.with_duration(seg.duration / s)).collect(),
             family: t.family,
             line: t
                 .line

@@ -192,7 +192,8 @@ impl Trajectory {
             if s.duration <= 0.0 {
                 continue;
             }
-            if kept > 0 && segs[kept - 1].controls == s.controls {
+            if kept > 0 && segs[kept - 1].controls == s.controls && segs[kept - 1].twist == s.twist
+            {
                 segs[kept - 1].duration += s.duration;
                 continue;
             }

@@ -497,7 +497,7 @@ pub fn polish(segs: &[Segment], g: &Pose) -> Option<Vec<Segment>> {
         r = residual(&t, &mut frames);
     }
     (err(&r) < WORD_ACCEPT * size)
-        .then(|| segs.iter().zip(&t).map(|(s, &d)| Segment::new(s.controls, d)).collect())
+        .then(|| segs.iter().zip(&t).map(|(s, &d)| s.with_duration(d)).collect())
 }
 
 /// Gauss–Newton iterations of [`polish`] (it starts next to the solution).
