@@ -395,7 +395,7 @@ impl Layout {
                 return Err(LayoutError::ZeroRow { wheel: i + 1 }.into());
             }
         }
-        let row_scale = rows.iter().map(|r| norm3(r)).fold(0.0, f64::max);
+        let row_scale = rows.iter().map(norm3).fold(0.0, f64::max);
         rank_check(&rows, row_scale)?;
         let vertices = enumerate_vertices(&rows);
         let size = vertices.iter().map(norm3).fold(0.0, f64::max);
@@ -880,7 +880,7 @@ fn find_symmetries(rows: &[[f64; 3]], scale: f64) -> Vec<LayoutSym> {
 
 fn angle_close(a: f64, b: f64) -> bool {
     let d = (a - b).rem_euclid(TAU);
-    d < 1e-9 || d > TAU - 1e-9
+    !(1e-9..=TAU - 1e-9).contains(&d)
 }
 
 /// The signed wheel permutation of a candidate plane map, if it maps every

@@ -75,6 +75,7 @@ pub use layout::{
 };
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
+pub use solver::layouts::{solve_relative_with, solve_with, Certificate};
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
 pub use solver::solve::{solve, solve_batch, solve_relative};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
@@ -96,7 +97,7 @@ pub mod internal {
     }
     /// The solver's parts (see the crate's `src/solver/`).
     pub mod solver {
-        pub use crate::solver::{atlas, extremal, limits, newton, solve, tangent, words};
+        pub use crate::solver::{atlas, extremal, layouts, limits, newton, solve, tangent, words};
     }
     /// The table's parts (see the crate's `src/table/`).
     pub mod table {

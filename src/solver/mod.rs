@@ -18,6 +18,7 @@
 
 pub mod atlas;
 pub mod extremal;
+pub mod layouts;
 pub mod limits;
 pub mod newton;
 pub mod solve;

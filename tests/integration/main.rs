@@ -5,6 +5,7 @@ mod common;
 
 mod atlas;
 mod facts;
+mod layouts;
 mod lean;
 mod oracle;
 mod properties;

@@ -160,6 +160,180 @@ pub fn oracle_rows() -> Vec<OracleRow> {
     out
 }
 
+/// Integrate body-twist segments `((ux, uy, ω), duration)` of any wheel
+/// layout from `start`, in the world frame, written independently of the
+/// library: a rotation about the instantaneous centre or a translation.
+pub fn integrate_twists_from(
+    start: (f64, f64, f64),
+    segments: impl IntoIterator<Item = ([f64; 3], f64)>,
+) -> (f64, f64, f64) {
+    let (mut x, mut y, mut th) = start;
+    for (u, h) in segments {
+        let (s, c) = th.sin_cos();
+        let (vx, vy) = (c * u[0] - s * u[1], s * u[0] + c * u[1]);
+        let omega = u[2];
+        if omega.abs() < 1e-12 {
+            // Second order in the turn, negligible below 1e-12.
+            x += vx * h;
+            y += vy * h;
+            th += omega * h;
+        } else {
+            let (cx, cy) = (x - vy / omega, y + vx / omega);
+            let (s2, c2) = (omega * h).sin_cos();
+            let (dx, dy) = (x - cx, y - cy);
+            x = cx + c2 * dx - s2 * dy;
+            y = cy + s2 * dx + c2 * dy;
+            th += omega * h;
+        }
+    }
+    (x, y, th)
+}
+
+/// The vertices of `P = {ξ : |m_i·ξ| ≤ 1}` for rows `m_i`, by brute force
+/// over every triple of constraint planes (independent of the library's
+/// enumeration).
+#[must_use]
+pub fn polytope_vertices(rows: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let mut planes = Vec::new();
+    for r in rows {
+        planes.push((*r, 1.0));
+        planes.push((*r, -1.0));
+    }
+    let mut out: Vec<[f64; 3]> = Vec::new();
+    for i in 0..planes.len() {
+        for j in i + 1..planes.len() {
+            for k in j + 1..planes.len() {
+                let a = [planes[i].0, planes[j].0, planes[k].0];
+                let b = [planes[i].1, planes[j].1, planes[k].1];
+                let det = |m: &[[f64; 3]; 3]| {
+                    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+                };
+                let d = det(&a);
+                if d.abs() < 1e-9 {
+                    continue;
+                }
+                let mut x = [0.0; 3];
+                for c in 0..3 {
+                    let mut m = a;
+                    for r in 0..3 {
+                        m[r][c] = b[r];
+                    }
+                    x[c] = det(&m) / d;
+                }
+                let ok = rows
+                    .iter()
+                    .all(|r| (r[0] * x[0] + r[1] * x[1] + r[2] * x[2]).abs() <= 1.0 + 1e-9);
+                if ok && !out.iter().any(|v| (0..3).all(|q| (v[q] - x[q]).abs() < 1e-8)) {
+                    out.push(x);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// How far twist segments from the identity are from being an extremal of
+/// the maximum principle with the switching line `(θ0, y0)` of
+/// docs/MATH.md §11.2, checked independently of the library: in the line's
+/// frame the body costate is `k·(−cos θ, sin θ, −y)`, `k` fixed by `H = 1`
+/// at the start, and every segment's twist must attain the support function
+/// of the polytope (its `vertices`) and `H = 1` all along. Returns the
+/// largest violation over `samples` times per segment.
+#[must_use]
+pub fn extremal_gap(
+    vertices: &[[f64; 3]],
+    segments: &[([f64; 3], f64)],
+    line: (f64, f64),
+    samples: usize,
+) -> f64 {
+    let (th0, y0) = line;
+    let eta = |y: f64, th: f64| [-th.cos(), th.sin(), -y];
+    let support = |e: &[f64; 3]| {
+        vertices.iter().map(|v| e[0] * v[0] + e[1] * v[1] + e[2] * v[2]).fold(f64::MIN, f64::max)
+    };
+    let k = 1.0 / support(&eta(y0, th0));
+    let mut worst = 0.0f64;
+    // Line-frame pose (X, y, θ).
+    let mut pose = (0.0, y0, th0);
+    for &(u, d) in segments {
+        for q in 0..=samples {
+            let t = d * q as f64 / samples as f64;
+            let (_, y, th) = integrate_twists_from(pose, [(u, t)]);
+            let e = eta(y, th).map(|c| c * k);
+            let h = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
+            worst = worst.max((support(&e) - h).abs()).max((h - 1.0).abs());
+        }
+        pose = integrate_twists_from(pose, [(u, d)]);
+    }
+    worst
+}
+
+/// One reference goal for another wheel layout (`tests/data/layouts/*.csv`:
+/// reference goals from independent optimisers — a multi-start direct
+/// transcription and a search over vertex-control sequences — so `t_ref` is
+/// an upper bound on the optimum, with the trajectory they found).
+#[derive(Clone, Debug)]
+pub struct LayoutRef {
+    /// The row's id.
+    pub id: String,
+    /// Goal x.
+    pub gx: f64,
+    /// Goal y.
+    pub gy: f64,
+    /// Goal heading.
+    pub gth: f64,
+    /// The reference time (an upper bound).
+    pub t_ref: f64,
+    /// The vertex word, when the reference is one (may be empty).
+    pub word: String,
+    /// The reference trajectory: body twists and durations.
+    pub segments: Vec<([f64; 3], f64)>,
+}
+
+/// The reference goals of one layout file: `"xdrive"`, `"mecanum"` (wheels
+/// at `(±0.5, ±0.4)`) or `"omni_60_135_225_300"`.
+#[must_use]
+pub fn layout_refs(name: &str) -> Vec<LayoutRef> {
+    let text = match name {
+        "xdrive" => include_str!("../../../tests/data/layouts/xdrive.csv"),
+        "mecanum" => include_str!("../../../tests/data/layouts/mecanum.csv"),
+        "omni_60_135_225_300" => {
+            include_str!("../../../tests/data/layouts/omni_60_135_225_300.csv")
+        }
+        other => panic!("no reference file for layout {other}"),
+    };
+    let mut out = Vec::new();
+    for line in text.lines().skip(1) {
+        // id,gx,gy,gth,T_ref,word,"segments"
+        let Some((head, segs)) = line.split_once(",\"") else { continue };
+        let f: Vec<&str> = head.split(',').collect();
+        if f.len() < 6 {
+            continue;
+        }
+        let segments = segs
+            .trim_end_matches('"')
+            .split(';')
+            .map(|s| {
+                let v: Vec<f64> =
+                    s.split(',').map(|x| x.parse().expect("segment number")).collect();
+                ([v[0], v[1], v[2]], v[3])
+            })
+            .collect();
+        out.push(LayoutRef {
+            id: f[0].to_string(),
+            gx: f[1].parse().expect("gx"),
+            gy: f[2].parse().expect("gy"),
+            gth: f[3].parse().expect("gth"),
+            t_ref: f[4].parse().expect("T_ref"),
+            word: f[5].to_string(),
+            segments,
+        });
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -195,5 +369,25 @@ mod tests {
         let (x, y, t) = integrate([([-1.0, 1.0, 1.0], 3.0 * PI)]);
         assert!((x.hypot(y) - 8.0).abs() < 1e-9 && (t - PI).abs() < 1e-12);
         assert!(oracle_rows().len() >= 50);
+    }
+
+    /// The reference trajectories of the other layouts integrate to their
+    /// goals, and the X drive's polytope is the octahedron of its closed form.
+    #[test]
+    fn layout_references_reach_their_goals() {
+        for name in ["xdrive", "mecanum", "omni_60_135_225_300"] {
+            let refs = layout_refs(name);
+            assert!(refs.len() >= 10, "{name}");
+            for r in &refs {
+                let (x, y, t) = integrate_twists_from((0.0, 0.0, 0.0), r.segments.iter().copied());
+                let err = (x - r.gx).hypot(y - r.gy).max(angle_diff(t, r.gth).abs());
+                assert!(err < 1e-6, "{name} {}: {err:e}", r.id);
+                let total: f64 = r.segments.iter().map(|s| s.1).sum();
+                assert!((total - r.t_ref).abs() < 1e-6 * r.t_ref.max(1.0), "{name} {}", r.id);
+            }
+        }
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let rows = [[-s, s, 1.0], [-s, -s, 1.0], [s, -s, 1.0], [s, s, 1.0]];
+        assert_eq!(polytope_vertices(&rows).len(), 6);
     }
 }

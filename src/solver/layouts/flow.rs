@@ -1,0 +1,1 @@
+//! The extremal flow of any polytope (docs/MATH.md §11.2).

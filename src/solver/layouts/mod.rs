@@ -1,0 +1,179 @@
+//! The exact solver for any wheel layout (docs/MATH.md §11): one entry point,
+//! [`solve_with`], that sends the kiwi to the kiwi solver (§4–§7, unchanged),
+//! octahedral polytopes to their closed forms ([`octa`]) and every other
+//! polytope to the general extremal search ([`general`]), and certifies
+//! every answer by its costate ([`costate`]).
+//!
+//! The parts shared with the kiwi: the model's segment exponentials, the
+//! input checks and limits ([`crate::solver::limits`]), the duration-space
+//! polish ([`crate::solver::words::polish`], which works on any twists),
+//! time reversal and the symmetry group's folding.
+
+pub mod costate;
+pub mod flow;
+pub mod general;
+pub mod octa;
+
+use crate::error::{Error, Result};
+use crate::layout::{Layout, LayoutClass};
+use crate::model::{goal_size, wrap_angle, Pose, Segment, Twist};
+use crate::solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE, SPIN_REL};
+use crate::trajectory::{Family, Trajectory};
+
+pub use costate::{certificate, Certificate};
+
+/// The globally time-optimal trajectory from `start` to `goal` for a base
+/// with wheel layout `layout` (model units: the layout's rows as given, rim
+/// speeds bounded by 1). The kiwi gives exactly [`crate::solve`]'s answer.
+///
+/// Errors as [`crate::solve`]'s. The trajectory's
+/// [`line`](Trajectory::line) is the costate that certifies it as an
+/// extremal (docs/MATH.md §11.2; [`Layout::certificate`] recomputes and
+/// checks it).
+///
+/// ```
+/// use omnisynth::{solve_with, Layout, Pose};
+/// let x = Layout::xdrive();
+/// let t = solve_with(&x, &Pose::IDENTITY, &Pose::new(2.0, 1.0, 0.5)).unwrap();
+/// assert!(t.end_pose().distance(&Pose::new(2.0, 1.0, 0.5)) < 1e-9);
+/// assert!(x.certificate(&t).gap < 1e-6);
+/// ```
+pub fn solve_with(layout: &Layout, start: &Pose, goal: &Pose) -> Result<Trajectory> {
+    start.check()?;
+    goal.check()?;
+    let g = start.relative(goal);
+    let mut t = solve_relative_with(layout, &g)?;
+    t.start = *start;
+    Ok(t)
+}
+
+/// [`solve_with`] from the identity to the relative goal `g`.
+pub fn solve_relative_with(layout: &Layout, g: &Pose) -> Result<Trajectory> {
+    if layout.is_kiwi() {
+        return crate::solver::solve::solve_relative(g);
+    }
+    g.check()?;
+    let g = g.wrapped();
+    let dist = g.x.hypot(g.y);
+    if dist > MAX_DISTANCE {
+        return Err(Error::TooFar { distance: dist, limit: MAX_DISTANCE });
+    }
+    if goal_size(&g) < IDENTITY_SIZE {
+        return Ok(crate::solver::solve::identity());
+    }
+    if dist <= SPIN_REL * g.theta.abs() {
+        if let Some(t) = pure_spin(layout, g.theta) {
+            return Ok(t);
+        }
+    }
+    let segs = match layout.class() {
+        LayoutClass::Kiwi => unreachable!("handled above"),
+        LayoutClass::Octahedral { spin, translations } => {
+            let o = octa::Octa::new(spin, translations[0], translations[1]);
+            octa_segments(layout, &o, &g)
+        }
+        LayoutClass::General => general::solve(layout, &g),
+    }
+    .ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
+    finish(layout, segs, &g).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })
+}
+
+/// A layout segment of twist `t` held for `d`.
+#[must_use]
+pub fn segment(layout: &Layout, t: Twist, d: f64) -> Segment {
+    let w = layout.wheel_speeds_of(&t);
+    Segment::from_twist(t, [w[0], w[1], w[2]], d)
+}
+
+/// The single spin by `theta` at the fastest pure-spin vertex, if `P` has one
+/// whose rate is `max |ω|` (then it is optimal: `T ≥ |θ|/max|ω|`).
+fn pure_spin(layout: &Layout, theta: f64) -> Option<Trajectory> {
+    let th = wrap_angle(theta);
+    let wmax = layout.max_spin();
+    let v = layout.vertices().iter().find(|v| {
+        v[0].hypot(v[1]) < 1e-12 * layout.size() && (v[2].abs() - wmax).abs() <= 1e-12 * wmax
+    })?;
+    let w = v[2].abs() * th.signum();
+    let seg = segment(layout, Twist { ux: 0.0, uy: 0.0, omega: w }, th.abs() / v[2].abs());
+    Some(Trajectory {
+        start: Pose::IDENTITY,
+        segments: vec![seg],
+        family: Family::Spin,
+        line: None,
+    })
+}
+
+/// The segments of the octahedral winner for goal `g`.
+fn octa_segments(layout: &Layout, o: &octa::Octa, g: &Pose) -> Option<Vec<Segment>> {
+    let w = o.best(g)?;
+    Some(
+        w.letters[..w.len]
+            .iter()
+            .map(|&(l, d)| {
+                let t = match l {
+                    octa::Letter::Spin(s) => Twist { ux: 0.0, uy: 0.0, omega: s * o.w },
+                    octa::Letter::Trans(i) => Twist { ux: o.v[i][0], uy: o.v[i][1], omega: 0.0 },
+                };
+                segment(layout, t, d)
+            })
+            .collect(),
+    )
+}
+
+/// The trajectory of `segs` for goal `g`: polished to the goal when its end
+/// misses by more than [`ENDPOINT_REL`] of its size, merged, labelled, and
+/// given the switching line of its certifying costate.
+fn finish(layout: &Layout, segs: Vec<Segment>, g: &Pose) -> Option<Trajectory> {
+    let mut t =
+        Trajectory { start: Pose::IDENTITY, segments: segs, family: Family::Shuffle, line: None };
+    t.normalize();
+    let miss = t.end_pose_from_identity().distance(g);
+    if !(miss <= ENDPOINT_REL * goal_size(g)) {
+        t.segments = crate::solver::words::polish(&t.segments, g)?;
+        t.normalize();
+    }
+    t.family = family_of(&t.segments);
+    t.line = certificate(layout, &t.segments).line();
+    Some(t)
+}
+
+/// The family label of a layout trajectory (docs/MATH.md §11.7): a lone
+/// spin; `Tangent` when it holds a translation (`ω = 0`); otherwise `Roll`
+/// when the heading is monotonic and `Shuffle` when it is not.
+#[must_use]
+pub fn family_of(segs: &[Segment]) -> Family {
+    let w: Vec<f64> = segs.iter().map(|s| s.twist().omega).collect();
+    if segs.len() == 1 && segs[0].twist().ux == 0.0 && segs[0].twist().uy == 0.0 {
+        return Family::Spin;
+    }
+    if w.contains(&0.0) {
+        Family::Tangent
+    } else if w.iter().all(|&o| o > 0.0) || w.iter().all(|&o| o < 0.0) {
+        Family::Roll
+    } else {
+        Family::Shuffle
+    }
+}
+
+/// Time reversal of layout segments: reversed order, every twist negated
+/// (`P = −P`); the result reaches the inverse goal.
+#[must_use]
+pub fn reverse_segments(layout: &Layout, segs: &[Segment]) -> Vec<Segment> {
+    segs.iter()
+        .rev()
+        .map(|s| {
+            let t = s.twist();
+            segment(layout, Twist { ux: -t.ux, uy: -t.uy, omega: -t.omega }, s.duration())
+        })
+        .collect()
+}
+
+impl Layout {
+    /// The costate certifying `traj` (from its start) as an extremal of this
+    /// layout, and the largest violation of the support condition along it
+    /// (docs/MATH.md §11.2).
+    #[must_use]
+    pub fn certificate(&self, traj: &Trajectory) -> Certificate {
+        certificate(self, traj.segments())
+    }
+}

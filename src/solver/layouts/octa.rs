@@ -1,0 +1,450 @@
+//! Octahedral polytopes (X drive, mecanum): the closed forms of
+//! docs/MATH.md §11.4.
+//!
+//! `P` has two spin vertices `±(0, 0, w)` and four translation vertices
+//! `±a, ±b`. Optimal trajectories alternate spins and translations; the
+//! candidates here are every word with at most two translation phases that
+//! the maximum principle allows, each solved in closed form or by one
+//! monotone (or sampled) 1-D root search in the level `t = 1/|μ|`:
+//!
+//! - `S T* S`: spin, one translation phase (a vertex, or a point of an edge
+//!   of the cross-section `P ∩ {ω = 0}`), spin — the heading of the
+//!   translation from the kinks and stationary points of its time;
+//! - `T S T`, `T S T S`, `S T S T`, `S T S T S`: oscillating extremals whose
+//!   interior translations and spin are fixed by the level.
+//!
+//! Every candidate is a real trajectory; the fastest is returned.
+
+use crate::model::{wrap_angle, Pose};
+use std::f64::consts::{PI, TAU};
+
+/// A letter of an octahedral word: a spin (`±w`) or translation vertex `i`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Letter {
+    /// Spin with direction `+1` or `−1` (rate `w`).
+    Spin(f64),
+    /// Translation vertex `i` of [`Octa::v`].
+    Trans(usize),
+}
+
+/// A word with durations (at most [`MAX_LETTERS`] letters).
+#[derive(Clone, Copy, Debug)]
+pub struct Word {
+    /// Letters and durations.
+    pub letters: [(Letter, f64); MAX_LETTERS],
+    /// How many.
+    pub len: usize,
+}
+
+/// Longest word a candidate family produces.
+pub const MAX_LETTERS: usize = 6;
+
+impl Word {
+    fn new() -> Word {
+        Word { letters: [(Letter::Spin(1.0), 0.0); MAX_LETTERS], len: 0 }
+    }
+
+    fn push(&mut self, l: Letter, d: f64) {
+        if d > 0.0 && self.len < MAX_LETTERS {
+            self.letters[self.len] = (l, d);
+            self.len += 1;
+        }
+    }
+
+    /// Total duration.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.letters[..self.len].iter().map(|l| l.1).sum()
+    }
+}
+
+/// The octahedral polytope's data.
+#[derive(Clone, Copy, Debug)]
+pub struct Octa {
+    /// Spin rate of the spin vertex.
+    pub w: f64,
+    /// Translation vertices `a, b, −a, −b`.
+    pub v: [[f64; 2]; 4],
+    len: [f64; 4],
+    ang: [f64; 4],
+}
+
+/// Samples of the level in the root searches that are not monotone.
+const LEVEL_SAMPLES: usize = 24;
+/// Bisection steps of every level root search.
+const BISECTIONS: usize = 80;
+
+impl Octa {
+    /// From the spin rate and the two translation vertices.
+    #[must_use]
+    pub fn new(w: f64, a: [f64; 2], b: [f64; 2]) -> Octa {
+        let v = [a, b, [-a[0], -a[1]], [-b[0], -b[1]]];
+        Octa { w, v, len: v.map(|q| q[0].hypot(q[1])), ang: v.map(|q| q[1].atan2(q[0])) }
+    }
+
+    /// The fastest candidate word reaching goal `g` (relative pose, heading
+    /// wrapped, `|p| > 0`).
+    #[must_use]
+    pub fn best(&self, g: &Pose) -> Option<Word> {
+        let mut best: Option<Word> = None;
+        let mut keep = |w: Word| {
+            if best.as_ref().is_none_or(|b| w.time() < b.time()) {
+                best = Some(w);
+            }
+        };
+        self.spin_translate_spin(g, &mut keep);
+        self.oscillating(g, &mut keep);
+        // S T S T: the time reversal of T S T S on the inverse goal.
+        let inv = g.inverse().wrapped();
+        self.tsts(&inv, &mut |w: Word| keep(reverse(&w)));
+        best
+    }
+
+    /// `S T* S`: the translation phase at body heading `h` moves by
+    /// `R(−h)·p` at the cost of the cross-section's gauge; `h` ranges over
+    /// the vertex directions, the spin kinks `0` and `θ`, and the
+    /// stationary points where the gauge's slope balances the spins'.
+    fn spin_translate_spin(&self, g: &Pose, keep: &mut impl FnMut(Word)) {
+        let (pr, pb) = (g.x.hypot(g.y), g.y.atan2(g.x));
+        let mut hs: [f64; 16] = [0.0; 16];
+        let mut n = 0;
+        for i in 0..4 {
+            hs[n] = pb - self.ang[i];
+            n += 1;
+        }
+        hs[n] = 0.0;
+        hs[n + 1] = g.theta;
+        n += 2;
+        // Edge (i, i+1) of the cross-section: facet normal f with ⟨f, v⟩ = 1 at both ends.
+        for i in 0..4 {
+            let (p, q) = (self.v[i], self.v[(i + 1) % 4]);
+            let det = p[0] * q[1] - p[1] * q[0];
+            if det.abs() < 1e-300 {
+                continue;
+            }
+            let f = [(q[1] - p[1]) / det, (p[0] - q[0]) / det];
+            let (fr, fa) = (f[0].hypot(f[1]), f[1].atan2(f[0]));
+            // gauge(R(−h)p) = ⟨R(h)f, p⟩ = fr·pr·cos(fa + h − pb); slope ±2/w.
+            let s = 2.0 / (self.w * fr * pr);
+            if s <= 1.0 {
+                let x = s.asin();
+                for z in [x, PI - x, -x, PI + x] {
+                    if n < hs.len() {
+                        hs[n] = pb - fa + z;
+                        n += 1;
+                    }
+                }
+            }
+        }
+        for &h in &hs[..n] {
+            let (sh, ch) = (-h).sin_cos();
+            let b = [ch * g.x - sh * g.y, sh * g.x + ch * g.y];
+            let Some((i, li, j, lj)) = self.decompose(b) else { continue };
+            let h1 = h.rem_euclid(TAU);
+            let mut w = Word::new();
+            let (p1, p3) = self.spins(h1, g.theta);
+            w.push(Letter::Spin(p1.signum()), p1.abs() / self.w);
+            w.push(Letter::Trans(i), li);
+            w.push(Letter::Trans(j), lj);
+            w.push(Letter::Spin(p3.signum()), p3.abs() / self.w);
+            keep(w);
+        }
+    }
+
+    /// Turns `φ1 ≡ h`, `φ3 ≡ θ − φ1` (mod 2π) of least total size.
+    fn spins(&self, h: f64, theta: f64) -> (f64, f64) {
+        let mut best = (f64::INFINITY, 0.0, 0.0);
+        for p1 in [h, h - TAU] {
+            let r = (theta - p1).rem_euclid(TAU);
+            for p3 in [r, r - TAU] {
+                let c = p1.abs() + p3.abs();
+                if c < best.0 {
+                    best = (c, p1, p3);
+                }
+            }
+        }
+        (best.1, best.2)
+    }
+
+    /// `b = λ_i v_i + λ_j v_j`, `λ ≥ 0`, for the cone of cross-section edge
+    /// `(i, j = i + 1)` that holds `b`.
+    fn decompose(&self, b: [f64; 2]) -> Option<(usize, f64, usize, f64)> {
+        for i in 0..4 {
+            let j = (i + 1) % 4;
+            let (p, q) = (self.v[i], self.v[j]);
+            let det = p[0] * q[1] - p[1] * q[0];
+            let li = (b[0] * q[1] - b[1] * q[0]) / det;
+            let lj = (p[0] * b[1] - p[1] * b[0]) / det;
+            let tol = 1e-14 * (li.abs() + lj.abs());
+            if li >= -tol && lj >= -tol {
+                // A share within rounding of 0 is 0 (the translation is a vertex).
+                let snap = |l: f64| if l <= tol { 0.0 } else { l };
+                return Some((i, snap(li), j, snap(lj)));
+            }
+        }
+        None
+    }
+
+    /// The half-width `a_v = acos(t/|v|)` of vertex `v`'s window at level `t`.
+    fn half(&self, v: usize, t: f64) -> f64 {
+        (t / self.len[v]).clamp(-1.0, 1.0).acos()
+    }
+
+    /// The full interior translation time of vertex `v` at level `t`: `2/(w tan a_v)`.
+    fn full(&self, v: usize, t: f64) -> f64 {
+        let l = self.len[v];
+        2.0 * t / (self.w * (l * l - t * t).max(0.0).sqrt())
+    }
+
+    /// The level range `(t_lo, t_hi)` in which the gap from `a`'s window to
+    /// `b`'s (direction `σ`) exists with no window between, and the angle
+    /// `D` between their centres, or `None`.
+    fn gap_range(&self, a: usize, b: usize, sigma: f64) -> Option<(f64, f64, f64)> {
+        // Window centres (ν = 0) at −α_v.
+        let d = (sigma * (self.ang[a] - self.ang[b])).rem_euclid(TAU);
+        let mut t_lo = 0.0f64;
+        for v in 0..4 {
+            if v == a || v == b {
+                continue;
+            }
+            let dv = (sigma * (self.ang[a] - self.ang[v])).rem_euclid(TAU);
+            if dv < d {
+                t_lo = t_lo.max(self.len[v]);
+            }
+        }
+        let t_hi = self.len[a].min(self.len[b]);
+        (t_lo < t_hi && d > 0.0).then_some((t_lo, t_hi, d))
+    }
+
+    /// The gap width `G(t) = D − a_a − a_b`.
+    fn gap(&self, a: usize, b: usize, d: f64, t: f64) -> f64 {
+        d - self.half(a, t) - self.half(b, t)
+    }
+
+    /// `T S T` and `S T S T S` (and `T S T S` through [`Octa::tsts`]).
+    fn oscillating(&self, g: &Pose, keep: &mut impl FnMut(Word)) {
+        let (pr, pb) = (g.x.hypot(g.y), g.y.atan2(g.x));
+        for a in 0..4 {
+            for b in 0..4 {
+                if a == b {
+                    continue;
+                }
+                for sigma in [1.0, -1.0] {
+                    let Some((t_lo, t_hi, d)) = self.gap_range(a, b, sigma) else { continue };
+                    // S T S T S: |F(t)| = |p|, F increasing in t.
+                    let f = |t: f64| {
+                        let (aa, ab) = (self.half(a, t), self.half(b, t));
+                        let (la, lb) =
+                            (self.full(a, t) * self.len[a], self.full(b, t) * self.len[b]);
+                        let (x, y) = (
+                            la * aa.cos() + lb * ab.cos(),
+                            sigma * (la * aa.sin() - lb * ab.sin()),
+                        );
+                        (x.hypot(y), y.atan2(x))
+                    };
+                    let valid = |t: f64| self.gap(a, b, d, t) >= 0.0;
+                    if let Some(t) = bisect(t_lo, t_hi, |t| f(t).0 - pr) {
+                        if valid(t) {
+                            let nu = pb - f(t).1;
+                            self.word_stsxs(a, b, sigma, d, t, nu, g, keep);
+                        }
+                    }
+                    // T S T: σG(t) ≡ θ, G increasing in t.
+                    let target = (sigma * g.theta).rem_euclid(TAU);
+                    if let Some(t) = bisect(t_lo, t_hi, |t| self.gap(a, b, d, t) - target) {
+                        if valid(t) {
+                            self.word_tst(a, b, sigma, d, t, g, keep);
+                        }
+                    }
+                }
+            }
+        }
+        self.tsts(g, keep);
+    }
+
+    /// The `S T S T S` word at level `t`, rotation `ν`.
+    #[allow(clippy::too_many_arguments)]
+    fn word_stsxs(
+        &self,
+        a: usize,
+        b: usize,
+        sigma: f64,
+        d: f64,
+        t: f64,
+        nu: f64,
+        g: &Pose,
+        keep: &mut impl FnMut(Word),
+    ) {
+        let gw = self.gap(a, b, d, t);
+        let psi_a = nu - self.ang[a] + sigma * self.half(a, t);
+        let psi_b = psi_a + sigma * gw;
+        // S1 (direction −σ) from 0 to ψ_a; S3 (direction −σ) from ψ_b to θ.
+        let t1 = (sigma * (0.0 - psi_a)).rem_euclid(TAU);
+        let t3 = (sigma * (psi_b - g.theta)).rem_euclid(TAU);
+        let mut w = Word::new();
+        w.push(Letter::Spin(-sigma), t1 / self.w);
+        w.push(Letter::Trans(a), self.full(a, t));
+        w.push(Letter::Spin(sigma), gw / self.w);
+        w.push(Letter::Trans(b), self.full(b, t));
+        w.push(Letter::Spin(-sigma), t3 / self.w);
+        keep(w);
+    }
+
+    /// The `T S T` word at level `t` (start heading on `a`'s gate, end on `b`'s).
+    #[allow(clippy::too_many_arguments)]
+    fn word_tst(
+        &self,
+        a: usize,
+        b: usize,
+        sigma: f64,
+        d: f64,
+        t: f64,
+        g: &Pose,
+        keep: &mut impl FnMut(Word),
+    ) {
+        let gw = self.gap(a, b, d, t);
+        // λ_a v_a + λ_b R(θ) v_b = p.
+        let (s, c) = g.theta.sin_cos();
+        let va = self.v[a];
+        let vb = [c * self.v[b][0] - s * self.v[b][1], s * self.v[b][0] + c * self.v[b][1]];
+        let det = va[0] * vb[1] - va[1] * vb[0];
+        if det.abs() < 1e-300 {
+            return;
+        }
+        let la = (g.x * vb[1] - g.y * vb[0]) / det;
+        let lb = (va[0] * g.y - va[1] * g.x) / det;
+        if !(la >= 0.0 && lb >= 0.0) {
+            return;
+        }
+        let mut w = Word::new();
+        w.push(Letter::Trans(a), la);
+        w.push(Letter::Spin(sigma), gw / self.w);
+        w.push(Letter::Trans(b), lb);
+        keep(w);
+    }
+
+    /// `T S T S`: the start on `a`'s gate (partial translation), the second
+    /// translation full, the last spin partial; the residual (the goal's
+    /// offset from `a`'s direction) is sampled over the level and its sign
+    /// changes bisected.
+    fn tsts(&self, g: &Pose, keep: &mut impl FnMut(Word)) {
+        for a in 0..4 {
+            for b in 0..4 {
+                if a == b {
+                    continue;
+                }
+                for sigma in [1.0, -1.0] {
+                    let Some((t_lo, t_hi, d)) = self.gap_range(a, b, sigma) else { continue };
+                    let va = self.v[a];
+                    // ν = α_a − σ a_a; T_b's world direction ν − σ a_b.
+                    let rest = |t: f64| {
+                        let nu = self.ang[a] - sigma * self.half(a, t);
+                        let dir = nu - sigma * self.half(b, t);
+                        let l = self.full(b, t) * self.len[b];
+                        [g.x - l * dir.cos(), g.y - l * dir.sin()]
+                    };
+                    let resid = |t: f64| {
+                        let r = rest(t);
+                        (va[0] * r[1] - va[1] * r[0]) / self.len[a]
+                    };
+                    let mut prev = None;
+                    for k in 0..=LEVEL_SAMPLES {
+                        // Denser towards t_hi, where the full time blows up.
+                        let s = k as f64 / LEVEL_SAMPLES as f64;
+                        let t =
+                            t_lo + (t_hi - t_lo) * (1.0 - (1.0 - s) * (1.0 - s)) * (1.0 - 1e-12);
+                        let t = t.max(t_lo + 1e-15);
+                        let r = resid(t);
+                        if let Some((tp, rp)) = prev {
+                            if (r > 0.0) != (rp > 0.0) {
+                                if let Some(root) = bisect(tp, t, resid) {
+                                    self.word_tsts(a, b, sigma, d, root, &rest(root), g, keep);
+                                }
+                            }
+                        }
+                        prev = Some((t, r));
+                    }
+                }
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn word_tsts(
+        &self,
+        a: usize,
+        b: usize,
+        sigma: f64,
+        d: f64,
+        t: f64,
+        rest: &[f64; 2],
+        g: &Pose,
+        keep: &mut impl FnMut(Word),
+    ) {
+        if self.gap(a, b, d, t) < 0.0 {
+            return;
+        }
+        let va = self.v[a];
+        let la = (va[0] * rest[0] + va[1] * rest[1]) / (self.len[a] * self.len[a]);
+        if !(la >= 0.0) {
+            return;
+        }
+        let gw = self.gap(a, b, d, t);
+        let psi_b = sigma * gw;
+        let t3 = (sigma * (psi_b - g.theta)).rem_euclid(TAU);
+        let mut w = Word::new();
+        w.push(Letter::Trans(a), la);
+        w.push(Letter::Spin(sigma), gw / self.w);
+        w.push(Letter::Trans(b), self.full(b, t));
+        w.push(Letter::Spin(-sigma), t3 / self.w);
+        keep(w);
+    }
+}
+
+/// The reversed word (reached goal inverted): letters in reverse order, each negated.
+fn reverse(w: &Word) -> Word {
+    let mut out = Word::new();
+    for &(l, d) in w.letters[..w.len].iter().rev() {
+        let neg = match l {
+            Letter::Spin(s) => Letter::Spin(-s),
+            Letter::Trans(i) => Letter::Trans((i + 2) % 4),
+        };
+        out.push(neg, d);
+    }
+    out
+}
+
+/// A root of `f` in `(lo, hi)` by bisection when `f` changes sign between
+/// the ends (evaluated just inside them).
+fn bisect(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> Option<f64> {
+    let (mut a, mut b) = (lo + (hi - lo) * 1e-14 + 1e-300, hi - (hi - lo) * 1e-14);
+    let (fa, fb) = (f(a), f(b));
+    if !(fa.is_finite() && fb.is_finite()) || (fa > 0.0) == (fb > 0.0) {
+        return None;
+    }
+    let up = fb > 0.0;
+    for _ in 0..BISECTIONS {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        if (f(m) > 0.0) == up {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    Some(0.5 * (a + b))
+}
+
+/// Wrapped heading of a word's end (for tests).
+#[must_use]
+pub fn word_heading(o: &Octa, w: &Word) -> f64 {
+    let mut h = 0.0;
+    for &(l, d) in &w.letters[..w.len] {
+        if let Letter::Spin(s) = l {
+            h += s * o.w * d;
+        }
+    }
+    wrap_angle(h)
+}
