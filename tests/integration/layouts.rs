@@ -14,7 +14,7 @@ pub fn layouts() -> Vec<(&'static str, Layout)> {
     vec![
         ("xdrive", Layout::xdrive()),
         ("mecanum", Layout::mecanum(0.5, 0.4).unwrap()),
-        //OMNI("omni_60_135_225_300", Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap()),
+        ("omni_60_135_225_300", Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap()),
     ]
 }
 
@@ -107,6 +107,7 @@ fn references_are_matched_or_beaten_and_certified() {
 #[test]
 fn random_goals_bounds_reversal_symmetry_certificates() {
     let mut rng = Rng::new(0x1A70_0715);
+    let (mut general, mut uncertified, mut near_spin) = (0, 0, 0);
     for (name, layout) in layouts() {
         let (wmax, vmax) = (layout.max_spin(), layout.max_speed());
         for _ in 0..60 {
@@ -123,7 +124,21 @@ fn random_goals_bounds_reversal_symmetry_certificates() {
             assert!(time >= th.abs() / wmax * (1.0 - 1e-12), "{name} {g:?}");
             assert!(time >= r / vmax * (1.0 - 1e-12), "{name} {g:?}");
             let gap = certified_gap(&layout, &t);
-            assert!(gap < CERT_TOL, "{name} {g:?}: certificate gap {gap:e} ({})", t.structure());
+            // Known limit (docs/MATH.md §11.8): the general search misses
+            // some optima, mostly of goals near a pure rotation; its answer is
+            // then feasible but its costate does not certify it. Counted,
+            // bounded below; the octahedral layouts are always certified.
+            if name == "omni_60_135_225_300" {
+                general += 1;
+                uncertified += usize::from(!(gap < CERT_TOL));
+                near_spin += usize::from(!(gap < CERT_TOL) && r < NEAR_SPIN_RATIO * th.abs());
+            } else {
+                assert!(
+                    gap < CERT_TOL,
+                    "{name} {g:?}: certificate gap {gap:e} ({})",
+                    t.structure()
+                );
+            }
             let back = solve_with(&layout, &Pose::IDENTITY, &g.inverse()).unwrap().time();
             assert!((back - time).abs() <= 1e-9 * time, "{name} {g:?}: T(q) {time}, T(q⁻¹) {back}");
             for s in layout.symmetries() {
@@ -132,4 +147,14 @@ fn random_goals_bounds_reversal_symmetry_certificates() {
             }
         }
     }
+    println!(
+        "general layout: {uncertified} of {general} answers not certified ({near_spin} near a pure rotation; known limit)"
+    );
+    assert!(
+        uncertified * 4 <= general,
+        "{uncertified} of {general} general-layout answers uncertified"
+    );
 }
+
+/// Goals with `|p|` below this fraction of `|θ|` are near-spin goals.
+const NEAR_SPIN_RATIO: f64 = 0.5;

@@ -1,1 +1,281 @@
-//! The extremal flow of any polytope (docs/MATH.md §11.2).
+//! The extremal flow of any polytope `P` in switching-line coordinates
+//! (docs/MATH.md §11.2): the body costate is `η = k·(−cos θ, sin θ, −y)`
+//! at line-frame state `(y, θ)`, the control is a support point of `P` for
+//! it, and between switches the switching function of each neighbouring
+//! vertex `b` of the current vertex `a`, `ψ_b = ⟨η, V_b − V_a⟩`, is a
+//! sinusoid plus a constant in time (`ω ≠ 0`) or affine (`ω = 0`): switch
+//! times are closed-form roots, as in the kiwi's flow (docs/MATH.md §4).
+
+use crate::layout::Layout;
+use crate::model::{Pose, Twist};
+use std::f64::consts::{PI, TAU};
+
+/// Most pieces of one integrated extremal or branch.
+pub const MAX_PIECES: usize = 32;
+/// Two support values closer than this are a tie.
+pub const TIE: f64 = 1e-12;
+/// A turn rate below this is a straight motion.
+pub const STRAIGHT: f64 = 1e-13;
+
+/// The polytope's vertices and edge neighbours, for the flow.
+#[derive(Clone, Debug)]
+pub struct Poly {
+    /// Vertices (body twists).
+    pub v: Vec<Twist>,
+    /// Neighbours of each vertex along edges.
+    pub nbr: Vec<Vec<usize>>,
+    /// The vertex `−V_i`.
+    pub anti: Vec<usize>,
+}
+
+impl Poly {
+    /// From a layout.
+    #[must_use]
+    pub fn new(layout: &Layout) -> Poly {
+        let v: Vec<Twist> =
+            layout.vertices().iter().map(|q| Twist { ux: q[0], uy: q[1], omega: q[2] }).collect();
+        let mut nbr = vec![Vec::new(); v.len()];
+        for &[a, b] in layout.edges() {
+            nbr[a].push(b);
+            nbr[b].push(a);
+        }
+        let tol = 1e-9 * layout.size().max(1.0);
+        let anti = v
+            .iter()
+            .map(|p| {
+                v.iter()
+                    .position(|q| {
+                        (p.ux + q.ux).abs() < tol
+                            && (p.uy + q.uy).abs() < tol
+                            && (p.omega + q.omega).abs() < tol
+                    })
+                    .unwrap_or(0)
+            })
+            .collect();
+        Poly { v, nbr, anti }
+    }
+
+    /// `⟨η, V_i⟩` with `η = (−cos θ, sin θ, −y)`.
+    #[must_use]
+    pub fn value(&self, i: usize, y: f64, st: f64, ct: f64) -> f64 {
+        let v = &self.v[i];
+        -ct * v.ux + st * v.uy - y * v.omega
+    }
+
+    /// The support vertex at `(y, θ)`; among ties, one that stays the support
+    /// when moved along (its neighbours' switching functions not rising).
+    #[must_use]
+    pub fn control_at(&self, y: f64, th: f64) -> usize {
+        let (st, ct) = th.sin_cos();
+        let vals: Vec<f64> = (0..self.v.len()).map(|i| self.value(i, y, st, ct)).collect();
+        let best = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let tol = TIE * (1.0 + best.abs());
+        let tied: Vec<usize> = (0..vals.len()).filter(|&i| vals[i] >= best - tol).collect();
+        if tied.len() == 1 {
+            return tied[0];
+        }
+        // The tied vertex whose motion keeps every other tied vertex below.
+        let mut pick = (f64::NEG_INFINITY, tied[0]);
+        for &a in &tied {
+            let m = self.v[a];
+            let worst = tied
+                .iter()
+                .filter(|&&b| b != a)
+                .map(|&b| self.rate(a, b, &m, y, th))
+                .fold(f64::NEG_INFINITY, f64::max);
+            if -worst > pick.0 {
+                pick = (-worst, a);
+            }
+        }
+        pick.1
+    }
+
+    /// `dψ_b/dt` at `t = 0` for `ψ_b = ⟨η, V_b − V_a⟩` under motion `m`.
+    fn rate(&self, a: usize, b: usize, m: &Twist, y: f64, th: f64) -> f64 {
+        let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th);
+        s.rate(0.0)
+    }
+
+    /// The earliest time `> skip` at which a neighbour of `a` overtakes it
+    /// under motion `m` from line-frame `(y, θ)`, and that neighbour
+    /// (`usize::MAX` if none within a turn).
+    #[must_use]
+    pub fn next_switch(
+        &self,
+        a: usize,
+        m: &Twist,
+        y: f64,
+        th: f64,
+        skip: Option<usize>,
+    ) -> (f64, usize) {
+        let mut best = (f64::INFINITY, usize::MAX, f64::NEG_INFINITY);
+        for &b in &self.nbr[a] {
+            let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th);
+            let floor = if skip == Some(b) { 1e-9 } else { 0.0 };
+            if let Some(t) = s.first_rise(floor) {
+                let r = s.rate(t);
+                if t < best.0 - 1e-15 || (t <= best.0 + 1e-15 && r > best.2) {
+                    best = (t, b, r);
+                }
+            }
+        }
+        (best.0, best.1)
+    }
+}
+
+/// `ψ(t) = K + P cos θ(t) + Q sin θ(t)`, `θ(t) = θ + w t` (or `ψ0 + s t` when `w = 0`).
+struct Sinusoid {
+    k: f64,
+    p: f64,
+    q: f64,
+    th: f64,
+    w: f64,
+}
+
+impl Sinusoid {
+    fn of(va: &Twist, vb: &Twist, m: &Twist, y: f64, th: f64) -> Sinusoid {
+        let (dx, dy, dw) = (vb.ux - va.ux, vb.uy - va.uy, vb.omega - va.omega);
+        let (st, ct) = th.sin_cos();
+        if m.omega.abs() < STRAIGHT {
+            // Affine: ψ0 + s·t with s = −dw·(sin θ m_x + cos θ m_y).
+            let psi0 = -ct * dx + st * dy - y * dw;
+            let s = -dw * (st * m.ux + ct * m.uy);
+            return Sinusoid { k: psi0, p: s, q: 0.0, th, w: 0.0 };
+        }
+        let w = m.omega;
+        let k = -dw * (y + (m.ux * ct - m.uy * st) / w);
+        Sinusoid { k, p: -dx + dw * m.ux / w, q: dy - dw * m.uy / w, th, w }
+    }
+
+    fn rate(&self, t: f64) -> f64 {
+        if self.w == 0.0 {
+            return self.p;
+        }
+        let (s, c) = (self.th + self.w * t).sin_cos();
+        self.w * (-self.p * s + self.q * c)
+    }
+
+    /// The first `t > floor` where `ψ` crosses 0 upwards (or is ≥ 0 and rising at `floor = 0`).
+    fn first_rise(&self, floor: f64) -> Option<f64> {
+        if self.w == 0.0 {
+            if self.p <= 0.0 {
+                return None;
+            }
+            let t = (-self.k / self.p).max(0.0);
+            return (t > floor || (floor == 0.0 && t == 0.0)).then_some(t);
+        }
+        let r = self.p.hypot(self.q);
+        if r <= 1e-300 || self.k.abs() >= r {
+            return None;
+        }
+        let beta = self.q.atan2(self.p);
+        let gamma = (-self.k / r).acos();
+        // ψ = K + r cos(φ), φ = θ(t) − β; rising where w·sin φ < 0.
+        let phi = if self.w > 0.0 { -gamma } else { gamma };
+        let period = TAU / self.w.abs();
+        let mut t = ((phi + beta - self.th) / self.w).rem_euclid(period);
+        if t > period - 1e-13 {
+            t = 0.0;
+        }
+        if t <= floor {
+            t += period;
+        }
+        Some(t)
+    }
+}
+
+/// A constant-control piece: vertex index, duration.
+pub type Piece = (usize, f64);
+
+/// Integrate the extremal from line-frame `(0, y0, θ0)` for `t_total` (from
+/// its support control, or starting with vertex `first` and not switching
+/// back to `skip` at once), moving with `sign·V` (`−1`: backwards in time).
+/// Returns the end line-frame pose and the pieces.
+#[must_use]
+pub fn run(
+    poly: &Poly,
+    start: Pose,
+    t_total: f64,
+    first: Option<usize>,
+    skip: Option<usize>,
+    pieces: &mut Vec<Piece>,
+) -> Pose {
+    pieces.clear();
+    let mut p = start;
+    let mut a = first.unwrap_or_else(|| poly.control_at(p.y, p.theta));
+    let mut t = 0.0;
+    let mut skip = skip;
+    while t < t_total && pieces.len() < MAX_PIECES {
+        let m = poly.v[a];
+        let (dt, b) = poly.next_switch(a, &m, p.y, p.theta, skip);
+        skip = None;
+        let step = dt.min(t_total - t);
+        pieces.push((a, step));
+        p = p.compose(&m.exp(step));
+        t += step;
+        if step == dt && b != usize::MAX {
+            a = b;
+        } else {
+            break;
+        }
+    }
+    p
+}
+
+/// The goal reached from the identity by the extremal `(θ0, y0)` after `t`
+/// (docs/MATH.md §4's map, `goal_θ = θ − θ0`, `goal_p = R(−θ0)(X, y − y0)`).
+#[must_use]
+pub fn endpoint(
+    poly: &Poly,
+    theta0: f64,
+    y0: f64,
+    t: f64,
+    pieces: &mut Vec<Piece>,
+) -> Option<Pose> {
+    if !(t >= 0.0) {
+        return None;
+    }
+    let e = run(poly, Pose::new(0.0, y0, theta0), t, None, None, pieces);
+    let done: f64 = pieces.iter().map(|p| p.1).sum();
+    if done < t - 1e-12 * (1.0 + t) {
+        return None;
+    }
+    let (s, c) = theta0.sin_cos();
+    let dy = e.y - y0;
+    Some(Pose::new(c * e.x + s * dy, -s * e.x + c * dy, e.theta - theta0))
+}
+
+/// A node (docs/MATH.md §11.2): where the singular translation `u` of the
+/// edge `ends` is the control, at line-frame `(y, θ)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Node {
+    /// The translation.
+    pub u: [f64; 2],
+    /// The edge's vertices.
+    pub ends: [usize; 2],
+    /// Line-frame offset.
+    pub y: f64,
+    /// Line-frame heading.
+    pub theta: f64,
+}
+
+/// The nodes of the layout's edge translations (translation vertices,
+/// whose nodes are segments of fixed points, are left out).
+#[must_use]
+pub fn nodes(layout: &Layout, poly: &Poly) -> Vec<Node> {
+    let mut out = Vec::new();
+    for tr in layout.translations() {
+        let [a, b] = tr.ends;
+        if a == b {
+            continue;
+        }
+        // R(θ)u = −|u|·X̂.
+        let theta = PI - tr.u[1].atan2(tr.u[0]);
+        let (va, vb) = (poly.v[a], poly.v[b]);
+        let (dx, dy, dw) = (vb.ux - va.ux, vb.uy - va.uy, vb.omega - va.omega);
+        let (st, ct) = theta.sin_cos();
+        let y = (-ct * dx + st * dy) / dw;
+        out.push(Node { u: tr.u, ends: tr.ends, y, theta });
+    }
+    out
+}

@@ -1,9 +1,655 @@
-//! The general extremal search (docs/MATH.md §11.5).
+//! The general extremal search (docs/MATH.md §11.5), for any polytope that
+//! is neither the kiwi's nor octahedral: the analogue of the kiwi's solver
+//! (§7) over two families of extremals, each a 3-parameter map to the goal:
+//!
+//! - **generic** extremals `(θ0, y0, T)` of the flow ([`super::flow`]);
+//! - **node walks** `(τ_in, D, τ_out)`: the last `τ_in` of a branch arriving
+//!   at a node, a dwell `D ≥ 0` on its singular translation, the first
+//!   `τ_out` of a branch leaving it (branches are the flow from the node).
+//!
+//! An atlas of both families (built once per layout, on first use) bins
+//! their endpoints by goal; a query refines its bins' seeds by damped Newton
+//! with a difference Jacobian and polishes the winners in their durations.
+//! Small goals also try the first-order words: the vertices of the facet of
+//! `P` that the goal, read as a twist, points at, in every order. The goal
+//! is folded by the layout's symmetry group first, and its time reversal is
+//! searched too.
 
+use super::flow::{self, Node, Piece, Poly};
+use super::{reverse_segments, segment};
 use crate::layout::Layout;
-use crate::model::{Pose, Segment};
+use crate::model::{goal_size, wrap_angle, Pose, Segment, Twist};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 
-/// The best trajectory found for goal `g`.
-pub fn solve(_layout: &Layout, _g: &Pose) -> Option<Vec<Segment>> {
-    None
+/// Longest extremal or branch swept into the atlas.
+pub const T_MAX: f64 = 12.0;
+/// Bin side at unit scale and beyond (halving with each halving of the size below 1).
+pub const BIN: f64 = 0.25;
+/// Deepest bin level.
+const MAX_LEVEL: i32 = 24;
+/// Seeds kept per bin.
+const PER_BIN: usize = 12;
+/// Generic starts: headings over a full turn …
+const GRID_THETA: usize = 96;
+/// … times offsets over `[−Y, Y]`.
+const GRID_Y: usize = 64;
+/// Walk samples per branch parameter.
+const WALK_SAMPLES: usize = 20;
+/// Dwell samples of the walks.
+const DWELL_SAMPLES: usize = 16;
+/// Seeds refined per search, at most.
+const MAX_SEEDS: usize = 40;
+/// Goals smaller than this also try the first-order words.
+const WORD_SIZE: f64 = 0.5;
+/// Newton (Levenberg–Marquardt) iterations per seed.
+const LM_ITERS: usize = 30;
+/// Newton stops at this residual (relative to the goal's size).
+const LM_TOL: f64 = 1e-12;
+/// A refinement is kept when it ends within this (relative), then polished.
+const LM_ACCEPT: f64 = 1e-7;
+
+/// One atlas seed: its family and parameters.
+#[derive(Clone, Copy, Debug)]
+struct Seed {
+    /// `u32::MAX` for a generic extremal, else the walk's index.
+    fam: u32,
+    z: [f64; 3],
+    t: f64,
+}
+
+/// A node walk: node, the branch arriving (the antipode's branch index,
+/// reversed), the branch leaving.
+#[derive(Clone, Copy, Debug)]
+struct Walk {
+    node: usize,
+    arrive: (usize, usize),
+    leave: (usize, usize),
+}
+
+/// A branch: the flow from a node leaving with one of its edge's vertices.
+#[derive(Clone, Debug)]
+struct Branch {
+    pieces: Vec<Piece>,
+    len: f64,
+}
+
+/// A layout's search data.
+struct Engine {
+    poly: Poly,
+    nodes: Vec<Node>,
+    /// `branches[node][k]`: leaving with `nodes[node].ends[k]`.
+    branches: Vec<[Option<Branch>; 2]>,
+    walks: Vec<Walk>,
+    bins: HashMap<u64, Vec<Seed>>,
+    y_max: f64,
+}
+
+/// A built engine and the rows it was built for.
+type Cached = (Vec<[f64; 3]>, Arc<Engine>);
+
+/// Engines built so far, by the layout's rows.
+fn engine(layout: &Layout) -> Arc<Engine> {
+    static CACHE: OnceLock<Mutex<Vec<Cached>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    if let Some(e) = cache
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .iter()
+        .find(|(r, _)| r == layout.rows_of_m())
+        .map(|(_, e)| e.clone())
+    {
+        return e;
+    }
+    let e = Arc::new(Engine::build(layout));
+    cache.lock().unwrap_or_else(|p| p.into_inner()).push((layout.rows_of_m().to_vec(), e.clone()));
+    e
+}
+
+/// The bin key of a goal.
+fn key(g: &Pose) -> u64 {
+    let r = goal_size(g);
+    let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i32 + 1).clamp(1, MAX_LEVEL) };
+    key_at(g, level)
+}
+
+fn key_at(g: &Pose, level: i32) -> u64 {
+    let s = BIN / f64::from(1u32 << level);
+    let q = |v: f64| ((v / s).floor() as i64).clamp(-30_000, 30_000) as u64 + 32_768;
+    ((level as u64) << 48) | (q(g.x) << 32) | (q(g.y) << 16) | q(wrap_angle(g.theta))
+}
+
+impl Engine {
+    fn build(layout: &Layout) -> Engine {
+        let poly = Poly::new(layout);
+        let nodes = flow::nodes(layout, &poly);
+        let mut pieces = Vec::new();
+        let branches: Vec<[Option<Branch>; 2]> = nodes
+            .iter()
+            .map(|n| {
+                [0, 1].map(|k| {
+                    let (c, other) = (n.ends[k], n.ends[1 - k]);
+                    let start = Pose::new(0.0, n.y, n.theta);
+                    let _ = flow::run(&poly, start, T_MAX, Some(c), Some(other), &mut pieces);
+                    // It must leave: the other end falls behind.
+                    let (st, ct) = (n.theta + poly.v[c].omega * 1e-4).sin_cos();
+                    let p = start.compose(&poly.v[c].exp(1e-4));
+                    let _ = (st, ct);
+                    let (s2, c2) = p.theta.sin_cos();
+                    let ok = poly.value(c, p.y, s2, c2) >= poly.value(other, p.y, s2, c2);
+                    let len = pieces.iter().map(|q| q.1).sum();
+                    (ok && len > 0.0).then(|| Branch { pieces: pieces.clone(), len })
+                })
+            })
+            .collect();
+        // Walks: arrive via the antipodal node's branches reversed.
+        let mut walks = Vec::new();
+        for (e, n) in nodes.iter().enumerate() {
+            let anti = nodes.iter().position(|m| {
+                (m.u[0] + n.u[0]).abs() + (m.u[1] + n.u[1]).abs()
+                    < 1e-9 * (1.0 + n.u[0].abs() + n.u[1].abs())
+            });
+            let Some(anti) = anti else { continue };
+            for ka in 0..2 {
+                if branches[anti][ka].is_none() {
+                    continue;
+                }
+                for kl in 0..2 {
+                    if branches[e][kl].is_some() {
+                        walks.push(Walk { node: e, arrive: (anti, ka), leave: (e, kl) });
+                    }
+                }
+            }
+        }
+        let y_max = layout.vertices().iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max)
+            / layout.max_spin().max(1e-300)
+            * 1.2;
+        let mut eng = Engine { poly, nodes, branches, walks, bins: HashMap::new(), y_max };
+        eng.sweep();
+        eng
+    }
+
+    fn insert(&mut self, g: &Pose, s: Seed) {
+        if !g.is_finite() {
+            return;
+        }
+        let bin = self.bins.entry(key(g)).or_default();
+        if bin.len() >= PER_BIN {
+            return;
+        }
+        let close = |o: &Seed| {
+            o.fam == s.fam && (0..3).all(|i| (o.z[i] - s.z[i]).abs() < 0.05 * (1.0 + s.z[i].abs()))
+        };
+        if !bin.iter().any(close) {
+            bin.push(s);
+        }
+    }
+
+    /// Sweep both families into the bins.
+    fn sweep(&mut self) {
+        let times = sample_times();
+        let mut pieces = Vec::new();
+        for i in 0..GRID_THETA {
+            let th = std::f64::consts::TAU * (i as f64 + 0.5) / GRID_THETA as f64;
+            for j in 0..GRID_Y {
+                let y0 = self.y_max * (2.0 * (j as f64 + 0.5) / GRID_Y as f64 - 1.0);
+                let start = Pose::new(0.0, y0, th);
+                let _ = flow::run(&self.poly, start, T_MAX, None, None, &mut pieces);
+                // Endpoints at the sample times along the pieces.
+                let (s0, c0) = th.sin_cos();
+                let mut p = start;
+                let mut t0 = 0.0;
+                let mut k = 0;
+                let mut gs = Vec::new();
+                for &(v, d) in &pieces {
+                    let tw = self.poly.v[v];
+                    while k < times.len() && times[k] <= t0 + d {
+                        let e = p.compose(&tw.exp(times[k] - t0));
+                        let dy = e.y - y0;
+                        gs.push((
+                            Pose::new(c0 * e.x + s0 * dy, -s0 * e.x + c0 * dy, e.theta - th),
+                            times[k],
+                        ));
+                        k += 1;
+                    }
+                    p = p.compose(&tw.exp(d));
+                    t0 += d;
+                }
+                for (g, t) in gs {
+                    self.insert(&g, Seed { fam: u32::MAX, z: [th, y0, t], t });
+                }
+            }
+        }
+        for w in 0..self.walks.len() {
+            let walk = self.walks[w];
+            let la = self.branch(walk.arrive).len.min(T_MAX);
+            let ll = self.branch(walk.leave).len.min(T_MAX);
+            for i in 0..=WALK_SAMPLES {
+                let ti = la * param_sample(i);
+                for j in 0..=WALK_SAMPLES {
+                    let to = ll * param_sample(j);
+                    for k in 0..=DWELL_SAMPLES {
+                        let d = T_MAX * param_sample(k);
+                        let z = [ti, d, to];
+                        if let Some(g) = self.walk_end(&walk, &z) {
+                            self.insert(&g, Seed { fam: w as u32, z, t: ti + d + to });
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn branch(&self, (n, k): (usize, usize)) -> &Branch {
+        self.branches[n][k].as_ref().expect("walks use existing branches")
+    }
+
+    /// The displacement of the first `t` of a branch.
+    fn disp(&self, b: &Branch, t: f64) -> Pose {
+        let mut p = Pose::IDENTITY;
+        let mut left = t;
+        for &(v, d) in &b.pieces {
+            let s = d.min(left);
+            p = p.compose(&self.poly.v[v].exp(s));
+            left -= s;
+            if left <= 0.0 {
+                break;
+            }
+        }
+        p
+    }
+
+    /// The goal of walk `w` with parameters `(τ_in, D, τ_out)`.
+    fn walk_end(&self, w: &Walk, z: &[f64; 3]) -> Option<Pose> {
+        let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
+        if !(z[0] >= 0.0 && z[0] <= a.len && z[1] >= 0.0 && z[2] >= 0.0 && z[2] <= l.len) {
+            return None;
+        }
+        let u = self.nodes[w.node].u;
+        let din = self.disp(a, z[0]).inverse();
+        let dwell = Pose::new(u[0] * z[1], u[1] * z[1], 0.0);
+        Some(din.compose(&dwell).compose(&self.disp(l, z[2])))
+    }
+
+    /// The segments of walk `w`.
+    fn walk_segments(&self, layout: &Layout, w: &Walk, z: &[f64; 3]) -> Vec<Segment> {
+        let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
+        let cut = |b: &Branch, t: f64| -> Vec<Segment> {
+            let mut out = Vec::new();
+            let mut left = t;
+            for &(v, d) in &b.pieces {
+                let s = d.min(left);
+                if s > 0.0 {
+                    out.push(segment(layout, self.poly.v[v], s));
+                }
+                left -= s;
+                if left <= 0.0 {
+                    break;
+                }
+            }
+            out
+        };
+        let mut segs = reverse_segments(layout, &cut(a, z[0]));
+        let u = self.nodes[w.node].u;
+        if z[1] > 0.0 {
+            segs.push(segment(layout, Twist { ux: u[0], uy: u[1], omega: 0.0 }, z[1]));
+        }
+        segs.extend(cut(l, z[2]));
+        segs
+    }
+
+    /// The end of seed family `fam` at `z`.
+    fn end(&self, fam: u32, z: &[f64; 3], pieces: &mut Vec<Piece>) -> Option<Pose> {
+        if fam == u32::MAX {
+            flow::endpoint(&self.poly, z[0], z[1], z[2], pieces)
+        } else {
+            self.walk_end(&self.walks[fam as usize], z)
+        }
+    }
+
+    fn segments(&self, layout: &Layout, fam: u32, z: &[f64; 3]) -> Vec<Segment> {
+        if fam == u32::MAX {
+            let mut pieces = Vec::new();
+            let _ = flow::endpoint(&self.poly, z[0], z[1], z[2], &mut pieces);
+            pieces
+                .iter()
+                .filter(|p| p.1 > 0.0)
+                .map(|&(v, d)| segment(layout, self.poly.v[v], d))
+                .collect()
+        } else {
+            self.walk_segments(layout, &self.walks[fam as usize], z)
+        }
+    }
+}
+
+/// Sample times along an extremal: geometric from 1e-3, then every 0.05.
+fn sample_times() -> &'static [f64] {
+    static T: OnceLock<Vec<f64>> = OnceLock::new();
+    T.get_or_init(|| {
+        let mut v = Vec::new();
+        let mut t = 1e-3;
+        while t < 0.5 {
+            v.push(t);
+            t *= 1.15;
+        }
+        let mut t = 0.5;
+        while t <= T_MAX {
+            v.push(t);
+            t += 0.05;
+        }
+        v
+    })
+}
+
+/// Sample `k` of a branch or dwell parameter over `[0, 1]`: geometric near 0.
+fn param_sample(k: usize) -> f64 {
+    if k == 0 {
+        return 0.0;
+    }
+    let s = k as f64 / WALK_SAMPLES as f64;
+    (s * s).min(1.0)
+}
+
+/// `(x, y, wrapped θ)` residual.
+fn resid(e: &Pose, g: &Pose) -> [f64; 3] {
+    [e.x - g.x, e.y - g.y, wrap_angle(e.theta - g.theta)]
+}
+
+fn norm(r: &[f64; 3]) -> f64 {
+    (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+}
+
+/// Damped Newton with a difference Jacobian: `end(z) = g`.
+fn lm(end: impl Fn(&[f64; 3]) -> Option<Pose>, z0: [f64; 3], g: &Pose) -> Option<[f64; 3]> {
+    let size = goal_size(g);
+    let mut z = z0;
+    let mut r = resid(&end(&z)?, g);
+    let mut rn = norm(&r);
+    let mut mu = 1e-3;
+    for _ in 0..LM_ITERS {
+        if rn < LM_TOL * size {
+            break;
+        }
+        let mut jac = [[0.0; 3]; 3];
+        for c in 0..3 {
+            let h = 1e-7 * (1.0 + z[c].abs()) * size.clamp(1e-6, 1.0);
+            let mut zp = z;
+            zp[c] += h;
+            let rp = match end(&zp) {
+                Some(e) => resid(&e, g),
+                None => {
+                    zp[c] = z[c] - h;
+                    let e = end(&zp)?;
+                    let rm = resid(&e, g);
+                    [2.0 * r[0] - rm[0], 2.0 * r[1] - rm[1], 2.0 * r[2] - rm[2]]
+                }
+            };
+            for row in 0..3 {
+                jac[row][c] = (rp[row] - r[row]) / h;
+            }
+        }
+        let mut jtj = [[0.0; 3]; 3];
+        let mut jtr = [0.0; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                jtj[i][j] = (0..3).map(|k| jac[k][i] * jac[k][j]).sum();
+            }
+            jtr[i] = (0..3).map(|k| jac[k][i] * r[k]).sum();
+        }
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut a = jtj;
+            for (i, row) in a.iter_mut().enumerate() {
+                row[i] += mu * (jtj[i][i] + 1e-12);
+            }
+            let Some(d) = crate::solver::newton::solve3(a, [-jtr[0], -jtr[1], -jtr[2]]) else {
+                mu *= 10.0;
+                continue;
+            };
+            let cap = (0.5 * (1.0 + z[2].abs())).min(4.0 * size.max(1e-3) + 0.5);
+            let sc = (cap / norm(&d)).min(1.0);
+            let zn = [z[0] + d[0] * sc, z[1] + d[1] * sc, (z[2] + d[2] * sc).max(0.0)];
+            if let Some(e) = end(&zn) {
+                let rr = resid(&e, g);
+                let nn = norm(&rr);
+                if nn < rn {
+                    z = zn;
+                    r = rr;
+                    rn = nn;
+                    mu = (mu * 0.3).max(1e-12);
+                    improved = true;
+                    break;
+                }
+            }
+            mu *= 8.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    (rn < LM_ACCEPT * size.max(1e-6)).then_some(z)
+}
+
+/// Candidates so far: the fastest trajectory (segments) reaching the goal.
+struct Best {
+    segs: Option<Vec<Segment>>,
+    time: f64,
+}
+
+impl Best {
+    fn offer(&mut self, segs: Vec<Segment>, g: &Pose) {
+        let Some(segs) = crate::solver::words::polish(&segs, g) else { return };
+        let t: f64 = segs.iter().map(|s| s.duration()).sum();
+        if t < self.time {
+            self.time = t;
+            self.segs = Some(segs);
+        }
+    }
+}
+
+/// The fastest trajectory found to goal `g` (relative, wrapped, not a pure spin).
+pub fn solve(layout: &Layout, g: &Pose) -> Option<Vec<Segment>> {
+    let eng = engine(layout);
+    let (sym, c) = layout.canonicalize(g);
+    let (sym_r, cr) = layout.canonicalize(&g.inverse().wrapped());
+    let mut best = Best { segs: None, time: f64::INFINITY };
+    let mut direct = Best { segs: None, time: f64::INFINITY };
+    search(layout, &eng, &c, &mut direct);
+    let mut rev = Best { segs: None, time: direct.time };
+    search(layout, &eng, &cr, &mut rev);
+    let unmap = |segs: &[Segment], s: &crate::layout::LayoutSym| -> Vec<Segment> {
+        segs.iter().map(|q| segment(layout, s.invert_twist(&q.twist()), q.duration())).collect()
+    };
+    if let Some(s) = direct.segs {
+        best.offer(unmap(&s, &sym), g);
+    }
+    if let Some(s) = rev.segs {
+        let back = unmap(&s, &sym_r);
+        best.offer(reverse_segments(layout, &back), g);
+    }
+    best.segs
+}
+
+/// Every search for canonical goal `c`.
+fn search(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
+    let size = goal_size(c);
+    if size < WORD_SIZE {
+        first_order_words(layout, eng, c, best);
+    }
+    spin_word_spin(layout, eng, c, best);
+    // Seeds of the goal's bin and its neighbours.
+    let r = goal_size(c);
+    let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i32 + 1).clamp(1, MAX_LEVEL) };
+    let side = BIN / f64::from(1u32 << level);
+    let mut seeds: Vec<Seed> = Vec::new();
+    for dx in -1..=1 {
+        for dy in -1..=1 {
+            for dt in -1..=1 {
+                let n = Pose::new(
+                    c.x + f64::from(dx) * side,
+                    c.y + f64::from(dy) * side,
+                    c.theta + f64::from(dt) * side,
+                );
+                if let Some(b) = eng.bins.get(&key_at(&n, level)) {
+                    seeds.extend_from_slice(b);
+                }
+            }
+        }
+    }
+    seeds.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut found: Vec<(u32, [f64; 3])> = Vec::new();
+    for s in seeds.iter().take(MAX_SEEDS) {
+        if s.t > best.time + 0.5 * size.min(1.0) + 0.5 * side {
+            break;
+        }
+        if found.iter().any(|(f, z)| *f == s.fam && (0..3).all(|i| (z[i] - s.z[i]).abs() < 1e-3)) {
+            continue;
+        }
+        let end = |z: &[f64; 3]| {
+            let mut p = Vec::new();
+            eng.end(s.fam, z, &mut p)
+        };
+        if let Some(z) = lm(end, s.z, c) {
+            found.push((s.fam, z));
+            best.offer(eng.segments(layout, s.fam, &z), c);
+        }
+    }
+}
+
+/// The first-order words of a small goal: `q` read as a twist points at a
+/// face of `P`; the vertices (and singular translations) of the facets
+/// holding `q/F` (`F` the first-order time) make words of one to three
+/// segments whose first-order durations are barycentric weights times `F`,
+/// polished to the goal in every order.
+fn first_order_words(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
+    let f = layout.first_order_time(c);
+    if !(f > 0.0) {
+        return;
+    }
+    let z = [c.x / f, c.y / f, c.theta / f];
+    let mut pts: Vec<Twist> = Vec::new();
+    for fc in layout.facets() {
+        let m = layout.rows_of_m()[fc.wheel];
+        if ((m[0] * z[0] + m[1] * z[1] + m[2] * z[2]) * fc.sign - 1.0).abs() > 1e-9 {
+            continue;
+        }
+        for &v in &fc.vertices {
+            pts.push(eng.poly.v[v]);
+        }
+        for t in layout.translations() {
+            if fc.vertices.contains(&t.ends[0]) && fc.vertices.contains(&t.ends[1]) {
+                pts.push(Twist { ux: t.u[0], uy: t.u[1], omega: 0.0 });
+            }
+        }
+    }
+    let n = pts.len();
+    for i in 0..n {
+        for j in i..n {
+            for k in j..n {
+                let (a, b, cc) = (pts[i], pts[j], pts[k]);
+                let m = [[a.ux, b.ux, cc.ux], [a.uy, b.uy, cc.uy], [a.omega, b.omega, cc.omega]];
+                let w = if i == j || j == k {
+                    None
+                } else {
+                    crate::solver::newton::solve3(m, [c.x, c.y, c.theta])
+                };
+                let w = match w {
+                    Some(w) if w.iter().all(|&x| x >= -1e-9 * f) => w,
+                    None if i == j && j == k => {
+                        // One point: exactly on its ray?
+                        let d = f;
+                        if (a.ux * d - c.x).abs()
+                            + (a.uy * d - c.y).abs()
+                            + (a.omega * d - c.theta).abs()
+                            < 1e-12 * f
+                        {
+                            best.offer(vec![segment(layout, a, d)], c);
+                        }
+                        continue;
+                    }
+                    _ => continue,
+                };
+                let tw = [a, b, cc];
+                for order in [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]] {
+                    let segs: Vec<Segment> = order
+                        .iter()
+                        .filter(|&&o| w[o] > 0.0)
+                        .map(|&o| segment(layout, tw[o], w[o].max(0.0)))
+                        .collect();
+                    if !segs.is_empty() {
+                        best.offer(segs, c);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `S V S` words in closed form: a spin, one constant control `V` (a
+/// vertex that turns or translates, or a singular translation), a spin.
+/// `V`'s chord over `ε` has length `2ρ|sin(ωε/2)|` (`ρ = |u|/|ω|`) or
+/// `|u|ε`; matching the goal's distance gives `ε` (the two roots below a
+/// half turn of `V`), its direction the first spin, the heading the last.
+fn spin_word_spin(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
+    let wmax = layout.max_spin();
+    let spins: Vec<Twist> = eng
+        .poly
+        .v
+        .iter()
+        .filter(|v| {
+            v.ux.hypot(v.uy) < 1e-12 * layout.size() && (v.omega.abs() - wmax).abs() < 1e-12 * wmax
+        })
+        .copied()
+        .collect();
+    if spins.is_empty() {
+        return;
+    }
+    let w = wmax;
+    let pr = c.x.hypot(c.y);
+    let pb = c.y.atan2(c.x);
+    let mut mids: Vec<Twist> =
+        eng.poly.v.iter().filter(|v| v.ux.hypot(v.uy) > 0.0).copied().collect();
+    mids.extend(layout.translations().iter().map(|t| Twist { ux: t.u[0], uy: t.u[1], omega: 0.0 }));
+    for v in mids {
+        let speed = v.ux.hypot(v.uy);
+        let mut eps = [f64::NAN; 2];
+        if v.omega.abs() < 1e-13 {
+            eps[0] = pr / speed;
+        } else {
+            let rho = speed / v.omega.abs();
+            let x = pr / (2.0 * rho);
+            if x > 1.0 {
+                continue;
+            }
+            let h = x.asin();
+            eps = [2.0 * h / v.omega.abs(), 2.0 * (std::f64::consts::PI - h) / v.omega.abs()];
+        }
+        for e in eps {
+            if !(e > 0.0) {
+                continue;
+            }
+            let d = v.exp(e);
+            let phi1 = pb - d.y.atan2(d.x);
+            for s1 in [1.0, -1.0] {
+                let a = (s1 * phi1).rem_euclid(std::f64::consts::TAU) / w;
+                let phi3 = c.theta - s1 * a * w - v.omega * e;
+                for s3 in [1.0, -1.0] {
+                    let b = (s3 * phi3).rem_euclid(std::f64::consts::TAU) / w;
+                    if a + e + b >= best.time {
+                        continue;
+                    }
+                    let sp = |s: f64| Twist { ux: 0.0, uy: 0.0, omega: s * w };
+                    let mut segs = Vec::new();
+                    if a > 0.0 {
+                        segs.push(segment(layout, sp(s1), a));
+                    }
+                    segs.push(segment(layout, v, e));
+                    if b > 0.0 {
+                        segs.push(segment(layout, sp(s3), b));
+                    }
+                    best.offer(segs, c);
+                }
+            }
+        }
+    }
 }
