@@ -46,6 +46,22 @@ pub fn solve_one(start: &Pose, goal: &Pose, units: Units) -> Result<Solved> {
     finish_one(start, goal, units, traj)
 }
 
+/// [`solve_one`] for a wheel layout other than the kiwi ([`omnisynth::solve_with`],
+/// scaled to the robot's units as for the kiwi, docs/MATH.md §1).
+pub fn solve_one_with(
+    layout: &omnisynth::Layout,
+    start: &Pose,
+    goal: &Pose,
+    units: Units,
+) -> Result<Solved> {
+    check_finite("start", start)?;
+    check_finite("goal", goal)?;
+    let robot = units.robot();
+    let (ms, mg) = (robot.to_model(start), robot.to_model(goal));
+    let traj = omnisynth::solve_with(layout, &ms, &mg).map(|t| robot.trajectory_from_model(&t));
+    finish_one(start, goal, units, traj)
+}
+
 /// Solve many goals from one start with the library's batch entry point
 /// ([`omnisynth::solve_batch`], all cores), each checked as by
 /// [`solve_one`]; one result per goal, in order.

@@ -15,6 +15,7 @@ pub mod explore;
 pub mod goals;
 pub mod info;
 pub mod json;
+pub mod layout;
 pub mod lookup;
 pub mod merge;
 pub mod plot;

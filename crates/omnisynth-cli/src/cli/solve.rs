@@ -95,20 +95,55 @@ pub struct SolveArgs {
     /// L/V seconds. Wheel speeds stay fractions of V.
     #[arg(long, value_name = "V", requires = "wheel_distance", allow_hyphen_values = true)]
     pub rim_speed: Option<f64>,
+
+    /// Wheel layout: kiwi (default), xdrive, mecanum:A,B, omni:DEG,DEG,..., rows:FILE
+    ///
+    /// Rows are in model units (each wheel bounds |m·(ux, uy, ω)| ≤ 1,
+    /// docs/MATH.md §11); with --wheel-distance/--rim-speed, L and V scale
+    /// them as for the kiwi. Each segment then lists one speed per wheel.
+    #[arg(long, value_name = "SPEC")]
+    pub layout: Option<String>,
 }
 
 /// Run `omnisynth solve`.
 pub fn run(args: SolveArgs) -> Result<ExitCode> {
     let units = units_of(args.wheel_distance, args.rim_speed)?;
     let start = start_of(&args.from)?;
+    let layout = match &args.layout {
+        Some(spec) => super::layout::parse(spec)?,
+        None => omnisynth::Layout::kiwi(),
+    };
     if let Some(path) = &args.batch {
+        if !layout.is_kiwi() {
+            bail!("--batch solves the kiwi only for now; solve other layouts one goal at a time");
+        }
         return super::batch::run(path, start, units);
     }
     let (Some(x), Some(y), Some(theta)) = (args.x, args.y, args.theta) else {
         bail!("a goal X Y THETA (or --batch FILE) is required");
     };
     let goal = Pose::new(x, y, theta);
-    let solved = solve_one(&start, &goal, units)?;
+    let solved = if layout.is_kiwi() {
+        solve_one(&start, &goal, units)?
+    } else {
+        super::goals::solve_one_with(&layout, &start, &goal, units)?
+    };
+    if !layout.is_kiwi() {
+        let mut out = io::stdout().lock();
+        let written = if args.json {
+            let mut v = json::solution(&solved, units, None);
+            add_wheels(&mut v, &layout, &solved);
+            json::write_line(&mut out, &v)
+        } else {
+            write_human_layout(&mut out, &solved, units, &layout)
+        }
+        .and_then(|_| out.flush());
+        return match written {
+            Ok(()) => Ok(ExitCode::SUCCESS),
+            Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::FAILURE),
+            Err(e) => Err(anyhow!(e).context("writing to stdout")),
+        };
+    }
     let mut out = io::stdout().lock();
     let written = if args.json {
         json::write_line(&mut out, &json::solution(&solved, units, None))
@@ -175,6 +210,55 @@ fn write_human(out: &mut impl Write, s: &Solved, units: Units) -> io::Result<()>
             out,
             "{:>3}  {kind:<6} {v1:>+10.6} {v2:>+10.6} {v3:>+10.6}  {}{tu}",
             i + 1,
+            fixed(seg.duration())
+        )?;
+    }
+    Ok(())
+}
+
+/// The layout and each segment's speed per wheel, in a JSON solution.
+fn add_wheels(v: &mut serde_json::Value, layout: &omnisynth::Layout, s: &Solved) {
+    let obj = v.as_object_mut().expect("json! object");
+    obj.insert("layout".into(), serde_json::json!(layout.spec().to_string()));
+    if let Some(serde_json::Value::Array(segs)) = obj.get_mut("segments") {
+        for (j, seg) in segs.iter_mut().zip(s.traj.segments()) {
+            let w: Vec<f64> = layout.wheel_speeds(seg).iter().map(|c| c + 0.0).collect();
+            j["wheels"] = serde_json::json!(w);
+        }
+    }
+}
+
+/// The human-readable report of a solution for a non-kiwi layout: one
+/// speed per wheel.
+fn write_human_layout(
+    out: &mut impl Write,
+    s: &Solved,
+    units: Units,
+    layout: &omnisynth::Layout,
+) -> io::Result<()> {
+    let tu = if matches!(units, Units::Si(_)) { " s" } else { "" };
+    writeln!(out, "layout     {} ({} wheels)", layout.spec(), layout.wheels())?;
+    writeln!(out, "goal       ({}, {}, {} rad)", num(s.goal.x), num(s.goal.y), num(s.goal.theta))?;
+    writeln!(
+        out,
+        "start      ({}, {}, {} rad)",
+        num(s.start.x),
+        num(s.start.y),
+        num(s.start.theta)
+    )?;
+    writeln!(out, "time       {}{tu}", fixed(s.traj.time()))?;
+    writeln!(out, "structure  {} ({} segments)", s.traj.structure(), s.traj.segments().len())?;
+    writeln!(out, "end        ({}, {}, {} rad)", num(s.end.x), num(s.end.y), num(s.end.theta))?;
+    writeln!(out, "segments   (wheel speeds as fractions of the rim-speed bound)")?;
+    for (i, seg) in s.traj.segments().iter().enumerate() {
+        let w: Vec<String> =
+            layout.wheel_speeds(seg).iter().map(|c| format!("{:>+10.6}", c + 0.0)).collect();
+        writeln!(
+            out,
+            "{:>3}  {} {}  {}{tu}",
+            i + 1,
+            seg.kind().symbol(),
+            w.join(" "),
             fixed(seg.duration())
         )?;
     }
