@@ -62,6 +62,7 @@
 mod commands;
 mod error;
 mod frame;
+mod layout;
 mod model;
 mod robot;
 mod solver;
@@ -72,8 +73,13 @@ mod trajectory;
 pub use commands::{BaseTwist, Command, MAX_COMMANDS};
 pub use error::{Error, OutputRefusal, Result};
 pub use frame::Frame;
+pub use layout::{
+    Facet, Layout, LayoutClass, LayoutError, LayoutSpec, LayoutSym, Translation, MAX_WHEELS,
+    MIN_WHEELS,
+};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
+pub use solver::layouts::{solve_relative_with, solve_with, Certificate};
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
 pub use solver::solve::{solve, solve_batch, solve_relative};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
@@ -95,7 +101,7 @@ pub mod internal {
     }
     /// The solver's parts (see the crate's `src/solver/`).
     pub mod solver {
-        pub use crate::solver::{atlas, extremal, limits, newton, solve, tangent, words};
+        pub use crate::solver::{atlas, extremal, layouts, limits, newton, solve, tangent, words};
     }
     /// The table's parts (see the crate's `src/table/`).
     pub mod table {

@@ -23,7 +23,7 @@
 
 use crate::error::{fmt_num, Error, Result};
 use crate::frame::Frame;
-use crate::model::{Pose, Segment};
+use crate::model::Pose;
 use crate::trajectory::{SwitchingLine, Trajectory};
 
 /// A physical three-omniwheel robot: its size and the speed limit of its wheels.
@@ -122,11 +122,7 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.from_model(&t.start),
-            segments: t
-                .segments
-                .iter()
-                .map(|seg| Segment::new(seg.controls, seg.duration * s))
-                .collect(),
+            segments: t.segments.iter().map(|seg| seg.with_duration(seg.duration * s)).collect(),
             family: t.family,
             line: t
                 .line
@@ -139,11 +135,7 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.to_model(&t.start),
-            segments: t
-                .segments
-                .iter()
-                .map(|seg| Segment::new(seg.controls, seg.duration / s))
-                .collect(),
+            segments: t.segments.iter().map(|seg| seg.with_duration(seg.duration / s)).collect(),
             family: t.family,
             line: t
                 .line

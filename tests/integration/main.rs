@@ -6,6 +6,7 @@ mod common;
 mod atlas;
 mod commands;
 mod facts;
+mod layouts;
 mod lean;
 mod oracle;
 mod properties;

@@ -16,6 +16,7 @@ pub mod goals;
 pub mod info;
 pub mod json;
 pub mod lattice;
+pub mod layout;
 pub mod lookup;
 pub mod merge;
 pub mod output;
