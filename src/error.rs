@@ -111,6 +111,33 @@ pub enum Error {
         /// What is there.
         kind: OutputRefusal,
     },
+    /// A table file that a build is still writing, or that an interrupted
+    /// build left behind: it is not a table until the build finishes
+    /// (docs/format.md, "Partial files").
+    #[error(
+        "{}incomplete table file: a build that has not finished wrote it (it was interrupted, or is still running); rerun the same build command with --resume to finish it, or delete it",
+        path_prefix(path)
+    )]
+    IncompleteTable {
+        /// The file, when the table came from one.
+        path: Option<String>,
+    },
+    /// A table file does not fit in the free space of its file system
+    /// (checked before a build starts, and reported when the disk fills up
+    /// during one: the build's work so far is kept for `--resume`).
+    #[error(
+        "{path}: not enough disk space: the table file needs {} more and the file system has {} free ({needed} bytes needed, {available} free); free some space and rerun (a build that was started resumes with --resume), or write the table elsewhere",
+        fmt_bytes(*needed),
+        fmt_bytes(*available)
+    )]
+    NoSpace {
+        /// The file being written.
+        path: String,
+        /// Bytes the file still needs.
+        needed: u64,
+        /// Bytes free on its file system.
+        available: u64,
+    },
     /// A wheel layout is not valid (too few or too many wheels, a row that is
     /// not finite or zero, rows that leave some twist unbounded).
     #[error("invalid wheel layout: {0}")]
@@ -176,6 +203,22 @@ pub fn fmt_num<T: Copy + Into<f64> + Display + LowerExp>(v: T) -> String {
     }
 }
 
+/// A byte count for a message, in decimal units: `512 B`, `6.8 MB`, `16.0 GB`.
+#[must_use]
+pub fn fmt_bytes(b: u64) -> String {
+    const UNITS: [&str; 5] = ["kB", "MB", "GB", "TB", "PB"];
+    if b < 1000 {
+        return format!("{b} B");
+    }
+    let mut v = b as f64 / 1000.0;
+    let mut u = 0;
+    while v >= 999.95 && u + 1 < UNITS.len() {
+        v /= 1000.0;
+        u += 1;
+    }
+    format!("{v:.1} {}", UNITS[u])
+}
+
 fn path_prefix(path: &Option<String>) -> String {
     path.as_ref().map(|p| format!("{p}: ")).unwrap_or_default()
 }
@@ -199,6 +242,7 @@ impl Error {
             Error::UnsupportedVersion { path: None, found, supported } => {
                 Error::UnsupportedVersion { path: p, found, supported }
             }
+            Error::IncompleteTable { path: None } => Error::IncompleteTable { path: p },
             other => other,
         }
     }
@@ -252,6 +296,16 @@ mod tests {
             e.to_string(),
             "no trajectory found to goal (1e300, -1e-300, 0.5); please report this goal"
         );
+    }
+
+    #[test]
+    fn byte_counts_read_short() {
+        assert_eq!(fmt_bytes(0), "0 B");
+        assert_eq!(fmt_bytes(999), "999 B");
+        assert_eq!(fmt_bytes(6_848_576), "6.8 MB");
+        assert_eq!(fmt_bytes(16_000_000_000), "16.0 GB");
+        assert_eq!(fmt_bytes(999_960), "1.0 MB");
+        assert_eq!(fmt_bytes(u64::MAX), "18446.7 PB");
     }
 
     #[test]

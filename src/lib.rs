@@ -56,7 +56,8 @@
 //! wheel `i` sits at `θ + (i−1)·120°`; controls are wheel speeds
 //! `(v1, v2, v3) ∈ [−1, 1]³`. Errors are [`Error`]s, never panics.
 #![deny(missing_docs)]
-// All `unsafe` is in `table::pages` (the huge-page record allocation).
+// All `unsafe` is in `table::pages` (the huge-page record allocation) and
+// `table::sys` (the file mapping and two libc calls).
 #![deny(unsafe_code)]
 
 mod commands;
@@ -89,7 +90,7 @@ pub use trajectory::{Family, SwitchingLine, Trajectory};
 /// and outside semver** — anything here may change in any release.
 #[doc(hidden)]
 pub mod internal {
-    pub use crate::error::{fmt_num, panic_message};
+    pub use crate::error::{fmt_bytes, fmt_num, panic_message};
 
     /// The model's constants and helpers beyond the public types.
     pub mod model {
@@ -133,6 +134,10 @@ pub mod internal {
         pub mod normaliser {
             pub use crate::table::normaliser::*;
         }
+        /// Records used in place from a mapped file.
+        pub mod mapped {
+            pub use crate::table::mapped::*;
+        }
         /// Records on huge pages.
         pub mod pages {
             pub use crate::table::pages::*;
@@ -144,6 +149,14 @@ pub mod internal {
         /// The table-seeded solve.
         pub mod seeded {
             pub use crate::table::seeded::*;
+        }
+        /// Streaming, resumable builds: the partial file and its sweep.
+        pub mod stream {
+            pub use crate::table::stream::*;
+        }
+        /// The operating-system calls (mapping, free space, memory).
+        pub mod sys {
+            pub use crate::table::sys::*;
         }
     }
 }

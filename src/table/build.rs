@@ -314,6 +314,46 @@ impl SweepStats {
     }
 }
 
+/// One node's step of a neighbour sweep: node `first + r` of `spec` (its
+/// record `snapshot[r]`, of the records of nodes `first..`) retries the
+/// stored record of each of its face neighbours in the range as a seed
+/// ([`sweep_candidate`]); the best record when it beats the node's own by
+/// more than [`SWEEP_GAIN`], else `None`. [`sweep_f64`] and the streaming
+/// builder's sweep (`stream::sweep`) both step with this.
+#[must_use]
+pub fn sweep_node(
+    spec: &GridSpec,
+    first: u64,
+    snapshot: &[NodeRecord],
+    r: usize,
+) -> Option<NodeRecord> {
+    let end = first + snapshot.len() as u64;
+    let index = first + r as u64;
+    let goal = spec.node_pose(index);
+    let own = snapshot[r].time as f64;
+    let mut best: Option<(f64, NodeRecord)> = None;
+    for face in 0..FACES.len() {
+        let Some(m) = neighbour(spec, index, face).filter(|m| (first..end).contains(m)) else {
+            continue;
+        };
+        let cand = &snapshot[(m - first) as usize];
+        if same_basin(&snapshot[r], cand) {
+            continue;
+        }
+        let Some((t, rec)) = sweep_candidate(&goal, cand, &spec.node_pose(m)) else {
+            continue;
+        };
+        let bar = best.as_ref().map_or(own - SWEEP_GAIN * (1.0 + own.abs()), |b| b.0);
+        if t < bar || (own.is_infinite() && best.is_none()) {
+            best = Some((t, rec));
+        }
+    }
+    best.map(|(_, rec)| rec)
+}
+
+/// The number of face neighbours of a node ([`neighbour`]'s `face` is below it).
+pub const FACE_COUNT: usize = FACES.len();
+
 /// The f64 neighbour sweep: every node of `active` (indices into `records`,
 /// which hold nodes `first..` of `spec`; `None` = all) retries the stored
 /// record of each of its six face neighbours in the range as a seed
@@ -337,30 +377,7 @@ pub fn sweep_f64(
         let snapshot: &[NodeRecord] = records;
         let better: Vec<(usize, NodeRecord)> = active
             .par_iter()
-            .filter_map(|&r| {
-                let index = first + r as u64;
-                let goal = spec.node_pose(index);
-                let own = snapshot[r].time as f64;
-                let mut best: Option<(f64, NodeRecord)> = None;
-                for face in 0..FACES.len() {
-                    let Some(m) = neighbour(spec, index, face).filter(|m| (first..end).contains(m))
-                    else {
-                        continue;
-                    };
-                    let cand = &snapshot[(m - first) as usize];
-                    if same_basin(&snapshot[r], cand) {
-                        continue;
-                    }
-                    let Some((t, rec)) = sweep_candidate(&goal, cand, &spec.node_pose(m)) else {
-                        continue;
-                    };
-                    let bar = best.as_ref().map_or(own - SWEEP_GAIN * (1.0 + own.abs()), |b| b.0);
-                    if t < bar || (own.is_infinite() && best.is_none()) {
-                        best = Some((t, rec));
-                    }
-                }
-                best.map(|(_, rec)| (r, rec))
-            })
+            .filter_map(|&r| sweep_node(spec, first, snapshot, r).map(|rec| (r, rec)))
             .collect();
         stats.replacements += better.len() as u64;
         let mut next = Vec::new();

@@ -20,6 +20,15 @@ use std::time::Instant;
 /// A backend is given one grid's nodes at a time (the main grid's, then the
 /// inner grid's part of the requested range) and returns their records in
 /// index order, with a report of what it did.
+///
+/// **Streaming builds** ([`TableBuilder::write_to`]) ask for one chunk of
+/// nodes at a time instead ([`Backend::build_chunk`], at most the builder's
+/// chunk size, never across grids), write each chunk to the file, and then
+/// run the f64 neighbour sweep ([`sweep_f64`]'s steps) themselves over each
+/// grid's part on the mapped file, so that a backend never holds more than
+/// one chunk. The chunks of a build are the same whatever the interruptions
+/// (`first + c·chunk ..`), so a backend whose chunk records depend only on
+/// the chunk resumes to the same table as an uninterrupted build.
 pub trait Backend: Send + Sync {
     /// The backend's name as recorded in a table's provenance (`"cpu"`,
     /// `"gpu: <adapter>"`).
@@ -33,6 +42,21 @@ pub trait Backend: Send + Sync {
         range: Range<u64>,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<(Vec<NodeRecord>, BuildReport)>;
+
+    /// The records of one chunk `range` of `spec` for a streaming build,
+    /// in index order, before the builder's sweep across chunks (see the
+    /// trait docs); call `progress` as in [`Backend::build_grid`]. By
+    /// default the whole of [`Backend::build_grid`] on the chunk (its own
+    /// consistency passes within the chunk included); the exact [`Cpu`]
+    /// backend solves the nodes only, leaving the sweep to the builder.
+    fn build_chunk(
+        &self,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(Vec<NodeRecord>, BuildReport)> {
+        self.build_grid(spec, range, progress)
+    }
 
     /// The provenance's backend text for a finished build (by default
     /// [`Backend::name`]; the GPU backend adds what the CPU redid).
@@ -70,6 +94,25 @@ impl Backend for Cpu {
             cpu_stage_s: secs,
             sweeps: sweep.sweeps,
             improved: sweep.improved,
+            precision: "f64".to_string(),
+            ..BuildReport::default()
+        };
+        Ok((records, report))
+    }
+
+    fn build_chunk(
+        &self,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(Vec<NodeRecord>, BuildReport)> {
+        let t0 = Instant::now();
+        let records = build_range(spec, range, progress)?;
+        let secs = t0.elapsed().as_secs_f64();
+        let report = BuildReport {
+            nodes: records.len() as u64,
+            wall_s: secs,
+            cpu_stage_s: secs,
             precision: "f64".to_string(),
             ..BuildReport::default()
         };
@@ -313,6 +356,8 @@ pub struct TableBuilder<'a> {
     shard: Option<Shard>,
     command: String,
     progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    resume: bool,
+    chunk_nodes: Option<u64>,
 }
 
 impl<'a> TableBuilder<'a> {
@@ -325,7 +370,46 @@ impl<'a> TableBuilder<'a> {
             shard: None,
             command: String::new(),
             progress: None,
+            resume: false,
+            chunk_nodes: None,
         }
+    }
+
+    /// For [`TableBuilder::write_to`]: continue the partial file of the
+    /// same build (same grids, shard, backend, command and chunk size) that
+    /// an interrupted build of the same target left, instead of removing it
+    /// and starting afresh. The finished table is the same, byte for byte.
+    pub fn resume(mut self, resume: bool) -> Self {
+        self.resume = resume;
+        self
+    }
+
+    /// For [`TableBuilder::write_to`]: nodes per chunk, the unit of work
+    /// written and checkpointed at a time (by default
+    /// `stream::CHUNK_NODES`); at least 1.
+    pub fn chunk_nodes(mut self, nodes: u64) -> Self {
+        self.chunk_nodes = Some(nodes);
+        self
+    }
+
+    /// The command recorded in the provenance.
+    pub(crate) fn command_text(&self) -> &str {
+        &self.command
+    }
+
+    /// The progress callback, if any.
+    pub(crate) fn progress_fn(&self) -> Option<&'a (dyn Fn(u64) + Sync)> {
+        self.progress
+    }
+
+    /// Whether [`TableBuilder::resume`] was asked for.
+    pub(crate) fn resumes(&self) -> bool {
+        self.resume
+    }
+
+    /// The chunk size asked for with [`TableBuilder::chunk_nodes`].
+    pub(crate) fn chunk_size(&self) -> Option<u64> {
+        self.chunk_nodes
     }
 
     /// The inner grid near the start.

@@ -19,6 +19,7 @@
 pub mod output;
 
 use super::header::{self, Header, FLAT_FORMAT_VERSION, FORMAT_VERSION, MAX_HEADER_LEN};
+use super::mapped::MappedRecords;
 use super::pages::PagedRecords;
 use super::record::{validate_records, NodeRecord};
 use crate::error::{Error, Result};
@@ -30,6 +31,12 @@ use std::path::Path;
 
 /// The first eight bytes of every table file.
 pub const MAGIC: [u8; 8] = *b"OMNISYN\0";
+/// The first eight bytes of a table file that a streaming build is still
+/// writing (or that an interrupted one left): readers refuse it as
+/// [`Error::IncompleteTable`]; the build writes [`MAGIC`] over it last
+/// (docs/format.md, "Partial files"; the rest of the layout is in
+/// [`stream`](super::stream)).
+pub const PARTIAL_MAGIC: [u8; 8] = *b"OMNIPRT\0";
 /// Endianness marker, stored little-endian (a file showing `0x04030201` is big-endian).
 pub const ENDIAN_MARKER: u32 = 0x0102_0304;
 /// Length of the fixed prelude before the header (magic, version, marker, header length, header checksum).
@@ -60,6 +67,9 @@ pub enum Records {
     Static(&'static [NodeRecord]),
     /// Records copied into memory that the OS may back with huge pages.
     Paged(PagedRecords),
+    /// Records used in place from a read-only mapping of the table file
+    /// ([`read_mapped`](super::mapped::read_mapped)).
+    Mapped(MappedRecords),
 }
 
 impl Clone for Records {
@@ -69,6 +79,7 @@ impl Clone for Records {
             Records::Static(s) => Records::Static(s),
             Records::Paged(p) => PagedRecords::copy_of(p.as_slice())
                 .map_or_else(|| Records::Owned(p.as_slice().to_vec()), Records::Paged),
+            Records::Mapped(m) => Records::Mapped(m.clone()),
         }
     }
 }
@@ -80,12 +91,19 @@ impl Records {
             Records::Owned(v) => v,
             Records::Static(s) => s,
             Records::Paged(p) => p.as_slice(),
+            Records::Mapped(m) => m.as_slice(),
         }
     }
 
-    /// True when the records are borrowed in place (no copy was made).
+    /// True when the records are borrowed in place (no copy was made):
+    /// embedded or mapped.
     pub fn is_borrowed(&self) -> bool {
-        matches!(self, Records::Static(_))
+        matches!(self, Records::Static(_) | Records::Mapped(_))
+    }
+
+    /// True when the records are read in place from a mapped file.
+    pub fn is_mapped(&self) -> bool {
+        matches!(self, Records::Mapped(_))
     }
 
     /// The records as an owned vector (copying if borrowed).
@@ -94,6 +112,7 @@ impl Records {
             Records::Owned(v) => v,
             Records::Static(s) => s.to_vec(),
             Records::Paged(p) => p.as_slice().to_vec(),
+            Records::Mapped(m) => m.as_slice().to_vec(),
         }
     }
 }
@@ -310,13 +329,17 @@ pub fn file_len(header_len: u64, node_count: u64) -> Option<u64> {
     node_count.checked_mul(NodeRecord::SIZE as u64)?.checked_add(payload_offset(header_len))
 }
 
-fn table_err(msg: impl Into<String>) -> Error {
+pub(crate) fn table_err(msg: impl Into<String>) -> Error {
     Error::table(msg)
 }
 
 /// Validate the 32-byte prelude (or as much of it as the file has) and return
-/// `(format_version, header_len, header_checksum)`.
-fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u32, u64, u64)> {
+/// `(format_version, header_len, header_checksum)`. A partial build's file
+/// ([`PARTIAL_MAGIC`]) is [`Error::IncompleteTable`].
+pub(crate) fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u32, u64, u64)> {
+    if p.starts_with(&PARTIAL_MAGIC) {
+        return Err(Error::IncompleteTable { path: None });
+    }
     let n = p.len().min(MAGIC.len());
     if p[..n] != MAGIC[..n] {
         return Err(table_err("not an omnisynth table (bad magic)"));
@@ -362,7 +385,7 @@ fn parse_prelude(p: &[u8], file_len: u64) -> Result<(u32, u64, u64)> {
 }
 
 /// Check the header bytes and contents; return the header and the exact file length.
-fn parse_header(
+pub(crate) fn parse_header(
     bytes: &[u8],
     version: u32,
     stored_checksum: u64,
@@ -402,7 +425,7 @@ fn file_len_or_err(header_len: u64, node_count: u64) -> Result<u64> {
         .ok_or_else(|| table_err(format!("file size overflows for {node_count} nodes")))
 }
 
-fn check_padding(pad: &[u8], start: u64) -> Result<()> {
+pub(crate) fn check_padding(pad: &[u8], start: u64) -> Result<()> {
     match pad.iter().position(|&b| b != 0) {
         Some(p) => Err(table_err(format!("nonzero padding byte at offset {}", start + p as u64))),
         None => Ok(()),
@@ -410,7 +433,11 @@ fn check_padding(pad: &[u8], start: u64) -> Result<()> {
 }
 
 fn check_payload(header: &Header, payload: &[u8]) -> Result<()> {
-    let computed = checksum(payload);
+    check_payload_checksum(header, checksum(payload))
+}
+
+/// The error of a payload whose checksum is `computed`, if the header's differs.
+pub(crate) fn check_payload_checksum(header: &Header, computed: u64) -> Result<()> {
     if computed != header.payload_checksum {
         return Err(table_err(format!(
             "payload checksum mismatch (stored 0x{:016x}, computed 0x{computed:016x})",
@@ -502,18 +529,27 @@ fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a
     h.node_count = n;
     h.payload_checksum = checksum(&payload);
     h.validate()?;
-    let hbytes = header::encode(&h)?;
+    let front = front_bytes(&h, MAGIC)?;
+    Ok(Prepared { front, payload })
+}
+
+/// The bytes before the payload of a file with header `h` (as given: its
+/// `node_count` and `payload_checksum` are not filled in) and first eight
+/// bytes `magic` ([`MAGIC`], or [`PARTIAL_MAGIC`] for a streaming build's
+/// partial file): the prelude, the header and the zero padding.
+pub(crate) fn front_bytes(h: &Header, magic: [u8; 8]) -> Result<Vec<u8>> {
+    let hbytes = header::encode(h)?;
     let hlen = hbytes.len() as u64;
     let poff = payload_offset(hlen) as usize;
     let mut front = Vec::with_capacity(poff);
-    front.extend_from_slice(&MAGIC);
-    front.extend_from_slice(&version.to_le_bytes());
+    front.extend_from_slice(&magic);
+    front.extend_from_slice(&h.format_version.to_le_bytes());
     front.extend_from_slice(&ENDIAN_MARKER.to_le_bytes());
     front.extend_from_slice(&hlen.to_le_bytes());
     front.extend_from_slice(&checksum(&hbytes).to_le_bytes());
     front.extend_from_slice(&hbytes);
     front.resize(poff, 0);
-    Ok(Prepared { front, payload })
+    Ok(front)
 }
 
 /// The exact bytes [`write_atomic`] writes: `header` with `node_count` and
@@ -569,20 +605,25 @@ pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeReco
         let _ = std::fs::remove_file(&tmp);
         return Err(io_err(&tmp, e));
     }
-    // The target may have changed while the table was written.
-    let replaced = (|| {
-        if let Some(perms) = output::check_target(path)? {
-            std::fs::set_permissions(&tmp, perms).map_err(|e| io_err(&tmp, e))?;
-        }
-        std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
-    })();
-    if let Err(e) = replaced {
+    if let Err(e) = commit_temp(&tmp, path, &dir) {
         let _ = std::fs::remove_file(&tmp);
         return Err(e);
     }
+    Ok(())
+}
+
+/// Rename the finished temporary file `tmp` over the target `path` (in
+/// `dir`), checking the target again first (it may have changed while the
+/// table was written) and keeping its permission bits, then make the rename
+/// durable. `tmp` is left where it was on failure.
+pub(crate) fn commit_temp(tmp: &Path, path: &Path, dir: &Path) -> Result<()> {
+    if let Some(perms) = output::check_target(path)? {
+        std::fs::set_permissions(tmp, perms).map_err(|e| io_err(tmp, e))?;
+    }
+    std::fs::rename(tmp, path).map_err(|e| io_err(path, e))?;
     // Make the rename durable (best effort: not every platform can fsync a directory).
     #[cfg(unix)]
-    if let Ok(d) = File::open(&dir) {
+    if let Ok(d) = File::open(dir) {
         let _ = d.sync_all();
     }
     Ok(())

@@ -45,6 +45,12 @@ use std::path::Path;
 #[cfg(feature = "embedded-table")]
 use std::sync::OnceLock;
 
+/// [`Table::load`] maps table files larger than this (64 MiB) instead of
+/// reading them: above it, reading and preparing the lookup arrays costs
+/// more time and memory than the in-place lookups lose (benches/README.md,
+/// "Large tables").
+pub const MAP_ABOVE_BYTES: u64 = 64 << 20;
+
 /// Relative rounding of an f32 time (half an ulp, doubled for safety).
 const F32_REL: f64 = 1.2e-7;
 
@@ -95,35 +101,107 @@ struct Level {
     dtheta: f64,
     /// The lower bound may use the short series (see [`SERIES_MAX_ANGLE`]).
     series: bool,
+    /// The per-node values in the compact layout, or `None` when they are
+    /// computed from the records in place at each query (mapped tables,
+    /// [`InPlace`]).
+    compact: Option<Compact>,
+    /// The grid and where its records start, for in-place lookups.
+    in_place: InPlace,
+    /// `e^{iθ_k}` of every heading slice, as `(cos, sin)`.
+    turn: Vec<(f64, f64)>,
+}
+
+/// A grid's per-node lookup values in its [`WedgeLayout`].
+struct Compact {
     /// `T / B` at every stored node (`B` the normaliser), for the interpolation.
     ratio: Vec<f32>,
     /// The lower bound's node times: the stored time, or where that is not
     /// finite the global bound of the node's pose (docs/MATH.md §9).
     bound: Vec<f32>,
-    /// `e^{iθ_k}` of every heading slice, as `(cos, sin)`.
-    turn: Vec<(f64, f64)>,
+}
+
+/// How a grid's lookups read the records themselves (a mapped table: no
+/// per-node arrays, so that loading takes no memory per node): the same
+/// values [`Compact`] would hold, computed at the cell's eight corners per
+/// query, bit for bit.
+#[derive(Clone, Copy)]
+struct InPlace {
+    spec: GridSpec,
+    /// Index of the grid's first record in the table's records.
+    base: usize,
+}
+
+impl InPlace {
+    /// The record indices of the located cell's corners in the table's
+    /// records (the [`Corners`] of the grid's own index order).
+    #[inline(always)]
+    fn corners(&self, c: &Cell) -> Corners {
+        let s = &self.spec;
+        Corners {
+            b0: self.base + s.index(c.i, c.j, c.k) as usize,
+            b1: self.base + s.index(c.i, c.j, c.k1) as usize,
+            up: s.nx() as usize,
+        }
+    }
+
+    /// The four corner values `[(i, j), (i+1, j), (i, j+1), (i+1, j+1)]` of
+    /// heading slice `k` whose low corner is record `b`, by `value(time, node)`.
+    #[inline(always)]
+    fn slice(
+        &self,
+        recs: &[NodeRecord],
+        b: usize,
+        up: usize,
+        c: &Cell,
+        k: u32,
+        value: impl Fn(f32, &Pose) -> f32,
+    ) -> [f32; 4] {
+        let t = &recs[b..][..up + 2];
+        let p = |di: u32, dj: u32| self.spec.node_pose_ijk(c.i + di, c.j + dj, k);
+        [
+            value(t[0].time, &p(0, 0)),
+            value(t[1].time, &p(1, 0)),
+            value(t[up].time, &p(0, 1)),
+            value(t[up + 1].time, &p(1, 1)),
+        ]
+    }
+}
+
+/// The interpolated value of a node: `T / B` in f32, as [`Compact::ratio`] holds it.
+#[inline(always)]
+fn ratio_value(t: f32, p: &Pose) -> f32 {
+    node_ratio(t as f64, p) as f32
+}
+
+/// The lower bound's value of a node, as [`Compact::bound`] holds it: its
+/// time, or where none is stored the global bound of its own pose.
+#[inline(always)]
+fn bound_value(t: f32, p: &Pose) -> f32 {
+    if t.is_finite() {
+        t
+    } else {
+        f32_down(wrap_angle(p.theta).abs().max(0.75 * p.x.hypot(p.y)))
+    }
 }
 
 impl Level {
-    /// The lookup arrays of grid `spec` from its records (in its index order).
-    fn new(spec: GridSpec, recs: &[NodeRecord]) -> Level {
+    /// The lookup arrays of grid `spec` from its records (in its index
+    /// order), which start at record `base` of the table; with `in_place`,
+    /// none: the lookups read the records themselves.
+    fn new(spec: GridSpec, recs: &[NodeRecord], base: usize, in_place: bool) -> Level {
         let wedge = WedgeLayout::new(&spec);
-        let nodes: Vec<(u32, u32, u32)> = wedge.nodes(&spec);
-        let (ratio, bound): (Vec<f32>, Vec<f32>) = nodes
-            .par_iter()
-            .map(|&(i, j, k)| {
-                let t = recs[spec.index(i, j, k) as usize].time;
-                let p = spec.node_pose_ijk(i, j, k);
-                let ratio = node_ratio(t as f64, &p) as f32;
-                // No time stored: the global bound of the node's own pose.
-                let bound = if t.is_finite() {
-                    t
-                } else {
-                    f32_down(wrap_angle(p.theta).abs().max(0.75 * p.x.hypot(p.y)))
-                };
-                (ratio, bound)
-            })
-            .unzip();
+        let compact = (!in_place).then(|| {
+            let nodes: Vec<(u32, u32, u32)> = wedge.nodes(&spec);
+            let (ratio, bound): (Vec<f32>, Vec<f32>) = nodes
+                .par_iter()
+                .map(|&(i, j, k)| {
+                    let t = recs[spec.index(i, j, k) as usize].time;
+                    let p = spec.node_pose_ijk(i, j, k);
+                    (ratio_value(t, &p), bound_value(t, &p))
+                })
+                .unzip();
+            Compact { ratio, bound }
+        });
         let dtheta = spec.dtheta();
         Level {
             h: spec.h(),
@@ -136,8 +214,8 @@ impl Level {
                 })
                 .collect(),
             wedge,
-            ratio,
-            bound,
+            compact,
+            in_place: InPlace { spec, base },
         }
     }
 }
@@ -274,7 +352,9 @@ impl Table {
     /// Wrap validated table data. Records of
     /// [`MIN_PAGED_BYTES`](super::pages::MIN_PAGED_BYTES) to
     /// [`MAX_PAGED_BYTES`](super::pages::MAX_PAGED_BYTES) are moved into
-    /// huge-page-advised memory ([`PagedRecords`]).
+    /// huge-page-advised memory ([`PagedRecords`]). Mapped records
+    /// ([`Table::load_mapped`]) stay where they are, and the lookups read
+    /// them in place (no per-node arrays: loading costs no memory per node).
     pub fn from_data(mut data: TableData) -> Result<Table> {
         let spec = *data.spec();
         spec.validate()?;
@@ -294,13 +374,17 @@ impl Table {
                 grids.node_count()
             )));
         }
+        let in_place = data.records.is_mapped();
         // Random reads of the records miss the TLB less on huge pages.
-        if let Some(paged) = PagedRecords::copy_of(data.records()) {
-            data.records = Records::Paged(paged);
+        if !in_place {
+            if let Some(paged) = PagedRecords::copy_of(data.records()) {
+                data.records = Records::Paged(paged);
+            }
         }
-        let (outer_recs, inner_recs) = data.records().split_at(spec.node_count() as usize);
-        let outer = Level::new(spec, outer_recs);
-        let inner = grids.inner.map(|g| Level::new(g, inner_recs));
+        let n_outer = spec.node_count() as usize;
+        let (outer_recs, inner_recs) = data.records().split_at(n_outer);
+        let outer = Level::new(spec, outer_recs, 0, in_place);
+        let inner = grids.inner.map(|g| Level::new(g, inner_recs, n_outer, in_place));
         let r_in = grids.inner.map_or(-1.0, |g| g.extent);
         Ok(Table {
             loc: Locator::new(&spec),
@@ -333,8 +417,41 @@ impl Table {
     /// # Ok(())
     /// # }
     /// ```
+    ///
+    /// Tables whose file is larger than [`MAP_ABOVE_BYTES`] are loaded as
+    /// [`Table::load_mapped`] does; smaller ones are read into memory (and,
+    /// from [`MIN_PAGED_BYTES`](super::pages::MIN_PAGED_BYTES), copied onto
+    /// huge pages), where their lookups are fastest.
     pub fn load(path: impl AsRef<Path>) -> Result<Table> {
+        let path = path.as_ref();
+        let big = std::fs::metadata(path).is_ok_and(|m| m.len() > MAP_ABOVE_BYTES);
+        if big {
+            return Table::load_mapped(path);
+        }
         Table::from_data(read(path)?)
+    }
+
+    /// Load and validate a `.omt` file, using its records in place from a
+    /// read-only mapping of the file instead of reading them into memory
+    /// ([`read_mapped`](super::mapped::read_mapped)): the checksums and every
+    /// record are verified by streaming through the file, the lookups then
+    /// read the records where they lie (the page cache's, loaded as queries
+    /// touch them), so loading costs no memory per node and a table larger
+    /// than the machine's memory opens and answers queries. Answers are the
+    /// same, bit for bit, as those of a table read into memory.
+    ///
+    /// If the file is replaced by renaming another over it, the table keeps
+    /// the old file's records; if it is changed or truncated *in place*, the
+    /// answers change with it and a truncation raises `SIGBUS` (docs/format.md,
+    /// "Memory-mapped tables"). Replace mapped tables by renaming only.
+    pub fn load_mapped(path: impl AsRef<Path>) -> Result<Table> {
+        Table::from_data(super::mapped::read_mapped(path)?)
+    }
+
+    /// True when the lookups read the records in place from a mapped file.
+    #[must_use]
+    pub fn is_mapped(&self) -> bool {
+        self.data.records.is_mapped()
     }
 
     /// The main grid.
@@ -380,9 +497,7 @@ impl Table {
     /// and `j + 1` of slice `k`, then of slice `k1`, each `[(i), (i+1)]`.
     #[inline(always)]
     fn pairs(v: &[f32], at: &Corners) -> [Lanes; 4] {
-        let (a, b) = (Self::slice_corners(v, at.b0, at.up), Self::slice_corners(v, at.b1, at.up));
-        let l = |p: f32, q: f32| Lanes([p as f64, q as f64]);
-        [l(a[0], a[1]), l(a[2], a[3]), l(b[0], b[1]), l(b[2], b[3])]
+        Self::pairs_of(Self::slice_corners(v, at.b0, at.up), Self::slice_corners(v, at.b1, at.up))
     }
 
     /// Trilinear interpolation of the compact node values `v` in a placed
@@ -390,13 +505,25 @@ impl Table {
     /// before the loads return).
     #[inline(always)]
     fn trilinear(v: &[f32], at: &Corners, c: &Cell) -> f64 {
+        Self::weighted(Self::pairs(v, at), c)
+    }
+
+    /// The weighted sum of a cell's corner values as [`Table::pairs`] gives them.
+    #[inline(always)]
+    fn weighted(r: [Lanes; 4], c: &Cell) -> f64 {
         let gx = Lanes([1.0 - c.fx, c.fx]);
         let (gy0, gy1, gt0, gt1) = (1.0 - c.fy, c.fy, 1.0 - c.ft, c.ft);
         let w = |g: f64| gx * Lanes::splat(g);
         let w = [w(gy0 * gt0), w(gy1 * gt0), w(gy0 * gt1), w(gy1 * gt1)];
-        let r = Self::pairs(v, at);
         let s = (r[0] * w[0] + r[1] * w[1]) + (r[2] * w[2] + r[3] * w[3]);
         s.0[0] + s.0[1]
+    }
+
+    /// The corner pairs of [`Table::pairs`] from two slices' corner values.
+    #[inline(always)]
+    fn pairs_of(a: [f32; 4], b: [f32; 4]) -> [Lanes; 4] {
+        let l = |p: f32, q: f32| Lanes([p as f64, q as f64]);
+        [l(a[0], a[1]), l(a[2], a[3]), l(b[0], b[1]), l(b[2], b[3])]
     }
 
     /// The interpolated `T / B` at a canonical goal `(x, y, θ)` with
@@ -407,12 +534,12 @@ impl Table {
         if r2 <= self.inner_r2 {
             if let Some(inner) = &self.inner {
                 if r2 <= self.blend_r2 {
-                    return inner.ratio_at(x, y, th);
+                    return inner.ratio_at(&self.data, x, y, th);
                 }
                 return self.blended_ratio(inner, r2, x, y, th);
             }
         }
-        self.outer.ratio_at(x, y, th)
+        self.outer.ratio_at(&self.data, x, y, th)
     }
 
     /// [`Table::ratio_at`] in the blend shell of the inner disc: the inner
@@ -421,10 +548,10 @@ impl Table {
     #[cold]
     #[inline(never)]
     fn blended_ratio(&self, inner: &Level, r2: f64, x: f64, y: f64, th: f64) -> f64 {
-        let v = inner.ratio_at(x, y, th);
+        let v = inner.ratio_at(&self.data, x, y, th);
         let (r0, r1) = self.blend;
         let w = (r2.sqrt() - r0) / (r1 - r0);
-        v + w * (self.outer.ratio_at(x, y, th) - v)
+        v + w * (self.outer.ratio_at(&self.data, x, y, th) - v)
     }
 
     /// Interpolated cost-to-go of a relative goal (no validation; NaN in gives NaN out).
@@ -527,7 +654,7 @@ impl Table {
             Some(inner) if r2 <= self.inner_r2 => inner,
             _ => &self.outer,
         };
-        fmax(level.bound_at(&q) - self.slack, global)
+        fmax(level.bound_at(&self.data, &q) - self.slack, global)
     }
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
@@ -633,18 +760,55 @@ fn checked_relative(start: &Pose, goal: &Pose) -> Result<Pose> {
 }
 
 impl Level {
-    /// Trilinear interpolation of this grid's `T / B` at a canonical goal.
+    /// Trilinear interpolation of this grid's `T / B` at a canonical goal
+    /// (`data`: the table's records, read when the lookups are in place).
     #[inline(always)]
-    fn ratio_at(&self, x: f64, y: f64, th: f64) -> f64 {
+    fn ratio_at(&self, data: &TableData, x: f64, y: f64, th: f64) -> f64 {
         let (cell, at) = self.wedge.locate(x, y, th);
-        Table::trilinear(&self.ratio, &at, &cell)
+        match &self.compact {
+            Some(c) => Table::trilinear(&c.ratio, &at, &cell),
+            None => self.ratio_in_place(data.records(), &cell),
+        }
+    }
+
+    /// [`Level::ratio_at`] from the records in place.
+    #[inline(never)]
+    fn ratio_in_place(&self, recs: &[NodeRecord], cell: &Cell) -> f64 {
+        let p = &self.in_place;
+        let at = p.corners(cell);
+        let a = p.slice(recs, at.b0, at.up, cell, cell.k, ratio_value);
+        let b = p.slice(recs, at.b1, at.up, cell, cell.k1, ratio_value);
+        Table::weighted(Table::pairs_of(a, b), cell)
+    }
+
+    /// The lower bound's eight corner values of a located cell, `(slice k, slice k1)`.
+    #[inline(always)]
+    fn bound_corners(&self, data: &TableData, cell: &Cell, at: &Corners) -> ([f32; 4], [f32; 4]) {
+        match &self.compact {
+            Some(c) => (
+                Table::slice_corners(&c.bound, at.b0, at.up),
+                Table::slice_corners(&c.bound, at.b1, at.up),
+            ),
+            None => self.bound_in_place(data.records(), cell),
+        }
+    }
+
+    /// [`Level::bound_corners`] from the records in place.
+    #[inline(never)]
+    fn bound_in_place(&self, recs: &[NodeRecord], cell: &Cell) -> ([f32; 4], [f32; 4]) {
+        let p = &self.in_place;
+        let at = p.corners(cell);
+        (
+            p.slice(recs, at.b0, at.up, cell, cell.k, bound_value),
+            p.slice(recs, at.b1, at.up, cell, cell.k1, bound_value),
+        )
     }
 
     /// The largest corner bound `T̃(n)·(1 − ε32) − F(log(q⁻¹∘n))` over the
     /// eight nodes of the canonical goal `q`'s cell (docs/MATH.md §9), before
     /// the slack and the global bound.
     #[inline(always)]
-    fn bound_at(&self, q: &Pose) -> f64 {
+    fn bound_at(&self, data: &TableData, q: &Pose) -> f64 {
         let (cell, at) = self.wedge.locate(q.x, q.y, q.theta);
         let h = self.h;
         // p_n − p_q of the low corner (of the cell as placed: any nodes would do).
@@ -678,10 +842,7 @@ impl Level {
             )
         };
         let seg = corner_segment_times(x0, y0, h, phi, a, b);
-        let (l0, l1) = (
-            Table::slice_corners(&self.bound, at.b0, at.up),
-            Table::slice_corners(&self.bound, at.b1, at.up),
-        );
+        let (l0, l1) = self.bound_corners(data, &cell, &at);
         let keep = Lanes::splat(1.0 - F32_REL);
         let d = |n: usize| Lanes([l0[n] as f64, l1[n] as f64]) * keep - seg[n];
         let m = d(0).max(d(1)).max(d(2).max(d(3)));

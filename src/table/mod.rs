@@ -8,7 +8,9 @@
 //! `nested` (a table's main and inner grids, [`TableGrids`]), `record` (the
 //! 16-byte node payload, [`NodeRecord`]), `header` (the bincode header,
 //! [`Header`]), `format` (the `.omt` layout: checksums, validated reads,
-//! atomic writes), `pages` (records on huge pages), `build` (the per-node
+//! atomic writes), `mapped` (tables used in place from a mapped file),
+//! `pages` (records on huge pages), `sys` (the mapping and the other OS
+//! calls), `stream` (streaming, resumable builds to a file), `build` (the per-node
 //! kernel and the f64 neighbour sweep), `builder` ([`TableBuilder`] and the
 //! [`Backend`] trait), `normaliser` (the interpolation's `B`), `lookup`
 //! ([`Table`]) and `seeded` (the table-seeded exact solve).
@@ -19,12 +21,16 @@ pub(crate) mod format;
 pub(crate) mod grid;
 pub(crate) mod header;
 pub(crate) mod lookup;
+pub(crate) mod mapped;
 pub(crate) mod nested;
 pub(crate) mod normaliser;
 #[allow(unsafe_code)]
 pub(crate) mod pages;
 pub(crate) mod record;
 pub(crate) mod seeded;
+pub(crate) mod stream;
+#[allow(unsafe_code)]
+pub(crate) mod sys;
 
 pub use builder::{
     Backend, BackendChoice, BuildReport, Built, Cpu, InnerGrid, Shard, TableBuilder,

@@ -15,4 +15,5 @@ mod rotations;
 mod table_build;
 mod table_format;
 mod table_lookup;
+mod table_stream;
 mod tiny_goals;

@@ -35,6 +35,8 @@ pub fn lib_err(e: omnisynth::Error, row: Row) -> PyErr {
         E::InvalidTable { .. }
         | E::UnsupportedVersion { .. }
         | E::IsShard { .. }
+        | E::IncompleteTable { .. }
+        | E::NoSpace { .. }
         | E::OutputRefused { .. } => TableError::new_err(msg),
         E::Io { path, source } => table_io_err(msg, &path, &source, row),
         _ => PyRuntimeError::new_err(msg),

@@ -202,24 +202,34 @@ fn is_stale(path: &Path, pid: u32) -> bool {
     }
 }
 
-/// Remove the temporary files of the target `path` ([`temp_path`], in its
-/// directory) left by writers that are gone (see the module doc); returns the
-/// files removed. Best effort: a directory that cannot be listed, or a file
-/// that cannot be removed, is left as it is. Only regular files are removed.
-pub fn remove_stale_temps(path: &Path) -> Vec<PathBuf> {
+/// The temporary files of the target `path` ([`temp_path`], in its
+/// directory) left by writers that are gone (see the module doc), regular
+/// files only, in name order: what [`remove_stale_temps`] removes, and where
+/// a resumed streaming build looks for the partial file it continues.
+#[must_use]
+pub fn stale_temps(path: &Path) -> Vec<PathBuf> {
     let Ok((dir, name)) = split_target(path) else { return Vec::new() };
     let Ok(entries) = std::fs::read_dir(&dir) else { return Vec::new() };
-    let mut removed = Vec::new();
+    let mut stale = Vec::new();
     for entry in entries.flatten() {
         let file = entry.file_name();
         let Some((pid, _)) = parse_temp_name(&file, &name) else { continue };
         let tmp = entry.path();
         let regular = entry.file_type().is_ok_and(|t| t.is_file());
-        if regular && is_stale(&tmp, pid) && std::fs::remove_file(&tmp).is_ok() {
-            removed.push(tmp);
+        if regular && is_stale(&tmp, pid) {
+            stale.push(tmp);
         }
     }
-    removed
+    stale.sort();
+    stale
+}
+
+/// Remove the temporary files of the target `path` left by writers that are
+/// gone ([`stale_temps`]); returns the files removed. Best effort: a
+/// directory that cannot be listed, or a file that cannot be removed, is
+/// left as it is.
+pub fn remove_stale_temps(path: &Path) -> Vec<PathBuf> {
+    stale_temps(path).into_iter().filter(|t| std::fs::remove_file(t).is_ok()).collect()
 }
 
 #[cfg(test)]
