@@ -146,7 +146,7 @@ impl std::fmt::Display for LayoutSpec {
 /// The class of a layout's polytope, which picks the solver (docs/MATH.md §11).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LayoutClass {
-    /// The kiwi's own polytope (exactly, within [`COMBINATORIAL_TOL`]): the
+    /// The kiwi's own polytope (exactly, within a combinatorial tolerance of 1e-9): the
     /// kiwi solver of docs/MATH.md §4–§7.
     Kiwi,
     /// Six vertices: two pure spins `±(0, 0, w)` and four translations
