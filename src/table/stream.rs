@@ -33,7 +33,7 @@ use super::mapped::{read_at, read_front, verify_payload, VERIFY_BLOCK};
 use super::record::NodeRecord;
 use super::sys::{self, Memory};
 use crate::error::{Error, Result};
-use partial::{io_error, PartialFile, Phase, State, Totals, STATE_LEN};
+use partial::{io_error, PartialFile, Phase, State, Totals};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -264,10 +264,8 @@ impl TableBuilder<'_> {
                 (pf, s, Some(from))
             }
             _ => {
-                let need = front_len + n * NodeRecord::SIZE as u64 + STATE_LEN;
-                check_space(path, &dir, need)?;
                 let state = State::new(chunk, WINDOW_NODES);
-                let pf = PartialFile::create(&dir, &name, &front, n, &state)?;
+                let pf = PartialFile::create(path, &dir, &name, &front, n, &state)?;
                 let state = pf.read_state().unwrap_or(state);
                 (pf, state, None)
             }
@@ -414,6 +412,62 @@ impl TableBuilder<'_> {
             memory: None,
         })
     }
+}
+
+/// Write a table whose records are the concatenation of `parts` (mapped
+/// shards, say) atomically to `path`, streaming: what
+/// [`write_atomic`](super::write_atomic) writes for the concatenated
+/// records, without holding them in memory. `header`'s `node_count` and
+/// `payload_checksum` are filled in; the rest is as `write_atomic`'s.
+pub fn write_concat(
+    path: impl AsRef<Path>,
+    header: &Header,
+    parts: &[&[NodeRecord]],
+) -> Result<()> {
+    let path = path.as_ref();
+    if cfg!(target_endian = "big") {
+        let all: Vec<NodeRecord> = parts.iter().flat_map(|p| p.iter().copied()).collect();
+        return super::format::write_atomic(path, header, &all);
+    }
+    let mut h = header.clone();
+    h.node_count = parts.iter().map(|p| p.len() as u64).sum();
+    let mut sum = super::format::Checksum::new();
+    let mut at = 0u64;
+    for p in parts {
+        for (i, r) in p.iter().enumerate() {
+            r.validate(at + i as u64)?;
+        }
+        sum.update(bytemuck::cast_slice(p));
+        at += p.len() as u64;
+    }
+    h.payload_checksum = sum.finish();
+    h.validate()?;
+    let front = front_bytes(&h, MAGIC)?;
+    let (dir, name) = output::split_target(path)?;
+    output::check_target(path)?;
+    output::remove_stale_temps(path);
+    let need = front.len() as u64 + h.node_count * NodeRecord::SIZE as u64;
+    check_space(path, &dir, need)?;
+    let (tmp, file) = output::create_temp(&dir, &name)?;
+    let written = (|| -> std::io::Result<()> {
+        use std::io::Write;
+        let mut w = std::io::BufWriter::with_capacity(VERIFY_BLOCK, file);
+        w.write_all(&front)?;
+        for p in parts {
+            w.write_all(bytemuck::cast_slice(p))?;
+        }
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io_error(&tmp, e, need));
+    }
+    if let Err(e) = commit_temp(&tmp, path, &dir) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    Ok(())
 }
 
 /// The nodes a partial file had solved, if it is one with a valid state.

@@ -300,7 +300,12 @@ impl PartialFile {
     /// Create this process's temporary file of the target `dir/name`, write
     /// `front` (the partial front, `payload_offset` bytes) and the first
     /// state, preallocating front, records and state.
+    ///
+    /// Fails with [`Error::NoSpace`] (naming `target`) when the file system
+    /// has less room than that, checked once the file could be created (so
+    /// that an unwritable directory is reported as such).
     pub fn create(
+        target: &Path,
         dir: &Path,
         name: &OsStr,
         front: &[u8],
@@ -309,6 +314,15 @@ impl PartialFile {
     ) -> Result<PartialFile> {
         let (path, file) = output::create_temp(dir, name)?;
         drop(file);
+        let need = front.len() as u64 + nodes * NodeRecord::SIZE as u64 + STATE_LEN;
+        if let Some(free) = sys::free_space(dir).filter(|&f| f < need) {
+            let _ = std::fs::remove_file(&path);
+            return Err(Error::NoSpace {
+                path: target.display().to_string(),
+                needed: need,
+                available: free,
+            });
+        }
         // Read back too (the state, the mapping, the checksum).
         let file = match File::options().read(true).write(true).open(&path) {
             Ok(f) => f,

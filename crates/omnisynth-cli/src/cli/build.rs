@@ -1,12 +1,14 @@
 //! `omnisynth build`: compute a synthesis table (or one shard of it) and write it.
 
 use super::tables::{
-    check_table_output, command_line, describe_grids, parse_inner, parse_shard, write_error,
+    check_output_path, command_line_except, describe_grids, parse_inner, parse_shard, write_error,
 };
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use omnisynth::internal::fmt_bytes;
 use omnisynth::table::{BackendChoice, BuildReport, GridSpec, InnerGrid, Shard, TableBuilder};
+use omnisynth::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -29,15 +31,27 @@ for |p| up to its extent, blending to the main grid over its outer fifth.
 Its nodes follow the main grid's in the file, and shards split the combined
 node range.
 
-The file is written atomically (a temporary file renamed over FILE). The
-command line is recorded in the file's provenance; CPU builds record no
-build time, so rebuilding with the same command gives the same bytes.";
+The records are streamed to a temporary file next to FILE, chunk by chunk
+(--chunk-nodes), so memory does not grow with the table; the file is
+renamed over FILE when the table is complete. Until then it starts with a
+different magic number, and every reader refuses it as incomplete. The free
+space is checked before the build starts.
+
+A build that is interrupted (killed, a power loss, a full disk) keeps its
+temporary file; run the same command again with --resume to continue it
+from its last checkpoint (the finished table is the same, byte for byte,
+as an uninterrupted build's). Without --resume a new build removes it.
+
+The command line (less --resume) is recorded in the file's provenance; CPU
+builds record no build time, so rebuilding with the same command gives the
+same bytes.";
 
 /// Extra help after the options of `build --help`.
 pub const AFTER_LONG_HELP: &str = "\
 Examples:
   omnisynth build --out tables/default.omt --extent 12 --xy-cells 96 --theta-cells 48 --inner auto --backend cpu
-  omnisynth build --out small.omt --extent 2 --xy-cells 4 --theta-cells 6 --quiet";
+  omnisynth build --out small.omt --extent 2 --xy-cells 4 --theta-cells 6 --quiet
+  omnisynth build --out big.omt --extent 200 --xy-cells 400 --theta-cells 72 --backend cpu --resume";
 
 /// Which backend computes the nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -92,6 +106,14 @@ pub struct BuildArgs {
     #[arg(long, value_name = "K/N", value_parser = parse_shard, allow_hyphen_values = true)]
     pub shard: Option<Shard>,
 
+    /// Continue the interrupted build of FILE with the same command, if one left its temporary file
+    #[arg(long)]
+    pub resume: bool,
+
+    /// Nodes computed, written and checkpointed at a time
+    #[arg(long, value_name = "NODES", default_value_t = omnisynth::internal::table::stream::CHUNK_NODES, value_parser = clap::value_parser!(u64).range(1..))]
+    pub chunk_nodes: u64,
+
     /// No progress bar, notes or summary on stderr
     #[arg(long, short)]
     pub quiet: bool,
@@ -101,12 +123,18 @@ pub struct BuildArgs {
 pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let spec =
         GridSpec::new(args.extent, args.xy_cells, args.theta_cells).context("invalid grid")?;
-    let command = command_line();
-    let builder = TableBuilder::new(spec).inner(args.inner).shard(args.shard).command(command);
+    // --resume changes how the build runs, not what it writes.
+    let command = command_line_except(&["--resume"]);
+    let builder = TableBuilder::new(spec)
+        .inner(args.inner)
+        .shard(args.shard)
+        .command(command)
+        .resume(args.resume)
+        .chunk_nodes(args.chunk_nodes);
     let grids = builder.grids().context("invalid --inner grid")?;
     let range = builder.node_range()?;
     let count = range.end - range.start;
-    check_table_output(&args.out)?;
+    check_output_path(&args.out, "table file")?;
 
     let note = |msg: &str| {
         if !args.quiet {
@@ -132,21 +160,26 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let progress = |n: u64| bar.inc(n);
 
     let started = Instant::now();
-    let built = builder
-        .progress(&progress)
-        .build(resolved.backend.as_ref())
-        .map_err(|e| anyhow!("building the table ({}): {e}", describe_grids(&grids)))?;
+    let built = builder.progress(&progress).write_to(&args.out, resolved.backend.as_ref());
     bar.finish_and_clear();
+    let built = built.map_err(|e| match e {
+        e @ (Error::NoSpace { .. } | Error::Io { .. } | Error::OutputRefused { .. }) => {
+            write_error(&args.out, "table file", e)
+        }
+        e => anyhow!("building the table ({}): {e}", describe_grids(&grids)),
+    })?;
     let secs = started.elapsed().as_secs_f64();
-    if built.records.len() as u64 != count {
-        bail!(
-            "the builder returned {} records for {count} nodes; please report this",
-            built.records.len()
-        );
-    }
-
-    built.write(&args.out).map_err(|e| write_error(&args.out, "table file", e))?;
     if !args.quiet {
+        for (p, solved) in &built.removed {
+            let done = solved.map(|s| format!(", {s} nodes done")).unwrap_or_default();
+            eprintln!(
+                "removed {} (an interrupted build's temporary file{done}; --resume continues one of the same command)",
+                p.display()
+            );
+        }
+        if let Some(from) = built.resumed_from {
+            eprintln!("resumed an interrupted build at node {from} of {count}");
+        }
         let rate = if secs > 0.0 { count as f64 / secs } else { f64::INFINITY };
         eprintln!(
             "built {count} nodes in {secs:.2} s ({rate:.0} nodes/s, {}) -> {}",
@@ -154,6 +187,13 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
             args.out.display()
         );
         eprintln!("{}", summary(&built.report));
+        if let Some((anon, peak)) = built.memory {
+            eprintln!(
+                "memory: at most {} anonymous at the checkpoints; peak resident {} (with the mapped file's pages)",
+                fmt_bytes(anon),
+                fmt_bytes(peak)
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

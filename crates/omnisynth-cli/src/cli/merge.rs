@@ -5,6 +5,7 @@ use super::tables::{
 };
 use anyhow::{bail, Result};
 use clap::Args;
+use omnisynth::internal::table::stream::write_concat;
 use omnisynth::table::{self, Header, NodeRecord, Provenance, TableData};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -86,12 +87,11 @@ pub fn run(args: MergeArgs) -> Result<ExitCode> {
         );
     }
 
-    let mut records: Vec<NodeRecord> = Vec::with_capacity(want as usize);
-    for p in &parts {
-        records.extend_from_slice(p.data.records());
-    }
+    // The parts are mapped and streamed into the merged file: memory does
+    // not grow with the table.
+    let records: Vec<&[NodeRecord]> = parts.iter().map(|p| p.data.records()).collect();
     let header = merged_header(&parts, &grids);
-    table::write_atomic(&args.out, &header, &records)
+    write_concat(&args.out, &header, &records)
         .map_err(|e| write_error(&args.out, "table file", e))?;
     if !args.quiet {
         eprintln!("merged {} part(s), {want} nodes -> {}", parts.len(), args.out.display());

@@ -3,7 +3,7 @@
 
 use anyhow::{anyhow, bail, Result};
 use omnisynth::internal::{fmt_num, table::format::output};
-use omnisynth::table::{self, GridSpec, InnerGrid, Shard, Table, TableData, TableGrids};
+use omnisynth::table::{GridSpec, InnerGrid, Shard, Table, TableData, TableGrids};
 use omnisynth::Error;
 use std::ffi::OsString;
 use std::ops::Deref;
@@ -67,6 +67,9 @@ fn table_error(path: &Path, what: &str, e: Error) -> anyhow::Error {
         Error::UnsupportedVersion { found, supported, .. } => anyhow!(
             "invalid {what} {shown}: format version {found} not supported (this build reads {supported})"
         ),
+        Error::IncompleteTable { .. } => anyhow!(
+            "{what} {shown} is incomplete: a build that has not finished wrote it (it was interrupted, or is still running); rerun the build with --resume to finish it, or delete it"
+        ),
         Error::IsShard { first_node, node_count, total } => anyhow!(
             "{what} {shown} is a shard (nodes {first_node}..{} of {total}): merge the shards with `omnisynth merge` before lookups",
             first_node + node_count
@@ -82,10 +85,12 @@ pub fn load_table(path: &Path) -> Result<Table> {
 }
 
 /// Read and validate a table file without requiring it to be a whole table
-/// (what `merge` reads its parts with).
+/// (what `merge` reads its parts with), through a read-only mapping of the
+/// file: the records are not read into memory (`merge` streams them into
+/// its output).
 pub fn read_data(path: &Path, what: &str) -> Result<TableData> {
     check_file(path, what)?;
-    table::read(path).map_err(|e| table_error(path, what, e))
+    omnisynth::internal::table::mapped::read_mapped(path).map_err(|e| table_error(path, what, e))
 }
 
 /// The command line, as recorded in a table's provenance: `omnisynth` and the
@@ -94,8 +99,18 @@ pub fn read_data(path: &Path, what: &str) -> Result<TableData> {
 /// records the same command (and writes the same bytes).
 #[must_use]
 pub fn command_line() -> String {
+    command_line_except(&[])
+}
+
+/// [`command_line`] without the flags `skip` (flags that take no value and
+/// change how a command runs, not what it writes: `build --resume`).
+#[must_use]
+pub fn command_line_except(skip: &[&str]) -> String {
     let mut out = String::from("omnisynth");
     for a in std::env::args_os().skip(1) {
+        if a.to_str().is_some_and(|s| skip.contains(&s)) {
+            continue;
+        }
         out.push(' ');
         out.push_str(&shell_quote(&a));
     }
@@ -203,6 +218,12 @@ pub fn write_error(path: &Path, what: &str, e: Error) -> anyhow::Error {
         Error::OutputRefused { kind, .. } => {
             anyhow!("cannot write {what} {}: {kind}", path.display())
         }
+        Error::NoSpace { needed, available, .. } => anyhow!(
+            "cannot write {what} {}: not enough disk space: it needs {} more and the file system has {} free; free some space and rerun (add --resume to continue a build that was started), or write elsewhere",
+            path.display(),
+            omnisynth::internal::fmt_bytes(needed),
+            omnisynth::internal::fmt_bytes(available)
+        ),
         other => anyhow!("cannot write {what} {}: {other}", path.display()),
     }
 }

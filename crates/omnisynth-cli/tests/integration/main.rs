@@ -11,3 +11,4 @@ mod explore;
 mod hardening;
 mod lattice;
 mod plot;
+mod stream;
