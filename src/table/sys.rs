@@ -24,6 +24,24 @@ pub fn map_read_only(file: &File) -> std::io::Result<memmap2::Mmap> {
     unsafe { memmap2::Mmap::map(file) }
 }
 
+/// Drop this process's resident pages of the read-only file mapping `map`
+/// (`MADV_DONTNEED`): the pages stay in the page cache and are mapped again,
+/// with the file's contents, when next read. What keeps a streaming build's
+/// resident set bounded while its sweep reads the whole output through a
+/// mapping. Best effort: where the advice is not supported nothing happens.
+pub fn release_resident(map: &memmap2::Mmap) {
+    #[cfg(unix)]
+    {
+        // SAFETY: `map` is a shared, read-only mapping of a file. Dropping
+        // its page-table entries discards nothing (there are no private or
+        // dirty pages); a later read maps the file's page again, so every
+        // borrow of the mapping still sees the file's bytes.
+        let _ = unsafe { map.unchecked_advise(memmap2::UncheckedAdvice::DontNeed) };
+    }
+    #[cfg(not(unix))]
+    let _ = map;
+}
+
 /// Bytes free to an unprivileged writer on the file system holding `dir`
 /// (`statvfs`: available blocks times the fragment size), or `None` where
 /// that cannot be asked.

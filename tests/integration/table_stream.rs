@@ -187,3 +187,96 @@ fn mapped_tables_answer_as_tables_in_memory() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Where [`mapped_rss_probe`] finds its table (set by
+/// [`mapped_tables_keep_anonymous_memory_small`] for its child process).
+const RSS_TABLE_VAR: &str = "OMNISYNTH_TEST_RSS_TABLE";
+
+/// Grid of the memory test: a large extent keeps it fast to build (the far
+/// field is tangent-only), ~1.3 million nodes, a 20 MB file.
+fn rss_builder() -> TableBuilder<'static> {
+    TableBuilder::new(GridSpec::new(2000.0, 200, 36).unwrap())
+        .inner(InnerGrid::None)
+        .command("rss test")
+}
+
+/// A mapped table opens and answers queries while this process's
+/// anonymous memory grows by a small fraction of the table's size, where the
+/// same table read into memory grows it by the whole size. Loading leaves
+/// the resident set small too; lookups then map the file's pages they touch
+/// (in the kernel's fault-around blocks of 64 KiB: on this 20 MB table even
+/// queries near the start touch most of them), which are the page cache's,
+/// dropped again under memory pressure, not the process's. Measured
+/// from `/proc/self/status` in a child process (this test binary rerun on
+/// [`mapped_rss_probe`] alone), so that no other test's allocations count.
+#[cfg(target_os = "linux")]
+#[test]
+fn mapped_tables_keep_anonymous_memory_small() {
+    let d = scratch("rss");
+    let p = d.join("t.omt");
+    rss_builder().write_to(&p, &Cpu).unwrap();
+    let o = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["table_stream::mapped_rss_probe", "--exact", "--ignored", "--nocapture"])
+        .args(["--test-threads", "1"])
+        .env(RSS_TABLE_VAR, &p)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("1 passed") && out.contains("mapped table of"), "{out}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `n` seeded goals with |p| up to `radius`.
+fn goals_within(rng: &mut Rng, n: usize, radius: f64) -> Vec<Pose> {
+    (0..n)
+        .map(|_| {
+            let r = radius * rng.unit().sqrt();
+            let a = std::f64::consts::TAU * rng.unit();
+            Pose::new(r * a.cos(), r * a.sin(), std::f64::consts::PI * (2.0 * rng.unit() - 1.0))
+        })
+        .collect()
+}
+
+/// The measurement of [`mapped_tables_keep_anonymous_memory_small`], run by
+/// it in a child process (ignored otherwise: it needs the table it builds).
+#[cfg(target_os = "linux")]
+#[test]
+#[ignore = "run by mapped_tables_keep_anonymous_memory_small in a child process"]
+fn mapped_rss_probe() {
+    use omnisynth::internal::table::sys::Memory;
+    let p =
+        std::env::var_os(RSS_TABLE_VAR).expect("run by mapped_tables_keep_anonymous_memory_small");
+    let size = std::fs::metadata(&p).unwrap().len();
+    let mut rng = Rng::new(0x55AA_0022);
+    // Goals near the start (where a robot's queries are), then everywhere.
+    let near = goals_within(&mut rng, 20_000, 100.0);
+    let far = goals_within(&mut rng, 20_000, 1900.0);
+    let before = Memory::now().unwrap();
+    let map = Table::load_mapped(&p).unwrap();
+    let loaded = Memory::now().unwrap();
+    let near_costs: Vec<f64> = near.iter().map(|g| map.cost_relative(g)).collect();
+    let queried_near = Memory::now().unwrap();
+    let far_costs: Vec<f64> = far.iter().map(|g| map.cost_relative(g)).collect();
+    let after = Memory::now().unwrap();
+    assert!(map.is_mapped());
+    let grew = |m: Memory| (m.anon.saturating_sub(before.anon), m.rss.saturating_sub(before.rss));
+    let ((la, lr), (na, nr), (fa, fr)) = (grew(loaded), grew(queried_near), grew(after));
+    println!(
+        "mapped table of {size} bytes: RssAnon/VmRSS growth +{la}/+{lr} loaded, \
+         +{na}/+{nr} after {} near lookups, +{fa}/+{fr} after {} more everywhere",
+        near.len(),
+        far.len()
+    );
+    assert!(lr < size / 16, "loading grew the resident set by {lr} bytes ({size}-byte table)");
+    assert!(na < size / 16, "near lookups grew anonymous memory by {na} bytes ({size} bytes)");
+    assert!(fa < size / 16, "anonymous memory grew by {fa} bytes for a {size}-byte table");
+    // The measurement sees a table read into memory: it grows by the file's size.
+    let mem = Table::from_data(omnisynth::table::read(&p).unwrap()).unwrap();
+    let grown = Memory::now().unwrap().anon.saturating_sub(after.anon);
+    assert!(grown > size * 9 / 10, "a table read into memory grew RssAnon by only {grown} bytes");
+    for (g, c) in near.iter().chain(&far).zip(near_costs.iter().chain(&far_costs)) {
+        assert!(c.is_finite() && *c > 0.0, "{g:?}: {c}");
+        assert_eq!(mem.cost_relative(g).to_bits(), c.to_bits(), "{g:?}");
+    }
+}

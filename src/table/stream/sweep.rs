@@ -27,6 +27,11 @@ use std::time::{Duration, Instant};
 pub const CHECKPOINT_SECS: u64 = 2;
 /// Journal entries read at a time.
 const READ_ENTRIES: usize = 4096;
+/// Windows between two releases of the mapping's resident pages
+/// ([`sys::release_resident`](crate::table::sys::release_resident)): the
+/// sweep keeps at most about this many windows' records (64 MiB with the
+/// default window) resident, whatever the table's size.
+const RELEASE_WINDOWS: u64 = 64;
 
 /// One grid part's sweep: the records of grid nodes `first..first + len`
 /// of `spec` at record position `at` of the file.
@@ -166,6 +171,7 @@ pub fn sweep_part(part: &Part<'_>, state: &mut State) -> Result<SweepStats> {
         state.journal = vec![(0, 0)];
     }
     let mut last = Instant::now();
+    let mut windows = 0u64;
     loop {
         let s = state.sweep as usize;
         if !state.applying {
@@ -194,6 +200,10 @@ pub fn sweep_part(part: &Part<'_>, state: &mut State) -> Result<SweepStats> {
                     state.journal[s - 1].1 += better.len() as u64;
                 }
                 state.cursor = w.end - part.first;
+                windows += 1;
+                if windows.is_multiple_of(RELEASE_WINDOWS) {
+                    crate::table::sys::release_resident(&map);
+                }
                 if last.elapsed() >= Duration::from_secs(CHECKPOINT_SECS) {
                     file.checkpoint(state)?;
                     last = Instant::now();
