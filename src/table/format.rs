@@ -19,9 +19,9 @@
 pub mod output;
 
 use super::header::{self, Header, FLAT_FORMAT_VERSION, FORMAT_VERSION, MAX_HEADER_LEN};
-use super::mapped::MappedRecords;
 use super::pages::PagedRecords;
 use super::record::{validate_records, NodeRecord};
+use super::sys::MappedRecords;
 use crate::error::{Error, Result};
 use bytemuck::Zeroable;
 use std::borrow::Cow;

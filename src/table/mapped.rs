@@ -28,7 +28,7 @@ use super::format::{
 };
 use super::header::Header;
 use super::record::NodeRecord;
-use super::sys::map_read_only;
+use super::sys::{map_read_only, MappedRecords};
 use crate::error::{Error, Result};
 use std::fs::File;
 use std::path::Path;
@@ -37,32 +37,6 @@ use std::sync::Arc;
 /// Bytes of payload read, checksummed and validated at a time while a
 /// mapped table is verified (a multiple of the record size).
 pub const VERIFY_BLOCK: usize = 1 << 20;
-
-/// A table's records in a read-only mapping of its file (see the module
-/// docs); cloning shares the mapping.
-#[derive(Clone)]
-pub struct MappedRecords {
-    map: Arc<memmap2::Mmap>,
-    /// Byte offset of the payload in the file.
-    offset: usize,
-    /// Number of records.
-    len: usize,
-}
-
-impl MappedRecords {
-    /// The records.
-    #[must_use]
-    pub fn as_slice(&self) -> &[NodeRecord] {
-        // Cannot fail: alignment and length were checked in `read_mapped`.
-        bytemuck::cast_slice(&self.map[self.offset..self.offset + self.len * NodeRecord::SIZE])
-    }
-}
-
-impl std::fmt::Debug for MappedRecords {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("MappedRecords").field("len", &self.len).finish()
-    }
-}
 
 /// Positioned read of exactly `buf.len()` bytes at `offset`.
 pub(crate) fn read_at(file: &File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
@@ -165,7 +139,7 @@ pub fn read_mapped(path: impl AsRef<Path>) -> Result<TableData> {
     if bytemuck::try_cast_slice::<u8, NodeRecord>(&map[offset..]).is_err() {
         return Err(with_path(table_err("mapped payload is not aligned (please report this)")));
     }
-    let records = Records::Mapped(MappedRecords { map: Arc::new(map), offset, len });
+    let records = Records::Mapped(MappedRecords::new(Arc::new(map), offset, len));
     Ok(TableData { header, records })
 }
 

@@ -1,13 +1,17 @@
 //! The operating-system calls of large tables: a read-only mapping of a
-//! table file, the free space of a file system, the preallocation of a
-//! streaming build's file, and the process's memory as `/proc` reports it.
+//! table file and the records in it ([`MappedRecords`]), the release of a
+//! mapping's resident pages, the free space of a file system, the
+//! preallocation of a streaming build's file, and the process's memory as
+//! `/proc` reports it.
 //!
 //! With [`pages`](super::pages), this module holds the library's `unsafe`:
 //! the mapping (whose contents another process could change, see
 //! [`map_read_only`]) and two libc calls on plain values.
 
+use super::record::NodeRecord;
 use std::fs::File;
 use std::path::Path;
+use std::sync::Arc;
 
 /// A read-only shared mapping of the whole of `file`.
 ///
@@ -22,6 +26,40 @@ pub fn map_read_only(file: &File) -> std::io::Result<memmap2::Mmap> {
     // what another process may do to the file is the documented caveat
     // above (the records are plain data: any bit pattern is a value).
     unsafe { memmap2::Mmap::map(file) }
+}
+
+/// A table's records in a read-only mapping of its file (see
+/// [`mapped`](super::mapped)); cloning shares the mapping.
+#[derive(Clone)]
+pub struct MappedRecords {
+    map: Arc<memmap2::Mmap>,
+    /// Byte offset of the payload in the file.
+    offset: usize,
+    /// Number of records.
+    len: usize,
+}
+
+impl MappedRecords {
+    /// The `len` records at byte `offset` of `map`. The caller has checked
+    /// that they lie inside the mapping, aligned for [`NodeRecord`]
+    /// ([`read_mapped`](super::mapped::read_mapped) does).
+    #[must_use]
+    pub fn new(map: Arc<memmap2::Mmap>, offset: usize, len: usize) -> MappedRecords {
+        MappedRecords { map, offset, len }
+    }
+
+    /// The records.
+    #[must_use]
+    pub fn as_slice(&self) -> &[NodeRecord] {
+        // Cannot fail: alignment and length were checked in `read_mapped`.
+        bytemuck::cast_slice(&self.map[self.offset..self.offset + self.len * NodeRecord::SIZE])
+    }
+}
+
+impl std::fmt::Debug for MappedRecords {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MappedRecords").field("len", &self.len).finish()
+    }
 }
 
 /// Drop this process's resident pages of the read-only file mapping `map`

@@ -231,9 +231,8 @@ fn mapped_tables_keep_anonymous_memory_small() {
 fn goals_within(rng: &mut Rng, n: usize, radius: f64) -> Vec<Pose> {
     (0..n)
         .map(|_| {
-            let r = radius * rng.unit().sqrt();
-            let a = std::f64::consts::TAU * rng.unit();
-            Pose::new(r * a.cos(), r * a.sin(), std::f64::consts::PI * (2.0 * rng.unit() - 1.0))
+            let (x, y, th) = rng.disc_goal(radius);
+            Pose::new(x, y, th)
         })
         .collect()
 }
