@@ -34,8 +34,8 @@ pub const MAGIC: [u8; 8] = *b"OMNISYN\0";
 /// The first eight bytes of a table file that a streaming build is still
 /// writing (or that an interrupted one left): readers refuse it as
 /// [`Error::IncompleteTable`]; the build writes [`MAGIC`] over it last
-/// (docs/format.md, "Partial files"; the rest of the layout is in
-/// [`stream`](super::stream)).
+/// (docs/format.md, "Partial files"; the rest of the layout is in the
+/// `internal::table::stream::partial` module).
 pub const PARTIAL_MAGIC: [u8; 8] = *b"OMNIPRT\0";
 /// Endianness marker, stored little-endian (a file showing `0x04030201` is big-endian).
 pub const ENDIAN_MARKER: u32 = 0x0102_0304;

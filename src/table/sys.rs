@@ -28,8 +28,8 @@ pub fn map_read_only(file: &File) -> std::io::Result<memmap2::Mmap> {
     unsafe { memmap2::Mmap::map(file) }
 }
 
-/// A table's records in a read-only mapping of its file (see
-/// [`mapped`](super::mapped)); cloning shares the mapping.
+/// A table's records in a read-only mapping of its file (see the
+/// `internal::table::mapped` module); cloning shares the mapping.
 #[derive(Clone)]
 pub struct MappedRecords {
     map: Arc<memmap2::Mmap>,
@@ -42,7 +42,7 @@ pub struct MappedRecords {
 impl MappedRecords {
     /// The `len` records at byte `offset` of `map`. The caller has checked
     /// that they lie inside the mapping, aligned for [`NodeRecord`]
-    /// ([`read_mapped`](super::mapped::read_mapped) does).
+    /// (`mapped::read_mapped` does).
     #[must_use]
     pub fn new(map: Arc<memmap2::Mmap>, offset: usize, len: usize) -> MappedRecords {
         MappedRecords { map, offset, len }
