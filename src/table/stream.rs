@@ -278,6 +278,10 @@ impl TableBuilder<'_> {
         let run_started = Instant::now();
         let base_wall = state.totals.wall_s;
         let mut precision = String::new();
+        // The backend's detail lines (one set per grid), kept when this run
+        // built one chunk (the lines of many chunks would swamp a summary).
+        let mut details: Vec<String> = Vec::new();
+        let mut chunks_run = 0u64;
 
         // Solve, chunk after chunk.
         while state.phase == Phase::Solving && state.solved < n {
@@ -297,6 +301,9 @@ impl TableBuilder<'_> {
                     ));
                 }
                 pf.write_records(base + local.start - range.start, &recs)?;
+                if chunks_run == 0 {
+                    details.extend(r.details.iter().cloned());
+                }
                 let t = &mut state.totals;
                 t.device_s += r.device_s;
                 t.cpu_stage_s += r.cpu_stage_s;
@@ -307,6 +314,7 @@ impl TableBuilder<'_> {
                     precision = r.precision;
                 }
             }
+            chunks_run += 1;
             state.solved = b - range.start;
             state.totals.wall_s = base_wall + run_started.elapsed().as_secs_f64();
             pf.checkpoint(&mut state)?;
@@ -371,6 +379,9 @@ impl TableBuilder<'_> {
         totals.wall_s = base_wall + started.elapsed().as_secs_f64();
         let mut out = self.finished(path, fin, totals, backend, resumed_from, removed)?;
         out.report.precision = precision;
+        if chunks_run == 1 {
+            out.report.details = details;
+        }
         out.memory = memory;
         Ok(out)
     }

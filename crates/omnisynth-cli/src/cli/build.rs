@@ -200,9 +200,16 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
 
 /// What the build did, for people: the sweep counts, and the backend's own lines.
 fn summary(r: &BuildReport) -> String {
-    if r.details.is_empty() {
-        format!("f64 neighbour sweep: {} sweeps, {} nodes improved", r.sweeps, r.improved)
-    } else {
+    if !r.details.is_empty() {
         r.details.join("\n")
+    } else if r.precision == "f32" {
+        // A GPU build of several chunks (or a resumed one): the totals.
+        format!(
+            "f32 neighbour sweeps and f64 gate, chunk by chunk: {} nodes re-solved exactly on the CPU; \
+             neighbour sweeps: at most {} sweeps, {} nodes improved",
+            r.resolved_on_cpu, r.sweeps, r.improved
+        )
+    } else {
+        format!("f64 neighbour sweep: {} sweeps, {} nodes improved", r.sweeps, r.improved)
     }
 }
