@@ -83,8 +83,12 @@ pub(crate) fn read_front(file: &File, file_len: u64) -> Result<(Header, u64, u64
 }
 
 /// Checksum and validate `n` records of little-endian payload at `offset`
-/// of `file`, [`VERIFY_BLOCK`] bytes at a time; the XXH64 of the bytes.
-pub(crate) fn verify_payload(file: &File, offset: u64, n: u64) -> Result<u64> {
+/// of `file`, [`VERIFY_BLOCK`] bytes at a time: the XXH64 of the bytes and
+/// the first invalid record's error, if any (reported by the callers after
+/// a checksum mismatch, as [`read`](super::format::read) does). Errors: the
+/// file cannot be read.
+pub(crate) fn verify_payload(file: &File, offset: u64, n: u64) -> Result<(u64, Result<()>)> {
+    let mut invalid: Result<()> = Ok(());
     let mut sum = Checksum::new();
     let mut buf =
         vec![<NodeRecord as bytemuck::Zeroable>::zeroed(); VERIFY_BLOCK / NodeRecord::SIZE];
@@ -100,12 +104,12 @@ pub(crate) fn verify_payload(file: &File, offset: u64, n: u64) -> Result<u64> {
                 *r = NodeRecord::from_le_bytes(bytemuck::cast_ref(r));
             }
         }
-        for (i, r) in block.iter().enumerate() {
-            r.validate(done + i as u64)?;
+        if invalid.is_ok() {
+            invalid = block.iter().enumerate().try_for_each(|(i, r)| r.validate(done + i as u64));
         }
         done += take as u64;
     }
-    Ok(sum.finish())
+    Ok((sum.finish(), invalid))
 }
 
 /// Read and validate a table file and use its records in place from a
@@ -133,8 +137,9 @@ pub fn read_mapped(path: impl AsRef<Path>) -> Result<TableData> {
     if map.len() as u64 != flen {
         return Err(with_path(table_err("file changed size while being read")));
     }
-    let sum = verify_payload(&file, poff, n).map_err(with_path)?;
+    let (sum, records) = verify_payload(&file, poff, n).map_err(with_path)?;
     check_payload_checksum(&header, sum).map_err(with_path)?;
+    records.map_err(with_path)?;
     let offset = poff as usize;
     if bytemuck::try_cast_slice::<u8, NodeRecord>(&map[offset..]).is_err() {
         return Err(with_path(table_err("mapped payload is not aligned (please report this)")));

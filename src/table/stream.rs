@@ -147,7 +147,7 @@ fn classify(path: PathBuf, ours: &Header, front_len: u64, name: &str, sizes: (u6
 /// the checksum of `header`.
 fn verify_table(file: &File, header: &Header, front_len: u64) -> bool {
     verify_payload(file, front_len, header.node_count)
-        .is_ok_and(|sum| sum == header.payload_checksum)
+        .is_ok_and(|(sum, records)| records.is_ok() && sum == header.payload_checksum)
 }
 
 /// The anonymous memory of this process now and its peak RSS, if known.
@@ -362,7 +362,9 @@ impl TableBuilder<'_> {
         }
 
         // Finish: checksum, the final header, the rename.
-        let sum = verify_payload(pf.file(), front_len, n).map_err(|e| e.with_path(&pf.path))?;
+        let (sum, records) =
+            verify_payload(pf.file(), front_len, n).map_err(|e| e.with_path(&pf.path))?;
+        records.map_err(|e| e.with_path(&pf.path))?;
         let mut fin = header.clone();
         fin.provenance.backend = backend.provenance(&self.report_of(&state.totals, n));
         fin.payload_checksum = sum;

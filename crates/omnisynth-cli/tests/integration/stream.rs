@@ -3,7 +3,8 @@
 //! build; the `deploy/` scripts (one resumable shard per Slurm array task or
 //! Kubernetes index, then the merge) run locally with their index
 //! variables, a killed shard rerun, and give the single build's records;
-//! the one-line errors of a full disk and an impossible grid.
+//! the one-line errors of a full disk, an impossible grid and an unwritable
+//! directory.
 
 use omnisynth::internal::table::stream::partial::PartialFile;
 use omnisynth::table;
@@ -260,4 +261,21 @@ fn impossible_builds_are_one_line_errors() {
     assert!(err.contains("not enough disk space") && err.contains("238.1 GB"), "{err}");
     assert!(std::fs::read_dir(&d).unwrap().next().is_none(), "something was written");
     let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A directory nobody may create files in (sysfs refuses even root): one
+/// line naming the file and the reason, nothing written.
+#[cfg(target_os = "linux")]
+#[test]
+fn unwritable_directories_are_one_line_errors() {
+    let o = Command::new(BIN)
+        .args(["build", "--out", "/sys/omnisynth-test.omt", "--extent", "2", "--xy-cells", "4"])
+        .args(["--theta-cells", "6", "--backend", "cpu", "--quiet"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: cannot write table file /sys/omnisynth-test.omt: "), "{err}");
+    assert!(!Path::new("/sys/omnisynth-test.omt").exists());
 }
