@@ -507,7 +507,7 @@ const POLISH_ITERS: usize = 12;
 const MAX_WORD: usize = 12;
 
 /// Gaussian elimination with partial pivoting on an `n × n` row-major matrix.
-fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
+pub(crate) fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
     for col in 0..n {
         let piv =
             (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;

@@ -4,21 +4,24 @@
 //! Along a trajectory from the identity the world-frame costate of the
 //! position `μ` is constant and that of the heading is
 //! `λ_θ(t) = λ_θ(0) + μ × p(t)`, so the Hamiltonian of segment `k` at time `t`,
-//! `H = ⟨μ, R(ψ(t)) u_k⟩ + λ_θ(t)·ω_k`, is *linear* in `c = (μ_x, μ_y, λ_θ(0))`.
-//! Requiring `H = 1` at both ends of every segment gives a linear system; its
+//! `H = ⟨μ, R(ψ(t)) u_k⟩ + λ_θ(t)·ω_k`, is *linear* in `c = (μ_x, μ_y, λ_θ(0))`
+//! (and constant along the segment, for any `c`).
+//! Requiring `H = 1` on every segment gives a linear system; its
 //! least-squares solution is the candidate costate, and the trajectory is
 //! certified when every segment's twist is a support point of `P` for the
 //! body costate `η(t) = (R(−ψ)μ, λ_θ(t))` all along it.
 
 use crate::layout::Layout;
-use crate::model::{wrap_angle, Pose, Segment};
+use crate::model::{wrap_angle, Pose, Segment, Twist};
 use crate::trajectory::SwitchingLine;
 
 /// Samples per segment (besides its ends) at which the support condition is checked.
 pub const CHECK_SAMPLES: usize = 16;
-/// Segments shorter than this fraction of the trajectory are left out of the
-/// costate's equations.
-pub const NEGLIGIBLE: f64 = 1e-9;
+/// Segments shorter than this fraction of the trajectory (the rounding of
+/// its total) are left out of the costate's equations. A segment's row does
+/// not depend on its duration, so even the `O(|p|)` pushes of a nearly pure
+/// rotation (1e-12 of the turn) count; they are all checked.
+pub const NEGLIGIBLE: f64 = 1e-15;
 /// A costate whose position part is below this (relative to `|λ_θ|`) is the
 /// spin's "line at infinity": no switching line.
 pub const LINE_AT_INFINITY: f64 = 1e-12;
@@ -77,9 +80,10 @@ fn frames(segs: &[Segment]) -> Vec<Pose> {
     out
 }
 
-/// `H`'s coefficients in `c = (μ_x, μ_y, λ_θ(0))` for twist `seg` at pose `f`.
-fn h_row(seg: &Segment, f: &Pose) -> [f64; 3] {
-    let t = seg.twist();
+/// `H`'s coefficients in `c = (μ_x, μ_y, λ_θ(0))` for twist `t` at pose `f`
+/// (the same at every pose along a segment of `t`).
+#[must_use]
+pub fn h_row(t: &Twist, f: &Pose) -> [f64; 3] {
     let (s, c) = f.theta.sin_cos();
     let (wx, wy) = (c * t.ux - s * t.uy, s * t.ux + c * t.uy);
     [wx + t.omega * f.y, wy - t.omega * f.x, t.omega]
@@ -93,37 +97,30 @@ fn eta(c: &[f64; 3], f: &Pose) -> [f64; 3] {
 }
 
 /// The costate that certifies `segs` (a trajectory from the identity) on
-/// `layout`, by least squares on `H = 1` at every segment's ends, and the
+/// `layout`, by least squares on `H = 1` along every segment, and the
 /// largest violation of the support condition found (docs/MATH.md §11.2).
+///
+/// `H` is constant along a constant-control segment for any costate, so each
+/// segment gives one row `r_k` with `H_k = r_k·c`; an extremal's rows lie on
+/// the plane `r·c = 1`. The least squares is solved by a singular value
+/// decomposition of the rows themselves (not the normal equations, whose
+/// squared condition number cost `λ_θ` its sixth digit on a spin–translation–spin
+/// word whose translation lasts 2e-9); directions the rows do not determine
+/// (below [`RANK_REL`] of the largest singular value) are left at zero, the
+/// least-norm costate.
 #[must_use]
 pub fn certificate(layout: &Layout, segs: &[Segment]) -> Certificate {
     let fr = frames(segs);
-    let mut ata = [[0.0; 3]; 3];
-    let mut atb = [0.0; 3];
     let total: f64 = segs.iter().map(|s| s.duration()).sum();
-    for (k, s) in segs.iter().enumerate() {
-        // A vanishing segment fixes nothing (its control may be any point
-        // of the face it touches); it is still checked below.
-        if s.duration() < NEGLIGIBLE * total {
-            continue;
-        }
-        for f in [&fr[k], &fr[k + 1]] {
-            let r = h_row(s, f);
-            for i in 0..3 {
-                for j in 0..3 {
-                    ata[i][j] += r[i] * r[j];
-                }
-                atb[i] += r[i];
-            }
-        }
-    }
-    // A small Tikhonov term picks the least-norm costate when the equations
-    // leave a direction free (a lone spin: μ = 0).
-    let tr = ata[0][0] + ata[1][1] + ata[2][2];
-    for (i, row) in ata.iter_mut().enumerate() {
-        row[i] += 1e-13 * tr.max(f64::MIN_POSITIVE);
-    }
-    let mut c = crate::solver::newton::solve3(ata, atb).unwrap_or([0.0; 3]);
+    // A segment of no duration fixes nothing (its control may be any point
+    // of the face it touches); it is still checked below.
+    let rows: Vec<[f64; 3]> = segs
+        .iter()
+        .zip(&fr)
+        .filter(|(s, _)| s.duration() >= NEGLIGIBLE * total)
+        .map(|(s, f)| h_row(&s.twist(), f))
+        .collect();
+    let mut c = least_squares_ones(&rows);
     if segs.iter().all(|s| s.twist().omega == 0.0) {
         // Translations only: H fixes μ but not λ_θ(0); centre
         // λ_θ(t) = λ_θ(0) + μ × p(t) between the spins' bounds.
@@ -137,6 +134,64 @@ pub fn certificate(layout: &Layout, segs: &[Segment]) -> Certificate {
     }
     let gap = support_gap(layout, segs, &c);
     Certificate { mu: [c[0], c[1]], lambda_theta: c[2], gap }
+}
+
+/// Singular values below this fraction of the largest are the rows' null
+/// space in [`least_squares_ones`].
+pub const RANK_REL: f64 = 1e-13;
+/// Sweeps of the one-sided Jacobi rotations, at most (3 columns converge in a few).
+const JACOBI_SWEEPS: usize = 30;
+
+/// The least-norm least-squares solution `c` of `r_k·c = 1` over `rows`,
+/// by a one-sided Jacobi SVD of the `n×3` matrix of rows.
+#[must_use]
+pub fn least_squares_ones(rows: &[[f64; 3]]) -> [f64; 3] {
+    // Columns of A (n×3) and the accumulated right rotations V.
+    let mut col: [Vec<f64>; 3] = [0, 1, 2].map(|j| rows.iter().map(|r| r[j]).collect());
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    for _ in 0..JACOBI_SWEEPS {
+        let mut rotated = false;
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            let (alpha, beta, gamma) =
+                (dot(&col[p], &col[p]), dot(&col[q], &col[q]), dot(&col[p], &col[q]));
+            if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
+                continue;
+            }
+            rotated = true;
+            let zeta = (beta - alpha) / (2.0 * gamma);
+            let t = zeta.signum() / (zeta.abs() + zeta.hypot(1.0));
+            let cs = 1.0 / t.hypot(1.0);
+            let sn = cs * t;
+            for k in 0..rows.len() {
+                let (a, b) = (col[p][k], col[q][k]);
+                col[p][k] = cs * a - sn * b;
+                col[q][k] = sn * a + cs * b;
+            }
+            for row in &mut v {
+                let (a, b) = (row[p], row[q]);
+                row[p] = cs * a - sn * b;
+                row[q] = sn * a + cs * b;
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    let sigma = col.each_ref().map(|c| dot(c, c).sqrt());
+    let smax = sigma.iter().copied().fold(0.0, f64::max);
+    let mut x = [0.0; 3];
+    for j in 0..3 {
+        if !(sigma[j] > RANK_REL * smax) {
+            continue;
+        }
+        // u_j·1 / σ_j, along v_j.
+        let w = col[j].iter().sum::<f64>() / (sigma[j] * sigma[j]);
+        for (i, xi) in x.iter_mut().enumerate() {
+            *xi += v[i][j] * w;
+        }
+    }
+    x
 }
 
 /// The largest violation of `h_P(η) = ⟨η, ξ_k⟩ = 1` over each segment's ends
@@ -156,4 +211,46 @@ pub fn support_gap(layout: &Layout, segs: &[Segment], c: &[f64; 3]) -> f64 {
         }
     }
     worst
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A spin–translation–spin word of the X drive whose translation lasts
+    /// 2.4e-9 (the optimum next to a pure rotation): the normal equations
+    /// put `λ_θ` 3e-6 off and the certificate failed; the SVD holds it.
+    #[test]
+    fn short_translation_between_spins_is_certified() {
+        let x = Layout::xdrive();
+        let seg = |ux: f64, w: f64, d: f64| {
+            crate::solver::layouts::segment(&x, Twist { ux, uy: 0.0, omega: w }, d)
+        };
+        let segs = [
+            seg(0.0, 1.0, 1.220543585312948e-1),
+            seg(2f64.sqrt(), 0.0, 2.439674890468583e-9),
+            seg(0.0, 1.0, 1.632219568121113e-1),
+        ];
+        let c = certificate(&x, &segs);
+        assert!(c.gap < 1e-12, "{c:?}");
+        assert!((c.lambda_theta - 1.0).abs() < 1e-12, "{c:?}");
+    }
+
+    /// Exact solutions, least-squares ones and the null space's least norm.
+    #[test]
+    fn least_squares_of_ones() {
+        let x = least_squares_ones(&[[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 4.0]]);
+        assert_eq!(x, [1.0, 0.5, 0.25]);
+        // Two rows only: the third direction is free and left at 0.
+        let x = least_squares_ones(&[[1.0, 1.0, 0.0], [1.0, -1.0, 0.0]]);
+        assert!((x[0] - 1.0).abs() < 1e-15 && x[1].abs() < 1e-15 && x[2] == 0.0, "{x:?}");
+        // Inconsistent rows: the mean.
+        let x = least_squares_ones(&[
+            [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ]);
+        assert!((x[0] - 0.6).abs() < 1e-15, "{x:?}");
+    }
 }

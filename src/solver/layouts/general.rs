@@ -72,6 +72,21 @@ struct Walk {
 struct Branch {
     pieces: Vec<Piece>,
     len: f64,
+    /// The time and displacement at the start of each piece.
+    starts: Vec<(f64, Pose)>,
+}
+
+impl Branch {
+    fn new(poly: &Poly, pieces: &[Piece]) -> Branch {
+        let mut starts = Vec::with_capacity(pieces.len());
+        let (mut t, mut p) = (0.0, Pose::IDENTITY);
+        for &(v, d) in pieces {
+            starts.push((t, p));
+            p = p.compose(&poly.v[v].exp(d));
+            t += d;
+        }
+        Branch { pieces: pieces.to_vec(), len: t, starts }
+    }
 }
 
 /// A layout's search data.
@@ -83,6 +98,8 @@ struct Engine {
     walks: Vec<Walk>,
     bins: HashMap<u64, Vec<Seed>>,
     y_max: f64,
+    /// Largest linear speed over `P`.
+    v_max: f64,
 }
 
 /// A built engine and the rows it was built for.
@@ -137,8 +154,8 @@ impl Engine {
                     let _ = (st, ct);
                     let (s2, c2) = p.theta.sin_cos();
                     let ok = poly.value(c, p.y, s2, c2) >= poly.value(other, p.y, s2, c2);
-                    let len = pieces.iter().map(|q| q.1).sum();
-                    (ok && len > 0.0).then(|| Branch { pieces: pieces.clone(), len })
+                    let len: f64 = pieces.iter().map(|q| q.1).sum();
+                    (ok && len > 0.0).then(|| Branch::new(&poly, &pieces))
                 })
             })
             .collect();
@@ -161,10 +178,15 @@ impl Engine {
                 }
             }
         }
-        let y_max = layout.vertices().iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max)
-            / layout.max_spin().max(1e-300)
-            * 1.2;
-        let mut eng = Engine { poly, nodes, branches, walks, bins: HashMap::new(), y_max };
+        let w = layout.max_spin();
+        let y_max = layout
+            .vertices()
+            .iter()
+            .filter(|v| v[2].abs() < w * (1.0 - 1e-9))
+            .map(|v| v[0].hypot(v[1]) / (w - v[2].abs()))
+            .fold(0.0, f64::max);
+        let v_max = layout.max_speed();
+        let mut eng = Engine { poly, nodes, branches, walks, bins: HashMap::new(), y_max, v_max };
         eng.sweep();
         eng
     }
@@ -174,14 +196,23 @@ impl Engine {
             return;
         }
         let bin = self.bins.entry(key(g)).or_default();
-        if bin.len() >= PER_BIN {
-            return;
-        }
         let close = |o: &Seed| {
             o.fam == s.fam && (0..3).all(|i| (o.z[i] - s.z[i]).abs() < 0.05 * (1.0 + s.z[i].abs()))
         };
-        if !bin.iter().any(close) {
+        if let Some(o) = bin.iter_mut().find(|o| close(o)) {
+            if s.t < o.t {
+                *o = s;
+            }
+            return;
+        }
+        if bin.len() < PER_BIN {
             bin.push(s);
+            return;
+        }
+        // Full: the fastest seeds stay.
+        let worst = (0..bin.len()).max_by(|&a, &b| bin[a].t.total_cmp(&bin[b].t)).expect("full");
+        if s.t < bin[worst].t {
+            bin[worst] = s;
         }
     }
 
@@ -192,7 +223,9 @@ impl Engine {
         for i in 0..GRID_THETA {
             let th = std::f64::consts::TAU * (i as f64 + 0.5) / GRID_THETA as f64;
             for j in 0..GRID_Y {
-                let y0 = self.y_max * (2.0 * (j as f64 + 0.5) / GRID_Y as f64 - 1.0);
+                // Denser towards ±y_max, where the spins' windows close.
+                let s = 2.0 * (j as f64 + 0.5) / GRID_Y as f64 - 1.0;
+                let y0 = self.y_max * s.signum() * (1.0 - (1.0 - s.abs()).powi(2));
                 let start = Pose::new(0.0, y0, th);
                 let _ = flow::run(&self.poly, start, T_MAX, None, None, &mut pieces);
                 // Endpoints at the sample times along the pieces.
@@ -269,6 +302,190 @@ impl Engine {
         let din = self.disp(a, z[0]).inverse();
         let dwell = Pose::new(u[0] * z[1], u[1] * z[1], 0.0);
         Some(din.compose(&dwell).compose(&self.disp(l, z[2])))
+    }
+
+    /// Every `(τ_in, D, τ_out)` with which walk `w` reaches goal `g` within
+    /// time `bound`: for each pair of pieces (one of the arriving branch,
+    /// one of the leaving), the heading equation is linear (each piece turns
+    /// at a constant rate), which leaves the offset across the dwell line,
+    /// a 1-D residual sampled finer than its turn and bisected at sign
+    /// changes; the dwell follows along the line (docs/MATH.md §11.5).
+    fn walk_solutions(&self, w: &Walk, g: &Pose, bound: f64, out: &mut Vec<[f64; 3]>) {
+        let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
+        let u = self.nodes[w.node].u;
+        let speed = u[0].hypot(u[1]);
+        let uh = [u[0] / speed, u[1] / speed];
+        let gp = g.x.hypot(g.y);
+        let vmax = self.v_max;
+        for (i, &(va, da)) in a.pieces.iter().enumerate() {
+            let (ta, pa) = a.starts[i];
+            let reach_a = pa.x.hypot(pa.y) + vmax * da;
+            if ta >= bound {
+                break;
+            }
+            for (j, &(vl, dl)) in l.pieces.iter().enumerate() {
+                let (tl, pl) = l.starts[j];
+                let reach_l = pl.x.hypot(pl.y) + vmax * dl;
+                // The dwell covers what the branches do not.
+                let floor = ta + tl + ((gp - reach_a - reach_l) / speed).max(0.0);
+                if floor >= bound {
+                    if tl >= bound {
+                        break;
+                    }
+                    continue;
+                }
+                self.piece_pair(g, (pa, va, da, ta), (pl, vl, dl, tl), uh, speed, bound, out);
+            }
+        }
+    }
+
+    /// [`Engine::walk_solutions`] on one pair of pieces: arriving piece
+    /// `(start, vertex, duration, start time)`, leaving piece alike.
+    #[allow(clippy::too_many_arguments)]
+    fn piece_pair(
+        &self,
+        g: &Pose,
+        (pa, va, da, ta): (Pose, usize, f64, f64),
+        (pl, vl, dl, tl): (Pose, usize, f64, f64),
+        uh: [f64; 2],
+        speed: f64,
+        bound: f64,
+        out: &mut Vec<[f64; 3]>,
+    ) {
+        let (xa, xl) = (self.poly.v[va], self.poly.v[vl]);
+        let (wa, wl) = (xa.omega, xl.omega);
+        // V(s, s') = α_p + R(θ_α) g_p − B_p must be D·u: α = the arriving
+        // branch forward (its reversal arrives), B the leaving one.
+        let resid = |s: f64, s2: f64| -> ([f64; 2], f64) {
+            let al = pa.compose(&xa.exp(s));
+            let b = pl.compose(&xl.exp(s2));
+            let (sn, c) = al.theta.sin_cos();
+            let v = [al.x + c * g.x - sn * g.y - b.x, al.y + sn * g.x + c * g.y - b.y];
+            (v, v[0] * uh[1] - v[1] * uh[0])
+        };
+        // θ_B − θ_α = θ_g + 2πm: with the leaving piece turning, s' = k0 + k1·s.
+        let (free_a, free_l) = (wa.abs() > flow::STRAIGHT, wl.abs() > flow::STRAIGHT);
+        let mut lines: Vec<(f64, f64, f64, f64)> = Vec::new(); // (s_lo, s_hi, k0, k1)
+        if free_l {
+            let k1 = wa / wl;
+            let base = (g.theta + pa.theta - pl.theta) / wl;
+            // s' over s ∈ [0, da]: base + 2πm/wl + k1·s ∈ [0, dl].
+            let turns = |m: f64| base + std::f64::consts::TAU * m / wl;
+            let span = (k1 * da).abs() + dl;
+            let m0 = ((-(base.abs() + span)) * wl.abs() / std::f64::consts::TAU).floor() - 1.0;
+            let m1 = ((base.abs() + span) * wl.abs() / std::f64::consts::TAU).ceil() + 1.0;
+            let mut m = m0;
+            while m <= m1 {
+                let k0 = turns(m);
+                // s where 0 ≤ k0 + k1 s ≤ dl.
+                let (mut lo, mut hi) = (0.0f64, da);
+                if k1.abs() < 1e-300 {
+                    if !(0.0..=dl).contains(&k0) {
+                        m += 1.0;
+                        continue;
+                    }
+                } else {
+                    let (e0, e1) = ((0.0 - k0) / k1, (dl - k0) / k1);
+                    lo = lo.max(e0.min(e1));
+                    hi = hi.min(e0.max(e1));
+                }
+                if lo <= hi {
+                    lines.push((lo, hi, k0, k1));
+                }
+                m += 1.0;
+            }
+        } else if free_a {
+            // The leaving piece is straight: the heading pins s; s' is free.
+            let base = (pl.theta - g.theta - pa.theta) / wa;
+            let mut m = -3.0;
+            while m <= 3.0 {
+                let s = base + std::f64::consts::TAU * m / wa;
+                if (0.0..=da).contains(&s) {
+                    self.roots_along(
+                        |s2| resid(s, s2),
+                        0.0,
+                        dl,
+                        0.0,
+                        |s2| self.accept(resid(s, s2).0, uh, speed, [ta + s, tl + s2], bound, out),
+                    );
+                }
+                m += 1.0;
+            }
+            return;
+        }
+        for (lo, hi, k0, k1) in lines {
+            let rate = wa.abs() * (1.0 + g.x.hypot(g.y));
+            self.roots_along(
+                |s| resid(s, k0 + k1 * s),
+                lo,
+                hi,
+                rate,
+                |s| {
+                    let s2 = (k0 + k1 * s).clamp(0.0, dl);
+                    self.accept(resid(s, s2).0, uh, speed, [ta + s, tl + s2], bound, out)
+                },
+            );
+        }
+    }
+
+    /// Sign changes of `f(s).1` over `[lo, hi]`, sampled at steps of at most
+    /// 0.05 in `s` and 0.1 in `rate·s`, each bisected to the root.
+    fn roots_along(
+        &self,
+        f: impl Fn(f64) -> ([f64; 2], f64),
+        lo: f64,
+        hi: f64,
+        rate: f64,
+        mut found: impl FnMut(f64),
+    ) {
+        let width = hi - lo;
+        if !(width >= 0.0) {
+            return;
+        }
+        let n = ((width / 0.05).max(width * rate / 0.1).ceil() as usize).clamp(2, 256);
+        let mut prev = (lo, f(lo).1);
+        if prev.1 == 0.0 {
+            found(lo);
+        }
+        for k in 1..=n {
+            let s = lo + width * k as f64 / n as f64;
+            let r = f(s).1;
+            if r == 0.0 {
+                found(s);
+            } else if prev.1 != 0.0 && (r > 0.0) != (prev.1 > 0.0) {
+                let (mut a, mut b, fa_pos) = (prev.0, s, prev.1 > 0.0);
+                for _ in 0..80 {
+                    let m = 0.5 * (a + b);
+                    if m <= a || m >= b {
+                        break;
+                    }
+                    if (f(m).1 > 0.0) == fa_pos {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                found(0.5 * (a + b));
+            }
+            prev = (s, r);
+        }
+    }
+
+    /// A root's walk parameters, when its dwell is non-negative and its time
+    /// within `bound`.
+    fn accept(
+        &self,
+        v: [f64; 2],
+        uh: [f64; 2],
+        speed: f64,
+        t: [f64; 2],
+        bound: f64,
+        out: &mut Vec<[f64; 3]>,
+    ) {
+        let d = (v[0] * uh[0] + v[1] * uh[1]) / speed;
+        if d >= -1e-9 * (1.0 + d.abs()) && t[0] + t[1] + d.max(0.0) < bound {
+            out.push([t[0], d.max(0.0), t[1]]);
+        }
     }
 
     /// The segments of walk `w`.
@@ -431,15 +648,38 @@ fn lm(end: impl Fn(&[f64; 3]) -> Option<Pose>, z0: [f64; 3], g: &Pose) -> Option
 }
 
 /// Candidates so far: the fastest trajectory (segments) reaching the goal.
+///
+/// Candidates are ranked by the time they *prove*: their own plus a bound
+/// of the time from their end to the goal (a spin at `w` and a translation
+/// at the slowest direction's speed), as the kiwi's solver does (issue 19):
+/// next to a pure rotation a word that misses the position by a fraction of
+/// `|p|`, within the endpoint tolerance of the goal's size, is otherwise
+/// faster than the optimum.
 struct Best {
     segs: Option<Vec<Segment>>,
+    /// The proven time of `segs`.
     time: f64,
+    /// `(1/w, 1/r)`: the time per unit of heading and of position from an
+    /// end to the goal.
+    rates: (f64, f64),
 }
 
 impl Best {
+    fn new(layout: &Layout, time: f64) -> Best {
+        let w = layout.max_spin();
+        let r = layout.rows_of_m().iter().map(|m| m[0].hypot(m[1])).fold(0.0, f64::max);
+        Best { segs: None, time, rates: (1.0 / w, r) }
+    }
+
     fn offer(&mut self, segs: Vec<Segment>, g: &Pose) {
         let Some(segs) = crate::solver::words::polish(&segs, g) else { return };
-        let t: f64 = segs.iter().map(|s| s.duration()).sum();
+        let mut e = Pose::IDENTITY;
+        for s in &segs {
+            e = e.compose(&s.twist().exp(s.duration()));
+        }
+        let miss = self.rates.0 * wrap_angle(e.theta - g.theta).abs()
+            + self.rates.1 * (e.x - g.x).hypot(e.y - g.y);
+        let t: f64 = segs.iter().map(|s| s.duration()).sum::<f64>() + miss;
         if t < self.time {
             self.time = t;
             self.segs = Some(segs);
@@ -452,10 +692,10 @@ pub fn solve(layout: &Layout, g: &Pose) -> Option<Vec<Segment>> {
     let eng = engine(layout);
     let (sym, c) = layout.canonicalize(g);
     let (sym_r, cr) = layout.canonicalize(&g.inverse().wrapped());
-    let mut best = Best { segs: None, time: f64::INFINITY };
-    let mut direct = Best { segs: None, time: f64::INFINITY };
+    let mut best = Best::new(layout, f64::INFINITY);
+    let mut direct = Best::new(layout, f64::INFINITY);
     search(layout, &eng, &c, &mut direct);
-    let mut rev = Best { segs: None, time: direct.time };
+    let mut rev = Best::new(layout, direct.time);
     search(layout, &eng, &cr, &mut rev);
     let unmap = |segs: &[Segment], s: &crate::layout::LayoutSym| -> Vec<Segment> {
         segs.iter().map(|q| segment(layout, s.invert_twist(&q.twist()), q.duration())).collect()
@@ -477,6 +717,22 @@ fn search(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
         first_order_words(layout, eng, c, best);
     }
     spin_word_spin(layout, eng, c, best);
+    for (tw, t0) in super::near_spin::words(layout, c) {
+        if let Some(t) = super::word::solve_extremal(&tw, &t0, c) {
+            let segs =
+                tw.iter().zip(&t).filter(|q| *q.1 > 0.0).map(|(w, &d)| segment(layout, *w, d));
+            best.offer(segs.collect(), c);
+        }
+    }
+    // Node walks solved exactly in their dwell.
+    let mut sols = Vec::new();
+    for (k, w) in eng.walks.iter().enumerate() {
+        sols.clear();
+        eng.walk_solutions(w, c, best.time, &mut sols);
+        for z in &sols {
+            best.offer(eng.segments(layout, k as u32, z), c);
+        }
+    }
     // Seeds of the goal's bin and its neighbours.
     let r = goal_size(c);
     let level = if r >= 1.0 { 0 } else { ((-r.log2()).floor() as i32 + 1).clamp(1, MAX_LEVEL) };
@@ -533,6 +789,7 @@ fn first_order_words(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
         if ((m[0] * z[0] + m[1] * z[1] + m[2] * z[2]) * fc.sign - 1.0).abs() > 1e-9 {
             continue;
         }
+        four_letter_words(layout, eng, &fc.vertices, c, f, best);
         for &v in &fc.vertices {
             pts.push(eng.poly.v[v]);
         }
@@ -584,6 +841,98 @@ fn first_order_words(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
         }
     }
 }
+
+/// The four-letter words over a facet's vertices: at first order every
+/// non-negative combination reaching `c` takes the first-order time `f`;
+/// the mean of the three-vertex ones starts the extremal solve of every
+/// order of four vertices (the second-order terms pick the order and the
+/// combination).
+fn four_letter_words(
+    layout: &Layout,
+    eng: &Engine,
+    facet: &[usize],
+    c: &Pose,
+    f: f64,
+    best: &mut Best,
+) {
+    let k = facet.len();
+    if k < 4 {
+        return;
+    }
+    for a in 0..k {
+        for b in a + 1..k {
+            for cc in b + 1..k {
+                for d in cc + 1..k {
+                    let quad = [facet[a], facet[b], facet[cc], facet[d]];
+                    let tw = quad.map(|v| eng.poly.v[v]);
+                    // The mean of the non-negative three-vertex combinations.
+                    let mut t0 = [0.0; 4];
+                    let mut count = 0.0;
+                    for skip in 0..4 {
+                        let idx: Vec<usize> = (0..4).filter(|&i| i != skip).collect();
+                        let (p, q, r) = (tw[idx[0]], tw[idx[1]], tw[idx[2]]);
+                        let m =
+                            [[p.ux, q.ux, r.ux], [p.uy, q.uy, r.uy], [p.omega, q.omega, r.omega]];
+                        let Some(w) = crate::solver::newton::solve3(m, [c.x, c.y, c.theta]) else {
+                            continue;
+                        };
+                        if w.iter().all(|&x| x >= -1e-9 * f) {
+                            for (j, &i) in idx.iter().enumerate() {
+                                t0[i] += w[j].max(0.0);
+                            }
+                            count += 1.0;
+                        }
+                    }
+                    if count == 0.0 {
+                        continue;
+                    }
+                    let t0 = t0.map(|x| x / count);
+                    for perm in PERMS4 {
+                        let w: Vec<Twist> = perm.iter().map(|&i| tw[i]).collect();
+                        let d: Vec<f64> = perm.iter().map(|&i| t0[i]).collect();
+                        if let Some(t) = super::word::solve_extremal(&w, &d, c) {
+                            let segs = w
+                                .iter()
+                                .zip(&t)
+                                .filter(|q| *q.1 > 0.0)
+                                .map(|(x, &d)| segment(layout, *x, d))
+                                .collect();
+                            best.offer(segs, c);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The 24 orders of four letters.
+const PERMS4: [[usize; 4]; 24] = [
+    [0, 1, 2, 3],
+    [0, 1, 3, 2],
+    [0, 2, 1, 3],
+    [0, 2, 3, 1],
+    [0, 3, 1, 2],
+    [0, 3, 2, 1],
+    [1, 0, 2, 3],
+    [1, 0, 3, 2],
+    [1, 2, 0, 3],
+    [1, 2, 3, 0],
+    [1, 3, 0, 2],
+    [1, 3, 2, 0],
+    [2, 0, 1, 3],
+    [2, 0, 3, 1],
+    [2, 1, 0, 3],
+    [2, 1, 3, 0],
+    [2, 3, 0, 1],
+    [2, 3, 1, 0],
+    [3, 0, 1, 2],
+    [3, 0, 2, 1],
+    [3, 1, 0, 2],
+    [3, 1, 2, 0],
+    [3, 2, 0, 1],
+    [3, 2, 1, 0],
+];
 
 /// `S V S` words in closed form: a spin, one constant control `V` (a
 /// vertex that turns or translates, or a singular translation), a spin.

@@ -12,7 +12,9 @@
 pub mod costate;
 pub mod flow;
 pub mod general;
+pub mod near_spin;
 pub mod octa;
+pub mod word;
 
 use crate::error::{Error, Result};
 use crate::layout::{Layout, LayoutClass};

@@ -1,0 +1,164 @@
+//! A word of constant controls solved in its durations as an *extremal*
+//! (docs/MATH.md §11.2): the goal's three equations and the consistency of
+//! the costate, `r_k·c = 1` for one `c` over every segment's row `r_k`
+//! (`n − 3` conditions for `n` segments), so that `n` durations meet `n`
+//! equations. It is the general layouts' counterpart of the kiwi's words,
+//! whose condition is the collinearity of the switching points (§7 item 7).
+
+use super::costate::{h_row, least_squares_ones};
+use crate::model::{goal_size, wrap_angle, Pose, Twist};
+
+/// Longest word solved.
+pub const MAX_WORD: usize = 8;
+/// Levenberg–Marquardt iterations, at most.
+const ITERS: usize = 40;
+/// Converged when the goal's residual is below this (relative to its size)…
+const GOAL_TOL: f64 = 1e-14;
+/// … and the costate's below this.
+const COSTATE_TOL: f64 = 1e-13;
+/// Accepted when the goal is met within this (relative): the layouts' polish
+/// finishes it.
+const ACCEPT: f64 = 1e-9;
+/// Difference step of the Jacobian, relative to the duration …
+const STEP: f64 = 1e-7;
+/// … or to this fraction of the position's scale, if larger.
+const STEP_FLOOR: f64 = 1e-3;
+/// The position's scale is at least this fraction of the goal's size.
+const POSITION_FLOOR: f64 = 1e-15;
+
+/// The residuals of durations `t`: the goal's (its position relative to
+/// `scale[0]`, its heading relative to `scale[1]`) then, for four segments
+/// or more, the costate's `r_k·c − 1`.
+fn residual(tw: &[Twist], t: &[f64], g: &Pose, scale: [f64; 2], out: &mut Vec<f64>) {
+    out.clear();
+    let mut p = Pose::IDENTITY;
+    let mut rows = [[0.0; 3]; MAX_WORD];
+    for (k, (w, &d)) in tw.iter().zip(t).enumerate() {
+        rows[k] = h_row(w, &p);
+        p = p.compose(&w.exp(d));
+    }
+    out.extend([
+        (p.x - g.x) / scale[0],
+        (p.y - g.y) / scale[0],
+        wrap_angle(p.theta - g.theta) / scale[1],
+    ]);
+    if tw.len() > 3 {
+        let rows = &rows[..tw.len()];
+        let c = least_squares_ones(rows);
+        out.extend(rows.iter().map(|r| r[0] * c[0] + r[1] * c[1] + r[2] * c[2] - 1.0));
+    }
+}
+
+fn norm2(r: &[f64]) -> f64 {
+    r.iter().map(|x| x * x).sum()
+}
+
+/// The durations, from `t0`, with which the word of twists `tw` reaches `g`
+/// as an extremal (every segment's `H` one constant), or `None` when damped
+/// Newton does not get there. Durations stay non-negative; a word whose
+/// segment shrinks to 0 is returned as it is (the certificate decides).
+#[must_use]
+pub fn solve_extremal(tw: &[Twist], t0: &[f64], g: &Pose) -> Option<Vec<f64>> {
+    let n = tw.len();
+    if n == 0 || n > MAX_WORD || t0.len() != n {
+        return None;
+    }
+    let size = goal_size(g);
+    if !(size > 0.0) {
+        return None;
+    }
+    // The position is held relative to its own size: next to a pure
+    // rotation it is far below the heading, and the pushes that reach it
+    // are the word's structure.
+    let scale = [g.x.hypot(g.y).clamp(POSITION_FLOOR * size, size), size];
+    let mut t: Vec<f64> = t0.iter().map(|&d| d.max(0.0)).collect();
+    let (mut r, mut rp) = (Vec::with_capacity(n + 3), Vec::with_capacity(n + 3));
+    residual(tw, &t, g, scale, &mut r);
+    let m = r.len();
+    let mut cost = norm2(&r);
+    let mut jac = vec![0.0; m * n];
+    let mut mu = 1e-6;
+    let converged = |r: &[f64]| {
+        r[..3].iter().all(|x| x.abs() < GOAL_TOL) && r[3..].iter().all(|x| x.abs() < COSTATE_TOL)
+    };
+    for _ in 0..ITERS {
+        if converged(&r) {
+            break;
+        }
+        for j in 0..n {
+            let h = STEP * t[j].max(STEP_FLOOR * scale[0]);
+            let mut tj = t.clone();
+            tj[j] += h;
+            residual(tw, &tj, g, scale, &mut rp);
+            for i in 0..m {
+                jac[i * n + j] = (rp[i] - r[i]) / h;
+            }
+        }
+        let mut jtj = vec![0.0; n * n];
+        let mut jtr = vec![0.0; n];
+        for a in 0..n {
+            for b in 0..n {
+                jtj[a * n + b] = (0..m).map(|i| jac[i * n + a] * jac[i * n + b]).sum();
+            }
+            jtr[a] = -(0..m).map(|i| jac[i * n + a] * r[i]).sum::<f64>();
+        }
+        let mut stepped = false;
+        for _ in 0..10 {
+            let mut a = jtj.clone();
+            for k in 0..n {
+                a[k * n + k] += mu * (jtj[k * n + k] + 1e-30);
+            }
+            let mut b = jtr.clone();
+            let Some(d) = crate::solver::words::solve_dense(&mut a, &mut b, n) else {
+                mu *= 10.0;
+                continue;
+            };
+            let tn: Vec<f64> = t.iter().zip(&d).map(|(x, dx)| (x + dx).max(0.0)).collect();
+            residual(tw, &tn, g, scale, &mut rp);
+            let c = norm2(&rp);
+            if c < cost {
+                t = tn;
+                std::mem::swap(&mut r, &mut rp);
+                cost = c;
+                mu = (mu * 0.2).max(1e-12);
+                stepped = true;
+                break;
+            }
+            mu *= 10.0;
+        }
+        if !stepped || t.iter().any(|x| !x.is_finite()) {
+            break;
+        }
+    }
+    (r[..3].iter().all(|x| x.abs() < ACCEPT)).then_some(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::layout::Layout;
+    use crate::solver::layouts::{certificate, segment, solve_with};
+
+    /// The solver's certified four-segment answer for a goal of the
+    /// 60°/135°/225°/300° layout near a pure rotation (spin, push, spin,
+    /// push), restarted from durations 5% off: the extremal solve returns
+    /// to the same durations, reaching the goal with one costate.
+    #[test]
+    fn a_spin_push_spin_push_word_returns_to_its_extremal() {
+        let l = Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap();
+        let g = Pose::new(0.05, 0.02, 1.5);
+        let best = solve_with(&l, &Pose::IDENTITY, &g).unwrap();
+        let segs = best.segments();
+        assert_eq!(segs.len(), 4, "{}", best.structure());
+        assert!(certificate(&l, segs).gap < 1e-12);
+        let tw: Vec<Twist> = segs.iter().map(|s| s.twist()).collect();
+        let t0: Vec<f64> =
+            segs.iter().enumerate().map(|(k, s)| s.duration() * [1.05, 0.95][k % 2]).collect();
+        let t = solve_extremal(&tw, &t0, &g).expect("converges");
+        for (s, d) in segs.iter().zip(&t) {
+            assert!((s.duration() - d).abs() < 1e-9, "{t:?} vs {segs:?}");
+        }
+        let again: Vec<_> = tw.iter().zip(&t).map(|(w, &d)| segment(&l, *w, d)).collect();
+        assert!(certificate(&l, &again).gap < 1e-9);
+    }
+}
