@@ -8,6 +8,8 @@ use omnisynth::{solve_with, Layout, Pose, Trajectory};
 use omnisynth_testkit::{
     angle_diff, extremal_gap, integrate_twists_from, layout_refs, polytope_vertices, Rng,
 };
+use rayon::prelude::*;
+use std::f64::consts::{PI, TAU};
 
 /// The layouts under test with their reference files.
 pub fn layouts() -> Vec<(&'static str, Layout)> {
@@ -107,7 +109,6 @@ fn references_are_matched_or_beaten_and_certified() {
 #[test]
 fn random_goals_bounds_reversal_symmetry_certificates() {
     let mut rng = Rng::new(0x1A70_0715);
-    let (mut general, mut uncertified, mut near_spin) = (0, 0, 0);
     for (name, layout) in layouts() {
         let (wmax, vmax) = (layout.max_spin(), layout.max_speed());
         for _ in 0..60 {
@@ -124,21 +125,7 @@ fn random_goals_bounds_reversal_symmetry_certificates() {
             assert!(time >= th.abs() / wmax * (1.0 - 1e-12), "{name} {g:?}");
             assert!(time >= r / vmax * (1.0 - 1e-12), "{name} {g:?}");
             let gap = certified_gap(&layout, &t);
-            // Known limit (docs/MATH.md §11.8): the general search misses
-            // some optima, mostly of goals near a pure rotation; its answer is
-            // then feasible but its costate does not certify it. Counted,
-            // bounded below; the octahedral layouts are always certified.
-            if name == "omni_60_135_225_300" {
-                general += 1;
-                uncertified += usize::from(!(gap < CERT_TOL));
-                near_spin += usize::from(!(gap < CERT_TOL) && r < NEAR_SPIN_RATIO * th.abs());
-            } else {
-                assert!(
-                    gap < CERT_TOL,
-                    "{name} {g:?}: certificate gap {gap:e} ({})",
-                    t.structure()
-                );
-            }
+            assert!(gap < CERT_TOL, "{name} {g:?}: certificate gap {gap:e} ({})", t.structure());
             let back = solve_with(&layout, &Pose::IDENTITY, &g.inverse()).unwrap().time();
             assert!((back - time).abs() <= 1e-9 * time, "{name} {g:?}: T(q) {time}, T(q⁻¹) {back}");
             for s in layout.symmetries() {
@@ -147,14 +134,268 @@ fn random_goals_bounds_reversal_symmetry_certificates() {
             }
         }
     }
-    println!(
-        "general layout: {uncertified} of {general} answers not certified ({near_spin} near a pure rotation; known limit)"
-    );
-    assert!(
-        uncertified * 4 <= general,
-        "{uncertified} of {general} general-layout answers uncertified"
-    );
 }
 
-/// Goals with `|p|` below this fraction of `|θ|` are near-spin goals.
-const NEAR_SPIN_RATIO: f64 = 0.5;
+/// Relative tolerance of the sweeps' end, bound and invariance checks
+/// (the kiwi's sweeps: tests/integration/tiny_goals.rs).
+const REL: f64 = 1e-9;
+/// Ties between optimal times, relative to the goal's size, in the near-spin
+/// sweep (tests/integration/rotations.rs: the kiwi's `TIGHT_REL`).
+const TIGHT_REL: f64 = 5e-12;
+/// `|T(s·q)/s − F(q)| ≤ SCALE_LIMIT_C·s·F(q)` (plus [`REL`]): `T/s`
+/// converges linearly in `s` to the first-order time (docs/MATH.md §11.6).
+const SCALE_LIMIT_C: f64 = 0.5;
+/// `|T − |θ|/w − γ(p)| ≤ SECOND_ORDER·|p|²` (plus the tie and the sampling
+/// error of [`first_order_excess`]) next to a pure rotation.
+const SECOND_ORDER: f64 = 0.5;
+/// Headings per radian sampled by [`first_order_excess`].
+const ARC_SAMPLES: f64 = 600.0;
+
+/// `max_i |m_i·q|`: the time of `q` read as a twist (the first-order time of
+/// docs/MATH.md §11.6), computed here from the rows.
+fn gauge(layout: &Layout, q: [f64; 3]) -> f64 {
+    layout
+        .rows_of_m()
+        .iter()
+        .map(|m| (m[0] * q[0] + m[1] * q[1] + m[2] * q[2]).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The checks every sweep applies to goal `g`: solved, ends at the goal
+/// (independent integration) within `REL` of its size, certified (the
+/// testkit's check), `|θ|/w ≤ T` and `|p|/v ≤ T` (the spin and
+/// single-segment bounds), `T` at most a translation then a spin or a spin
+/// then a translation, and the time of the reversed goal and of every
+/// symmetry image equal within `tie`. Returns the time, or the failures.
+fn check_goal(name: &str, layout: &Layout, g: &Pose, tie: f64) -> Result<f64, Vec<String>> {
+    let tag = format!("{name} Pose::new({:e}, {:e}, {:e})", g.x, g.y, g.theta);
+    let t = match solve_with(layout, &Pose::IDENTITY, g) {
+        Ok(t) => t,
+        Err(e) => return Err(vec![format!("{tag}: {e}")]),
+    };
+    let mut bad = Vec::new();
+    let time = t.time();
+    let (p, th) = (g.x.hypot(g.y), angle_diff(g.theta, 0.0).abs());
+    let size = p.max(th);
+    let e = end(&t);
+    let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
+    if !(err <= REL * size) {
+        bad.push(format!("{tag}: ends {err:e} away ({})", t.structure()));
+    }
+    let gap = certified_gap(layout, &t);
+    if !(gap < CERT_TOL) {
+        bad.push(format!("{tag}: certificate gap {gap:e} ({})", t.structure()));
+    }
+    let w = layout.max_spin();
+    let lower = (th / w).max(p / layout.max_speed());
+    let (sn, c) = g.theta.sin_cos();
+    let body = [c * g.x + sn * g.y, -sn * g.x + c * g.y, 0.0];
+    let upper = th / w + gauge(layout, [g.x, g.y, 0.0]).min(gauge(layout, body));
+    if !(time >= lower - tie && time <= upper + tie) {
+        bad.push(format!("{tag}: T = {time:e} outside [{lower:e}, {upper:e}]"));
+    }
+    let mut images = vec![("reversed".to_string(), g.inverse())];
+    images.extend(layout.symmetries().iter().map(|s| (format!("{s:?}"), s.apply_goal(g))));
+    for (what, q) in images {
+        match solve_with(layout, &Pose::IDENTITY, &q) {
+            Ok(r) if (r.time() - time).abs() <= tie => {}
+            Ok(r) => bad.push(format!("{tag}: T = {time:e}, {what} {:e}", r.time())),
+            Err(e) => bad.push(format!("{tag}: {what}: {e}")),
+        }
+    }
+    if bad.is_empty() {
+        Ok(time)
+    } else {
+        Err(bad)
+    }
+}
+
+/// The first-order excess `γ` of `T − |θ|/w` for a goal `(p, θ)` with
+/// `|p| ≪ |θ|`, independently of the solver (docs/MATH.md §11.9): using a
+/// vertex `V` of `P` instead of the spin `S = (0, 0, s·w)` costs
+/// `e_V = 1 − sω_V/w` of excess per unit time and moves `R(φ)u_V` at heading
+/// `φ ∈ [0, θ]`, so `γ` is the gauge of `p` in the convex hull of the
+/// points `R(φ)·u_V/e_V` over every vertex (the testkit's enumeration) and
+/// heading, sampled at [`ARC_SAMPLES`] per radian. Returns `γ` for `|p| = 1`
+/// and the relative sampling error (the chords' sag) to allow for.
+fn first_order_excess(layout: &Layout, bearing: f64, theta: f64) -> (f64, f64) {
+    let v = polytope_vertices(layout.rows_of_m());
+    let w = v.iter().map(|q| q[2].abs()).fold(0.0, f64::max);
+    let s = theta.signum();
+    let n = (theta.abs() * ARC_SAMPLES).ceil() as usize;
+    let mut pts = Vec::new();
+    for q in &v {
+        let e = 1.0 - s * q[2] / w;
+        if e <= 1e-9 {
+            continue;
+        }
+        let d = [q[0] / e, q[1] / e];
+        for k in 0..=n {
+            let (sn, c) = (theta * k as f64 / n as f64).sin_cos();
+            pts.push([c * d[0] - sn * d[1], sn * d[0] + c * d[1]]);
+        }
+    }
+    // The hull's radius along the bearing: the farthest crossing of the ray
+    // with a chord between two hull points (Andrew's monotone chain).
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let it: Vec<[f64; 2]> =
+            if pass == 0 { pts.clone() } else { pts.iter().rev().copied().collect() };
+        for p in it {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    let u = [bearing.cos(), bearing.sin()];
+    let mut reach: f64 = 0.0;
+    for i in 0..hull.len() {
+        let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let den = u[0] * d[1] - u[1] * d[0];
+        if den.abs() < 1e-300 {
+            continue;
+        }
+        let t = (a[0] * d[1] - a[1] * d[0]) / den;
+        let lam = (a[0] * u[1] - a[1] * u[0]) / den;
+        if t > 0.0 && (-1e-12..=1.0 + 1e-12).contains(&lam) {
+            reach = reach.max(t);
+        }
+    }
+    let step = theta.abs() / n as f64;
+    (1.0 / reach, step * step / 4.0)
+}
+
+/// For `|p| → 0` at a fixed bearing and heading, each layout's time tends
+/// to the spin's `|θ|/w` continuously: every answer passes [`check_goal`],
+/// `T − |θ|/w` shrinks with `|p|` (to the tie) and equals the first-order
+/// optimum `γ(p)` (computed here independently) to second order, down to
+/// `|p| = 1e-12` (the kiwi's near-spin sweep, tests/integration/rotations.rs).
+#[test]
+fn nearly_pure_rotations_tend_to_the_spin_for_every_layout() {
+    let mut rng = Rng::new(0x0023_0005);
+    let mut cases = Vec::new();
+    for (name, layout) in layouts() {
+        for _ in 0..10 {
+            let b = rng.range(-PI, PI);
+            let th = rng.range(0.2, PI - 0.05) * if rng.unit() < 0.5 { -1.0 } else { 1.0 };
+            cases.push((name, layout.clone(), b, th));
+        }
+    }
+    let bad: Vec<String> = cases
+        .par_iter()
+        .flat_map_iter(|(name, layout, b, th)| {
+            let (gamma_unit, sag) = first_order_excess(layout, *b, *th);
+            let w = layout.max_spin();
+            let mut out = Vec::new();
+            let mut last = f64::INFINITY;
+            // |p| = 1e-2 … 1e-12, three per decade.
+            for k in 6..=36 {
+                let r = 10f64.powf(-(k as f64) / 3.0);
+                let g = Pose::new(r * b.cos(), r * b.sin(), *th);
+                let tie = TIGHT_REL * th.abs();
+                let time = match check_goal(name, layout, &g, tie) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        out.extend(e);
+                        continue;
+                    }
+                };
+                let excess = time - th.abs() / w;
+                let want = gamma_unit * r;
+                if !(excess <= last + tie) {
+                    out.push(format!("{name} {g:?}: T − |θ|/w = {excess:e} grew from {last:e}"));
+                }
+                if !((excess - want).abs() <= SECOND_ORDER * r * r + sag * want + tie) {
+                    out.push(format!("{name} {g:?}: T − |θ|/w = {excess:e}, first order {want:e}"));
+                }
+                last = excess;
+            }
+            out
+        })
+        .collect();
+    assert!(bad.is_empty(), "{} failures:\n{}", bad.len(), bad.join("\n"));
+}
+
+/// A sweep goal and, when the whole pose is `s` times a unit goal, that goal.
+struct Tiny {
+    pose: Pose,
+    unit: Option<Pose>,
+}
+
+/// The kiwi's tiny-goal set (tests/integration/tiny_goals.rs) at scale `s`:
+/// random directions with heading 0, tiny and random; pure rotations; the
+/// sixteen directions `kπ/8` (the axes and diagonals of D4 and the
+/// mirror's) with heading 0 and `±s`.
+fn tiny_goals(s: f64, rng: &mut Rng) -> Vec<Tiny> {
+    let mut out = Vec::new();
+    let scaled = |q: Pose| Tiny { pose: Pose::new(s * q.x, s * q.y, s * q.theta), unit: Some(q) };
+    for _ in 0..4 {
+        let a = TAU * rng.unit();
+        let (c, sn) = (a.cos(), a.sin());
+        out.push(scaled(Pose::new(c, sn, 0.0)));
+        out.push(scaled(Pose::new(c, sn, rng.range(-1.0, 1.0))));
+        out.push(Tiny { pose: Pose::new(s * c, s * sn, rng.range(-PI, PI)), unit: None });
+    }
+    out.push(scaled(Pose::new(0.0, 0.0, 1.0)));
+    out.push(scaled(Pose::new(0.0, 0.0, -1.0)));
+    for k in 0..16 {
+        let a = k as f64 * PI / 8.0;
+        for th in [0.0, 1.0, -1.0] {
+            out.push(scaled(Pose::new(a.cos(), a.sin(), th)));
+        }
+    }
+    out
+}
+
+/// Goals near the start at every scale 1 … 1e-12 for each layout: every
+/// answer passes [`check_goal`] and `T(s·q)/s` tends to the first-order
+/// time `max_i |m_i·q|` linearly in `s`.
+#[test]
+fn tiny_goals_are_solved_exactly_at_every_scale_for_every_layout() {
+    let mut jobs = Vec::new();
+    for (name, layout) in layouts() {
+        for e in 0..=12 {
+            jobs.push((name, layout.clone(), e));
+        }
+    }
+    let bad: Vec<String> = jobs
+        .par_iter()
+        .flat_map_iter(|(name, layout, e)| {
+            let s = 10f64.powi(-e);
+            let mut rng = Rng::new(0x0023_7100 + *e as u64);
+            let mut out = Vec::new();
+            for goal in tiny_goals(s, &mut rng) {
+                let g = goal.pose;
+                let size = g.x.hypot(g.y).max(angle_diff(g.theta, 0.0).abs());
+                let time = match check_goal(name, layout, &g, REL * size) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        out.extend(e);
+                        continue;
+                    }
+                };
+                if let Some(q) = goal.unit {
+                    let fo = gauge(layout, [q.x, q.y, q.theta]);
+                    if !((time / s - fo).abs() <= SCALE_LIMIT_C * s * fo + REL * fo) {
+                        out.push(format!(
+                            "{name} 1e-{e} {g:?}: T/s = {:.12}, first order {fo:.12}",
+                            time / s
+                        ));
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    assert!(bad.is_empty(), "{} failures:\n{}", bad.len(), bad.join("\n"));
+}

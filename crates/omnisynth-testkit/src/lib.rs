@@ -227,7 +227,11 @@ pub fn oracle_rows() -> Vec<OracleRow> {
 
 /// Integrate body-twist segments `((ux, uy, ω), duration)` of any wheel
 /// layout from `start`, in the world frame, written independently of the
-/// library: a rotation about the instantaneous centre or a translation.
+/// library: the world velocity `v` turns at `ω`, so the segment moves
+/// `(sin(ωh)/ω)·v + ((1 − cos(ωh))/ω)·J v` (`J` the quarter turn), with
+/// `1 − cos(ωh) = 2 sin²(ωh/2)` — relative accuracy at every scale (an
+/// arc about its instantaneous centre loses `|v|/|ω|·ε` absolutely, which
+/// swamps goals of size 1e-7).
 pub fn integrate_twists_from(
     start: (f64, f64, f64),
     segments: impl IntoIterator<Item = ([f64; 3], f64)>,
@@ -236,20 +240,17 @@ pub fn integrate_twists_from(
     for (u, h) in segments {
         let (s, c) = th.sin_cos();
         let (vx, vy) = (c * u[0] - s * u[1], s * u[0] + c * u[1]);
-        let omega = u[2];
-        if omega.abs() < 1e-12 {
-            // Second order in the turn, negligible below 1e-12.
-            x += vx * h;
-            y += vy * h;
-            th += omega * h;
+        let a = u[2] * h;
+        // sin(a)/a and (1 − cos a)/a, by their series below 1e-4.
+        let (f, g) = if a.abs() < 1e-4 {
+            (1.0 - a * a / 6.0, a / 2.0 - a * a * a / 24.0)
         } else {
-            let (cx, cy) = (x - vy / omega, y + vx / omega);
-            let (s2, c2) = (omega * h).sin_cos();
-            let (dx, dy) = (x - cx, y - cy);
-            x = cx + c2 * dx - s2 * dy;
-            y = cy + s2 * dx + c2 * dy;
-            th += omega * h;
-        }
+            let half = (0.5 * a).sin();
+            (a.sin() / a, 2.0 * half * half / a)
+        };
+        x += h * (f * vx - g * vy);
+        y += h * (f * vy + g * vx);
+        th += a;
     }
     (x, y, th)
 }

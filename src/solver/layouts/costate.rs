@@ -132,8 +132,94 @@ pub fn certificate(layout: &Layout, segs: &[Segment]) -> Certificate {
         }
         c[2] = -0.5 * (lo + hi);
     }
-    let gap = support_gap(layout, segs, &c);
+    let mut gap = support_gap(layout, segs, &c);
+    let null = null_directions(&rows);
+    if gap > FREE_SEARCH_GAP && !null.is_empty() {
+        (c, gap) = best_in_null_space(layout, segs, &fr, c, gap, &null);
+    }
     Certificate { mu: [c[0], c[1]], lambda_theta: c[2], gap }
+}
+
+/// A least-norm costate whose gap exceeds this is improved over the
+/// directions the rows leave free ([`best_in_null_space`]).
+const FREE_SEARCH_GAP: f64 = 1e-13;
+/// Golden-section steps per free direction (the bracket shrinks by 0.618
+/// each: to 1e-13 of the span).
+const GOLDEN_STEPS: usize = 64;
+
+/// The least of the convex `f` over `[−span, span]` by golden sections:
+/// `(where, value)`.
+fn golden(span: f64, f: impl Fn(f64) -> f64) -> (f64, f64) {
+    let (mut a, mut b) = (-span, span);
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1 <= f2 {
+            b = x2;
+            (x2, f2) = (x1, f1);
+            x1 = b - r * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            (x1, f1) = (x2, f2);
+            x2 = a + r * (b - a);
+            f2 = f(x2);
+        }
+    }
+    if f1 <= f2 {
+        (x1, f1)
+    } else {
+        (x2, f2)
+    }
+}
+
+/// The costate minimising the support gap over `c + span(null)`.
+///
+/// `H = 1` holds on that whole set; the support condition says that each
+/// segment's twist `ξ` maximises `⟨η, ·⟩` over `P`, i.e. `⟨η, V − ξ⟩ ≤ 0`
+/// for every vertex `V`, linear in the costate (`η` is linear in `c`), so
+/// the gap is a convex function on the set and golden-section searches
+/// (nested for two free directions) find its least value. A two-segment word has
+/// one free direction (a spin and a translation certify with a family of
+/// costates of which the least-norm one need not be one), a lone segment two.
+fn best_in_null_space(
+    layout: &Layout,
+    segs: &[Segment],
+    fr: &[Pose],
+    mut c: [f64; 3],
+    mut gap: f64,
+    null: &[[f64; 3]],
+) -> ([f64; 3], f64) {
+    // An extremal's costate has |η| ≤ h_P(η)/r = 1/r, r = 1/max|m_i| the
+    // inradius of P; λ_θ(0) differs from λ_θ(t) by |μ||p(t)|.
+    let m = layout.rows_of_m().iter().map(|m| (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt());
+    let reach = fr.iter().map(|f| f.x.hypot(f.y)).fold(0.0, f64::max);
+    let span = 2.0 * (1.0 + reach) * m.fold(0.0, f64::max) + c.iter().map(|x| x.abs()).sum::<f64>();
+    let f = |x: &[f64; 3]| support_gap(layout, segs, x);
+    let along = |base: [f64; 3], n: [f64; 3], f: &dyn Fn(&[f64; 3]) -> f64| {
+        golden(span, |s| f(&[base[0] + s * n[0], base[1] + s * n[1], base[2] + s * n[2]]))
+    };
+    let best = match null {
+        [n] => {
+            let (s, g) = along(c, *n, &f);
+            ([c[0] + s * n[0], c[1] + s * n[1], c[2] + s * n[2]], g)
+        }
+        // Nested: the least gap along the inner direction is convex along
+        // the outer one (a partial minimum of a convex function).
+        [n, m, ..] => {
+            let inner = |x: &[f64; 3]| along(*x, *m, &f).1;
+            let (s, _) = along(c, *n, &inner);
+            let x = [c[0] + s * n[0], c[1] + s * n[1], c[2] + s * n[2]];
+            let (r, g) = along(x, *m, &f);
+            ([x[0] + r * m[0], x[1] + r * m[1], x[2] + r * m[2]], g)
+        }
+        [] => (c, gap),
+    };
+    if best.1 < gap {
+        (c, gap) = best;
+    }
+    (c, gap)
 }
 
 /// Singular values below this fraction of the largest are the rows' null
@@ -146,6 +232,17 @@ const JACOBI_SWEEPS: usize = 30;
 /// by a one-sided Jacobi SVD of the `n×3` matrix of rows.
 #[must_use]
 pub fn least_squares_ones(rows: &[[f64; 3]]) -> [f64; 3] {
+    svd_ones(rows).0
+}
+
+/// The unit directions the rows do not determine (their null space, below
+/// [`RANK_REL`] of the largest singular value).
+fn null_directions(rows: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    svd_ones(rows).1
+}
+
+/// [`least_squares_ones`] and [`null_directions`] from one decomposition.
+fn svd_ones(rows: &[[f64; 3]]) -> ([f64; 3], Vec<[f64; 3]>) {
     // Columns of A (n×3) and the accumulated right rotations V.
     let mut col: [Vec<f64>; 3] = [0, 1, 2].map(|j| rows.iter().map(|r| r[j]).collect());
     let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -181,8 +278,10 @@ pub fn least_squares_ones(rows: &[[f64; 3]]) -> [f64; 3] {
     let sigma = col.each_ref().map(|c| dot(c, c).sqrt());
     let smax = sigma.iter().copied().fold(0.0, f64::max);
     let mut x = [0.0; 3];
+    let mut null = Vec::new();
     for j in 0..3 {
         if !(sigma[j] > RANK_REL * smax) {
+            null.push([v[0][j], v[1][j], v[2][j]]);
             continue;
         }
         // u_j·1 / σ_j, along v_j.
@@ -191,7 +290,7 @@ pub fn least_squares_ones(rows: &[[f64; 3]]) -> [f64; 3] {
             *xi += v[i][j] * w;
         }
     }
-    x
+    (x, null)
 }
 
 /// The largest violation of `h_P(η) = ⟨η, ξ_k⟩ = 1` over each segment's ends

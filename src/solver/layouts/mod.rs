@@ -126,17 +126,62 @@ fn octa_segments(layout: &Layout, o: &octa::Octa, g: &Pose) -> Option<Vec<Segmen
 /// misses by more than [`ENDPOINT_REL`] of its size, merged, labelled, and
 /// given the switching line of its certifying costate.
 fn finish(layout: &Layout, segs: Vec<Segment>, g: &Pose) -> Option<Trajectory> {
-    let mut t =
-        Trajectory { start: Pose::IDENTITY, segments: segs, family: Family::Shuffle, line: None };
+    let mut t = Trajectory {
+        start: Pose::IDENTITY,
+        segments: without_residue(segs),
+        family: Family::Shuffle,
+        line: None,
+    };
     t.normalize();
     let miss = t.end_pose_from_identity().distance(g);
     if !(miss <= ENDPOINT_REL * goal_size(g)) {
-        t.segments = crate::solver::words::polish(&t.segments, g)?;
+        t.segments = without_residue(crate::solver::words::polish(&t.segments, g)?);
         t.normalize();
     }
+    let mut cert = certificate(layout, &t.segments);
+    if !(cert.gap <= CERTIFIED) {
+        // A segment far shorter than the rest may be a search's leftover
+        // (a few ulps of the goal's scale, not of the trajectory's): the
+        // word without it, polished if need be, is kept when it certifies
+        // better.
+        let total = t.time();
+        let mut alt = t.clone();
+        alt.segments.retain(|s| s.duration() >= SHORT_REL * total);
+        if alt.segments.len() < t.segments.len() && !alt.segments.is_empty() {
+            alt.normalize();
+            if !(alt.end_pose_from_identity().distance(g) <= ENDPOINT_REL * goal_size(g)) {
+                alt.segments = crate::solver::words::polish(&alt.segments, g).unwrap_or_default();
+                alt.normalize();
+            }
+            let c = certificate(layout, &alt.segments);
+            if !alt.segments.is_empty() && c.gap < cert.gap {
+                (t, cert) = (alt, c);
+            }
+        }
+    }
     t.family = family_of(&t.segments);
-    t.line = certificate(layout, &t.segments).line();
+    t.line = cert.line();
     Some(t)
+}
+
+/// A certificate gap at most this needs no second look in [`finish`].
+const CERTIFIED: f64 = 1e-9;
+/// Segments shorter than this fraction of an uncertified trajectory are
+/// tried without ([`finish`]).
+const SHORT_REL: f64 = 1e-9;
+
+/// Segments shorter than this fraction of their trajectory are rounding
+/// residue (a search's word whose segment shrank to a few ulps): they move
+/// the end by rounding only, but their control need not be a support point
+/// of the costate, so they are dropped. The shortest real segments, the
+/// pushes of a nearly pure rotation, last `|p|` (1e-12 of the turn and more).
+pub const RESIDUE_REL: f64 = 16.0 * f64::EPSILON;
+
+/// `segs` without its rounding residue ([`RESIDUE_REL`]).
+fn without_residue(mut segs: Vec<Segment>) -> Vec<Segment> {
+    let total: f64 = segs.iter().map(|s| s.duration()).sum();
+    segs.retain(|s| s.duration() >= RESIDUE_REL * total);
+    segs
 }
 
 /// The family label of a layout trajectory (docs/MATH.md §11.7): a lone

@@ -140,9 +140,8 @@ impl Octa {
             let (sh, ch) = (-h).sin_cos();
             let b = [ch * g.x - sh * g.y, sh * g.x + ch * g.y];
             let Some((i, li, j, lj)) = self.decompose(b) else { continue };
-            let h1 = h.rem_euclid(TAU);
             let mut w = Word::new();
-            let (p1, p3) = self.spins(h1, g.theta);
+            let (p1, p3) = self.spins(h, g.theta);
             w.push(Letter::Spin(p1.signum()), p1.abs() / self.w);
             w.push(Letter::Trans(i), li);
             w.push(Letter::Trans(j), lj);
@@ -151,12 +150,16 @@ impl Octa {
         }
     }
 
-    /// Turns `φ1 ≡ h`, `φ3 ≡ θ − φ1` (mod 2π) of least total size.
+    /// Turns `φ1 ≡ h`, `φ3 ≡ θ − φ1` (mod 2π) of least total size. Both are
+    /// wrapped before the full turns are tried, so that a turn of `θ` itself
+    /// (`h = θ`, tiny goals) stays exact: reducing it to `[0, 2π)` first
+    /// would cost it `2π·ε` absolutely, a whole relative digit per decade.
     fn spins(&self, h: f64, theta: f64) -> (f64, f64) {
         let mut best = (f64::INFINITY, 0.0, 0.0);
-        for p1 in [h, h - TAU] {
-            let r = (theta - p1).rem_euclid(TAU);
-            for p3 in [r, r - TAU] {
+        let h = wrap_angle(h);
+        for p1 in [h, h - TAU, h + TAU] {
+            let r = wrap_angle(theta - p1);
+            for p3 in [r, r - TAU, r + TAU] {
                 let c = p1.abs() + p3.abs();
                 if c < best.0 {
                     best = (c, p1, p3);
@@ -250,10 +253,16 @@ impl Octa {
                         }
                     }
                     // T S T: σG(t) ≡ θ, G increasing in t.
-                    let target = (sigma * g.theta).rem_euclid(TAU);
+                    // The turn σθ in [0, 2π), exactly (not rem_euclid's
+                    // rounding of a tiny θ, which would cost the word 2π·ε).
+                    let target = if sigma * g.theta >= 0.0 {
+                        sigma * g.theta
+                    } else {
+                        sigma * g.theta + TAU
+                    };
                     if let Some(t) = bisect(t_lo, t_hi, |t| self.gap(a, b, d, t) - target) {
                         if valid(t) {
-                            self.word_tst(a, b, sigma, d, t, g, keep);
+                            self.word_tst(a, b, sigma, target, g, keep);
                         }
                     }
                 }
@@ -290,19 +299,18 @@ impl Octa {
         keep(w);
     }
 
-    /// The `T S T` word at level `t` (start heading on `a`'s gate, end on `b`'s).
-    #[allow(clippy::too_many_arguments)]
+    /// The `T S T` word whose spin turns by `gw` (the gap at its level,
+    /// which is the goal's turn: passed exactly rather than recomputed from
+    /// the level, whose window half-widths carry `π·ε` absolutely).
     fn word_tst(
         &self,
         a: usize,
         b: usize,
         sigma: f64,
-        d: f64,
-        t: f64,
+        gw: f64,
         g: &Pose,
         keep: &mut impl FnMut(Word),
     ) {
-        let gw = self.gap(a, b, d, t);
         // λ_a v_a + λ_b R(θ) v_b = p.
         let (s, c) = g.theta.sin_cos();
         let va = self.v[a];
