@@ -29,9 +29,10 @@ pub fn lib_err(e: omnisynth::Error, row: Row) -> PyErr {
     use omnisynth::Error as E;
     let msg = format!("{}{e}", row_prefix(row));
     match e {
-        E::NonFinite { .. } | E::TooFar { .. } | E::InvalidArgument { .. } => {
-            PyValueError::new_err(msg)
-        }
+        E::NonFinite { .. }
+        | E::TooFar { .. }
+        | E::InvalidArgument { .. }
+        | E::InvalidLayout(_) => PyValueError::new_err(msg),
         E::InvalidTable { .. }
         | E::UnsupportedVersion { .. }
         | E::IsShard { .. }

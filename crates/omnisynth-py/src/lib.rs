@@ -11,6 +11,7 @@
 mod batch;
 mod bench;
 mod errors;
+mod layout;
 mod poses;
 mod query;
 mod robot;
@@ -25,35 +26,58 @@ use query::{solve_many, solve_one};
 use traj::PyTrajectory;
 
 /// The globally time-optimal trajectory from ``start`` (default: the origin
-/// facing θ = 0) to ``goal``, in model units.
+/// facing θ = 0) to ``goal``, in model units, for the wheel ``layout``
+/// (an :class:`omnisynth.Layout`; default: the kiwi).
 ///
 /// Poses are ``(x, y, theta)`` sequences or arrays. Raises ``ValueError`` for
 /// non-finite coordinates or goals beyond the solver's range (1e6).
 #[pyfunction]
-#[pyo3(signature = (goal, start = None))]
+#[pyo3(signature = (goal, start = None, *, layout = None))]
 fn solve(
     py: Python<'_>,
     goal: &Bound<'_, PyAny>,
     start: Option<&Bound<'_, PyAny>>,
+    layout: Option<PyRef<'_, layout::PyLayout>>,
 ) -> PyResult<PyTrajectory> {
-    solve_one(py, goal, start, solve_row).map(PyTrajectory::model)
+    match layout {
+        None => solve_one(py, goal, start, solve_row).map(PyTrajectory::model),
+        Some(l) => {
+            let l = std::sync::Arc::clone(&l.inner);
+            let t = solve_one(py, goal, start, |s, g| layout::solve_row_on(&l, s, g))?;
+            Ok(PyTrajectory::on_layout(t, &l))
+        }
+    }
 }
 
 /// :func:`solve` for every row of an ``(n, 3)`` array of goals (and of
 /// ``starts``: one pose for all, or one per goal), on all cores with the GIL
-/// released.
+/// released, for the wheel ``layout`` (default: the kiwi).
 ///
 /// Returns a list of ``Trajectory``, or with ``times=True`` only their times
 /// as an ``(n,)`` float64 array. A bad row raises ``ValueError`` naming it.
 #[pyfunction]
-#[pyo3(signature = (goals, starts = None, *, times = false))]
+#[pyo3(signature = (goals, starts = None, *, times = false, layout = None))]
 fn solve_batch<'py>(
     py: Python<'py>,
     goals: &Bound<'py, PyAny>,
     starts: Option<&Bound<'py, PyAny>>,
     times: bool,
+    layout: Option<PyRef<'py, layout::PyLayout>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    solve_many(py, goals, starts, times, solve_row, PyTrajectory::model)
+    match layout {
+        None => solve_many(py, goals, starts, times, solve_row, PyTrajectory::model),
+        Some(l) => {
+            let l = std::sync::Arc::clone(&l.inner);
+            solve_many(
+                py,
+                goals,
+                starts,
+                times,
+                |s, g| layout::solve_row_on(&l, s, g),
+                |t| PyTrajectory::on_layout(t, &l),
+            )
+        }
+    }
 }
 
 /// The closed-form time of the linearised problem (the limit of
@@ -89,6 +113,7 @@ fn _omnisynth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::_bench_cost_scalar, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_bench_solve_batch, m)?)?;
     m.add_class::<PyTrajectory>()?;
+    m.add_class::<layout::PyLayout>()?;
     m.add_class::<table::PyTable>()?;
     m.add_class::<table::PyGridSpec>()?;
     m.add_class::<units::PyRobot>()?;

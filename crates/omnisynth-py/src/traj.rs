@@ -4,10 +4,11 @@ use crate::errors::{guard, lib_err};
 use crate::poses::pose_tuple;
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, ToPyArray};
-use omnisynth::{Pose, Robot, Trajectory};
+use omnisynth::{Layout, Pose, Robot, Trajectory};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Arc;
 
 /// Most poses `sample_many` returns (a larger request is a `ValueError`).
 pub const MAX_SAMPLES: f64 = 1.0e7;
@@ -21,17 +22,30 @@ pub const MAX_SAMPLES: f64 = 1.0e7;
 pub struct PyTrajectory {
     inner: Trajectory,
     robot: Option<Robot>,
+    /// The wheel layout when not the kiwi (model units only).
+    layout: Option<Arc<Layout>>,
 }
 
 impl PyTrajectory {
     /// A model-unit trajectory.
     pub fn model(inner: Trajectory) -> PyTrajectory {
-        PyTrajectory { inner, robot: None }
+        PyTrajectory { inner, robot: None, layout: None }
+    }
+
+    /// A model-unit trajectory of `layout` (the kiwi's is a plain [`PyTrajectory::model`]).
+    pub fn on_layout(inner: Trajectory, layout: &Arc<Layout>) -> PyTrajectory {
+        let layout = (!layout.is_kiwi()).then(|| Arc::clone(layout));
+        PyTrajectory { inner, robot: None, layout }
+    }
+
+    /// The library's trajectory.
+    pub fn inner(&self) -> &Trajectory {
+        &self.inner
     }
 
     /// A physical trajectory of `robot` (durations in seconds, start in metres).
     pub fn physical(inner: Trajectory, robot: Robot) -> PyTrajectory {
-        PyTrajectory { inner, robot: Some(robot) }
+        PyTrajectory { inner, robot: Some(robot), layout: None }
     }
 
     /// The pose at time `t` in the trajectory's own units.
@@ -65,10 +79,23 @@ impl PyTrajectory {
     }
 
     /// The segments as an ``(n, 4)`` float64 array: wheel speeds ``v1, v2, v3``
-    /// (fractions of the speed bound, in ``[-1, 1]``) and the duration.
+    /// (fractions of the speed bound, in ``[-1, 1]``) and the duration. For
+    /// a trajectory of another layout, ``(n, wheels + 1)``: every wheel's
+    /// speed, then the duration.
     #[getter]
     fn segments<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let s = &self.inner.segments();
+        if let Some(l) = &self.layout {
+            let n = l.wheels();
+            let mut a = Array2::zeros((s.len(), n + 1));
+            for (i, seg) in s.iter().enumerate() {
+                for (j, w) in l.wheel_speeds(seg).into_iter().enumerate() {
+                    a[[i, j]] = w;
+                }
+                a[[i, n]] = seg.duration();
+            }
+            return a.to_pyarray(py);
+        }
         let mut a = Array2::zeros((s.len(), 4));
         for (i, seg) in s.iter().enumerate() {
             a[[i, 0]] = seg.controls()[0];
@@ -77,6 +104,28 @@ impl PyTrajectory {
             a[[i, 3]] = seg.duration();
         }
         a.to_pyarray(py)
+    }
+
+    /// The segments as an ``(n, 4)`` float64 array of body twists
+    /// ``ux, uy, omega`` (model units) and durations, for any layout.
+    #[getter]
+    fn twists<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let s = &self.inner.segments();
+        let mut a = Array2::zeros((s.len(), 4));
+        for (i, seg) in s.iter().enumerate() {
+            let t = seg.twist();
+            a[[i, 0]] = t.ux;
+            a[[i, 1]] = t.uy;
+            a[[i, 2]] = t.omega;
+            a[[i, 3]] = seg.duration();
+        }
+        a.to_pyarray(py)
+    }
+
+    /// The wheel layout of this trajectory (``None`` for the kiwi's).
+    #[getter]
+    fn layout(&self) -> Option<crate::layout::PyLayout> {
+        self.layout.as_ref().map(|l| crate::layout::PyLayout { inner: Arc::clone(l) })
     }
 
     /// Number of control switches (segments minus one).

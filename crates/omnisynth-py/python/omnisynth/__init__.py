@@ -28,6 +28,7 @@ Example::
 from ._omnisynth import (
     GPU_SUPPORT,
     GridSpec,
+    Layout,
     Robot,
     Table,
     TableError,
@@ -43,6 +44,7 @@ from ._omnisynth import (
 __all__ = [
     "GPU_SUPPORT",
     "GridSpec",
+    "Layout",
     "Robot",
     "Table",
     "TableError",

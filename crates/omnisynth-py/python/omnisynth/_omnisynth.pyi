@@ -35,7 +35,13 @@ class Trajectory:
         """The segment structure as letters, e.g. "CPCSC"."""
     @property
     def segments(self) -> FloatArray:
-        """(n, 4) float64: wheel speeds v1, v2, v3 and the duration."""
+        """(n, 4) float64: wheel speeds v1, v2, v3 and the duration ((n, wheels + 1) for other layouts)."""
+    @property
+    def twists(self) -> FloatArray:
+        """(n, 4) float64: body twists ux, uy, omega (model units) and the duration."""
+    @property
+    def layout(self) -> Optional[Layout]:
+        """The wheel layout (None for the kiwi's)."""
     @property
     def switches(self) -> int:
         """Number of control switches (segments minus one)."""
@@ -163,14 +169,47 @@ class Robot:
     @overload
     def from_model(self, poses: PosesLike) -> FloatArray: ...
 
-def solve(goal: PoseLike, start: Optional[PoseLike] = None) -> Trajectory:
+class Layout:
+    """A wheel layout: wheel i bounds |m_i . (ux, uy, omega)| <= 1."""
+    @staticmethod
+    def kiwi() -> Layout: ...
+    @staticmethod
+    def xdrive() -> Layout: ...
+    @staticmethod
+    def mecanum(a: float, b: float) -> Layout: ...
+    @staticmethod
+    def omni(degrees: Sequence[float]) -> Layout: ...
+    @staticmethod
+    def rows(rows: Sequence[Tuple[float, float, float]]) -> Layout: ...
+    @property
+    def wheels(self) -> int: ...
+    @property
+    def matrix(self) -> list[Tuple[float, float, float]]: ...
+    @property
+    def vertices(self) -> list[Tuple[float, float, float]]: ...
+    @property
+    def max_spin(self) -> float: ...
+    @property
+    def max_speed(self) -> float: ...
+    @property
+    def is_kiwi(self) -> bool: ...
+    def certificate_gap(self, traj: Trajectory) -> float:
+        """The largest violation of the support condition under traj's certifying costate."""
+
+def solve(goal: PoseLike, start: Optional[PoseLike] = None, *, layout: Optional[Layout] = None) -> Trajectory:
     """The globally time-optimal trajectory from start (default: the origin) to goal."""
 
 @overload
-def solve_batch(goals: PosesLike, starts: Optional[Union[PoseLike, PosesLike]] = None) -> list[Trajectory]: ...
+def solve_batch(
+    goals: PosesLike, starts: Optional[Union[PoseLike, PosesLike]] = None, *, layout: Optional[Layout] = None
+) -> list[Trajectory]: ...
 @overload
 def solve_batch(
-    goals: PosesLike, starts: Optional[Union[PoseLike, PosesLike]] = None, *, times: bool
+    goals: PosesLike,
+    starts: Optional[Union[PoseLike, PosesLike]] = None,
+    *,
+    times: bool,
+    layout: Optional[Layout] = None,
 ) -> Union[list[Trajectory], FloatArray]: ...
 def first_order_time(goal: PoseLike) -> float:
     """The closed-form time of the linearised problem."""
