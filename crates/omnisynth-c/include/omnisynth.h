@@ -82,10 +82,24 @@
 #define OMNISYNTH_ERR_OTHER 12
 
 /**
+ * The wheels given do not make a layout (fewer than 3 or more than 16,
+ * non-finite entries, a zero row, rank below 3, mecanum `a + b ≤ 0`).
+ */
+#define OMNISYNTH_ERR_INVALID_LAYOUT 13
+
+/**
  * Number of `double`s per segment written by [`omnisynth_trajectory_segments`]:
  * the wheel speeds `v1, v2, v3` and the duration.
  */
 #define OMNISYNTH_SEGMENT_DOUBLES 4
+
+/**
+ * A wheel layout (opaque): wheel `i` bounds `|m_i · (ux, uy, ω)| ≤ 1`.
+ * Created by `omnisynth_layout_kiwi`, `_xdrive`, `_mecanum`, `_omni` or
+ * `_rows`, freed by [`omnisynth_layout_free`]. Immutable: safe to use
+ * from many threads.
+ */
+typedef struct omnisynth_layout omnisynth_layout;
 
 /**
  * A synthesis table (opaque): the embedded default
@@ -254,6 +268,110 @@ const char *omnisynth_last_error(void);
 const char *omnisynth_status_string(int status);
 
 /**
+ * The kiwi (three omniwheels at 0°, 120°, 240°): [`omnisynth_solve`]'s model.
+ *
+ * # Safety
+ * `out` is NULL or points to writable storage for one pointer.
+ */
+int omnisynth_layout_kiwi(struct omnisynth_layout **out);
+
+/**
+ * Four omniwheels at 45°, 135°, 225°, 315° (the X drive).
+ *
+ * # Safety
+ * `out` is NULL or points to writable storage for one pointer.
+ */
+int omnisynth_layout_xdrive(struct omnisynth_layout **out);
+
+/**
+ * Four mecanum wheels at `(±a, ±b)` with 45° rollers; `a`, `b` finite,
+ * non-negative, `a + b > 0`, else [`OMNISYNTH_ERR_INVALID_LAYOUT`].
+ *
+ * # Safety
+ * `out` is NULL or points to writable storage for one pointer.
+ */
+int omnisynth_layout_mecanum(double a, double b, struct omnisynth_layout **out);
+
+/**
+ * `n` omniwheels at the angles `degrees[0..n]` (degrees from the body x
+ * axis) at distance 1, driving tangentially. Fewer than 3 or more than 16
+ * wheels, non-finite angles or a rank below 3 are
+ * [`OMNISYNTH_ERR_INVALID_LAYOUT`]; `degrees` may be NULL only when `n` is 0.
+ *
+ * # Safety
+ * `degrees` is NULL or readable for `n` doubles; `out` is NULL or writable.
+ */
+int omnisynth_layout_omni(const double *degrees, size_t n, struct omnisynth_layout **out);
+
+/**
+ * A layout from `n` rows `m_i = (m_x, m_y, m_ω)`, read as `3 n` doubles
+ * from `rows`. Errors as [`omnisynth_layout_omni`]'s (and a zero row).
+ *
+ * # Safety
+ * `rows` is NULL or readable for `3 n` doubles; `out` is NULL or writable.
+ */
+int omnisynth_layout_rows(const double *rows, size_t n, struct omnisynth_layout **out);
+
+/**
+ * Free a layout (NULL is a no-op).
+ *
+ * # Safety
+ * `l` is NULL or a layout from this library not yet freed.
+ */
+void omnisynth_layout_free(struct omnisynth_layout *l);
+
+/**
+ * The number of wheels, or 0 when `l` is NULL.
+ *
+ * # Safety
+ * `l` is NULL or a live layout.
+ */
+size_t omnisynth_layout_wheels(const struct omnisynth_layout *l);
+
+/**
+ * The globally time-optimal trajectory from `start` to `goal` for the
+ * wheel layout `l` (model units); the kiwi layout gives exactly
+ * [`omnisynth_solve`]'s answer. Errors as [`omnisynth_solve`]'s, and
+ * [`OMNISYNTH_ERR_NULL`] for a NULL `l`. Read its segments with
+ * [`omnisynth_trajectory_twists`] and [`omnisynth_layout_wheel_speeds`]
+ * ([`omnisynth_trajectory_segments`] gives three wheels' speeds only).
+ *
+ * # Safety
+ * `l` is NULL or a live layout; `out` is NULL or writable for one pointer.
+ */
+int omnisynth_solve_with(const struct omnisynth_layout *l,
+                         struct omnisynth_pose start,
+                         struct omnisynth_pose goal,
+                         struct omnisynth_trajectory **out);
+
+/**
+ * Copy every wheel's speed per segment of `t` (a trajectory of `l`) into
+ * `out`: `wheels` doubles per segment (fractions of the rim-speed bound,
+ * in `[-1, 1]`). `cap` is the capacity of `out` in segments; when it is
+ * less than the segment count nothing is written and the status is
+ * [`OMNISYNTH_ERR_BUFFER_TOO_SMALL`]. `out` may be NULL only when `cap` is 0.
+ *
+ * # Safety
+ * `l`, `t` are NULL or live; `out` is NULL or writable for `wheels * cap` doubles.
+ */
+int omnisynth_layout_wheel_speeds(const struct omnisynth_layout *l,
+                                  const struct omnisynth_trajectory *t,
+                                  double *out,
+                                  size_t cap);
+
+/**
+ * The largest violation of the maximum principle's support condition along
+ * `t` (from its start) under the costate that certifies it as an extremal
+ * of `l` (0 for an exact one; docs/MATH.md §11.2), or NaN when `l` or `t`
+ * is NULL.
+ *
+ * # Safety
+ * `l`, `t` are NULL or live.
+ */
+double omnisynth_layout_certificate_gap(const struct omnisynth_layout *l,
+                                        const struct omnisynth_trajectory *t);
+
+/**
  * The default table embedded in the library (static: never free it, though
  * [`omnisynth_table_free`] on it is a harmless no-op). The first call
  * validates the table (a few milliseconds); NULL only if that fails (see
@@ -383,6 +501,17 @@ size_t omnisynth_trajectory_segment_count(const struct omnisynth_trajectory *t);
  * `t` is NULL or a live trajectory; `out` is NULL or writable for `4 * cap` doubles.
  */
 int omnisynth_trajectory_segments(const struct omnisynth_trajectory *t, double *out, size_t cap);
+
+/**
+ * Copy the segments' body twists into `out`: [`OMNISYNTH_SEGMENT_DOUBLES`]
+ * (4) doubles per segment, `ux, uy, ω` (model units) then the duration —
+ * for a trajectory of any wheel layout. Buffer rules as
+ * [`omnisynth_trajectory_segments`]'.
+ *
+ * # Safety
+ * `t` is NULL or a live trajectory; `out` is NULL or writable for `4 * cap` doubles.
+ */
+int omnisynth_trajectory_twists(const struct omnisynth_trajectory *t, double *out, size_t cap);
 
 /**
  * The pose at `time` along the trajectory, clamped to `[0, total time]`,

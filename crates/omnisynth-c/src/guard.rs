@@ -42,6 +42,7 @@ impl From<omnisynth::Error> for Failure {
             E::UnsupportedVersion { .. } => OMNISYNTH_ERR_UNSUPPORTED_VERSION,
             E::IsShard { .. } => OMNISYNTH_ERR_IS_SHARD,
             E::Io { .. } => OMNISYNTH_ERR_IO,
+            E::InvalidLayout(_) => OMNISYNTH_ERR_INVALID_LAYOUT,
             _ => OMNISYNTH_ERR_OTHER,
         };
         Failure::new(code, e.to_string())
@@ -138,6 +139,7 @@ pub extern "C" fn omnisynth_status_string(status: c_int) -> *const c_char {
         OMNISYNTH_ERR_BUFFER_TOO_SMALL => c"OMNISYNTH_ERR_BUFFER_TOO_SMALL",
         OMNISYNTH_ERR_PANIC => c"OMNISYNTH_ERR_PANIC",
         OMNISYNTH_ERR_OTHER => c"OMNISYNTH_ERR_OTHER",
+        OMNISYNTH_ERR_INVALID_LAYOUT => c"OMNISYNTH_ERR_INVALID_LAYOUT",
         _ => c"unknown status",
     };
     s.as_ptr()

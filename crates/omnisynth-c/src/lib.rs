@@ -17,6 +17,8 @@
 //! * Objects returned through `out` pointers are owned by the caller and freed
 //!   with the matching `*_free` function (which accepts NULL). The embedded
 //!   table is static: freeing it is a no-op.
+//! * Other wheel layouts (docs/MATH.md §11): an [`omnisynth_layout`] handle
+//!   from a preset, wheel angles or rows, solved with [`omnisynth_solve_with`].
 //! * Units are the library's model units: centre-to-wheel distance 1 and
 //!   wheel-speed bound 1 (scale by `L` and `L/V` for a physical robot);
 //!   the velocity commands ([`omnisynth_trajectory_commands`]) are in SI
@@ -27,6 +29,7 @@
 
 mod commands;
 mod guard;
+mod layout;
 mod table;
 mod trajectory;
 
@@ -34,6 +37,12 @@ pub use commands::{
     omnisynth_command, omnisynth_robot, omnisynth_robot_model_pose, omnisynth_trajectory_commands,
 };
 pub use guard::{omnisynth_last_error, omnisynth_status_string};
+pub use layout::{
+    omnisynth_layout, omnisynth_layout_certificate_gap, omnisynth_layout_free,
+    omnisynth_layout_kiwi, omnisynth_layout_mecanum, omnisynth_layout_omni, omnisynth_layout_rows,
+    omnisynth_layout_wheel_speeds, omnisynth_layout_wheels, omnisynth_layout_xdrive,
+    omnisynth_solve_with,
+};
 pub use table::{
     omnisynth_table, omnisynth_table_cost, omnisynth_table_embedded, omnisynth_table_free,
     omnisynth_table_load, omnisynth_table_lower_bound, omnisynth_table_solve,
@@ -42,7 +51,7 @@ pub use trajectory::{
     omnisynth_solve, omnisynth_trajectory, omnisynth_trajectory_end_pose,
     omnisynth_trajectory_family, omnisynth_trajectory_free, omnisynth_trajectory_sample,
     omnisynth_trajectory_segment_count, omnisynth_trajectory_segments, omnisynth_trajectory_start,
-    omnisynth_trajectory_structure, omnisynth_trajectory_time,
+    omnisynth_trajectory_structure, omnisynth_trajectory_time, omnisynth_trajectory_twists,
 };
 
 use std::ffi::{c_char, c_int};
@@ -73,6 +82,9 @@ pub const OMNISYNTH_ERR_BUFFER_TOO_SMALL: c_int = 10;
 pub const OMNISYNTH_ERR_PANIC: c_int = 11;
 /// An error of a kind this build of the C ABI does not name.
 pub const OMNISYNTH_ERR_OTHER: c_int = 12;
+/// The wheels given do not make a layout (fewer than 3 or more than 16,
+/// non-finite entries, a zero row, rank below 3, mecanum `a + b ≤ 0`).
+pub const OMNISYNTH_ERR_INVALID_LAYOUT: c_int = 13;
 
 /// Number of `double`s per segment written by [`omnisynth_trajectory_segments`]:
 /// the wheel speeds `v1, v2, v3` and the duration.

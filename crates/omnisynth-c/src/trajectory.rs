@@ -103,24 +103,10 @@ pub unsafe extern "C" fn omnisynth_trajectory_segments(
     status(|| {
         // SAFETY: forwarded caller contract.
         let t = unsafe { deref(t, "t") }?;
-        let segs = &t.inner.segments();
-        if cap > 0 && out.is_null() {
-            return Err(Failure::null("out"));
-        }
-        if cap < segs.len() {
-            return Err(Failure::new(
-                OMNISYNTH_ERR_BUFFER_TOO_SMALL,
-                format!("the trajectory has {} segments but the buffer holds {cap}", segs.len()),
-            ));
-        }
-        if segs.is_empty() {
-            return Ok(());
-        }
-        // SAFETY: `out` is non-NULL (cap ≥ len > 0) and writable for
-        // 4 * cap ≥ 4 * len doubles by the caller's contract.
-        let dst =
-            unsafe { std::slice::from_raw_parts_mut(out, OMNISYNTH_SEGMENT_DOUBLES * segs.len()) };
-        for (chunk, s) in dst.chunks_exact_mut(OMNISYNTH_SEGMENT_DOUBLES).zip(segs.iter()) {
+        let segs = t.inner.segments();
+        // SAFETY: forwarded caller contract on `out`.
+        let dst = unsafe { rows_out(out, cap, segs.len(), OMNISYNTH_SEGMENT_DOUBLES)? };
+        for (chunk, s) in dst.chunks_exact_mut(OMNISYNTH_SEGMENT_DOUBLES).zip(segs) {
             chunk.copy_from_slice(&[
                 s.controls()[0],
                 s.controls()[1],
@@ -130,6 +116,62 @@ pub unsafe extern "C" fn omnisynth_trajectory_segments(
         }
         Ok(())
     })
+}
+
+/// Copy the segments' body twists into `out`: [`OMNISYNTH_SEGMENT_DOUBLES`]
+/// (4) doubles per segment, `ux, uy, ω` (model units) then the duration —
+/// for a trajectory of any wheel layout. Buffer rules as
+/// [`omnisynth_trajectory_segments`]'.
+///
+/// # Safety
+/// `t` is NULL or a live trajectory; `out` is NULL or writable for `4 * cap` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn omnisynth_trajectory_twists(
+    t: *const omnisynth_trajectory,
+    out: *mut f64,
+    cap: usize,
+) -> c_int {
+    status(|| {
+        // SAFETY: forwarded caller contract.
+        let t = unsafe { deref(t, "t") }?;
+        let segs = t.inner.segments();
+        // SAFETY: forwarded caller contract on `out`.
+        let dst = unsafe { rows_out(out, cap, segs.len(), OMNISYNTH_SEGMENT_DOUBLES)? };
+        for (chunk, s) in dst.chunks_exact_mut(OMNISYNTH_SEGMENT_DOUBLES).zip(segs) {
+            let w = s.twist();
+            chunk.copy_from_slice(&[w.ux, w.uy, w.omega, s.duration()]);
+        }
+        Ok(())
+    })
+}
+
+/// The first `len * width` doubles of `out` (capacity `cap` rows of
+/// `width`), after the checks every row-copying entry point makes: `out`
+/// non-NULL when `cap > 0`, `cap ≥ len` ([`OMNISYNTH_ERR_BUFFER_TOO_SMALL`]).
+///
+/// # Safety
+/// `out` is NULL or writable for `width * cap` doubles.
+pub(crate) unsafe fn rows_out<'a>(
+    out: *mut f64,
+    cap: usize,
+    len: usize,
+    width: usize,
+) -> Outcome<&'a mut [f64]> {
+    if cap > 0 && out.is_null() {
+        return Err(Failure::null("out"));
+    }
+    if cap < len {
+        return Err(Failure::new(
+            OMNISYNTH_ERR_BUFFER_TOO_SMALL,
+            format!("the trajectory has {len} segments but the buffer holds {cap}"),
+        ));
+    }
+    if len == 0 {
+        return Ok(&mut []);
+    }
+    // SAFETY: `out` is non-NULL (cap ≥ len > 0) and writable for
+    // width * cap ≥ width * len doubles by the caller's contract.
+    Ok(unsafe { std::slice::from_raw_parts_mut(out, width * len) })
 }
 
 /// The pose at `time` along the trajectory, clamped to `[0, total time]`,

@@ -109,9 +109,13 @@ impl Poly {
         skip: Option<usize>,
     ) -> (f64, usize) {
         let mut best = (f64::INFINITY, usize::MAX, f64::NEG_INFINITY);
+        // A plain index, not `skip == Some(b)`: the optimiser compares the
+        // payload of a `None` branch-free, which memcheck (the C ABI's CI
+        // runs the solver under valgrind) reports as an undefined jump.
+        let skip = skip.unwrap_or(usize::MAX);
         for &b in &self.nbr[a] {
             let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th);
-            let floor = if skip == Some(b) { 1e-9 } else { 0.0 };
+            let floor = if skip == b { 1e-9 } else { 0.0 };
             if let Some(t) = s.first_rise(floor) {
                 let r = s.rate(t);
                 if t < best.0 - 1e-15 || (t <= best.0 + 1e-15 && r > best.2) {

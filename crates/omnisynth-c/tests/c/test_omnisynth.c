@@ -472,6 +472,106 @@ static void test_commands(void) {
     omnisynth_trajectory_free(t);
 }
 
+/* End pose of twist rows (ux, uy, omega, duration) from the origin,
+ * integrated here: the world velocity turns at omega along a segment. */
+static omnisynth_pose integrate_twists(const double *tw, size_t n) {
+    double x = 0.0, y = 0.0, th = 0.0;
+    for (size_t k = 0; k < n; k++) {
+        const double *r = tw + 4 * k;
+        double vx = cos(th) * r[0] - sin(th) * r[1], vy = sin(th) * r[0] + cos(th) * r[1];
+        double a = r[2] * r[3], f, g;
+        if (fabs(a) < 1e-6) {
+            f = 1.0 - a * a / 6.0;
+            g = a / 2.0;
+        } else {
+            f = sin(a) / a;
+            g = 2.0 * sin(a / 2.0) * sin(a / 2.0) / a;
+        }
+        x += r[3] * (f * vx - g * vy);
+        y += r[3] * (f * vy + g * vx);
+        th += a;
+    }
+    return pose(x, y, th);
+}
+
+/* Wheel layouts: every constructor, solves that reach the goal (integrated
+ * here from the twists), are certified, report every wheel within its bound
+ * and match the layouts' reference times; the kiwi layout equals
+ * omnisynth_solve; bad layouts and NULLs are refused with a message. */
+static void test_layouts(void) {
+    omnisynth_layout *l[5] = {NULL, NULL, NULL, NULL, NULL};
+    const double omni_deg[4] = {60.0, 135.0, 225.0, 300.0};
+    const double mec_rows[12] = {1, -1, -0.9, 1, 1, 0.9, 1, 1, -0.9, 1, -1, 0.9};
+    CHECK(omnisynth_layout_kiwi(&l[0]) == OMNISYNTH_OK);
+    CHECK(omnisynth_layout_xdrive(&l[1]) == OMNISYNTH_OK);
+    CHECK(omnisynth_layout_mecanum(0.5, 0.4, &l[2]) == OMNISYNTH_OK);
+    CHECK(omnisynth_layout_omni(omni_deg, 4, &l[3]) == OMNISYNTH_OK);
+    CHECK(omnisynth_layout_rows(mec_rows, 4, &l[4]) == OMNISYNTH_OK);
+    CHECK(omnisynth_layout_wheels(l[0]) == 3 && omnisynth_layout_wheels(l[3]) == 4);
+    /* Reference goal r0 of tests/data/layouts (xdrive, mecanum, omni csv) and its times. */
+    const struct { int layout; omnisynth_pose goal; double t_ref; } refs[] = {
+        {1, {0.4479831238983518, -5.434938816792369, 3.0601751064104974}, 6.91629030318394},
+        {2, {0.4479831238983518, -5.434938816792369, 3.0601751064104974}, 8.207528005119444},
+        {3, {0.4479831238983518, -5.434938816792369, 3.0601751064104974}, 6.524400728973837},
+        {4, {0.4479831238983518, -5.434938816792369, 3.0601751064104974}, 8.207528005119444},
+    };
+    omnisynth_pose origin = pose(0.0, 0.0, 0.0);
+    double times[5] = {0};
+    for (size_t i = 0; i < sizeof refs / sizeof refs[0]; i++) {
+        omnisynth_trajectory *t = NULL;
+        CHECK(omnisynth_solve_with(l[refs[i].layout], origin, refs[i].goal, &t) == OMNISYNTH_OK);
+        if (t == NULL) continue;
+        double time = omnisynth_trajectory_time(t);
+        times[refs[i].layout] = time;
+        if (refs[i].t_ref > 0.0) CHECK(time <= refs[i].t_ref * (1.0 + 1e-6));
+        size_t n = omnisynth_trajectory_segment_count(t);
+        double tw[4 * 16], ws[4 * 16];
+        CHECK(n >= 1 && n <= 16);
+        CHECK(omnisynth_trajectory_twists(t, tw, 16) == OMNISYNTH_OK);
+        CHECK(close_pose(integrate_twists(tw, n), refs[i].goal, 1e-7));
+        CHECK(omnisynth_layout_wheel_speeds(l[refs[i].layout], t, ws, 16) == OMNISYNTH_OK);
+        for (size_t k = 0; k < 4 * n; k++) CHECK(fabs(ws[k]) <= 1.0 + 1e-12);
+        CHECK(omnisynth_layout_certificate_gap(l[refs[i].layout], t) < 1e-6);
+        CHECK_ERR(omnisynth_layout_wheel_speeds(l[refs[i].layout], t, ws, 0),
+                  OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+        omnisynth_trajectory_free(t);
+    }
+    /* Mecanum from its rows is the same layout. */
+    CHECK(times[2] > 0.0 && times[4] == times[2]);
+    /* The kiwi layout is omnisynth_solve, bit for bit. */
+    omnisynth_trajectory *a = NULL, *b = NULL;
+    CHECK(omnisynth_solve(origin, pose(1.0, 2.0, 3.0), &a) == OMNISYNTH_OK);
+    CHECK(omnisynth_solve_with(l[0], origin, pose(1.0, 2.0, 3.0), &b) == OMNISYNTH_OK);
+    CHECK(a && b && omnisynth_trajectory_time(a) == omnisynth_trajectory_time(b));
+    omnisynth_trajectory_free(a);
+    omnisynth_trajectory_free(b);
+    /* Errors. */
+    omnisynth_layout *bad = (omnisynth_layout *)&bad;
+    CHECK_ERR(omnisynth_layout_mecanum(-1.0, 0.0, &bad), OMNISYNTH_ERR_INVALID_LAYOUT);
+    CHECK(bad == NULL);
+    CHECK_ERR(omnisynth_layout_mecanum(NAN, 0.4, &bad), OMNISYNTH_ERR_INVALID_LAYOUT);
+    CHECK_ERR(omnisynth_layout_omni(omni_deg, 2, &bad), OMNISYNTH_ERR_INVALID_LAYOUT);
+    const double rank2[9] = {1, 0, 0, 2, 0, 0, 0, 1, 0};
+    CHECK_ERR(omnisynth_layout_rows(rank2, 3, &bad), OMNISYNTH_ERR_INVALID_LAYOUT);
+    double many[17];
+    for (int k = 0; k < 17; k++) many[k] = 20.0 * k;
+    CHECK_ERR(omnisynth_layout_omni(many, 17, &bad), OMNISYNTH_ERR_INVALID_LAYOUT);
+    CHECK_ERR(omnisynth_layout_omni(NULL, 4, &bad), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_layout_omni(NULL, 0, &bad), OMNISYNTH_ERR_INVALID_LAYOUT);
+    CHECK_ERR(omnisynth_layout_xdrive(NULL), OMNISYNTH_ERR_NULL);
+    CHECK(bad == NULL);
+    omnisynth_trajectory *t = (omnisynth_trajectory *)&t;
+    CHECK_ERR(omnisynth_solve_with(NULL, origin, origin, &t), OMNISYNTH_ERR_NULL);
+    CHECK(t == NULL);
+    CHECK_ERR(omnisynth_solve_with(l[1], origin, pose(NAN, 0.0, 0.0), &t), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_solve_with(l[1], origin, pose(2e6, 0.0, 0.0), &t), OMNISYNTH_ERR_TOO_FAR);
+    CHECK(isnan(omnisynth_layout_certificate_gap(NULL, NULL)));
+    CHECK(omnisynth_layout_wheels(NULL) == 0);
+    CHECK(strcmp(omnisynth_status_string(OMNISYNTH_ERR_INVALID_LAYOUT), "OMNISYNTH_ERR_INVALID_LAYOUT") == 0);
+    omnisynth_layout_free(NULL);
+    for (int k = 0; k < 5; k++) omnisynth_layout_free(l[k]);
+}
+
 int main(int argc, char **argv) {
     if (argc != 3) {
         fprintf(stderr, "usage: %s TABLE.omt SCRATCH_DIR\n", argv[0]);
@@ -486,6 +586,7 @@ int main(int argc, char **argv) {
     test_tables(argv[1]);
     test_table_errors(argv[1], argv[2]);
     test_refused_alike();
+    test_layouts();
     printf("omnisynth C ABI %s: %d passed, %d failed\n", omnisynth_version(), passed, failed);
     return failed == 0 ? 0 : 1;
 }
