@@ -399,3 +399,33 @@ fn tiny_goals_are_solved_exactly_at_every_scale_for_every_layout() {
         .collect();
     assert!(bad.is_empty(), "{} failures:\n{}", bad.len(), bad.join("\n"));
 }
+
+/// Far goals of omniwheels at 60°/135°/225°/300° whose search answer (a
+/// spin, one off-centre rotation, a spin) did not certify: the short-word
+/// search (docs/MATH.md §11.5) finds a certified spin and two opposite
+/// rotations, 3.5% faster on the first (7.894952775382 before; 7.620207201892
+/// by a brute-force search over every word of up to four controls,
+/// `layout_sweep … brute`).
+#[test]
+fn far_goals_uncertified_by_the_search_are_rescued_by_short_words() {
+    let layout = Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap();
+    for (g, before) in [
+        (Pose::new(8.456410858895419, 1.9321529786097495, 6.649809601573331e-2), 7.894952775382),
+        (Pose::new(6.008056767943252, -1.4101095065700984, -2.584790671343975e-1), 5.602996464478),
+        (
+            Pose::new(-4.2417542468997995, 9.133522231954384e-1, -3.614641809154788e-1),
+            3.93716680059,
+        ),
+    ] {
+        let t = solve_with(&layout, &Pose::IDENTITY, &g).unwrap();
+        let e = end(&t);
+        let err = (e.0 - g.x).hypot(e.1 - g.y).max(angle_diff(e.2, g.theta).abs());
+        assert!(err < 1e-9, "{g:?}: end off by {err:e}");
+        let gap = certified_gap(&layout, &t);
+        assert!(gap < CERT_TOL, "{g:?}: certificate gap {gap:e} ({})", t.structure());
+        assert!(t.time() < before * (1.0 - 1e-3), "{g:?}: {} vs {before}", t.time());
+    }
+    let g = Pose::new(8.456410858895419, 1.9321529786097495, 6.649809601573331e-2);
+    let t = solve_with(&layout, &Pose::IDENTITY, &g).unwrap().time();
+    assert!((t - 7.620207201892).abs() < 1e-9, "{t}");
+}

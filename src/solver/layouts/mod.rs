@@ -77,7 +77,31 @@ pub fn solve_relative_with(layout: &Layout, g: &Pose) -> Result<Trajectory> {
         LayoutClass::General => general::solve(layout, &g),
     }
     .ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
-    finish(layout, segs, &g).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })
+    let mut t =
+        finish(layout, segs, &g).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
+    if layout.class() == LayoutClass::General
+        && t.segments.len() > 1
+        && !(certificate(layout, &t.segments).gap <= CERTIFIED)
+    {
+        t = short_word_rescue(layout, &g, t);
+    }
+    Ok(t)
+}
+
+/// The fastest certified answer among `t` and the short words of
+/// [`word::short_words`] (the general solver's last resort for an answer
+/// that does not certify).
+fn short_word_rescue(layout: &Layout, g: &Pose, t: Trajectory) -> Trajectory {
+    let mut best = t;
+    for (tw, d) in word::short_words(layout, g, best.time()) {
+        let segs = tw.iter().zip(&d).filter(|q| *q.1 > 0.0).map(|(w, &x)| segment(layout, *w, x));
+        let Some(c) = finish(layout, segs.collect(), g) else { continue };
+        let ok = c.end_pose_from_identity().distance(g) <= ENDPOINT_REL * goal_size(g);
+        if ok && c.time() < best.time() && certificate(layout, &c.segments).gap <= CERTIFIED {
+            best = c;
+        }
+    }
+    best
 }
 
 /// A layout segment of twist `t` held for `d`.

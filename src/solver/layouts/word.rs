@@ -6,6 +6,7 @@
 //! whose condition is the collinearity of the switching points (§7 item 7).
 
 use super::costate::{h_row, least_squares_ones};
+use crate::layout::Layout;
 use crate::model::{goal_size, wrap_angle, Pose, Twist};
 
 /// Longest word solved.
@@ -133,10 +134,59 @@ pub fn solve_extremal(tw: &[Twist], t0: &[f64], g: &Pose) -> Option<Vec<f64>> {
     (r[..3].iter().all(|x| x.abs() < ACCEPT)).then_some(t)
 }
 
+/// Starting durations of the short-word search, as fractions of its bound:
+/// even, and weighted to each end and to the middle.
+const SPLITS: [[f64; 3]; 4] =
+    [[0.34, 0.33, 0.33], [0.05, 0.6, 0.35], [0.35, 0.6, 0.05], [0.05, 0.9, 0.05]];
+
+/// Every word of two or three controls — the vertices of `P` and the
+/// singular translations, consecutive ones on a common facet — solved for
+/// goal `g` from [`SPLITS`] of `bound` (the time to beat): the words that
+/// reach `g`, as twists and durations. The last resort of the general
+/// solver when its answer does not certify (docs/MATH.md §11.5): on goals
+/// far from the start a spin and two opposite off-centre rotations can beat
+/// the search's spin–rotation–spin by several per cent.
+#[must_use]
+pub fn short_words(layout: &Layout, g: &Pose, bound: f64) -> Vec<(Vec<Twist>, Vec<f64>)> {
+    let mut ctl: Vec<Twist> =
+        layout.vertices().iter().map(|q| Twist { ux: q[0], uy: q[1], omega: q[2] }).collect();
+    ctl.extend(layout.translations().iter().map(|t| Twist { ux: t.u[0], uy: t.u[1], omega: 0.0 }));
+    let on = |t: &Twist, m: &[f64; 3]| m[0] * t.ux + m[1] * t.uy + m[2] * t.omega;
+    let adjacent = |a: &Twist, b: &Twist| {
+        layout.rows_of_m().iter().any(|m| {
+            let (x, y) = (on(a, m), on(b, m));
+            ((x - 1.0).abs() < FACET_TOL && (y - 1.0).abs() < FACET_TOL)
+                || ((x + 1.0).abs() < FACET_TOL && (y + 1.0).abs() < FACET_TOL)
+        })
+    };
+    let n = ctl.len();
+    let mut out = Vec::new();
+    let mut try_word = |idx: &[usize]| {
+        let tw: Vec<Twist> = idx.iter().map(|&i| ctl[i]).collect();
+        for split in SPLITS {
+            let t0: Vec<f64> = split[..idx.len()].iter().map(|f| f * bound).collect();
+            if let Some(t) = solve_extremal(&tw, &t0, g) {
+                out.push((tw.clone(), t));
+            }
+        }
+    };
+    for a in 0..n {
+        for b in (0..n).filter(|&b| b != a && adjacent(&ctl[a], &ctl[b])) {
+            try_word(&[a, b]);
+            for c in (0..n).filter(|&c| c != b && adjacent(&ctl[b], &ctl[c])) {
+                try_word(&[a, b, c]);
+            }
+        }
+    }
+    out
+}
+
+/// Two controls share a facet when both attain `±1` on one row within this.
+const FACET_TOL: f64 = 1e-9;
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::layout::Layout;
     use crate::solver::layouts::{certificate, segment, solve_with};
 
     /// The solver's certified four-segment answer for a goal of the

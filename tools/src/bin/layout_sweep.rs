@@ -6,7 +6,9 @@
 //!
 //! `SPEC`: `xdrive`, `mecanum:A,B`, `omni:DEG,...`; `KIND`: `random`
 //! (scales 1e-4 … 8, as the integration test), `spin` (`|p|` log-uniform in
-//! `[1e-12, 1]`, `|p| < |θ|/2`), `plane` (`log10|p| ∈ [−12, 6]`, any heading).
+//! `[1e-12, 1]`, `|p| < |θ|/2`), `plane` (`log10|p| ∈ [−12, 6]`, any heading),
+//! `near` (`|p|` log-uniform in `[1e-3, 1]`, any heading) and `far` (`|p|`
+//! uniform in `[2, 10]`, any heading): the solve-time figures.
 use omnisynth::{solve_with, Layout, Pose};
 use omnisynth_testkit::Rng;
 use std::time::Instant;
@@ -174,6 +176,16 @@ fn main() {
                 let r = rng.log_uniform(1e-12, 1.0).min(0.5 * th.abs());
                 let b = rng.heading();
                 Pose::new(r * b.cos(), r * b.sin(), th)
+            }
+            "near" => {
+                let r = rng.log_uniform(1e-3, 1.0);
+                let b = rng.heading();
+                Pose::new(r * b.cos(), r * b.sin(), rng.heading())
+            }
+            "far" => {
+                let r = rng.range(2.0, 10.0);
+                let b = rng.heading();
+                Pose::new(r * b.cos(), r * b.sin(), rng.heading())
             }
             "plane" => {
                 let r = 10f64.powf(rng.range(-12.0, 6.0));
