@@ -141,7 +141,7 @@ const SPLITS: [[f64; 3]; 4] =
 
 /// Every word of two or three controls — the vertices of `P` and the
 /// singular translations, consecutive ones on a common facet — solved for
-/// goal `g` from [`SPLITS`] of `bound` (the time to beat): the words that
+/// goal `g` from four starting splits of `bound` (the time to beat): the words that
 /// reach `g`, as twists and durations. The last resort of the general
 /// solver when its answer does not certify (docs/MATH.md §11.5): on goals
 /// far from the start a spin and two opposite off-centre rotations can beat
