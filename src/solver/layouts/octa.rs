@@ -71,7 +71,7 @@ pub struct Octa {
 
 /// Samples of the level in the root searches that are not monotone.
 const LEVEL_SAMPLES: usize = 24;
-/// Bisection steps of every level root search.
+/// Steps of every level root search, at most.
 const BISECTIONS: usize = 80;
 
 impl Octa {
@@ -422,27 +422,48 @@ fn reverse(w: &Word) -> Word {
     out
 }
 
-/// A root of `f` in `(lo, hi)` by bisection when `f` changes sign between
-/// the ends (evaluated just inside them).
+/// A root of `f` in `(lo, hi)` when `f` changes sign between the ends
+/// (evaluated just inside them): the Illinois variant of regula falsi,
+/// which keeps the bracket of bisection and converges superlinearly on the
+/// smooth level functions here (a dozen steps instead of bisection's 53 to
+/// full precision), falling back to a bisection step whenever the secant
+/// point leaves the bracket or stalls; at most [`BISECTIONS`] steps.
 fn bisect(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> Option<f64> {
     let (mut a, mut b) = (lo + (hi - lo) * 1e-14 + 1e-300, hi - (hi - lo) * 1e-14);
-    let (fa, fb) = (f(a), f(b));
+    let (mut fa, mut fb) = (f(a), f(b));
     if !(fa.is_finite() && fb.is_finite()) || (fa > 0.0) == (fb > 0.0) {
         return None;
     }
-    let up = fb > 0.0;
+    // Which end moved last (Illinois: halve the other end's value when the
+    // same end moves twice).
+    let mut side = 0i8;
     for _ in 0..BISECTIONS {
-        let m = 0.5 * (a + b);
-        if m <= a || m >= b {
+        let mut m = (a * fb - b * fa) / (fb - fa);
+        if !(m > a && m < b) {
+            m = 0.5 * (a + b);
+        }
+        if m <= a || m >= b || b - a <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
             break;
         }
-        if (f(m) > 0.0) == up {
-            b = m;
+        let fm = f(m);
+        if fm == 0.0 {
+            return Some(m);
+        }
+        if (fm > 0.0) == (fa > 0.0) {
+            (a, fa) = (m, fm);
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
         } else {
-            a = m;
+            (b, fb) = (m, fm);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
         }
     }
-    Some(0.5 * (a + b))
+    Some(if fa.abs() < fb.abs() { a } else { b })
 }
 
 /// Wrapped heading of a word's end (for tests).
