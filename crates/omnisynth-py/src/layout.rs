@@ -2,7 +2,6 @@
 //! the `layout=` argument of `solve` and `solve_batch`.
 
 use crate::errors::{guard, lib_err};
-use crate::traj::PyTrajectory;
 use omnisynth::{Layout, Pose, Trajectory};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -92,13 +91,6 @@ impl PyLayout {
     #[getter]
     fn is_kiwi(&self) -> bool {
         self.inner.is_kiwi()
-    }
-
-    /// The largest violation of the maximum principle's support condition
-    /// along ``traj`` (a model-unit trajectory of this layout) under the
-    /// costate that certifies it (0 for an exact extremal; docs/MATH.md §11.2).
-    fn certificate_gap(&self, traj: &PyTrajectory) -> PyResult<f64> {
-        guard(|| Ok(self.inner.certificate(traj.inner()).gap))
     }
 
     fn __repr__(&self) -> String {

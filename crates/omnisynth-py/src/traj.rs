@@ -128,6 +128,19 @@ impl PyTrajectory {
         self.layout.as_ref().map(|l| crate::layout::PyLayout { inner: Arc::clone(l) })
     }
 
+    /// The largest violation of the maximum principle's support condition
+    /// along this model-unit trajectory under the costate that certifies it
+    /// as an extremal of its layout (0 for an exact one; docs/MATH.md §11.2).
+    fn certificate_gap(&self) -> PyResult<f64> {
+        guard(|| {
+            let gap = match &self.layout {
+                Some(l) => l.certificate(&self.inner).gap,
+                None => Layout::kiwi().certificate(&self.inner).gap,
+            };
+            Ok(gap)
+        })
+    }
+
     /// Number of control switches (segments minus one).
     #[getter]
     fn switches(&self) -> usize {

@@ -58,7 +58,7 @@ def test_reference_goals_are_matched_reached_and_certified(name):
         t = omnisynth.solve(goal, layout=layout)
         assert t.time <= float(r["T_ref"]) * (1 + 1e-6), r["id"]
         assert gap(integrate_twists(t.twists), goal) < 1e-7, r["id"]
-        assert layout.certificate_gap(t) < 1e-6, r["id"]
+        assert t.certificate_gap() < 1e-6, r["id"]
         # Every wheel's speed, within its bound, then the duration.
         seg = t.segments
         assert seg.shape == (len(t.twists), layout.wheels + 1)

@@ -42,6 +42,8 @@ class Trajectory:
     @property
     def layout(self) -> Optional[Layout]:
         """The wheel layout (None for the kiwi's)."""
+    def certificate_gap(self) -> float:
+        """The largest violation of the support condition under the certifying costate."""
     @property
     def switches(self) -> int:
         """Number of control switches (segments minus one)."""
@@ -193,8 +195,6 @@ class Layout:
     def max_speed(self) -> float: ...
     @property
     def is_kiwi(self) -> bool: ...
-    def certificate_gap(self, traj: Trajectory) -> float:
-        """The largest violation of the support condition under traj's certifying costate."""
 
 def solve(goal: PoseLike, start: Optional[PoseLike] = None, *, layout: Optional[Layout] = None) -> Trajectory:
     """The globally time-optimal trajectory from start (default: the origin) to goal."""
