@@ -114,7 +114,7 @@ pub enum Error {
     /// A wheel layout is not valid (too few or too many wheels, a row that is
     /// not finite or zero, rows that leave some twist unbounded).
     #[error("invalid wheel layout: {0}")]
-    InvalidLayout(crate::layout::LayoutError),
+    InvalidLayout(LayoutError),
     /// An I/O error, with the path involved.
     #[error("{path}: {source}")]
     Io {
@@ -263,5 +263,70 @@ mod tests {
             e.to_string(),
             "table file: format version 3 not supported (this build reads versions 1 to 2)"
         );
+    }
+}
+
+/// Why a set of wheel rows is not a layout ([`Error::InvalidLayout`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LayoutError {
+    /// Fewer wheels than a layout needs (`omnisynth::MIN_WHEELS`).
+    #[error("a layout needs at least {min} wheels, got {wheels}")]
+    TooFewWheels {
+        /// How many were given.
+        wheels: usize,
+        /// The least a layout may have.
+        min: usize,
+    },
+    /// More wheels than a layout may have (`omnisynth::MAX_WHEELS`).
+    #[error("a layout has at most {max} wheels, got {wheels}")]
+    TooManyWheels {
+        /// How many were given.
+        wheels: usize,
+        /// The most a layout may have.
+        max: usize,
+    },
+    /// A row entry or a parameter is NaN or infinite.
+    #[error("wheel {wheel}: entry {entry} is not finite ({value})")]
+    NonFinite {
+        /// The wheel (1-based).
+        wheel: usize,
+        /// Which entry (`ux`, `uy`, `omega`, or a parameter name).
+        entry: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A wheel whose row is zero bounds nothing.
+    #[error("wheel {wheel} has a zero row: it bounds no twist")]
+    ZeroRow {
+        /// The wheel (1-based).
+        wheel: usize,
+    },
+    /// `M` has rank below 3: some twist is not bounded by any wheel, so the
+    /// polytope of admissible twists is unbounded.
+    #[error(
+        "the wheel rows have rank {rank} < 3: the twist {direction:?} is not bounded by any wheel (the set of admissible twists is unbounded)"
+    )]
+    Unbounded {
+        /// The rank found.
+        rank: usize,
+        /// A twist `(ux, uy, ω)` that no wheel bounds (unit length).
+        direction: [f64; 3],
+    },
+    /// A geometric parameter is out of range (e.g. mecanum `a + b ≤ 0`).
+    #[error("{name} = {value}: {why}")]
+    BadParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        why: &'static str,
+    },
+}
+
+impl From<LayoutError> for Error {
+    fn from(e: LayoutError) -> Error {
+        Error::InvalidLayout(e)
     }
 }

@@ -18,7 +18,7 @@
 //! assert!(Layout::omni(&[0.0, 10.0]).is_err()); // fewer than three wheels
 //! ```
 
-use crate::error::{Error, Result};
+use crate::error::{LayoutError, Result};
 use crate::model::{Pose, Segment, Twist};
 use std::f64::consts::TAU;
 use std::sync::Arc;
@@ -37,67 +37,6 @@ pub const RANK_TOL: f64 = 1e-10;
 /// Tolerance of the symmetry search: a map is a symmetry when it takes every
 /// row to a signed row within this (relative to the rows' size).
 pub const SYMMETRY_TOL: f64 = 1e-9;
-
-/// Why a set of wheel rows is not a layout ([`Error::InvalidLayout`]).
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum LayoutError {
-    /// Fewer than [`MIN_WHEELS`] wheels.
-    #[error("a layout needs at least {MIN_WHEELS} wheels, got {wheels}")]
-    TooFewWheels {
-        /// How many were given.
-        wheels: usize,
-    },
-    /// More than [`MAX_WHEELS`] wheels.
-    #[error("a layout has at most {MAX_WHEELS} wheels, got {wheels}")]
-    TooManyWheels {
-        /// How many were given.
-        wheels: usize,
-    },
-    /// A row entry or a parameter is NaN or infinite.
-    #[error("wheel {wheel}: entry {entry} is not finite ({value})")]
-    NonFinite {
-        /// The wheel (1-based).
-        wheel: usize,
-        /// Which entry (`ux`, `uy`, `omega`, or a parameter name).
-        entry: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A wheel whose row is zero bounds nothing.
-    #[error("wheel {wheel} has a zero row: it bounds no twist")]
-    ZeroRow {
-        /// The wheel (1-based).
-        wheel: usize,
-    },
-    /// `M` has rank below 3: some twist is not bounded by any wheel, so the
-    /// polytope of admissible twists is unbounded.
-    #[error(
-        "the wheel rows have rank {rank} < 3: the twist {direction:?} is not bounded by any wheel (the set of admissible twists is unbounded)"
-    )]
-    Unbounded {
-        /// The rank found.
-        rank: usize,
-        /// A twist `(ux, uy, ω)` that no wheel bounds (unit length).
-        direction: [f64; 3],
-    },
-    /// A geometric parameter is out of range (e.g. mecanum `a + b ≤ 0`).
-    #[error("{name} = {value}: {why}")]
-    BadParameter {
-        /// The parameter.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it must be.
-        why: &'static str,
-    },
-}
-
-impl From<LayoutError> for Error {
-    fn from(e: LayoutError) -> Error {
-        Error::InvalidLayout(e)
-    }
-}
 
 /// How a layout was given: recorded exactly (the constructor's arguments),
 /// so that a table header or a command line can name the layout and
@@ -378,10 +317,10 @@ impl Layout {
     fn build(spec: LayoutSpec, rows: Vec<[f64; 3]>) -> Result<Layout> {
         let n = rows.len();
         if n < MIN_WHEELS {
-            return Err(LayoutError::TooFewWheels { wheels: n }.into());
+            return Err(LayoutError::TooFewWheels { wheels: n, min: MIN_WHEELS }.into());
         }
         if n > MAX_WHEELS {
-            return Err(LayoutError::TooManyWheels { wheels: n }.into());
+            return Err(LayoutError::TooManyWheels { wheels: n, max: MAX_WHEELS }.into());
         }
         for (i, r) in rows.iter().enumerate() {
             for (k, name) in ["ux", "uy", "omega"].into_iter().enumerate() {
@@ -997,13 +936,13 @@ mod tests {
     #[test]
     fn bad_rows_are_typed_errors() {
         let e = |r: Result<Layout>| match r {
-            Err(Error::InvalidLayout(e)) => e,
+            Err(crate::Error::InvalidLayout(e)) => e,
             other => panic!("{other:?}"),
         };
         assert!(matches!(e(Layout::rows(&[[1.0, 0.0, 0.0]; 2])), LayoutError::TooFewWheels { .. }));
         assert!(matches!(
             e(Layout::rows(&[[1.0, 0.0, 0.0]; 17])),
-            LayoutError::TooManyWheels { wheels: 17 }
+            LayoutError::TooManyWheels { wheels: 17, .. }
         ));
         assert!(matches!(
             e(Layout::rows(&[[1.0, 0.0, 0.0], [0.0, f64::NAN, 0.0], [0.0, 0.0, 1.0]])),

@@ -71,11 +71,10 @@ pub mod table;
 mod trajectory;
 
 pub use commands::{BaseTwist, Command, MAX_COMMANDS};
-pub use error::{Error, OutputRefusal, Result};
+pub use error::{Error, LayoutError, OutputRefusal, Result};
 pub use frame::Frame;
 pub use layout::{
-    Facet, Layout, LayoutClass, LayoutError, LayoutSpec, LayoutSym, Translation, MAX_WHEELS,
-    MIN_WHEELS,
+    Facet, Layout, LayoutClass, LayoutSpec, LayoutSym, Translation, MAX_WHEELS, MIN_WHEELS,
 };
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
