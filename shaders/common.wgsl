@@ -1,11 +1,15 @@
 // Per-node building blocks of every stage: the node's goal, the D3
-// canonicalisation, body twists and the f32 extremal integrator with its
-// Jacobian. Twins: `kernels/common.rs`, function for function.
+// canonicalisation, body twists and the extremal integrator with its
+// Jacobian, in `F`. Twins: `kernels/common.rs`, function for function.
 
 struct P3 {
-    x: f32,
-    y: f32,
-    th: f32,
+    x: F,
+    y: F,
+    th: F,
+}
+
+fn goal_size(g: P3) -> F {
+    return max(sqrt(g.x * g.x + g.y * g.y), abs(fm_wrap(g.th)));
 }
 
 struct Canon {
@@ -14,11 +18,26 @@ struct Canon {
     refl: bool,
 }
 
-fn wheel_cos(i: u32) -> f32 {
-    return select(-0.5, 1.0, i == 0u);
+fn rec_of(time: F, theta0: F, y0: F, label: u32) -> Rec {
+    return Rec(time, theta0, y0, BIG, array<F, 3>(BIG, BIG, BIG), label);
 }
 
-fn wheel_sin(i: u32) -> f32 {
+// The per-family best times `fams` with a candidate of family `fam`
+// (1 roll, 2 shuffle, 3 tangent) and time `t` noted. (By value: WGSL passes
+// only whole variables by pointer.)
+fn note_family(fams: array<F, 3>, fam: u32, t: F) -> array<F, 3> {
+    var out = fams;
+    if (fam >= 1u && fam <= 3u) {
+        out[fam - 1u] = min(out[fam - 1u], t);
+    }
+    return out;
+}
+
+fn wheel_cos(i: u32) -> F {
+    return select(F(-0.5), F(1.0), i == 0u);
+}
+
+fn wheel_sin(i: u32) -> F {
     if (i == 1u) {
         return SIN_120;
     } else if (i == 2u) {
@@ -36,16 +55,16 @@ fn node_ijk(l: u32) -> vec3<u32> {
 
 fn node_goal(l: u32) -> P3 {
     let n = node_ijk(l);
-    return P3(f32(n.x) * grid.h, (f32(n.y) - 1.0) * grid.h, -PI + f32(n.z) * grid.dtheta);
+    return P3(F(n.x) * grid.h, (F(n.y) - 1.0) * grid.h, -PI + F(n.z) * grid.dtheta);
 }
 
-fn rot120(x: f32, y: f32, rot: u32) -> vec2<f32> {
+fn rot120(x: F, y: F, rot: u32) -> vec2<F> {
     if (rot == 1u) {
-        return vec2<f32>(-0.5 * x - SIN_120 * y, SIN_120 * x - 0.5 * y);
+        return vec2<F>(-0.5 * x - SIN_120 * y, SIN_120 * x - 0.5 * y);
     } else if (rot == 2u) {
-        return vec2<f32>(-0.5 * x + SIN_120 * y, -SIN_120 * x - 0.5 * y);
+        return vec2<F>(-0.5 * x + SIN_120 * y, -SIN_120 * x - 0.5 * y);
     }
-    return vec2<f32>(x, y);
+    return vec2<F>(x, y);
 }
 
 fn canonicalize(g: P3) -> Canon {
@@ -67,40 +86,40 @@ fn inverse(g: P3) -> P3 {
     return P3(-(sc.y * g.x + sc.x * g.y), -(-sc.x * g.x + sc.y * g.y), fm_wrap(-g.th));
 }
 
-fn unfold_line(rot: u32, refl: bool, theta0: f32, y0: f32) -> vec2<f32> {
+fn unfold_line(rot: u32, refl: bool, theta0: F, y0: F) -> vec2<F> {
     var inv_rot = (3u - rot) % 3u;
     if (refl) {
         inv_rot = rot;
     }
-    let t = theta0 - (2.0 * PI / 3.0) * f32(inv_rot);
+    let t = theta0 - (2.0 * PI / 3.0) * F(inv_rot);
     if (refl) {
-        return vec2<f32>(-t, -y0);
+        return vec2<F>(-t, -y0);
     }
-    return vec2<f32>(t, y0);
+    return vec2<F>(t, y0);
 }
 
-fn apply_line(rot: u32, refl: bool, theta0: f32, y0: f32) -> vec2<f32> {
-    let t = theta0 - (2.0 * PI / 3.0) * f32(rot);
+fn apply_line(rot: u32, refl: bool, theta0: F, y0: F) -> vec2<F> {
+    let t = theta0 - (2.0 * PI / 3.0) * F(rot);
     if (refl) {
-        return vec2<f32>(-t, -y0);
+        return vec2<F>(-t, -y0);
     }
-    return vec2<f32>(t, y0);
+    return vec2<F>(t, y0);
 }
 
-fn twist(v: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(-(v.y - v.z) * INV_SQRT3, (2.0 / 3.0) * (v.x - 0.5 * v.y - 0.5 * v.z), (v.x + v.y + v.z) * (1.0 / 3.0));
+fn twist(v: vec3<F>) -> vec3<F> {
+    return vec3<F>(-(v.y - v.z) * INV_SQRT3, (2.0 / 3.0) * (v.x - 0.5 * v.y - 0.5 * v.z), (v.x + v.y + v.z) * (1.0 / 3.0));
 }
 
 // (x, y, θ, sin θ, 1 − cos θ) of the twist's exponential.
 struct Exp5 {
-    x: f32,
-    y: f32,
-    th: f32,
-    sa: f32,
-    omc: f32,
+    x: F,
+    y: F,
+    th: F,
+    sa: F,
+    omc: F,
 }
 
-fn twist_exp(tw: vec3<f32>, t: f32) -> Exp5 {
+fn twist_exp(tw: vec3<F>, t: F) -> Exp5 {
     let a = tw.z * t;
     let sc = fm_sincos(0.5 * a);
     let sa = 2.0 * sc.x * sc.y;
@@ -113,42 +132,42 @@ fn twist_exp(tw: vec3<f32>, t: f32) -> Exp5 {
     return Exp5(so * tw.x - co * tw.y, co * tw.x + so * tw.y, a, sa, omc);
 }
 
-fn switching(y: f32, st: f32, ct: f32) -> vec3<f32> {
-    var out = vec3<f32>(0.0, 0.0, 0.0);
+fn switching(y: F, st: F, ct: F) -> vec3<F> {
+    var out = vec3<F>(0.0, 0.0, 0.0);
     for (var i = 0u; i < 3u; i++) {
         out[i] = y - 2.0 * (st * wheel_cos(i) + ct * wheel_sin(i));
     }
     return out;
 }
 
-fn lambda0(theta0: f32, y0: f32) -> f32 {
+fn lambda0(theta0: F, y0: F) -> F {
     let sc = fm_sincos(theta0);
     let f = switching(y0, sc.x, sc.y);
     return abs(f.x) + abs(f.y) + abs(f.z);
 }
 
-fn extremal_controls(y: f32, st: f32, ct: f32) -> vec3<f32> {
+fn extremal_controls(y: F, st: F, ct: F) -> vec3<F> {
     let phi = switching(y, st, ct);
-    var v = vec3<f32>(0.0, 0.0, 0.0);
+    var v = vec3<F>(0.0, 0.0, 0.0);
     for (var i = 0u; i < 3u; i++) {
-        v[i] = select(1.0, -1.0, phi[i] > 0.0);
+        v[i] = select(F(1.0), F(-1.0), phi[i] > 0.0);
     }
     for (var i = 0u; i < 3u; i++) {
-        if (abs(phi[i]) < 1e-6) {
+        if (abs(phi[i]) < ZERO_PHI) {
             let ci = ct * wheel_cos(i) - st * wheel_sin(i);
-            var r = 0.0;
+            var r: F = 0.0;
             for (var j = 0u; j < 3u; j++) {
                 if (j != i) {
                     r += (ct * wheel_cos(j) - st * wheel_sin(j) - ci) * v[j];
                 }
             }
-            v[i] = select(1.0, -1.0, r > 0.0);
+            v[i] = select(F(1.0), F(-1.0), r > 0.0);
         }
     }
     return v;
 }
 
-fn next_switch(y: f32, st: f32, ct: f32, v: vec3<f32>, tw: vec3<f32>, i: u32) -> f32 {
+fn next_switch(y: F, st: F, ct: F, v: vec3<F>, tw: vec3<F>, i: u32) -> F {
     let bx = -2.0 * wheel_cos(i);
     let by = -2.0 * wheel_sin(i);
     let want = v[i];
@@ -193,29 +212,29 @@ struct End {
     ok: bool,
 }
 
-fn line_velocity(v: vec3<f32>, st: f32, ct: f32) -> vec3<f32> {
+fn line_velocity(v: vec3<F>, st: F, ct: F) -> vec3<F> {
     let tw = twist(v);
-    return vec3<f32>(ct * tw.x - st * tw.y, st * tw.x + ct * tw.y, tw.z);
+    return vec3<F>(ct * tw.x - st * tw.y, st * tw.x + ct * tw.y, tw.z);
 }
 
-fn extremal_end(theta0: f32, y0: f32, t_total: f32) -> End {
+fn extremal_end(theta0: F, y0: F, t_total: F) -> End {
     let zero = P3(0.0, 0.0, 0.0);
     if (!(t_total >= 0.0)) {
         return End(zero, zero, zero, zero, false);
     }
-    var px = 0.0;
+    var px: F = 0.0;
     var py = y0;
     var pth = fm_wrap(theta0);
     let sc0 = fm_sincos(pth);
     let s0 = sc0.x;
     let c0 = sc0.y;
     var v = extremal_controls(y0, s0, c0);
-    var sx = vec2<f32>(0.0, 0.0);
-    var sy = vec2<f32>(0.0, 1.0);
-    var sth = vec2<f32>(1.0, 0.0);
+    var sx = vec2<F>(0.0, 0.0);
+    var sy = vec2<F>(0.0, 1.0);
+    var sth = vec2<F>(1.0, 0.0);
     var st = s0;
     var ct = c0;
-    var t = 0.0;
+    var t: F = 0.0;
     var n = 0u;
     var done = false;
     while (!done && n < MAX_PIECES) {
@@ -256,7 +275,7 @@ fn extremal_end(theta0: f32, y0: f32, t_total: f32) -> End {
             let fp = line_velocity(v, st, ct);
             let gth = -2.0 * (ct * wheel_cos(who) - st * wheel_sin(who));
             let den = fm.y + gth * fm.z;
-            if (abs(den) > 1e-7) {
+            if (abs(den) > SALTATION_MIN) {
                 for (var c = 0u; c < 2u; c++) {
                     let k = (sy[c] + gth * sth[c]) / den;
                     sx[c] += (fp.x - fm.x) * k;

@@ -1,13 +1,15 @@
 // The `refine_node` kernel's stage: atlas seed lookup, the damped Newton
 // (Levenberg–Marquardt) search on (θ0, y0, T) for the goal and its time
-// reversal, and the words hint; `refine_eval` is the entry point's per-node
-// body. Twins: `kernels/refine.rs` (`refine_eval` there is `refine_node`).
+// reversal; `refine_eval` is the entry point's per-node body (its record,
+// with the best time of the goal's own direction as `bound`, goes to the
+// words stage). Twins: `kernels/refine.rs` (`refine_eval` there is
+// `refine_node`).
 
-fn bin_level(r: f32) -> u32 {
+fn bin_level(r: F) -> u32 {
     if (r >= 1.0) {
         return 0u;
     }
-    let bits = bitcast<u32>(r);
+    let bits = bitcast<u32>(f32(r));
     let e = i32((bits >> 23u) & 0xffu) - 127;
     let mant = bits & 0x7fffffu;
     var f = -e - 1;
@@ -17,7 +19,7 @@ fn bin_level(r: f32) -> u32 {
     return u32(clamp(f + 1, 1, 30));
 }
 
-fn key_field(v: f32, s: f32) -> u32 {
+fn key_field(v: F, s: F) -> u32 {
     return u32(i32(clamp(floor(v / s), -30000.0, 30000.0)) + 32768);
 }
 
@@ -25,7 +27,7 @@ fn key_field(v: f32, s: f32) -> u32 {
 fn bin_key(c: P3) -> vec2<u32> {
     let r = max(sqrt(c.x * c.x + c.y * c.y), abs(c.th));
     let level = bin_level(r);
-    let s = BIN / f32(1u << level);
+    let s = BIN / F(1u << level);
     let hi = (level << 16u) | key_field(c.x, s);
     let lo = (key_field(c.y, s) << 16u) | key_field(c.th, s);
     return vec2<u32>(lo, hi);
@@ -69,11 +71,11 @@ fn find_bin(key: vec2<u32>) -> vec2<u32> {
 }
 
 struct SeedList {
-    s: array<vec3<f32>, 24>,
+    s: array<vec3<F>, 24>,
     n: u32,
 }
 
-fn seed_insert(list: ptr<function, SeedList>, s: vec3<f32>) {
+fn seed_insert(list: ptr<function, SeedList>, s: vec3<F>) {
     let cap = MAX_SEEDS;
     if ((*list).n == cap && s.z >= (*list).s[cap - 1u].z) {
         return;
@@ -101,55 +103,55 @@ fn collect_seeds(c: P3) -> SeedList {
         let ab = find_bin(k);
         for (var i = ab.x; i < ab.y; i++) {
             let sd = atlas_seeds[i];
-            seed_insert(&list, vec3<f32>(sd.theta0, sd.y0, sd.t));
+            seed_insert(&list, vec3<F>(F(sd.theta0), F(sd.y0), F(sd.t)));
         }
     }
     return list;
 }
 
 struct Resid {
-    r: vec3<f32>,
-    jac: mat3x3<f32>, // columns θ0, y0, T; jac[col][row]
+    r: vec3<F>,
+    jac: mat3x3<F>, // columns θ0, y0, T; jac[col][row]
     ok: bool,
 }
 
-fn residual(z: vec3<f32>, g: P3) -> Resid {
+fn residual(z: vec3<F>, g: P3) -> Resid {
     let e = extremal_end(z.x, z.y, z.z);
-    let jac = mat3x3<f32>(
-        vec3<f32>(e.d_theta0.x, e.d_theta0.y, e.d_theta0.th),
-        vec3<f32>(e.d_y0.x, e.d_y0.y, e.d_y0.th),
-        vec3<f32>(e.rate.x, e.rate.y, e.rate.th),
+    let jac = mat3x3<F>(
+        vec3<F>(e.d_theta0.x, e.d_theta0.y, e.d_theta0.th),
+        vec3<F>(e.d_y0.x, e.d_y0.y, e.d_y0.th),
+        vec3<F>(e.rate.x, e.rate.y, e.rate.th),
     );
-    return Resid(vec3<f32>(e.g.x - g.x, e.g.y - g.y, fm_wrap(e.g.th - g.th)), jac, e.ok);
+    return Resid(vec3<F>(e.g.x - g.x, e.g.y - g.y, fm_wrap(e.g.th - g.th)), jac, e.ok);
 }
 
-fn norm3(r: vec3<f32>) -> f32 {
+fn norm3(r: vec3<F>) -> F {
     return sqrt(r.x * r.x + r.y * r.y + r.z * r.z);
 }
 
 // Matrices as rows: a[r][c] is row r.
 struct M3 {
-    r0: vec3<f32>,
-    r1: vec3<f32>,
-    r2: vec3<f32>,
+    r0: vec3<F>,
+    r1: vec3<F>,
+    r2: vec3<F>,
 }
 
-fn det3(a: M3) -> f32 {
+fn det3(a: M3) -> F {
     return a.r0.x * (a.r1.y * a.r2.z - a.r1.z * a.r2.y) - a.r0.y * (a.r1.x * a.r2.z - a.r1.z * a.r2.x)
         + a.r0.z * (a.r1.x * a.r2.y - a.r1.y * a.r2.x);
 }
 
 struct Solve3 {
-    x: vec3<f32>,
+    x: vec3<F>,
     ok: bool,
 }
 
-fn solve3(a: M3, b: vec3<f32>) -> Solve3 {
+fn solve3(a: M3, b: vec3<F>) -> Solve3 {
     let det = det3(a);
-    if (!(abs(det) >= 1e-30 && abs(det) <= 1e30)) {
-        return Solve3(vec3<f32>(0.0, 0.0, 0.0), false);
+    if (!(abs(det) >= DET_MIN && abs(det) <= DET_MAX)) {
+        return Solve3(vec3<F>(0.0, 0.0, 0.0), false);
     }
-    var x = vec3<f32>(0.0, 0.0, 0.0);
+    var x = vec3<F>(0.0, 0.0, 0.0);
     for (var c = 0u; c < 3u; c++) {
         var m = a;
         m.r0[c] = b.x;
@@ -161,14 +163,18 @@ fn solve3(a: M3, b: vec3<f32>) -> Solve3 {
 }
 
 struct Sol {
-    theta0: f32,
-    y0: f32,
-    t: f32,
+    theta0: F,
+    y0: F,
+    t: F,
     ok: bool,
 }
 
-fn refine_seed(seed: vec3<f32>, g: P3, t_cap: f32) -> Sol {
+fn refine_seed(seed: vec3<F>, g: P3, t_cap: F) -> Sol {
     let fail = Sol(0.0, 0.0, 0.0, false);
+    let size = goal_size(g);
+    let tol = max(POLISH_REL * size, POLISH);
+    let accept = max(ACCEPT_REL * size, ACCEPT);
+    let step_max = min(STEP_MAX, STEP_PER_SIZE * max(size, abs(seed.z)));
     var z = seed;
     let first = residual(z, g);
     if (!first.ok) {
@@ -178,39 +184,35 @@ fn refine_seed(seed: vec3<f32>, g: P3, t_cap: f32) -> Sol {
     var jac = first.jac;
     var rn = norm3(r);
     let r0 = rn;
-    var mu = 1e-3;
+    var mu: F = 1.0e-3;
     for (var it = 0u; it < NEWTON_ITERS; it++) {
-        if (rn < POLISH) {
+        if (rn < tol) {
             break;
         }
-        if (it == GIVE_UP_ITER && rn > 0.25 * r0 && rn > ACCEPT) {
+        if (it == GIVE_UP_ITER && rn > 0.25 * r0 && rn > GIVE_UP_FACTOR * max(accept, tol)) {
             return fail;
         }
         // JᵀJ (symmetric) and Jᵀr: column i of J is jac[i].
         let jtj = M3(
-            vec3<f32>(dot(jac[0], jac[0]), dot(jac[0], jac[1]), dot(jac[0], jac[2])),
-            vec3<f32>(dot(jac[1], jac[0]), dot(jac[1], jac[1]), dot(jac[1], jac[2])),
-            vec3<f32>(dot(jac[2], jac[0]), dot(jac[2], jac[1]), dot(jac[2], jac[2])),
+            vec3<F>(dot(jac[0], jac[0]), dot(jac[0], jac[1]), dot(jac[0], jac[2])),
+            vec3<F>(dot(jac[1], jac[0]), dot(jac[1], jac[1]), dot(jac[1], jac[2])),
+            vec3<F>(dot(jac[2], jac[0]), dot(jac[2], jac[1]), dot(jac[2], jac[2])),
         );
-        let jtr = vec3<f32>(dot(jac[0], r), dot(jac[1], r), dot(jac[2], r));
+        let jtr = vec3<F>(dot(jac[0], r), dot(jac[1], r), dot(jac[2], r));
         var improved = false;
         for (var tr = 0u; tr < LM_TRIES; tr++) {
             var a = jtj;
-            a.r0.x += mu * (jtj.r0.x + 1e-9);
-            a.r1.y += mu * (jtj.r1.y + 1e-9);
-            a.r2.z += mu * (jtj.r2.z + 1e-9);
+            a.r0.x += mu * (jtj.r0.x + 1.0e-9);
+            a.r1.y += mu * (jtj.r1.y + 1.0e-9);
+            a.r2.z += mu * (jtj.r2.z + 1.0e-9);
             let sv = solve3(a, -jtr);
             if (!sv.ok) {
                 mu *= 10.0;
                 continue;
             }
             let d = sv.x;
-            let nd = norm3(d);
-            var scale = 1.0;
-            if (nd > 0.5) {
-                scale = 0.5 / nd;
-            }
-            let zn = vec3<f32>(z.x + d.x * scale, clamp(z.y + d.y * scale, -2.2, 2.2), max(z.z + d.z * scale, 0.0));
+            let scale = min(step_max / norm3(d), 1.0);
+            let zn = vec3<F>(z.x + d.x * scale, clamp(z.y + d.y * scale, -Y0_CLAMP, Y0_CLAMP), max(z.z + d.z * scale, 0.0));
             if (zn.z > t_cap) {
                 return fail;
             }
@@ -222,7 +224,7 @@ fn refine_seed(seed: vec3<f32>, g: P3, t_cap: f32) -> Sol {
                     r = rv.r;
                     jac = rv.jac;
                     rn = nn;
-                    mu = max(mu * 0.3, 1e-12);
+                    mu = max(mu * 0.3, 1.0e-12);
                     improved = true;
                     break;
                 }
@@ -233,23 +235,26 @@ fn refine_seed(seed: vec3<f32>, g: P3, t_cap: f32) -> Sol {
             break;
         }
     }
-    return Sol(z.x, z.y, z.z, rn < ACCEPT);
+    return Sol(z.x, z.y, z.z, rn < accept);
 }
 
-fn generic_family(theta0: f32, y0: f32) -> u32 {
+fn generic_family(theta0: F, y0: F) -> u32 {
     if (lambda0(theta0, y0) > LAMBDA_TANGENT) {
         return 1u;
     }
     return 2u;
 }
 
-fn try_seed(sd: vec3<f32>, goal: P3, best: ptr<function, f32>, margin: f32) -> Sol {
+fn try_seed(sd: vec3<F>, goal: P3, best: ptr<function, F>, margin: F, fams: ptr<function, array<F, 3>>) -> Sol {
     let bound = *best;
     let none = Sol(0.0, 0.0, 0.0, false);
     if (sd.z > bound + SEED_SLACK) {
         return none;
     }
     let sol = refine_seed(sd, goal, bound + SEED_SLACK);
+    if (sol.ok) {
+        *fams = note_family(*fams, generic_family(sol.theta0, sol.y0), sol.t);
+    }
     if (sol.ok && sol.t < bound - margin) {
         *best = sol.t;
         return sol;
@@ -257,21 +262,21 @@ fn try_seed(sd: vec3<f32>, goal: P3, best: ptr<function, f32>, margin: f32) -> S
     return none;
 }
 
-fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
+fn generic_record(sol: Sol, cn: Canon) -> Rec {
     let line = unfold_line(cn.rot, cn.refl, sol.theta0, sol.y0);
-    return NodeRecord(sol.t, line.x, line.y, generic_family(sol.theta0, sol.y0));
+    return rec_of(sol.t, line.x, line.y, generic_family(sol.theta0, sol.y0));
 }
 
-fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> NodeRecord {
+fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> Rec {
     let la = unfold_line(cr.rot, cr.refl, sol.theta0, sol.y0);
     let sc = fm_sincos(la.x);
     let ey = la.y + sc.x * ci.x + sc.y * ci.y;
     let tr = fm_wrap(la.x + ci.th + PI);
     let line = unfold_line(cn.rot, cn.refl, tr, -ey);
-    return NodeRecord(sol.t, line.x, line.y, generic_family(sol.theta0, sol.y0) | (1u << 8u));
+    return rec_of(sol.t, line.x, line.y, generic_family(sol.theta0, sol.y0) | (1u << 8u));
 }
 
-fn refine_eval(l: u32) -> NodeRecord {
+fn refine_eval(l: u32) -> Rec {
     let tan = tan_out[l];
     if ((tan.label & 0xFFu) == 0u) {
         return tan;
@@ -284,52 +289,47 @@ fn refine_eval(l: u32) -> NodeRecord {
     }
     var best = tan.time;
     var rec = tan;
+    var fams = tan.fam_t;
+    let tie = TIE_REL * goal_size(c);
     var list = collect_seeds(c);
     for (var k = 0u; k < list.n; k++) {
-        let sol = try_seed(list.s[k], c, &best, 0.0);
+        let sol = try_seed(list.s[k], c, &best, tie, &fams);
         if (sol.ok) {
             rec = generic_record(sol, cn);
         }
     }
+    let base = l * (TAN_SEEDS + WORD_SEEDS);
     for (var k = 0u; k < TAN_SEEDS; k++) {
-        let ts = tan_seeds[l * TAN_SEEDS + k];
+        let ts = tan_seeds[base + k];
         if (ts.t < BIG) {
-            let sol = try_seed(vec3<f32>(ts.theta0, ts.y0, ts.t), c, &best, 0.0);
+            let sol = try_seed(vec3<F>(ts.theta0, ts.y0, ts.t), c, &best, tie, &fams);
             if (sol.ok) {
                 rec = generic_record(sol, cn);
             }
         }
     }
+    let direct = best;
     let ci = inverse(c);
     let cr = canonicalize(ci);
     list = collect_seeds(cr.c);
     for (var k = 0u; k < list.n; k++) {
-        let sol = try_seed(list.s[k], cr.c, &best, REVERSE_MARGIN);
+        let sol = try_seed(list.s[k], cr.c, &best, REVERSE_MARGIN + tie, &fams);
         if (sol.ok) {
             rec = reversed_record(sol, cr, ci, cn);
         }
     }
     for (var k = 0u; k < TAN_SEEDS; k++) {
-        let ts = tan_seeds[l * TAN_SEEDS + k];
+        let ts = tan_seeds[base + k];
         if (ts.t < BIG) {
             let line = apply_line(cr.rot, cr.refl, fm_wrap(ts.end_theta + PI), -ts.end_y);
-            let sol = try_seed(vec3<f32>(line.x, line.y, ts.t), cr.c, &best, REVERSE_MARGIN);
+            let sol = try_seed(vec3<F>(line.x, line.y, ts.t), cr.c, &best, REVERSE_MARGIN + tie, &fams);
             if (sol.ok) {
                 rec = reversed_record(sol, cr, ci, cn);
             }
         }
     }
-    return words_hint(rec, l);
-}
-
-fn words_hint(rec: NodeRecord, l: u32) -> NodeRecord {
-    var out = rec;
-    for (var k = 0u; k < TAN_SEEDS; k++) {
-        let ts = tan_seeds[l * TAN_SEEDS + k];
-        if (ts.t < BIG && ts.dwell < 0.0 && ts.dwell > -WORD_DWELL
-            && ts.t + ts.dwell - WORD_SLACK < rec.time) {
-            out.label = out.label | WORDS_HINT;
-        }
-    }
-    return out;
+    rec.bound = direct;
+    rec.fam_t = fams;
+    rec.label |= tan.label & WORDS_OVERFLOW;
+    return rec;
 }

@@ -58,8 +58,11 @@ fn sweep_eval(l: u32) -> NodeRecord {
     }
     let ci = inverse(c);
     let cr = canonicalize(ci);
-    var best = own.time;
-    var rec = own;
+    var best = F(own.time);
+    let margin = SWEEP_MARGIN * (1.0 + SWEEP_REL * best);
+    var rec = rec_of(best, F(own.theta0), F(own.y0), own.label);
+    var changed = false;
+    var fams = array<F, 3>(BIG, BIG, BIG);
     for (var face = 0u; face < 6u; face++) {
         let m = neighbour_local(l, face);
         if (m == NO_NODE) {
@@ -67,24 +70,47 @@ fn sweep_eval(l: u32) -> NodeRecord {
         }
         let nr = sweep_in[m];
         let fam = nr.label & 0xFFu;
-        if (fam == 0u || nr.time >= BIG) {
+        if (fam == 0u || F(nr.time) >= BIG) {
             continue;
         }
-        let line = apply_line(cn.rot, cn.refl, nr.theta0, nr.y0);
-        let sol = try_seed(vec3<f32>(line.x, line.y, nr.time), c, &best, SWEEP_MARGIN);
+        let nt = F(nr.time);
+        let nth = F(nr.theta0);
+        let ny = F(nr.y0);
+        // The neighbour's walk, solved here.
+        if (fam == 3u) {
+            var tb = empty_best();
+            tb.time = best - margin;
+            solve_walk(c, nr.label >> 16u, SWEEP_SAMPLES, &tb);
+            if (tb.walk != NO_NODE) {
+                best = tb.time;
+                let line = unfold_line(cn.rot, cn.refl, tb.theta0, tb.y0);
+                rec = rec_of(tb.time, line.x, line.y, 3u | (tb.walk << 16u));
+                changed = true;
+            }
+        }
+        // The neighbour's extremal, its line in this node's canonical frame.
+        let line = apply_line(cn.rot, cn.refl, nth, ny);
+        let sol = try_seed(vec3<F>(line.x, line.y, nt), c, &best, margin, &fams);
         if (sol.ok) {
             rec = generic_record(sol, cn);
+            changed = true;
         }
+        // Its time reversal: the line seen from the neighbour's goal,
+        // direction flipped, towards this node's reversed goal.
         let gm = node_goal(m);
-        let sc = fm_sincos(nr.theta0);
-        let ey = nr.y0 + sc.x * gm.x + sc.y * gm.y;
-        let et = fm_wrap(nr.theta0 + gm.th + PI);
+        let sc = fm_sincos(nth);
+        let ey = ny + sc.x * gm.x + sc.y * gm.y;
+        let et = fm_wrap(nth + gm.th + PI);
         let l1 = apply_line(cn.rot, cn.refl, et, -ey);
         let l2 = apply_line(cr.rot, cr.refl, l1.x, l1.y);
-        let solr = try_seed(vec3<f32>(l2.x, l2.y, nr.time), cr.c, &best, SWEEP_MARGIN);
+        let solr = try_seed(vec3<F>(l2.x, l2.y, nt), cr.c, &best, margin, &fams);
         if (solr.ok) {
             rec = reversed_record(solr, cr, ci, cn);
+            changed = true;
         }
     }
-    return rec;
+    if (!changed) {
+        return own;
+    }
+    return finish_rec(rec);
 }

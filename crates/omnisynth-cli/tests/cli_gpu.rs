@@ -9,26 +9,40 @@ mod harness;
 use harness::Test;
 
 /// `omnisynth build --backend gpu` end to end: the table is written, names
-/// its adapter, reports its sweep and gate counts, and `omnisynth diff`
-/// against a CPU build of the same grid finds no time differing by more
-/// than 1e-4 and no family label differing.
+/// its adapter and precision path, reports its sweep and check counts and
+/// writes its `--report` JSON, and `omnisynth diff` against a CPU build of
+/// the same grid finds no time differing by more than 1e-4 and no family
+/// label differing.
 #[cfg(feature = "gpu")]
 fn cli_gpu_build_and_diff_against_cpu() {
     let bin = env!("CARGO_BIN_EXE_omnisynth");
     let dir = std::env::temp_dir().join(format!("omnisynth-gpu-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let (g, c) = (dir.join("g.omt"), dir.join("c.omt"));
+    let (g, c, r) = (dir.join("g.omt"), dir.join("c.omt"), dir.join("g.json"));
     let grid = ["--extent", "4", "--xy-cells", "8", "--theta-cells", "12"];
     let o = std::process::Command::new(bin)
         .args(["build", "--out", g.to_str().unwrap(), "--backend", "gpu"])
+        .args(["--report", r.to_str().unwrap()])
         .args(grid)
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert!(err.contains("using GPU adapter"), "{err}");
-    assert!(err.contains("f32 neighbour sweeps:") && err.contains("f64 gate passed"), "{err}");
+    assert!(err.contains("using GPU adapter") && err.contains(" kernels"), "{err}");
+    assert!(err.contains("neighbour sweeps:") && err.contains("records checked in f64"), "{err}");
     eprintln!("{err}");
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&r).unwrap()).unwrap();
+    assert_eq!(report["nodes"].as_u64(), Some(972), "{report}");
+    assert!(matches!(report["precision"].as_str(), Some("f32" | "f64")), "{report}");
+    assert!(
+        report["adapter"].is_string() && report["device_s"].as_f64().unwrap() > 0.0,
+        "{report}"
+    );
+    assert!(
+        report["cpu_stage_s"].as_f64().unwrap() <= report["wall_s"].as_f64().unwrap(),
+        "{report}"
+    );
+    assert!(report["resolved_on_cpu"].as_u64().unwrap() <= 972, "{report}");
     let o = std::process::Command::new(bin)
         .args(["build", "--out", c.to_str().unwrap(), "--backend", "cpu"])
         .args(grid)
@@ -59,7 +73,7 @@ fn main() {
         #[cfg(feature = "gpu")]
         {
             omnisynth_gpu::adapter_name().ok_or_else(|| {
-                match omnisynth_gpu::GpuBuilder::new(None) {
+                match omnisynth_gpu::GpuBuilder::new(None, None) {
                     Err(omnisynth_gpu::Error::NoAdapter { reason }) => reason,
                     Err(e) => e.to_string(),
                     Ok(_) => "the adapter vanished".into(),

@@ -2,7 +2,7 @@
 //! [`Twin`]), and [`resolve`]: the one place where a backend name
 //! (`cpu`, `gpu`, `auto`) becomes a backend, for the CLI and Python alike.
 
-use crate::{pipeline_twin, Error};
+use crate::{pipeline_twin, Error, GpuOptions, Precision};
 use omnisynth::table::{Backend, BackendChoice, BuildReport, Cpu, GridSpec, NodeRecord};
 use std::ops::Range;
 
@@ -16,24 +16,41 @@ fn library_error(e: Error) -> omnisynth::Error {
     }
 }
 
-/// The GPU pipeline on one adapter: the f32 kernels and device sweeps, then
-/// the CPU's f64 gate and sweep, so that its tables are the exact tables.
+/// The GPU pipeline on one adapter: the kernels (f64 where the adapter has
+/// it) and device sweeps, then the CPU's checks and the re-solves of what
+/// the kernels could not settle ([`crate::gate`]).
 #[cfg(feature = "device")]
 pub struct Gpu {
     builder: crate::GpuBuilder,
+    verify: bool,
 }
 
 #[cfg(feature = "device")]
 impl Gpu {
-    /// Open the adapter the builder uses ([`Error::NoAdapter`] when there is none).
+    /// Open the adapter the builder uses, on its best precision path
+    /// ([`Error::NoAdapter`] when there is none).
     pub fn new() -> crate::Result<Gpu> {
-        crate::guarded("opening the GPU", || Ok(Gpu { builder: crate::GpuBuilder::new(None)? }))
+        Gpu::with_options(GpuOptions::default())
+    }
+
+    /// Open the adapter with `opts` (a precision path it lacks is
+    /// [`Error::Unsupported`]).
+    pub fn with_options(opts: GpuOptions) -> crate::Result<Gpu> {
+        crate::guarded("opening the GPU", || {
+            Ok(Gpu { builder: crate::GpuBuilder::new(None, opts.precision)?, verify: opts.verify })
+        })
     }
 
     /// The adapter, described.
     #[must_use]
     pub fn adapter(&self) -> &str {
         self.builder.name()
+    }
+
+    /// The precision path of the kernels.
+    #[must_use]
+    pub fn precision(&self) -> Precision {
+        self.builder.precision()
     }
 
     /// [`Backend::build_grid`] with the GPU's own report.
@@ -43,14 +60,14 @@ impl Gpu {
         range: Range<u64>,
         progress: &(dyn Fn(u64) + Sync),
     ) -> crate::Result<(Vec<NodeRecord>, crate::GpuReport)> {
-        crate::pipeline_on(&self.builder, spec, range, progress)
+        crate::pipeline_on(&self.builder, spec, range, self.verify, progress)
     }
 }
 
 #[cfg(feature = "device")]
 impl Backend for Gpu {
     fn name(&self) -> String {
-        format!("gpu: {}", self.builder.name())
+        format!("gpu: {} ({} kernels)", self.builder.name(), self.builder.precision())
     }
 
     fn build_grid(
@@ -74,15 +91,28 @@ impl Backend for Gpu {
     }
 }
 
-/// The GPU pipeline computed on the CPU by the kernels' f32 twins
-/// ([`crate::kernels`]), step for step, then the same f64 gate: a GPU build
-/// without an adapter, for checking the pipeline.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Twin;
+/// The GPU pipeline computed on the CPU by the kernels' twins
+/// ([`crate::kernels`] on the f32 path, [`crate::kernels64`] on the f64
+/// path), step for step, then the same CPU stage: a GPU build without an
+/// adapter, for checking the pipeline.
+#[derive(Clone, Copy, Debug)]
+pub struct Twin {
+    /// The precision path the twins compute.
+    pub precision: Precision,
+    /// Run the `--verify` pass too.
+    pub verify: bool,
+}
+
+impl Default for Twin {
+    /// The f64 path, no `--verify` pass.
+    fn default() -> Twin {
+        Twin { precision: Precision::F64, verify: false }
+    }
+}
 
 impl Backend for Twin {
     fn name(&self) -> String {
-        "gpu twins (cpu)".to_string()
+        format!("gpu twins ({}, cpu)", self.precision)
     }
 
     fn build_grid(
@@ -92,7 +122,8 @@ impl Backend for Twin {
         progress: &(dyn Fn(u64) + Sync),
     ) -> omnisynth::Result<(Vec<NodeRecord>, BuildReport)> {
         let n = range.end - range.start;
-        let (records, r) = pipeline_twin(spec, range).map_err(library_error)?;
+        let (records, r) =
+            pipeline_twin(spec, range, self.precision, self.verify).map_err(library_error)?;
         progress(n);
         Ok((records, r.to_build_report(n, None)))
     }
@@ -110,18 +141,24 @@ pub struct Resolved {
 /// The backend `choice` names: `cpu` is the exact [`Cpu`] backend; `gpu`
 /// opens the adapter (an error when there is none, or when this build has
 /// no GPU support); `auto` opens the adapter if there is one and falls back
-/// to the CPU otherwise.
+/// to the CPU otherwise. GPU backends take their best precision path.
 pub fn resolve(choice: BackendChoice) -> omnisynth::Result<Resolved> {
+    resolve_with(choice, GpuOptions::default())
+}
+
+/// [`resolve`] with the GPU backend's options (`opts` does not change the
+/// CPU backend, which is exact).
+pub fn resolve_with(choice: BackendChoice, opts: GpuOptions) -> omnisynth::Result<Resolved> {
     match choice {
         BackendChoice::Cpu => Ok(Resolved { backend: Box::new(Cpu), note: None }),
-        BackendChoice::Gpu => open_gpu().map_err(|e| match e {
+        BackendChoice::Gpu => open_gpu(opts).map_err(|e| match e {
             Some(e) => library_error(e),
             None => omnisynth::Error::Backend {
                 backend: "gpu".to_string(),
                 message: NO_GPU_SUPPORT.to_string(),
             },
         }),
-        BackendChoice::Auto => Ok(open_gpu().unwrap_or_else(|e| Resolved {
+        BackendChoice::Auto => Ok(open_gpu(opts).unwrap_or_else(|e| Resolved {
             backend: Box::new(Cpu),
             note: Some(match e {
                 Some(_) => "no GPU adapter found; building on the CPU".to_string(),
@@ -138,14 +175,20 @@ const NO_GPU_SUPPORT: &str =
 /// The GPU backend, or why not: `Some(error)` from the device, `None` when
 /// this build has no GPU support.
 #[cfg(feature = "device")]
-fn open_gpu() -> std::result::Result<Resolved, Option<Error>> {
-    let gpu = Gpu::new().map_err(Some)?;
-    let note = Some(format!("using GPU adapter {}", gpu.adapter()));
+fn open_gpu(opts: GpuOptions) -> std::result::Result<Resolved, Option<Error>> {
+    let gpu = Gpu::with_options(opts).map_err(Some)?;
+    let note = Some(format!(
+        "using GPU adapter {} ({} kernels{})",
+        gpu.adapter(),
+        gpu.precision(),
+        if opts.verify { ", verified by the exact CPU builder's f64 sweep" } else { "" }
+    ));
     Ok(Resolved { backend: Box::new(gpu), note })
 }
 
 /// Without the feature `device` there is no GPU.
 #[cfg(not(feature = "device"))]
-fn open_gpu() -> std::result::Result<Resolved, Option<Error>> {
+fn open_gpu(opts: GpuOptions) -> std::result::Result<Resolved, Option<Error>> {
+    let _ = opts;
     Err(None)
 }

@@ -1,22 +1,22 @@
 //! Everything that touches wgpu: adapter, device, pipelines, buffers,
 //! dispatch and read-back.
 //!
-//! One [`GpuBuilder`] holds a device with the four pipelines of the joined
-//! kernel source [`crate::shader::SOURCE`] (`goal_node`, `tangent_node`,
-//! `refine_node`, `sweep_node`) and one bind group over fixed buffers sized
-//! for the largest tile. A node range is split by [`tile_plan`]; each tile is
-//! one submit (uniform update, the kernels, a copy into a staging buffer)
+//! One [`GpuBuilder`] holds a device with the five pipelines of its
+//! precision path's kernel source ([`crate::shader::source`]: `goal_node`,
+//! `tangent_node`, `refine_node`, `words_node`, `sweep_node`) and one bind
+//! group over fixed buffers sized for the largest tile. The path is f64
+//! when the adapter has `SHADER_F64` (and the caller did not ask for f32),
+//! else f32. A node range is split by [`tile_plan`]; each tile is one
+//! submit (uniform update, the kernels, a copy into a staging buffer)
 //! followed by a blocking map of the staging buffer. wgpu errors never
 //! panic: they are collected by an uncaptured-error handler and turned into
-//! [`Error::Device`], and any panic inside wgpu is caught at the API boundary
-//! ([`super::build_gpu`]).
+//! [`Error::Device`], and any panic inside wgpu is caught at the API
+//! boundary (`crate::guarded`).
 
 use crate::error::{Error, Result};
-use crate::kernels::host::{finish, run_sweeps, sweep_windows};
-use crate::kernels::layout::{ArcTable, AtlasTables, GpuSeed, GridParams, TanSeed};
-use crate::kernels::tile::{tile_plan, TileLimits, BYTES_PER_NODE, WORKGROUP_SIZE};
-use crate::kernels::TAN_SEEDS;
-use crate::shader;
+use crate::kernels::host::{finish, sweep_windows};
+use crate::kernels::tile::{tile_plan, TileLimits, WORKGROUP_SIZE};
+use crate::{kernels, kernels64, shader, Precision};
 use omnisynth::internal::table::build::SweepStats;
 use omnisynth::internal::table::grid::GridSpec;
 use omnisynth::internal::table::record::NodeRecord;
@@ -32,7 +32,9 @@ pub enum Kernels {
     Goals,
     /// `tangent_node`: the spin/tangent record before the generic search.
     Tangent,
-    /// `tangent_node` then `refine_node`: the table records.
+    /// `tangent_node` and `refine_node`: the record before the words.
+    Refine,
+    /// `tangent_node`, `refine_node` and `words_node`: the table records.
     Full,
 }
 
@@ -61,26 +63,30 @@ fn describe(info: &wgpu::AdapterInfo) -> String {
     format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
 }
 
-/// The adapter the builder would use, described, or why there is none.
-pub fn probe_adapter() -> std::result::Result<String, String> {
+/// The adapter the builder would use, described, and whether it has f64
+/// kernels; or why there is none.
+pub fn probe_adapter() -> std::result::Result<(String, bool), String> {
     let inst = instance();
     let a = request_adapter(&inst)?;
-    Ok(describe(&a.get_info()))
+    Ok((describe(&a.get_info()), a.features().contains(wgpu::Features::SHADER_F64)))
 }
 
-/// A device with the table kernels ready to dispatch.
+/// A device with the table kernels of one precision path ready to dispatch.
 pub struct GpuBuilder {
     device: wgpu::Device,
     queue: wgpu::Queue,
     name: String,
+    precision: Precision,
     limits: TileLimits,
     goal: wgpu::ComputePipeline,
     tangent: wgpu::ComputePipeline,
     refine: wgpu::ComputePipeline,
+    words: wgpu::ComputePipeline,
     sweep: wgpu::ComputePipeline,
     sweep_layout: wgpu::BindGroupLayout,
     bind: wgpu::BindGroup,
     params: wgpu::Buffer,
+    arcs: wgpu::Buffer,
     records: wgpu::Buffer,
     tan_out: wgpu::Buffer,
     staging: wgpu::Buffer,
@@ -92,7 +98,7 @@ fn gpu_err(what: &str, e: impl std::fmt::Display) -> Error {
 }
 
 /// The storage-buffer count the first-pass pipelines bind per stage.
-const STORAGE_BUFFERS: u32 = 8;
+const STORAGE_BUFFERS: u32 = 6;
 
 /// The limits to request: the defaults with [`STORAGE_BUFFERS`] storage
 /// buffers per stage and the adapter's largest buffers and dispatch grids,
@@ -121,16 +127,22 @@ fn required_limits(al: &wgpu::Limits, name: &str) -> Result<wgpu::Limits> {
     Ok(required.or_worse_values_from(al))
 }
 
-/// Create the device, with wgpu's uncaptured errors collected into `errors`.
+/// Create the device (with `SHADER_F64` on the f64 path), with wgpu's
+/// uncaptured errors collected into `errors`.
 fn open_device(
     adapter: &wgpu::Adapter,
     name: &str,
     required: wgpu::Limits,
+    precision: Precision,
     errors: &Arc<Mutex<Vec<String>>>,
 ) -> Result<(wgpu::Device, wgpu::Queue)> {
+    let features = match precision {
+        Precision::F32 => wgpu::Features::empty(),
+        Precision::F64 => wgpu::Features::SHADER_F64,
+    };
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("omnisynth table builder"),
-        required_features: wgpu::Features::empty(),
+        required_features: features,
         required_limits: required,
         ..Default::default()
     }))
@@ -144,15 +156,28 @@ fn open_device(
     Ok((device, queue))
 }
 
+/// The per-node bytes of the largest first-pass buffer (the tangent seeds)
+/// on `precision`.
+fn bytes_per_node(precision: Precision) -> u64 {
+    match precision {
+        Precision::F32 => kernels::tile::BYTES_PER_NODE,
+        Precision::F64 => kernels64::tile::BYTES_PER_NODE,
+    }
+}
+
 /// The tile limits of a device, `max_nodes_per_dispatch` capping a tile.
-fn device_tile_limits(device: &wgpu::Device, max_nodes_per_dispatch: Option<u32>) -> TileLimits {
+fn device_tile_limits(
+    device: &wgpu::Device,
+    precision: Precision,
+    max_nodes_per_dispatch: Option<u32>,
+) -> TileLimits {
     let dl = device.limits();
     let mut limits = TileLimits {
         max_buffer_size: dl.max_buffer_size,
         max_storage_binding: dl.max_storage_buffer_binding_size,
         max_workgroups_per_dim: dl.max_compute_workgroups_per_dimension,
         workgroup_size: WORKGROUP_SIZE,
-        bytes_per_node: BYTES_PER_NODE,
+        bytes_per_node: bytes_per_node(precision),
         ..TileLimits::default()
     };
     if let Some(n) = max_nodes_per_dispatch {
@@ -224,10 +249,71 @@ fn buffer(
     })
 }
 
+/// The uniform grid parameters of a dispatch on `precision`, as bytes:
+/// the nodes `range` of `spec`, rows of `row_stride`, `n_active` sweep
+/// invocations.
+fn params_bytes(
+    precision: Precision,
+    spec: &GridSpec,
+    range: Range<u64>,
+    row_stride: u32,
+    n_active: u32,
+) -> Vec<u8> {
+    match precision {
+        Precision::F32 => {
+            let mut p = kernels::layout::GridParams::for_range(spec, range, row_stride);
+            p.n_active = n_active;
+            bytemuck::bytes_of(&p).to_vec()
+        }
+        Precision::F64 => {
+            let mut p = kernels64::layout::GridParams::for_range(spec, range, row_stride);
+            p.n_active = n_active;
+            bytemuck::bytes_of(&p).to_vec()
+        }
+    }
+}
+
+/// The arc table of `precision`, as bytes.
+fn arc_bytes(precision: Precision) -> &'static [u8] {
+    match precision {
+        Precision::F32 => bytemuck::bytes_of(kernels::layout::ArcTable::global()),
+        Precision::F64 => bytemuck::bytes_of(kernels64::layout::ArcTable::global()),
+    }
+}
+
+/// Bytes of one kernel record (`Rec`) and one tangent seed on `precision`.
+fn record_sizes(precision: Precision) -> (u64, u64) {
+    use std::mem::size_of;
+    match precision {
+        Precision::F32 => {
+            (size_of::<kernels::layout::Rec>() as u64, size_of::<kernels::layout::TanSeed>() as u64)
+        }
+        Precision::F64 => (
+            size_of::<kernels64::layout::Rec>() as u64,
+            size_of::<kernels64::layout::TanSeed>() as u64,
+        ),
+    }
+}
+
+/// Kernel records (`Rec`, as read back) as table records.
+fn recs_as_records(precision: Precision, bytes: &[u8]) -> Vec<NodeRecord> {
+    match precision {
+        Precision::F32 => bytemuck::pod_collect_to_vec::<u8, kernels::layout::Rec>(bytes)
+            .into_iter()
+            .map(kernels::words::finish_rec)
+            .collect(),
+        Precision::F64 => bytemuck::pod_collect_to_vec::<u8, kernels64::layout::Rec>(bytes)
+            .into_iter()
+            .map(kernels64::words::finish_rec)
+            .collect(),
+    }
+}
+
 /// The first pass's buffers and bind group (bindings 0..8 of `shaders/layout.wgsl`)
 /// for tiles of at most `tile_nodes` nodes.
 struct FirstPass {
     bind: wgpu::BindGroup,
+    arcs: wgpu::Buffer,
     records: wgpu::Buffer,
     tan_out: wgpu::Buffer,
     staging: wgpu::Buffer,
@@ -237,10 +323,11 @@ fn first_pass_buffers(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     params: &wgpu::Buffer,
+    precision: Precision,
     tile_nodes: u64,
 ) -> FirstPass {
     use wgpu::BufferUsages as U;
-    let atlas = AtlasTables::global();
+    let atlas = kernels::layout::AtlasTables::global();
     let init = |label: &str, contents: &[u8], usage: U| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
@@ -248,16 +335,22 @@ fn first_pass_buffers(
             usage,
         })
     };
-    let arcs = init("arc table", bytemuck::bytes_of(ArcTable::global()), U::UNIFORM);
+    let arcs = init("arc table", arc_bytes(precision), U::UNIFORM);
     let keys = init("atlas keys", bytemuck::cast_slice(&atlas.keys), U::STORAGE);
     let starts = init("atlas starts", bytemuck::cast_slice(&atlas.starts), U::STORAGE);
-    let seeds = init("atlas seeds", bytemuck::cast_slice::<GpuSeed, u8>(&atlas.seeds), U::STORAGE);
+    let seeds = init(
+        "atlas seeds",
+        bytemuck::cast_slice::<kernels::layout::GpuSeed, u8>(&atlas.seeds),
+        U::STORAGE,
+    );
+    let (rec_size, seed_size) = record_sizes(precision);
+    let tan_out = buffer(device, "kernel records", tile_nodes * rec_size, U::STORAGE | U::COPY_SRC);
+    let per_node = (kernels::TAN_SEEDS + kernels::WORD_SEEDS) as u64;
+    let tan_seeds = buffer(device, "tangent seeds", tile_nodes * per_node * seed_size, U::STORAGE);
     let rec_bytes = tile_nodes * NodeRecord::SIZE as u64;
-    let tan_out = buffer(device, "tangent records", rec_bytes, U::STORAGE | U::COPY_SRC);
-    let seed_bytes = tile_nodes * TAN_SEEDS as u64 * std::mem::size_of::<TanSeed>() as u64;
-    let tan_seeds = buffer(device, "tangent seeds", seed_bytes, U::STORAGE);
     let records = buffer(device, "records", rec_bytes, U::STORAGE | U::COPY_SRC);
-    let staging = buffer(device, "read-back", rec_bytes, U::MAP_READ | U::COPY_DST);
+    let staging =
+        buffer(device, "read-back", tile_nodes * rec_size.max(16), U::MAP_READ | U::COPY_DST);
     let resources = [params, &arcs, &keys, &starts, &seeds, &tan_out, &tan_seeds, &records];
     let entries: Vec<wgpu::BindGroupEntry> = resources
         .iter()
@@ -272,24 +365,41 @@ fn first_pass_buffers(
         layout,
         entries: &entries,
     });
-    FirstPass { bind, records, tan_out, staging }
+    FirstPass { bind, arcs, records, tan_out, staging }
 }
 
 impl GpuBuilder {
     /// Open the adapter, create the device, compile the kernels and upload
     /// the shared tables. `max_nodes_per_dispatch` caps a tile (watchdogs);
-    /// `None` keeps [`TileLimits::default`]'s.
-    pub fn new(max_nodes_per_dispatch: Option<u32>) -> Result<GpuBuilder> {
+    /// `None` keeps [`TileLimits::default`]'s. `precision` picks the path:
+    /// `None` is f64 where the adapter has `SHADER_F64`, f32 otherwise;
+    /// `Some(F64)` on an adapter without it is [`Error::Unsupported`].
+    pub fn new(
+        max_nodes_per_dispatch: Option<u32>,
+        precision: Option<Precision>,
+    ) -> Result<GpuBuilder> {
         let inst = instance();
         let adapter = request_adapter(&inst).map_err(|reason| Error::NoAdapter { reason })?;
         let name = describe(&adapter.get_info());
+        let has_f64 = adapter.features().contains(wgpu::Features::SHADER_F64);
+        let precision = match precision {
+            None if has_f64 => Precision::F64,
+            None => Precision::F32,
+            Some(Precision::F64) if !has_f64 => {
+                return Err(Error::Unsupported {
+                    adapter: name,
+                    needs: "f64 kernels (SHADER_F64); use the f32 path".to_string(),
+                })
+            }
+            Some(p) => p,
+        };
         let required = required_limits(&adapter.limits(), &name)?;
         let errors = Arc::new(Mutex::new(Vec::new()));
-        let (device, queue) = open_device(&adapter, &name, required, &errors)?;
-        let limits = device_tile_limits(&device, max_nodes_per_dispatch);
+        let (device, queue) = open_device(&adapter, &name, required, precision, &errors)?;
+        let limits = device_tile_limits(&device, precision, max_nodes_per_dispatch);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("omnisynth table kernels"),
-            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(shader::SOURCE)),
+            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(shader::source(precision))),
         });
         let uniform = wgpu::BufferBindingType::Uniform;
         let (layout, pl) = layouts(
@@ -311,6 +421,7 @@ impl GpuBuilder {
             "sweep bindings",
             &[
                 layout_entry(0, uniform),
+                layout_entry(1, uniform),
                 layout_entry(8, storage(false)),
                 layout_entry(9, storage(false)),
                 layout_entry(10, storage(true)),
@@ -319,22 +430,29 @@ impl GpuBuilder {
         let params = buffer(
             &device,
             "grid params",
-            std::mem::size_of::<GridParams>() as u64,
+            match precision {
+                Precision::F32 => std::mem::size_of::<kernels::layout::GridParams>(),
+                Precision::F64 => std::mem::size_of::<kernels64::layout::GridParams>(),
+            } as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
-        let first = first_pass_buffers(&device, &layout, &params, limits.max_tile_nodes());
+        let first =
+            first_pass_buffers(&device, &layout, &params, precision, limits.max_tile_nodes());
         let b = GpuBuilder {
             goal: pipeline(&device, &module, &pl, "goal_node"),
             tangent: pipeline(&device, &module, &pl, "tangent_node"),
             refine: pipeline(&device, &module, &pl, "refine_node"),
+            words: pipeline(&device, &module, &pl, "words_node"),
             sweep: pipeline(&device, &module, &sweep_pl, "sweep_node"),
             sweep_layout,
             device,
             queue,
             name,
+            precision,
             limits,
             bind: first.bind,
             params,
+            arcs: first.arcs,
             records: first.records,
             tan_out: first.tan_out,
             staging: first.staging,
@@ -347,6 +465,11 @@ impl GpuBuilder {
     /// The adapter's description.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// The precision path of the kernels.
+    pub fn precision(&self) -> Precision {
+        self.precision
     }
 
     /// The limits tiles are planned with.
@@ -376,27 +499,28 @@ impl GpuBuilder {
     ) -> Result<Vec<NodeRecord>> {
         spec.validate()?;
         spec.check_range(&range)?;
-        if spec.slice_len() > u32::MAX as u64 - crate::kernels::tile::MAX_TILE_NODES {
+        if spec.slice_len() > u32::MAX as u64 - kernels::tile::MAX_TILE_NODES {
             return Err(Error::Unsupported {
                 adapter: self.name.clone(),
                 needs: format!(
                     "grid heading slices of at most {} nodes (this grid has {})",
-                    u32::MAX as u64 - crate::kernels::tile::MAX_TILE_NODES,
+                    u32::MAX as u64 - kernels::tile::MAX_TILE_NODES,
                     spec.slice_len()
                 ),
             });
         }
         let mut out = Vec::with_capacity((range.end - range.start) as usize);
         for tile in tile_plan(spec, range, &self.limits) {
-            let p = tile.params(spec);
-            self.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+            let p = params_bytes(self.precision, spec, tile.range.clone(), tile.row_stride, 0);
+            self.queue.write_buffer(&self.params, 0, &p);
             let mut enc = self
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("tile") });
             let passes: &[&wgpu::ComputePipeline] = match kernels {
                 Kernels::Goals => &[&self.goal],
                 Kernels::Tangent => &[&self.tangent],
-                Kernels::Full => &[&self.tangent, &self.refine],
+                Kernels::Refine => &[&self.tangent, &self.refine],
+                Kernels::Full => &[&self.tangent, &self.refine, &self.words],
             };
             for pipeline in passes {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -407,29 +531,46 @@ impl GpuBuilder {
                 pass.set_bind_group(0, &self.bind, &[]);
                 pass.dispatch_workgroups(tile.groups[0], tile.groups[1], 1);
             }
-            let src = if kernels == Kernels::Tangent { &self.tan_out } else { &self.records };
             let what = format!("tile {:?}", tile.range);
-            let recs = self.submit_and_read(enc, src, &self.staging, tile.len(), &what)?;
-            match kernels {
-                Kernels::Full => out.extend(recs.iter().map(|r| finish(*r))),
-                _ => out.extend_from_slice(&recs),
+            if matches!(kernels, Kernels::Tangent | Kernels::Refine) {
+                let size = record_sizes(self.precision).0;
+                let bytes = self.submit_and_read(
+                    enc,
+                    &self.tan_out,
+                    &self.staging,
+                    tile.len() * size,
+                    &what,
+                )?;
+                out.extend(recs_as_records(self.precision, &bytes).into_iter().map(finish));
+            } else {
+                let bytes = self.submit_and_read(
+                    enc,
+                    &self.records,
+                    &self.staging,
+                    tile.len() * NodeRecord::SIZE as u64,
+                    &what,
+                )?;
+                let recs = bytemuck::pod_collect_to_vec::<u8, NodeRecord>(&bytes);
+                match kernels {
+                    Kernels::Full => out.extend(recs.iter().map(|r| finish(*r))),
+                    _ => out.extend_from_slice(&recs),
+                }
             }
             progress(tile.len());
         }
         Ok(out)
     }
 
-    /// Copy `n` records from `src` into `staging` at the end of `enc`, submit,
-    /// wait, and read them back.
+    /// Copy `bytes` bytes from `src` into `staging` at the end of `enc`,
+    /// submit, wait, and read them back.
     fn submit_and_read(
         &self,
         mut enc: wgpu::CommandEncoder,
         src: &wgpu::Buffer,
         staging: &wgpu::Buffer,
-        n: u64,
+        bytes: u64,
         what: &str,
-    ) -> Result<Vec<NodeRecord>> {
-        let bytes = n * NodeRecord::SIZE as u64;
+    ) -> Result<Vec<u8>> {
         enc.copy_buffer_to_buffer(src, 0, staging, 0, bytes);
         let idx = self.queue.submit([enc.finish()]);
         let (tx, rx) = mpsc::channel();
@@ -445,19 +586,20 @@ impl GpuBuilder {
             Ok(Err(e)) => return Err(gpu_err("mapping the read-back buffer", e)),
             Err(e) => return Err(gpu_err("mapping the read-back buffer", e)),
         }
-        let recs = {
+        let out = {
             let view =
                 staging.get_mapped_range(0..bytes).map_err(|e| gpu_err("reading back", e))?;
-            bytemuck::cast_slice::<u8, NodeRecord>(&view).to_vec()
+            view.to_vec()
         };
         staging.unmap();
-        Ok(recs)
+        Ok(out)
     }
 
     /// The neighbour sweeps of [`crate::kernels::sweep`] on the device: the
     /// `sweep_node` kernel over the active nodes of each window, repeated as
-    /// [`run_sweeps`] plans (`records` hold nodes `first..` of `spec`, as
-    /// stored). The twin is [`crate::kernels::sweep_twin`].
+    /// the host's sweep loop plans (`kernels::host::run_sweeps`; `records`
+    /// hold nodes `first..` of `spec`, as stored). The twin is
+    /// [`crate::kernels::sweep_twin`] (or [`crate::kernels64::sweep_twin`]).
     pub fn sweep(
         &self,
         spec: &GridSpec,
@@ -481,7 +623,7 @@ impl GpuBuilder {
         let out = buffer(&self.device, "sweep output", chunk * rec, U::STORAGE | U::COPY_SRC);
         let staging =
             buffer(&self.device, "sweep read-back", chunk * rec, U::MAP_READ | U::COPY_DST);
-        let resources = [(0, &self.params), (8, &active), (9, &input), (10, &out)];
+        let resources = [(0, &self.params), (1, &self.arcs), (8, &active), (9, &input), (10, &out)];
         let entries: Vec<wgpu::BindGroupEntry> = resources
             .iter()
             .map(|&(b, buf)| wgpu::BindGroupEntry { binding: b, resource: buf.as_entire_binding() })
@@ -492,17 +634,22 @@ impl GpuBuilder {
             entries: &entries,
         });
         self.check("creating the sweep buffers")?;
-        run_sweeps(spec, first, records, max_input, |p, window, act| {
+        // One window's sweep on the device: `p_range` the window's nodes.
+        let eval = |p_range: Range<u64>, window: &[NodeRecord], act: &[u32]| {
             self.queue.write_buffer(&input, 0, bytemuck::cast_slice(window));
             let mut got = Vec::with_capacity(act.len());
             for part in act.chunks(chunk as usize) {
                 let plan = tile_plan(spec, 0..part.len() as u64, &self.limits);
                 let groups = plan.first().map_or([1, 1], |t| t.groups);
                 let row_stride = plan.first().map_or(WORKGROUP_SIZE, |t| t.row_stride);
-                let mut q = *p;
-                q.row_stride = row_stride;
-                q.n_active = part.len() as u32;
-                self.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&q));
+                let q = params_bytes(
+                    self.precision,
+                    spec,
+                    p_range.clone(),
+                    row_stride,
+                    part.len() as u32,
+                );
+                self.queue.write_buffer(&self.params, 0, &q);
                 self.queue.write_buffer(&active, 0, bytemuck::cast_slice(part));
                 let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("sweep"),
@@ -516,15 +663,35 @@ impl GpuBuilder {
                     pass.set_bind_group(0, &bind, &[]);
                     pass.dispatch_workgroups(groups[0], groups[1], 1);
                 }
-                got.extend(self.submit_and_read(
-                    enc,
-                    &out,
-                    &staging,
-                    part.len() as u64,
-                    "a sweep",
-                )?);
+                let bytes =
+                    self.submit_and_read(enc, &out, &staging, part.len() as u64 * rec, "a sweep")?;
+                got.extend(bytemuck::pod_collect_to_vec::<u8, NodeRecord>(&bytes));
             }
             Ok(got)
-        })
+        };
+        match self.precision {
+            Precision::F32 => {
+                kernels::host::run_sweeps(spec, first, records, max_input, |p, w, a| {
+                    eval(window_range(p), w, a)
+                })
+            }
+            Precision::F64 => {
+                kernels64::host::run_sweeps(spec, first, records, max_input, |p, w, a| {
+                    eval(window_range64(p), w, a)
+                })
+            }
+        }
     }
+}
+
+/// The global node range of a sweep window's parameters (f32 path).
+fn window_range(p: &kernels::layout::GridParams) -> Range<u64> {
+    let start = (p.first_hi as u64) << 32 | p.first_lo as u64;
+    start..start + p.count as u64
+}
+
+/// The global node range of a sweep window's parameters (f64 path).
+fn window_range64(p: &kernels64::layout::GridParams) -> Range<u64> {
+    let start = (p.first_hi as u64) << 32 | p.first_lo as u64;
+    start..start + p.count as u64
 }

@@ -1,35 +1,52 @@
-//! After the f32 kernels: the feasibility gate, the f64 neighbour sweep and
-//! the suspect-node check, on the CPU.
+//! After the kernels: the CPU stage of a GPU build.
 //!
-//! A record the f32 kernels wrote is a claim: "this extremal (or this walk)
-//! reaches the node's goal in this time". The gate checks it in f64:
+//! A record the kernels wrote is a claim: "this extremal (or this walk)
+//! reaches the node's goal in this time". In a normal build the CPU checks
+//! every claim cheaply, in f64, and re-solves only what the kernels could
+//! not settle ([`check`]):
 //!
-//! 1. **re-integration** — a roll/shuffle record's stored `(θ0, y0, T)` is
-//!    integrated in f64 ([`omnisynth::internal::solver::extremal::endpoint_of`]); its end must
-//!    lie within [`MISS_BOUND`] of the goal (the f32 Newton's acceptance
-//!    residual plus the f32 rounding of the integration and of the stored
-//!    parameters). A tangent record's walk must have a root of non-negative
-//!    dwell in f64 ([`omnisynth::internal::solver::tangent::solve_walk_id`]).
-//! 2. **polish** — the record is refined in f64 to the exact solver's
-//!    tolerance ([`polish_candidate`]); the polished time may exceed the f32
-//!    one by at most [`GATE_TOL`] (the time the goal error of step 1 can be
-//!    worth: the optimal time is 1-Lipschitz in position and heading).
+//! * **the f64 path** — the kernels met the exact solver's tolerances, so
+//!   their records are final: a roll or shuffle record's stored
+//!   `(θ0, y0, T)` is re-integrated once ([`endpoint_of`]) and must end
+//!   within [`MISS_F64`] of the goal (the f32 rounding of the stored
+//!   parameters, times the map's gain; a record beyond it gets one f64
+//!   Newton step and passes when that lands on the stored time); a tangent
+//!   record's start line is put back on its walk (one Newton step on the
+//!   walk's offset equation from the stored start) and the walk's time
+//!   there must be the stored time to [`TIME_ULPS_F64`] f32 ulps, with a
+//!   dwell that is not negative;
+//! * **the f32 path** — up to [`CORRECT_STEPS`] undamped f64 Newton steps
+//!   from the stored f32 parameters to the exact solver's tolerance (the
+//!   re-integrations of the check), and the record is replaced by the
+//!   corrected one (time, line, and the family of the corrected line),
+//!   provided the time moved by at most [`GATE_TOL`] (the f32 rounding of
+//!   the stored parameters alone can make the f32 extremal miss the goal by
+//!   1e-3 where the map is steep, gains of a few hundred; Newton recovers
+//!   those in three steps); a tangent record's walk is solved to the exact
+//!   tolerance from its stored start and its time stored likewise.
 //!
-//! A record that passes is replaced by its polished f64 record, so the table
-//! holds the exact time of the basin the kernels found (never below the
-//! optimum by more than the f32 rounding of the stored time). A record that
-//! fails is re-solved exactly ([`node_kernel`]), and so is a record the
-//! kernels flagged with [`WORDS_HINT`] (a nearly feasible tangent walk: the
-//! exact solver's short-words step, which the kernels lack, may beat it). Then the f64 sweep
-//! ([`sweep_f64`], the CPU builder's consistency pass) runs over the whole
-//! range (f32 Newton stalls on some seeds that f64 Newton converges from,
-//! so the f32 sweeps alone leave a few basins unpropagated), and nodes that still break the triangle inequality
-//! against a neighbour ([`suspect_nodes`]) are re-solved exactly, with
-//! another sweep from them, at most [`SUSPECT_ROUNDS`] times.
+//! Nodes the kernels flagged [`INCOMPLETE`] (no candidate, word candidates
+//! dropped that could have won, or candidates of two families tying) and
+//! records that fail the check are re-solved by the exact solver
+//! ([`node_kernel`]), and the f64 sweep ([`sweep_f64`]) runs over the
+//! neighbours of those the exact solver made faster.
+//!
+//! `--verify` builds also run the exact CPU builder's full consistency pass
+//! ([`gate_and_sweep`]): every record polished in f64 ([`polish_candidate`])
+//! — its time may rise by at most [`GATE_TOL`] — or re-solved, the f64
+//! neighbour sweep over the whole range, and nodes that still break the
+//! triangle inequality against a neighbour ([`suspect_nodes`]) re-solved
+//! exactly and swept from, at most [`SUSPECT_ROUNDS`] times.
 
 use crate::error::Result;
-use crate::kernels::{ACCEPT, WORDS_HINT};
-use omnisynth::internal::solver::extremal::endpoint_of;
+use crate::kernels::{ACCEPT, INCOMPLETE};
+use crate::Precision;
+use omnisynth::internal::model::{goal_size, wrap_angle, Pose};
+use omnisynth::internal::solver::extremal::{
+    endpoint_and_jacobian, endpoint_of, lambda0, LAMBDA_TANGENT,
+};
+use omnisynth::internal::solver::tangent::{arcs, Arc, DWELL_SPEED};
+use omnisynth::internal::symmetry::Sym;
 use omnisynth::internal::table::build::{
     node_kernel, polish_candidate, suspect_nodes, sweep_f64, SweepStats,
 };
@@ -37,38 +54,420 @@ use omnisynth::internal::table::grid::GridSpec;
 use omnisynth::internal::table::record::NodeRecord;
 use omnisynth::Family;
 use rayon::prelude::*;
+use std::f64::consts::{FRAC_PI_3, TAU};
 
 /// The f32 rounding of an integrated extremal's end (≤ 24 pieces of ≈ 40
 /// dependent operations on magnitudes ≤ 16, accumulated as a random walk:
 /// `√(24·40) · 2⁻²⁴ · 16 ≈ 3e-5`; see `tests/gpu_parity.rs`).
 pub const ENDPOINT_ROUNDING: f32 = 3.0e-5;
 /// Largest f64 distance (position plus heading) from the goal of the end of a
-/// stored f32 extremal that the gate accepts: the f32 Newton's acceptance
+/// stored f32 extremal that the f32 path accepts: the f32 Newton's acceptance
 /// residual [`ACCEPT`] (a Euclidean norm, so at most `√2` times that in the
 /// position-plus-heading distance) plus twice the endpoint rounding (the
 /// kernel's integration and the rounding of the stored `θ0, y0, T`, whose
 /// derivatives are of the same size).
 pub const MISS_BOUND: f64 = 1.5 * ACCEPT as f64 + 2.0 * ENDPOINT_ROUNDING as f64;
-/// Largest excess of the polished f64 time over the f32 time the gate
-/// accepts: the f32 extremal ends within [`MISS_BOUND`] of the goal, and the
+/// Largest excess of the corrected (or polished) f64 time over the f32 time
+/// accepted: the f32 extremal ends within [`MISS_BOUND`] of the goal, and the
 /// optimal time is 1-Lipschitz in position plus heading (the triangle
 /// inequality of [`suspect_nodes`]), so an honest f32 time is at most that
 /// much below the exact time of its basin; twice that, for the rounding of
 /// the comparison itself.
 pub const GATE_TOL: f64 = 2.0 * MISS_BOUND;
-/// Rounds of "re-solve the suspects exactly, sweep from them".
+/// Largest distance from the goal of the re-integrated end of a record of
+/// the f64 path: the f32 rounding of its stored parameters (half an ulp of
+/// values up to 16, `4.8e-7`) times a gain of the map `(θ0, y0, T) → goal`
+/// of up to 40. A record beyond it is not wrong yet: it gets one Newton step.
+pub const MISS_F64: f64 = 2.0e-5;
+/// A record's time agrees with the time the check finds for its extremal or
+/// walk when they differ by at most this many f32 ulps (the f64 path: the
+/// stored time is the f32 rounding of the kernels' f64 time).
+pub const TIME_ULPS_F64: f64 = 2.0;
+/// Most undamped f64 Newton steps of a check (they start within the f32
+/// rounding of the solution: one or two suffice).
+pub const CORRECT_STEPS: usize = 4;
+/// A corrected extremal ends within this fraction of the goal's size (the
+/// exact solver's acceptance, [`omnisynth::internal::solver::newton::ACCEPT_REL`]).
+pub const CORRECT_ACCEPT: f64 = omnisynth::internal::solver::newton::ACCEPT_REL;
+/// Absolute floor of [`CORRECT_ACCEPT`] (its `ACCEPT_FLOOR`).
+pub const CORRECT_FLOOR: f64 = omnisynth::internal::solver::newton::ACCEPT_FLOOR;
+/// A tangent walk's offset residual is solved to this (relative to the
+/// goal's size at most 1, plus its position's extent), as the exact walk
+/// search's `ROOT_TOL`.
+pub const WALK_ROOT_TOL: f64 = 1e-9;
+/// A stored start progress this far outside its arc (rounding) is clamped.
+pub const PROGRESS_SLACK: f64 = 1e-5;
+/// Step of the offset residual's difference quotient.
+pub const WALK_STEP: f64 = 1e-7;
+/// Rounds of "re-solve the suspects exactly, sweep from them" (`--verify`).
 pub const SUSPECT_ROUNDS: u32 = 4;
 
-/// What the CPU did to a GPU (or twin) table after the kernels.
+/// What the CPU stage of a normal build did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CheckStats {
+    /// Records checked (every record the kernels wrote but the flagged ones).
+    pub checked: u64,
+    /// Records replaced by their f64 correction (the f32 path).
+    pub corrected: u64,
+    /// Nodes the kernels flagged [`INCOMPLETE`] (re-solved exactly).
+    pub incomplete: u64,
+    /// Records that failed the check (re-solved exactly).
+    pub failed: u64,
+    /// The f64 sweep from the re-solved nodes.
+    pub sweep: SweepStats,
+}
+
+impl CheckStats {
+    /// Nodes re-solved by the exact solver.
+    #[must_use]
+    pub fn resolved(&self) -> u64 {
+        self.incomplete + self.failed
+    }
+
+    /// Add another grid's stage (see [`SweepStats::add`]).
+    pub fn add(&mut self, o: &CheckStats) {
+        self.checked += o.checked;
+        self.corrected += o.corrected;
+        self.incomplete += o.incomplete;
+        self.failed += o.failed;
+        self.sweep.add(&o.sweep);
+    }
+}
+
+/// The check's verdict on one record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Verdict {
+    /// The record holds as it is.
+    Pass,
+    /// The record holds, corrected to this one.
+    Corrected(NodeRecord),
+    /// The record does not hold: re-solve the node.
+    Fail,
+}
+
+/// The check of one record `rec` at `goal` on `precision` (see the module
+/// docs).
+#[must_use]
+pub fn check_record(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict {
+    let t = rec.time as f64;
+    if !t.is_finite() || rec.label & omnisynth::internal::table::record::LABEL_RESERVED_MASK != 0 {
+        return Verdict::Fail;
+    }
+    match rec.family() {
+        Some(Family::Spin) => {
+            let g = goal.wrapped();
+            let spin = g.x.hypot(g.y) <= 1e-9 && (t - g.theta.abs()).abs() <= 1e-6 * (1.0 + t);
+            if spin {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            }
+        }
+        Some(Family::Tangent) => check_tangent(goal, rec, precision),
+        Some(Family::Roll | Family::Shuffle) => check_generic(goal, rec, precision),
+        None => Verdict::Fail,
+    }
+}
+
+/// `a x = b` by Cramer's rule; `None` when singular or not finite.
+fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
+    let det3 = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let det = det3(&a);
+    if !(det.abs() > 1e-300 && det.is_finite()) {
+        return None;
+    }
+    let mut x = [0.0; 3];
+    for (c, xc) in x.iter_mut().enumerate() {
+        let mut m = a;
+        for r in 0..3 {
+            m[r][c] = b[r];
+        }
+        *xc = det3(&m) / det;
+    }
+    Some(x)
+}
+
+/// The extremal `z = (θ0, y0, T)` corrected towards `goal` by undamped f64
+/// Newton steps, until it ends within the exact solver's acceptance.
+fn newton_correct(mut z: [f64; 3], goal: &Pose) -> Option<[f64; 3]> {
+    let accept = (CORRECT_ACCEPT * goal_size(goal)).max(CORRECT_FLOOR);
+    for _ in 0..=CORRECT_STEPS {
+        let (e, jac) = endpoint_and_jacobian(z[0], z[1], z[2])?;
+        let r = [e.x - goal.x, e.y - goal.y, wrap_angle(e.theta - goal.theta)];
+        if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() < accept {
+            return Some(z);
+        }
+        let d = solve3(jac, [-r[0], -r[1], -r[2]])?;
+        for k in 0..3 {
+            z[k] += d[k];
+        }
+        if !(z[2] >= 0.0) {
+            return None;
+        }
+    }
+    None
+}
+
+/// An f32 ulp of `t`.
+fn ulp32(t: f64) -> f64 {
+    f64::from(f32::EPSILON) * t.abs().max(f64::from(f32::MIN_POSITIVE))
+}
+
+/// [`check_record`] of a roll or shuffle record.
+fn check_generic(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict {
+    let goal = goal.wrapped();
+    let z = [rec.theta0 as f64, rec.y0 as f64, rec.time as f64];
+    match precision {
+        Precision::F64 => {
+            let Some(end) = endpoint_of(z[0], z[1], z[2]) else { return Verdict::Fail };
+            if end.distance(&goal) <= MISS_F64 {
+                return Verdict::Pass;
+            }
+            match newton_correct(z, &goal) {
+                Some(c) if (c[2] - z[2]).abs() <= TIME_ULPS_F64 * ulp32(z[2]) => Verdict::Pass,
+                _ => Verdict::Fail,
+            }
+        }
+        Precision::F32 => {
+            let Some(c) = newton_correct(z, &goal) else { return Verdict::Fail };
+            if !(c[2] <= z[2] + GATE_TOL) || c[1].abs() > 2.0 {
+                return Verdict::Fail;
+            }
+            let family =
+                if lambda0(c[1], c[0]) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
+            Verdict::Corrected(NodeRecord::new(
+                c[2] as f32,
+                family,
+                rec.reversed(),
+                0,
+                c[0] as f32,
+                c[1] as f32,
+            ))
+        }
+    }
+}
+
+/// The arcs of walk id `id` (as `omnisynth`'s `walk_of_id`, without
+/// allocating) and their number.
+fn walk_arcs(id: u16) -> Option<([usize; 4], usize)> {
+    let first = (id & 0xF) as usize;
+    if first >= 12 {
+        return None;
+    }
+    let len = ((id >> 4) & 0x3) as usize + 2;
+    if len > 4 {
+        return None;
+    }
+    let a = arcs();
+    let mut walk = [first; 4];
+    for k in 1..len {
+        let prev = &a[walk[k - 1]];
+        let keep = id >> (6 + k - 1) & 1 == 1;
+        let dir = if keep { prev.dir } else { -prev.dir };
+        walk[k] = prev.to() * 2 + usize::from(dir > 0);
+    }
+    Some((walk, len))
+}
+
+/// One walk at one goal: its fixed terms and the residual, dwell and time
+/// of its root at a start progress.
+struct WalkAt<'a> {
+    first: &'a Arc,
+    last: &'a Arc,
+    interior_t: f64,
+    x_last_node: f64,
+    a: f64,
+    b: f64,
+    c: Pose,
+}
+
+impl WalkAt<'_> {
+    /// `(offset residual, dwell, time, start line)` at start progress `u0`.
+    fn at(&self, u0: f64) -> (f64, f64, f64, (f64, f64)) {
+        let w1 = (self.a + self.b * u0).clamp(0.0, FRAC_PI_3);
+        let (s, st, ct) = self.first.state_at(u0);
+        let e = self.last.pose_at(w1);
+        let c = &self.c;
+        let f = e.y - s.y - (c.x * st + c.y * ct);
+        let along = c.x * ct - c.y * st;
+        let dwell = ((self.x_last_node + e.x) - s.x - along) / DWELL_SPEED;
+        let t_arcs =
+            (self.first.time() - self.first.time_at(u0)) + self.interior_t + self.last.time_at(w1);
+        (f, dwell, t_arcs + dwell.max(0.0), (s.theta, s.y))
+    }
+}
+
+/// [`check_record`] of a tangent record: its walk, from its stored start,
+/// solved by Newton on the offset equation in f64.
+fn check_tangent(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict {
+    let Some((walk, len)) = walk_arcs(rec.aux()) else { return Verdict::Fail };
+    let a = arcs();
+    let (sym, c) = Sym::canonicalize(&goal.wrapped());
+    let (th, _) = sym.apply_line(rec.theta0 as f64, rec.y0 as f64);
+    let first = &a[walk[0]];
+    let last = &a[walk[len - 1]];
+    let (d0, dn) = (first.dir as f64, last.dir as f64);
+    let mut u0 = d0 * (th - first.from as f64 * FRAC_PI_3);
+    u0 -= TAU * (u0 / TAU).round();
+    if !(-PROGRESS_SLACK..=FRAC_PI_3 + PROGRESS_SLACK).contains(&u0) {
+        return Verdict::Fail;
+    }
+    let u0 = u0.clamp(0.0, FRAC_PI_3);
+    let (mut heading, mut interior_t, mut interior_x) = (0.0, 0.0, 0.0);
+    for (k, &arc) in walk[..len - 1].iter().enumerate() {
+        heading += a[arc].dir as f64 * FRAC_PI_3;
+        if k >= 1 {
+            interior_t += a[arc].time();
+            interior_x += a[arc].delta_x();
+        }
+    }
+    let size = goal_size(&c);
+    let root_tol = WALK_ROOT_TOL * (size.min(1.0) + c.x.abs() + c.y.abs()) + 4e-15;
+    let dwell_tol = 1e-12 * size.min(1.0) + 4e-15;
+    // The heading equation's turn count m: the one that puts the end
+    // progress on the last arc.
+    let mut best: Option<(f64, f64, f64, (f64, f64))> = None;
+    for m in -2..=2 {
+        let target = c.theta + TAU * m as f64 - heading;
+        let walk_at = WalkAt {
+            first,
+            last,
+            interior_t,
+            x_last_node: first.delta_x() + interior_x,
+            a: dn * target,
+            b: dn * d0,
+            c,
+        };
+        let w1 = walk_at.a + walk_at.b * u0;
+        if !(-PROGRESS_SLACK..=FRAC_PI_3 + PROGRESS_SLACK).contains(&w1) {
+            continue;
+        }
+        // Newton on the offset residual from the stored start.
+        let mut u = u0;
+        let mut r = walk_at.at(u);
+        for _ in 0..CORRECT_STEPS {
+            if r.0.abs() <= root_tol {
+                break;
+            }
+            let h = WALK_STEP;
+            let (lo, hi) = ((u - h).max(0.0), (u + h).min(FRAC_PI_3));
+            let slope = (walk_at.at(hi).0 - walk_at.at(lo).0) / (hi - lo);
+            if !(slope.abs() > 0.0) {
+                break;
+            }
+            u = (u - r.0 / slope).clamp(0.0, FRAC_PI_3);
+            r = walk_at.at(u);
+        }
+        if r.0.abs() <= root_tol && r.1 >= -dwell_tol && best.is_none_or(|b| r.2 < b.2) {
+            best = Some(r);
+        }
+    }
+    let Some((_, _, time, line)) = best else { return Verdict::Fail };
+    let stored = rec.time as f64;
+    match precision {
+        Precision::F64 => {
+            if (time - stored).abs() <= TIME_ULPS_F64 * ulp32(stored) {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            }
+        }
+        Precision::F32 => {
+            if !(time <= stored + GATE_TOL && time >= stored - GATE_TOL) {
+                return Verdict::Fail;
+            }
+            let (t0, y0) = sym.inverse().apply_line(line.0, line.1);
+            Verdict::Corrected(NodeRecord::new(
+                time as f32,
+                Family::Tangent,
+                false,
+                rec.aux(),
+                t0 as f32,
+                y0 as f32,
+            ))
+        }
+    }
+}
+
+/// The CPU stage of a normal build over `records` (nodes `first..` of
+/// `spec`, from the kernels of `precision`): check every record, apply the
+/// corrections, re-solve the flagged and failed nodes exactly and sweep in
+/// f64 from them (see the module docs).
+pub fn check(
+    spec: &GridSpec,
+    first: u64,
+    records: &mut [NodeRecord],
+    precision: Precision,
+) -> Result<CheckStats> {
+    let verdicts: Vec<Option<Verdict>> = records
+        .par_iter()
+        .enumerate()
+        .map(|(r, rec)| {
+            if rec.label & INCOMPLETE != 0 {
+                return None;
+            }
+            Some(check_record(&spec.node_pose(first + r as u64), rec, precision))
+        })
+        .collect();
+    let mut stats = CheckStats::default();
+    let mut fix = Vec::new();
+    for (r, v) in verdicts.into_iter().enumerate() {
+        match v {
+            None => {
+                stats.incomplete += 1;
+                fix.push(r);
+            }
+            Some(v) => {
+                stats.checked += 1;
+                match v {
+                    Verdict::Pass => {}
+                    Verdict::Corrected(rec) => {
+                        stats.corrected += 1;
+                        records[r] = rec;
+                    }
+                    Verdict::Fail => {
+                        stats.failed += 1;
+                        fix.push(r);
+                    }
+                }
+            }
+        }
+    }
+    if !fix.is_empty() {
+        let before: Vec<f32> = fix.iter().map(|&r| records[r].time).collect();
+        resolve(spec, first, records, &fix)?;
+        // Only a node the exact solver made faster has a basin to carry.
+        let faster: Vec<usize> = fix
+            .iter()
+            .zip(&before)
+            .filter(|&(&r, &t)| {
+                let (old, new) = (t as f64, records[r].time as f64);
+                !(new >= old - omnisynth::internal::table::build::SWEEP_GAIN * (1.0 + old.abs()))
+            })
+            .map(|(&r, _)| r)
+            .collect();
+        let active = crate::kernels::host::next_active(spec, first, records.len(), &faster);
+        let active: Vec<usize> = active.into_iter().map(|l| l as usize).collect();
+        if !active.is_empty() {
+            stats.sweep = sweep_f64(spec, first, records, Some(active));
+        }
+    }
+    Ok(stats)
+}
+
+/// What the `--verify` pass did to a GPU (or twin) table.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct GateStats {
     /// Records that passed the gate (replaced by their polished f64 record).
     pub passed: u64,
     /// Records that failed it (re-solved exactly).
     pub failed: u64,
-    /// Records the kernels flagged with [`WORDS_HINT`] (re-solved exactly:
-    /// the exact solver's short-words step may beat them; counted apart
-    /// from `passed` and `failed`).
+    /// Records still flagged [`INCOMPLETE`] (re-solved exactly; none after
+    /// [`check`]).
     pub words: u64,
     /// The f64 sweeps: over the range, then from the re-solved suspects.
     pub sweep: SweepStats,
@@ -88,14 +487,11 @@ impl GateStats {
     }
 }
 
-/// The gate's verdict on one record at `goal`: the polished record, or
-/// `None` (re-solve).
+/// The `--verify` gate's verdict on one record at `goal`: the polished
+/// record, or `None` (re-solve).
 #[must_use]
-pub fn gate_record(
-    goal: &omnisynth::internal::model::Pose,
-    rec: &NodeRecord,
-) -> Option<NodeRecord> {
-    let rec = &NodeRecord { label: rec.label & !WORDS_HINT, ..*rec };
+pub fn gate_record(goal: &Pose, rec: &NodeRecord) -> Option<NodeRecord> {
+    let rec = &NodeRecord { label: rec.label & !INCOMPLETE, ..*rec };
     let t32 = rec.time as f64;
     if !t32.is_finite() {
         return None;
@@ -110,9 +506,9 @@ pub fn gate_record(
     (t64 <= t32 + GATE_TOL).then_some(polished)
 }
 
-/// Gate every record (nodes `first..` of `spec`), re-solve the failures
-/// exactly, sweep in f64 from them and re-solve the suspects (see the module
-/// docs).
+/// The `--verify` pass: gate every record (nodes `first..` of `spec`),
+/// re-solve the failures exactly, sweep in f64 from them and re-solve the
+/// suspects (see the module docs).
 pub fn gate_and_sweep(
     spec: &GridSpec,
     first: u64,
@@ -122,7 +518,7 @@ pub fn gate_and_sweep(
         .par_iter()
         .enumerate()
         .map(|(r, rec)| {
-            if rec.label & WORDS_HINT != 0 {
+            if rec.label & INCOMPLETE != 0 {
                 return None;
             }
             gate_record(&spec.node_pose(first + r as u64), rec)
@@ -132,7 +528,7 @@ pub fn gate_and_sweep(
     let mut failed = Vec::new();
     let mut words = Vec::new();
     for (r, v) in verdicts.into_iter().enumerate() {
-        if records[r].label & WORDS_HINT != 0 {
+        if records[r].label & INCOMPLETE != 0 {
             words.push(r);
             continue;
         }

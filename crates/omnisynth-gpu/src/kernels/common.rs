@@ -1,30 +1,51 @@
 //! Per-node building blocks shared by the twins: the node's goal, the D3
-//! canonicalisation, body twists and the f32 extremal integrator. WGSL twin:
-//! `shaders/common.wgsl`, function for function.
+//! canonicalisation, body twists and the extremal integrator, in `F`. WGSL
+//! twin: `shaders/common.wgsl`, function for function.
 
-use super::fmath::{asin, atan2, rem_euclid, sincos, wrap, PI, TWO_PI};
-use super::layout::GridParams;
-use super::{BIG, MAX_PIECES, SWITCH_EPS};
+use super::fmath::{asin, atan2, rem_euclid, sincos, wrap};
+use super::layout::{GridParams, Rec};
+use super::{
+    BIG, F, INV_SQRT3, MAX_PIECES, PI, SALTATION_MIN, SIN_120, SWITCH_EPS, TWO_PI, ZERO_PHI,
+};
 
-/// A pose `(x, y, θ)` in f32 (WGSL `vec3<f32>` in spirit; a struct here).
+/// A pose `(x, y, θ)` in `F` (WGSL `vec3<F>` in spirit; a struct here).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct P3 {
     /// x.
-    pub x: f32,
+    pub x: F,
     /// y.
-    pub y: f32,
+    pub y: F,
     /// θ.
-    pub th: f32,
+    pub th: F,
 }
 
-/// `sin 120° = √3/2`.
-pub const SIN_120: f32 = 0.866_025_4;
-/// `1/√3`.
-pub const INV_SQRT3: f32 = 0.577_350_26;
+/// The goal's size `max(|p|, |wrap θ|)`, which tolerances are relative to.
+#[inline]
+pub fn goal_size(g: P3) -> F {
+    (g.x * g.x + g.y * g.y).sqrt().max(wrap(g.th).abs())
+}
+
+/// A kernel record of these fields (no bound, no family seen yet).
+#[inline]
+pub fn rec_of(time: F, theta0: F, y0: F, label: u32) -> Rec {
+    Rec::new(time, theta0, y0, BIG, label)
+}
+
+/// The per-family best times `fams` with a candidate of family `fam`
+/// (1 roll, 2 shuffle, 3 tangent) and time `t` noted.
+#[inline]
+pub fn note_family(fams: [F; 3], fam: u32, t: F) -> [F; 3] {
+    let mut out = fams;
+    if (1..=3).contains(&fam) {
+        let k = fam as usize - 1;
+        out[k] = out[k].min(t);
+    }
+    out
+}
 
 /// `cos a_i` of wheel `i`'s angle, `a = (0, 2π/3, 4π/3)`.
 #[inline]
-pub fn wheel_cos(i: usize) -> f32 {
+pub fn wheel_cos(i: usize) -> F {
     if i == 0 {
         1.0
     } else {
@@ -34,7 +55,7 @@ pub fn wheel_cos(i: usize) -> f32 {
 
 /// `sin a_i` of wheel `i`'s angle.
 #[inline]
-pub fn wheel_sin(i: usize) -> f32 {
+pub fn wheel_sin(i: usize) -> F {
     if i == 1 {
         SIN_120
     } else if i == 2 {
@@ -57,7 +78,7 @@ pub fn node_ijk(p: &GridParams, l: u32) -> (u32, u32, u32) {
 #[inline]
 pub fn node_goal(p: &GridParams, l: u32) -> P3 {
     let (i, j, k) = node_ijk(p, l);
-    P3 { x: i as f32 * p.h, y: (j as f32 - 1.0) * p.h, th: -PI + k as f32 * p.dtheta }
+    P3 { x: i as F * p.h, y: (j as F - 1.0) * p.h, th: -PI + k as F * p.dtheta }
 }
 
 /// A goal folded into the canonical wedge, with the D3 element used.
@@ -73,7 +94,7 @@ pub struct Canon {
 
 /// Rotate a position by `rot · 120°`.
 #[inline]
-pub fn rot120(x: f32, y: f32, rot: u32) -> (f32, f32) {
+pub fn rot120(x: F, y: F, rot: u32) -> (F, F) {
     if rot == 1 {
         (-0.5 * x - SIN_120 * y, SIN_120 * x - 0.5 * y)
     } else if rot == 2 {
@@ -83,7 +104,7 @@ pub fn rot120(x: f32, y: f32, rot: u32) -> (f32, f32) {
     }
 }
 
-/// [`omnisynth::internal::symmetry::Sym::canonicalize`] in f32.
+/// [`omnisynth::internal::symmetry::Sym::canonicalize`] in F.
 pub fn canonicalize(g: P3) -> Canon {
     let ang = atan2(g.y, g.x);
     let q = ((-ang + PI / 3.0) / (2.0 * PI / 3.0)).floor();
@@ -107,10 +128,10 @@ pub fn inverse(g: P3) -> P3 {
 /// Map a canonical-frame switching line back to the frame of the goal that
 /// was canonicalised with `(rot, reflect)`: the inverse element's
 /// [`omnisynth::internal::symmetry::Sym::apply_line`].
-pub fn unfold_line(rot: u32, reflect: bool, theta0: f32, y0: f32) -> (f32, f32) {
+pub fn unfold_line(rot: u32, reflect: bool, theta0: F, y0: F) -> (F, F) {
     // (refl ∘ rot^k)⁻¹ = refl ∘ rot^k when reflecting, rot^{-k} otherwise.
     let inv_rot = if reflect { rot } else { (3 - rot) % 3 };
-    let t = theta0 - (2.0 * PI / 3.0) * inv_rot as f32;
+    let t = theta0 - (2.0 * PI / 3.0) * inv_rot as F;
     if reflect {
         (-t, -y0)
     } else {
@@ -119,8 +140,8 @@ pub fn unfold_line(rot: u32, reflect: bool, theta0: f32, y0: f32) -> (f32, f32) 
 }
 
 /// [`omnisynth::internal::symmetry::Sym::apply_line`] of the element `(rot, reflect)`.
-pub fn apply_line(rot: u32, reflect: bool, theta0: f32, y0: f32) -> (f32, f32) {
-    let t = theta0 - (2.0 * PI / 3.0) * rot as f32;
+pub fn apply_line(rot: u32, reflect: bool, theta0: F, y0: F) -> (F, F) {
+    let t = theta0 - (2.0 * PI / 3.0) * rot as F;
     if reflect {
         (-t, -y0)
     } else {
@@ -130,7 +151,7 @@ pub fn apply_line(rot: u32, reflect: bool, theta0: f32, y0: f32) -> (f32, f32) {
 
 /// Body twist `(ux, uy, ω)` of wheel speeds `v`.
 #[inline]
-pub fn twist(v: [f32; 3]) -> [f32; 3] {
+pub fn twist(v: [F; 3]) -> [F; 3] {
     [
         -(v[1] - v[2]) * INV_SQRT3,
         (2.0 / 3.0) * (v[0] - 0.5 * v[1] - 0.5 * v[2]),
@@ -141,7 +162,7 @@ pub fn twist(v: [f32; 3]) -> [f32; 3] {
 /// The SE(2) exponential of a twist for time `t`: `(x, y, θ, sin θ, 1 − cos θ)`
 /// (`1 − cos` as `2 sin²(θ/2)`, no cancellation).
 #[inline]
-pub fn twist_exp(tw: [f32; 3], t: f32) -> [f32; 5] {
+pub fn twist_exp(tw: [F; 3], t: F) -> [F; 5] {
     let a = tw[2] * t;
     let (sh, ch) = sincos(0.5 * a);
     let sa = 2.0 * sh * ch;
@@ -156,7 +177,7 @@ pub fn twist_exp(tw: [f32; 3], t: f32) -> [f32; 5] {
 
 /// Switching functions `φ_i = y − 2 sin(θ + a_i)` from `sin θ`, `cos θ`.
 #[inline]
-pub fn switching(y: f32, st: f32, ct: f32) -> [f32; 3] {
+pub fn switching(y: F, st: F, ct: F) -> [F; 3] {
     let mut out = [0.0; 3];
     for i in 0..3 {
         out[i] = y - 2.0 * (st * wheel_cos(i) + ct * wheel_sin(i));
@@ -165,7 +186,7 @@ pub fn switching(y: f32, st: f32, ct: f32) -> [f32; 3] {
 }
 
 /// `λ0 = Σ |φ_i|` at a switching line `(θ0, y0)`.
-pub fn lambda0(theta0: f32, y0: f32) -> f32 {
+pub fn lambda0(theta0: F, y0: F) -> F {
     let (s, c) = sincos(theta0);
     let f = switching(y0, s, c);
     f[0].abs() + f[1].abs() + f[2].abs()
@@ -173,14 +194,14 @@ pub fn lambda0(theta0: f32, y0: f32) -> f32 {
 
 /// [`omnisynth::internal::solver::extremal::extremal_controls`]: `v_i = −sign φ_i`, a (nearly) zero
 /// `φ_i` taking the sign its rate gives.
-pub fn extremal_controls(y: f32, st: f32, ct: f32) -> [f32; 3] {
+pub fn extremal_controls(y: F, st: F, ct: F) -> [F; 3] {
     let phi = switching(y, st, ct);
     let mut v = [0.0; 3];
     for i in 0..3 {
         v[i] = if phi[i] > 0.0 { -1.0 } else { 1.0 };
     }
     for i in 0..3 {
-        if phi[i].abs() < 1e-6 {
+        if phi[i].abs() < ZERO_PHI {
             let ci = ct * wheel_cos(i) - st * wheel_sin(i);
             let mut r = 0.0;
             for j in 0..3 {
@@ -194,10 +215,10 @@ pub fn extremal_controls(y: f32, st: f32, ct: f32) -> [f32; 3] {
     v
 }
 
-/// The switch-time root of [`omnisynth::internal::solver::extremal::integrate`] in f32: time until wheel `i`'s switching
+/// The switch-time root of [`omnisynth::internal::solver::extremal::integrate`] in F: time until wheel `i`'s switching
 /// function next crosses zero in the direction that flips `v_i`, from line
 /// offset `y` and heading `θ` (as `sin θ`, `cos θ`); [`BIG`] when never.
-pub fn next_switch(y: f32, st: f32, ct: f32, v: [f32; 3], tw: [f32; 3], i: usize) -> f32 {
+pub fn next_switch(y: F, st: F, ct: F, v: [F; 3], tw: [F; 3], i: usize) -> F {
     let bx = -2.0 * wheel_cos(i);
     let by = -2.0 * wheel_sin(i);
     let want = v[i];
@@ -256,28 +277,28 @@ pub struct End {
 
 /// Line-frame velocity `(Ẋ, ẏ, θ̇)` of the twist of controls `v` at heading θ.
 #[inline]
-pub fn line_velocity(v: [f32; 3], st: f32, ct: f32) -> [f32; 3] {
+pub fn line_velocity(v: [F; 3], st: F, ct: F) -> [F; 3] {
     let tw = twist(v);
     [ct * tw[0] - st * tw[1], st * tw[0] + ct * tw[1], tw[2]]
 }
 
 /// See [`End`].
-pub fn extremal_end(theta0: f32, y0: f32, t_total: f32) -> End {
+pub fn extremal_end(theta0: F, y0: F, t_total: F) -> End {
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN durations fail too, as in WGSL
     if !(t_total >= 0.0) {
         return End::default();
     }
-    let mut px = 0.0f32;
+    let mut px: F = 0.0;
     let mut py = y0;
     let mut pth = wrap(theta0);
     let (s0, c0) = sincos(pth);
     let mut v = extremal_controls(y0, s0, c0);
     // Sensitivities of the line-frame state (X, y, θ) to (θ0, y0).
-    let mut sx = [0.0f32, 0.0];
-    let mut sy = [0.0f32, 1.0];
-    let mut sth = [1.0f32, 0.0];
+    let mut sx: [F; 2] = [0.0, 0.0];
+    let mut sy: [F; 2] = [0.0, 1.0];
+    let mut sth: [F; 2] = [1.0, 0.0];
     let (mut st, mut ct) = (s0, c0);
-    let mut t = 0.0f32;
+    let mut t: F = 0.0;
     let mut n = 0u32;
     let mut done = false;
     while !done && n < MAX_PIECES {
@@ -319,7 +340,7 @@ pub fn extremal_end(theta0: f32, y0: f32, t_total: f32) -> End {
             // ∇φ = (0, 1, −2 cos(θ + a_i)); saltation S += (f⁺ − f⁻)(∇φ·S)/(∇φ·f⁻).
             let gth = -2.0 * (ct * wheel_cos(who) - st * wheel_sin(who));
             let den = fm[1] + gth * fm[2];
-            if den.abs() > 1e-7 {
+            if den.abs() > SALTATION_MIN {
                 for c in 0..2 {
                     let k = (sy[c] + gth * sth[c]) / den;
                     sx[c] += (fp[0] - fm[0]) * k;
@@ -360,7 +381,7 @@ mod tests {
                 let Some(want) = omnisynth::internal::solver::extremal::endpoint(th, y0, t) else {
                     continue;
                 };
-                let e = extremal_end(th as f32, y0 as f32, t as f32);
+                let e = extremal_end(th as F, y0 as F, t as F);
                 assert!(e.ok);
                 let d = (e.g.x as f64 - want.x)
                     .abs()
@@ -385,7 +406,7 @@ mod tests {
             (-3.9560797, 0.5512747),
         ] {
             for t in [0.3, 1.7, 3.6, 6.0, 9.0] {
-                let e = extremal_end(th as f32, y0 as f32, t as f32);
+                let e = extremal_end(th as F, y0 as F, t as F);
                 let f = |a: f64, b: f64, c: f64| {
                     omnisynth::internal::solver::extremal::endpoint(a, b, c).unwrap()
                 };
@@ -428,7 +449,7 @@ mod tests {
             for th in [-3.0, -0.4, 0.0, 1.2] {
                 let g = Pose::new(2.5 * a.cos(), 2.5 * a.sin(), th);
                 let (s, c) = Sym::canonicalize(&g);
-                let k = canonicalize(P3 { x: g.x as f32, y: g.y as f32, th: g.theta as f32 });
+                let k = canonicalize(P3 { x: g.x as F, y: g.y as F, th: g.theta as F });
                 assert_eq!((k.rot as u8, k.reflect), (s.rot, s.reflect), "{i}");
                 assert!((k.c.x as f64 - c.x).abs() < 1e-5 && (k.c.y as f64 - c.y).abs() < 1e-5);
                 assert!((k.c.th as f64 - c.theta).abs() < 1e-6);

@@ -1,7 +1,8 @@
-//! f32 elementary functions shared, operation for operation, by the WGSL
-//! kernels and their CPU twins. WGSL twin: `shaders/fmath.wgsl`, where each
-//! function carries an `fm_` prefix (`fm_sincos` is [`sincos`]): WGSL has
-//! built-ins of these names.
+//! f32 elementary functions of the f32 path, shared operation for
+//! operation by the WGSL kernels and their CPU twins. WGSL twin:
+//! `shaders/fmath.wgsl`, where each function carries an `fm_` prefix
+//! (`fm_sincos` is [`sincos`]): WGSL has built-ins of these names. The f64
+//! path's are in [`crate::kernels64::fmath`] (`fmath64.rs`).
 //!
 //! WGSL's built-in `sin`, `cos`, `atan2` and `asin` have loose accuracy
 //! requirements (absolute error 2⁻¹¹ for `sin`, 4096 ULP for `atan2`) and
@@ -12,28 +13,28 @@
 //! the twin agree up to the rounding of individual operations (a driver may
 //! fuse `a * b + c`).
 
-/// π in f32.
-pub const PI: f32 = std::f32::consts::PI;
-/// 2π in f32.
-pub const TWO_PI: f32 = std::f32::consts::TAU;
-/// π/2 in f32.
-pub const HALF_PI: f32 = std::f32::consts::FRAC_PI_2;
-/// π/3 in f32.
-pub const THIRD_PI: f32 = std::f32::consts::FRAC_PI_3;
-/// π/4 in f32.
-pub const QUARTER_PI: f32 = std::f32::consts::FRAC_PI_4;
+use super::{F, HALF_PI, PI, QUARTER_PI, TWO_PI};
+
 /// 2/π in f32.
-pub const TWO_OVER_PI: f32 = std::f32::consts::FRAC_2_PI;
+pub const TWO_OVER_PI: F = std::f32::consts::FRAC_2_PI;
 /// Cody–Waite split of π/2: `DP1 + DP2 + DP3 = π/2`, `DP1` and `DP2` with few bits.
-pub const DP1: f32 = 1.570_312_5;
+pub const DP1: F = 1.570_312_5;
 /// Second part of π/2.
-pub const DP2: f32 = 4.837_513e-4;
+pub const DP2: F = 4.837_513e-4;
 /// Third part of π/2.
-pub const DP3: f32 = 7.549_79e-8;
+pub const DP3: F = 7.549_79e-8;
+
+/// This file's constants, for the WGSL check (`tests/wgsl.rs`).
+pub const CONSTANTS: &[(&str, f64)] = &[
+    ("TWO_OVER_PI", TWO_OVER_PI as f64),
+    ("DP1", DP1 as f64),
+    ("DP2", DP2 as f64),
+    ("DP3", DP3 as f64),
+];
 
 /// `(sin x, cos x)` for |x| up to a few thousand.
 #[inline]
-pub fn sincos(x: f32) -> (f32, f32) {
+pub fn sincos(x: F) -> (F, F) {
     let k = (x * TWO_OVER_PI + 0.5).floor();
     let r = ((x - k * DP1) - k * DP2) - k * DP3;
     let z = r * r;
@@ -53,7 +54,7 @@ pub fn sincos(x: f32) -> (f32, f32) {
 
 /// `atan x`.
 #[inline]
-pub fn atan(x: f32) -> f32 {
+pub fn atan(x: F) -> F {
     let sign = if x < 0.0 { -1.0 } else { 1.0 };
     let mut a = x.abs();
     let mut y = 0.0;
@@ -72,7 +73,7 @@ pub fn atan(x: f32) -> f32 {
 
 /// `atan2(y, x)` in `[-π, π]`.
 #[inline]
-pub fn atan2(y: f32, x: f32) -> f32 {
+pub fn atan2(y: F, x: F) -> F {
     if x == 0.0 {
         if y > 0.0 {
             return HALF_PI;
@@ -93,9 +94,17 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     a
 }
 
+/// `(asin √z)/√z − 1` for `z` in `[0, 1/4]`: the polynomial of [`asin`].
+#[inline]
+pub fn asin_r(z: F) -> F {
+    ((((4.216_32e-2 * z + 2.418_131e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2) * z
+        + 1.666_675_2e-1)
+        * z
+}
+
 /// `asin x` for `x` in `[-1, 1]` (clamped).
 #[inline]
-pub fn asin(x: f32) -> f32 {
+pub fn asin(x: F) -> F {
     let sign = if x < 0.0 { -1.0 } else { 1.0 };
     let a = x.abs().min(1.0);
     let big = a > 0.5;
@@ -105,27 +114,40 @@ pub fn asin(x: f32) -> f32 {
     } else {
         (a * a, a)
     };
-    let mut p = ((((4.216_32e-2 * z + 2.418_131e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2)
-        * z
-        + 1.666_675_2e-1)
-        * z
-        * xx
-        + xx;
+    let mut p = asin_r(z) * xx + xx;
     if big {
         p = HALF_PI - (p + p);
     }
     sign * p
 }
 
+/// `acos x` for `x` in `[-1, 1]` (clamped): accurate near ±1 too (through
+/// `asin √((1 − |x|)/2)`).
+#[inline]
+pub fn acos(x: F) -> F {
+    let a = x.abs().min(1.0);
+    if a <= 0.5 {
+        return HALF_PI - asin(x);
+    }
+    let z = 0.5 * (1.0 - a);
+    let s = z.sqrt();
+    let p = asin_r(z) * s + s;
+    if x < 0.0 {
+        PI - (p + p)
+    } else {
+        p + p
+    }
+}
+
 /// An angle wrapped to `[-π, π)`.
 #[inline]
-pub fn wrap(a: f32) -> f32 {
+pub fn wrap(a: F) -> F {
     a - TWO_PI * ((a + PI) / TWO_PI).floor()
 }
 
 /// `x mod m` in `[0, m)` for `m > 0` (up to rounding).
 #[inline]
-pub fn rem_euclid(x: f32, m: f32) -> f32 {
+pub fn rem_euclid(x: F, m: F) -> F {
     x - m * (x / m).floor()
 }
 
@@ -135,17 +157,18 @@ mod tests {
 
     #[test]
     fn accuracy() {
-        let mut worst = [0f64; 4];
+        let mut worst = [0f64; 5];
         for i in -40000..=40000 {
-            let x = i as f32 * 1e-3;
+            let x = i as F * 1e-3;
             let (s, c) = sincos(x);
             let xd = x as f64;
             worst[0] = worst[0].max((s as f64 - xd.sin()).abs());
             worst[0] = worst[0].max((c as f64 - xd.cos()).abs());
-            let t = i as f32 * 1e-3;
+            let t = i as F * 1e-3;
             worst[1] = worst[1].max((atan(t) as f64 - (t as f64).atan()).abs());
-            let u = i as f32 / 40000.0;
+            let u = i as F / 40000.0;
             worst[2] = worst[2].max((asin(u) as f64 - (u as f64).asin()).abs());
+            worst[4] = worst[4].max((acos(u) as f64 - (u as f64).acos()).abs());
             let (yy, xx) = (s * 3.0, c * 0.7);
             worst[3] = worst[3].max((atan2(yy, xx) as f64 - (yy as f64).atan2(xx as f64)).abs());
         }
@@ -153,6 +176,7 @@ mod tests {
         assert!(worst[1] < 4e-7, "atan {}", worst[1]);
         assert!(worst[2] < 4e-7, "asin {}", worst[2]);
         assert!(worst[3] < 8e-7, "atan2 {}", worst[3]);
+        assert!(worst[4] < 4e-7, "acos {}", worst[4]);
         assert_eq!(atan2(0.0, -1.0), PI);
         assert_eq!(atan2(1.0, 0.0), HALF_PI);
         assert!((wrap(3.0 * PI) + PI).abs() < 1e-6);

@@ -6,8 +6,9 @@
 //!
 //! * The first pass on the CPU ([`build_twin`], [`node_twin`]): the nodes of
 //!   a range tiled as the GPU dispatches them, each through
-//!   [`super::tangent_node`] and [`super::refine_node`], and [`finish`], the
-//!   stored form of a kernel's record.
+//!   [`super::tangent_node`], [`super::refine_node`] and
+//!   [`super::words_node`], and [`finish`], the stored form of a kernel's
+//!   record.
 //! * The sweep loop shared by the device and the twin ([`run_sweeps`]): the
 //!   sweep windows ([`sweep_windows`]), the active nodes of each sweep
 //!   ([`next_active`]), the replacement of changed records
@@ -16,7 +17,7 @@
 
 use super::layout::{self, ArcTable, AtlasTables, GridParams};
 use super::tile::{tile_plan, TileLimits, MAX_TILE_NODES};
-use super::{refine_node, sweep_node, tangent_node, BIG};
+use super::{refine_node, sweep_node, tangent_node, words_node, BIG, F};
 use omnisynth::internal::table::build::{neighbour, SweepStats};
 use omnisynth::internal::table::grid::GridSpec;
 use omnisynth::internal::table::record::NodeRecord;
@@ -27,13 +28,13 @@ use std::ops::Range;
 /// becomes `+∞`.
 #[inline]
 pub fn finish(mut r: NodeRecord) -> NodeRecord {
-    if r.time >= BIG {
+    if r.time as F >= BIG {
         r.time = f32::INFINITY;
     }
     r
 }
 
-/// One node through both twins: what the GPU writes for it.
+/// One node through the three twins: what the GPU writes for it.
 pub fn node_twin(
     p: &GridParams,
     arcs: &ArcTable,
@@ -41,7 +42,7 @@ pub fn node_twin(
     l: u32,
 ) -> NodeRecord {
     let t = tangent_node(p, arcs, l);
-    finish(refine_node(p, atlas, l, &t))
+    finish(words_node(p, arcs, l, &t, refine_node(p, atlas, l, &t)))
 }
 
 /// The GPU builder's result computed on the CPU: the nodes `range` of
@@ -67,8 +68,9 @@ pub const MAX_SWEEPS: u32 = omnisynth::internal::table::build::MAX_SWEEPS;
 /// A stored record as the sweep kernel reads it: `+∞` becomes [`BIG`].
 #[inline]
 pub fn unfinish(mut r: NodeRecord) -> NodeRecord {
-    if !(r.time < BIG) {
-        r.time = BIG;
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !((r.time as F) < BIG) {
+        r.time = BIG as f32;
     }
     r
 }
@@ -179,9 +181,10 @@ pub fn run_sweeps<E>(
 /// in parallel), windows planned as for the default tile limits.
 pub fn sweep_twin(spec: &GridSpec, first: u64, records: &mut [NodeRecord]) -> SweepStats {
     let max_input = TileLimits::default().max_storage_binding / NodeRecord::SIZE as u64;
+    let arcs = ArcTable::global();
     let run = run_sweeps(spec, first, records, max_input, |p, input, active| {
         Ok::<_, std::convert::Infallible>(
-            active.par_iter().map(|&l| sweep_node(p, input, l)).collect(),
+            active.par_iter().map(|&l| sweep_node(p, arcs, input, l)).collect(),
         )
     });
     match run {

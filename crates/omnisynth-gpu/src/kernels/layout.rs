@@ -1,11 +1,13 @@
 //! The structs the host shares with the WGSL kernels (declared in
 //! `shaders/layout.wgsl`; `tests/wgsl.rs` checks sizes and offsets):
 //! `#[repr(C)]`, [`bytemuck::Pod`], laid out by WGSL's uniform/storage rules
-//! (every struct a multiple of 16 bytes where it sits in a uniform buffer).
-//! Their contents are computed here, on the host, once, so that the GPU and
-//! the CPU twins read the very same numbers. A host module: its functions
-//! have no WGSL counterpart.
+//! (every struct a multiple of 16 bytes where it sits in a uniform buffer),
+//! in the path's scalar type `F` (explicit padding where f64 alignment
+//! needs it). Their contents are computed here, on the host, once, so that
+//! the GPU and the CPU twins read the very same numbers. A host module: its
+//! functions have no WGSL counterpart.
 
+use super::F;
 use bytemuck::{Pod, Zeroable};
 use omnisynth::internal::model::{Pose, Twist};
 use omnisynth::internal::solver::atlas::Atlas;
@@ -15,7 +17,8 @@ use std::f64::consts::FRAC_PI_3;
 use std::ops::Range;
 use std::sync::OnceLock;
 
-/// Per-dispatch grid parameters (WGSL `GridParams`, a uniform, 64 bytes).
+/// Per-dispatch grid parameters (WGSL `GridParams`, a uniform: 64 bytes in
+/// f32, 80 in f64).
 ///
 /// A dispatch evaluates the `count` nodes `first .. first + count` of the
 /// grid. The node of local index `l` has
@@ -28,13 +31,13 @@ use std::sync::OnceLock;
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GridParams {
     /// Node spacing `h = R / N`.
-    pub h: f32,
+    pub h: F,
     /// Heading spacing `2π / M`.
-    pub dtheta: f32,
+    pub dtheta: F,
     /// `R` (informational).
-    pub extent: f32,
+    pub extent: F,
     /// Canonical goals farther than this get no roll/shuffle search.
-    pub generic_radius: f32,
+    pub generic_radius: F,
     /// Nodes along x, `N + 1`.
     pub nx: u32,
     /// Nodes along y, `J + 1`.
@@ -64,7 +67,7 @@ pub struct GridParams {
 
 /// Roll/shuffle searches stop at this canonical distance (as the exact
 /// solver's [`omnisynth::internal::solver::limits::GENERIC_RADIUS`]).
-pub const GENERIC_RADIUS: f32 = omnisynth::internal::solver::limits::GENERIC_RADIUS as f32;
+pub const GENERIC_RADIUS: F = omnisynth::internal::solver::limits::GENERIC_RADIUS as F;
 
 impl GridParams {
     /// Parameters for the nodes `range` of `spec` (at most `2²⁸` nodes)
@@ -75,9 +78,9 @@ impl GridParams {
         let count = range.end - range.start;
         assert!(count <= 1 << 28, "tile of {count} nodes is larger than 2^28");
         GridParams {
-            h: spec.h() as f32,
-            dtheta: spec.dtheta() as f32,
-            extent: spec.extent as f32,
+            h: spec.h() as F,
+            dtheta: spec.dtheta() as F,
+            extent: spec.extent as F,
             generic_radius: GENERIC_RADIUS,
             nx: spec.nx(),
             ny: spec.ny(),
@@ -95,35 +98,37 @@ impl GridParams {
     }
 }
 
-/// One directed arc of the lobe graph (WGSL `ArcEntry`, 192 bytes), from
-/// [`tangent::arcs`]. Cumulative arrays hold the value at each piece's start
-/// and, at index `npieces`, at the arc's end.
+/// One directed arc of the lobe graph (WGSL `ArcEntry`: 208 bytes in f32,
+/// 384 in f64), from [`tangent::arcs`]. Cumulative arrays hold the value at
+/// each piece's start and, at index `npieces`, at the arc's end.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct ArcEntry {
     /// Per piece: body twist `(ux, uy, ω)` and duration; unused pieces zero.
-    pub piece: [[f32; 4]; 3],
+    pub piece: [[F; 4]; 3],
     /// Heading progress at piece starts (the end is π/3).
-    pub cum_w: [f32; 4],
+    pub cum_w: [F; 4],
     /// Time at piece starts.
-    pub cum_t: [f32; 4],
+    pub cum_t: [F; 4],
     /// Line-frame X at piece starts (start node at X = 0).
-    pub cum_x: [f32; 4],
+    pub cum_x: [F; 4],
     /// Line-frame y at piece starts.
-    pub cum_y: [f32; 4],
+    pub cum_y: [F; 4],
     /// Line-frame heading at piece starts (the start node's is `from · π/3`).
-    pub cum_th: [f32; 4],
+    pub cum_th: [F; 4],
     /// `sin` of `cum_th`.
-    pub cum_sin: [f32; 4],
+    pub cum_sin: [F; 4],
     /// `cos` of `cum_th`.
-    pub cum_cos: [f32; 4],
+    pub cum_cos: [F; 4],
     /// `(dir, time, delta_x, 0)`: direction ±1, duration and X travelled of the whole arc.
-    pub info: [f32; 4],
+    pub info: [F; 4],
     /// `(from, to, npieces, inner)`.
     pub link: [u32; 4],
+    /// Per piece: its wheel controls as a bit mask (bit `i` set: `v_i = +1`).
+    pub ctrl: [u32; 4],
 }
 
-/// The twelve arcs (WGSL `ArcTable`, a uniform, 2304 bytes), indexed by
+/// The twelve arcs (WGSL `ArcTable`, a uniform), indexed by
 /// `from · 2 + (dir > 0)` as [`tangent::arcs`].
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
@@ -149,25 +154,27 @@ impl ArcTable {
             let mut t = 0.0;
             let mut pose = Pose::new(0.0, 0.0, arc.from as f64 * FRAC_PI_3);
             for k in 0..=np {
-                e.cum_w[k] = w as f32;
-                e.cum_t[k] = t as f32;
-                e.cum_x[k] = pose.x as f32;
-                e.cum_y[k] = pose.y as f32;
-                e.cum_th[k] = pose.theta as f32;
-                e.cum_sin[k] = pose.theta.sin() as f32;
-                e.cum_cos[k] = pose.theta.cos() as f32;
+                e.cum_w[k] = w as F;
+                e.cum_t[k] = t as F;
+                e.cum_x[k] = pose.x as F;
+                e.cum_y[k] = pose.y as F;
+                e.cum_th[k] = pose.theta as F;
+                e.cum_sin[k] = pose.theta.sin() as F;
+                e.cum_cos[k] = pose.theta.cos() as F;
                 if k < np {
                     let s = &arc.segs[k];
-                    let tw = Twist::from_controls(&s.controls());
-                    e.piece[k] = [tw.ux as f32, tw.uy as f32, tw.omega as f32, s.duration() as f32];
+                    let c = s.controls();
+                    let tw = Twist::from_controls(&c);
+                    e.piece[k] = [tw.ux as F, tw.uy as F, tw.omega as F, s.duration() as F];
+                    e.ctrl[k] = (0..3).map(|i| u32::from(c[i] > 0.0) << i).sum();
                     w += tw.omega.abs() * s.duration();
                     t += s.duration();
                     pose = pose.compose(&tw.exp(s.duration()));
                 }
             }
             // The last progress is π/3 exactly (up to rounding of the durations).
-            e.cum_w[np] = FRAC_PI_3 as f32;
-            e.info = [arc.dir as f32, arc.time() as f32, arc.delta_x() as f32, 0.0];
+            e.cum_w[np] = FRAC_PI_3 as F;
+            e.info = [arc.dir as F, arc.time() as F, arc.delta_x() as F, 0.0];
             e.link = [arc.from as u32, arc.to() as u32, np as u32, arc.inner as u32];
         }
         out
@@ -187,25 +194,71 @@ pub struct GpuSeed {
 }
 
 /// A tangent root with negative dwell, kept as a seed for the generic search
-/// (WGSL `TanSeed`, 32 bytes, storage only; [`super::TAN_SEEDS`] per node,
-/// unused ones with `t = BIG`).
+/// or a word candidate (WGSL `TanSeed`, storage only: 36 bytes in f32, 72 in
+/// f64; [`super::TAN_SEEDS`] `+` [`super::WORD_SEEDS`] per node, unused ones
+/// with `t = BIG`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct TanSeed {
     /// Start line angle (canonical frame).
-    pub theta0: f32,
+    pub theta0: F,
     /// Start line offset.
-    pub y0: f32,
+    pub y0: F,
     /// Arc time of the walk.
-    pub t: f32,
+    pub t: F,
     /// Line-frame heading at the walk's end.
-    pub end_theta: f32,
+    pub end_theta: F,
     /// Line-frame offset at the walk's end.
-    pub end_y: f32,
+    pub end_y: F,
     /// The root's dwell `D < 0` (how far the walk is from feasible).
-    pub dwell: f32,
-    /// Padding.
-    pub pad: [f32; 2],
+    pub dwell: F,
+    /// Start progress on the first arc.
+    pub u0: F,
+    /// End progress on the last arc.
+    pub w1: F,
+    /// The walk id.
+    pub walk: u32,
+    /// Padding to the f64 layout's 8-byte alignment (none in f32).
+    pub pad: [u32; WORD_PAD],
+}
+
+/// `u32` padding words after a trailing `u32` in a struct of `F`s: one in f64.
+pub const WORD_PAD: usize = std::mem::size_of::<F>() / 4 - 1;
+
+/// A record inside the kernels, in `F` (WGSL `Rec`: 32 bytes in f32, 64 in
+/// f64): the tangent stage's, then the refine stage's with its `bound`, the
+/// words stage's input; [`super::words::finish_rec`] makes it a table
+/// [`omnisynth::internal::table::record::NodeRecord`].
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Rec {
+    /// The time ([`super::BIG`]: no candidate).
+    pub time: F,
+    /// Switching-line angle (the node's frame).
+    pub theta0: F,
+    /// Switching-line offset.
+    pub y0: F,
+    /// The refine stage's best time for the goal itself (not its time
+    /// reversal): the words' pruning bound; [`super::BIG`] elsewhere.
+    pub bound: F,
+    /// The best time found so far of each family (roll, shuffle, tangent;
+    /// [`super::BIG`] when none): near-ties between families are decided on
+    /// the host.
+    pub fam_t: [F; 3],
+    /// The record's label (family, reversal, walk id; reserved bits inside
+    /// the kernels).
+    pub label: u32,
+    /// Padding to the f64 layout's 8-byte alignment (none in f32).
+    pub pad: [u32; WORD_PAD],
+}
+
+impl Rec {
+    /// A record of these fields.
+    #[must_use]
+    pub fn new(time: F, theta0: F, y0: F, bound: F, label: u32) -> Rec {
+        let fam_t = [super::BIG; 3];
+        Rec { time, theta0, y0, bound, fam_t, label, pad: Default::default() }
+    }
 }
 
 /// The atlas flattened for upload: sorted bin keys as `(lo, hi)` words, bin
@@ -275,53 +328,40 @@ mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
 
+    /// The size of `F`.
+    const W: usize = size_of::<F>();
+
     #[test]
     fn grid_params_layout() {
-        assert_eq!(size_of::<GridParams>(), 64);
+        assert_eq!(size_of::<GridParams>(), 4 * W + 48);
         assert_eq!(offset_of!(GridParams, h), 0);
-        assert_eq!(offset_of!(GridParams, dtheta), 4);
-        assert_eq!(offset_of!(GridParams, extent), 8);
-        assert_eq!(offset_of!(GridParams, generic_radius), 12);
-        assert_eq!(offset_of!(GridParams, nx), 16);
-        assert_eq!(offset_of!(GridParams, ny), 20);
-        assert_eq!(offset_of!(GridParams, nt), 24);
-        assert_eq!(offset_of!(GridParams, slice_len), 28);
-        assert_eq!(offset_of!(GridParams, k_base), 32);
-        assert_eq!(offset_of!(GridParams, rem_base), 36);
-        assert_eq!(offset_of!(GridParams, count), 40);
-        assert_eq!(offset_of!(GridParams, row_stride), 44);
-        assert_eq!(offset_of!(GridParams, first_lo), 48);
-        assert_eq!(offset_of!(GridParams, first_hi), 52);
-        assert_eq!(offset_of!(GridParams, n_active), 56);
-        assert_eq!(offset_of!(GridParams, pad1), 60);
+        assert_eq!(offset_of!(GridParams, dtheta), W);
+        assert_eq!(offset_of!(GridParams, extent), 2 * W);
+        assert_eq!(offset_of!(GridParams, generic_radius), 3 * W);
+        assert_eq!(offset_of!(GridParams, nx), 4 * W);
+        assert_eq!(offset_of!(GridParams, count), 4 * W + 24);
+        assert_eq!(offset_of!(GridParams, n_active), 4 * W + 40);
+        assert_eq!(offset_of!(GridParams, pad1), 4 * W + 44);
     }
 
     #[test]
     fn arc_table_layout() {
-        assert_eq!(size_of::<ArcEntry>(), 192);
+        let v = 4 * W;
+        assert_eq!(size_of::<ArcEntry>(), 11 * v + 32);
         assert_eq!(offset_of!(ArcEntry, piece), 0);
-        assert_eq!(offset_of!(ArcEntry, cum_w), 48);
-        assert_eq!(offset_of!(ArcEntry, cum_t), 64);
-        assert_eq!(offset_of!(ArcEntry, cum_x), 80);
-        assert_eq!(offset_of!(ArcEntry, cum_y), 96);
-        assert_eq!(offset_of!(ArcEntry, cum_th), 112);
-        assert_eq!(offset_of!(ArcEntry, cum_sin), 128);
-        assert_eq!(offset_of!(ArcEntry, cum_cos), 144);
-        assert_eq!(offset_of!(ArcEntry, info), 160);
-        assert_eq!(offset_of!(ArcEntry, link), 176);
-        assert_eq!(size_of::<ArcTable>(), 12 * 192);
+        assert_eq!(offset_of!(ArcEntry, cum_w), 3 * v);
+        assert_eq!(offset_of!(ArcEntry, cum_cos), 9 * v);
+        assert_eq!(offset_of!(ArcEntry, info), 10 * v);
+        assert_eq!(offset_of!(ArcEntry, link), 11 * v);
+        assert_eq!(offset_of!(ArcEntry, ctrl), 11 * v + 16);
+        assert_eq!(size_of::<ArcEntry>() % (4 * W), 0, "a uniform array's stride");
+        assert_eq!(size_of::<ArcTable>(), 12 * size_of::<ArcEntry>());
         assert_eq!(size_of::<GpuSeed>(), 12);
-        assert_eq!(size_of::<TanSeed>(), 32);
-        assert_eq!(offset_of!(TanSeed, theta0), 0);
-        assert_eq!(offset_of!(TanSeed, y0), 4);
-        assert_eq!(offset_of!(TanSeed, t), 8);
-        assert_eq!(offset_of!(TanSeed, end_theta), 12);
-        assert_eq!(offset_of!(TanSeed, end_y), 16);
-        assert_eq!(offset_of!(TanSeed, dwell), 20);
-        assert_eq!(offset_of!(TanSeed, pad), 24);
-        assert_eq!(offset_of!(GpuSeed, theta0), 0);
-        assert_eq!(offset_of!(GpuSeed, y0), 4);
-        assert_eq!(offset_of!(GpuSeed, t), 8);
+        assert_eq!(size_of::<TanSeed>(), (9 * W).next_multiple_of(W));
+        assert_eq!(offset_of!(TanSeed, walk), 8 * W);
+        assert_eq!(size_of::<Rec>(), (7 * W + 4).next_multiple_of(W));
+        assert_eq!(offset_of!(Rec, fam_t), 4 * W);
+        assert_eq!(offset_of!(Rec, label), 7 * W);
     }
 
     #[test]
@@ -340,6 +380,12 @@ mod tests {
                 assert!((p.x - e.cum_x[k] as f64).abs() < 1e-5, "arc {n} piece {k}");
                 assert!((p.y - e.cum_y[k] as f64).abs() < 1e-5);
                 assert!((arc.time_at(e.cum_w[k] as f64) - e.cum_t[k] as f64).abs() < 1e-5);
+            }
+            for (k, s) in arc.segs.iter().enumerate() {
+                let c = s.controls();
+                for i in 0..3 {
+                    assert_eq!(e.ctrl[k] >> i & 1 == 1, c[i] > 0.0, "arc {n} piece {k}");
+                }
             }
         }
     }

@@ -1,33 +1,32 @@
 //! Twin of the `refine_node` kernel: the roll/shuffle search of
-//! [`omnisynth::internal::solver::newton`] in f32, seeded from the atlas ([`omnisynth::internal::solver::atlas`]) for the
-//! canonical goal and for its time reversal, combined with the tangent
-//! kernel's result into the node's record.
+//! [`omnisynth::internal::solver::newton`] in `F`, seeded from the atlas
+//! ([`omnisynth::internal::solver::atlas`]) and the tangent roots for the
+//! canonical goal and for its time reversal, improving the tangent kernel's
+//! record; the words stage ([`super::words`]) takes it from there.
 //!
 //! WGSL twin: `shaders/refine.wgsl` (`refine_eval` there is [`refine_node`]
 //! here, the entry point `refine_node` is in `shaders/entry.wgsl`).
 
 use super::common::{
-    apply_line, canonicalize, extremal_end, inverse, lambda0, node_goal, unfold_line, Canon, P3,
+    apply_line, canonicalize, extremal_end, goal_size, inverse, lambda0, node_goal, note_family,
+    rec_of, unfold_line, Canon, P3,
 };
-use super::fmath::{sincos, wrap, PI};
-use super::layout::{AtlasView, GpuSeed, GridParams};
+use super::fmath::{sincos, wrap};
+use super::layout::{AtlasView, GpuSeed, GridParams, Rec};
 use super::tangent::TangentOut;
 use super::{
-    ACCEPT, BIG, GIVE_UP_ITER, LAMBDA_TANGENT, LM_TRIES, MAX_SEEDS, NEWTON_ITERS, POLISH,
-    REVERSE_MARGIN, SEED_SLACK, TAN_SEEDS, WORDS_HINT, WORD_DWELL, WORD_SLACK,
+    ACCEPT, ACCEPT_REL, BIG, BIN, DET_MAX, DET_MIN, F, GIVE_UP_FACTOR, GIVE_UP_ITER,
+    LAMBDA_TANGENT, LM_TRIES, MAX_SEEDS, NEWTON_ITERS, PI, POLISH, POLISH_REL, REVERSE_MARGIN,
+    SEED_SLACK, STEP_MAX, STEP_PER_SIZE, TAN_SEEDS, TIE_REL, WORDS_OVERFLOW, Y0_CLAMP,
 };
-use omnisynth::internal::table::record::NodeRecord;
-
-/// Bin side at unit scale (as the atlas's).
-pub const BIN: f32 = 0.2;
 
 /// The atlas bin level of a goal of size `r`: 0 for `r ≥ 1`, else
 /// `⌊−log₂ r⌋ + 1` clamped to 1..=30, from the float's bits (exact).
-pub fn bin_level(r: f32) -> u32 {
+pub fn bin_level(r: F) -> u32 {
     if r >= 1.0 {
         return 0;
     }
-    let bits = r.to_bits();
+    let bits = (r as f32).to_bits();
     let e = ((bits >> 23) & 0xff) as i32 - 127;
     let mant = bits & 0x7f_ffff;
     let f = if mant == 0 { -e } else { -e - 1 };
@@ -36,7 +35,7 @@ pub fn bin_level(r: f32) -> u32 {
 
 /// One 16-bit key field: `⌊v / s⌋` clamped to ±30000, offset by 32768.
 #[inline]
-pub fn key_field(v: f32, s: f32) -> u32 {
+pub fn key_field(v: F, s: F) -> u32 {
     ((v / s).floor().clamp(-30000.0, 30000.0) as i32 + 32768) as u32
 }
 
@@ -44,7 +43,7 @@ pub fn key_field(v: f32, s: f32) -> u32 {
 pub fn bin_key(c: P3) -> [u32; 2] {
     let r = (c.x * c.x + c.y * c.y).sqrt().max(c.th.abs());
     let level = bin_level(r);
-    let s = BIN / (1u32 << level) as f32;
+    let s = BIN / (1u32 << level) as F;
     let hi = (level << 16) | key_field(c.x, s);
     let lo = (key_field(c.y, s) << 16) | key_field(c.th, s);
     [lo, hi]
@@ -96,13 +95,13 @@ pub fn find_bin(atlas: &AtlasView<'_>, key: [u32; 2]) -> (u32, u32) {
 #[derive(Clone, Copy, Debug)]
 pub struct SeedList {
     /// `(θ0, y0, t)`.
-    pub s: [[f32; 3]; MAX_SEEDS as usize],
+    pub s: [[F; 3]; MAX_SEEDS as usize],
     /// How many.
     pub n: u32,
 }
 
 /// Insert a seed, keeping the list sorted by duration and at most [`MAX_SEEDS`] long.
-pub fn seed_insert(list: &mut SeedList, s: [f32; 3]) {
+pub fn seed_insert(list: &mut SeedList, s: [F; 3]) {
     let cap = MAX_SEEDS as usize;
     if list.n as usize == cap && s[2] >= list.s[cap - 1][2] {
         return;
@@ -127,7 +126,7 @@ pub fn collect_seeds(atlas: &AtlasView<'_>, c: P3) -> SeedList {
         let (a, b) = find_bin(atlas, k);
         for i in a..b {
             let sd: GpuSeed = atlas.seeds[i as usize];
-            seed_insert(&mut list, [sd.theta0, sd.y0, sd.t]);
+            seed_insert(&mut list, [sd.theta0 as F, sd.y0 as F, sd.t as F]);
         }
     }
     list
@@ -136,7 +135,7 @@ pub fn collect_seeds(atlas: &AtlasView<'_>, c: P3) -> SeedList {
 /// Residual of the extremal `z = (θ0, y0, T)` at goal `g`, its Jacobian
 /// (`jac[row][col]`, columns θ0, y0, T), and whether it could be integrated.
 #[inline]
-pub fn residual(z: [f32; 3], g: P3) -> ([f32; 3], [[f32; 3]; 3], bool) {
+pub fn residual(z: [F; 3], g: P3) -> ([F; 3], [[F; 3]; 3], bool) {
     let e = extremal_end(z[0], z[1], z[2]);
     let jac = [
         [e.d_theta0.x, e.d_y0.x, e.rate.x],
@@ -147,21 +146,21 @@ pub fn residual(z: [f32; 3], g: P3) -> ([f32; 3], [[f32; 3]; 3], bool) {
 }
 
 #[inline]
-fn norm3(r: [f32; 3]) -> f32 {
+fn norm3(r: [F; 3]) -> F {
     (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
 }
 
 #[inline]
-fn det3(a: [[f32; 3]; 3]) -> f32 {
+fn det3(a: [[F; 3]; 3]) -> F {
     a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
         - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
         + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
 }
 
 /// `a x = b` by Cramer's rule; `false` when (nearly) singular.
-pub fn solve3(a: [[f32; 3]; 3], b: [f32; 3]) -> ([f32; 3], bool) {
+pub fn solve3(a: [[F; 3]; 3], b: [F; 3]) -> ([F; 3], bool) {
     let det = det3(a);
-    if !(det.abs() >= 1e-30 && det.abs() <= 1e30) {
+    if !(det.abs() >= DET_MIN && det.abs() <= DET_MAX) {
         return ([0.0; 3], false);
     }
     let mut x = [0.0; 3];
@@ -179,19 +178,24 @@ pub fn solve3(a: [[f32; 3]; 3], b: [f32; 3]) -> ([f32; 3], bool) {
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Sol {
     /// Switching-line angle.
-    pub theta0: f32,
+    pub theta0: F,
     /// Switching-line offset.
-    pub y0: f32,
+    pub y0: F,
     /// Duration.
-    pub t: f32,
-    /// Converged (final residual below [`ACCEPT`]).
+    pub t: F,
+    /// Converged (final residual below the acceptance).
     pub ok: bool,
 }
 
-/// [`omnisynth::internal::solver::newton::refine`] in f32: damped Newton from `seed` towards goal
-/// `g`, giving up when the duration would exceed `t_cap`.
-pub fn refine_seed(seed: [f32; 3], g: P3, t_cap: f32) -> Sol {
+/// [`omnisynth::internal::solver::newton::refine`] in `F`: damped Newton from `seed` towards goal
+/// `g`, giving up when the duration would exceed `t_cap`; stops below
+/// `max(POLISH_REL·size, POLISH)`, converged below `max(ACCEPT_REL·size, ACCEPT)`.
+pub fn refine_seed(seed: [F; 3], g: P3, t_cap: F) -> Sol {
     let fail = Sol::default();
+    let size = goal_size(g);
+    let tol = (POLISH_REL * size).max(POLISH);
+    let accept = (ACCEPT_REL * size).max(ACCEPT);
+    let step_max = STEP_MAX.min(STEP_PER_SIZE * size.max(seed[2].abs()));
     let mut z = seed;
     let (mut r, mut jac, ok) = residual(z, g);
     if !ok {
@@ -199,18 +203,18 @@ pub fn refine_seed(seed: [f32; 3], g: P3, t_cap: f32) -> Sol {
     }
     let mut rn = norm3(r);
     let r0 = rn;
-    let mut mu = 1e-3f32;
+    let mut mu: F = 1.0e-3;
     for it in 0..NEWTON_ITERS {
-        if rn < POLISH {
+        if rn < tol {
             break;
         }
         // A seed that has not gained a factor 4 after a few steps is in
         // another basin or a degenerate region: give up early.
-        if it == GIVE_UP_ITER && rn > 0.25 * r0 && rn > ACCEPT {
+        if it == GIVE_UP_ITER && rn > 0.25 * r0 && rn > GIVE_UP_FACTOR * accept.max(tol) {
             return fail;
         }
-        let mut jtj = [[0.0f32; 3]; 3];
-        let mut jtr = [0.0f32; 3];
+        let mut jtj: [[F; 3]; 3] = [[0.0; 3]; 3];
+        let mut jtr: [F; 3] = [0.0; 3];
         for i in 0..3 {
             for j in 0..3 {
                 jtj[i][j] = jac[0][i] * jac[0][j] + jac[1][i] * jac[1][j] + jac[2][i] * jac[2][j];
@@ -221,18 +225,17 @@ pub fn refine_seed(seed: [f32; 3], g: P3, t_cap: f32) -> Sol {
         for _ in 0..LM_TRIES {
             let mut a = jtj;
             for i in 0..3 {
-                a[i][i] += mu * (jtj[i][i] + 1e-9);
+                a[i][i] += mu * (jtj[i][i] + 1.0e-9);
             }
             let (d, okd) = solve3(a, [-jtr[0], -jtr[1], -jtr[2]]);
             if !okd {
                 mu *= 10.0;
                 continue;
             }
-            let nd = norm3(d);
-            let scale = if nd > 0.5 { 0.5 / nd } else { 1.0 };
+            let scale = (step_max / norm3(d)).min(1.0);
             let zn = [
                 z[0] + d[0] * scale,
-                (z[1] + d[1] * scale).clamp(-2.2, 2.2),
+                (z[1] + d[1] * scale).clamp(-Y0_CLAMP, Y0_CLAMP),
                 (z[2] + d[2] * scale).max(0.0),
             ];
             if zn[2] > t_cap {
@@ -246,7 +249,7 @@ pub fn refine_seed(seed: [f32; 3], g: P3, t_cap: f32) -> Sol {
                     r = rv;
                     jac = jv;
                     rn = nn;
-                    mu = (mu * 0.3).max(1e-12);
+                    mu = (mu * 0.3).max(1.0e-12);
                     improved = true;
                     break;
                 }
@@ -257,13 +260,13 @@ pub fn refine_seed(seed: [f32; 3], g: P3, t_cap: f32) -> Sol {
             break;
         }
     }
-    Sol { theta0: z[0], y0: z[1], t: z[2], ok: rn < ACCEPT }
+    Sol { theta0: z[0], y0: z[1], t: z[2], ok: rn < accept }
 }
 
 /// Family label of a generic extremal: roll (1) above the tangent level of
 /// `λ0`, shuffle (2) below.
 #[inline]
-pub fn generic_family(theta0: f32, y0: f32) -> u32 {
+pub fn generic_family(theta0: F, y0: F) -> u32 {
     if lambda0(theta0, y0) > LAMBDA_TANGENT {
         1
     } else {
@@ -273,13 +276,17 @@ pub fn generic_family(theta0: f32, y0: f32) -> u32 {
 
 /// Refine one seed towards `target` unless it is longer than the best time
 /// so far plus [`SEED_SLACK`]; a converged solution faster than `best` by
-/// more than `margin` is returned with `ok` (and `best` lowered).
-pub fn try_seed(sd: [f32; 3], target: P3, best: &mut f32, margin: f32) -> Sol {
+/// more than `margin` is returned with `ok` (and `best` lowered). Every
+/// converged solution is noted in the per-family best times `fams`.
+pub fn try_seed(sd: [F; 3], target: P3, best: &mut F, margin: F, fams: &mut [F; 3]) -> Sol {
     let bound = *best;
     if sd[2] > bound + SEED_SLACK {
         return Sol::default();
     }
     let sol = refine_seed(sd, target, bound + SEED_SLACK);
+    if sol.ok {
+        *fams = note_family(*fams, generic_family(sol.theta0, sol.y0), sol.t);
+    }
     if sol.ok && sol.t < bound - margin {
         *best = sol.t;
         return sol;
@@ -289,39 +296,38 @@ pub fn try_seed(sd: [f32; 3], target: P3, best: &mut f32, margin: f32) -> Sol {
 
 /// The record of a generic solution of the canonical goal, line mapped back
 /// to the node's frame through `cn`.
-pub fn generic_record(sol: Sol, cn: Canon) -> NodeRecord {
+pub fn generic_record(sol: Sol, cn: Canon) -> Rec {
     let (th, y) = unfold_line(cn.rot, cn.reflect, sol.theta0, sol.y0);
-    NodeRecord { time: sol.t, theta0: th, y0: y, label: generic_family(sol.theta0, sol.y0) }
+    rec_of(sol.t, th, y, generic_family(sol.theta0, sol.y0))
 }
 
 /// The record of a generic solution of the time-reversed goal `cr` (the
-/// canonical form of `ci = c⁻¹`): the line of the extremal reaching `ci`,
-/// then of its reversal (reaching `c`), mapped back to the node's frame.
-pub fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> NodeRecord {
+/// canonical form of `ci = c⁻¹`, or `ci` itself with the identity element):
+/// the line of the extremal reaching `ci`, then of its reversal (reaching
+/// `c`), mapped back to the node's frame.
+pub fn reversed_record(sol: Sol, cr: Canon, ci: P3, cn: Canon) -> Rec {
     let (ta, ya) = unfold_line(cr.rot, cr.reflect, sol.theta0, sol.y0);
     let (s, co) = sincos(ta);
     let ey = ya + s * ci.x + co * ci.y;
     let tr = wrap(ta + ci.th + PI);
     let (th, y) = unfold_line(cn.rot, cn.reflect, tr, -ey);
-    NodeRecord {
-        time: sol.t,
-        theta0: th,
-        y0: y,
-        label: generic_family(sol.theta0, sol.y0) | (1 << 8),
-    }
+    rec_of(sol.t, th, y, generic_family(sol.theta0, sol.y0) | (1 << 8))
 }
 
 /// The `refine_node` kernel's twin: improve the tangent kernel's output
 /// `tout` of local node `l` with the roll/shuffle search, returning the
-/// node's final record (time [`super::BIG`] if nothing was found at all).
+/// improved record (time [`super::BIG`] if nothing was found at all) with
+/// the best time of the goal's own direction as its `bound`.
 ///
 /// Order (each seed skipped when longer than the best time plus
 /// [`SEED_SLACK`]): the goal's atlas seeds by duration, its negative-dwell
 /// tangent roots, the time-reversed goal's atlas seeds, the same roots
-/// reversed. A reversed solution must win by [`REVERSE_MARGIN`]: the
-/// reversal of the direct optimum is the same trajectory, and rounding
-/// should not pick between the two.
-pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &TangentOut) -> NodeRecord {
+/// reversed. A solution replaces the record only when faster by more than
+/// the exact solver's tie window `TIE_REL·size` (its `consider`), a
+/// reversed one by [`REVERSE_MARGIN`] more: the reversal of the direct
+/// optimum is the same trajectory, and rounding should not pick between
+/// the two.
+pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &TangentOut) -> Rec {
     let tan = tout.rec;
     if tan.label & 0xFF == 0 {
         return tan;
@@ -334,10 +340,12 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
     }
     let mut best = tan.time;
     let mut rec = tan;
+    let mut fams = tan.fam_t;
+    let tie = TIE_REL * goal_size(c);
     // The goal itself.
     let list = collect_seeds(atlas, c);
     for k in 0..list.n as usize {
-        let sol = try_seed(list.s[k], c, &mut best, 0.0);
+        let sol = try_seed(list.s[k], c, &mut best, tie, &mut fams);
         if sol.ok {
             rec = generic_record(sol, cn);
         }
@@ -345,18 +353,19 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
     for k in 0..TAN_SEEDS as usize {
         let ts = tout.seeds[k];
         if ts.t < BIG {
-            let sol = try_seed([ts.theta0, ts.y0, ts.t], c, &mut best, 0.0);
+            let sol = try_seed([ts.theta0, ts.y0, ts.t], c, &mut best, tie, &mut fams);
             if sol.ok {
                 rec = generic_record(sol, cn);
             }
         }
     }
+    let direct = best;
     // Its time reversal.
     let ci = inverse(c);
     let cr = canonicalize(ci);
     let list = collect_seeds(atlas, cr.c);
     for k in 0..list.n as usize {
-        let sol = try_seed(list.s[k], cr.c, &mut best, REVERSE_MARGIN);
+        let sol = try_seed(list.s[k], cr.c, &mut best, REVERSE_MARGIN + tie, &mut fams);
         if sol.ok {
             rec = reversed_record(sol, cr, ci, cn);
         }
@@ -367,34 +376,16 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
         let ts = tout.seeds[k];
         if ts.t < BIG {
             let (th, y) = apply_line(cr.rot, cr.reflect, wrap(ts.end_theta + PI), -ts.end_y);
-            let sol = try_seed([th, y, ts.t], cr.c, &mut best, REVERSE_MARGIN);
+            let sol = try_seed([th, y, ts.t], cr.c, &mut best, REVERSE_MARGIN + tie, &mut fams);
             if sol.ok {
                 rec = reversed_record(sol, cr, ci, cn);
             }
         }
     }
-    words_hint(rec, tout)
-}
-
-/// Flag (with [`WORDS_HINT`]) a record that the exact solver's "short
-/// words" step could beat: some negative-dwell tangent root with
-/// `−WORD_DWELL < D < 0` whose arcs less the missing dwell and
-/// [`WORD_SLACK`] are faster than the record (the condition under which
-/// [`omnisynth::solve()`] refines the walk's neighbouring word in its
-/// durations, which the kernels cannot). The host re-solves flagged nodes
-/// exactly and clears the flag.
-pub fn words_hint(rec: NodeRecord, tout: &TangentOut) -> NodeRecord {
-    let mut out = rec;
-    for ts in &tout.seeds {
-        if ts.t < BIG
-            && ts.dwell < 0.0
-            && ts.dwell > -WORD_DWELL
-            && ts.t + ts.dwell - WORD_SLACK < rec.time
-        {
-            out.label |= WORDS_HINT;
-        }
-    }
-    out
+    rec.bound = direct;
+    rec.fam_t = fams;
+    rec.label |= tan.label & WORDS_OVERFLOW;
+    rec
 }
 
 #[cfg(test)]
@@ -412,7 +403,7 @@ mod tests {
                 (f * 0.11).cos().abs() * 0.2,
                 (f * 0.77).sin() * 3.0,
             );
-            let (x, y, t) = (c.x as f32, c.y as f32, c.theta as f32);
+            let (x, y, t) = (c.x as F, c.y as F, c.theta as F);
             let c = Pose::new(x as f64, y as f64, t as f64);
             let want = atlas::bin_key(&c);
             let k = bin_key(P3 { x, y, th: t });
@@ -437,12 +428,12 @@ mod tests {
     fn seed_list_keeps_shortest() {
         let mut l = SeedList { s: [[0.0; 3]; MAX_SEEDS as usize], n: 0 };
         for i in 0..100u32 {
-            let t = ((i * 37) % 101) as f32;
+            let t = ((i * 37) % 101) as F;
             seed_insert(&mut l, [0.0, 0.0, t]);
         }
         assert_eq!(l.n, MAX_SEEDS);
         for k in 0..MAX_SEEDS as usize {
-            assert_eq!(l.s[k][2], k as f32);
+            assert_eq!(l.s[k][2], k as F);
         }
     }
 }

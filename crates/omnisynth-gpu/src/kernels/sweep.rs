@@ -10,9 +10,11 @@
 //! Newton ([`super::refine::try_seed`]), and keeps the best. A tangent neighbour's
 //! start line and time seed the same search (next to a tangent optimum whose
 //! dwell turns negative lies a shuffle or roll through nearly the same
-//! line); its walk is not retried, the first pass solved every walk at every
-//! node (the f64 sweep of [`omnisynth::internal::table::build::sweep_f64`] retries
-//! walk ids exactly). A sweep is a Jacobi step: it reads the window's records as they
+//! line); its walk is also solved at the node, with a finer scan
+//! ([`SWEEP_SAMPLES`](super::SWEEP_SAMPLES) samples per interval) than the
+//! first pass's, as the f64 sweep of
+//! [`omnisynth::internal::table::build::sweep_f64`] retries walk ids. A
+//! sweep is a Jacobi step: it reads the window's records as they
 //! were before it and writes one record per active node; the host replaces
 //! the records that changed and makes their neighbours the next sweep's
 //! active nodes, until none changes or [`super::host::MAX_SWEEPS`] have
@@ -22,20 +24,14 @@
 //! WGSL twin: `shaders/sweep.wgsl` (`sweep_eval` there is [`sweep_node`]
 //! here, the entry point `sweep_node` is in `shaders/entry.wgsl`).
 
-use super::common::{apply_line, canonicalize, inverse, node_goal, node_ijk};
-use super::fmath::{sincos, wrap, PI};
-use super::layout::GridParams;
+use super::common::{apply_line, canonicalize, inverse, node_goal, node_ijk, rec_of, unfold_line};
+use super::fmath::{sincos, wrap};
+use super::layout::{ArcTable, GridParams};
 use super::refine::{generic_record, reversed_record, try_seed};
-use super::{BIG, SPIN_EPS};
+use super::tangent::{empty_best, solve_walk};
+use super::words::finish_rec;
+use super::{BIG, F, NO_NODE, PI, SPIN_EPS, SWEEP_MARGIN, SWEEP_REL, SWEEP_SAMPLES};
 use omnisynth::internal::table::record::NodeRecord;
-
-/// A sweep replaces a record only when the neighbour's seed is faster by
-/// more than this: the parity bound between GPU and exact tables. A seed of
-/// the node's own basin re-converges within the f32 Newton acceptance
-/// residual of the same time, and must not count as an improvement.
-pub const SWEEP_MARGIN: f32 = 1.0e-4;
-/// "No such neighbour" from [`neighbour_local`].
-pub const NO_NODE: u32 = 0xFFFF_FFFF;
 
 /// The local index of face neighbour `face` (0..6: i+1, i−1, j+1, j−1, k+1,
 /// k−1; the heading wraps) of the window's local node `l`, or [`NO_NODE`]
@@ -80,10 +76,12 @@ pub fn neighbour_local(p: &GridParams, l: u32, face: u32) -> u32 {
 }
 
 /// The `sweep_node` kernel's twin: the record of the window's local node `l`
-/// after retrying its neighbours' extremals (`recs` are the window's records,
+/// after retrying its neighbours' records (`recs` are the window's records,
 /// "no candidate" as [`BIG`]); the node's own record when none is faster by
-/// more than [`SWEEP_MARGIN`].
-pub fn sweep_node(p: &GridParams, recs: &[NodeRecord], l: u32) -> NodeRecord {
+/// more than the margin `SWEEP_MARGIN·(1 + SWEEP_REL·T)` (a seed of the
+/// node's own basin re-converges to the same time within the path's
+/// rounding, and must not count as an improvement).
+pub fn sweep_node(p: &GridParams, arcs: &ArcTable, recs: &[NodeRecord], l: u32) -> NodeRecord {
     let own = recs[l as usize];
     let g = node_goal(p, l);
     if (g.x * g.x + g.y * g.y).sqrt() <= SPIN_EPS {
@@ -96,8 +94,11 @@ pub fn sweep_node(p: &GridParams, recs: &[NodeRecord], l: u32) -> NodeRecord {
     }
     let ci = inverse(c);
     let cr = canonicalize(ci);
-    let mut best = own.time;
-    let mut rec = own;
+    let mut best = own.time as F;
+    let margin = SWEEP_MARGIN * (1.0 + SWEEP_REL * best);
+    let mut rec = rec_of(best, own.theta0 as F, own.y0 as F, own.label);
+    let mut changed = false;
+    let mut fams = [BIG; 3];
     for face in 0..6u32 {
         let m = neighbour_local(p, l, face);
         if m == NO_NODE {
@@ -105,29 +106,47 @@ pub fn sweep_node(p: &GridParams, recs: &[NodeRecord], l: u32) -> NodeRecord {
         }
         let nr = recs[m as usize];
         let fam = nr.label & 0xFF;
-        if fam == 0 || nr.time >= BIG {
+        if fam == 0 || nr.time as F >= BIG {
             continue;
         }
+        let (nt, nth, ny) = (nr.time as F, nr.theta0 as F, nr.y0 as F);
+        // The neighbour's walk, solved here.
+        if fam == 3 {
+            let mut tb = empty_best();
+            tb.time = best - margin;
+            solve_walk(arcs, c, nr.label >> 16, SWEEP_SAMPLES, &mut tb);
+            if tb.walk != NO_NODE {
+                best = tb.time;
+                let (th, y) = unfold_line(cn.rot, cn.reflect, tb.theta0, tb.y0);
+                rec = rec_of(tb.time, th, y, 3 | (tb.walk << 16));
+                changed = true;
+            }
+        }
         // The neighbour's extremal, its line in this node's canonical frame.
-        let (th, y) = apply_line(cn.rot, cn.reflect, nr.theta0, nr.y0);
-        let sol = try_seed([th, y, nr.time], c, &mut best, SWEEP_MARGIN);
+        let (th, y) = apply_line(cn.rot, cn.reflect, nth, ny);
+        let sol = try_seed([th, y, nt], c, &mut best, margin, &mut fams);
         if sol.ok {
             rec = generic_record(sol, cn);
+            changed = true;
         }
         // Its time reversal: the line seen from the neighbour's goal,
         // direction flipped, towards this node's reversed goal.
         let gm = node_goal(p, m);
-        let (s, co) = sincos(nr.theta0);
-        let ey = nr.y0 + s * gm.x + co * gm.y;
-        let et = wrap(nr.theta0 + gm.th + PI);
+        let (s, co) = sincos(nth);
+        let ey = ny + s * gm.x + co * gm.y;
+        let et = wrap(nth + gm.th + PI);
         let (t1, y1) = apply_line(cn.rot, cn.reflect, et, -ey);
         let (t2, y2) = apply_line(cr.rot, cr.reflect, t1, y1);
-        let sol = try_seed([t2, y2, nr.time], cr.c, &mut best, SWEEP_MARGIN);
+        let sol = try_seed([t2, y2, nt], cr.c, &mut best, margin, &mut fams);
         if sol.ok {
             rec = reversed_record(sol, cr, ci, cn);
+            changed = true;
         }
     }
-    rec
+    if !changed {
+        return own;
+    }
+    finish_rec(rec)
 }
 
 #[cfg(test)]

@@ -24,13 +24,13 @@ pub struct TileLimits {
     /// Invocations per workgroup.
     pub workgroup_size: u32,
     /// Bytes of the largest per-node buffer (the tangent seeds:
-    /// [`super::TAN_SEEDS`] × 32 bytes).
+    /// [`super::TAN_SEEDS`] `+` [`super::WORD_SEEDS`] seeds).
     pub bytes_per_node: u64,
 }
 
 /// Bytes per node of the largest per-node buffer.
-pub const BYTES_PER_NODE: u64 =
-    super::TAN_SEEDS as u64 * std::mem::size_of::<super::layout::TanSeed>() as u64;
+pub const BYTES_PER_NODE: u64 = (super::TAN_SEEDS + super::WORD_SEEDS) as u64
+    * std::mem::size_of::<super::layout::TanSeed>() as u64;
 
 impl Default for TileLimits {
     /// WebGPU's default limits and `2¹⁷` nodes per dispatch.
@@ -115,8 +115,8 @@ pub fn tile_plan(spec: &GridSpec, range: Range<u64>, limits: &TileLimits) -> Vec
 
 #[cfg(test)]
 mod tests {
+    use super::super::common::node_ijk;
     use super::*;
-    use crate::kernels::common::node_ijk;
 
     fn check(spec: &GridSpec, range: Range<u64>, limits: &TileLimits) -> usize {
         let plan = tile_plan(spec, range.clone(), limits);
@@ -170,7 +170,7 @@ mod tests {
         let tight = TileLimits {
             max_buffer_size: 1 << 22,
             max_storage_binding: 1 << 21,
-            max_workgroups_per_dim: 100,
+            max_workgroups_per_dim: 40,
             max_nodes_per_dispatch: 1 << 20,
             workgroup_size: 64,
             bytes_per_node: BYTES_PER_NODE,

@@ -21,6 +21,8 @@ pub struct Test {
     pub run: fn(),
     /// Needs a GPU adapter.
     pub gpu: bool,
+    /// Needs a GPU adapter with f64 kernels (`SHADER_F64`).
+    pub f64: bool,
     /// Ignored unless asked for (`--ignored`), with the reason.
     pub ignored: Option<&'static str>,
 }
@@ -28,11 +30,15 @@ pub struct Test {
 impl Test {
     /// A test that runs anywhere.
     pub fn cpu(name: &'static str, run: fn()) -> Test {
-        Test { name, run, gpu: false, ignored: None }
+        Test { name, run, gpu: false, f64: false, ignored: None }
     }
     /// A test that needs a GPU adapter.
     pub fn gpu(name: &'static str, run: fn()) -> Test {
-        Test { name, run, gpu: true, ignored: None }
+        Test { name, run, gpu: true, f64: false, ignored: None }
+    }
+    /// A test that needs a GPU adapter with f64 kernels.
+    pub fn gpu_f64(name: &'static str, run: fn()) -> Test {
+        Test { name, run, gpu: true, f64: true, ignored: None }
     }
     /// Ignored by default, with a reason.
     pub fn ignored(mut self, why: &'static str) -> Test {
@@ -44,6 +50,17 @@ impl Test {
 /// Run `tests` as libtest would and exit with its status; `adapter()` says
 /// why there is no GPU adapter (`Err`) or names it.
 pub fn run(tests: Vec<Test>, adapter: impl Fn() -> Result<String, String>) -> ! {
+    run_with_f64(tests, adapter, || Err("not asked for".to_string()))
+}
+
+/// [`run`], with `has_f64()` saying why the adapter has no f64 kernels
+/// (`Err`) for the tests that need them ([`Test::gpu_f64`]): those show as
+/// ignored with the reason, or fail when `CI` is set.
+pub fn run_with_f64(
+    tests: Vec<Test>,
+    adapter: impl Fn() -> Result<String, String>,
+    has_f64: impl Fn() -> Result<(), String>,
+) -> ! {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let flag = |f: &str| args.iter().any(|a| a == f);
     let (exact, only_ignored, include_ignored) =
@@ -76,6 +93,7 @@ pub fn run(tests: Vec<Test>, adapter: impl Fn() -> Result<String, String>) -> ! 
     }
     let ci = std::env::var_os("CI").is_some();
     let mut gpu: Option<Result<String, String>> = None;
+    let mut f64: Option<Result<(), String>> = None;
     let plural = if selected.len() == 1 { "" } else { "s" };
     println!("\nrunning {} test{plural}", selected.len());
     let t0 = Instant::now();
@@ -105,6 +123,22 @@ pub fn run(tests: Vec<Test>, adapter: impl Fn() -> Result<String, String>) -> ! 
                     failed += 1;
                 } else {
                     println!("test {} ... ignored, no GPU adapter ({why})", t.name);
+                    ignored += 1;
+                }
+                continue;
+            }
+        }
+        if t.f64 {
+            if let Err(why) = f64.get_or_insert_with(&has_f64) {
+                if ci {
+                    println!("test {} ... FAILED", t.name);
+                    failures.push(format!(
+                        "{}: CI is set but the adapter has no f64 kernels ({why}); lavapipe has them",
+                        t.name
+                    ));
+                    failed += 1;
+                } else {
+                    println!("test {} ... ignored, no f64 kernels ({why})", t.name);
                     ignored += 1;
                 }
                 continue;
