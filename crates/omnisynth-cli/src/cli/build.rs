@@ -7,7 +7,8 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use omnisynth::table::{BackendChoice, BuildReport, GridSpec, InnerGrid, Shard, TableBuilder};
-use std::path::PathBuf;
+use omnisynth_gpu::{GpuOptions, Precision};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -31,13 +32,23 @@ node range.
 
 The file is written atomically (a temporary file renamed over FILE). The
 command line is recorded in the file's provenance; CPU builds record no
-build time, so rebuilding with the same command gives the same bytes.";
+build time, so rebuilding with the same command gives the same bytes.
+
+On a GPU (--backend gpu, or auto with an adapter) the kernels run in f64
+where the adapter has SHADER_F64 (NVIDIA and AMD Vulkan, lavapipe) and in
+f32 otherwise (--gpu-precision picks one); the summary says which path ran.
+The CPU then checks every record in f64 and re-solves exactly only the nodes
+the kernels could not settle; --verify also runs the exact CPU builder's
+f64 neighbour sweep over every node. --report FILE.json writes what the
+build did (nodes, wall, device and CPU-stage seconds, nodes re-solved on the
+CPU, precision path, adapter) as JSON, atomically.";
 
 /// Extra help after the options of `build --help`.
 pub const AFTER_LONG_HELP: &str = "\
 Examples:
   omnisynth build --out tables/default.omt --extent 12 --xy-cells 96 --theta-cells 48 --inner auto --backend cpu
-  omnisynth build --out small.omt --extent 2 --xy-cells 4 --theta-cells 6 --quiet";
+  omnisynth build --out small.omt --extent 2 --xy-cells 4 --theta-cells 6 --quiet
+  omnisynth build --out big.omt --extent 12 --xy-cells 240 --theta-cells 200 --backend gpu --report big.json";
 
 /// Which backend computes the nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -56,6 +67,28 @@ impl From<BackendArg> for BackendChoice {
             BackendArg::Cpu => BackendChoice::Cpu,
             BackendArg::Gpu => BackendChoice::Gpu,
             BackendArg::Auto => BackendChoice::Auto,
+        }
+    }
+}
+
+/// The precision path of the GPU kernels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum GpuPrecisionArg {
+    /// f64 where the adapter has it (SHADER_F64), f32 otherwise
+    Auto,
+    /// f32 kernels, corrected in f64 on the CPU
+    F32,
+    /// f64 kernels (an error on adapters without SHADER_F64)
+    F64,
+}
+
+impl GpuPrecisionArg {
+    /// The GPU crate's choice: `None` for the best the adapter has.
+    fn precision(self) -> Option<Precision> {
+        match self {
+            GpuPrecisionArg::Auto => None,
+            GpuPrecisionArg::F32 => Some(Precision::F32),
+            GpuPrecisionArg::F64 => Some(Precision::F64),
         }
     }
 }
@@ -92,6 +125,18 @@ pub struct BuildArgs {
     #[arg(long, value_name = "K/N", value_parser = parse_shard, allow_hyphen_values = true)]
     pub shard: Option<Shard>,
 
+    /// GPU kernels' precision: auto (f64 where the adapter has it), f32 or f64
+    #[arg(long, value_enum, value_name = "auto|f32|f64", default_value_t = GpuPrecisionArg::Auto)]
+    pub gpu_precision: GpuPrecisionArg,
+
+    /// GPU builds: also run the exact CPU builder's f64 sweep over every node (slow; a check of the kernels)
+    #[arg(long)]
+    pub verify: bool,
+
+    /// Write what the build did as JSON to FILE (atomically)
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+
     /// No progress bar, notes or summary on stderr
     #[arg(long, short)]
     pub quiet: bool,
@@ -107,13 +152,21 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let range = builder.node_range()?;
     let count = range.end - range.start;
     check_output_path(&args.out, "table file")?;
+    if let Some(r) = &args.report {
+        check_output_path(r, "build report")?;
+        if r == &args.out {
+            bail!("--report {} is the table file; give the report its own path", r.display());
+        }
+    }
 
     let note = |msg: &str| {
         if !args.quiet {
             eprintln!("{msg}");
         }
     };
-    let resolved = omnisynth_gpu::resolve(args.backend.into()).map_err(|e| anyhow!("{e}"))?;
+    let opts = GpuOptions { precision: args.gpu_precision.precision(), verify: args.verify };
+    let resolved =
+        omnisynth_gpu::resolve_with(args.backend.into(), opts).map_err(|e| anyhow!("{e}"))?;
     if let Some(n) = &resolved.note {
         note(n);
     }
@@ -146,6 +199,11 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
     }
 
     built.write(&args.out).map_err(|e| write_error(&args.out, "table file", e))?;
+    if let Some(path) = &args.report {
+        let json =
+            report_json(&built.report, &built.header.provenance.backend, &describe_grids(&grids));
+        write_report(path, &json)?;
+    }
     if !args.quiet {
         let rate = if secs > 0.0 { count as f64 / secs } else { f64::INFINITY };
         eprintln!(
@@ -165,4 +223,38 @@ fn summary(r: &BuildReport) -> String {
     } else {
         r.details.join("\n")
     }
+}
+
+/// The `--report` JSON of a build: the report's fields, the backend as
+/// recorded in the table and its grids.
+fn report_json(r: &BuildReport, backend: &str, grids: &str) -> serde_json::Value {
+    let fraction = |n: u64| if r.nodes > 0 { n as f64 / r.nodes as f64 } else { 0.0 };
+    serde_json::json!({
+        "nodes": r.nodes,
+        "wall_s": r.wall_s,
+        "device_s": r.device_s,
+        "cpu_stage_s": r.cpu_stage_s,
+        "resolved_on_cpu": r.resolved_on_cpu,
+        "resolved_fraction": fraction(r.resolved_on_cpu),
+        "precision": r.precision,
+        "adapter": r.adapter,
+        "backend": backend,
+        "grids": grids,
+        "sweeps": r.sweeps,
+        "improved": r.improved,
+        "details": r.details,
+    })
+}
+
+/// Write `json` to `path` atomically: a temporary file beside it, renamed
+/// over it.
+fn write_report(path: &Path, json: &serde_json::Value) -> Result<()> {
+    let shown = path.display();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let text = serde_json::to_string_pretty(json)? + "\n";
+    std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path)).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        anyhow!("cannot write build report {shown}: {e}")
+    })
 }
