@@ -18,17 +18,25 @@ struct Canon {
     refl: bool,
 }
 
-fn rec_of(time: F, theta0: F, y0: F, label: u32) -> Rec {
-    return Rec(time, theta0, y0, BIG, array<F, 3>(BIG, BIG, BIG), label);
+fn no_fams() -> Fams {
+    return Fams(array<F, 3>(BIG, BIG, BIG), array<F, 3>(0.0, 0.0, 0.0), array<F, 3>(0.0, 0.0, 0.0), array<u32, 3>(0u, 0u, 0u));
 }
 
-// The per-family best times `fams` with a candidate of family `fam`
-// (1 roll, 2 shuffle, 3 tangent) and time `t` noted. (By value: WGSL passes
-// only whole variables by pointer.)
-fn note_family(fams: array<F, 3>, fam: u32, t: F) -> array<F, 3> {
+fn rec_of(time: F, theta0: F, y0: F, label: u32) -> Rec {
+    return Rec(time, theta0, y0, BIG, no_fams(), label);
+}
+
+// The best candidate of each family (1 roll, 2 shuffle, 3 tangent) with the
+// candidate `cand` noted. (By value: WGSL passes only whole variables by
+// pointer.)
+fn note_family(fams: Fams, cand: Rec) -> Fams {
     var out = fams;
-    if (fam >= 1u && fam <= 3u) {
-        out[fam - 1u] = min(out[fam - 1u], t);
+    let f = cand.label & 0xFFu;
+    if (f >= 1u && f <= 3u && cand.time < out.t[f - 1u]) {
+        out.t[f - 1u] = cand.time;
+        out.th[f - 1u] = cand.theta0;
+        out.y[f - 1u] = cand.y0;
+        out.label[f - 1u] = cand.label;
     }
     return out;
 }
@@ -204,6 +212,25 @@ fn next_switch(y: F, st: F, ct: F, v: vec3<F>, tw: vec3<F>, i: u32) -> F {
     return dt;
 }
 
+struct Switch {
+    dt: F,
+    who: u32,
+}
+
+// The first switch of any wheel from line offset `y` and heading (as
+// `sin θ`, `cos θ`) under controls `v` (twist `tw`): its time and wheel, or
+// (`BIG`, 3).
+fn earliest_switch(y: F, st: F, ct: F, v: vec3<F>, tw: vec3<F>) -> Switch {
+    var best = Switch(BIG, 3u);
+    for (var i = 0u; i < 3u; i++) {
+        let d = next_switch(y, st, ct, v, tw, i);
+        if (d < best.dt) {
+            best = Switch(d, i);
+        }
+    }
+    return best;
+}
+
 struct End {
     g: P3,
     rate: P3,
@@ -239,15 +266,9 @@ fn extremal_end(theta0: F, y0: F, t_total: F) -> End {
     var done = false;
     while (!done && n < MAX_PIECES) {
         let tw = twist(v);
-        var dt = BIG;
-        var who = 3u;
-        for (var i = 0u; i < 3u; i++) {
-            let d = next_switch(py, st, ct, v, tw, i);
-            if (d < dt) {
-                dt = d;
-                who = i;
-            }
-        }
+        let sw = earliest_switch(py, st, ct, v, tw);
+        let dt = sw.dt;
+        let who = sw.who;
         let rest = t_total - t;
         var stp = dt;
         if (dt >= rest) {

@@ -9,7 +9,9 @@
 //                  `tan_seeds`;
 //   refine_node  — roll/shuffle search from atlas and tangent seeds, the
 //                  improved record back into `tan_out`;
-//   words_node   — the short words, the node's final record into `records`;
+//   words_node   — the short words, the node's final record into `records`
+//                  and, when a candidate of another family tied with it,
+//                  that one into `alts`;
 //   sweep_node   — one neighbour sweep: invocation `a < n_active` retries the
 //                  stored records of the six face neighbours of window node
 //                  `sweep_active[a]` (records in `sweep_in`) and writes its
@@ -63,7 +65,9 @@ fn words_node(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (l >= grid.count) {
         return;
     }
-    records[l] = words_eval(l);
+    let o = words_eval(l);
+    records[l] = o.rec;
+    alts[l] = o.alt;
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)

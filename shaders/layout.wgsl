@@ -68,6 +68,7 @@ const FIRST_ORDER_SLACK: F = 0.05;
 const MAX_DROP_WORD: u32 = 8u;
 const WORDS_OVERFLOW: u32 = 512u;
 const INCOMPLETE: u32 = 1024u;
+const TIE: u32 = 2048u;
 const BIN: F = 0.2;
 const WORKGROUP_SIZE: u32 = 64u;
 
@@ -136,12 +137,19 @@ struct TanSeed {
     walk: u32,
 }
 
+struct Fams {
+    t: array<F, 3>,
+    th: array<F, 3>,
+    y: array<F, 3>,
+    label: array<u32, 3>,
+}
+
 struct Rec {
     time: F,
     theta0: F,
     y0: F,
     bound: F,
-    fam_t: array<F, 3>,
+    fams: Fams,
     label: u32,
 }
 
@@ -160,6 +168,7 @@ struct NodeRecord {
 @group(0) @binding(5) var<storage, read_write> tan_out: array<Rec>;
 @group(0) @binding(6) var<storage, read_write> tan_seeds: array<TanSeed>;
 @group(0) @binding(7) var<storage, read_write> records: array<NodeRecord>;
+@group(0) @binding(11) var<storage, read_write> alts: array<NodeRecord>;
 // The sweep's own bindings (its pipeline binds 0, 1 and these).
 @group(0) @binding(8) var<storage, read> sweep_active: array<u32>;
 @group(0) @binding(9) var<storage, read> sweep_in: array<NodeRecord>;

@@ -167,10 +167,11 @@ struct Sol {
     y0: F,
     t: F,
     ok: bool,
+    win: bool,
 }
 
 fn refine_seed(seed: vec3<F>, g: P3, t_cap: F) -> Sol {
-    let fail = Sol(0.0, 0.0, 0.0, false);
+    let fail = Sol(0.0, 0.0, 0.0, false, false);
     let size = goal_size(g);
     let tol = max(POLISH_REL * size, POLISH);
     let accept = max(ACCEPT_REL * size, ACCEPT);
@@ -235,7 +236,7 @@ fn refine_seed(seed: vec3<F>, g: P3, t_cap: F) -> Sol {
             break;
         }
     }
-    return Sol(z.x, z.y, z.z, rn < accept);
+    return Sol(z.x, z.y, z.z, rn < accept, false);
 }
 
 fn generic_family(theta0: F, y0: F) -> u32 {
@@ -245,21 +246,17 @@ fn generic_family(theta0: F, y0: F) -> u32 {
     return 2u;
 }
 
-fn try_seed(sd: vec3<F>, goal: P3, best: ptr<function, F>, margin: F, fams: ptr<function, array<F, 3>>) -> Sol {
+fn try_seed(sd: vec3<F>, goal: P3, best: ptr<function, F>, margin: F) -> Sol {
     let bound = *best;
-    let none = Sol(0.0, 0.0, 0.0, false);
     if (sd.z > bound + SEED_SLACK) {
-        return none;
+        return Sol(0.0, 0.0, 0.0, false, false);
     }
-    let sol = refine_seed(sd, goal, bound + SEED_SLACK);
-    if (sol.ok) {
-        *fams = note_family(*fams, generic_family(sol.theta0, sol.y0), sol.t);
-    }
+    var sol = refine_seed(sd, goal, bound + SEED_SLACK);
     if (sol.ok && sol.t < bound - margin) {
         *best = sol.t;
-        return sol;
+        sol.win = true;
     }
-    return none;
+    return sol;
 }
 
 fn generic_record(sol: Sol, cn: Canon) -> Rec {
@@ -289,22 +286,30 @@ fn refine_eval(l: u32) -> Rec {
     }
     var best = tan.time;
     var rec = tan;
-    var fams = tan.fam_t;
+    var fams = tan.fams;
     let tie = TIE_REL * goal_size(c);
     var list = collect_seeds(c);
     for (var k = 0u; k < list.n; k++) {
-        let sol = try_seed(list.s[k], c, &best, tie, &fams);
+        let sol = try_seed(list.s[k], c, &best, tie);
         if (sol.ok) {
-            rec = generic_record(sol, cn);
+            let cand = generic_record(sol, cn);
+            fams = note_family(fams, cand);
+            if (sol.win) {
+                rec = cand;
+            }
         }
     }
     let base = l * (TAN_SEEDS + WORD_SEEDS);
     for (var k = 0u; k < TAN_SEEDS; k++) {
         let ts = tan_seeds[base + k];
         if (ts.t < BIG) {
-            let sol = try_seed(vec3<F>(ts.theta0, ts.y0, ts.t), c, &best, tie, &fams);
+            let sol = try_seed(vec3<F>(ts.theta0, ts.y0, ts.t), c, &best, tie);
             if (sol.ok) {
-                rec = generic_record(sol, cn);
+                let cand = generic_record(sol, cn);
+                fams = note_family(fams, cand);
+                if (sol.win) {
+                    rec = cand;
+                }
             }
         }
     }
@@ -313,23 +318,31 @@ fn refine_eval(l: u32) -> Rec {
     let cr = canonicalize(ci);
     list = collect_seeds(cr.c);
     for (var k = 0u; k < list.n; k++) {
-        let sol = try_seed(list.s[k], cr.c, &best, REVERSE_MARGIN + tie, &fams);
+        let sol = try_seed(list.s[k], cr.c, &best, REVERSE_MARGIN + tie);
         if (sol.ok) {
-            rec = reversed_record(sol, cr, ci, cn);
+            let cand = reversed_record(sol, cr, ci, cn);
+            fams = note_family(fams, cand);
+            if (sol.win) {
+                rec = cand;
+            }
         }
     }
     for (var k = 0u; k < TAN_SEEDS; k++) {
         let ts = tan_seeds[base + k];
         if (ts.t < BIG) {
             let line = apply_line(cr.rot, cr.refl, fm_wrap(ts.end_theta + PI), -ts.end_y);
-            let sol = try_seed(vec3<F>(line.x, line.y, ts.t), cr.c, &best, REVERSE_MARGIN + tie, &fams);
+            let sol = try_seed(vec3<F>(line.x, line.y, ts.t), cr.c, &best, REVERSE_MARGIN + tie);
             if (sol.ok) {
-                rec = reversed_record(sol, cr, ci, cn);
+                let cand = reversed_record(sol, cr, ci, cn);
+                fams = note_family(fams, cand);
+                if (sol.win) {
+                    rec = cand;
+                }
             }
         }
     }
     rec.bound = direct;
-    rec.fam_t = fams;
+    rec.fams = fams;
     rec.label |= tan.label & WORDS_OVERFLOW;
     return rec;
 }

@@ -62,7 +62,6 @@ fn sweep_eval(l: u32) -> NodeRecord {
     let margin = SWEEP_MARGIN * (1.0 + SWEEP_REL * best);
     var rec = rec_of(best, F(own.theta0), F(own.y0), own.label);
     var changed = false;
-    var fams = array<F, 3>(BIG, BIG, BIG);
     for (var face = 0u; face < 6u; face++) {
         let m = neighbour_local(l, face);
         if (m == NO_NODE) {
@@ -90,8 +89,8 @@ fn sweep_eval(l: u32) -> NodeRecord {
         }
         // The neighbour's extremal, its line in this node's canonical frame.
         let line = apply_line(cn.rot, cn.refl, nth, ny);
-        let sol = try_seed(vec3<F>(line.x, line.y, nt), c, &best, margin, &fams);
-        if (sol.ok) {
+        let sol = try_seed(vec3<F>(line.x, line.y, nt), c, &best, margin);
+        if (sol.win) {
             rec = generic_record(sol, cn);
             changed = true;
         }
@@ -103,8 +102,8 @@ fn sweep_eval(l: u32) -> NodeRecord {
         let et = fm_wrap(nth + gm.th + PI);
         let l1 = apply_line(cn.rot, cn.refl, et, -ey);
         let l2 = apply_line(cr.rot, cr.refl, l1.x, l1.y);
-        let solr = try_seed(vec3<F>(l2.x, l2.y, nt), cr.c, &best, margin, &fams);
-        if (solr.ok) {
+        let solr = try_seed(vec3<F>(l2.x, l2.y, nt), cr.c, &best, margin);
+        if (solr.win) {
             rec = reversed_record(solr, cr, ci, cn);
             changed = true;
         }
@@ -112,5 +111,7 @@ fn sweep_eval(l: u32) -> NodeRecord {
     if (!changed) {
         return own;
     }
-    return finish_rec(rec);
+    var out = finish_rec(rec);
+    out.label |= own.label & INCOMPLETE;
+    return out;
 }

@@ -359,7 +359,7 @@ fn tangent_eval(l: u32) -> TangentOut {
     }
     let line = unfold_line(cn.rot, cn.refl, best.theta0, best.y0);
     out.rec = rec_of(time, line.x, line.y, 3u | (walk << 16u));
-    out.rec.fam_t[2] = time;
+    out.rec.fams = note_family(out.rec.fams, out.rec);
     if (best.n_words > WORD_SEEDS) {
         out.rec.label |= WORDS_OVERFLOW;
     }

@@ -659,15 +659,9 @@ fn extremal_word(theta0: F, y0: F, t_total: F) -> Word {
     var done = false;
     while (!done && n < MAX_PIECES) {
         let tw = twist(v);
-        var dt = BIG;
-        var who = 3u;
-        for (var i = 0u; i < 3u; i++) {
-            let d = next_switch(py, st, ct, v, tw, i);
-            if (d < dt) {
-                dt = d;
-                who = i;
-            }
-        }
+        let sw = earliest_switch(py, st, ct, v, tw);
+        let dt = sw.dt;
+        let who = sw.who;
         let rest = t_total - t;
         var stp = dt;
         if (dt >= rest) {
@@ -698,7 +692,7 @@ struct WordsState {
     rec: Rec,
     best: F,
     bound: F,
-    fams: array<F, 3>,
+    fams: Fams,
     margin: F,
 }
 
@@ -710,16 +704,15 @@ fn word_keep(st: ptr<function, WordsState>, sol: WordSol, reversed: bool, cn: Ca
         return false;
     }
     (*st).bound = min((*st).bound, sol.t);
-    (*st).fams = note_family((*st).fams, generic_family(sol.theta0, sol.y0), sol.t);
-    if (!(sol.t < (*st).best - (*st).margin)) {
-        return true;
-    }
-    (*st).best = sol.t;
-    let s = Sol(sol.theta0, sol.y0, sol.t, true);
+    let s = Sol(sol.theta0, sol.y0, sol.t, true, true);
+    var cand = generic_record(s, cn);
     if (reversed) {
-        (*st).rec = reversed_record(s, Canon(ci, 0u, false), ci, cn);
-    } else {
-        (*st).rec = generic_record(s, cn);
+        cand = reversed_record(s, Canon(ci, 0u, false), ci, cn);
+    }
+    (*st).fams = note_family((*st).fams, cand);
+    if (sol.t < (*st).best - (*st).margin) {
+        (*st).best = sol.t;
+        (*st).rec = cand;
     }
     return true;
 }
@@ -728,27 +721,42 @@ fn finish_rec(r: Rec) -> NodeRecord {
     return NodeRecord(f32(r.time), f32(r.theta0), f32(r.y0), r.label);
 }
 
-fn words_eval(l: u32) -> NodeRecord {
+// No tying candidate (time `BIG`). `BIG` goes through a variable: a
+// constant f64 is not cast to f32 by the WGSL front end.
+fn no_alt() -> NodeRecord {
+    var big = BIG;
+    return NodeRecord(f32(big), 0.0, 0.0, 0u);
+}
+
+// The words stage's output: the node's record and, when a candidate of
+// another family tied with it (`TIE`), that candidate.
+struct WordsOut {
+    rec: NodeRecord,
+    alt: NodeRecord,
+}
+
+fn words_eval(l: u32) -> WordsOut {
     var rec = tan_out[l];
     let overflow = (rec.label & WORDS_OVERFLOW) != 0u;
     rec.label = rec.label & ~WORDS_OVERFLOW;
+    let none = no_alt();
     if ((rec.label & 0xFFu) == 0u) {
-        return finish_rec(rec);
+        return WordsOut(finish_rec(rec), none);
     }
     let g = node_goal(l);
     let cn = canonicalize(g);
     let c = cn.c;
     if (sqrt(c.x * c.x + c.y * c.y) > grid.generic_radius) {
-        var out = finish_rec(rec);
+        var out = WordsOut(finish_rec(rec), none);
         if (!(rec.time < BIG)) {
-            out.label |= INCOMPLETE;
+            out.rec.label |= INCOMPLETE;
         }
         return out;
     }
     let ci = inverse(c);
     let cr = canonicalize(ci);
     let ub = (sqrt(c.x * c.x + c.y * c.y) + abs(fm_wrap(c.th))) * (1.0 + 1.0e-9);
-    var st = WordsState(rec, rec.time, min(rec.bound, ub), rec.fam_t, REVERSE_MARGIN + TIE_REL * goal_size(c));
+    var st = WordsState(rec, rec.time, min(rec.bound, ub), rec.fams, REVERSE_MARGIN + TIE_REL * goal_size(c));
     let shrink = slack_scale(c);
     var incomplete = false;
     let base = l * (TAN_SEEDS + WORD_SEEDS) + TAN_SEEDS;
@@ -822,15 +830,15 @@ fn words_eval(l: u32) -> NodeRecord {
             }
             let s = solve_short(goal, min(st.best, ub));
             if (s.ok) {
-                st.fams = note_family(st.fams, generic_family(s.theta0, s.y0), s.t);
-            }
-            if (s.ok && s.t < st.best - st.margin) {
-                st.best = s.t;
-                let sol = Sol(s.theta0, s.y0, s.t, true);
-                if (stage == 0u) {
-                    st.rec = generic_record(sol, cn);
-                } else {
-                    st.rec = reversed_record(sol, cr, ci, cn);
+                let sol = Sol(s.theta0, s.y0, s.t, true, true);
+                var cand = generic_record(sol, cn);
+                if (stage == 1u) {
+                    cand = reversed_record(sol, cr, ci, cn);
+                }
+                st.fams = note_family(st.fams, cand);
+                if (s.t < st.best - st.margin) {
+                    st.best = s.t;
+                    st.rec = cand;
                 }
             }
             stage += 1u;
@@ -856,22 +864,30 @@ fn words_eval(l: u32) -> NodeRecord {
         }
     }
     let tie = family_tie(st.fams, st.rec.label & 0xFFu, st.rec.time);
-    var out = finish_rec(st.rec);
-    if (incomplete || tie || !(st.rec.time < BIG)) {
-        out.label |= INCOMPLETE;
+    var out = WordsOut(finish_rec(st.rec), no_alt());
+    if (tie > 0u) {
+        out.rec.label |= TIE;
+        out.alt = NodeRecord(f32(st.fams.t[tie - 1u]), f32(st.fams.th[tie - 1u]), f32(st.fams.y[tie - 1u]), st.fams.label[tie - 1u]);
+    }
+    if (incomplete || !(st.rec.time < BIG)) {
+        out.rec.label |= INCOMPLETE;
     }
     return out;
 }
 
-// Whether a candidate of another family than `fam` came within `TIE_BAND`
-// of the winner's time `t`: the exact solver's choice between near-equal
-// candidates (the first found, or the one with fewer segments) is not the
-// kernels' to make.
-fn family_tie(fams: array<F, 3>, fam: u32, t: F) -> bool {
+// The family (1 roll, 2 shuffle, 3 tangent) of the best candidate of
+// another family than the winner's `fam` that came within
+// `TIE_BAND·(1 + t)` of its time `t`, or 0: the exact solver's choice
+// between near-equal candidates (the faster by its tie window, else the
+// first found or the one with fewer segments) is the host's to make.
+fn family_tie(fams: Fams, fam: u32, t: F) -> u32 {
+    var best = 0u;
     for (var f = 1u; f <= 3u; f++) {
-        if (f != fam && fams[f - 1u] <= t + TIE_BAND * (1.0 + t)) {
-            return true;
+        if (f != fam && fams.t[f - 1u] <= t + TIE_BAND * (1.0 + t)) {
+            if (best == 0u || fams.t[f - 1u] < fams.t[best - 1u]) {
+                best = f;
+            }
         }
     }
-    return false;
+    return best;
 }

@@ -50,8 +50,8 @@ mod bench {
                 Err(e) => eprintln!("skipping the GPU case on the {p} path: {e}"),
             }
             let build = |spec: &GridSpec| match p {
-                Precision::F32 => kernels::build_twin(spec, 0..n),
-                Precision::F64 => kernels64::build_twin(spec, 0..n),
+                Precision::F32 => kernels::build_twin_full(spec, 0..n),
+                Precision::F64 => kernels64::build_twin_full(spec, 0..n),
             };
             let sweep = |spec: &GridSpec, r: &mut [omnisynth::table::NodeRecord]| match p {
                 Precision::F32 => kernels::sweep_twin(spec, 0, r),
@@ -60,7 +60,7 @@ mod bench {
             g.bench_function(BenchmarkId::new(format!("twin_{p}"), n), |bch| {
                 bch.iter(|| black_box(build(&spec)))
             });
-            let first = build(&spec);
+            let (first, alts) = build(&spec);
             g.bench_function(BenchmarkId::new(format!("twin_sweeps_{p}"), n), |bch| {
                 bch.iter(|| {
                     let mut r = first.clone();
@@ -72,7 +72,7 @@ mod bench {
             g.bench_function(BenchmarkId::new(format!("cpu_stage_{p}"), n), |bch| {
                 bch.iter(|| {
                     let mut r = swept.clone();
-                    black_box(check(&spec, 0, &mut r, p).unwrap())
+                    black_box(check(&spec, 0, &mut r, &alts, p).unwrap())
                 })
             });
             if p == Precision::F32 {

@@ -88,6 +88,7 @@ pub struct GpuBuilder {
     params: wgpu::Buffer,
     arcs: wgpu::Buffer,
     records: wgpu::Buffer,
+    alts: wgpu::Buffer,
     tan_out: wgpu::Buffer,
     staging: wgpu::Buffer,
     errors: Arc<Mutex<Vec<String>>>,
@@ -98,7 +99,7 @@ fn gpu_err(what: &str, e: impl std::fmt::Display) -> Error {
 }
 
 /// The storage-buffer count the first-pass pipelines bind per stage.
-const STORAGE_BUFFERS: u32 = 6;
+const STORAGE_BUFFERS: u32 = 7;
 
 /// The limits to request: the defaults with [`STORAGE_BUFFERS`] storage
 /// buffers per stage and the adapter's largest buffers and dispatch grids,
@@ -315,6 +316,7 @@ struct FirstPass {
     bind: wgpu::BindGroup,
     arcs: wgpu::Buffer,
     records: wgpu::Buffer,
+    alts: wgpu::Buffer,
     tan_out: wgpu::Buffer,
     staging: wgpu::Buffer,
 }
@@ -349,23 +351,30 @@ fn first_pass_buffers(
     let tan_seeds = buffer(device, "tangent seeds", tile_nodes * per_node * seed_size, U::STORAGE);
     let rec_bytes = tile_nodes * NodeRecord::SIZE as u64;
     let records = buffer(device, "records", rec_bytes, U::STORAGE | U::COPY_SRC);
+    let alts = buffer(device, "tying candidates", rec_bytes, U::STORAGE | U::COPY_SRC);
     let staging =
-        buffer(device, "read-back", tile_nodes * rec_size.max(16), U::MAP_READ | U::COPY_DST);
-    let resources = [params, &arcs, &keys, &starts, &seeds, &tan_out, &tan_seeds, &records];
+        buffer(device, "read-back", tile_nodes * rec_size.max(32), U::MAP_READ | U::COPY_DST);
+    let resources = [
+        (0, params),
+        (1, &arcs),
+        (2, &keys),
+        (3, &starts),
+        (4, &seeds),
+        (5, &tan_out),
+        (6, &tan_seeds),
+        (7, &records),
+        (11, &alts),
+    ];
     let entries: Vec<wgpu::BindGroupEntry> = resources
         .iter()
-        .enumerate()
-        .map(|(b, buf)| wgpu::BindGroupEntry {
-            binding: b as u32,
-            resource: buf.as_entire_binding(),
-        })
+        .map(|&(b, buf)| wgpu::BindGroupEntry { binding: b, resource: buf.as_entire_binding() })
         .collect();
     let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("table bind group"),
         layout,
         entries: &entries,
     });
-    FirstPass { bind, arcs, records, tan_out, staging }
+    FirstPass { bind, arcs, records, alts, tan_out, staging }
 }
 
 impl GpuBuilder {
@@ -414,6 +423,7 @@ impl GpuBuilder {
                 layout_entry(5, storage(true)),
                 layout_entry(6, storage(true)),
                 layout_entry(7, storage(true)),
+                layout_entry(11, storage(true)),
             ],
         );
         let (sweep_layout, sweep_pl) = layouts(
@@ -454,6 +464,7 @@ impl GpuBuilder {
             params,
             arcs: first.arcs,
             records: first.records,
+            alts: first.alts,
             tan_out: first.tan_out,
             staging: first.staging,
             errors,
@@ -497,6 +508,18 @@ impl GpuBuilder {
         kernels: Kernels,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Vec<NodeRecord>> {
+        Ok(self.run_full(spec, range, kernels, progress)?.0)
+    }
+
+    /// [`GpuBuilder::run`] with, for `Kernels::Full`, the tying candidates
+    /// the kernels wrote beside the records flagged `TIE` (empty otherwise).
+    pub fn run_full(
+        &self,
+        spec: &GridSpec,
+        range: Range<u64>,
+        kernels: Kernels,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(Vec<NodeRecord>, Vec<NodeRecord>)> {
         spec.validate()?;
         spec.check_range(&range)?;
         if spec.slice_len() > u32::MAX as u64 - kernels::tile::MAX_TILE_NODES {
@@ -510,6 +533,7 @@ impl GpuBuilder {
             });
         }
         let mut out = Vec::with_capacity((range.end - range.start) as usize);
+        let mut alts = Vec::new();
         for tile in tile_plan(spec, range, &self.limits) {
             let p = params_bytes(self.precision, spec, tile.range.clone(), tile.row_stride, 0);
             self.queue.write_buffer(&self.params, 0, &p);
@@ -532,46 +556,48 @@ impl GpuBuilder {
                 pass.dispatch_workgroups(tile.groups[0], tile.groups[1], 1);
             }
             let what = format!("tile {:?}", tile.range);
-            if matches!(kernels, Kernels::Tangent | Kernels::Refine) {
-                let size = record_sizes(self.precision).0;
-                let bytes = self.submit_and_read(
-                    enc,
-                    &self.tan_out,
-                    &self.staging,
-                    tile.len() * size,
-                    &what,
-                )?;
-                out.extend(recs_as_records(self.precision, &bytes).into_iter().map(finish));
-            } else {
-                let bytes = self.submit_and_read(
-                    enc,
-                    &self.records,
-                    &self.staging,
-                    tile.len() * NodeRecord::SIZE as u64,
-                    &what,
-                )?;
-                let recs = bytemuck::pod_collect_to_vec::<u8, NodeRecord>(&bytes);
-                match kernels {
-                    Kernels::Full => out.extend(recs.iter().map(|r| finish(*r))),
-                    _ => out.extend_from_slice(&recs),
+            let rec_bytes = tile.len() * NodeRecord::SIZE as u64;
+            match kernels {
+                Kernels::Tangent | Kernels::Refine => {
+                    let size = record_sizes(self.precision).0;
+                    let src = [(&self.tan_out, tile.len() * size)];
+                    let bytes = self.submit_and_read(enc, &src, &self.staging, &what)?;
+                    out.extend(recs_as_records(self.precision, &bytes).into_iter().map(finish));
+                }
+                Kernels::Goals => {
+                    let src = [(&self.records, rec_bytes)];
+                    let bytes = self.submit_and_read(enc, &src, &self.staging, &what)?;
+                    out.extend(bytemuck::pod_collect_to_vec::<u8, NodeRecord>(&bytes));
+                }
+                Kernels::Full => {
+                    let src = [(&self.records, rec_bytes), (&self.alts, rec_bytes)];
+                    let bytes = self.submit_and_read(enc, &src, &self.staging, &what)?;
+                    let recs = bytemuck::pod_collect_to_vec::<u8, NodeRecord>(&bytes);
+                    let (r, a) = recs.split_at(tile.len() as usize);
+                    out.extend(r.iter().map(|r| finish(*r)));
+                    alts.extend(a.iter().map(|r| finish(*r)));
                 }
             }
             progress(tile.len());
         }
-        Ok(out)
+        Ok((out, alts))
     }
 
-    /// Copy `bytes` bytes from `src` into `staging` at the end of `enc`,
-    /// submit, wait, and read them back.
+    /// Copy the first bytes of each of `src` (buffer, byte count) into
+    /// `staging`, one after the other, at the end of `enc`; submit, wait,
+    /// and read them back.
     fn submit_and_read(
         &self,
         mut enc: wgpu::CommandEncoder,
-        src: &wgpu::Buffer,
+        src: &[(&wgpu::Buffer, u64)],
         staging: &wgpu::Buffer,
-        bytes: u64,
         what: &str,
     ) -> Result<Vec<u8>> {
-        enc.copy_buffer_to_buffer(src, 0, staging, 0, bytes);
+        let mut bytes = 0;
+        for &(buf, n) in src {
+            enc.copy_buffer_to_buffer(buf, 0, staging, bytes, n);
+            bytes += n;
+        }
         let idx = self.queue.submit([enc.finish()]);
         let (tx, rx) = mpsc::channel();
         staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
@@ -663,8 +689,12 @@ impl GpuBuilder {
                     pass.set_bind_group(0, &bind, &[]);
                     pass.dispatch_workgroups(groups[0], groups[1], 1);
                 }
-                let bytes =
-                    self.submit_and_read(enc, &out, &staging, part.len() as u64 * rec, "a sweep")?;
+                let bytes = self.submit_and_read(
+                    enc,
+                    &[(&out, part.len() as u64 * rec)],
+                    &staging,
+                    "a sweep",
+                )?;
                 got.extend(bytemuck::pod_collect_to_vec::<u8, NodeRecord>(&bytes));
             }
             Ok(got)

@@ -25,11 +25,19 @@
 //!   those in three steps); a tangent record's walk is solved to the exact
 //!   tolerance from its stored start and its time stored likewise.
 //!
-//! Nodes the kernels flagged [`INCOMPLETE`] (no candidate, word candidates
-//! dropped that could have won, or candidates of two families tying) and
-//! records that fail the check are re-solved by the exact solver
-//! ([`node_kernel`]), and the f64 sweep ([`sweep_f64`]) runs over the
-//! neighbours of those the exact solver made faster.
+//! Records the kernels flagged [`TIE`] — a candidate of another family came
+//! within the path's `TIE_BAND` of the winner, and the exact solver's
+//! choice between near-equal candidates is by its tie window, then order
+//! and segment count — come with the tying candidate: on the f32 path both
+//! are solved in f64 and the faster kept when they differ by more than
+//! [`TIE_DECIDE`]; on the f64 path (whose band is the exact solver's tie
+//! window) and when too close, the node is re-solved. Nodes the kernels
+//! flagged [`INCOMPLETE`] (no candidate, or word candidates dropped that
+//! could have won) and records that fail the check are re-solved too: on
+//! the f32 path first by the f64 twins (the f64 kernels on the CPU, which
+//! settle most of them in a millisecond), then by the exact solver
+//! ([`node_kernel`]); the f64 sweep ([`sweep_f64`]) runs over the neighbours
+//! of those that became faster.
 //!
 //! `--verify` builds also run the exact CPU builder's full consistency pass
 //! ([`gate_and_sweep`]): every record polished in f64 ([`polish_candidate`])
@@ -39,13 +47,14 @@
 //! exactly and swept from, at most [`SUSPECT_ROUNDS`] times.
 
 use crate::error::Result;
-use crate::kernels::{ACCEPT, INCOMPLETE};
+use crate::kernels::{ACCEPT, INCOMPLETE, TIE};
 use crate::Precision;
 use omnisynth::internal::model::{goal_size, wrap_angle, Pose};
 use omnisynth::internal::solver::extremal::{
     endpoint_and_jacobian, endpoint_of, lambda0, LAMBDA_TANGENT,
 };
-use omnisynth::internal::solver::tangent::{arcs, Arc, DWELL_SPEED};
+use omnisynth::internal::solver::tangent::graph::walk_interior;
+use omnisynth::internal::solver::tangent::{arcs, walk_of_id, Arc, DWELL_SPEED};
 use omnisynth::internal::symmetry::Sym;
 use omnisynth::internal::table::build::{
     node_kernel, polish_candidate, suspect_nodes, sweep_f64, SweepStats,
@@ -86,6 +95,10 @@ pub const TIME_ULPS_F64: f64 = 2.0;
 /// Most undamped f64 Newton steps of a check (they start within the f32
 /// rounding of the solution: one or two suffice).
 pub const CORRECT_STEPS: usize = 4;
+/// A Newton step of a check shorter than this (in each of `θ0`, `y0`, `T`)
+/// ends the correction: the error after it is of the order of its square
+/// times the map's curvature, below 1e-11.
+pub const STEP_DONE: f64 = 1e-6;
 /// A corrected extremal ends within this fraction of the goal's size (the
 /// exact solver's acceptance, [`omnisynth::internal::solver::newton::ACCEPT_REL`]).
 pub const CORRECT_ACCEPT: f64 = omnisynth::internal::solver::newton::ACCEPT_REL;
@@ -99,6 +112,10 @@ pub const WALK_ROOT_TOL: f64 = 1e-9;
 pub const PROGRESS_SLACK: f64 = 1e-5;
 /// Step of the offset residual's difference quotient.
 pub const WALK_STEP: f64 = 1e-7;
+/// Two candidates of a tie whose f64 times differ by at most this
+/// (relative to `1 + T`) are too close to decide: the f64 Newton's own
+/// residual (`ACCEPT_REL`, 1e-10 of the goal's size) moves a time that much.
+pub const TIE_DECIDE: f64 = 1e-9;
 /// Rounds of "re-solve the suspects exactly, sweep from them" (`--verify`).
 pub const SUSPECT_ROUNDS: u32 = 4;
 
@@ -109,10 +126,17 @@ pub struct CheckStats {
     pub checked: u64,
     /// Records replaced by their f64 correction (the f32 path).
     pub corrected: u64,
-    /// Nodes the kernels flagged [`INCOMPLETE`] (re-solved exactly).
+    /// Ties between families ([`TIE`]) decided here: both candidates solved
+    /// in f64, the faster kept (the f32 path).
+    pub ties: u64,
+    /// Nodes the kernels flagged [`INCOMPLETE`], or ties too close to
+    /// decide (re-solved).
     pub incomplete: u64,
-    /// Records that failed the check (re-solved exactly).
+    /// Records that failed the check (re-solved).
     pub failed: u64,
+    /// Of the re-solved nodes, those the f64 twins settled (the f32 path);
+    /// the others were re-solved by the exact solver.
+    pub twin: u64,
     /// The f64 sweep from the re-solved nodes.
     pub sweep: SweepStats,
 }
@@ -128,6 +152,8 @@ impl CheckStats {
     pub fn add(&mut self, o: &CheckStats) {
         self.checked += o.checked;
         self.corrected += o.corrected;
+        self.ties += o.ties;
+        self.twin += o.twin;
         self.incomplete += o.incomplete;
         self.failed += o.failed;
         self.sweep.add(&o.sweep);
@@ -169,30 +195,19 @@ pub fn check_record(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verd
     }
 }
 
-/// `a x = b` by Cramer's rule; `None` when singular or not finite.
+/// `a x = b` (Cramer's rule, the f64 kernels' own); `None` when singular
+/// or not finite.
 fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let det3 = |m: &[[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    };
-    let det = det3(&a);
-    if !(det.abs() > 1e-300 && det.is_finite()) {
-        return None;
-    }
-    let mut x = [0.0; 3];
-    for (c, xc) in x.iter_mut().enumerate() {
-        let mut m = a;
-        for r in 0..3 {
-            m[r][c] = b[r];
-        }
-        *xc = det3(&m) / det;
-    }
-    Some(x)
+    let (x, ok) = crate::kernels64::refine::solve3(a, b);
+    ok.then_some(x)
 }
 
 /// The extremal `z = (θ0, y0, T)` corrected towards `goal` by undamped f64
-/// Newton steps, until it ends within the exact solver's acceptance.
+/// Newton steps, until it ends within the exact solver's acceptance, or
+/// until a step is shorter than [`STEP_DONE`] (Newton converges
+/// quadratically from the f32 rounding of a solution: the next residual is
+/// of the order of that step squared, far below the acceptance, and need
+/// not be integrated again).
 fn newton_correct(mut z: [f64; 3], goal: &Pose) -> Option<[f64; 3]> {
     let accept = (CORRECT_ACCEPT * goal_size(goal)).max(CORRECT_FLOOR);
     for _ in 0..=CORRECT_STEPS {
@@ -208,6 +223,9 @@ fn newton_correct(mut z: [f64; 3], goal: &Pose) -> Option<[f64; 3]> {
         if !(z[2] >= 0.0) {
             return None;
         }
+        if d[0].abs().max(d[1].abs()).max(d[2].abs()) <= STEP_DONE {
+            return Some(z);
+        }
     }
     None
 }
@@ -217,60 +235,42 @@ fn ulp32(t: f64) -> f64 {
     f64::from(f32::EPSILON) * t.abs().max(f64::from(f32::MIN_POSITIVE))
 }
 
+/// The extremal of a roll or shuffle record corrected to the exact
+/// solver's tolerance by f64 Newton steps: its f64 time and record (the
+/// family of the corrected line).
+fn claim_generic(goal: &Pose, rec: &NodeRecord) -> Option<(f64, NodeRecord)> {
+    let z = [rec.theta0 as f64, rec.y0 as f64, rec.time as f64];
+    let c = newton_correct(z, goal)?;
+    if c[1].abs() > 2.0 {
+        return None;
+    }
+    let family = if lambda0(c[1], c[0]) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
+    let r = NodeRecord::new(c[2] as f32, family, rec.reversed(), 0, c[0] as f32, c[1] as f32);
+    Some((c[2], r))
+}
+
 /// [`check_record`] of a roll or shuffle record.
 fn check_generic(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict {
     let goal = goal.wrapped();
-    let z = [rec.theta0 as f64, rec.y0 as f64, rec.time as f64];
+    let t = rec.time as f64;
     match precision {
         Precision::F64 => {
-            let Some(end) = endpoint_of(z[0], z[1], z[2]) else { return Verdict::Fail };
+            let Some(end) = endpoint_of(rec.theta0 as f64, rec.y0 as f64, t) else {
+                return Verdict::Fail;
+            };
             if end.distance(&goal) <= MISS_F64 {
                 return Verdict::Pass;
             }
-            match newton_correct(z, &goal) {
-                Some(c) if (c[2] - z[2]).abs() <= TIME_ULPS_F64 * ulp32(z[2]) => Verdict::Pass,
+            match claim_generic(&goal, rec) {
+                Some((c, _)) if (c - t).abs() <= TIME_ULPS_F64 * ulp32(t) => Verdict::Pass,
                 _ => Verdict::Fail,
             }
         }
-        Precision::F32 => {
-            let Some(c) = newton_correct(z, &goal) else { return Verdict::Fail };
-            if !(c[2] <= z[2] + GATE_TOL) || c[1].abs() > 2.0 {
-                return Verdict::Fail;
-            }
-            let family =
-                if lambda0(c[1], c[0]) > LAMBDA_TANGENT { Family::Roll } else { Family::Shuffle };
-            Verdict::Corrected(NodeRecord::new(
-                c[2] as f32,
-                family,
-                rec.reversed(),
-                0,
-                c[0] as f32,
-                c[1] as f32,
-            ))
-        }
+        Precision::F32 => match claim_generic(&goal, rec) {
+            Some((c, r)) if c <= t + GATE_TOL => Verdict::Corrected(r),
+            _ => Verdict::Fail,
+        },
     }
-}
-
-/// The arcs of walk id `id` (as `omnisynth`'s `walk_of_id`, without
-/// allocating) and their number.
-fn walk_arcs(id: u16) -> Option<([usize; 4], usize)> {
-    let first = (id & 0xF) as usize;
-    if first >= 12 {
-        return None;
-    }
-    let len = ((id >> 4) & 0x3) as usize + 2;
-    if len > 4 {
-        return None;
-    }
-    let a = arcs();
-    let mut walk = [first; 4];
-    for k in 1..len {
-        let prev = &a[walk[k - 1]];
-        let keep = id >> (6 + k - 1) & 1 == 1;
-        let dir = if keep { prev.dir } else { -prev.dir };
-        walk[k] = prev.to() * 2 + usize::from(dir > 0);
-    }
-    Some((walk, len))
 }
 
 /// One walk at one goal: its fixed terms and the residual, dwell and time
@@ -301,10 +301,12 @@ impl WalkAt<'_> {
     }
 }
 
-/// [`check_record`] of a tangent record: its walk, from its stored start,
-/// solved by Newton on the offset equation in f64.
-fn check_tangent(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict {
-    let Some((walk, len)) = walk_arcs(rec.aux()) else { return Verdict::Fail };
+/// The walk of a tangent record, from its stored start, solved by Newton on
+/// the offset equation in f64: its f64 time and record.
+fn claim_tangent(goal: &Pose, rec: &NodeRecord) -> Option<(f64, NodeRecord)> {
+    let walk = walk_of_id(rec.aux())?;
+    let (heading, interior_t, interior_x) = walk_interior(&walk);
+    let len = walk.len();
     let a = arcs();
     let (sym, c) = Sym::canonicalize(&goal.wrapped());
     let (th, _) = sym.apply_line(rec.theta0 as f64, rec.y0 as f64);
@@ -314,17 +316,9 @@ fn check_tangent(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict
     let mut u0 = d0 * (th - first.from as f64 * FRAC_PI_3);
     u0 -= TAU * (u0 / TAU).round();
     if !(-PROGRESS_SLACK..=FRAC_PI_3 + PROGRESS_SLACK).contains(&u0) {
-        return Verdict::Fail;
+        return None;
     }
     let u0 = u0.clamp(0.0, FRAC_PI_3);
-    let (mut heading, mut interior_t, mut interior_x) = (0.0, 0.0, 0.0);
-    for (k, &arc) in walk[..len - 1].iter().enumerate() {
-        heading += a[arc].dir as f64 * FRAC_PI_3;
-        if k >= 1 {
-            interior_t += a[arc].time();
-            interior_x += a[arc].delta_x();
-        }
-    }
     let size = goal_size(&c);
     let root_tol = WALK_ROOT_TOL * (size.min(1.0) + c.x.abs() + c.y.abs()) + 4e-15;
     let dwell_tol = 1e-12 * size.min(1.0) + 4e-15;
@@ -353,9 +347,9 @@ fn check_tangent(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict
             if r.0.abs() <= root_tol {
                 break;
             }
-            let h = WALK_STEP;
-            let (lo, hi) = ((u - h).max(0.0), (u + h).min(FRAC_PI_3));
-            let slope = (walk_at.at(hi).0 - walk_at.at(lo).0) / (hi - lo);
+            // A one-sided difference quotient, away from the nearer end.
+            let h = if u + WALK_STEP <= FRAC_PI_3 { WALK_STEP } else { -WALK_STEP };
+            let slope = (walk_at.at(u + h).0 - r.0) / h;
             if !(slope.abs() > 0.0) {
                 break;
             }
@@ -366,81 +360,133 @@ fn check_tangent(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict
             best = Some(r);
         }
     }
-    let Some((_, _, time, line)) = best else { return Verdict::Fail };
+    let (_, _, time, line) = best?;
+    let (t0, y0) = sym.inverse().apply_line(line.0, line.1);
+    let r = NodeRecord::new(time as f32, Family::Tangent, false, rec.aux(), t0 as f32, y0 as f32);
+    Some((time, r))
+}
+
+/// [`check_record`] of a tangent record.
+fn check_tangent(goal: &Pose, rec: &NodeRecord, precision: Precision) -> Verdict {
     let stored = rec.time as f64;
+    let Some((time, r)) = claim_tangent(goal, rec) else { return Verdict::Fail };
     match precision {
-        Precision::F64 => {
-            if (time - stored).abs() <= TIME_ULPS_F64 * ulp32(stored) {
-                Verdict::Pass
-            } else {
-                Verdict::Fail
-            }
+        Precision::F64 if (time - stored).abs() <= TIME_ULPS_F64 * ulp32(stored) => Verdict::Pass,
+        Precision::F32 if (time - stored).abs() <= GATE_TOL => Verdict::Corrected(r),
+        _ => Verdict::Fail,
+    }
+}
+
+/// A record's claim solved in f64 ([`claim_generic`], [`claim_tangent`];
+/// a spin's time is its own): the f64 time and the record.
+fn claim(goal: &Pose, rec: &NodeRecord) -> Option<(f64, NodeRecord)> {
+    match rec.family()? {
+        Family::Spin => match check_record(goal, rec, Precision::F64) {
+            Verdict::Pass => Some((rec.time as f64, *rec)),
+            _ => None,
+        },
+        Family::Tangent => claim_tangent(goal, rec),
+        Family::Roll | Family::Shuffle => claim_generic(&goal.wrapped(), rec),
+    }
+}
+
+/// The check's outcome at one node.
+enum Outcome {
+    /// The record holds as it is.
+    Keep,
+    /// The record holds, corrected to this one.
+    Correct(NodeRecord),
+    /// A tie between families decided in f64: this record.
+    Decided(NodeRecord),
+    /// Flagged by the kernels (or a tie too close to decide): re-solve.
+    Flagged,
+    /// The record failed the check: re-solve.
+    Failed,
+}
+
+/// The outcome of the record `rec` (with the tying candidate `alt`) at
+/// `goal` on `precision`.
+fn outcome(
+    goal: &Pose,
+    rec: &NodeRecord,
+    alt: Option<&NodeRecord>,
+    precision: Precision,
+) -> Outcome {
+    if rec.label & INCOMPLETE != 0 {
+        return Outcome::Flagged;
+    }
+    if rec.label & TIE != 0 {
+        // On the f64 path the kernels' f64 times put the two within the
+        // exact solver's tie window, where it decides by order and segment
+        // count; on the f32 path both are solved in f64 here first.
+        let (Precision::F32, Some(alt)) = (precision, alt) else { return Outcome::Flagged };
+        let own = NodeRecord { label: rec.label & !TIE, ..*rec };
+        let (Some((t1, r1)), Some((t2, r2))) = (claim(goal, &own), claim(goal, alt)) else {
+            return Outcome::Flagged;
+        };
+        if (t1 - t2).abs() <= TIE_DECIDE * (1.0 + t1.min(t2)) {
+            return Outcome::Flagged;
         }
-        Precision::F32 => {
-            if !(time <= stored + GATE_TOL && time >= stored - GATE_TOL) {
-                return Verdict::Fail;
-            }
-            let (t0, y0) = sym.inverse().apply_line(line.0, line.1);
-            Verdict::Corrected(NodeRecord::new(
-                time as f32,
-                Family::Tangent,
-                false,
-                rec.aux(),
-                t0 as f32,
-                y0 as f32,
-            ))
-        }
+        return Outcome::Decided(if t1 < t2 { r1 } else { r2 });
+    }
+    match check_record(goal, rec, precision) {
+        Verdict::Pass => Outcome::Keep,
+        Verdict::Corrected(r) => Outcome::Correct(r),
+        Verdict::Fail => Outcome::Failed,
     }
 }
 
 /// The CPU stage of a normal build over `records` (nodes `first..` of
-/// `spec`, from the kernels of `precision`): check every record, apply the
-/// corrections, re-solve the flagged and failed nodes exactly and sweep in
-/// f64 from them (see the module docs).
+/// `spec`, from the kernels of `precision`, with `alts` the tying
+/// candidates of the records flagged [`TIE`], or empty): check every
+/// record, apply the corrections, decide the ties, re-solve the flagged
+/// and failed nodes (on the f32 path first by the f64 twins, exactly where
+/// those cannot settle them either) and sweep in f64 from the ones that
+/// became faster (see the module docs).
 pub fn check(
     spec: &GridSpec,
     first: u64,
     records: &mut [NodeRecord],
+    alts: &[NodeRecord],
     precision: Precision,
 ) -> Result<CheckStats> {
-    let verdicts: Vec<Option<Verdict>> = records
+    let outcomes: Vec<Outcome> = records
         .par_iter()
         .enumerate()
-        .map(|(r, rec)| {
-            if rec.label & INCOMPLETE != 0 {
-                return None;
-            }
-            Some(check_record(&spec.node_pose(first + r as u64), rec, precision))
-        })
+        .map(|(r, rec)| outcome(&spec.node_pose(first + r as u64), rec, alts.get(r), precision))
         .collect();
     let mut stats = CheckStats::default();
     let mut fix = Vec::new();
-    for (r, v) in verdicts.into_iter().enumerate() {
-        match v {
-            None => {
+    for (r, o) in outcomes.into_iter().enumerate() {
+        match o {
+            Outcome::Keep => stats.checked += 1,
+            Outcome::Correct(rec) => {
+                stats.checked += 1;
+                stats.corrected += 1;
+                records[r] = rec;
+            }
+            Outcome::Decided(rec) => {
+                stats.ties += 1;
+                records[r] = rec;
+            }
+            Outcome::Flagged => {
                 stats.incomplete += 1;
                 fix.push(r);
             }
-            Some(v) => {
+            Outcome::Failed => {
                 stats.checked += 1;
-                match v {
-                    Verdict::Pass => {}
-                    Verdict::Corrected(rec) => {
-                        stats.corrected += 1;
-                        records[r] = rec;
-                    }
-                    Verdict::Fail => {
-                        stats.failed += 1;
-                        fix.push(r);
-                    }
-                }
+                stats.failed += 1;
+                fix.push(r);
             }
         }
     }
     if !fix.is_empty() {
         let before: Vec<f32> = fix.iter().map(|&r| records[r].time).collect();
+        if precision == Precision::F32 {
+            stats.twin = resolve_by_twin(spec, first, records, &mut fix);
+        }
         resolve(spec, first, records, &fix)?;
-        // Only a node the exact solver made faster has a basin to carry.
+        // Only a node made faster has a basin to carry.
         let faster: Vec<usize> = fix
             .iter()
             .zip(&before)
@@ -457,6 +503,47 @@ pub fn check(
         }
     }
     Ok(stats)
+}
+
+/// Re-solve the nodes `fix` (indices into `records`) by the f64 twins
+/// ([`crate::kernels64::node_twin`]: the f64 kernels on the CPU), keeping
+/// the records they settle (no flag, and their f64 check passes): `fix`
+/// keeps the others, for the exact solver. How many were settled.
+fn resolve_by_twin(
+    spec: &GridSpec,
+    first: u64,
+    records: &mut [NodeRecord],
+    fix: &mut Vec<usize>,
+) -> u64 {
+    use crate::kernels64::{layout, node_twin};
+    let arcs = layout::ArcTable::global();
+    let atlas = layout::AtlasTables::global();
+    let view = atlas.view();
+    let settled: Vec<Option<NodeRecord>> = fix
+        .par_iter()
+        .map(|&r| {
+            let i = first + r as u64;
+            let p = layout::GridParams::for_range(spec, i..i + 1, 0);
+            let (rec, _) = node_twin(&p, arcs, &view, 0);
+            let clean = rec.label & (INCOMPLETE | TIE) == 0;
+            let holds =
+                matches!(check_record(&spec.node_pose(i), &rec, Precision::F64), Verdict::Pass);
+            (clean && holds).then_some(rec)
+        })
+        .collect();
+    let mut n = 0;
+    let mut left = Vec::new();
+    for (&r, s) in fix.iter().zip(settled) {
+        match s {
+            Some(rec) => {
+                records[r] = rec;
+                n += 1;
+            }
+            None => left.push(r),
+        }
+    }
+    *fix = left;
+    n
 }
 
 /// What the `--verify` pass did to a GPU (or twin) table.
@@ -491,7 +578,7 @@ impl GateStats {
 /// record, or `None` (re-solve).
 #[must_use]
 pub fn gate_record(goal: &Pose, rec: &NodeRecord) -> Option<NodeRecord> {
-    let rec = &NodeRecord { label: rec.label & !INCOMPLETE, ..*rec };
+    let rec = &NodeRecord { label: rec.label & !(INCOMPLETE | TIE), ..*rec };
     let t32 = rec.time as f64;
     if !t32.is_finite() {
         return None;

@@ -22,9 +22,6 @@ pub mod sweep;
 pub mod tangent;
 #[path = "kernels/words.rs"]
 pub mod words;
-// Declarations: the path's scalar type and tolerances.
-#[path = "kernels/prec64.rs"]
-pub mod prec64;
 // Host modules.
 #[path = "kernels/host.rs"]
 pub mod host;
@@ -33,6 +30,7 @@ pub mod layout;
 #[path = "kernels/tile.rs"]
 pub mod tile;
 
-pub use prec64::*;
+pub use crate::kernels::prec::prec64;
+pub use crate::kernels::prec::prec64::*;
 
 include!("kernels/shared.rs");

@@ -236,12 +236,16 @@ impl GpuReport {
                 self.gpu_sweep_s
             ),
             format!(
-                "cpu: {} records checked in f64 ({} corrected), {} flagged incomplete by the kernels \
-                 and {} failing the check re-solved exactly; sweep from them: {} nodes improved ({:.3} s)",
+                "cpu: {} records checked in f64 ({} corrected), {} ties between families decided; \
+                 re-solved: {} flagged by the kernels, {} failing the check ({} by the f64 twins, {} by \
+                 the exact solver); sweep from them: {} nodes improved ({:.3} s)",
                 c.checked,
                 c.corrected,
+                c.ties,
                 c.incomplete,
                 c.failed,
+                c.twin,
+                c.resolved() - c.twin,
                 c.sweep.improved,
                 self.gate_s
             ),
@@ -280,11 +284,12 @@ fn cpu_stage(
     spec: &GridSpec,
     first: u64,
     records: &mut [NodeRecord],
+    alts: &[NodeRecord],
     report: &mut GpuReport,
     verify: bool,
 ) -> Result<()> {
     let t0 = Instant::now();
-    report.check = gate::check(spec, first, records, report.precision)?;
+    report.check = gate::check(spec, first, records, alts, report.precision)?;
     if verify {
         report.verify = Some(gate::gate_and_sweep(spec, first, records)?);
     }
@@ -306,12 +311,13 @@ pub fn pipeline_on(
     let first = range.start;
     let mut report = GpuReport::new(b.precision());
     let t0 = Instant::now();
-    let mut records = guarded("GPU build", || b.run(spec, range, Kernels::Full, progress))?;
+    let (mut records, alts) =
+        guarded("GPU build", || b.run_full(spec, range, Kernels::Full, progress))?;
     report.first_pass_s = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
     report.gpu_sweeps = guarded("GPU sweeps", || b.sweep(spec, first, &mut records))?;
     report.gpu_sweep_s = t0.elapsed().as_secs_f64();
-    cpu_stage(spec, first, &mut records, &mut report, verify)?;
+    cpu_stage(spec, first, &mut records, &alts, &mut report, verify)?;
     Ok((records, report))
 }
 
@@ -330,9 +336,9 @@ pub fn pipeline_twin(
     let first = range.start;
     let mut report = GpuReport::new(precision);
     let t0 = Instant::now();
-    let mut records = match precision {
-        Precision::F32 => kernels::build_twin(spec, range),
-        Precision::F64 => kernels64::build_twin(spec, range),
+    let (mut records, alts) = match precision {
+        Precision::F32 => kernels::build_twin_full(spec, range),
+        Precision::F64 => kernels64::build_twin_full(spec, range),
     };
     report.first_pass_s = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
@@ -341,6 +347,6 @@ pub fn pipeline_twin(
         Precision::F64 => kernels64::sweep_twin(spec, first, &mut records),
     };
     report.gpu_sweep_s = t0.elapsed().as_secs_f64();
-    cpu_stage(spec, first, &mut records, &mut report, verify)?;
+    cpu_stage(spec, first, &mut records, &alts, &mut report, verify)?;
     Ok((records, report))
 }

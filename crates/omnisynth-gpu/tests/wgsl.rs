@@ -49,25 +49,28 @@ fn every_shader_file_is_joined() {
     }
 }
 
-/// Each path's module validates, the f64 one with f64 (and only that)
-/// beyond WebGPU's default capabilities; the f32 one needs none.
+/// A path's module validated: the f64 one with f64 (and only that) beyond
+/// WebGPU's default capabilities, the f32 one with none.
+fn validated(p: Precision) -> (naga::Module, naga::valid::ModuleInfo) {
+    let module = module(p);
+    let caps = match p {
+        Precision::F32 => naga::valid::Capabilities::default(),
+        Precision::F64 => naga::valid::Capabilities::default() | naga::valid::Capabilities::FLOAT64,
+    };
+    let mut v = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
+    match v.validate(&module) {
+        Ok(info) => (module, info),
+        Err(e) => panic!(
+            "the joined {p} shaders do not validate:\n{}",
+            e.emit_to_string(shader::source(p))
+        ),
+    }
+}
+
 #[test]
 fn joined_sources_parse_and_validate() {
     for p in PATHS {
-        let module = module(p);
-        let caps = match p {
-            Precision::F32 => naga::valid::Capabilities::default(),
-            Precision::F64 => {
-                naga::valid::Capabilities::default() | naga::valid::Capabilities::FLOAT64
-            }
-        };
-        let mut v = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
-        if let Err(e) = v.validate(&module) {
-            panic!(
-                "the joined {p} shaders do not validate:\n{}",
-                e.emit_to_string(shader::source(p))
-            );
-        }
+        let (module, _) = validated(p);
         eprintln!(
             "{p}: {} files, {} lines: {} functions, {} entry points",
             shader::files(p).len(),
@@ -502,16 +505,7 @@ fn struct_layouts_match_rust() {
 #[test]
 fn joined_sources_compile_to_spirv() {
     for p in PATHS {
-        let module = module(p);
-        let caps = match p {
-            Precision::F32 => naga::valid::Capabilities::default(),
-            Precision::F64 => {
-                naga::valid::Capabilities::default() | naga::valid::Capabilities::FLOAT64
-            }
-        };
-        let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("{p}: {e:?}"));
+        let (module, info) = validated(p);
         for ep in &module.entry_points {
             let opts = naga::back::spv::Options::default();
             let pipeline = naga::back::spv::PipelineOptions {

@@ -3,7 +3,7 @@
 //! twin: `shaders/common.wgsl`, function for function.
 
 use super::fmath::{asin, atan2, rem_euclid, sincos, wrap};
-use super::layout::{GridParams, Rec};
+use super::layout::{Fams, GridParams, Rec};
 use super::{
     BIG, F, INV_SQRT3, MAX_PIECES, PI, SALTATION_MIN, SIN_120, SWITCH_EPS, TWO_PI, ZERO_PHI,
 };
@@ -25,20 +25,30 @@ pub fn goal_size(g: P3) -> F {
     (g.x * g.x + g.y * g.y).sqrt().max(wrap(g.th).abs())
 }
 
+/// No candidate of any family.
+#[inline]
+pub fn no_fams() -> Fams {
+    Fams::none()
+}
+
 /// A kernel record of these fields (no bound, no family seen yet).
 #[inline]
 pub fn rec_of(time: F, theta0: F, y0: F, label: u32) -> Rec {
     Rec::new(time, theta0, y0, BIG, label)
 }
 
-/// The per-family best times `fams` with a candidate of family `fam`
-/// (1 roll, 2 shuffle, 3 tangent) and time `t` noted.
+/// The best candidate of each family (1 roll, 2 shuffle, 3 tangent) with
+/// the candidate `cand` noted.
 #[inline]
-pub fn note_family(fams: [F; 3], fam: u32, t: F) -> [F; 3] {
+pub fn note_family(fams: Fams, cand: Rec) -> Fams {
     let mut out = fams;
-    if (1..=3).contains(&fam) {
-        let k = fam as usize - 1;
-        out[k] = out[k].min(t);
+    let f = cand.label & 0xFF;
+    if (1..=3).contains(&f) && cand.time < out.t[f as usize - 1] {
+        let k = f as usize - 1;
+        out.t[k] = cand.time;
+        out.th[k] = cand.theta0;
+        out.y[k] = cand.y0;
+        out.label[k] = cand.label;
     }
     out
 }
@@ -254,6 +264,21 @@ pub fn next_switch(y: F, st: F, ct: F, v: [F; 3], tw: [F; 3], i: usize) -> F {
     dt
 }
 
+/// The first switch of any wheel from line offset `y` and heading (as
+/// `sin θ`, `cos θ`) under controls `v` (twist `tw`): its time and wheel,
+/// or ([`BIG`], 3).
+#[inline]
+pub fn earliest_switch(y: F, st: F, ct: F, v: [F; 3], tw: [F; 3]) -> (F, usize) {
+    let mut best = (BIG, 3);
+    for i in 0..3 {
+        let d = next_switch(y, st, ct, v, tw, i);
+        if d < best.0 {
+            best = (d, i);
+        }
+    }
+    best
+}
+
 /// The end of the extremal `(θ0, y0)` after `t` from the identity, as a goal
 /// (relative pose), integrated piece by piece in closed form
 /// ([`omnisynth::internal::solver::extremal::integrate`] then the goal map of docs/MATH.md §4), with its
@@ -303,15 +328,7 @@ pub fn extremal_end(theta0: F, y0: F, t_total: F) -> End {
     let mut done = false;
     while !done && n < MAX_PIECES {
         let tw = twist(v);
-        let mut dt = BIG;
-        let mut who = 3usize;
-        for i in 0..3 {
-            let d = next_switch(py, st, ct, v, tw, i);
-            if d < dt {
-                dt = d;
-                who = i;
-            }
-        }
+        let (dt, who) = earliest_switch(py, st, ct, v, tw);
         let rest = t_total - t;
         let mut step = dt;
         if dt >= rest {

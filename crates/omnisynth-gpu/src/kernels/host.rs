@@ -34,31 +34,43 @@ pub fn finish(mut r: NodeRecord) -> NodeRecord {
     r
 }
 
-/// One node through the three twins: what the GPU writes for it.
+/// One node through the three twins: what the GPU writes for it, its
+/// record and the tying candidate (both in their stored form).
 pub fn node_twin(
     p: &GridParams,
     arcs: &ArcTable,
     atlas: &layout::AtlasView<'_>,
     l: u32,
-) -> NodeRecord {
+) -> (NodeRecord, NodeRecord) {
     let t = tangent_node(p, arcs, l);
-    finish(words_node(p, arcs, l, &t, refine_node(p, atlas, l, &t)))
+    let o = words_node(p, arcs, l, &t, refine_node(p, atlas, l, &t));
+    (finish(o.rec), finish(o.alt))
 }
 
 /// The GPU builder's result computed on the CPU: the nodes `range` of
-/// `spec` through the twins, in parallel, tiled exactly as the GPU dispatches.
-pub fn build_twin(spec: &GridSpec, range: Range<u64>) -> Vec<NodeRecord> {
+/// `spec` through the twins, in parallel, tiled exactly as the GPU
+/// dispatches: the records and the tying candidates ([`super::TIE`]).
+pub fn build_twin_full(spec: &GridSpec, range: Range<u64>) -> (Vec<NodeRecord>, Vec<NodeRecord>) {
     let arcs = ArcTable::global();
     let atlas = AtlasTables::global();
     let view = atlas.view();
     let mut out = Vec::with_capacity((range.end - range.start) as usize);
+    let mut alts = Vec::with_capacity((range.end - range.start) as usize);
     for tile in tile_plan(spec, range, &TileLimits::default()) {
         let p = tile.params(spec);
-        let v: Vec<NodeRecord> =
+        let v: Vec<(NodeRecord, NodeRecord)> =
             (0..p.count).into_par_iter().map(|l| node_twin(&p, arcs, &view, l)).collect();
-        out.extend(v);
+        for (r, a) in v {
+            out.push(r);
+            alts.push(a);
+        }
     }
-    out
+    (out, alts)
+}
+
+/// The records of [`build_twin_full`].
+pub fn build_twin(spec: &GridSpec, range: Range<u64>) -> Vec<NodeRecord> {
+    build_twin_full(spec, range).0
 }
 
 /// Most sweeps after the first pass (the f64 sweep's bound: a basin moves

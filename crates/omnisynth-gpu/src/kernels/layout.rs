@@ -225,7 +225,7 @@ pub struct TanSeed {
 /// `u32` padding words after a trailing `u32` in a struct of `F`s: one in f64.
 pub const WORD_PAD: usize = std::mem::size_of::<F>() / 4 - 1;
 
-/// A record inside the kernels, in `F` (WGSL `Rec`: 32 bytes in f32, 64 in
+/// A record inside the kernels, in `F` (WGSL `Rec`: 68 bytes in f32, 128 in
 /// f64): the tangent stage's, then the refine stage's with its `bound`, the
 /// words stage's input; [`super::words::finish_rec`] makes it a table
 /// [`omnisynth::internal::table::record::NodeRecord`].
@@ -241,10 +241,9 @@ pub struct Rec {
     /// The refine stage's best time for the goal itself (not its time
     /// reversal): the words' pruning bound; [`super::BIG`] elsewhere.
     pub bound: F,
-    /// The best time found so far of each family (roll, shuffle, tangent;
-    /// [`super::BIG`] when none): near-ties between families are decided on
-    /// the host.
-    pub fam_t: [F; 3],
+    /// The best candidate found so far of each family: near-ties between
+    /// families are decided on the host.
+    pub fams: Fams,
     /// The record's label (family, reversal, walk id; reserved bits inside
     /// the kernels).
     pub label: u32,
@@ -256,8 +255,40 @@ impl Rec {
     /// A record of these fields.
     #[must_use]
     pub fn new(time: F, theta0: F, y0: F, bound: F, label: u32) -> Rec {
-        let fam_t = [super::BIG; 3];
-        Rec { time, theta0, y0, bound, fam_t, label, pad: Default::default() }
+        let fams = Fams::none();
+        Rec { time, theta0, y0, bound, fams, label, pad: Default::default() }
+    }
+}
+
+/// The best candidate of each family, roll, shuffle, tangent (WGSL `Fams`:
+/// 48 bytes in f32, 88 in f64): time ([`super::BIG`] when none), line and
+/// label, in the node's frame.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Fams {
+    /// Times.
+    pub t: [F; 3],
+    /// Switching-line angles.
+    pub th: [F; 3],
+    /// Switching-line offsets.
+    pub y: [F; 3],
+    /// Labels.
+    pub label: [u32; 3],
+    /// Padding to the f64 layout's 8-byte alignment (none in f32).
+    pub pad: [u32; WORD_PAD],
+}
+
+impl Fams {
+    /// No candidate of any family.
+    #[must_use]
+    pub fn none() -> Fams {
+        Fams {
+            t: [super::BIG; 3],
+            th: [0.0; 3],
+            y: [0.0; 3],
+            label: [0; 3],
+            pad: Default::default(),
+        }
     }
 }
 
@@ -359,9 +390,9 @@ mod tests {
         assert_eq!(size_of::<GpuSeed>(), 12);
         assert_eq!(size_of::<TanSeed>(), (9 * W).next_multiple_of(W));
         assert_eq!(offset_of!(TanSeed, walk), 8 * W);
-        assert_eq!(size_of::<Rec>(), (7 * W + 4).next_multiple_of(W));
-        assert_eq!(offset_of!(Rec, fam_t), 4 * W);
-        assert_eq!(offset_of!(Rec, label), 7 * W);
+        assert_eq!(size_of::<Fams>(), (9 * W + 12).next_multiple_of(W));
+        assert_eq!(size_of::<Rec>(), (4 * W + size_of::<Fams>() + 4).next_multiple_of(W));
+        assert_eq!(offset_of!(Rec, fams), 4 * W);
     }
 
     #[test]

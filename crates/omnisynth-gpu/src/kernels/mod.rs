@@ -14,7 +14,7 @@
 //!
 //! | WGSL (`shaders/`) | Rust twin (`kernels/`) | stage |
 //! |---|---|---|
-//! | `prec32.wgsl` / `prec64.wgsl` | [`prec32`] / `prec64.rs` | the scalar type and the path's tolerances |
+//! | `prec32.wgsl` / `prec64.wgsl` | [`prec32`] / [`prec::prec64`] (`prec.rs`) | the scalar type and the path's tolerances |
 //! | `layout.wgsl` | constants in `shared.rs` ([`SHARED_CONSTANTS`]), structs in [`layout`] | shared declarations and bindings |
 //! | `fmath.wgsl` / `fmath64.wgsl` | [`fmath`] / `fmath64.rs` | the path's elementary functions |
 //! | `common.wgsl` | [`common`] | node goal, D3 canonicalisation, extremal integrator |
@@ -93,13 +93,14 @@ pub mod refine;
 pub mod sweep;
 pub mod tangent;
 pub mod words;
-// Declarations: the path's scalar type and tolerances.
-pub mod prec32;
+// Declarations: both paths' scalar types and tolerances.
+pub mod prec;
 // Host modules: no WGSL counterpart.
 pub mod host;
 pub mod layout;
 pub mod tile;
 
-pub use prec32::*;
+pub use prec::prec32;
+pub use prec::prec32::*;
 
 include!("shared.rs");

@@ -185,6 +185,9 @@ pub struct Sol {
     pub t: F,
     /// Converged (final residual below the acceptance).
     pub ok: bool,
+    /// Converged and faster than the best time by the margin
+    /// ([`try_seed`]).
+    pub win: bool,
 }
 
 /// [`omnisynth::internal::solver::newton::refine`] in `F`: damped Newton from `seed` towards goal
@@ -260,7 +263,7 @@ pub fn refine_seed(seed: [F; 3], g: P3, t_cap: F) -> Sol {
             break;
         }
     }
-    Sol { theta0: z[0], y0: z[1], t: z[2], ok: rn < accept }
+    Sol { theta0: z[0], y0: z[1], t: z[2], ok: rn < accept, win: false }
 }
 
 /// Family label of a generic extremal: roll (1) above the tangent level of
@@ -275,23 +278,20 @@ pub fn generic_family(theta0: F, y0: F) -> u32 {
 }
 
 /// Refine one seed towards `target` unless it is longer than the best time
-/// so far plus [`SEED_SLACK`]; a converged solution faster than `best` by
-/// more than `margin` is returned with `ok` (and `best` lowered). Every
-/// converged solution is noted in the per-family best times `fams`.
-pub fn try_seed(sd: [F; 3], target: P3, best: &mut F, margin: F, fams: &mut [F; 3]) -> Sol {
+/// so far plus [`SEED_SLACK`]: the solution (`ok` when converged), with
+/// `win` when it is faster than `best` by more than `margin` (and `best`
+/// lowered).
+pub fn try_seed(sd: [F; 3], target: P3, best: &mut F, margin: F) -> Sol {
     let bound = *best;
     if sd[2] > bound + SEED_SLACK {
         return Sol::default();
     }
-    let sol = refine_seed(sd, target, bound + SEED_SLACK);
-    if sol.ok {
-        *fams = note_family(*fams, generic_family(sol.theta0, sol.y0), sol.t);
-    }
+    let mut sol = refine_seed(sd, target, bound + SEED_SLACK);
     if sol.ok && sol.t < bound - margin {
         *best = sol.t;
-        return sol;
+        sol.win = true;
     }
-    Sol::default()
+    sol
 }
 
 /// The record of a generic solution of the canonical goal, line mapped back
@@ -340,22 +340,30 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
     }
     let mut best = tan.time;
     let mut rec = tan;
-    let mut fams = tan.fam_t;
+    let mut fams = tan.fams;
     let tie = TIE_REL * goal_size(c);
     // The goal itself.
     let list = collect_seeds(atlas, c);
     for k in 0..list.n as usize {
-        let sol = try_seed(list.s[k], c, &mut best, tie, &mut fams);
+        let sol = try_seed(list.s[k], c, &mut best, tie);
         if sol.ok {
-            rec = generic_record(sol, cn);
+            let cand = generic_record(sol, cn);
+            fams = note_family(fams, cand);
+            if sol.win {
+                rec = cand;
+            }
         }
     }
     for k in 0..TAN_SEEDS as usize {
         let ts = tout.seeds[k];
         if ts.t < BIG {
-            let sol = try_seed([ts.theta0, ts.y0, ts.t], c, &mut best, tie, &mut fams);
+            let sol = try_seed([ts.theta0, ts.y0, ts.t], c, &mut best, tie);
             if sol.ok {
-                rec = generic_record(sol, cn);
+                let cand = generic_record(sol, cn);
+                fams = note_family(fams, cand);
+                if sol.win {
+                    rec = cand;
+                }
             }
         }
     }
@@ -365,9 +373,13 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
     let cr = canonicalize(ci);
     let list = collect_seeds(atlas, cr.c);
     for k in 0..list.n as usize {
-        let sol = try_seed(list.s[k], cr.c, &mut best, REVERSE_MARGIN + tie, &mut fams);
+        let sol = try_seed(list.s[k], cr.c, &mut best, REVERSE_MARGIN + tie);
         if sol.ok {
-            rec = reversed_record(sol, cr, ci, cn);
+            let cand = reversed_record(sol, cr, ci, cn);
+            fams = note_family(fams, cand);
+            if sol.win {
+                rec = cand;
+            }
         }
     }
     // The goal's tangent roots reversed are the reversal's: their end line,
@@ -376,14 +388,18 @@ pub fn refine_node(p: &GridParams, atlas: &AtlasView<'_>, l: u32, tout: &Tangent
         let ts = tout.seeds[k];
         if ts.t < BIG {
             let (th, y) = apply_line(cr.rot, cr.reflect, wrap(ts.end_theta + PI), -ts.end_y);
-            let sol = try_seed([th, y, ts.t], cr.c, &mut best, REVERSE_MARGIN + tie, &mut fams);
+            let sol = try_seed([th, y, ts.t], cr.c, &mut best, REVERSE_MARGIN + tie);
             if sol.ok {
-                rec = reversed_record(sol, cr, ci, cn);
+                let cand = reversed_record(sol, cr, ci, cn);
+                fams = note_family(fams, cand);
+                if sol.win {
+                    rec = cand;
+                }
             }
         }
     }
     rec.bound = direct;
-    rec.fam_t = fams;
+    rec.fams = fams;
     rec.label |= tan.label & WORDS_OVERFLOW;
     rec
 }

@@ -101,9 +101,15 @@ pub const WORDS_OVERFLOW: u32 = 1 << 9;
 /// the host re-solves such nodes exactly and clears the bit (valid table
 /// records have it zero, [`omnisynth::internal::table::record::LABEL_RESERVED_MASK`]).
 pub const INCOMPLETE: u32 = 1 << 10;
+/// A reserved label bit the kernels set on a record when a candidate of
+/// another family came within the path's `TIE_BAND` of it: the tying
+/// candidate is in the kernels' second output (`alts`), and the host
+/// decides between the two in f64 (or re-solves the node) and clears the
+/// bit.
+pub const TIE: u32 = 1 << 11;
 const _: () = assert!(
-    (WORDS_OVERFLOW | INCOMPLETE) & omnisynth::internal::table::record::LABEL_RESERVED_MASK
-        == WORDS_OVERFLOW | INCOMPLETE
+    (WORDS_OVERFLOW | INCOMPLETE | TIE) & omnisynth::internal::table::record::LABEL_RESERVED_MASK
+        == WORDS_OVERFLOW | INCOMPLETE | TIE
 );
 /// Bin side at unit scale (as the atlas's).
 pub const BIN: F = omnisynth::internal::solver::atlas::BIN as F;
@@ -163,6 +169,7 @@ pub const SHARED_CONSTANTS: &[(&str, f64)] = &[
     ("MAX_DROP_WORD", MAX_DROP_WORD as f64),
     ("WORDS_OVERFLOW", WORDS_OVERFLOW as f64),
     ("INCOMPLETE", INCOMPLETE as f64),
+    ("TIE", TIE as f64),
     ("BIN", BIN as f64),
     ("WORKGROUP_SIZE", tile::WORKGROUP_SIZE as f64),
     ("PI", PI as f64),
@@ -185,7 +192,7 @@ pub fn goal_node(p: &GridParams, l: u32) -> NodeRecord {
 use layout::GridParams;
 use omnisynth::internal::table::record::NodeRecord;
 
-pub use host::{build_twin, finish, node_twin, sweep_twin};
+pub use host::{build_twin, build_twin_full, finish, node_twin, sweep_twin};
 pub use refine::refine_node;
 pub use sweep::sweep_node;
 pub use tangent::tangent_node;

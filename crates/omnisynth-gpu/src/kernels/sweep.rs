@@ -30,7 +30,7 @@ use super::layout::{ArcTable, GridParams};
 use super::refine::{generic_record, reversed_record, try_seed};
 use super::tangent::{empty_best, solve_walk};
 use super::words::finish_rec;
-use super::{BIG, F, NO_NODE, PI, SPIN_EPS, SWEEP_MARGIN, SWEEP_REL, SWEEP_SAMPLES};
+use super::{BIG, F, INCOMPLETE, NO_NODE, PI, SPIN_EPS, SWEEP_MARGIN, SWEEP_REL, SWEEP_SAMPLES};
 use omnisynth::internal::table::record::NodeRecord;
 
 /// The local index of face neighbour `face` (0..6: i+1, i−1, j+1, j−1, k+1,
@@ -98,7 +98,6 @@ pub fn sweep_node(p: &GridParams, arcs: &ArcTable, recs: &[NodeRecord], l: u32) 
     let margin = SWEEP_MARGIN * (1.0 + SWEEP_REL * best);
     let mut rec = rec_of(best, own.theta0 as F, own.y0 as F, own.label);
     let mut changed = false;
-    let mut fams = [BIG; 3];
     for face in 0..6u32 {
         let m = neighbour_local(p, l, face);
         if m == NO_NODE {
@@ -124,8 +123,8 @@ pub fn sweep_node(p: &GridParams, arcs: &ArcTable, recs: &[NodeRecord], l: u32) 
         }
         // The neighbour's extremal, its line in this node's canonical frame.
         let (th, y) = apply_line(cn.rot, cn.reflect, nth, ny);
-        let sol = try_seed([th, y, nt], c, &mut best, margin, &mut fams);
-        if sol.ok {
+        let sol = try_seed([th, y, nt], c, &mut best, margin);
+        if sol.win {
             rec = generic_record(sol, cn);
             changed = true;
         }
@@ -137,8 +136,8 @@ pub fn sweep_node(p: &GridParams, arcs: &ArcTable, recs: &[NodeRecord], l: u32) 
         let et = wrap(nth + gm.th + PI);
         let (t1, y1) = apply_line(cn.rot, cn.reflect, et, -ey);
         let (t2, y2) = apply_line(cr.rot, cr.reflect, t1, y1);
-        let sol = try_seed([t2, y2, nt], cr.c, &mut best, margin, &mut fams);
-        if sol.ok {
+        let sol = try_seed([t2, y2, nt], cr.c, &mut best, margin);
+        if sol.win {
             rec = reversed_record(sol, cr, ci, cn);
             changed = true;
         }
@@ -146,7 +145,9 @@ pub fn sweep_node(p: &GridParams, arcs: &ArcTable, recs: &[NodeRecord], l: u32) 
     if !changed {
         return own;
     }
-    finish_rec(rec)
+    let mut out = finish_rec(rec);
+    out.label |= own.label & INCOMPLETE;
+    out
 }
 
 #[cfg(test)]

@@ -17,7 +17,9 @@
 //! [`tangent_node`] here, the entry point `tangent_node` is in
 //! `shaders/entry.wgsl`).
 
-use super::common::{canonicalize, goal_size, node_goal, rec_of, twist_exp, unfold_line, P3};
+use super::common::{
+    canonicalize, goal_size, node_goal, note_family, rec_of, twist_exp, unfold_line, P3,
+};
 use super::fmath::wrap;
 use super::layout::{ArcEntry, ArcTable, GridParams, Rec, TanSeed};
 use super::{
@@ -479,7 +481,7 @@ pub fn tangent_node(p: &GridParams, arcs: &ArcTable, l: u32) -> TangentOut {
     }
     let (theta0, y0) = unfold_line(cn.rot, cn.reflect, best.theta0, best.y0);
     out.rec = rec_of(time, theta0, y0, 3 | (walk << 16));
-    out.rec.fam_t[2] = time;
+    out.rec.fams = note_family(out.rec.fams, out.rec);
     if best.n_words > WORD_SEEDS {
         out.rec.label |= WORDS_OVERFLOW;
     }

@@ -32,17 +32,17 @@
 //! here, the entry point `words_node` is in `shaders/entry.wgsl`).
 
 use super::common::{
-    apply_line, canonicalize, extremal_controls, goal_size, inverse, next_switch, node_goal,
+    apply_line, canonicalize, earliest_switch, extremal_controls, goal_size, inverse, node_goal,
     note_family, switching, twist, twist_exp, wheel_cos, wheel_sin, Canon, P3,
 };
 use super::fmath::{acos, atan2, rem_euclid, sincos, wrap};
-use super::layout::{ArcTable, GridParams, Rec};
-use super::refine::{generic_family, generic_record, reversed_record, solve3, Sol};
+use super::layout::{ArcTable, Fams, GridParams, Rec};
+use super::refine::{generic_record, reversed_record, solve3, Sol};
 use super::tangent::{arc_time_at, next_arc, slack_scale, walk_info, TangentOut};
 use super::{
     BIG, CLOSED_FORM_MARGIN, F, FD_STEP, FIRST_ORDER_SIZE, FIRST_ORDER_SLACK, INCOMPLETE,
     KAPPA_SLACK, LAW_TOL, LINE_SPAN_MIN, MAX_CLOSED_FORM, MAX_DROP_WORD, MAX_PIECES, MAX_WORD,
-    PIVOT_MIN, PRECISION_FLOOR, REVERSE_MARGIN, SHORT_GOAL, THIRD_PI, TIE_BAND, TIE_REL, TINY,
+    PIVOT_MIN, PRECISION_FLOOR, REVERSE_MARGIN, SHORT_GOAL, THIRD_PI, TIE, TIE_BAND, TIE_REL, TINY,
     TWO_PI, WORDS_OVERFLOW, WORD_ACCEPT, WORD_GIVE_UP_GAIN, WORD_GIVE_UP_ITER, WORD_ITERS,
     WORD_SEEDS, WORD_SLACK, WORD_TOL, WORD_T_MAX, WRAP_EPS,
 };
@@ -721,15 +721,7 @@ pub fn extremal_word(theta0: F, y0: F, t_total: F) -> Word {
     let mut done = false;
     while !done && n < MAX_PIECES {
         let tw = twist(v);
-        let mut dt = BIG;
-        let mut who = 3usize;
-        for i in 0..3 {
-            let d = next_switch(py, st, ct, v, tw, i);
-            if d < dt {
-                dt = d;
-                who = i;
-            }
-        }
+        let (dt, who) = earliest_switch(py, st, ct, v, tw);
         let rest = t_total - t;
         let mut step = dt;
         if dt >= rest {
@@ -766,8 +758,8 @@ pub struct WordsState {
     pub best: F,
     /// The pruning bound of the word candidates.
     pub bound: F,
-    /// The best time of each family seen (roll, shuffle, tangent).
-    pub fams: [F; 3],
+    /// The best candidate of each family seen (roll, shuffle, tangent).
+    pub fams: Fams,
     /// A word replaces the record only when faster by more than this
     /// ([`REVERSE_MARGIN`] plus the exact solver's tie window).
     pub margin: F,
@@ -782,17 +774,17 @@ pub fn word_keep(st: &mut WordsState, sol: WordSol, reversed: bool, cn: Canon, c
         return false;
     }
     st.bound = st.bound.min(sol.t);
-    st.fams = note_family(st.fams, generic_family(sol.theta0, sol.y0), sol.t);
-    if !(sol.t < st.best - st.margin) {
-        return true;
-    }
-    st.best = sol.t;
-    let s = Sol { theta0: sol.theta0, y0: sol.y0, t: sol.t, ok: true };
-    st.rec = if reversed {
+    let s = Sol { theta0: sol.theta0, y0: sol.y0, t: sol.t, ok: true, win: true };
+    let cand = if reversed {
         reversed_record(s, Canon { c: ci, rot: 0, reflect: false }, ci, cn)
     } else {
         generic_record(s, cn)
     };
+    st.fams = note_family(st.fams, cand);
+    if sol.t < st.best - st.margin {
+        st.best = sol.t;
+        st.rec = cand;
+    }
     true
 }
 
@@ -802,30 +794,42 @@ pub fn finish_rec(r: Rec) -> NodeRecord {
     NodeRecord { time: r.time as f32, theta0: r.theta0 as f32, y0: r.y0 as f32, label: r.label }
 }
 
+/// What the words kernel writes per node: the node's record and, when a
+/// candidate of another family tied with it ([`TIE`]), that candidate
+/// (time [`BIG`] otherwise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WordsOut {
+    /// The node's record.
+    pub rec: NodeRecord,
+    /// The tying candidate.
+    pub alt: NodeRecord,
+}
+
 /// The `words_node` kernel's twin: the refine stage's record `rec` of local
 /// node `l` (with the tangent stage's word candidates `tout`) improved by
 /// the short words, as the node's table record ([`INCOMPLETE`] when the
-/// search could not be completed).
+/// search could not be completed, [`TIE`] with the tying candidate when
+/// one of another family came within [`TIE_BAND`]).
 pub fn words_node(
     p: &GridParams,
     arcs: &ArcTable,
     l: u32,
     tout: &TangentOut,
     rec: Rec,
-) -> NodeRecord {
+) -> WordsOut {
     let mut rec = rec;
     let overflow = rec.label & WORDS_OVERFLOW != 0;
     rec.label &= !WORDS_OVERFLOW;
     if rec.label & 0xFF == 0 {
-        return finish_rec(rec);
+        return WordsOut { rec: finish_rec(rec), alt: no_alt() };
     }
     let g = node_goal(p, l);
     let cn = canonicalize(g);
     let c = cn.c;
     if (c.x * c.x + c.y * c.y).sqrt() > p.generic_radius {
-        let mut out = finish_rec(rec);
+        let mut out = WordsOut { rec: finish_rec(rec), alt: no_alt() };
         if rec.time >= BIG {
-            out.label |= INCOMPLETE;
+            out.rec.label |= INCOMPLETE;
         }
         return out;
     }
@@ -834,7 +838,7 @@ pub fn words_node(
     let ub = ((c.x * c.x + c.y * c.y).sqrt() + wrap(c.th).abs()) * (1.0 + 1.0e-9);
     let margin = REVERSE_MARGIN + TIE_REL * goal_size(c);
     let mut st =
-        WordsState { rec, best: rec.time, bound: rec.bound.min(ub), fams: rec.fam_t, margin };
+        WordsState { rec, best: rec.time, bound: rec.bound.min(ub), fams: rec.fams, margin };
     let shrink = slack_scale(c);
     let mut incomplete = false;
     // One loop over the stage's jobs, as the kernel (each solver has one
@@ -901,16 +905,17 @@ pub fn words_node(
             let goal = if stage == 1 { cr.c } else { c };
             let s = solve_short(goal, st.best.min(ub));
             if s.ok {
-                st.fams = note_family(st.fams, generic_family(s.theta0, s.y0), s.t);
-            }
-            if s.ok && s.t < st.best - st.margin {
-                st.best = s.t;
-                let sol = Sol { theta0: s.theta0, y0: s.y0, t: s.t, ok: true };
-                st.rec = if stage == 0 {
-                    generic_record(sol, cn)
-                } else {
+                let sol = Sol { theta0: s.theta0, y0: s.y0, t: s.t, ok: true, win: true };
+                let cand = if stage == 1 {
                     reversed_record(sol, cr, ci, cn)
+                } else {
+                    generic_record(sol, cn)
                 };
+                st.fams = note_family(st.fams, cand);
+                if s.t < st.best - st.margin {
+                    st.best = s.t;
+                    st.rec = cand;
+                }
             }
             stage += 1;
             continue;
@@ -931,19 +936,46 @@ pub fn words_node(
         }
     }
     let tie = family_tie(st.fams, st.rec.label & 0xFF, st.rec.time);
-    let mut out = finish_rec(st.rec);
-    if incomplete || tie || st.rec.time >= BIG {
-        out.label |= INCOMPLETE;
+    let mut out = WordsOut { rec: finish_rec(st.rec), alt: no_alt() };
+    if tie > 0 {
+        let k = tie as usize - 1;
+        out.rec.label |= TIE;
+        out.alt = NodeRecord {
+            time: st.fams.t[k] as f32,
+            theta0: st.fams.th[k] as f32,
+            y0: st.fams.y[k] as f32,
+            label: st.fams.label[k],
+        };
+    }
+    if incomplete || st.rec.time >= BIG {
+        out.rec.label |= INCOMPLETE;
     }
     out
 }
 
-/// Whether a candidate of another family than `fam` came within
-/// [`TIE_BAND`] of the winner's time `t`: the exact solver's choice between
-/// near-equal candidates (the first found, or the one with fewer segments)
-/// is not the kernels' to make, so the node is left to the host.
-pub fn family_tie(fams: [F; 3], fam: u32, t: F) -> bool {
-    (1..=3u32).any(|f| f != fam && fams[f as usize - 1] <= t + TIE_BAND * (1.0 + t))
+/// The family (1 roll, 2 shuffle, 3 tangent) of the best candidate of
+/// another family than the winner's `fam` that came within
+/// `TIE_BAND·(1 + t)` of its time `t`, or 0: the exact solver's choice
+/// between near-equal candidates (the faster by its tie window, else the
+/// first found or the one with fewer segments) is the host's to make.
+pub fn family_tie(fams: Fams, fam: u32, t: F) -> u32 {
+    let mut best = 0u32;
+    for f in 1..=3u32 {
+        let tf = fams.t[f as usize - 1];
+        if f != fam
+            && tf <= t + TIE_BAND * (1.0 + t)
+            && (best == 0 || tf < fams.t[best as usize - 1])
+        {
+            best = f;
+        }
+    }
+    best
+}
+
+/// No tying candidate.
+#[inline]
+fn no_alt() -> NodeRecord {
+    NodeRecord { time: BIG as f32, theta0: 0.0, y0: 0.0, label: 0 }
 }
 
 #[cfg(test)]
