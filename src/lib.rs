@@ -59,7 +59,10 @@
 // All `unsafe` is in `table::pages` (the huge-page record allocation).
 #![deny(unsafe_code)]
 
+mod commands;
 mod error;
+mod frame;
+mod layout;
 mod model;
 mod robot;
 mod solver;
@@ -67,9 +70,16 @@ mod symmetry;
 pub mod table;
 mod trajectory;
 
-pub use error::{Error, Result};
+pub use commands::{BaseTwist, Command, MAX_COMMANDS};
+pub use error::{Error, OutputRefusal, Result};
+pub use frame::Frame;
+pub use layout::{
+    Facet, Layout, LayoutClass, LayoutError, LayoutSpec, LayoutSym, Translation, MAX_WHEELS,
+    MIN_WHEELS,
+};
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
 pub use robot::Robot;
+pub use solver::layouts::{solve_relative_with, solve_with, Certificate};
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
 pub use solver::solve::{solve, solve_batch, solve_relative};
 pub use trajectory::{Family, SwitchingLine, Trajectory};
@@ -79,7 +89,7 @@ pub use trajectory::{Family, SwitchingLine, Trajectory};
 /// and outside semver** — anything here may change in any release.
 #[doc(hidden)]
 pub mod internal {
-    pub use crate::error::panic_message;
+    pub use crate::error::{fmt_num, panic_message};
 
     /// The model's constants and helpers beyond the public types.
     pub mod model {
@@ -91,7 +101,7 @@ pub mod internal {
     }
     /// The solver's parts (see the crate's `src/solver/`).
     pub mod solver {
-        pub use crate::solver::{atlas, extremal, limits, newton, solve, tangent, words};
+        pub use crate::solver::{atlas, extremal, layouts, limits, newton, solve, tangent, words};
     }
     /// The table's parts (see the crate's `src/table/`).
     pub mod table {

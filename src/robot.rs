@@ -21,8 +21,9 @@
 //! assert!((traj.time() - 0.12).abs() < 1e-12);
 //! ```
 
-use crate::error::{Error, Result};
-use crate::model::{Pose, Segment};
+use crate::error::{fmt_num, Error, Result};
+use crate::frame::Frame;
+use crate::model::Pose;
 use crate::trajectory::{SwitchingLine, Trajectory};
 
 /// A physical three-omniwheel robot: its size and the speed limit of its wheels.
@@ -32,14 +33,19 @@ pub struct Robot {
     pub wheel_distance: f64,
     /// Largest rim (ground-contact) speed of any wheel, in metres per second (`V`).
     pub rim_speed: f64,
+    /// The ROS `base_link` frame and wheel radius, for velocity commands
+    /// (`src/commands.rs`; [`Frame::DEFAULT`] unless set with [`Robot::with_frame`]).
+    #[serde(default)]
+    pub frame: Frame,
 }
 
 impl Robot {
     /// The normalised robot of the model: `L = 1`, `V = 1` (physical units equal model units).
-    pub const UNIT: Robot = Robot { wheel_distance: 1.0, rim_speed: 1.0 };
+    pub const UNIT: Robot = Robot { wheel_distance: 1.0, rim_speed: 1.0, frame: Frame::DEFAULT };
 
     /// A robot with centre-to-wheel distance `wheel_distance` (m) and rim-speed
-    /// bound `rim_speed` (m/s).
+    /// bound `rim_speed` (m/s), with the default frame ([`Frame::DEFAULT`]:
+    /// `base_link` +x towards wheel 1, no wheel radius).
     ///
     /// Both must be finite and strictly positive; otherwise
     /// [`Error::InvalidArgument`] names the offending parameter.
@@ -50,12 +56,14 @@ impl Robot {
             wheel_distance,
         )?;
         check_positive("rim_speed", "rim speed (wheel speed bound, metres per second)", rim_speed)?;
-        let r = Robot { wheel_distance, rim_speed };
+        let r = Robot { wheel_distance, rim_speed, frame: Frame::DEFAULT };
         let s = r.time_scale();
         if !(s.is_finite() && s > 0.0) {
-            return Err(Error::invalid("time_scale", format!(
-                "time scale wheel distance / rim speed = {wheel_distance} / {rim_speed} is not a positive finite number"
-            )));
+            let (l, v) = (fmt_num(wheel_distance), fmt_num(rim_speed));
+            return Err(Error::invalid(
+                "time_scale",
+                format!("time scale wheel distance / rim speed = {l} / {v} is not a positive finite number"),
+            ));
         }
         Ok(r)
     }
@@ -97,7 +105,11 @@ impl Robot {
         if !ms.is_finite() || !mg.is_finite() {
             return Err(Error::invalid("pose", format!(
                 "pose out of range for a robot with wheel distance {} m: start ({}, {}), goal ({}, {})",
-                self.wheel_distance, start.x, start.y, goal.x, goal.y
+                fmt_num(self.wheel_distance),
+                fmt_num(start.x),
+                fmt_num(start.y),
+                fmt_num(goal.x),
+                fmt_num(goal.y)
             )));
         }
         let t = crate::solver::solve::solve(&ms, &mg)?;
@@ -110,11 +122,7 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.from_model(&t.start),
-            segments: t
-                .segments
-                .iter()
-                .map(|seg| Segment::new(seg.controls, seg.duration * s))
-                .collect(),
+            segments: t.segments.iter().map(|seg| seg.with_duration(seg.duration * s)).collect(),
             family: t.family,
             line: t
                 .line
@@ -127,11 +135,7 @@ impl Robot {
         let s = self.time_scale();
         Trajectory {
             start: self.to_model(&t.start),
-            segments: t
-                .segments
-                .iter()
-                .map(|seg| Segment::new(seg.controls, seg.duration / s))
-                .collect(),
+            segments: t.segments.iter().map(|seg| seg.with_duration(seg.duration / s)).collect(),
             family: t.family,
             line: t
                 .line
@@ -162,7 +166,10 @@ fn check_positive(name: &'static str, what: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid(name, format!("{what} must be a finite number greater than 0, got {v}")))
+        Err(Error::invalid(
+            name,
+            format!("{what} must be a finite number greater than 0, got {}", fmt_num(v)),
+        ))
     }
 }
 

@@ -4,11 +4,14 @@
 mod common;
 
 mod atlas;
+mod commands;
 mod facts;
+mod layouts;
 mod lean;
 mod oracle;
 mod properties;
 mod robot;
+mod rotations;
 mod table_build;
 mod table_format;
 mod table_lookup;

@@ -1,7 +1,8 @@
 /*
  * The C ABI of omnisynth exercised from C: normal use and every error path
  * (NULL pointers, NaN and infinite poses, a goal too far, a missing, a
- * garbage, a bit-flipped and a truncated table file, too-small buffers).
+ * garbage, a bit-flipped and a truncated table file, too-small buffers), and
+ * every table entry point refusing what the solver refuses.
  * crates/omnisynth-c/ci.sh compiles it with -std=c11 -Wall -Wextra -Werror
  * and runs it under valgrind.
  *
@@ -137,6 +138,43 @@ static void test_solve(void) {
     CHECK(fabs(omnisynth_trajectory_time(spin) - 1.0) < 1e-12);
     CHECK(strcmp(omnisynth_trajectory_family(spin), "spin") == 0);
     omnisynth_trajectory_free(spin);
+}
+
+/* The time of goal g from the origin, and its segments in buf (NAN on failure). */
+static double solve_time(omnisynth_pose g, double *buf, size_t cap, size_t *n) {
+    omnisynth_trajectory *t = NULL;
+    if (omnisynth_solve(pose(0.0, 0.0, 0.0), g, &t) != OMNISYNTH_OK) return NAN;
+    double time = omnisynth_trajectory_time(t);
+    *n = omnisynth_trajectory_segment_count(t);
+    if (*n > cap || omnisynth_trajectory_segments(t, buf, *n) != OMNISYNTH_OK) time = NAN;
+    omnisynth_trajectory_free(t);
+    return time;
+}
+
+/*
+ * Nearly pure rotations (issue 19): goals with |p| ~ 1e-10 came back a full
+ * turn too slow or with no solution. Each is solved within the bounds
+ * |theta| <= T <= |p| + |theta|, with the time of the reversed goal (to 5e-12
+ * of the goal's size) and ends at the goal.
+ */
+static void test_nearly_pure_rotations(void) {
+    omnisynth_pose goals[5] = {pose(2.7337779416138433e-10, -3.0348974847766556e-10, -2.0920365965222665),
+                               pose(3.426193221678916e-10, -1.911342501518823e-10, -2.3180324552250964),
+                               pose(1.207047428129344e-10, 3.334426205043659e-10, 1.357405993607422),
+                               pose(-3.514418493838346e-10, 4.7352324209328285e-11, -1.357405993607422),
+                               pose(1e-12, -2e-12, 3.0)};
+    double buf[4 * 32];
+    for (int g = 0; g < 5; g++) {
+        omnisynth_pose q = goals[g];
+        double p = hypot(q.x, q.y), th = fabs(q.theta), tol = 5e-12 * fmax(p, th);
+        size_t n = 0;
+        double time = solve_time(q, buf, 32, &n);
+        CHECK(time >= th - tol && time <= p + th + tol);
+        CHECK(close_pose(integrate(buf, n), q, 1e-9 * fmax(p, th)));
+        double c = cos(q.theta), s = sin(q.theta);
+        omnisynth_pose inv = pose(-(c * q.x + s * q.y), -(-s * q.x + c * q.y), -q.theta);
+        CHECK(fabs(solve_time(inv, buf, 32, &n) - time) <= tol);
+    }
 }
 
 static void test_solve_errors(void) {
@@ -295,6 +333,43 @@ static void test_table_errors(const char *table_path, const char *scratch) {
     CHECK_ERR(omnisynth_table_solve(emb, goals[0], goals[0], NULL), OMNISYNTH_ERR_NULL);
 }
 
+/*
+ * Every table entry point refuses what omnisynth_solve refuses, with the same
+ * status and message (batches prefix "pair 0: "); beyond the 1e6 limit too,
+ * where omnisynth_table_lower_bound used to answer. The identity is a spin.
+ */
+static void test_refused_alike(void) {
+    const omnisynth_table *emb = omnisynth_table_embedded();
+    omnisynth_pose o = pose(0.0, 0.0, 0.0);
+    omnisynth_pose cases[][2] = {
+        {o, {NAN, 0.0, 0.0}},        {o, {0.0, INFINITY, 0.0}},   {{0.0, NAN, 0.0}, {1.0, 0.0, 0.0}},
+        {o, {2e6, 0.0, 0.0}},        {o, {8e5, -8e5, 0.3}},       {{1e6, 0.0, 0.0}, {-1e6, 0.0, 0.0}},
+        {o, {1e300, 1e300, 0.0}},
+    };
+    char want[512];
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        omnisynth_pose s = cases[i][0], g = cases[i][1];
+        omnisynth_trajectory *t = NULL;
+        int code = omnisynth_solve(s, g, &t);
+        CHECK(code != OMNISYNTH_OK && t == NULL);
+        snprintf(want, sizeof want, "pair 0: %s", omnisynth_last_error());
+        CHECK(strlen(want) < 200);
+        double v = 0.0;
+        CHECK(omnisynth_table_cost(emb, &s, &g, 1, &v) == code);
+        CHECK(strcmp(omnisynth_last_error(), want) == 0 && isnan(v));
+        v = 0.0;
+        CHECK(omnisynth_table_lower_bound(emb, &s, &g, 1, &v) == code);
+        CHECK(strcmp(omnisynth_last_error(), want) == 0 && isnan(v));
+        CHECK(omnisynth_table_solve(emb, s, g, &t) == code && t == NULL);
+        CHECK(strcmp(omnisynth_last_error(), want + strlen("pair 0: ")) == 0);
+    }
+    omnisynth_trajectory *id = NULL;
+    CHECK(omnisynth_solve(o, o, &id) == OMNISYNTH_OK);
+    CHECK(strcmp(omnisynth_trajectory_family(id), "spin") == 0);
+    CHECK(omnisynth_trajectory_segment_count(id) == 0);
+    omnisynth_trajectory_free(id);
+}
+
 static void test_misc(void) {
     const char *v = omnisynth_version();
     CHECK(v != NULL && strlen(v) >= 5 && strchr(v, '.') != NULL);
@@ -302,6 +377,99 @@ static void test_misc(void) {
     CHECK(strcmp(omnisynth_status_string(OMNISYNTH_ERR_BUFFER_TOO_SMALL),
                  "OMNISYNTH_ERR_BUFFER_TOO_SMALL") == 0);
     CHECK(strcmp(omnisynth_status_string(-3), "unknown status") == 0);
+}
+
+/*
+ * Velocity commands: a robot with base_link +x opposite wheel 1 and 3 cm
+ * wheels; the commands, held for their durations and integrated here in
+ * base_link (a rotation about the instantaneous centre), reach the goal; every
+ * switch time is a sample time; the errors.
+ */
+static void test_commands(void) {
+    omnisynth_robot robot = {0.15, 1.0, PI, 0.03};
+    omnisynth_pose start_base = pose(0.1, -0.2, 0.3), goal_base = pose(0.5, 0.1, 2.0);
+    omnisynth_pose ms, mg;
+    CHECK(omnisynth_robot_model_pose(robot, start_base, &ms) == OMNISYNTH_OK);
+    CHECK(omnisynth_robot_model_pose(robot, goal_base, &mg) == OMNISYNTH_OK);
+    CHECK(fabs(ms.x - 0.1 / 0.15) < 1e-15 && fabs(ms.theta - (0.3 - PI)) < 1e-15);
+    omnisynth_trajectory *t = NULL;
+    CHECK(omnisynth_solve(ms, mg, &t) == OMNISYNTH_OK);
+    size_t count = 0;
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, NULL, 0, &count),
+              OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+    CHECK(count > 2);
+    omnisynth_command *c = calloc(count, sizeof *c);
+    CHECK(c != NULL);
+    if (c == NULL) return;
+    size_t again = 0;
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, c, count - 1, &again),
+              OMNISYNTH_ERR_BUFFER_TOO_SMALL);
+    CHECK(again == count && c[0].duration == 0.0 && c[0].t == 0.0);
+    CHECK(omnisynth_trajectory_commands(t, robot, 0.02, c, count, &again) == OMNISYNTH_OK);
+    CHECK(again == count);
+    double x = start_base.x, y = start_base.y, yaw = start_base.theta;
+    for (size_t k = 0; k < count; k++) {
+        double h = c[k].duration, w = c[k].omega;
+        double vx = cos(yaw) * c[k].vx - sin(yaw) * c[k].vy;
+        double vy = sin(yaw) * c[k].vx + cos(yaw) * c[k].vy;
+        if (fabs(w) < 1e-12) {
+            x += vx * h;
+            y += vy * h;
+        } else {
+            double cx = x - vy / w, cy = y + vx / w, dx = x - cx, dy = y - cy;
+            x = cx + cos(w * h) * dx - sin(w * h) * dy;
+            y = cy + sin(w * h) * dx + cos(w * h) * dy;
+            yaw += w * h;
+        }
+        for (int i = 0; i < 3; i++) {
+            CHECK(fabs(c[k].wheel_speed[i]) <= 1.0 + 1e-12);
+            CHECK(fabs(c[k].wheel_rate[i] * 0.03 - c[k].wheel_speed[i]) < 1e-12);
+        }
+        if (k + 1 < count) CHECK(fabs(c[k].t + c[k].duration - c[k + 1].t) < 1e-15);
+    }
+    CHECK(hypot(x - goal_base.x, y - goal_base.y) < 1e-9);
+    CHECK(fabs(angle_diff(yaw, goal_base.theta)) < 1e-9);
+    CHECK(c[count - 1].segment == omnisynth_trajectory_segment_count(t));
+    CHECK(c[count - 1].vx == 0.0 && c[count - 1].omega == 0.0);
+    /* Every switch (in seconds: model time times L/V) is a sample time. */
+    size_t n = omnisynth_trajectory_segment_count(t);
+    double *seg = calloc(4 * n, sizeof *seg);
+    CHECK(seg != NULL && omnisynth_trajectory_segments(t, seg, n) == OMNISYNTH_OK);
+    double sw = 0.0;
+    for (size_t j = 0; seg != NULL && j + 1 < n; j++) {
+        sw += seg[4 * j + 3] * 0.15;
+        int found = 0;
+        for (size_t k = 0; k < count; k++) {
+            if (fabs(c[k].t - sw) < 1e-12 && c[k].segment == j + 1) found = 1;
+        }
+        CHECK(found);
+    }
+    free(seg);
+    /* No wheel radius: NaN rates. */
+    omnisynth_robot plain = {0.15, 1.0, 0.0, 0.0};
+    CHECK(omnisynth_trajectory_commands(t, plain, 0.02, c, count, &again) == OMNISYNTH_OK);
+    CHECK(isnan(c[0].wheel_rate[0]) && !isnan(c[0].wheel_speed[0]));
+    /* Errors. */
+    omnisynth_robot bad = {0.0, 1.0, 0.0, 0.0};
+    CHECK_ERR(omnisynth_trajectory_commands(t, bad, 0.02, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    bad = robot;
+    bad.wheel_radius = -1.0;
+    CHECK_ERR(omnisynth_trajectory_commands(t, bad, 0.02, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.0, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, NAN, c, count, &again),
+              OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK_ERR(omnisynth_trajectory_commands(NULL, robot, 0.02, c, count, &again),
+              OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, c, count, NULL), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_trajectory_commands(t, robot, 0.02, NULL, 5, &again), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_robot_model_pose(robot, pose(NAN, 0, 0), &ms), OMNISYNTH_ERR_NON_FINITE);
+    CHECK_ERR(omnisynth_robot_model_pose(robot, start_base, NULL), OMNISYNTH_ERR_NULL);
+    CHECK_ERR(omnisynth_robot_model_pose(bad, start_base, &ms), OMNISYNTH_ERR_INVALID_ARGUMENT);
+    free(c);
+    omnisynth_trajectory_free(t);
 }
 
 int main(int argc, char **argv) {
@@ -312,9 +480,12 @@ int main(int argc, char **argv) {
     CHECK(strlen(omnisynth_last_error()) == 0);
     test_misc();
     test_solve();
+    test_nearly_pure_rotations();
     test_solve_errors();
+    test_commands();
     test_tables(argv[1]);
     test_table_errors(argv[1], argv[2]);
+    test_refused_alike();
     printf("omnisynth C ABI %s: %d passed, %d failed\n", omnisynth_version(), passed, failed);
     return failed == 0 ? 0 : 1;
 }

@@ -356,3 +356,157 @@ fn version_is_the_crate_version() {
     let v = unsafe { CStr::from_ptr(omnisynth_version()) };
     assert_eq!(v.to_str().unwrap(), env!("CARGO_PKG_VERSION"));
 }
+
+/// Nearly pure rotations (issue 19: `|p| ~ 1e-10` came back a full turn too
+/// slow or failed): through the C ABI, seeded goals with `|p|` log-uniform in
+/// `[1e-12, 1e-2]` and any heading, and the goals of the issue, get the
+/// library's times and segments bit for bit, within the bounds
+/// `|θ| ≤ T ≤ |p| + |θ|` and with the time of the reversed goal (to 5e-12
+/// of the goal's size, as tests/rotations.rs), ending at the goal; the
+/// table's cost, bound and seeded solve are the library's as well.
+#[test]
+fn nearly_pure_rotations_match_the_library() {
+    let lib_table = omnisynth::table::Table::embedded();
+    let table = omnisynth_table_embedded();
+    let mut rng = Rng(0x0019_c0de);
+    let mut goals: Vec<omnisynth_pose> = (0..150)
+        .map(|_| {
+            let r = 10f64.powf(rng.range(-12.0, -2.0));
+            let b = rng.range(-3.0, 3.0);
+            pose(r * b.cos(), r * b.sin(), rng.range(-std::f64::consts::PI, std::f64::consts::PI))
+        })
+        .collect();
+    goals.extend([
+        pose(2.7337779416138433e-10, -3.0348974847766556e-10, -2.0920365965222665),
+        pose(1.207047428129344e-10, 3.334426205043659e-10, 1.357405993607422),
+    ]);
+    let origin = pose(0.0, 0.0, 0.0);
+    for g in goals {
+        let q: omnisynth::Pose = g.into();
+        let lib = omnisynth::solve(&omnisynth::Pose::IDENTITY, &q).unwrap();
+        let t = solve_c(origin, g);
+        // SAFETY: live trajectory.
+        let time = unsafe { omnisynth_trajectory_time(t.0) };
+        assert_eq!(time, lib.time(), "{g:?}");
+        let segs = segments_c(&t);
+        assert_eq!(segs, lib.segments(), "{g:?}");
+        let (p, th) = (g.x.hypot(g.y), g.theta.abs());
+        let tol = 5e-12 * p.max(th);
+        assert!(time >= th - tol && time <= p + th + tol, "{g:?}: T = {time}");
+        let back = solve_c(origin, q.inverse().into());
+        // SAFETY: live trajectory.
+        let back_time = unsafe { omnisynth_trajectory_time(back.0) };
+        assert!((back_time - time).abs() <= tol, "{g:?}: T = {time}, reversed {back_time}");
+        let (x, y, h) = omnisynth_testkit::integrate_relative(
+            segs.iter().map(|s| (s.controls(), s.duration())),
+        );
+        let end = (x - g.x).hypot(y - g.y).max(omnisynth_testkit::angle_gap(h, g.theta).abs());
+        assert!(end <= 1e-9 * p.max(th), "{g:?}: ends {end:e} away");
+        let (mut cost, mut bound, mut ts) = (0.0, 0.0, ptr::null_mut());
+        // SAFETY: one pose in, one value out; writable trajectory out.
+        unsafe {
+            assert_eq!(omnisynth_table_cost(table, ptr::null(), &g, 1, &mut cost), OMNISYNTH_OK);
+            assert_eq!(
+                omnisynth_table_lower_bound(table, ptr::null(), &g, 1, &mut bound),
+                OMNISYNTH_OK
+            );
+            assert_eq!(omnisynth_table_solve(table, origin, g, &mut ts), OMNISYNTH_OK);
+        }
+        let ts = Owned(ts);
+        let id = omnisynth::Pose::IDENTITY;
+        assert_eq!(cost, lib_table.cost(&id, &q).unwrap(), "{g:?}");
+        assert_eq!(bound, lib_table.lower_bound(&id, &q).unwrap(), "{g:?}");
+        assert!(bound <= time + tol, "{g:?}: bound {bound} above T = {time}");
+        // SAFETY: live trajectory.
+        let table_time = unsafe { omnisynth_trajectory_time(ts.0) };
+        assert_eq!(table_time, lib_table.solve(&id, &q).unwrap().time(), "{g:?}");
+    }
+}
+
+/// The status and message of a failed call, or `None` on success.
+fn outcome(rc: i32) -> Option<(i32, String)> {
+    (rc != OMNISYNTH_OK).then(|| (rc, last()))
+}
+
+/// Every table entry point refuses what `omnisynth_solve` refuses, with the
+/// same status and message (batches prefix the pair), among them goals
+/// beyond the 1e6 limit, which `omnisynth_table_lower_bound` answered (issue
+/// 28); just inside the limit they all answer.
+#[test]
+fn every_table_entry_point_refuses_alike() {
+    let o = pose(0.0, 0.0, 0.0);
+    let refused = [
+        (o, pose(f64::NAN, 0.0, 0.0)),
+        (o, pose(0.0, f64::INFINITY, 0.0)),
+        (o, pose(0.0, 0.0, f64::NEG_INFINITY)),
+        (pose(0.0, f64::NAN, 0.0), pose(1.0, 0.0, 0.0)),
+        (o, pose(2e6, 0.0, 0.0)),
+        (o, pose(1e6_f64.next_up(), 0.0, 0.0)),
+        (o, pose(8e5, -8e5, 0.3)),
+        (pose(1e6, 0.0, 0.0), pose(-1e6, 0.0, 0.0)),
+        (o, pose(1e300, 1e300, 0.0)),
+    ];
+    let t = omnisynth_table_embedded();
+    for (s, g) in refused {
+        let mut traj = ptr::null_mut();
+        // SAFETY: `traj` is writable.
+        let want = outcome(unsafe { omnisynth_solve(s, g, &mut traj) })
+            .unwrap_or_else(|| panic!("omnisynth_solve answered {s:?} -> {g:?}"));
+        let starts: [*const omnisynth_pose; 2] = [&s, ptr::null()];
+        type Batch = unsafe extern "C" fn(
+            *const omnisynth_table,
+            *const omnisynth_pose,
+            *const omnisynth_pose,
+            usize,
+            *mut f64,
+        ) -> i32;
+        let calls: [(&str, Batch); 2] =
+            [("cost", omnisynth_table_cost), ("lower_bound", omnisynth_table_lower_bound)];
+        for start in starts {
+            if start.is_null() && s != o {
+                continue;
+            }
+            for (name, call) in calls {
+                let mut v = [0.0];
+                // SAFETY: a live table; one pose in, one double out.
+                let rc = unsafe { call(t, start, &g, 1, v.as_mut_ptr()) };
+                let (code, msg) = outcome(rc)
+                    .unwrap_or_else(|| panic!("{name} answered {s:?} -> {g:?} with {}", v[0]));
+                assert_eq!(code, want.0, "{name} {s:?} -> {g:?}: {msg}");
+                assert_eq!(msg.strip_prefix("pair 0: "), Some(want.1.as_str()), "{name}");
+                assert!(v[0].is_nan(), "{name}: {}", v[0]);
+            }
+        }
+        // SAFETY: a live table, `traj` writable.
+        let (code, msg) = outcome(unsafe { omnisynth_table_solve(t, s, g, &mut traj) })
+            .unwrap_or_else(|| panic!("omnisynth_table_solve answered {g:?}"));
+        assert_eq!((code, msg), want.clone(), "omnisynth_table_solve {s:?} -> {g:?}");
+        assert!(traj.is_null());
+        assert!(want.1.len() < 200, "{}", want.1);
+    }
+    let g = pose(1e6, 0.0, 0.0);
+    let exact = omnisynth::solve(&o.into(), &g.into()).unwrap().time();
+    let (mut c, mut b) = ([0.0], [0.0]);
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!(omnisynth_table_cost(t, ptr::null(), &g, 1, c.as_mut_ptr()), OMNISYNTH_OK);
+        assert_eq!(
+            omnisynth_table_lower_bound(t, ptr::null(), &g, 1, b.as_mut_ptr()),
+            OMNISYNTH_OK
+        );
+    }
+    assert_eq!(c[0], exact);
+    assert!(b[0] <= exact);
+}
+
+/// No motion is a spin of duration 0 here too, as in the library, Python
+/// and the CLI.
+#[test]
+fn the_identity_is_a_spin() {
+    let t = solve_c(pose(1.0, 2.0, 0.5), pose(1.0, 2.0, 0.5));
+    // SAFETY: a live trajectory; the family is a static string.
+    let family = unsafe { CStr::from_ptr(omnisynth_trajectory_family(t.0)) };
+    assert_eq!(family.to_str(), Ok("spin"));
+    // SAFETY: live trajectory.
+    assert_eq!(unsafe { omnisynth_trajectory_segment_count(t.0) }, 0);
+}

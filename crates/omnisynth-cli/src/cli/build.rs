@@ -1,13 +1,16 @@
 //! `omnisynth build`: compute a synthesis table (or one shard of it) and write it.
 
 use super::tables::{
-    check_output_path, command_line, describe_grids, parse_inner, parse_shard, write_error,
+    check_output_path, check_table_output, command_line, describe_grids, parse_inner, parse_shard,
+    write_error,
 };
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use omnisynth::internal::table::format::output;
 use omnisynth::table::{BackendChoice, BuildReport, GridSpec, InnerGrid, Shard, TableBuilder};
 use omnisynth_gpu::{GpuOptions, Precision};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -151,7 +154,7 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
     let grids = builder.grids().context("invalid --inner grid")?;
     let range = builder.node_range()?;
     let count = range.end - range.start;
-    check_output_path(&args.out, "table file")?;
+    check_table_output(&args.out)?;
     if let Some(r) = &args.report {
         check_output_path(r, "build report")?;
         if r == &args.out {
@@ -246,15 +249,35 @@ fn report_json(r: &BuildReport, backend: &str, grids: &str) -> serde_json::Value
     })
 }
 
-/// Write `json` to `path` atomically: a temporary file beside it, renamed
-/// over it.
+/// Write `json` to `path` atomically, under the table writers' target
+/// policy (`omnisynth::internal::table::format::output`): the target must
+/// be new or a writable regular file (it keeps its permission bits), dead
+/// writers' temporaries are cleared, and the text goes to this process's
+/// own temporary file beside it, renamed over it.
 fn write_report(path: &Path, json: &serde_json::Value) -> Result<()> {
-    let shown = path.display();
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let fail = |e: omnisynth::Error| write_error(path, "build report", e);
+    let (dir, name) = output::split_target(path).map_err(fail)?;
+    output::check_target(path).map_err(fail)?;
+    output::remove_stale_temps(path);
+    let (tmp, mut file) = output::create_temp(&dir, &name).map_err(fail)?;
     let text = serde_json::to_string_pretty(json)? + "\n";
-    std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path)).map_err(|e| {
+    let written = file.write_all(text.as_bytes()).and_then(|()| file.sync_all());
+    drop(file);
+    let replaced = written
+        .map_err(|e| omnisynth::Error::Io { path: tmp.display().to_string(), source: e })
+        .and_then(|()| {
+            if let Some(perms) = output::check_target(path)? {
+                std::fs::set_permissions(&tmp, perms).map_err(|e| omnisynth::Error::Io {
+                    path: tmp.display().to_string(),
+                    source: e,
+                })?;
+            }
+            std::fs::rename(&tmp, path)
+                .map_err(|e| omnisynth::Error::Io { path: path.display().to_string(), source: e })
+        });
+    if let Err(e) = replaced {
         let _ = std::fs::remove_file(&tmp);
-        anyhow!("cannot write build report {shown}: {e}")
-    })
+        return Err(fail(e));
+    }
+    Ok(())
 }

@@ -15,8 +15,11 @@ pub mod explore;
 pub mod goals;
 pub mod info;
 pub mod json;
+pub mod lattice;
+pub mod layout;
 pub mod lookup;
 pub mod merge;
+pub mod output;
 pub mod plot;
 pub mod solve;
 pub mod tables;
@@ -95,6 +98,9 @@ pub enum Command {
     /// Explore the synthesis map and optimal paths in the browser (a local web app)
     #[command(long_about = explore::LONG_ABOUT)]
     Explore(explore::ExploreArgs),
+    /// Write (or --check) a Nav2 State Lattice primitive file of time-optimal motions
+    #[command(long_about = lattice::LONG_ABOUT, after_long_help = lattice::AFTER_LONG_HELP)]
+    Lattice(lattice::LatticeArgs),
 }
 
 /// Parse the command line, run the subcommand and turn its outcome into an exit status.
@@ -112,6 +118,7 @@ pub fn main() -> ExitCode {
         Command::Diff(args) => diff::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Explore(args) => explore::run(args),
+        Command::Lattice(args) => lattice::run(args),
     };
     match result {
         Ok(code) => code,
