@@ -87,7 +87,7 @@ precision_paths! {
     DET_MIN: F = 1.0e-30, 1.0e-300;
     /// 3×3 solves: determinants above this are not finite enough.
     DET_MAX: F = 1.0e30, 1.0e300;
-    /// Newton: a seed is dropped at [`super::GIVE_UP_ITER`] while its residual
+    /// Newton: a seed is dropped at [`GIVE_UP_ITER`](crate::kernels::GIVE_UP_ITER) while its residual
     /// exceeds this times the acceptance.
     GIVE_UP_FACTOR: F = 1.0, 1.0e4;
     /// Words: relative step of the finite-difference Jacobian.

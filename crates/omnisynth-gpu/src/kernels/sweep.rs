@@ -11,7 +11,7 @@
 //! start line and time seed the same search (next to a tangent optimum whose
 //! dwell turns negative lies a shuffle or roll through nearly the same
 //! line); its walk is also solved at the node, with a finer scan
-//! ([`SWEEP_SAMPLES`](super::SWEEP_SAMPLES) samples per interval) than the
+//! ([`SWEEP_SAMPLES`] samples per interval) than the
 //! first pass's, as the f64 sweep of
 //! [`omnisynth::internal::table::build::sweep_f64`] retries walk ids. A
 //! sweep is a Jacobi step: it reads the window's records as they
