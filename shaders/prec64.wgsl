@@ -35,5 +35,5 @@ const PIVOT_MIN: F = 1.0e-14;
 const PRECISION_FLOOR: F = 4.0e-15;
 const SWEEP_REL: F = 1.0;
 const SAME_ROOT: F = 1.0e-10;
-const TIE_BAND: F = 2.0e-12;
+const TIE_BAND: F = 1.0e-8;
 const TIE_REL: F = 1.0e-12;

@@ -781,6 +781,32 @@ fn twin_pipeline_parity() {
     }
 }
 
+/// Nodes of the 12/24/48 grid where a roll and a tangent walk are the same
+/// motion (the walk's dwell is 0) and tie to rounding: the exact solver
+/// labels 6558 tangent and 7133 roll. The f64 kernels' times of the two
+/// differ by more than the exact solver's tie window (their Newton
+/// tolerances), so `TIE_BAND` on the f64 path must be wider than it: with
+/// 2e-12 the f64 kernels kept the roll at 6558 unflagged, on both paths
+/// (the f32 path's re-solve by the f64 twins took it too).
+fn family_ties_are_settled_as_the_exact_solver_does() {
+    let spec = GridSpec::new(12.0, 24, 48).unwrap();
+    for index in [6558u64, 7133] {
+        let exact = omnisynth::internal::table::build::node_kernel(&spec, index).unwrap();
+        for p in PATHS {
+            let (twin, rep) =
+                omnisynth_gpu::pipeline_twin(&spec, index..index + 1, p, false).unwrap();
+            assert_eq!(
+                twin[0].family_label(),
+                exact.family_label(),
+                "{p} node {index}: {:?} against the exact {exact:?} ({:?})",
+                twin[0],
+                rep.check
+            );
+            assert!((twin[0].time as f64 - exact.time as f64).abs() <= 1e-6);
+        }
+    }
+}
+
 /// The CPU stage's check refuses a record that claims a time its extremal
 /// or walk cannot reach, on both paths, and passes (or corrects) honest
 /// ones: the twins' records of a sample of nodes, then the same records
@@ -914,6 +940,10 @@ fn main() {
                 .ignored("run by no_adapter_is_an_error with WGPU_BACKEND set"),
             Test::cpu("twin_vs_exact_cpu", twin_vs_exact_cpu),
             Test::cpu("twin_pipeline_parity", twin_pipeline_parity),
+            Test::cpu(
+                "family_ties_are_settled_as_the_exact_solver_does",
+                family_ties_are_settled_as_the_exact_solver_does,
+            ),
             Test::cpu("check_rejects_unreachable_claims", check_rejects_unreachable_claims),
             Test::cpu("gate_rejects_unreachable_claims", gate_rejects_unreachable_claims),
         ],

@@ -103,8 +103,12 @@ precision_paths! {
     SAME_ROOT: F = 1.0e-6, 1.0e-10;
     /// Candidates of different families within `TIE_BAND·(1 + T)` of the
     /// winner's time tie: the node is left to the host (the exact solver's
-    /// choice between them is by order and segment count).
-    TIE_BAND: F = 1.5e-6, 2.0e-12;
+    /// choice between them is by order and segment count). On the f64 path
+    /// wider than the exact solver's tie window (`TIE_REL`): the kernels'
+    /// Newton and root tolerances (1e-10 of the size, 1e-9) move a time by
+    /// more than it, and a roll and a tangent walk with a zero dwell (one
+    /// motion) then came apart by 1e-11 and went unflagged.
+    TIE_BAND: F = 1.5e-6, 1.0e-8;
     /// Candidates replace the record only when faster by more than
     /// `TIE_REL·size` (the exact solver's tie window, its `TIE_REL`; 0 on the
     /// f32 path, whose times are not that precise).
