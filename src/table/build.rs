@@ -285,7 +285,7 @@ pub const SAME_BASIN: f64 = 0.05;
 
 /// True when the neighbour's record `cand` is of the same family, direction
 /// and (for tangents) walk as `own`, with a line within [`SAME_BASIN`].
-fn same_basin(own: &NodeRecord, cand: &NodeRecord) -> bool {
+pub fn same_basin(own: &NodeRecord, cand: &NodeRecord) -> bool {
     own.label == cand.label
         && own.time.is_finite()
         && wrap_angle(own.theta0 as f64 - cand.theta0 as f64).abs() < SAME_BASIN

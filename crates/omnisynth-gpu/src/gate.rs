@@ -57,7 +57,7 @@ use omnisynth::internal::solver::tangent::graph::walk_interior;
 use omnisynth::internal::solver::tangent::{arcs, walk_of_id, Arc, DWELL_SPEED};
 use omnisynth::internal::symmetry::Sym;
 use omnisynth::internal::table::build::{
-    node_kernel, polish_candidate, suspect_nodes, sweep_f64, SweepStats,
+    node_kernel, polish_candidate, same_basin, suspect_nodes, sweep_f64, SweepStats, SWEEP_GAIN,
 };
 use omnisynth::internal::table::grid::GridSpec;
 use omnisynth::internal::table::record::NodeRecord;
@@ -481,18 +481,22 @@ pub fn check(
         }
     }
     if !fix.is_empty() {
-        let before: Vec<f32> = fix.iter().map(|&r| records[r].time).collect();
+        let before: Vec<NodeRecord> = fix.iter().map(|&r| records[r]).collect();
         if precision == Precision::F32 {
             stats.twin = resolve_by_twin(spec, first, records, &mut fix);
         }
         resolve(spec, first, records, &fix)?;
-        // Only a node made faster has a basin to carry.
+        // Only a node made faster has a basin to carry; on the f32 path one
+        // whose re-solve kept the kernels' basin carries nothing the device
+        // sweeps did not (its time only lost the f32 kernels' error).
         let faster: Vec<usize> = fix
             .iter()
             .zip(&before)
-            .filter(|&(&r, &t)| {
-                let (old, new) = (t as f64, records[r].time as f64);
-                !(new >= old - omnisynth::internal::table::build::SWEEP_GAIN * (1.0 + old.abs()))
+            .filter(|&(&r, old_rec)| {
+                let (old, new) = (old_rec.time as f64, records[r].time as f64);
+                let kept = NodeRecord { label: old_rec.label & !(INCOMPLETE | TIE), ..*old_rec };
+                !(new >= old - SWEEP_GAIN * (1.0 + old.abs()))
+                    && (precision != Precision::F32 || !same_basin(&kept, &records[r]))
             })
             .map(|(&r, _)| r)
             .collect();
