@@ -6,8 +6,9 @@
 //!
 //! * The first pass on the CPU ([`build_twin`], [`node_twin`]): the nodes of
 //!   a range tiled as the GPU dispatches them, each through
-//!   [`super::tangent_node`] and [`super::refine_node`], and [`finish`], the
-//!   stored form of a kernel's record.
+//!   [`super::tangent_node`], [`super::refine_node`] and
+//!   [`super::words_node`], and [`finish`], the stored form of a kernel's
+//!   record.
 //! * The sweep loop shared by the device and the twin ([`run_sweeps`]): the
 //!   sweep windows ([`sweep_windows`]), the active nodes of each sweep
 //!   ([`next_active`]), the replacement of changed records
@@ -16,7 +17,7 @@
 
 use super::layout::{self, ArcTable, AtlasTables, GridParams};
 use super::tile::{tile_plan, TileLimits, MAX_TILE_NODES};
-use super::{refine_node, sweep_node, tangent_node, BIG};
+use super::{refine_node, sweep_node, tangent_node, words_node, BIG, F};
 use omnisynth::internal::table::build::{neighbour, SweepStats};
 use omnisynth::internal::table::grid::GridSpec;
 use omnisynth::internal::table::record::NodeRecord;
@@ -27,37 +28,49 @@ use std::ops::Range;
 /// becomes `+∞`.
 #[inline]
 pub fn finish(mut r: NodeRecord) -> NodeRecord {
-    if r.time >= BIG {
+    if r.time as F >= BIG {
         r.time = f32::INFINITY;
     }
     r
 }
 
-/// One node through both twins: what the GPU writes for it.
+/// One node through the three twins: what the GPU writes for it, its
+/// record and the tying candidate (both in their stored form).
 pub fn node_twin(
     p: &GridParams,
     arcs: &ArcTable,
     atlas: &layout::AtlasView<'_>,
     l: u32,
-) -> NodeRecord {
+) -> (NodeRecord, NodeRecord) {
     let t = tangent_node(p, arcs, l);
-    finish(refine_node(p, atlas, l, &t))
+    let o = words_node(p, arcs, l, &t, refine_node(p, atlas, l, &t));
+    (finish(o.rec), finish(o.alt))
 }
 
 /// The GPU builder's result computed on the CPU: the nodes `range` of
-/// `spec` through the twins, in parallel, tiled exactly as the GPU dispatches.
-pub fn build_twin(spec: &GridSpec, range: Range<u64>) -> Vec<NodeRecord> {
+/// `spec` through the twins, in parallel, tiled exactly as the GPU
+/// dispatches: the records and the tying candidates ([`super::TIE`]).
+pub fn build_twin_full(spec: &GridSpec, range: Range<u64>) -> (Vec<NodeRecord>, Vec<NodeRecord>) {
     let arcs = ArcTable::global();
     let atlas = AtlasTables::global();
     let view = atlas.view();
     let mut out = Vec::with_capacity((range.end - range.start) as usize);
+    let mut alts = Vec::with_capacity((range.end - range.start) as usize);
     for tile in tile_plan(spec, range, &TileLimits::default()) {
         let p = tile.params(spec);
-        let v: Vec<NodeRecord> =
+        let v: Vec<(NodeRecord, NodeRecord)> =
             (0..p.count).into_par_iter().map(|l| node_twin(&p, arcs, &view, l)).collect();
-        out.extend(v);
+        for (r, a) in v {
+            out.push(r);
+            alts.push(a);
+        }
     }
-    out
+    (out, alts)
+}
+
+/// The records of [`build_twin_full`].
+pub fn build_twin(spec: &GridSpec, range: Range<u64>) -> Vec<NodeRecord> {
+    build_twin_full(spec, range).0
 }
 
 /// Most sweeps after the first pass (the f64 sweep's bound: a basin moves
@@ -67,8 +80,9 @@ pub const MAX_SWEEPS: u32 = omnisynth::internal::table::build::MAX_SWEEPS;
 /// A stored record as the sweep kernel reads it: `+∞` becomes [`BIG`].
 #[inline]
 pub fn unfinish(mut r: NodeRecord) -> NodeRecord {
-    if !(r.time < BIG) {
-        r.time = BIG;
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !((r.time as F) < BIG) {
+        r.time = BIG as f32;
     }
     r
 }
@@ -179,9 +193,10 @@ pub fn run_sweeps<E>(
 /// in parallel), windows planned as for the default tile limits.
 pub fn sweep_twin(spec: &GridSpec, first: u64, records: &mut [NodeRecord]) -> SweepStats {
     let max_input = TileLimits::default().max_storage_binding / NodeRecord::SIZE as u64;
+    let arcs = ArcTable::global();
     let run = run_sweeps(spec, first, records, max_input, |p, input, active| {
         Ok::<_, std::convert::Infallible>(
-            active.par_iter().map(|&l| sweep_node(p, input, l)).collect(),
+            active.par_iter().map(|&l| sweep_node(p, arcs, input, l)).collect(),
         )
     });
     match run {
