@@ -6,13 +6,14 @@
 //! probe script `tests/probe/run.sh` repeats every reproducer, Python and C
 //! included.)
 
-use super::hardening::{fails, path_in, run, small, stderr};
+use super::common::{run, stderr};
+use super::hardening::{fails, path_in, small};
 use omnisynth::internal::table::format::checksum;
 use std::os::unix::fs::{FileTypeExt, PermissionsExt};
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
+use super::common::BIN;
 
 /// `omnisynth build` of the small grid to `out`.
 fn build(out: &str) -> Output {

@@ -2,37 +2,12 @@
 //! stdout and stderr. Trajectories printed as JSON are integrated here by an
 //! independent closed-form integrator and must reach the goal.
 
+use super::common::{run, run_stdin, stderr, stdout};
 use serde_json::Value;
 use std::f64::consts::{PI, TAU};
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
 const FAMILIES: [&str; 4] = ["spin", "roll", "shuffle", "tangent"];
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().expect("run omnisynth")
-}
-
-fn run_stdin(args: &[&str], input: &str) -> Output {
-    let mut child = Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn omnisynth");
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    child.wait_with_output().unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
-}
 
 /// Non-zero exit, exactly one `error: ...` line on stderr, and no panic.
 fn assert_clean_failure(o: &Output, what: &str) -> String {

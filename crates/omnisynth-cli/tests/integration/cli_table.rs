@@ -1,40 +1,15 @@
 //! The table subcommands of the `omnisynth` binary, end to end: `build` a tiny
 //! table, then `info`, `lookup`, `diff`, `merge` and `plot` on it.
 
+use super::common::{run, run_stdin, stderr, stdout};
 use omnisynth::table::{self, GridSpec};
 use serde_json::Value;
 use std::f64::consts::PI;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 use std::sync::OnceLock;
 
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
 const TINY: [&str; 7] = ["--extent", "2", "--xy-cells", "4", "--theta-cells", "6", "--quiet"];
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().expect("run omnisynth")
-}
-
-fn run_stdin(args: &[&str], input: &str) -> Output {
-    let mut child = Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn omnisynth");
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    child.wait_with_output().unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn ok(o: &Output, what: &str) -> String {
     assert!(o.status.success(), "{what}: status {:?}, stderr {}", o.status, stderr(o));

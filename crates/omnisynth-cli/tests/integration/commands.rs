@@ -1,15 +1,9 @@
 //! `omnisynth solve … --json --commands HZ`: velocity commands in base_link,
 //! sampled at the rate and at every switch, that integrate back to the goal.
 
+use super::common::run;
 use omnisynth_testkit::{angle_diff, integrate_twists};
 use serde_json::Value;
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().expect("run omnisynth")
-}
 
 fn solved(args: &[&str]) -> Value {
     let out = run(args);

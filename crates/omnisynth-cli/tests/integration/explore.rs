@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
+use super::common::BIN;
 
 /// Client-side timeout of every read and write (the server's own are 5 s and 10 s).
 const CLIENT_TIMEOUT: Duration = Duration::from_secs(30);

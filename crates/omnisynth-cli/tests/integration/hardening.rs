@@ -2,33 +2,10 @@
 //! non-zero with exactly one `error: ...` line on stderr (or, for batch
 //! lines, an error object in the output and status 2).
 
+use super::common::{run, run_stdin, stderr};
 use serde_json::Value;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
 use std::sync::OnceLock;
-
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
-
-pub(crate) fn run(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().expect("run omnisynth")
-}
-
-pub(crate) fn run_stdin(args: &[&str], input: &[u8]) -> Output {
-    let mut child = Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn omnisynth");
-    child.stdin.take().unwrap().write_all(input).unwrap();
-    child.wait_with_output().unwrap()
-}
-
-pub(crate) fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// Non-zero exit, exactly one `error: ...` line on stderr, no panic; returns the line.
 pub(crate) fn fails(args: &[&str]) -> String {

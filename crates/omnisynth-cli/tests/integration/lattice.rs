@@ -6,15 +6,14 @@
 //! validator catches a hand-written file whose lengths disagree with its
 //! poses and each of Nav2's rules broken in a copy of ours.
 
+use super::common::run;
 use omnisynth::{Family, Frame, Pose, Robot, Segment, Trajectory};
 use omnisynth_testkit::integrate_twists;
 use serde_json::Value;
 use std::collections::{BinaryHeap, HashMap};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
 /// The stated robot.
 const L: f64 = 0.15;
 const V: f64 = 1.0;
@@ -24,10 +23,6 @@ const FORWARD: f64 = 2.0;
 /// A small radius (two cells) keeps the test quick; the slack is the default.
 const RADIUS: &str = "0.1";
 const SLACK: f64 = 0.1;
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().expect("run omnisynth")
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("omnisynth-lattice-{}", std::process::id()));

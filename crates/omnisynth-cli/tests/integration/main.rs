@@ -7,6 +7,7 @@ mod bounds;
 mod cli;
 mod cli_table;
 mod commands;
+mod common;
 mod explore;
 mod hardening;
 mod lattice;

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_omnisynth");
+use super::common::BIN;
 /// A grid of 20,000 nodes or so (main and inner), some seconds to build here.
 const GRID: [&str; 8] =
     ["--extent", "8", "--xy-cells", "24", "--theta-cells", "24", "--inner", "1/4/24"];
