@@ -278,6 +278,7 @@ impl TableBuilder<'_> {
         let run_started = Instant::now();
         let base_wall = state.totals.wall_s;
         let mut precision = String::new();
+        let mut adapter: Option<String> = None;
         // The backend's detail lines (one set per grid), kept when this run
         // built one chunk (the lines of many chunks would swamp a summary).
         let mut details: Vec<String> = Vec::new();
@@ -312,6 +313,9 @@ impl TableBuilder<'_> {
                 t.improved += r.improved;
                 if precision.is_empty() {
                     precision = r.precision;
+                }
+                if adapter.is_none() {
+                    adapter = r.adapter;
                 }
             }
             chunks_run += 1;
@@ -381,6 +385,7 @@ impl TableBuilder<'_> {
         totals.wall_s = base_wall + started.elapsed().as_secs_f64();
         let mut out = self.finished(path, fin, totals, backend, resumed_from, removed)?;
         out.report.precision = precision;
+        out.report.adapter = adapter;
         if chunks_run == 1 {
             out.report.details = details;
         }
