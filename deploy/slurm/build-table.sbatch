@@ -1,8 +1,8 @@
 #!/bin/bash
 # One resumable shard of an omnisynth table per array task.
-#   sbatch --array=0-15 --export=ALL,SHARDS=16,OUT_DIR=/shared/omnisynth deploy/slurm/build-table.sbatch
+#   sbatch --array=0-15 --export=ALL,SHARDS=16,OUT_DIR=/scratch/omnisynth deploy/slurm/build-table.sbatch
 # then, when every task has finished:
-#   sbatch --dependency=afterok:<jobid> --export=ALL,SHARDS=16,OUT_DIR=/shared/omnisynth deploy/slurm/merge.sbatch
+#   sbatch --dependency=afterok:<jobid> --export=ALL,SHARDS=16,OUT_DIR=/scratch/omnisynth deploy/slurm/merge.sbatch
 # --requeue: a pre-empted or failed node's task runs again and continues its
 # shard from its last checkpoint (build-shard.sh passes --resume).
 #SBATCH --job-name=omnisynth-shard
