@@ -3,6 +3,7 @@
 
 use crate::errors::{guard, lib_err};
 use omnisynth::{Layout, Pose, Trajectory};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -50,10 +51,23 @@ impl PyLayout {
         made(Layout::omni(&degrees))
     }
 
-    /// A layout from its rows ``(m_x, m_y, m_omega)``, one per wheel.
+    /// A layout from its rows ``(m_x, m_y, m_omega)``, one per wheel: any
+    /// sequence of three-number sequences (tuples, lists, an ``(n, 3)`` array).
     #[staticmethod]
-    fn rows(rows: Vec<(f64, f64, f64)>) -> PyResult<PyLayout> {
-        let r: Vec<[f64; 3]> = rows.into_iter().map(|(a, b, c)| [a, b, c]).collect();
+    fn rows(rows: Vec<Vec<f64>>) -> PyResult<PyLayout> {
+        let r = rows
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                <[f64; 3]>::try_from(row.as_slice()).map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "row {} has {} entries; a wheel row has length 3: (m_x, m_y, m_omega)",
+                        i + 1,
+                        row.len()
+                    ))
+                })
+            })
+            .collect::<PyResult<Vec<[f64; 3]>>>()?;
         made(Layout::rows(&r))
     }
 

@@ -102,6 +102,9 @@ def test_constructors_and_accessors():
     assert m.matrix[0] == (1.0, -1.0, -0.9)
     r = omnisynth.Layout.rows(m.matrix)
     assert r.matrix == m.matrix
+    # Lists and an (n, 3) array are rows too.
+    assert omnisynth.Layout.rows([list(row) for row in m.matrix]).matrix == m.matrix
+    assert omnisynth.Layout.rows(np.array(m.matrix)).matrix == m.matrix
     assert omnisynth.solve((1, 2, 3), layout=r).time == omnisynth.solve((1, 2, 3), layout=m).time
     assert "mecanum" in repr(m) and "xdrive" in repr(x)
 
