@@ -340,7 +340,7 @@ pub enum LayoutError {
         /// The most a layout may have.
         max: usize,
     },
-    /// A row entry or a parameter is NaN or infinite.
+    /// A row entry or a wheel angle is NaN or infinite.
     #[error("wheel {wheel}: entry {entry} is not finite ({value})")]
     NonFinite {
         /// The wheel (1-based).

@@ -253,7 +253,12 @@ impl Layout {
     pub fn mecanum(a: f64, b: f64) -> Result<Layout> {
         for (name, v) in [("a", a), ("b", b)] {
             if !v.is_finite() {
-                return Err(LayoutError::NonFinite { wheel: 0, entry: name, value: v }.into());
+                return Err(LayoutError::BadParameter {
+                    name,
+                    value: v,
+                    why: "a mecanum half-wheelbase must be finite",
+                }
+                .into());
             }
             if v < 0.0 {
                 return Err(LayoutError::BadParameter {
