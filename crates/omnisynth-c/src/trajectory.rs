@@ -100,22 +100,13 @@ pub unsafe extern "C" fn omnisynth_trajectory_segments(
     out: *mut f64,
     cap: usize,
 ) -> c_int {
-    status(|| {
-        // SAFETY: forwarded caller contract.
-        let t = unsafe { deref(t, "t") }?;
-        let segs = t.inner.segments();
-        // SAFETY: forwarded caller contract on `out`.
-        let dst = unsafe { rows_out(out, cap, segs.len(), OMNISYNTH_SEGMENT_DOUBLES)? };
-        for (chunk, s) in dst.chunks_exact_mut(OMNISYNTH_SEGMENT_DOUBLES).zip(segs) {
-            chunk.copy_from_slice(&[
-                s.controls()[0],
-                s.controls()[1],
-                s.controls()[2],
-                s.duration(),
-            ]);
-        }
-        Ok(())
-    })
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        segment_rows(t, out, cap, |s| {
+            let v = s.controls();
+            [v[0], v[1], v[2], s.duration()]
+        })
+    }
 }
 
 /// Copy the segments' body twists into `out`: [`OMNISYNTH_SEGMENT_DOUBLES`]
@@ -131,6 +122,27 @@ pub unsafe extern "C" fn omnisynth_trajectory_twists(
     out: *mut f64,
     cap: usize,
 ) -> c_int {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        segment_rows(t, out, cap, |s| {
+            let w = s.twist();
+            [w.ux, w.uy, w.omega, s.duration()]
+        })
+    }
+}
+
+/// One row of [`OMNISYNTH_SEGMENT_DOUBLES`] doubles per segment of `t`,
+/// written into `out` under the buffer rules of
+/// [`omnisynth_trajectory_segments`].
+///
+/// # Safety
+/// `t` is NULL or a live trajectory; `out` is NULL or writable for `4 * cap` doubles.
+unsafe fn segment_rows(
+    t: *const omnisynth_trajectory,
+    out: *mut f64,
+    cap: usize,
+    row: impl Fn(&omnisynth::Segment) -> [f64; OMNISYNTH_SEGMENT_DOUBLES],
+) -> c_int {
     status(|| {
         // SAFETY: forwarded caller contract.
         let t = unsafe { deref(t, "t") }?;
@@ -138,8 +150,7 @@ pub unsafe extern "C" fn omnisynth_trajectory_twists(
         // SAFETY: forwarded caller contract on `out`.
         let dst = unsafe { rows_out(out, cap, segs.len(), OMNISYNTH_SEGMENT_DOUBLES)? };
         for (chunk, s) in dst.chunks_exact_mut(OMNISYNTH_SEGMENT_DOUBLES).zip(segs) {
-            let w = s.twist();
-            chunk.copy_from_slice(&[w.ux, w.uy, w.omega, s.duration()]);
+            chunk.copy_from_slice(&row(s));
         }
         Ok(())
     })
