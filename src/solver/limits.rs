@@ -3,6 +3,7 @@
 //! trajectory must end, and the time bounds and slack scales every search
 //! prunes with (docs/MATH.md §2 for the bounds, §7 for the scales).
 
+use crate::error::{Error, Result};
 use crate::model::{goal_size, wrap_angle, Pose};
 
 /// Beyond this distance only tangent trajectories are optimal (docs/MATH.md §4, measured:
@@ -62,3 +63,15 @@ pub const REFERENCE_SIZE: f64 = 1e-2;
 /// parametrisation places an end no better than a few ulps of the
 /// line-frame offsets (which are of order 1 whatever the goal's size).
 pub const PRECISION_FLOOR: f64 = 4e-15;
+
+/// A relative goal as every solver takes it: checked finite, its heading
+/// wrapped, within [`MAX_DISTANCE`]; with its distance `|p|`.
+pub fn admit(g: &Pose) -> Result<(Pose, f64)> {
+    g.check()?;
+    let g = g.wrapped();
+    let dist = g.x.hypot(g.y);
+    if dist > MAX_DISTANCE {
+        return Err(Error::TooFar { distance: dist, limit: MAX_DISTANCE });
+    }
+    Ok((g, dist))
+}

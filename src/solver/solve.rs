@@ -14,8 +14,8 @@ use crate::error::{Error, Result};
 use crate::model::{goal_size, wrap_angle, Pose, Segment};
 use crate::solver::atlas::Atlas;
 use crate::solver::limits::{
-    slack_scale, time_upper_bound, ENDPOINT_REL, GENERIC_RADIUS, IDENTITY_SIZE, MAX_DISTANCE,
-    SPIN_REL, TIE_REL,
+    admit, slack_scale, time_upper_bound, ENDPOINT_REL, GENERIC_RADIUS, IDENTITY_SIZE, SPIN_REL,
+    TIE_REL,
 };
 use crate::solver::newton::{self, Refined};
 use crate::solver::tangent::{self, WalkSearch};
@@ -38,7 +38,7 @@ pub struct Solved {
 /// The globally time-optimal trajectory from `start` to `goal`.
 ///
 /// Any finite heading is accepted and wrapped; NaN or ±∞ coordinates give
-/// [`Error::NonFinite`], goals farther than [`MAX_DISTANCE`] give
+/// [`Error::NonFinite`], goals farther than [`MAX_DISTANCE`](crate::MAX_DISTANCE) give
 /// [`Error::TooFar`]. Goals of any size are solved: the trajectory ends
 /// within [`ENDPOINT_REL`] of the relative goal's size `max(|p|, |θ|)`;
 /// relative goals smaller than [`IDENTITY_SIZE`] are the identity (no
@@ -89,12 +89,7 @@ pub fn solve_relative(g: &Pose) -> Result<Trajectory> {
 
 /// [`solve_relative`] with the details of how the optimum was found.
 pub fn solve_relative_detailed(g: &Pose) -> Result<Solved> {
-    g.check()?;
-    let g = g.wrapped();
-    let dist = g.x.hypot(g.y);
-    if dist > MAX_DISTANCE {
-        return Err(Error::TooFar { distance: dist, limit: MAX_DISTANCE });
-    }
+    let (g, dist) = admit(g)?;
     if goal_size(&g) < IDENTITY_SIZE {
         return Ok(Solved { trajectory: identity(), walk: None, reversed: false });
     }

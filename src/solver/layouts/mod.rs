@@ -19,7 +19,7 @@ pub mod word;
 use crate::error::{Error, Result};
 use crate::layout::{Layout, LayoutClass};
 use crate::model::{goal_size, wrap_angle, Pose, Segment, Twist};
-use crate::solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE, SPIN_REL};
+use crate::solver::limits::{admit, ENDPOINT_REL, IDENTITY_SIZE, SPIN_REL};
 use crate::trajectory::{Family, Trajectory};
 
 pub use costate::{certificate, Certificate};
@@ -54,12 +54,7 @@ pub fn solve_relative_with(layout: &Layout, g: &Pose) -> Result<Trajectory> {
     if layout.is_kiwi() {
         return crate::solver::solve::solve_relative(g);
     }
-    g.check()?;
-    let g = g.wrapped();
-    let dist = g.x.hypot(g.y);
-    if dist > MAX_DISTANCE {
-        return Err(Error::TooFar { distance: dist, limit: MAX_DISTANCE });
-    }
+    let (g, dist) = admit(g)?;
     if goal_size(&g) < IDENTITY_SIZE {
         return Ok(crate::solver::solve::identity());
     }
