@@ -1,7 +1,8 @@
 //! Criterion bench of the table: `cost` and `lower_bound` per random query on
 //! one core (uniform in the extent, and near the start), batch throughput on
-//! all cores, `Table::solve` beside `solve` on the same goals, and CPU build
-//! throughput on a scaled-down grid.
+//! all cores, `Table::solve` (with the table's cell candidate sets and
+//! without them) beside `solve` on the same goals, and CPU build throughput
+//! on a scaled-down grid.
 //!
 //! To compare two revisions, save a criterion baseline on one and compare
 //! the other against it (`cargo bench --bench lookup -- --save-baseline
@@ -13,7 +14,7 @@
 //! minimum per-query time over the rounds are printed.
 use criterion::{Criterion, Throughput};
 use omnisynth::internal::table::build::build_range;
-use omnisynth::table::{GridSpec, Table};
+use omnisynth::table::{GridSpec, Header, Table};
 use omnisynth::Pose;
 use omnisynth_testkit::Rng;
 use std::hint::black_box;
@@ -70,37 +71,70 @@ fn repeated_passes(table: &Table, rounds: usize) {
     }
 }
 
-/// Rounds of [`per_goal_medians`] over the 4096 goals.
+/// Rounds of [`per_goal_distribution`] over the 4096 goals.
 const PER_GOAL_ROUNDS: usize = 3;
 
-/// The per-goal median of `Table::solve` and of `solve` on the bench's
-/// goals, printed (criterion's per-iteration figure is a mean over goals,
-/// which the few full-solver fallbacks dominate): every goal timed on its
-/// own, the two solvers in alternate rounds, [`PER_GOAL_ROUNDS`] rounds.
-fn per_goal_medians(table: &Table, qs: &[Pose]) {
-    let (mut ts, mut fs) = (Vec::new(), Vec::new());
+/// The embedded table without its cell candidate sets: `Table::solve` as
+/// before them (cells whose corners agree re-solved, the rest by the full
+/// solver), on the same records.
+fn without_cells(table: &Table) -> Table {
+    let mut d = table.data().clone();
+    d.cells = None;
+    d.header.format_version = Header::version_for(&d.grids());
+    Table::from_data(d).unwrap()
+}
+
+/// Mean, p50, p90, p99 and max of per-goal times (seconds), in µs.
+fn summary(v: &mut [f64]) -> String {
+    v.sort_by(f64::total_cmp);
+    let q = |f: f64| 1e6 * v[((v.len() as f64 * f) as usize).min(v.len() - 1)];
+    let mean = 1e6 * v.iter().sum::<f64>() / v.len() as f64;
+    format!(
+        "mean {mean:7.2}  p50 {:6.2}  p90 {:6.2}  p99 {:7.2}  max {:8.1} us",
+        q(0.5),
+        q(0.9),
+        q(0.99),
+        q(1.0)
+    )
+}
+
+/// The per-goal distribution (mean, p50, p90, p99, max) of `Table::solve`
+/// with the embedded table's cell candidate sets, without them (as before
+/// the sets), and of `solve`, on the bench's goals, printed with the
+/// fraction of goals each `Table::solve` sends to the full solver
+/// (criterion's per-iteration figure is a mean only): every goal timed on
+/// its own, the three in alternate rounds, [`PER_GOAL_ROUNDS`] rounds.
+fn per_goal_distribution(table: &Table, qs: &[Pose]) {
+    let plain = without_cells(table);
+    let full = |t: &Table| qs.iter().filter(|q| t.solve_seeded(q).is_none()).count();
+    let (full_cells, full_plain) = (full(table), full(&plain));
+    let mut times = vec![Vec::new(); 3];
     for _ in 0..PER_GOAL_ROUNDS {
-        for q in qs {
-            let t0 = Instant::now();
-            black_box(table.solve(&Pose::IDENTITY, black_box(q)).unwrap().time());
-            ts.push(t0.elapsed().as_secs_f64());
-        }
-        for q in qs {
-            let t0 = Instant::now();
-            black_box(omnisynth::solve(&Pose::IDENTITY, black_box(q)).unwrap().time());
-            fs.push(t0.elapsed().as_secs_f64());
+        for (n, t) in [Some(table), Some(&plain), None].into_iter().enumerate() {
+            for q in qs {
+                let t0 = Instant::now();
+                let traj = match t {
+                    Some(t) => t.solve(&Pose::IDENTITY, black_box(q)),
+                    None => omnisynth::solve(&Pose::IDENTITY, black_box(q)),
+                };
+                black_box(traj.unwrap().time());
+                times[n].push(t0.elapsed().as_secs_f64());
+            }
         }
     }
-    let med = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        1e6 * v[v.len() / 2]
-    };
+    let pct = |n: usize| 100.0 * n as f64 / qs.len() as f64;
+    println!("table_solve per-goal over {} goals x {PER_GOAL_ROUNDS} (alternating):", qs.len());
     println!(
-        "table_solve per-goal median over {} goals x {PER_GOAL_ROUNDS}: Table::solve {:.2} us, solve {:.2} us",
-        qs.len(),
-        med(&mut ts),
-        med(&mut fs)
+        "  Table::solve, cell sets    {}  full solver on {:.2}% of goals",
+        summary(&mut times[0]),
+        pct(full_cells)
     );
+    println!(
+        "  Table::solve, no cell sets {}  full solver on {:.2}% of goals",
+        summary(&mut times[1]),
+        pct(full_plain)
+    );
+    println!("  solve                      {}", summary(&mut times[2]));
 }
 
 fn bench(c: &mut Criterion) {
@@ -138,13 +172,20 @@ fn bench(c: &mut Criterion) {
     g.finish();
 
     let _ = omnisynth::solve_relative(&Pose::new(1.0, 1.0, 1.0)); // build the atlas outside the timing
-    per_goal_medians(table, &qs);
+    per_goal_distribution(table, &qs);
     let mut g = c.benchmark_group("table_solve");
     g.sample_size(10);
     g.bench_function("table_solve", |b| {
         b.iter(|| {
             k = (k + 1) & 4095;
             black_box(table.solve(&Pose::IDENTITY, black_box(&qs[k])).unwrap().time())
+        })
+    });
+    let plain = without_cells(table);
+    g.bench_function("table_solve_without_cells", |b| {
+        b.iter(|| {
+            k = (k + 1) & 4095;
+            black_box(plain.solve(&Pose::IDENTITY, black_box(&qs[k])).unwrap().time())
         })
     });
     g.bench_function("solve_same_goals", |b| {

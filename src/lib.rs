@@ -109,6 +109,14 @@ pub mod internal {
         pub mod build {
             pub use crate::table::build::*;
         }
+        /// The side section of per-cell candidate sets.
+        pub mod cells {
+            pub use crate::table::cells::*;
+        }
+        /// The build step that finds each cell's candidate set.
+        pub mod synthesis {
+            pub use crate::table::synthesis::*;
+        }
         /// The `.omt` file layout.
         pub mod format {
             pub use crate::table::format::*;

@@ -5,6 +5,7 @@
 #   cmake --build build/ompl -j2
 #   ctest --test-dir build/ompl --output-on-failure
 #   build/ompl/kiwi_rrtstar 10
+#   build/ompl/kiwi_bench           # distance against Reeds-Shepp and Dubins
 #
 # The Rust static library is built by a `cargo build` step (Debian has no
 # corrosion package) and linked as an imported target.
@@ -62,6 +63,10 @@ target_link_libraries(kiwi_rrtstar PRIVATE kiwi_ompl)
 
 add_executable(kiwi_test src/test_kiwi.cpp)
 target_link_libraries(kiwi_test PRIVATE kiwi_ompl)
+
+# KiwiStateSpace::distance against OMPL's Reeds-Shepp and Dubins distances.
+add_executable(kiwi_bench src/bench_distance.cpp)
+target_link_libraries(kiwi_bench PRIVATE kiwi_ompl)
 
 enable_testing()
 add_test(NAME kiwi_ompl COMMAND kiwi_test)

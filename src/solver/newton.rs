@@ -196,12 +196,41 @@ pub(crate) fn refine_close(
     max_iter: usize,
     mu0: f64,
 ) -> Option<Trajectory> {
+    match refine_close_beating(seed, g, max_iter, mu0, f64::INFINITY) {
+        Close::Converged(t) => Some(t),
+        Close::Slower | Close::Failed => None,
+    }
+}
+
+/// The outcome of [`refine_close_beating`].
+#[derive(Clone, Debug)]
+pub(crate) enum Close {
+    /// Converged: the trajectory reaches the goal.
+    Converged(Trajectory),
+    /// Abandoned while converging to a solution no faster than the time it
+    /// had to beat ([`SLOWER_CONTRACTION`]).
+    Slower,
+    /// Did not converge.
+    Failed,
+}
+
+/// [`refine_close`] that gives up ([`Close::Slower`]) on a seed converging
+/// to a solution no faster than `beat` ([`SLOWER_CONTRACTION`]), as the
+/// solver's refinements do.
+#[must_use]
+pub(crate) fn refine_close_beating(
+    seed: (f64, f64, f64),
+    g: &Pose,
+    max_iter: usize,
+    mu0: f64,
+    beat: f64,
+) -> Close {
     let accept = ACCEPT_REL * crate::model::goal_size(g);
     let mut kept = KeptPieces::new();
-    match refine_with(seed, g, max_iter, f64::INFINITY, accept, f64::INFINITY, mu0, Some(&mut kept))
-    {
-        Refined::Converged(s) => Some(s.trajectory_of(kept.current())),
-        Refined::Slower(_) | Refined::Failed => None,
+    match refine_with(seed, g, max_iter, f64::INFINITY, accept, beat, mu0, Some(&mut kept)) {
+        Refined::Converged(s) => Close::Converged(s.trajectory_of(kept.current())),
+        Refined::Slower(_) => Close::Slower,
+        Refined::Failed => Close::Failed,
     }
 }
 

@@ -15,10 +15,17 @@
 //! Writers replace only new paths and writable regular files, through a
 //! temporary file renamed over the target; [`output`] holds that policy, the
 //! temporary files' names and the removal of those that dead writers left.
+//!
+//! Format version 3 appends side sections after the records (framed here:
+//! [`SECTION_HEADER_LEN`]); the only one so far is the cell candidate sets,
+//! whose body the `cells` module encodes, decodes and validates.
 
 pub mod output;
 
-use super::header::{self, Header, FLAT_FORMAT_VERSION, FORMAT_VERSION, MAX_HEADER_LEN};
+use super::cells::{CellSets, CELLS_SECTION_KIND, CELLS_SECTION_VERSION};
+use super::header::{
+    self, Header, CELLS_FORMAT_VERSION, FLAT_FORMAT_VERSION, FORMAT_VERSION, MAX_HEADER_LEN,
+};
 use super::pages::PagedRecords;
 use super::record::{validate_records, NodeRecord};
 use super::sys::MappedRecords;
@@ -130,35 +137,41 @@ impl PartialEq for Records {
     }
 }
 
-/// A validated table: its header and one record per grid node.
+/// A validated table: its header, one record per grid node, and its side
+/// sections (format version 3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TableData {
     /// The header (its `node_count` and `payload_checksum` match the records).
     pub header: Header,
     /// The records, in grid index order.
     pub records: Records,
+    /// The cell candidate sets of the main grid, when the file has them
+    /// (docs/MATH.md §10; `None` for files of versions 1 and 2).
+    pub cells: Option<CellSets>,
 }
 
 impl TableData {
     /// Parse and validate a table file's bytes; the records are copied.
     pub fn from_bytes(bytes: &[u8]) -> Result<TableData> {
-        let (header, payload) = parse(bytes)?;
+        let (header, payload, sections) = parse(bytes)?;
         let records = records_from_le(payload);
         validate_records(&records)?;
-        Ok(TableData { header, records: Records::Owned(records) })
+        let cells = parse_sections(&header, sections)?;
+        Ok(TableData { header, records: Records::Owned(records), cells })
     }
 
     /// Parse and validate static bytes (an embedded table, see [`Aligned`]).
     /// On little-endian targets the records are borrowed in place when the
     /// payload is 4-byte aligned; otherwise they are copied.
     pub fn from_static(bytes: &'static [u8]) -> Result<TableData> {
-        let (header, payload) = parse(bytes)?;
+        let (header, payload, sections) = parse(bytes)?;
         let records = match bytemuck::try_cast_slice::<u8, NodeRecord>(payload) {
             Ok(s) if cfg!(target_endian = "little") => Records::Static(s),
             _ => Records::Owned(records_from_le(payload)),
         };
         validate_records(&records)?;
-        Ok(TableData { header, records })
+        let cells = parse_sections(&header, sections)?;
+        Ok(TableData { header, records, cells })
     }
 
     /// The records, in grid index order (the main grid's, then the inner grid's).
@@ -176,9 +189,10 @@ impl TableData {
         self.header.grids()
     }
 
-    /// The file bytes of this table (see [`to_bytes`]).
+    /// The file bytes of this table, with its side sections (see
+    /// [`to_bytes_with_cells`]).
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
-        to_bytes(&self.header, self.records())
+        to_bytes_with_cells(&self.header, self.records(), self.cells.as_ref())
     }
 }
 
@@ -411,6 +425,10 @@ pub(crate) fn parse_header(
             "truncated: expected {expected} bytes, file has {file_len}"
         )));
     }
+    if header.has_sections() {
+        // The side sections follow the records (checked by parse_sections).
+        return Ok((header, expected));
+    }
     if file_len > expected {
         return Err(table_err(format!(
             "{} trailing bytes after the payload (expected {expected} bytes, file has {file_len})",
@@ -448,17 +466,104 @@ pub(crate) fn check_payload_checksum(header: &Header, computed: u64) -> Result<(
 }
 
 /// Validate a whole file image up to the payload checksum (not the records);
-/// return the header and the payload bytes.
-fn parse(bytes: &[u8]) -> Result<(Header, &[u8])> {
+/// return the header, the payload bytes and the side sections' bytes (empty
+/// below format version 3).
+fn parse(bytes: &[u8]) -> Result<(Header, &[u8], &[u8])> {
     let flen = bytes.len() as u64;
     let (version, hlen, hsum) = parse_prelude(&bytes[..bytes.len().min(PRELUDE_LEN)], flen)?;
     let hend = PRELUDE_LEN + hlen as usize; // ≤ file length, checked above
-    let (header, _) = parse_header(&bytes[PRELUDE_LEN..hend], version, hsum, flen)?;
+    let (header, end) = parse_header(&bytes[PRELUDE_LEN..hend], version, hsum, flen)?;
     let poff = payload_offset(hlen) as usize; // ≤ file length, checked above
     check_padding(&bytes[hend..poff], hend as u64)?;
-    let payload = &bytes[poff..];
+    let (payload, sections) = bytes[poff..].split_at(end as usize - poff); // end ≤ file length
     check_payload(&header, payload)?;
-    Ok((header, payload))
+    Ok((header, payload, sections))
+}
+
+// ---------------------------------------------------------------------------
+// Side sections (format version 3).
+
+/// Bytes of a side section's own header: kind, version (u32 each), body
+/// length and XXH64 of the body (u64 each), and a reserved zero u64.
+pub const SECTION_HEADER_LEN: usize = 32;
+/// Every side section (header, body, zero padding) fills a multiple of this
+/// many bytes, so that the next one starts aligned.
+pub const SECTION_ALIGN: usize = 16;
+
+/// The side sections of a version-3 file, `bytes` being everything after
+/// its records: sections follow one another to the end of the file, at least
+/// one; a cells section (at most one, only in a whole table) is decoded and
+/// validated, sections of other kinds are skipped after their checksum.
+pub(crate) fn parse_sections(header: &Header, mut bytes: &[u8]) -> Result<Option<CellSets>> {
+    if !header.has_sections() {
+        return Ok(None);
+    }
+    if bytes.is_empty() {
+        return Err(table_err(format!(
+            "format version {CELLS_FORMAT_VERSION} without side sections after the records"
+        )));
+    }
+    let mut cells = None;
+    let mut at = 0usize;
+    while !bytes.is_empty() {
+        let bad =
+            |m: String| table_err(format!("side section at byte {at} after the records: {m}"));
+        if bytes.len() < SECTION_HEADER_LEN {
+            return Err(bad(format!("truncated header ({} bytes)", bytes.len())));
+        }
+        let u32_at =
+            |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+        let (kind, version) = (u32_at(0), u32_at(4));
+        let (len, sum, reserved) =
+            (read_u64(&bytes[8..16]), read_u64(&bytes[16..24]), read_u64(&bytes[24..32]));
+        if reserved != 0 {
+            return Err(bad("reserved field is not zero".into()));
+        }
+        let total = (len as u128 + SECTION_HEADER_LEN as u128).div_ceil(SECTION_ALIGN as u128)
+            * SECTION_ALIGN as u128;
+        if total > bytes.len() as u128 {
+            return Err(bad(format!(
+                "truncated: a body of {len} bytes, {} bytes left in the file",
+                bytes.len() - SECTION_HEADER_LEN
+            )));
+        }
+        let (body, pad) = bytes[SECTION_HEADER_LEN..total as usize].split_at(len as usize);
+        if pad.iter().any(|&b| b != 0) {
+            return Err(bad("nonzero padding after the body".into()));
+        }
+        let computed = checksum(body);
+        if computed != sum {
+            return Err(bad(format!(
+                "checksum mismatch (stored 0x{sum:016x}, computed 0x{computed:016x})"
+            )));
+        }
+        if kind == CELLS_SECTION_KIND {
+            if cells.is_some() {
+                return Err(bad("a second cells section".into()));
+            }
+            if !header.is_whole() {
+                return Err(bad("a shard cannot carry a cells section".into()));
+            }
+            cells = Some(CellSets::decode(version, body, &header.spec)?);
+        }
+        bytes = &bytes[total as usize..];
+        at += total as usize;
+    }
+    Ok(cells)
+}
+
+/// The side-section bytes of `cells` (header, body, padding).
+fn cells_section(cells: &CellSets) -> Vec<u8> {
+    let body = cells.encode();
+    let mut out = Vec::with_capacity(SECTION_HEADER_LEN + body.len() + SECTION_ALIGN);
+    out.extend_from_slice(&CELLS_SECTION_KIND.to_le_bytes());
+    out.extend_from_slice(&CELLS_SECTION_VERSION.to_le_bytes());
+    out.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    out.extend_from_slice(&checksum(&body).to_le_bytes());
+    out.extend_from_slice(&0u64.to_le_bytes());
+    out.extend_from_slice(&body);
+    out.resize(out.len().div_ceil(SECTION_ALIGN) * SECTION_ALIGN, 0);
+    out
 }
 
 /// Decode little-endian record bytes (length a multiple of 16) into a vector.
@@ -500,14 +605,21 @@ fn payload_bytes(records: &[NodeRecord]) -> Cow<'_, [u8]> {
 // ---------------------------------------------------------------------------
 // Writing.
 
-/// Everything but the payload, ready to write.
+/// Everything but the payload, ready to write: what comes before it and
+/// the side sections after it.
 struct Prepared<'a> {
     front: Vec<u8>,
     payload: Cow<'a, [u8]>,
+    back: Vec<u8>,
 }
 
-fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a>> {
-    let version = Header::version_for(&header.grids());
+fn prepare<'a>(
+    header: &Header,
+    records: &'a [NodeRecord],
+    cells: Option<&CellSets>,
+) -> Result<Prepared<'a>> {
+    let version =
+        if cells.is_some() { CELLS_FORMAT_VERSION } else { Header::version_for(&header.grids()) };
     if header.format_version != version {
         return Err(table_err(format!(
             "header format version {} cannot be written for these grids (version {version} is)",
@@ -524,13 +636,22 @@ fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a
         )));
     }
     validate_records(records)?;
+    if let Some(c) = cells {
+        if header.first_node != 0 || n != want {
+            return Err(table_err("a shard cannot carry a cells section"));
+        }
+        if !c.fits(&header.spec) {
+            return Err(table_err("the cells section does not match the main grid"));
+        }
+    }
+    let back = cells.map(cells_section).unwrap_or_default();
     let payload = payload_bytes(records);
     let mut h = header.clone();
     h.node_count = n;
     h.payload_checksum = checksum(&payload);
     h.validate()?;
     let front = front_bytes(&h, MAGIC)?;
-    Ok(Prepared { front, payload })
+    Ok(Prepared { front, payload, back })
 }
 
 /// The bytes before the payload of a file with header `h` (as given: its
@@ -558,10 +679,23 @@ pub(crate) fn front_bytes(h: &Header, magic: [u8; 8]) -> Result<Vec<u8>> {
 /// format version or grid spec, a record count that does not match the spec,
 /// an invalid record, or an oversized header.
 pub fn to_bytes(header: &Header, records: &[NodeRecord]) -> Result<Vec<u8>> {
-    let p = prepare(header, records)?;
-    let mut out = Vec::with_capacity(p.front.len() + p.payload.len());
+    to_bytes_with_cells(header, records, None)
+}
+
+/// [`to_bytes`] with the cell candidate sets as a side section (format
+/// version 3: `header.format_version` must be
+/// [`CELLS_FORMAT_VERSION`](header::CELLS_FORMAT_VERSION) when `cells` is
+/// given, and the table whole).
+pub fn to_bytes_with_cells(
+    header: &Header,
+    records: &[NodeRecord],
+    cells: Option<&CellSets>,
+) -> Result<Vec<u8>> {
+    let p = prepare(header, records, cells)?;
+    let mut out = Vec::with_capacity(p.front.len() + p.payload.len() + p.back.len());
     out.extend_from_slice(&p.front);
     out.extend_from_slice(&p.payload);
+    out.extend_from_slice(&p.back);
     Ok(out)
 }
 
@@ -588,8 +722,19 @@ fn io_err(path: &Path, source: std::io::Error) -> Error {
 /// [`to_bytes`]), [`Error::OutputRefused`] for a path that must not be
 /// replaced, [`Error::Io`] with the path involved for I/O failures.
 pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeRecord]) -> Result<()> {
+    write_atomic_with_cells(path, header, records, None)
+}
+
+/// [`write_atomic`] with the cell candidate sets as a side section (see
+/// [`to_bytes_with_cells`]).
+pub fn write_atomic_with_cells(
+    path: impl AsRef<Path>,
+    header: &Header,
+    records: &[NodeRecord],
+    cells: Option<&CellSets>,
+) -> Result<()> {
     let path = path.as_ref();
-    let prepared = prepare(header, records)?;
+    let prepared = prepare(header, records, cells)?;
     let (dir, name) = output::split_target(path)?;
     output::check_target(path)?;
     output::remove_stale_temps(path);
@@ -598,6 +743,7 @@ pub fn write_atomic(path: impl AsRef<Path>, header: &Header, records: &[NodeReco
         let mut w = BufWriter::with_capacity(1 << 20, file);
         w.write_all(&prepared.front)?;
         w.write_all(&prepared.payload)?;
+        w.write_all(&prepared.back)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()
     })();
@@ -677,14 +823,20 @@ pub fn read(path: impl AsRef<Path>) -> Result<TableData> {
         .ok_or_else(|| with_path(table_err("table too large for this platform's address space")))?;
     let mut records = vec![NodeRecord::zeroed(); n];
     f.read_exact(bytemuck::cast_slice_mut(&mut records)).map_err(io)?;
-    let mut extra = [0u8; 1];
-    if read_full(&mut f, &mut extra).map_err(io)? != 0 {
-        return Err(with_path(table_err("file grew while being read (trailing bytes)")));
+    let mut rest = Vec::new();
+    if header.has_sections() {
+        f.read_to_end(&mut rest).map_err(io)?;
+    } else {
+        let mut extra = [0u8; 1];
+        if read_full(&mut f, &mut extra).map_err(io)? != 0 {
+            return Err(with_path(table_err("file grew while being read (trailing bytes)")));
+        }
     }
     check_payload(&header, bytemuck::cast_slice(&records)).map_err(with_path)?;
     fix_endian_in_place(&mut records);
     validate_records(&records).map_err(with_path)?;
-    Ok(TableData { header, records: Records::Owned(records) })
+    let cells = parse_sections(&header, &rest).map_err(with_path)?;
+    Ok(TableData { header, records: Records::Owned(records), cells })
 }
 
 #[cfg(test)]

@@ -8,9 +8,17 @@ use super::nested::TableGrids;
 use crate::error::{fmt_num, Error, Result};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
-/// The newest format version this build reads and writes: version 2, whose
-/// header may name an inner grid ([`TableGrids`]).
-pub const FORMAT_VERSION: u32 = 2;
+/// The newest format version this build reads and writes: version 3, a
+/// version-2 table followed by side sections (the cell candidate sets,
+/// `cells`).
+pub const FORMAT_VERSION: u32 = CELLS_FORMAT_VERSION;
+/// The format version of tables with side sections: the header in version
+/// 2's layout (with or without an inner grid), the records, then the
+/// sections (docs/format.md).
+pub const CELLS_FORMAT_VERSION: u32 = 3;
+/// The format version of tables with an inner grid ([`TableGrids`]) and no
+/// side sections.
+pub const NESTED_FORMAT_VERSION: u32 = 2;
 /// The format version of tables without an inner grid (written as such, so
 /// that older builds read them).
 pub const FLAT_FORMAT_VERSION: u32 = 1;
@@ -133,15 +141,24 @@ impl Header {
         }
     }
 
-    /// The format version a table of these grids is written in: the flat
-    /// version 1 (readable by older builds) unless there is an inner grid.
+    /// The format version a table of these grids without side sections is
+    /// written in: the flat version 1 (readable by older builds) unless
+    /// there is an inner grid. With side sections it is
+    /// [`CELLS_FORMAT_VERSION`].
     #[must_use]
     pub fn version_for(grids: &TableGrids) -> u32 {
         if grids.inner.is_some() {
-            FORMAT_VERSION
+            NESTED_FORMAT_VERSION
         } else {
             FLAT_FORMAT_VERSION
         }
+    }
+
+    /// True when the file has side sections after its records (format
+    /// version [`CELLS_FORMAT_VERSION`]).
+    #[must_use]
+    pub fn has_sections(&self) -> bool {
+        self.format_version == CELLS_FORMAT_VERSION
     }
 
     /// The table's grids: the main grid and the inner one, if any.
@@ -166,7 +183,7 @@ impl Header {
     /// positive.
     pub fn validate(&self) -> Result<()> {
         self.grids().validate().map_err(|e| Error::table(format!("grid spec invalid: {e}")))?;
-        if self.format_version != Header::version_for(&self.grids()) {
+        if self.format_version != Header::version_for(&self.grids()) && !self.has_sections() {
             return Err(Error::table(format!(
                 "format version {} with{} an inner grid",
                 self.format_version,
@@ -217,8 +234,9 @@ pub fn encode(header: &Header) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Deserialise a header of the file's format `version` (1 or 2; version 1
-/// has no inner grid); every byte of `bytes` must be consumed. Does not
+/// Deserialise a header of the file's format `version` (1, 2 or 3; version
+/// 1 has no inner grid, 3 has version 2's layout); every byte of `bytes`
+/// must be consumed. Does not
 /// [validate](Header::validate) the contents. Fails with [`Error::InvalidTable`].
 pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
     if version == FLAT_FORMAT_VERSION {
@@ -238,10 +256,10 @@ pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
 }
 
 /// Serialise a header: in version 1's layout when it has no inner grid
-/// (whatever its `format_version` says; [`Header::validate`] checks that),
-/// in version 2's otherwise.
+/// and no side sections (whatever its `format_version` says otherwise;
+/// [`Header::validate`] checks that), in version 2's otherwise.
 fn encode_as(header: &Header) -> std::result::Result<Vec<u8>, bincode::error::EncodeError> {
-    if header.inner.is_none() {
+    if header.inner.is_none() && !header.has_sections() {
         let h = header.clone();
         let f = FlatHeader {
             format_version: h.format_version,
@@ -344,20 +362,37 @@ mod tests {
         let outer = GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 };
         let grids = TableGrids::auto(outer);
         let mut h = Header::nested(grids, sample().provenance);
-        assert_eq!(h.format_version, FORMAT_VERSION);
+        assert_eq!(h.format_version, NESTED_FORMAT_VERSION);
         assert_eq!(h.grids(), grids);
         assert!(h.validate().is_ok() && h.is_whole());
         let b = encode(&h).unwrap();
-        assert_eq!(decode(&b, FORMAT_VERSION).unwrap(), h);
+        assert_eq!(decode(&b, NESTED_FORMAT_VERSION).unwrap(), h);
         assert!(decode(&b, FLAT_FORMAT_VERSION).is_err());
         let flat = encode(&sample()).unwrap();
-        assert!(decode(&flat, FORMAT_VERSION).is_err());
+        assert!(decode(&flat, NESTED_FORMAT_VERSION).is_err());
         h.format_version = FLAT_FORMAT_VERSION;
         assert!(h.validate().unwrap_err().to_string().contains("with an inner grid"));
-        h.format_version = FORMAT_VERSION;
+        h.format_version = NESTED_FORMAT_VERSION;
         h.node_count = outer.node_count();
         h.first_node = 0;
         assert!(!h.is_whole());
+    }
+
+    /// Version 3 (side sections) uses version 2's layout with or without an
+    /// inner grid, and validates for any grids.
+    #[test]
+    fn sections_version_roundtrip() {
+        for grids in [
+            TableGrids::from(sample().spec),
+            TableGrids::auto(GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 }),
+        ] {
+            let mut h = Header::nested(grids, sample().provenance);
+            h.format_version = CELLS_FORMAT_VERSION;
+            assert!(h.validate().is_ok() && h.has_sections());
+            let b = encode(&h).unwrap();
+            assert_eq!(decode(&b, CELLS_FORMAT_VERSION).unwrap(), h);
+            assert!(decode(&b, FLAT_FORMAT_VERSION).is_err());
+        }
     }
 
     #[test]

@@ -25,6 +25,7 @@
 //! and the bound's times, f32) hold only the nodes of cells that canonical
 //! goals can reach (64% of the grid), so that more of them stays in the caches.
 
+use super::cells::CellSets;
 #[cfg(feature = "embedded-table")]
 use super::format::Aligned;
 use super::format::{read, Records, TableData};
@@ -658,13 +659,15 @@ impl Table {
     }
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
-    /// parameters stored at the surrounding nodes when the cell's eight
-    /// corners agree on one candidate (one tangent walk, one roll switching
-    /// line or one shuffle basin; docs/MATH.md §10), with
-    /// the full solver ([`solve`](crate::solve())) otherwise:
-    /// outside the extent, at the start's position, where the corners
-    /// disagree, and when the seeded candidate fails or is slower than the
-    /// table predicts.
+    /// table (docs/MATH.md §10). A table with cell candidate sets (the
+    /// embedded one has them) solves only the candidates of the goal's cell
+    /// that are optimal somewhere in it and takes the best; one without
+    /// re-solves the candidate the cell's eight corners agree on (one tangent
+    /// walk, one roll switching line or one shuffle basin). The full solver
+    /// ([`solve`](crate::solve())) answers the rest: outside the extent, at
+    /// the start's position, in cells marked incomplete (or whose corners
+    /// disagree), and when no candidate reaches the goal or the best is
+    /// slower than the table predicts.
     ///
     /// # Examples
     /// ```
@@ -697,7 +700,14 @@ impl Table {
         if !g.is_finite() || !self.covers(g) {
             return None;
         }
-        seeded::solve_seeded(&self.loc, &self.spec, self.records(), g)
+        seeded::solve_seeded(&self.loc, &self.spec, self.records(), self.cells(), g)
+    }
+
+    /// The table's cell candidate sets (docs/MATH.md §10), if its file has
+    /// them (format version 3).
+    #[must_use]
+    pub fn cells(&self) -> Option<&CellSets> {
+        self.data.cells.as_ref()
     }
 
     /// [`Table::cost`] for many pairs, on all cores.

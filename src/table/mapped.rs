@@ -144,8 +144,12 @@ pub fn read_mapped(path: impl AsRef<Path>) -> Result<TableData> {
     if bytemuck::try_cast_slice::<u8, NodeRecord>(&map[offset..]).is_err() {
         return Err(with_path(table_err("mapped payload is not aligned (please report this)")));
     }
+    // The side sections (format version 3) are small: decoded from the
+    // mapping into memory, after their checksums.
+    let cells = super::format::parse_sections(&header, &map[offset + len * NodeRecord::SIZE..])
+        .map_err(with_path)?;
     let records = Records::Mapped(MappedRecords::new(Arc::new(map), offset, len));
-    Ok(TableData { header, records })
+    Ok(TableData { header, records, cells })
 }
 
 #[cfg(test)]

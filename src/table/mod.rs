@@ -13,10 +13,13 @@
 //! calls), `stream` (streaming, resumable builds to a file), `build` (the per-node
 //! kernel and the f64 neighbour sweep), `builder` ([`TableBuilder`] and the
 //! [`Backend`] trait), `normaliser` (the interpolation's `B`), `lookup`
-//! ([`Table`]) and `seeded` (the table-seeded exact solve).
+//! ([`Table`]), `seeded` (the table-seeded exact solve), `cells` (the side
+//! section of per-cell candidate sets) and `synthesis` (the build step that
+//! finds those sets).
 
 pub(crate) mod build;
 mod builder;
+pub(crate) mod cells;
 pub(crate) mod format;
 pub(crate) mod grid;
 pub(crate) mod header;
@@ -29,6 +32,7 @@ pub(crate) mod pages;
 pub(crate) mod record;
 pub(crate) mod seeded;
 pub(crate) mod stream;
+pub(crate) mod synthesis;
 #[allow(unsafe_code)]
 pub(crate) mod sys;
 

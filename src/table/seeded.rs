@@ -1,6 +1,12 @@
 //! The table-seeded exact re-solve behind [`Table::solve`](super::Table::solve).
 //!
-//! A query is folded and located in the main grid. Where the cell's eight
+//! A query is folded and located in the main grid. A table with cell
+//! candidate sets (the `cells` section, docs/MATH.md §10) solves the cell's
+//! candidates ([`solve_candidates`]: each walk by the certified one-walk
+//! solve, each roll or shuffle basin by a damped Newton refine from its
+//! corners' interpolated `(θ0, y0, T)` or its stored seed) and takes the
+//! best; a cell marked incomplete goes to the full solver. Without the
+//! section, as before: where the cell's eight
 //! corners agree on one candidate (all tangent with one walk id; all roll
 //! with lines within [`SEEDED_ROLL_AGREE`] of the nearest corner's; all
 //! shuffle with lines and times within [`SEEDED_AGREE`]), that candidate is
@@ -13,13 +19,14 @@
 //! argument, and what is proved and what measured, is in docs/MATH.md §10;
 //! the rejected alternatives are in docs/design-notes.md.
 
+use super::cells::{mask_of, Candidate, CellSet, CellSets};
 use super::grid::{fold, Cell, GridSpec, Locator};
 use super::normaliser::{node_ratio, normaliser};
 use super::record::NodeRecord;
 use crate::model::{wrap_angle, Pose};
-use crate::solver::newton;
+use crate::solver::newton::{self, Close};
 use crate::solver::solve;
-use crate::solver::tangent::certified::{certify_walk, Certified};
+use crate::solver::tangent::certified::{certify_walk, Certified, WalkRoot};
 use crate::solver::tangent::{self};
 use crate::trajectory::{Family, Trajectory};
 
@@ -55,6 +62,178 @@ pub const SEEDED_ROLL_AGREE: f64 = 0.2;
 /// fraction is taken to be in the wrong basin (the full solver is used).
 pub const SEEDED_ACCEPT_REL: f64 = 0.05;
 
+/// Corner weights below this count as this in [`masked_seed`] (so that a
+/// query on the far face of the corners of a mask still gets their mean).
+const MIN_MASK_WEIGHT: f64 = 1e-9;
+
+/// The `(θ0, y0, T)` of the corners in `mask` (bit `n` for corner `n`),
+/// interpolated at the query with their trilinear weights renormalised,
+/// each `θ0` unwrapped next to the heaviest one's: the seed of a basin held
+/// by those corners, and of the walk search's Newton iteration (its `θ0`).
+/// `None` for an empty mask.
+fn masked_seed(corner: &[NodeRecord; 8], weights: &[f64; 8], mask: u8) -> Option<(f64, f64, f64)> {
+    let mut r: Option<(usize, f64)> = None;
+    for (n, w) in weights.iter().enumerate() {
+        if mask >> n & 1 == 1 && r.is_none_or(|(_, b)| *w > b) {
+            r = Some((n, *w));
+        }
+    }
+    let r = corner[r?.0];
+    let (t0, y0, time) = (r.theta0 as f64, r.y0 as f64, r.time as f64);
+    let (mut sw, mut dt0, mut dy0, mut dtime) = (0.0, 0.0, 0.0, 0.0);
+    for (n, (o, w)) in corner.iter().zip(weights).enumerate() {
+        if mask >> n & 1 == 1 {
+            let w = w.max(MIN_MASK_WEIGHT);
+            sw += w;
+            dt0 += w * wrap_angle(o.theta0 as f64 - t0);
+            dy0 += w * (o.y0 as f64 - y0);
+            dtime += w * (o.time as f64 - time);
+        }
+    }
+    Some((t0 + dt0 / sw, y0 + dy0 / sw, time + dtime / sw))
+}
+
+/// Newton iterations of a basin's second refine ([`refine_basin`]) and of
+/// each corner's refine after it: seeds that converge take three to five, and
+/// those that do not should cost little (they are most of a mixed cell's
+/// time).
+pub const SEEDED_RETRY_ITER: usize = 8;
+
+/// A roll or shuffle basin refined towards `c` from `seed`: with the small
+/// damping [`SEEDED_LM_MU0`] first (the seed is usually close), then, if
+/// that does not converge, with the solver's damping [`newton::LM_MU0`] for
+/// at most [`SEEDED_RETRY_ITER`] iterations (seeds a few tenths away in line
+/// space, where the small damping's first steps overshoot). Either gives up
+/// on a seed converging to a solution no faster than `beat`
+/// ([`newton::SLOWER_CONTRACTION`]: it cannot win).
+fn refine_basin(seed: (f64, f64, f64), c: &Pose, beat: f64) -> Close {
+    match newton::refine_close_beating(seed, c, SEEDED_MAX_ITER, SEEDED_LM_MU0, beat) {
+        Close::Failed => {
+            newton::refine_close_beating(seed, c, SEEDED_RETRY_ITER, newton::LM_MU0, beat)
+        }
+        done => done,
+    }
+}
+
+/// The best answer of a set's candidates so far: a walk root (its
+/// trajectory built only if it wins) or a refined extremal.
+enum Best {
+    Walk(WalkRoot),
+    Generic(Trajectory),
+}
+
+impl Best {
+    fn time(&self) -> f64 {
+        match self {
+            Best::Walk(r) => r.time(),
+            Best::Generic(t) => t.time(),
+        }
+    }
+}
+
+/// The box of a lattice of `lattice` samples per axis (at least 1) that a
+/// goal at the cell fractions of `cell` lies in: `bx + r·(by + r·bθ)`, each
+/// `⌊f·r⌋` clamped into `0..r` (the numbering of the seeds' box masks,
+/// docs/format.md).
+#[inline]
+#[must_use]
+pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
+    let r = lattice.max(1);
+    let at = |f: f64| ((f * r as f64) as u32).min(r - 1);
+    at(cell.fx) + r * (at(cell.fy) + r * at(cell.ft))
+}
+
+/// The fastest trajectory among `candidates` to the canonical goal `c` in
+/// the cell of `cc` (its corners' records `corner`), or `None` when none
+/// reaches it: each walk by [`certify_walk`] (by [`tangent::solve_walk_id`]
+/// where that is unsure), seeded with the `θ0` of the corners on that walk
+/// (of all corners if none is), each basin by a damped Newton refine from
+/// its corners' interpolated `(θ0, y0, T)` ([`masked_seed`]) or its stored
+/// seed, a basin only when the goal's box of the set's lattice (`lattice`
+/// samples per axis, [`box_of`]) is in its box mask. Every answer is a
+/// genuine trajectory reaching `c`, so the best is the optimum whenever the
+/// set holds the candidate optimal at `c`.
+pub fn solve_candidates(
+    c: &Pose,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    candidates: impl Iterator<Item = Candidate> + Clone,
+    lattice: u32,
+) -> Option<Trajectory> {
+    let here = 1u32 << box_of(&cc.cell, lattice);
+    let mut best: Option<Best> = None;
+    let keep = |best: &mut Option<Best>, b: Best| {
+        if best.as_ref().is_none_or(|o| b.time() < o.time()) {
+            *best = Some(b);
+        }
+    };
+    // The walks first (a certified walk costs well under a microsecond),
+    // so that the basins' refines know the time to beat.
+    for cand in candidates.clone() {
+        let Candidate::Walk(id) = cand else { continue };
+        let on_walk = mask_of(corner, |r| r.family() == Some(Family::Tangent) && r.aux() == id);
+        let mask = if on_walk == 0 { 0xFF } else { on_walk };
+        let seed = masked_seed(corner, &cc.weights, mask).map_or(0.0, |s| s.0);
+        match certify_walk(c, id, seed) {
+            Certified::Root(root) => keep(&mut best, Best::Walk(root)),
+            Certified::NoRoot => {}
+            Certified::Unsure => {
+                if let Some(r) = tangent::solve_walk_id(c, id) {
+                    keep(&mut best, Best::Generic(r.trajectory()));
+                }
+            }
+        }
+    }
+    for cand in candidates {
+        let beat = best.as_ref().map_or(f64::INFINITY, Best::time);
+        match cand {
+            Candidate::Walk(_) => {}
+            Candidate::Corners { mask, boxes } => {
+                if boxes & here == 0 {
+                    continue;
+                }
+                let Some(seed) = masked_seed(corner, &cc.weights, mask) else { continue };
+                // When the interpolated seed of a shuffle basin does not
+                // converge, each corner of the mask alone, nearest first (a
+                // shuffle's basins of attraction are thin: a corner's own
+                // line can converge where a closer interpolation does not).
+                let mut refined = refine_basin(seed, c, beat);
+                let shuffle = corner[cc.nearest_in(mask)].family() == Some(Family::Shuffle);
+                let mut left = if shuffle && mask.count_ones() > 1 { mask } else { 0 };
+                while matches!(refined, Close::Failed) && left != 0 {
+                    let n = cc.nearest_in(left);
+                    left &= !(1 << n);
+                    let r = corner[n];
+                    let own = (r.theta0 as f64, r.y0 as f64, r.time as f64);
+                    refined = newton::refine_close_beating(
+                        own,
+                        c,
+                        SEEDED_RETRY_ITER,
+                        newton::LM_MU0,
+                        beat,
+                    );
+                }
+                if let Close::Converged(t) = refined {
+                    keep(&mut best, Best::Generic(t));
+                }
+            }
+            Candidate::Seed { theta0, y0, time, boxes } => {
+                if boxes & here == 0 {
+                    continue;
+                }
+                let seed = (theta0 as f64, y0 as f64, time as f64);
+                if let Close::Converged(t) = refine_basin(seed, c, beat) {
+                    keep(&mut best, Best::Generic(t));
+                }
+            }
+        }
+    }
+    Some(match best? {
+        Best::Walk(r) => r.trajectory(),
+        Best::Generic(t) => t,
+    })
+}
+
 /// The corners' stored `(θ0, y0, T)`, interpolated trilinearly at the query
 /// (each `θ0` unwrapped next to the nearest corner's `r`): the seed of the
 /// walk's Newton iteration (its `θ0`) and of a roll or shuffle refinement.
@@ -89,9 +268,17 @@ pub struct CellCorners {
 
 impl CellCorners {
     /// The corners of canonical goal `c`'s cell in the main grid of `loc`.
+    #[inline]
     #[must_use]
     pub fn of(loc: &Locator, c: &Pose) -> CellCorners {
-        let cell = loc.locate(c.x, c.y, c.theta);
+        CellCorners::at(loc, &loc.locate(c.x, c.y, c.theta))
+    }
+
+    /// The corners of a located cell (its fractions give the weights).
+    #[inline]
+    #[must_use]
+    pub fn at(loc: &Locator, cell: &Cell) -> CellCorners {
+        let cell = *cell;
         let (b0, b1) = loc.bases(&cell);
         let sy = loc.stride_y();
         let mut out = CellCorners { cell, corners: [0; 8], weights: [0.0; 8], nearest_corner: 0 };
@@ -110,6 +297,22 @@ impl CellCorners {
             }
         }
         out
+    }
+
+    /// The position (in [`CellCorners::corners`]) of the corner of `mask`
+    /// nearest the goal (L1 distance in cell units); 0 for an empty mask.
+    #[must_use]
+    pub fn nearest_in(&self, mask: u8) -> usize {
+        let c = &self.cell;
+        let dist = |n: usize| {
+            let (ds, di, dj) = (n / 4, (n / 2) % 2, n % 2);
+            let d = |f: f64, one: usize| if one == 1 { 1.0 - f } else { f };
+            d(c.ft, ds) + d(c.fx, di) + d(c.fy, dj)
+        };
+        (0..8)
+            .filter(|n| mask >> n & 1 == 1)
+            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
+            .unwrap_or(0)
     }
 
     /// The record index of the nearest corner.
@@ -185,15 +388,19 @@ fn interpolated_cost(spec: &GridSpec, corner: &[NodeRecord; 8], cc: &CellCorners
 
 /// Seeded re-solve of a relative goal from the cell's stored parameters
 /// (`records` the table's, `loc` and `spec` its main grid's locator and
-/// spec); `None` sends the goal to the full solver.
+/// spec, `cells` its candidate sets if it has them); `None` sends the goal
+/// to the full solver.
 ///
-/// Only cells whose eight corners agree are re-solved from the table (see
-/// the module docs); a tangent walk is solved by [`solve_walk`], falling back
-/// to [`tangent::solve_walk_id`] where that is unsure.
+/// With candidate sets, the cell's set is solved ([`solve_in_cell`]).
+/// Without, only cells whose eight corners agree are re-solved from the
+/// table (see the module docs); a tangent walk is solved by
+/// [`certify_walk`], falling back to [`tangent::solve_walk_id`] where that
+/// is unsure.
 pub(crate) fn solve_seeded(
     loc: &Locator,
     spec: &GridSpec,
     records: &[NodeRecord],
+    cells: Option<&CellSets>,
     g: &Pose,
 ) -> Option<Trajectory> {
     let g = g.wrapped();
@@ -203,9 +410,59 @@ pub(crate) fn solve_seeded(
     let (sym, c) = fold(&g);
     let cc = CellCorners::of(loc, &c);
     let corner = cc.load(records);
-    let family = cc.agreed_family_of(&corner)?;
+    // A cell without a set (a table without the section, or a section
+    // covering only some cells) re-solves as tables did before the sets.
+    let b = match cells.and_then(|sets| sets.set(cc.cell.i, cc.cell.j, cc.cell.k)) {
+        Some(set) => solve_in_cell(spec, set, &cc, &corner, &c)?,
+        None => solve_agreed(spec, &cc, &corner, &c)?,
+    };
+    Some(solve::unfold_owned(b, sym))
+}
+
+/// [`Table::solve`](super::Table::solve)'s answer at canonical goal `c` from
+/// the candidate set `set` of its cell (`cc`, with corner records `corner`):
+/// `None` (the full solver) for a set marked incomplete, when no candidate
+/// reaches `c`, or when the best is slower than the interpolated cost by
+/// more than [`SEEDED_ACCEPT_REL`] (a safeguard: a complete set never is).
+pub(crate) fn solve_in_cell(
+    spec: &GridSpec,
+    set: CellSet<'_>,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    c: &Pose,
+) -> Option<Trajectory> {
+    if set.incomplete() {
+        return None;
+    }
+    let b = solve_candidates(c, cc, corner, set.candidates(), set.lattice())?;
+    accept(spec, cc, corner, c, b)
+}
+
+/// `b` unless it is slower than the main grid's interpolated cost by more
+/// than [`SEEDED_ACCEPT_REL`] (a different basin) or that cost is NaN.
+pub fn accept(
+    spec: &GridSpec,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    c: &Pose,
+    b: Trajectory,
+) -> Option<Trajectory> {
+    let limit = interpolated_cost(spec, corner, cc, c) * (1.0 + SEEDED_ACCEPT_REL);
+    (b.time() <= limit).then_some(b)
+}
+
+/// The seeded answer without candidate sets: cells whose eight corners
+/// agree on one candidate (see the module docs).
+fn solve_agreed(
+    spec: &GridSpec,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    c: &Pose,
+) -> Option<Trajectory> {
+    let family = cc.agreed_family_of(corner)?;
     let r = corner[cc.nearest_corner];
-    let seed = interpolated_seed(&corner, &cc.weights, r);
+    let seed = interpolated_seed(corner, &cc.weights, r);
+    let c = *c;
     let b = match family {
         Family::Tangent => match certify_walk(&c, r.aux(), seed.0) {
             Certified::Root(root) => root.trajectory(),
@@ -221,11 +478,7 @@ pub(crate) fn solve_seeded(
     };
     // A seeded answer much slower than the interpolation is a different basin.
     // (A NaN interpolation, from a corner without a time, rejects too.)
-    let limit = interpolated_cost(spec, &corner, &cc, &c) * (1.0 + SEEDED_ACCEPT_REL);
-    if !(b.time() <= limit) {
-        return None;
-    }
-    Some(solve::unfold_owned(b, sym))
+    accept(spec, cc, corner, &c, b)
 }
 
 #[cfg(test)]
@@ -233,6 +486,37 @@ mod tests {
     use super::*;
     use omnisynth_testkit::unit;
     use std::f64::consts::{FRAC_PI_3, PI};
+
+    /// A basin's seed is its corners' records interpolated with renormalised
+    /// weights (`θ0` unwrapped next to the heaviest), a single corner's own
+    /// record, the mean of the mask where its weights vanish, and nothing
+    /// for an empty mask; the nearest corner of a mask is by L1 distance.
+    #[test]
+    fn masked_seeds_and_nearest_corners() {
+        let rec = |t0: f32, y0: f32, t: f32| NodeRecord::new(t, Family::Roll, false, 0, t0, y0);
+        let mut corner = [rec(0.0, 0.0, 1.0); 8];
+        corner[1] = rec(3.1, 1.0, 2.0);
+        corner[3] = rec(-3.1, 0.5, 3.0);
+        let mut w = [0.0; 8];
+        (w[1], w[3]) = (0.75, 0.25);
+        let (t0, y0, t) = masked_seed(&corner, &w, 0b1010).unwrap();
+        let want_t0 = 3.1f32 as f64 + 0.25 * wrap_angle(-3.1f32 as f64 - 3.1f32 as f64);
+        assert!(
+            (t0 - want_t0).abs() < 1e-12 && (y0 - 0.875).abs() < 1e-7 && (t - 2.25).abs() < 1e-7
+        );
+        assert_eq!(masked_seed(&corner, &w, 0b10).unwrap(), (3.1f32 as f64, 1.0, 2.0));
+        let zero = [0.0; 8];
+        let (_, y0, t) = masked_seed(&corner, &zero, 0b1010).unwrap();
+        assert!((y0 - 0.75).abs() < 1e-7 && (t - 2.5).abs() < 1e-7);
+        assert!(masked_seed(&corner, &w, 0).is_none());
+        let cell = Cell { i: 0, j: 1, k: 0, k1: 1, fx: 0.9, fy: 0.2, ft: 0.6 };
+        let loc = Locator::new(&GridSpec::new(2.0, 4, 8).unwrap());
+        let cc = CellCorners::at(&loc, &cell);
+        // Corner n = 4·dk + 2·di + dj; (di, dj, dk) = (1, 0, 1) is nearest.
+        assert_eq!(cc.nearest_in(0xFF), 6);
+        assert_eq!(cc.nearest_in(0b0000_0011), 0);
+        assert_eq!(cc.nearest_corner, 6);
+    }
 
     /// The seeded solve's acceptance interpolation, from the corners'
     /// records, is the lookup's `cost` (up to the f32 rounding of the

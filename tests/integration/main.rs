@@ -13,6 +13,7 @@ mod properties;
 mod robot;
 mod rotations;
 mod table_build;
+mod table_cells;
 mod table_format;
 mod table_lookup;
 mod table_stream;

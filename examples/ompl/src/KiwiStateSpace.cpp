@@ -124,8 +124,11 @@ namespace kiwi
             // answers both orders of a pair alike (it falls back to a goal's
             // time reversal where its own search finds nothing; the pairs
             // that once differed are regression goals in tests/facts.rs).
+            // The table-seeded solve returns omnisynth_solve's optimum (to
+            // 1e-9 relative): inside the table's extent it solves only the
+            // candidates of the goal's cell, outside it is the full solver.
             omnisynth_trajectory *raw = nullptr;
-            if (omnisynth_solve(s, g, &raw) != OMNISYNTH_OK) fail("omnisynth_solve");
+            if (omnisynth_table_solve(table_, s, g, &raw) != OMNISYNTH_OK) fail("omnisynth_table_solve");
             path.traj_ = std::shared_ptr<omnisynth_trajectory>(raw, omnisynth_trajectory_free);
             path.modelTime_ = omnisynth_trajectory_time(raw);
             std::lock_guard<std::mutex> lock(mutex_);

@@ -447,6 +447,11 @@ impl WalkRoot {
         &self.arcs[..self.len]
     }
 
+    /// The root's time (arcs plus dwell).
+    pub(crate) fn time(&self) -> f64 {
+        self.time
+    }
+
     /// [`TangentRoot::trajectory`].
     pub(crate) fn trajectory(&self) -> Trajectory {
         walk_trajectory(self.walk(), self.u0, self.w1, self.dwell, self.line)

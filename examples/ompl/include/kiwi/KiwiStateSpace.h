@@ -4,9 +4,10 @@
 // distance(a, b)      = the exact optimal time from a to b, in seconds
 // interpolate(a,b,t)  = the pose at fraction t of that optimal trajectory's time
 //
-// Both come from one trajectory (omnisynth_solve), so they agree by Bellman's
-// principle: a sub-path of an optimal path is optimal, hence
-// distance(a, interpolate(a, b, t)) = t * distance(a, b).
+// Both come from one trajectory (omnisynth_table_solve on the embedded table:
+// the exact optimum of omnisynth_solve, re-solved from the candidates of the
+// goal's table cell), so they agree by Bellman's principle: a sub-path of an
+// optimal path is optimal, hence distance(a, interpolate(a, b, t)) = t * distance(a, b).
 #ifndef KIWI_STATE_SPACE_H
 #define KIWI_STATE_SPACE_H
 
