@@ -410,13 +410,32 @@ pub(crate) fn solve_seeded(
     let (sym, c) = fold(&g);
     let cc = CellCorners::of(loc, &c);
     let corner = cc.load(records);
-    // A cell without a set (a table without the section, or a section
-    // covering only some cells) re-solves as tables did before the sets.
-    let b = match cells.and_then(|sets| sets.set(cc.cell.i, cc.cell.j, cc.cell.k)) {
-        Some(set) => solve_in_cell(spec, set, &cc, &corner, &c)?,
-        None => solve_agreed(spec, &cc, &corner, &c)?,
+    // Only complete sets of tangent walks are used (see
+    // `SETS_WITH_BASINS`); other cells, and cells without a set (a table
+    // without the section, or a section covering only some cells), re-solve
+    // as tables did before the sets.
+    let set = cells.and_then(|sets| sets.set(cc.cell.i, cc.cell.j, cc.cell.k));
+    let b = match set {
+        Some(set) if usable(&set) => solve_in_cell(spec, set, &cc, &corner, &c)?,
+        _ => solve_agreed(spec, &cc, &corner, &c)?,
     };
     Some(solve::unfold_owned(b, sym))
+}
+
+/// Whether `Table::solve` uses sets holding roll or shuffle basins: not
+/// yet. Their refines (Newton from a corner's or a stored seed, in the
+/// boxes where the synthesis needed them) missed the optimum on 76 of 10^6
+/// random goals (7.6e-5; ~1e-5 with the box masks ignored), all of them
+/// with a roll or shuffle optimum whose basin the set holds; the sets of
+/// walks alone missed none (docs/MATH.md §10.1).
+pub const SETS_WITH_BASINS: bool = false;
+
+/// True when `Table::solve` answers from `set`: complete, and (unless
+/// [`SETS_WITH_BASINS`]) tangent walks only.
+#[must_use]
+pub fn usable(set: &CellSet<'_>) -> bool {
+    !set.incomplete()
+        && (SETS_WITH_BASINS || set.candidates().all(|c| matches!(c, Candidate::Walk(_))))
 }
 
 /// [`Table::solve`](super::Table::solve)'s answer at canonical goal `c` from

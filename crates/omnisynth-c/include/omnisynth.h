@@ -442,10 +442,13 @@ int omnisynth_table_lower_bound(const struct omnisynth_table *t,
                                 double *out);
 
 /**
- * A trajectory from `start` to `goal` re-solved from the table's stored
- * parameters, falling back to [`omnisynth_solve`]: usually faster, and on the
- * goals tested within 1e-6 of its time (never below it). Where the certified
- * optimum matters, use [`omnisynth_solve`]. Errors as for [`omnisynth_solve`].
+ * The exact optimal trajectory from `start` to `goal`, re-solved from the
+ * table: the same optimal time as [`omnisynth_solve`] (to 1e-9 relative,
+ * tested), in a few microseconds where the table answers. A table with cell
+ * candidate sets (the embedded one has them) solves only the candidates
+ * optimal in the goal's cell; outside its extent and in the few cells marked
+ * incomplete it calls [`omnisynth_solve`]'s solver. Errors as for
+ * [`omnisynth_solve`].
  *
  * # Safety
  * `t` is NULL or a live table; `out` is NULL or writable.
