@@ -93,7 +93,7 @@ fn masked_seed(corner: &[NodeRecord; 8], weights: &[f64; 8], mask: u8) -> Option
     Some((t0 + dt0 / sw, y0 + dy0 / sw, time + dtime / sw))
 }
 
-/// Newton iterations of a basin's second refine ([`refine_basin`]) and of
+/// Newton iterations of a basin's second refine (`refine_basin`) and of
 /// each corner's refine after it: seeds that converge take three to five, and
 /// those that do not should cost little (they are most of a mixed cell's
 /// time).
@@ -145,10 +145,10 @@ pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
 
 /// The fastest trajectory among `candidates` to the canonical goal `c` in
 /// the cell of `cc` (its corners' records `corner`), or `None` when none
-/// reaches it: each walk by [`certify_walk`] (by [`tangent::solve_walk_id`]
+/// reaches it: each walk by `certify_walk` (by [`tangent::solve_walk_id`]
 /// where that is unsure), seeded with the `θ0` of the corners on that walk
 /// (of all corners if none is), each basin by a damped Newton refine from
-/// its corners' interpolated `(θ0, y0, T)` ([`masked_seed`]) or its stored
+/// its corners' interpolated `(θ0, y0, T)` (`masked_seed`) or its stored
 /// seed, a basin only when the goal's box of the set's lattice (`lattice`
 /// samples per axis, [`box_of`]) is in its box mask. Every answer is a
 /// genuine trajectory reaching `c`, so the best is the optimum whenever the

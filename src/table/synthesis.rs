@@ -683,7 +683,7 @@ fn sample(goal: Pose, cell: Cell, extent: f64, margin: f64) -> Option<Sample> {
 /// negative, that extremal takes over.
 pub const HANDOFF_DWELL: f64 = 0.2;
 
-/// Steps of [`follow`] from a corner to a sample.
+/// Steps of `follow` from a corner to a sample.
 pub const FOLLOW_STEPS: usize = 4;
 
 /// The roll or shuffle of corner `n`'s record `rec` (the cell of `base` in
