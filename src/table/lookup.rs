@@ -659,15 +659,14 @@ impl Table {
     }
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
-    /// table (docs/MATH.md §10). A table with cell candidate sets (the
-    /// embedded one has them) solves only the candidates of the goal's cell
-    /// that are optimal somewhere in it and takes the best; one without
+    /// table (docs/MATH.md §10). Where the table's cell candidate sets (the
+    /// embedded one has them) give the goal's cell a complete set of tangent
+    /// walks, it solves those walks and takes the best; elsewhere it
     /// re-solves the candidate the cell's eight corners agree on (one tangent
     /// walk, one roll switching line or one shuffle basin). The full solver
     /// ([`solve`](crate::solve())) answers the rest: outside the extent, at
-    /// the start's position, in cells marked incomplete (or whose corners
-    /// disagree), and when no candidate reaches the goal or the best is
-    /// slower than the table predicts.
+    /// the start's position, where neither applies, and when no candidate
+    /// reaches the goal or the best is slower than the table predicts.
     ///
     /// # Examples
     /// ```

@@ -1,12 +1,13 @@
 //! The table-seeded exact re-solve behind [`Table::solve`](super::Table::solve).
 //!
 //! A query is folded and located in the main grid. A table with cell
-//! candidate sets (the `cells` section, docs/MATH.md §10) solves the cell's
-//! candidates ([`solve_candidates`]: each walk by the certified one-walk
-//! solve, each roll or shuffle basin by a damped Newton refine from its
-//! corners' interpolated `(θ0, y0, T)` or its stored seed) and takes the
-//! best; a cell marked incomplete goes to the full solver. Without the
-//! section, as before: where the cell's eight
+//! candidate sets (the `cells` section, docs/MATH.md §10.1) solves the
+//! cell's candidates where its set is [`usable`] (complete, and for now
+//! tangent walks alone: [`SETS_WITH_BASINS`]) and takes the best
+//! ([`solve_candidates`]: each walk by the certified one-walk solve, each
+//! roll or shuffle basin by a damped Newton refine from its corners'
+//! interpolated `(θ0, y0, T)` or its stored seed). Elsewhere, and without
+//! the section, as before: where the cell's eight
 //! corners agree on one candidate (all tangent with one walk id; all roll
 //! with lines within [`SEEDED_ROLL_AGREE`] of the nearest corner's; all
 //! shuffle with lines and times within [`SEEDED_AGREE`]), that candidate is
