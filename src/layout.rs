@@ -302,8 +302,10 @@ impl Layout {
     /// `|m_i · ξ| ≤ 1`. For a wheel at body point `c` whose rim drives along
     /// the unit vector `d` (rollers at angle `γ` to the rim, so the wheel
     /// measures the velocity of `c` along `e`, `e` the unit vector normal to
-    /// the rollers, `e·d = cos γ`), with rim-speed bound `V` and model length
-    /// unit `L`: `m = (L/V)·(e_x, e_y, c × e)/cos γ` (docs/MATH.md §11.1).
+    /// the rollers, `e·d = cos γ`), in model units (lengths in the unit `L`,
+    /// rim speeds in their bound): `m = (e_x, e_y, (c × e)/L)/cos γ`
+    /// (docs/MATH.md §11.1); [`crate::Robot::layout`] computes these rows
+    /// from wheels given in metres.
     pub fn rows(rows: &[[f64; 3]]) -> Result<Layout> {
         Layout::build(LayoutSpec::Rows { rows: rows.to_vec() }, rows.to_vec())
     }

@@ -78,7 +78,7 @@ pub use layout::{
     Facet, Layout, LayoutClass, LayoutSpec, LayoutSym, Translation, MAX_WHEELS, MIN_WHEELS,
 };
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
-pub use robot::Robot;
+pub use robot::{Robot, Wheel, MIN_ROLLER_COS};
 pub use solver::layouts::{solve_relative_with, solve_with, Certificate};
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
 pub use solver::solve::{solve, solve_batch, solve_relative};

@@ -23,8 +23,31 @@
 
 use crate::error::{fmt_num, Error, Result};
 use crate::frame::Frame;
+use crate::layout::Layout;
 use crate::model::Pose;
 use crate::trajectory::{SwitchingLine, Trajectory};
+
+/// Smallest `|cos γ|` of a wheel's roller angle `γ` accepted by
+/// [`Robot::layout`]: rollers nearer to parallel with the rim than
+/// about 89.9° leave the wheel unable to push the base along its drive.
+pub const MIN_ROLLER_COS: f64 = 1e-3;
+
+/// One wheel of a base in physical units, for [`Robot::layout`]: where it
+/// touches the ground, which way its rim drives, and its rollers.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Wheel {
+    /// Contact point, metres, in the body frame (+x forward, +y left).
+    pub x: f64,
+    /// Contact point, metres, in the body frame.
+    pub y: f64,
+    /// Direction the rim drives the contact point, radians from the body +x
+    /// axis (counter-clockwise).
+    pub drive: f64,
+    /// Angle `γ` of the rollers' normal `e` from the drive direction,
+    /// radians, counter-clockwise: 0 for an omniwheel (rollers across the
+    /// rim), ±π/4 for a 45° mecanum wheel.
+    pub roller: f64,
+}
 
 /// A physical three-omniwheel robot: its size and the speed limit of its wheels.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -98,6 +121,79 @@ impl Robot {
     /// Errors: those of [`crate::solve()`] (non-finite coordinates, goals the
     /// solver does not support).
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
+        let (ms, mg) = self.model_poses(start, goal)?;
+        let t = crate::solver::solve::solve(&ms, &mg)?;
+        Ok(self.trajectory_from_model(&t))
+    }
+
+    /// [`Robot::solve`] for a base with wheel layout `layout` (model units:
+    /// lengths in `wheel_distance`, rim speeds in `rim_speed`; build it in
+    /// metres with [`Robot::layout`]). The kiwi gives [`Robot::solve`]'s answer.
+    ///
+    /// ```
+    /// use omnisynth::{Layout, Pose, Robot};
+    /// let robot = Robot::new(0.25, 2.0).unwrap();
+    /// let x = Layout::xdrive();
+    /// let t = robot.solve_with(&x, &Pose::IDENTITY, &Pose::new(0.5, 0.0, 0.0)).unwrap();
+    /// // The X drive translates along its body x axis at √2 (model units).
+    /// assert!((t.time() - 0.125 * 2.0 / 2f64.sqrt()).abs() < 1e-9);
+    /// ```
+    ///
+    /// Errors: those of [`crate::solve_with()`].
+    pub fn solve_with(&self, layout: &Layout, start: &Pose, goal: &Pose) -> Result<Trajectory> {
+        let (ms, mg) = self.model_poses(start, goal)?;
+        let t = crate::solver::layouts::solve_with(layout, &ms, &mg)?;
+        Ok(self.trajectory_from_model(&t))
+    }
+
+    /// The layout of a base with the given wheels in metres, each wheel's
+    /// rim speed bounded by this robot's `rim_speed`, in the model units of
+    /// this robot (lengths in `wheel_distance`): wheel `i` at contact point
+    /// `c`, roller normal `e` at angle `γ` from its drive direction, has the
+    /// row `m = (e_x, e_y, (c × e)/L) / cos γ` (docs/MATH.md §11.1; its rim
+    /// speed is the contact point's velocity along `e` over `cos γ`).
+    ///
+    /// Omniwheels at angles `a` on a circle of radius `L`, driving
+    /// tangentially, give [`Layout::omni`]; mecanum wheels at `(±a, ±b)`
+    /// metres with rollers at `γ = −π/4, π/4, π/4, −π/4` (front-left,
+    /// front-right, rear-left, rear-right) give `Layout::mecanum(a/L, b/L)`.
+    ///
+    /// Errors: [`Error::InvalidArgument`] naming the wheel for a non-finite
+    /// entry or a roller angle with `|cos γ|` below [`MIN_ROLLER_COS`]; then
+    /// those of [`Layout::rows`] (too few or too many wheels, a polytope
+    /// that is not bounded).
+    pub fn layout(&self, wheels: &[Wheel]) -> Result<Layout> {
+        let mut rows = Vec::with_capacity(wheels.len());
+        for (i, w) in wheels.iter().enumerate() {
+            let entries = [("x", w.x), ("y", w.y), ("drive", w.drive), ("roller", w.roller)];
+            if let Some((name, v)) = entries.iter().find(|e| !e.1.is_finite()) {
+                return Err(Error::invalid(
+                    "wheels",
+                    format!("wheel {}: {name} must be finite, got {}", i + 1, fmt_num(*v)),
+                ));
+            }
+            let cos_g = w.roller.cos();
+            if cos_g.abs() < MIN_ROLLER_COS {
+                return Err(Error::invalid(
+                    "wheels",
+                    format!(
+                        "wheel {}: roller angle {} rad leaves the rollers parallel to the rim \
+                         (|cos| = {} < {MIN_ROLLER_COS}): the wheel cannot drive the base",
+                        i + 1,
+                        fmt_num(w.roller),
+                        fmt_num(cos_g.abs())
+                    ),
+                ));
+            }
+            let (se, ce) = (w.drive + w.roller).sin_cos();
+            let cross = (w.x * se - w.y * ce) / self.wheel_distance;
+            rows.push([ce / cos_g, se / cos_g, cross / cos_g]);
+        }
+        Layout::rows(&rows)
+    }
+
+    /// Both poses checked and expressed in model units.
+    fn model_poses(&self, start: &Pose, goal: &Pose) -> Result<(Pose, Pose)> {
         start.check()?;
         goal.check()?;
         let ms = self.to_model(start);
@@ -112,8 +208,7 @@ impl Robot {
                 fmt_num(goal.y)
             )));
         }
-        let t = crate::solver::solve::solve(&ms, &mg)?;
-        Ok(self.trajectory_from_model(&t))
+        Ok((ms, mg))
     }
 
     /// Convert a model-unit trajectory into physical units (start in metres,
@@ -274,5 +369,87 @@ mod tests {
         // Finite in metres but overflowing in model units.
         let tiny = Robot::new(1e-300, 1e-300).unwrap();
         assert!(tiny.solve(&Pose::IDENTITY, &Pose::new(1e300, 0.0, 0.0)).is_err());
+    }
+    fn assert_rows_eq(a: &Layout, b: &Layout) {
+        assert_eq!(a.wheels(), b.wheels());
+        for (ra, rb) in a.rows_of_m().iter().zip(b.rows_of_m()) {
+            for c in 0..3 {
+                assert!((ra[c] - rb[c]).abs() < 1e-12, "{ra:?} vs {rb:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn wheels_in_metres_give_the_preset_rows() {
+        let r = Robot::new(0.2, 0.5).unwrap();
+        let omni = |deg: &[f64]| -> Vec<Wheel> {
+            deg.iter()
+                .map(|d| {
+                    let a = d.to_radians();
+                    let (s, c) = a.sin_cos();
+                    Wheel {
+                        x: 0.2 * c,
+                        y: 0.2 * s,
+                        drive: a + std::f64::consts::FRAC_PI_2,
+                        roller: 0.0,
+                    }
+                })
+                .collect()
+        };
+        assert_rows_eq(&r.layout(&omni(&[0.0, 120.0, 240.0])).unwrap(), &Layout::kiwi());
+        assert_rows_eq(&r.layout(&omni(&[45.0, 135.0, 225.0, 315.0])).unwrap(), &Layout::xdrive());
+        let (a, b, q) = (0.15, 0.12, std::f64::consts::FRAC_PI_4);
+        let mec = [(a, b, -q), (a, -b, q), (-a, b, q), (-a, -b, -q)].map(|(x, y, roller)| Wheel {
+            x,
+            y,
+            drive: 0.0,
+            roller,
+        });
+        let want = Layout::mecanum(a / 0.2, b / 0.2).unwrap();
+        assert_rows_eq(&r.layout(&mec).unwrap(), &want);
+    }
+
+    #[test]
+    fn solve_with_scales_like_solve() {
+        let (l, v) = (0.3, 1.5);
+        let r = Robot::new(l, v).unwrap();
+        for layout in [Layout::kiwi(), Layout::xdrive(), Layout::mecanum(0.5, 0.4).unwrap()] {
+            for &(x, y, th) in &GOALS {
+                let model =
+                    crate::solve_with(&layout, &Pose::IDENTITY, &Pose::new(x, y, th)).unwrap();
+                let goal = Pose::new(x * l, y * l, th);
+                let phys = r.solve_with(&layout, &Pose::IDENTITY, &goal).unwrap();
+                let want = l / v * model.time();
+                assert!(
+                    (phys.time() - want).abs() <= 1e-12 * want,
+                    "{:?} ({x},{y},{th})",
+                    layout.spec()
+                );
+                assert!(
+                    r.end_pose(&phys).distance(&goal) < 1e-8,
+                    "{:?} ({x},{y},{th})",
+                    layout.spec()
+                );
+            }
+        }
+        let kiwi =
+            r.solve_with(&Layout::kiwi(), &Pose::IDENTITY, &Pose::new(1.0, 0.5, 2.0)).unwrap();
+        assert_eq!(kiwi, r.solve(&Pose::IDENTITY, &Pose::new(1.0, 0.5, 2.0)).unwrap());
+        assert!(r
+            .solve_with(&Layout::xdrive(), &Pose::IDENTITY, &Pose::new(f64::NAN, 0.0, 0.0))
+            .is_err());
+    }
+
+    #[test]
+    fn bad_wheels_are_named() {
+        let r = Robot::new(0.2, 0.5).unwrap();
+        let w = Wheel { x: 0.2, y: 0.0, drive: 1.0, roller: 0.0 };
+        let msg = r.layout(&[w, w, Wheel { y: f64::NAN, ..w }]).unwrap_err().to_string();
+        assert!(msg.contains("wheel 3") && msg.contains("y must be finite"), "{msg}");
+        let side = Wheel { roller: std::f64::consts::FRAC_PI_2, ..w };
+        let msg = r.layout(&[w, side, w]).unwrap_err().to_string();
+        assert!(msg.contains("wheel 2") && msg.contains("parallel"), "{msg}");
+        // Three wheels driving the same way cannot turn the base sideways.
+        assert!(r.layout(&[w, w, w]).is_err());
     }
 }
