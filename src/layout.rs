@@ -20,8 +20,9 @@
 
 use crate::error::{LayoutError, Result};
 use crate::model::{Pose, Segment, Twist};
+use crate::solver::layouts::octa::Octa;
 use std::f64::consts::TAU;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// Most wheels a layout may have.
 pub const MAX_WHEELS: usize = 16;
@@ -211,6 +212,8 @@ struct LayoutData {
     row_scale: f64,
     /// Largest `|ξ|` over `P` (its vertices).
     size: f64,
+    /// The octahedral solver's tables, built on the first solve.
+    octa: OnceLock<Octa>,
 }
 
 /// The X drive's wheel angles, degrees.
@@ -371,6 +374,7 @@ impl Layout {
             symmetries,
             row_scale,
             size,
+            octa: OnceLock::new(),
         };
         let mut layout = Layout { inner: Arc::new(data) };
         if layout.same_polytope_as_kiwi() {
@@ -438,6 +442,15 @@ impl Layout {
     #[must_use]
     pub fn class(&self) -> LayoutClass {
         self.inner.class
+    }
+
+    /// The octahedral solver's data and tables (docs/MATH.md §11.4), built
+    /// once per layout; `None` unless the class is octahedral.
+    pub(crate) fn octa(&self) -> Option<&Octa> {
+        let LayoutClass::Octahedral { spin, translations: [a, b] } = self.inner.class else {
+            return None;
+        };
+        Some(self.inner.octa.get_or_init(|| Octa::new(spin, a, b)))
     }
 
     /// True when this layout is solved as the kiwi.

@@ -429,3 +429,41 @@ fn far_goals_uncertified_by_the_search_are_rescued_by_short_words() {
     let t = solve_with(&layout, &Pose::IDENTITY, &g).unwrap().time();
     assert!((t - 7.620207201892).abs() < 1e-9, "{t}");
 }
+
+/// Octahedral goals out to the solver's distance limit: every one solved,
+/// ending on its goal, certified, within the spin/translation bounds, and
+/// invariant under reversal and the symmetry group. Far from the start a
+/// word whose level sits next to its time's pole can claim a time it does
+/// not reach; the solver takes the fastest candidate that does. The listed
+/// goals were "no trajectory found" before (a plane sweep of `layout_sweep
+/// … plane 11`).
+#[test]
+fn octahedral_goals_are_solved_out_to_the_distance_limit() {
+    let regressions: [(&str, [f64; 3]); 4] = [
+        ("xdrive", [2.4270316996646658e5, -9.49658213220813e5, -1.2671332810697753e0]),
+        ("mecanum", [-3.798267868242333e5, -4.5762366348589247e5, -3.198157327291362e-1]),
+        ("mecanum", [-6.926817413069624e5, -2.12971305655265e5, 1.7704879219468408e0]),
+        ("mecanum", [1.8559604487662477e5, -8.923457663246632e5, -5.369043498658956e-1]),
+    ];
+    let mut rng = Rng::new(0xFA2_0C7A);
+    let mut failures = Vec::new();
+    for (name, layout) in layouts().into_iter().take(2) {
+        let mut goals: Vec<Pose> = regressions
+            .iter()
+            .filter(|r| r.0 == name)
+            .map(|r| Pose::new(r.1[0], r.1[1], r.1[2]))
+            .collect();
+        for _ in 0..300 {
+            let r = rng.log_uniform(1e2, 0.999 * omnisynth::MAX_DISTANCE);
+            let b = rng.heading();
+            goals.push(Pose::new(r * b.cos(), r * b.sin(), rng.heading()));
+        }
+        for g in goals {
+            let tie = REL * g.x.hypot(g.y);
+            if let Err(mut e) = check_goal(name, &layout, &g, tie) {
+                failures.append(&mut e);
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+}

@@ -63,17 +63,19 @@ pub fn solve_relative_with(layout: &Layout, g: &Pose) -> Result<Trajectory> {
             return Ok(t);
         }
     }
-    let segs = match layout.class() {
+    let t = match layout.class() {
         LayoutClass::Kiwi => unreachable!("handled above"),
-        LayoutClass::Octahedral { spin, translations } => {
-            let o = octa::Octa::new(spin, translations[0], translations[1]);
-            octa_segments(layout, &o, &g)
+        LayoutClass::Octahedral { .. } => {
+            let o = layout.octa().expect("octahedral");
+            let reach = ENDPOINT_REL * goal_size(&g);
+            o.candidates(&g).iter().find_map(|w| {
+                let t = finish(layout, octa_segments(layout, o, w), &g)?;
+                (t.end_pose_from_identity().distance(&g) <= reach).then_some(t)
+            })
         }
-        LayoutClass::General => general::solve(layout, &g),
-    }
-    .ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
-    let mut t =
-        finish(layout, segs, &g).ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
+        LayoutClass::General => general::solve(layout, &g).and_then(|s| finish(layout, s, &g)),
+    };
+    let mut t = t.ok_or(Error::NoSolution { x: g.x, y: g.y, theta: g.theta })?;
     if layout.class() == LayoutClass::General
         && t.segments.len() > 1
         && !(certificate(layout, &t.segments).gap <= CERTIFIED)
@@ -124,21 +126,18 @@ fn pure_spin(layout: &Layout, theta: f64) -> Option<Trajectory> {
     })
 }
 
-/// The segments of the octahedral winner for goal `g`.
-fn octa_segments(layout: &Layout, o: &octa::Octa, g: &Pose) -> Option<Vec<Segment>> {
-    let w = o.best(g)?;
-    Some(
-        w.letters[..w.len]
-            .iter()
-            .map(|&(l, d)| {
-                let t = match l {
-                    octa::Letter::Spin(s) => Twist { ux: 0.0, uy: 0.0, omega: s * o.w },
-                    octa::Letter::Trans(i) => Twist { ux: o.v[i][0], uy: o.v[i][1], omega: 0.0 },
-                };
-                segment(layout, t, d)
-            })
-            .collect(),
-    )
+/// The segments of an octahedral word.
+fn octa_segments(layout: &Layout, o: &octa::Octa, w: &octa::Word) -> Vec<Segment> {
+    w.letters[..w.len]
+        .iter()
+        .map(|&(l, d)| {
+            let t = match l {
+                octa::Letter::Spin(s) => Twist { ux: 0.0, uy: 0.0, omega: s * o.w },
+                octa::Letter::Trans(i) => Twist { ux: o.v[i][0], uy: o.v[i][1], omega: 0.0 },
+            };
+            segment(layout, t, d)
+        })
+        .collect()
 }
 
 /// The trajectory of `segs` for goal `g`: polished to the goal when its end

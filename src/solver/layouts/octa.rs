@@ -13,7 +13,12 @@
 //! - `T S T`, `T S T S`, `S T S T`, `S T S T S`: oscillating extremals whose
 //!   interior translations and spin are fixed by the level.
 //!
-//! Every candidate is a real trajectory; the fastest is returned.
+//! Every candidate is a real trajectory; they are ranked by time and the
+//! caller takes the fastest that reaches the goal. The level functions
+//! depend on the polytope only, so they are tabulated once per layout
+//! ([`Octa::new`], cached by the layout) and a goal's searches read them;
+//! the window half-widths enter through their cosines and sines
+//! (`t/|v|`, `√(1 − t²/|v|²)`), never through `acos` and back.
 
 use crate::model::{wrap_angle, Pose};
 use std::f64::consts::{PI, TAU};
@@ -58,8 +63,10 @@ impl Word {
     }
 }
 
-/// The octahedral polytope's data.
-#[derive(Clone, Copy, Debug)]
+/// The octahedral polytope's data, with the goal-independent level
+/// functions of its searches tabulated (built once per layout:
+/// [`Layout::octa`](crate::Layout)).
+#[derive(Clone, Debug)]
 pub struct Octa {
     /// Spin rate of the spin vertex.
     pub w: f64,
@@ -67,6 +74,43 @@ pub struct Octa {
     pub v: [[f64; 2]; 4],
     len: [f64; 4],
     ang: [f64; 4],
+    /// Every window pair `(a, b, σ)` whose gap exists over a level range.
+    pairs: Vec<Pair>,
+}
+
+/// One window pair `(a, b, σ)` of [`Octa::gap_range`], with the level
+/// functions of its root searches at fixed lattices of the level: they
+/// depend on the polytope only, so a goal's searches read them instead of
+/// evaluating them (the bulk of a solve's `acos` and `sincos`), and each
+/// root is then searched in one lattice interval.
+#[derive(Clone, Debug)]
+struct Pair {
+    a: usize,
+    b: usize,
+    sigma: f64,
+    d: f64,
+    /// `T S T S`'s sample levels ([`tsts_level`]).
+    tsts_t: [f64; LEVEL_SAMPLES + 1],
+    /// The world offset `l·(cos, sin)` of the full second translation at each
+    /// of `tsts_t`: the residual there is `v_a × (g − this) / |v_a|`.
+    tsts_l: [[f64; 2]; LEVEL_SAMPLES + 1],
+    /// The monotone searches' lattice, from [`bisect`]'s own first end to
+    /// its last, so that a root's existence is decided on the same values.
+    mono_t: [f64; LEVEL_SAMPLES + 1],
+    /// `ln |F(t)|` of `S T S T S` at `mono_t` (increasing; searched in
+    /// logarithms, since `F` has a pole at `t_hi` that a far goal's root
+    /// comes close to).
+    ln_f: [f64; LEVEL_SAMPLES + 1],
+    /// The gap `G(t)` of `T S T` at `mono_t` (increasing).
+    gap: [f64; LEVEL_SAMPLES + 1],
+}
+
+/// Sample `k` of `T S T S`'s level lattice over `(t_lo, t_hi)`: denser
+/// towards `t_hi`, where the full time blows up.
+fn tsts_level(t_lo: f64, t_hi: f64, k: usize) -> f64 {
+    let s = k as f64 / LEVEL_SAMPLES as f64;
+    let t = t_lo + (t_hi - t_lo) * (1.0 - (1.0 - s) * (1.0 - s)) * (1.0 - 1e-12);
+    t.max(t_lo + 1e-15)
 }
 
 /// Samples of the level in the root searches that are not monotone.
@@ -79,25 +123,93 @@ impl Octa {
     #[must_use]
     pub fn new(w: f64, a: [f64; 2], b: [f64; 2]) -> Octa {
         let v = [a, b, [-a[0], -a[1]], [-b[0], -b[1]]];
-        Octa { w, v, len: v.map(|q| q[0].hypot(q[1])), ang: v.map(|q| q[1].atan2(q[0])) }
+        let mut o = Octa {
+            w,
+            v,
+            len: v.map(|q| q[0].hypot(q[1])),
+            ang: v.map(|q| q[1].atan2(q[0])),
+            pairs: Vec::new(),
+        };
+        for a in 0..4 {
+            for b in 0..4 {
+                for sigma in [1.0, -1.0] {
+                    if a == b {
+                        continue;
+                    }
+                    if let Some(p) = o.pair(a, b, sigma) {
+                        o.pairs.push(p);
+                    }
+                }
+            }
+        }
+        o
+    }
+
+    /// The tabulated pair `(a, b, σ)`, when its gap exists.
+    fn pair(&self, a: usize, b: usize, sigma: f64) -> Option<Pair> {
+        let (t_lo, t_hi, d) = self.gap_range(a, b, sigma)?;
+        let (lo, hi) = bisect_ends(t_lo, t_hi);
+        let tsts_t = std::array::from_fn(|k| tsts_level(t_lo, t_hi, k));
+        let mono_t: [f64; LEVEL_SAMPLES + 1] = std::array::from_fn(|k| match k {
+            0 => lo,
+            LEVEL_SAMPLES => hi,
+            _ => lo + (hi - lo) * (1.0 - (1.0 - k as f64 / LEVEL_SAMPLES as f64).powi(2)),
+        });
+        Some(Pair {
+            a,
+            b,
+            sigma,
+            d,
+            tsts_t,
+            tsts_l: tsts_t.map(|t| self.tsts_offset(a, b, sigma, t)),
+            mono_t,
+            ln_f: mono_t.map(|t| self.stsxs_level(a, b, sigma, t).0.ln()),
+            gap: mono_t.map(|t| self.gap(a, b, d, t)),
+        })
+    }
+
+    /// `S T S T S`'s `F(t)`: the sum of its two full translations at level
+    /// `t`, as (length, direction) relative to the first window's centre.
+    fn stsxs_level(&self, a: usize, b: usize, sigma: f64, t: f64) -> (f64, f64) {
+        let ((ca, sa), (cb, sb)) = (self.half_cs(a, t), self.half_cs(b, t));
+        let (la, lb) = (self.full(a, t) * self.len[a], self.full(b, t) * self.len[b]);
+        let (x, y) = (la * ca + lb * cb, sigma * (la * sa - lb * sb));
+        (x.hypot(y), y.atan2(x))
+    }
+
+    /// `T S T S`'s full second translation at level `t`, in the world frame.
+    fn tsts_offset(&self, a: usize, b: usize, sigma: f64, t: f64) -> [f64; 2] {
+        // ν = α_a − σ a_a; T_b's world direction ν − σ a_b: the direction of
+        // v_a turned by −σ(a_a + a_b), by the half-widths' cosines and sines.
+        let ((ca, sa), (cb, sb)) = (self.half_cs(a, t), self.half_cs(b, t));
+        let (c, s) = (ca * cb - sa * sb, sigma * (sa * cb + ca * sb));
+        let u = [self.v[a][0] / self.len[a], self.v[a][1] / self.len[a]];
+        let l = self.full(b, t) * self.len[b];
+        [l * (c * u[0] + s * u[1]), l * (c * u[1] - s * u[0])]
     }
 
     /// The fastest candidate word reaching goal `g` (relative pose, heading
     /// wrapped, `|p| > 0`).
     #[must_use]
     pub fn best(&self, g: &Pose) -> Option<Word> {
-        let mut best: Option<Word> = None;
-        let mut keep = |w: Word| {
-            if best.as_ref().is_none_or(|b| w.time() < b.time()) {
-                best = Some(w);
-            }
-        };
+        self.candidates(g).into_iter().next()
+    }
+
+    /// Every candidate word for goal `g`, fastest first (equal times in the
+    /// order they were found). The caller takes the first that reaches the
+    /// goal: far from the start (|p| ~ 10^5 and more) a word whose level
+    /// sits on its time's pole can claim a time it does not reach.
+    #[must_use]
+    pub fn candidates(&self, g: &Pose) -> Vec<Word> {
+        let mut all = Vec::with_capacity(32);
+        let mut keep = |w: Word| all.push(w);
         self.spin_translate_spin(g, &mut keep);
         self.oscillating(g, &mut keep);
         // S T S T: the time reversal of T S T S on the inverse goal.
         let inv = g.inverse().wrapped();
         self.tsts(&inv, &mut |w: Word| keep(reverse(&w)));
-        best
+        all.sort_by(|a, b| a.time().total_cmp(&b.time()));
+        all
     }
 
     /// `S T* S`: the translation phase at body heading `h` moves by
@@ -193,6 +305,13 @@ impl Octa {
         (t / self.len[v]).clamp(-1.0, 1.0).acos()
     }
 
+    /// `(cos, sin)` of the half-width `a_v` at level `t` without its angle:
+    /// `(t/|v|, √(1 − (t/|v|)²))`.
+    fn half_cs(&self, v: usize, t: f64) -> (f64, f64) {
+        let x = (t / self.len[v]).clamp(-1.0, 1.0);
+        (x, ((1.0 - x) * (1.0 + x)).sqrt())
+    }
+
     /// The full interior translation time of vertex `v` at level `t`: `2/(w tan a_v)`.
     fn full(&self, v: usize, t: f64) -> f64 {
         let l = self.len[v];
@@ -227,44 +346,27 @@ impl Octa {
     /// `T S T` and `S T S T S` (and `T S T S` through [`Octa::tsts`]).
     fn oscillating(&self, g: &Pose, keep: &mut impl FnMut(Word)) {
         let (pr, pb) = (g.x.hypot(g.y), g.y.atan2(g.x));
-        for a in 0..4 {
-            for b in 0..4 {
-                if a == b {
-                    continue;
+        for p in &self.pairs {
+            let (a, b, sigma, d) = (p.a, p.b, p.sigma, p.d);
+            let valid = |t: f64| self.gap(a, b, d, t) >= 0.0;
+            // S T S T S: |F(t)| = |p|, F increasing in t.
+            let ln_pr = pr.ln();
+            let f = |t: f64| self.stsxs_level(a, b, sigma, t).0.ln() - ln_pr;
+            if let Some(t) = monotone_root(&p.mono_t, &p.ln_f, ln_pr, f) {
+                if valid(t) {
+                    let nu = pb - self.stsxs_level(a, b, sigma, t).1;
+                    self.word_stsxs(a, b, sigma, d, t, nu, g, keep);
                 }
-                for sigma in [1.0, -1.0] {
-                    let Some((t_lo, t_hi, d)) = self.gap_range(a, b, sigma) else { continue };
-                    // S T S T S: |F(t)| = |p|, F increasing in t.
-                    let f = |t: f64| {
-                        let (aa, ab) = (self.half(a, t), self.half(b, t));
-                        let (la, lb) =
-                            (self.full(a, t) * self.len[a], self.full(b, t) * self.len[b]);
-                        let (x, y) = (
-                            la * aa.cos() + lb * ab.cos(),
-                            sigma * (la * aa.sin() - lb * ab.sin()),
-                        );
-                        (x.hypot(y), y.atan2(x))
-                    };
-                    let valid = |t: f64| self.gap(a, b, d, t) >= 0.0;
-                    if let Some(t) = bisect(t_lo, t_hi, |t| f(t).0 - pr) {
-                        if valid(t) {
-                            let nu = pb - f(t).1;
-                            self.word_stsxs(a, b, sigma, d, t, nu, g, keep);
-                        }
-                    }
-                    // T S T: σG(t) ≡ θ, G increasing in t.
-                    // The turn σθ in [0, 2π), exactly (not rem_euclid's
-                    // rounding of a tiny θ, which would cost the word 2π·ε).
-                    let target = if sigma * g.theta >= 0.0 {
-                        sigma * g.theta
-                    } else {
-                        sigma * g.theta + TAU
-                    };
-                    if let Some(t) = bisect(t_lo, t_hi, |t| self.gap(a, b, d, t) - target) {
-                        if valid(t) {
-                            self.word_tst(a, b, sigma, target, g, keep);
-                        }
-                    }
+            }
+            // T S T: σG(t) ≡ θ, G increasing in t.
+            // The turn σθ in [0, 2π), exactly (not rem_euclid's
+            // rounding of a tiny θ, which would cost the word 2π·ε).
+            let target =
+                if sigma * g.theta >= 0.0 { sigma * g.theta } else { sigma * g.theta + TAU };
+            let gap = |t: f64| self.gap(a, b, d, t) - target;
+            if let Some(t) = monotone_root(&p.mono_t, &p.gap, target, gap) {
+                if valid(t) {
+                    self.word_tst(a, b, sigma, target, g, keep);
                 }
             }
         }
@@ -333,46 +435,30 @@ impl Octa {
 
     /// `T S T S`: the start on `a`'s gate (partial translation), the second
     /// translation full, the last spin partial; the residual (the goal's
-    /// offset from `a`'s direction) is sampled over the level and its sign
-    /// changes bisected.
+    /// offset from `a`'s direction) is read at the pair's sample levels and
+    /// its sign changes searched.
     fn tsts(&self, g: &Pose, keep: &mut impl FnMut(Word)) {
-        for a in 0..4 {
-            for b in 0..4 {
-                if a == b {
-                    continue;
-                }
-                for sigma in [1.0, -1.0] {
-                    let Some((t_lo, t_hi, d)) = self.gap_range(a, b, sigma) else { continue };
-                    let va = self.v[a];
-                    // ν = α_a − σ a_a; T_b's world direction ν − σ a_b.
-                    let rest = |t: f64| {
-                        let nu = self.ang[a] - sigma * self.half(a, t);
-                        let dir = nu - sigma * self.half(b, t);
-                        let l = self.full(b, t) * self.len[b];
-                        [g.x - l * dir.cos(), g.y - l * dir.sin()]
-                    };
-                    let resid = |t: f64| {
-                        let r = rest(t);
-                        (va[0] * r[1] - va[1] * r[0]) / self.len[a]
-                    };
-                    let mut prev = None;
-                    for k in 0..=LEVEL_SAMPLES {
-                        // Denser towards t_hi, where the full time blows up.
-                        let s = k as f64 / LEVEL_SAMPLES as f64;
-                        let t =
-                            t_lo + (t_hi - t_lo) * (1.0 - (1.0 - s) * (1.0 - s)) * (1.0 - 1e-12);
-                        let t = t.max(t_lo + 1e-15);
-                        let r = resid(t);
-                        if let Some((tp, rp)) = prev {
-                            if (r > 0.0) != (rp > 0.0) {
-                                if let Some(root) = bisect(tp, t, resid) {
-                                    self.word_tsts(a, b, sigma, d, root, &rest(root), g, keep);
-                                }
-                            }
+        for p in &self.pairs {
+            let (a, b, sigma) = (p.a, p.b, p.sigma);
+            let va = self.v[a];
+            let rest_at = |l: [f64; 2]| [g.x - l[0], g.y - l[1]];
+            let resid_at = |l: [f64; 2]| {
+                let r = rest_at(l);
+                (va[0] * r[1] - va[1] * r[0]) / self.len[a]
+            };
+            let resid = |t: f64| resid_at(self.tsts_offset(a, b, sigma, t));
+            let mut prev: Option<(f64, f64)> = None;
+            for (&t, &l) in p.tsts_t.iter().zip(&p.tsts_l) {
+                let r = resid_at(l);
+                if let Some((tp, rp)) = prev {
+                    if (r > 0.0) != (rp > 0.0) {
+                        if let Some(root) = bisect(tp, t, resid) {
+                            let rest = rest_at(self.tsts_offset(a, b, sigma, root));
+                            self.word_tsts(a, b, sigma, p.d, root, &rest, g, keep);
                         }
-                        prev = Some((t, r));
                     }
                 }
+                prev = Some((t, r));
             }
         }
     }
@@ -429,8 +515,49 @@ fn reverse(w: &Word) -> Word {
 /// full precision), falling back to a bisection step whenever the secant
 /// point leaves the bracket or stalls; at most [`BISECTIONS`] steps.
 fn bisect(lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> Option<f64> {
-    let (mut a, mut b) = (lo + (hi - lo) * 1e-14 + 1e-300, hi - (hi - lo) * 1e-14);
-    let (mut fa, mut fb) = (f(a), f(b));
+    let (a, b) = bisect_ends(lo, hi);
+    illinois(a, f(a), b, f(b), f)
+}
+
+/// The points just inside `(lo, hi)` where [`bisect`] starts.
+fn bisect_ends(lo: f64, hi: f64) -> (f64, f64) {
+    (lo + (hi - lo) * 1e-14 + 1e-300, hi - (hi - lo) * 1e-14)
+}
+
+/// The root of the increasing `f(t) = F(t) − target` whose `F` is
+/// tabulated (`values` at the levels `ts`, the ends [`bisect`]'s own): none
+/// when `target` is outside the table's range (as [`bisect`] decides it),
+/// otherwise [`illinois`] in the lattice interval that brackets it.
+fn monotone_root(
+    ts: &[f64; LEVEL_SAMPLES + 1],
+    values: &[f64; LEVEL_SAMPLES + 1],
+    target: f64,
+    f: impl Fn(f64) -> f64,
+) -> Option<f64> {
+    let (lo, hi) = (values[0] - target, values[LEVEL_SAMPLES] - target);
+    if !(lo.is_finite() && hi.is_finite()) || (lo > 0.0) == (hi > 0.0) {
+        return None;
+    }
+    // The first sample above the target (values increase; `hi > 0` here).
+    let k = values.partition_point(|&v| !(v - target > 0.0)).clamp(1, LEVEL_SAMPLES);
+    let (fa, fb) = (values[k - 1] - target, values[k] - target);
+    if (fa > 0.0) == (fb > 0.0) {
+        // Not monotone after all (rounding at a flat end): search it all.
+        return illinois(ts[0], lo, ts[LEVEL_SAMPLES], hi, f);
+    }
+    illinois(ts[k - 1], fa, ts[k], fb, f)
+}
+
+/// The Illinois regula falsi of [`bisect`] from the bracket `(a, b)` with
+/// the values `fa`, `fb` there; `None` unless they are finite and differ in
+/// sign.
+fn illinois(
+    mut a: f64,
+    mut fa: f64,
+    mut b: f64,
+    mut fb: f64,
+    f: impl Fn(f64) -> f64,
+) -> Option<f64> {
     if !(fa.is_finite() && fb.is_finite()) || (fa > 0.0) == (fb > 0.0) {
         return None;
     }

@@ -8,7 +8,9 @@
 //! (scales 1e-4 … 8, as the integration test), `spin` (`|p|` log-uniform in
 //! `[1e-12, 1]`, `|p| < |θ|/2`), `plane` (`log10|p| ∈ [−12, 6]`, any heading),
 //! `near` (`|p|` log-uniform in `[1e-3, 1]`, any heading) and `far` (`|p|`
-//! uniform in `[2, 10]`, any heading): the solve-time figures.
+//! uniform in `[2, 10]`, any heading): the solve-time figures. With
+//! `OMNISYNTH_SWEEP_DUMP=FILE` every goal's time (`x y θ T`, full
+//! precision) goes to `FILE`, to compare two builds' answers.
 use omnisynth::{solve_with, Layout, Pose};
 use omnisynth_testkit::Rng;
 use std::time::Instant;
@@ -169,6 +171,7 @@ fn main() {
     let mut rng = Rng::new(seed);
     let _ = solve_with(&l, &Pose::IDENTITY, &Pose::new(1.0, 1.0, 1.0));
     let (mut bad, mut times) = (0, Vec::new());
+    let mut dump = std::env::var_os("OMNISYNTH_SWEEP_DUMP").map(|path| (String::new(), path));
     for _ in 0..n {
         let g = match kind {
             "spin" => {
@@ -211,6 +214,9 @@ fn main() {
                 continue;
             }
         };
+        if let Some((d, _)) = dump.as_mut() {
+            d.push_str(&format!("{:e} {:e} {:e} {:e}\n", g.x, g.y, g.theta, t.time()));
+        }
         let gap = l.certificate(&t).gap;
         if !(gap < 1e-6) {
             bad += 1;
@@ -232,6 +238,9 @@ fn main() {
                 segs.join(" ")
             );
         }
+    }
+    if let Some((d, path)) = dump {
+        std::fs::write(path, d).expect("write the dump");
     }
     times.sort_by(f64::total_cmp);
     println!(
