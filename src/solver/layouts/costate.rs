@@ -120,7 +120,7 @@ pub fn certificate(layout: &Layout, segs: &[Segment]) -> Certificate {
         .filter(|(s, _)| s.duration() >= NEGLIGIBLE * total)
         .map(|(s, f)| h_row(&s.twist(), f))
         .collect();
-    let mut c = least_squares_ones(&rows);
+    let (mut c, null) = svd_ones(&rows);
     if segs.iter().all(|s| s.twist().omega == 0.0) {
         // Translations only: H fixes μ but not λ_θ(0); centre
         // λ_θ(t) = λ_θ(0) + μ × p(t) between the spins' bounds.
@@ -133,7 +133,6 @@ pub fn certificate(layout: &Layout, segs: &[Segment]) -> Certificate {
         c[2] = -0.5 * (lo + hi);
     }
     let mut gap = support_gap(layout, segs, &c);
-    let null = null_directions(&rows);
     if gap > FREE_SEARCH_GAP && !null.is_empty() {
         (c, gap) = best_in_null_space(layout, segs, &fr, c, gap, &null);
     }
@@ -235,47 +234,64 @@ pub fn least_squares_ones(rows: &[[f64; 3]]) -> [f64; 3] {
     svd_ones(rows).0
 }
 
-/// The unit directions the rows do not determine (their null space, below
-/// [`RANK_REL`] of the largest singular value).
-fn null_directions(rows: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    svd_ones(rows).1
+/// Rows held on the stack by [`svd_ones`] (longer inputs go to the heap).
+const STACK_ROWS: usize = 32;
+
+/// [`least_squares_ones`] and the unit directions the rows do not determine
+/// (their null space, below [`RANK_REL`] of the largest singular value),
+/// from one decomposition.
+fn svd_ones(rows: &[[f64; 3]]) -> ([f64; 3], Vec<[f64; 3]>) {
+    let mut stack = [[0.0; 3]; STACK_ROWS];
+    let mut heap = Vec::new();
+    let a: &mut [[f64; 3]] = if rows.len() <= STACK_ROWS {
+        stack[..rows.len()].copy_from_slice(rows);
+        &mut stack[..rows.len()]
+    } else {
+        heap.extend_from_slice(rows);
+        &mut heap
+    };
+    svd_ones_in(a)
 }
 
-/// [`least_squares_ones`] and [`null_directions`] from one decomposition.
-fn svd_ones(rows: &[[f64; 3]]) -> ([f64; 3], Vec<[f64; 3]>) {
-    // Columns of A (n×3) and the accumulated right rotations V.
-    let mut col: [Vec<f64>; 3] = [0, 1, 2].map(|j| rows.iter().map(|r| r[j]).collect());
+/// [`svd_ones`] on a copy of the rows (A, n×3), rotated in place: its
+/// columns become `U·Σ`.
+fn svd_ones_in(a: &mut [[f64; 3]]) -> ([f64; 3], Vec<[f64; 3]>) {
+    // The accumulated right rotations V.
     let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let dot = |a: &[[f64; 3]], p: usize, q: usize| a.iter().map(|r| r[p] * r[q]).sum::<f64>();
     for _ in 0..JACOBI_SWEEPS {
         let mut rotated = false;
         for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            let (alpha, beta, gamma) =
-                (dot(&col[p], &col[p]), dot(&col[q], &col[q]), dot(&col[p], &col[q]));
+            let (alpha, beta, gamma) = (dot(a, p, p), dot(a, q, q), dot(a, p, q));
             if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
                 continue;
             }
             rotated = true;
             let zeta = (beta - alpha) / (2.0 * gamma);
-            let t = zeta.signum() / (zeta.abs() + zeta.hypot(1.0));
-            let cs = 1.0 / t.hypot(1.0);
+            // √(ζ² + 1) without hypot's cost; |ζ| this large is 1/(2|ζ|).
+            let t = if zeta.abs() < 1e150 {
+                zeta.signum() / (zeta.abs() + (zeta * zeta + 1.0).sqrt())
+            } else {
+                0.5 / zeta
+            };
+            let cs = 1.0 / (t * t + 1.0).sqrt();
             let sn = cs * t;
-            for k in 0..rows.len() {
-                let (a, b) = (col[p][k], col[q][k]);
-                col[p][k] = cs * a - sn * b;
-                col[q][k] = sn * a + cs * b;
+            for r in a.iter_mut() {
+                let (x, y) = (r[p], r[q]);
+                r[p] = cs * x - sn * y;
+                r[q] = sn * x + cs * y;
             }
             for row in &mut v {
-                let (a, b) = (row[p], row[q]);
-                row[p] = cs * a - sn * b;
-                row[q] = sn * a + cs * b;
+                let (x, y) = (row[p], row[q]);
+                row[p] = cs * x - sn * y;
+                row[q] = sn * x + cs * y;
             }
         }
         if !rotated {
             break;
         }
     }
-    let sigma = col.each_ref().map(|c| dot(c, c).sqrt());
+    let sigma = [0, 1, 2].map(|j| dot(a, j, j).sqrt());
     let smax = sigma.iter().copied().fold(0.0, f64::max);
     let mut x = [0.0; 3];
     let mut null = Vec::new();
@@ -285,7 +301,7 @@ fn svd_ones(rows: &[[f64; 3]]) -> ([f64; 3], Vec<[f64; 3]>) {
             continue;
         }
         // u_j·1 / σ_j, along v_j.
-        let w = col[j].iter().sum::<f64>() / (sigma[j] * sigma[j]);
+        let w = a.iter().map(|r| r[j]).sum::<f64>() / (sigma[j] * sigma[j]);
         for (i, xi) in x.iter_mut().enumerate() {
             *xi += v[i][j] * w;
         }

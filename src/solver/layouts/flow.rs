@@ -168,7 +168,9 @@ impl Sinusoid {
             let t = (-self.k / self.p).max(0.0);
             return (t > floor || (floor == 0.0 && t == 0.0)).then_some(t);
         }
-        let r = self.p.hypot(self.q);
+        // √(p² + q²) without hypot's cost (p, q are bounded by the layout's
+        // size and the line's offset, far from overflow).
+        let r = (self.p * self.p + self.q * self.q).sqrt();
         if r <= 1e-300 || self.k.abs() >= r {
             return None;
         }
