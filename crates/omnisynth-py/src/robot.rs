@@ -1,7 +1,8 @@
 //! The Python `Robot`: the same calls in physical units.
 
 use crate::batch::{cost_row, lower_bound_row, pair_to_model};
-use crate::errors::lib_err;
+use crate::errors::{guard, lib_err};
+use crate::layout::PyLayout;
 use crate::poses::{pose_tuple, Poses};
 use crate::query::{numbers, solve_many, solve_one};
 use crate::table::PyTable;
@@ -10,8 +11,10 @@ use crate::units::PyRobot;
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, ToPyArray};
 use omnisynth::table::Table;
-use omnisynth::{Frame, Pose, Robot};
+use omnisynth::{Frame, Pose, Robot, Wheel};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use std::sync::Arc;
 
 /// The table a robot query uses: the given one or the embedded default.
 fn table_of<'a>(table: &'a Option<PyRef<'a, PyTable>>) -> PyResult<&'a Table> {
@@ -83,17 +86,56 @@ impl PyRobot {
     }
 
     /// The time-optimal trajectory from ``start`` (default: the origin facing
-    /// θ = 0) to ``goal``, in metres and seconds.
-    #[pyo3(signature = (goal, start = None))]
+    /// θ = 0) to ``goal``, in metres and seconds, for the wheel ``layout``
+    /// (default: the kiwi; in this robot's model units, e.g. from
+    /// :meth:`layout`).
+    #[pyo3(signature = (goal, start = None, *, layout = None))]
     fn solve(
         &self,
         py: Python<'_>,
         goal: &Bound<'_, PyAny>,
         start: Option<&Bound<'_, PyAny>>,
+        layout: Option<PyRef<'_, PyLayout>>,
     ) -> PyResult<PyTrajectory> {
         let r = self.r;
-        let t = solve_one(py, goal, start, |s, g| r.solve(s.unwrap_or(&Pose::IDENTITY), g))?;
-        Ok(PyTrajectory::physical(t, r))
+        match layout {
+            Some(l) => {
+                let l = Arc::clone(&l.inner);
+                let t = solve_one(py, goal, start, |s, g| {
+                    r.solve_with(&l, s.unwrap_or(&Pose::IDENTITY), g)
+                })?;
+                Ok(PyTrajectory::physical_on(t, r, &l))
+            }
+            None => {
+                let t =
+                    solve_one(py, goal, start, |s, g| r.solve(s.unwrap_or(&Pose::IDENTITY), g))?;
+                Ok(PyTrajectory::physical(t, r))
+            }
+        }
+    }
+
+    /// The layout of a base whose wheels are given in metres, each wheel's
+    /// rim speed bounded by ``rim_speed``, in this robot's model units:
+    /// ``wheels`` is a sequence of ``(x, y, drive, roller)`` — the contact
+    /// point (metres, body frame), the rim's drive direction and the angle
+    /// of the rollers' normal from it (radians; 0 for an omniwheel, ±π/4 for
+    /// 45° mecanum). Bad wheels raise ``ValueError`` naming the wheel.
+    fn layout(&self, wheels: Vec<Vec<f64>>) -> PyResult<PyLayout> {
+        let w = wheels
+            .iter()
+            .enumerate()
+            .map(|(i, w)| match w.as_slice() {
+                &[x, y, drive, roller] => Ok(Wheel { x, y, drive, roller }),
+                _ => Err(PyValueError::new_err(format!(
+                    "wheel {} has {} entries; a wheel is (x, y, drive, roller)",
+                    i + 1,
+                    w.len()
+                ))),
+            })
+            .collect::<PyResult<Vec<Wheel>>>()?;
+        guard(|| {
+            self.r.layout(&w).map(|l| PyLayout { inner: Arc::new(l) }).map_err(|e| lib_err(e, None))
+        })
     }
 
     /// :func:`omnisynth.solve_batch` in physical units: a list of

@@ -22,7 +22,7 @@ pub const MAX_SAMPLES: f64 = 1.0e7;
 pub struct PyTrajectory {
     inner: Trajectory,
     robot: Option<Robot>,
-    /// The wheel layout when not the kiwi (model units only).
+    /// The wheel layout when not the kiwi.
     layout: Option<Arc<Layout>>,
 }
 
@@ -46,6 +46,12 @@ impl PyTrajectory {
     /// A physical trajectory of `robot` (durations in seconds, start in metres).
     pub fn physical(inner: Trajectory, robot: Robot) -> PyTrajectory {
         PyTrajectory { inner, robot: Some(robot), layout: None }
+    }
+
+    /// A physical trajectory of `robot` with wheel layout `layout`.
+    pub fn physical_on(inner: Trajectory, robot: Robot, layout: &Arc<Layout>) -> PyTrajectory {
+        let layout = (!layout.is_kiwi()).then(|| Arc::clone(layout));
+        PyTrajectory { inner, robot: Some(robot), layout }
     }
 
     /// The pose at time `t` in the trajectory's own units.
@@ -129,13 +135,18 @@ impl PyTrajectory {
     }
 
     /// The largest violation of the maximum principle's support condition
-    /// along this model-unit trajectory under the costate that certifies it
-    /// as an extremal of its layout (0 for an exact one; docs/MATH.md §11.2).
+    /// along this trajectory (in model units) under the costate that
+    /// certifies it as an extremal of its layout (0 for an exact one;
+    /// docs/MATH.md §11.2).
     fn certificate_gap(&self) -> PyResult<f64> {
         guard(|| {
+            let model = match &self.robot {
+                Some(r) => r.trajectory_to_model(&self.inner),
+                None => self.inner.clone(),
+            };
             let gap = match &self.layout {
-                Some(l) => l.certificate(&self.inner).gap,
-                None => Layout::kiwi().certificate(&self.inner).gap,
+                Some(l) => l.certificate(&model).gap,
+                None => Layout::kiwi().certificate(&model).gap,
             };
             Ok(gap)
         })

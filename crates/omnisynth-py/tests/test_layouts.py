@@ -136,3 +136,51 @@ def test_bad_layout_arguments_raise_type_or_value_errors():
         omnisynth.solve((math.nan, 0, 0), layout=omnisynth.Layout.xdrive())
     with pytest.raises(ValueError, match="row 1"):
         omnisynth.solve_batch([[1, 0, 0], [2e6, 0, 0]], layout=omnisynth.Layout.xdrive())
+
+
+def test_robot_solves_any_layout_in_metres_and_seconds():
+    """Robot.solve(layout=...) is the model solve scaled by L and L/V, ends on
+    its goal in metres, and certifies; Robot.layout rebuilds the presets'
+    rows from wheels given in metres; bad wheels raise ValueError."""
+    L, V = 0.3, 1.5
+    robot = omnisynth.Robot(L, V)
+    rng = np.random.default_rng(23)
+    for name, make in LAYOUTS.items():
+        layout = make()
+        for _ in range(8):
+            r, b, th = rng.uniform(0.01, 3.0), rng.uniform(-math.pi, math.pi), rng.uniform(-3, 3)
+            goal = (r * math.cos(b), r * math.sin(b), th)
+            model = omnisynth.solve(goal, layout=layout)
+            phys = robot.solve((goal[0] * L, goal[1] * L, th), layout=layout)
+            assert phys.layout is not None, name
+            assert abs(phys.time - L / V * model.time) <= 1e-12 * phys.time, (name, goal)
+            end = phys.sample(phys.time)
+            assert math.hypot(end[0] - goal[0] * L, end[1] - goal[1] * L) < 1e-8, (name, goal, end)
+            assert phys.certificate_gap() < 1e-6, (name, goal)
+            assert phys.segments.shape[1] == layout.wheels + 1
+    kiwi = robot.solve((0.2, 0.1, 1.0), layout=omnisynth.Layout.kiwi())
+    assert kiwi.time == robot.solve((0.2, 0.1, 1.0)).time
+
+    def omni(degrees):
+        return [
+            (L * math.cos(math.radians(d)), L * math.sin(math.radians(d)), math.radians(d) + math.pi / 2, 0.0)
+            for d in degrees
+        ]
+
+    for wheels, want in [
+        (omni([0, 120, 240]), omnisynth.Layout.kiwi()),
+        (omni([45, 135, 225, 315]), omnisynth.Layout.xdrive()),
+        (
+            [(0.15, 0.12, 0.0, -math.pi / 4), (0.15, -0.12, 0.0, math.pi / 4),
+             (-0.15, 0.12, 0.0, math.pi / 4), (-0.15, -0.12, 0.0, -math.pi / 4)],
+            omnisynth.Layout.mecanum(0.15 / L, 0.12 / L),
+        ),
+    ]:
+        got = np.array(robot.layout(wheels).matrix)
+        assert np.allclose(got, np.array(want.matrix), atol=1e-12, rtol=0), (got, want.matrix)
+    with pytest.raises(ValueError, match="wheel 2"):
+        robot.layout([(0.3, 0, 1, 0), (0.3, 0, 1), (0.3, 0, 2, 0)])
+    with pytest.raises(ValueError, match="parallel"):
+        robot.layout([(0.3, 0, 1, 0), (0.3, 0, 1, math.pi / 2), (0.3, 0, 2, 0)])
+    with pytest.raises(ValueError, match="finite"):
+        robot.layout([(0.3, 0, 1, 0), (float("nan"), 0, 1, 0), (0.3, 0, 2, 0)])
