@@ -57,9 +57,7 @@ pub fn solve_one_with(
 ) -> Result<Solved> {
     check_finite("start", start)?;
     check_finite("goal", goal)?;
-    let robot = units.robot();
-    let (ms, mg) = (robot.to_model(start), robot.to_model(goal));
-    let traj = omnisynth::solve_with(layout, &ms, &mg).map(|t| robot.trajectory_from_model(&t));
+    let traj = units.robot().solve_with(layout, start, goal);
     finish_one(start, goal, units, traj)
 }
 

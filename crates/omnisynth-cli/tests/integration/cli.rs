@@ -545,3 +545,50 @@ fn tiny_goals_solve_and_batch_keeps_order() {
     }
     assert_eq!(o.status.code(), Some(2), "a bad line makes the exit status 2");
 }
+
+/// `solve --layout` answers the library's `solve_with` time, in model units
+/// and scaled by `L/V` in physical units, with one speed per wheel; a bad
+/// layout is a one-line error.
+#[test]
+fn solve_with_a_layout_in_model_and_physical_units() {
+    let goal = [1.2, -0.7, 2.0];
+    for (spec, layout) in [
+        ("xdrive", omnisynth::Layout::xdrive()),
+        ("mecanum:0.5,0.4", omnisynth::Layout::mecanum(0.5, 0.4).unwrap()),
+    ] {
+        let want = omnisynth::solve_with(
+            &layout,
+            &omnisynth::Pose::IDENTITY,
+            &omnisynth::Pose::new(goal[0], goal[1], goal[2]),
+        )
+        .unwrap()
+        .time();
+        let o = run(&["solve", "--layout", spec, "1.2", "-0.7", "2", "--json"]);
+        assert!(o.status.success(), "{spec}: {}", stderr(&o));
+        let v = &json_lines(&o)[0];
+        assert!((f(&v["time"]) - want).abs() <= 1e-12 * want, "{spec}: {v}");
+        let wheels = v["segments"][0]["wheels"].as_array().map_or(0, Vec::len);
+        assert_eq!(wheels, 4, "{spec}: {v}");
+        let (l, s) = (0.25, 2.0);
+        let o = run(&[
+            "solve",
+            "--layout",
+            spec,
+            "--wheel-distance",
+            "0.25",
+            "--rim-speed",
+            "2",
+            "0.3",
+            "-0.175",
+            "2",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{spec}: {}", stderr(&o));
+        let t = f(&json_lines(&o)[0]["time"]);
+        assert!((t - l / s * want).abs() <= 1e-12 * t, "{spec}: {t} vs {}", l / s * want);
+    }
+    let o = run(&["solve", "--layout", "mecanum:0.5", "1", "1", "1"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
