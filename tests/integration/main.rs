@@ -5,6 +5,7 @@ mod common;
 
 mod atlas;
 mod commands;
+mod degenerate;
 mod facts;
 mod layouts;
 mod lean;

@@ -14,4 +14,7 @@ pub mod roots;
 pub mod walk;
 
 pub use graph::{arc_from, arcs, walk_id, walk_of_id, Arc, DWELL_CONTROLS, DWELL_SPEED};
-pub use walk::{best_tangent, best_tangent_only, search, solve_walk_id, TangentRoot, WalkSearch};
+pub use walk::{
+    best_tangent, best_tangent_only, scan_evaluations, search, solve_walk_id, TangentRoot,
+    WalkSearch,
+};

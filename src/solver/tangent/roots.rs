@@ -1,6 +1,7 @@
 //! One-dimensional root finding for the walk search: a Lipschitz-safe scan
 //! of an interval (sign changes bracketed, intervals the Lipschitz bound
-//! cannot exclude split) and Brent's method to machine precision.
+//! cannot exclude split, runs where the residual vanishes identically taken
+//! as one root) and Brent's method to machine precision.
 
 use crate::model::Pose;
 
@@ -19,6 +20,7 @@ pub(super) fn scan_interval(
     // and the goal term turns with θ0 at rate |p|. An interval whose end
     // values have one sign and sum to more than L·width holds no root.
     let lip = 8.0 + g.x.hypot(g.y);
+    let mut flat = Flat { tol: FLAT_ULPS * f64::EPSILON * (2.0 + g.x.hypot(g.y)), end: None };
     let mut prev_u = lo;
     let mut prev_f = f_of(lo);
     // The interval's ends are offered whatever their sign: a root exactly at
@@ -35,15 +37,56 @@ pub(super) fn scan_interval(
             emit(u);
         }
         if !hopeless(prev_u, u) {
-            scan(f_of, hopeless, prev_u, u, prev_f, f, lip, 0, emit);
+            scan(f_of, hopeless, prev_u, u, prev_f, f, lip, 0, &mut flat, emit);
         }
         prev_u = u;
         prev_f = f;
     }
 }
 
+/// The flat runs of one scan ([`is_flat`]): the rounding level below which
+/// the residual counts as zero, and the end of the last flat interval
+/// reported (a run of adjacent flat intervals is one root).
+struct Flat {
+    tol: f64,
+    end: Option<f64>,
+}
+
+/// The residual is taken to vanish identically on an interval when it is
+/// below this many ulps of `2 + |p|` (the scale of its terms) at five evenly
+/// spaced points: rounding, a hundred times the noise seen on such runs.
+pub const FLAT_ULPS: f64 = 64.0;
+
+/// Intervals narrower than this are never taken as flat: a residual with a
+/// double root has `|f| ≤ c·(u − r)²`, so five points below the flat level
+/// over this width would need a curvature `c` below about `1e-4`, far under
+/// the residual's (of order 1 to `|p|`).
+pub const FLAT_MIN_WIDTH: f64 = 1e-4;
+
+/// Whether `f` vanishes (to rounding, [`Flat::tol`]) at `a`, `b` and three
+/// inner points of `[a, b]`: a continuum of roots. It happens when the walk's
+/// first and last pieces and everything between them make one constant
+/// control segment (a roll that is also a zero-dwell tangent walk, such as
+/// `(4, 4, −π/2)`, a roll of time `3π/2`), or more generally when the part of
+/// the walk between its two end pieces commutes with their common motion:
+/// sliding the start along the first piece then slides the end along the last
+/// and changes neither the trajectory's time nor its dwell, only where its
+/// switching line lies. Splitting such an interval down to [`MAX_SPLIT_DEPTH`]
+/// cost `2^18` evaluations per sample interval (0.2–0.6 s per goal) and found
+/// only the same root again.
+fn is_flat(f: &dyn Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64, fm: f64, tol: f64) -> bool {
+    b - a >= FLAT_MIN_WIDTH
+        && fa.abs() <= tol
+        && fb.abs() <= tol
+        && fm.abs() <= tol
+        && f(0.75 * a + 0.25 * b).abs() <= tol
+        && f(0.25 * a + 0.75 * b).abs() <= tol
+}
+
 /// Find the roots of `f` in `(a, b)` given the end values: bisect sign
-/// changes, split intervals the Lipschitz bound cannot exclude.
+/// changes, split intervals the Lipschitz bound cannot exclude, and report
+/// one root, the midpoint, for a run of intervals where `f` vanishes
+/// identically ([`is_flat`]) instead of splitting them.
 #[allow(clippy::too_many_arguments)]
 fn scan(
     f: &dyn Fn(f64) -> f64,
@@ -54,6 +97,7 @@ fn scan(
     fb: f64,
     lip: f64,
     depth: u32,
+    flat: &mut Flat,
     out: &mut dyn FnMut(f64),
 ) {
     if fa == 0.0 || fb == 0.0 {
@@ -72,11 +116,18 @@ fn scan(
         out(m);
         return;
     }
+    if fa.abs() <= flat.tol && fb.abs() <= flat.tol && is_flat(f, a, b, fa, fb, fm, flat.tol) {
+        if flat.end != Some(a) {
+            out(m);
+        }
+        flat.end = Some(b);
+        return;
+    }
     if !hopeless(a, m) {
-        scan(f, hopeless, a, m, fa, fm, lip, depth + 1, out);
+        scan(f, hopeless, a, m, fa, fm, lip, depth + 1, flat, out);
     }
     if !hopeless(m, b) {
-        scan(f, hopeless, m, b, fm, fb, lip, depth + 1, out);
+        scan(f, hopeless, m, b, fm, fb, lip, depth + 1, flat, out);
     }
 }
 

@@ -11,6 +11,7 @@ use crate::model::goal_size;
 use crate::model::Pose;
 use crate::solver::limits::{slack_scale, time_upper_bound, PRECISION_FLOOR};
 use crate::trajectory::{SwitchingLine, Trajectory};
+use std::cell::Cell;
 use std::f64::consts::{FRAC_PI_3, PI, TAU};
 
 /// A tangent candidate found by the walk search.
@@ -112,18 +113,30 @@ pub fn search(g: &Pose, opts: WalkSearch, best: &mut f64, sink: &mut dyn FnMut(T
     search_with(g, opts, best, None, sink);
 }
 
+/// The cost of [`best_tangent`]'s search for goal `g`: how many times its
+/// root scans evaluated the offset residual. A cost measure for tests (it
+/// depends on no clock): goals whose residual vanishes on a whole interval
+/// took millions before the scans took such runs as one root
+/// ([`super::roots`]), ordinary goals take thousands.
+#[must_use]
+pub fn scan_evaluations(g: &Pose, opts: WalkSearch) -> u64 {
+    let mut best = time_upper_bound(g);
+    search_with(g, opts, &mut best, None, &mut |_| {})
+}
+
 /// [`search`]; with `feasible_only = Some(ub)` (the initial `best`, an upper
 /// bound of the optimal time), only the roots that can still win are looked
 /// for: windows of start progress whose every root has a negative dwell, or
 /// whose time (arcs plus dwell) is bounded below by the best time so far, are
-/// skipped ([`FeasibleOnly`]). Roots that are found are the same.
+/// skipped ([`FeasibleOnly`]). Roots that are found are the same. Returns
+/// the number of residual evaluations of the root scans.
 fn search_with(
     g: &Pose,
     opts: WalkSearch,
     best: &mut f64,
     feasible_only: Option<f64>,
     sink: &mut dyn FnMut(TangentRoot),
-) {
+) -> u64 {
     let a = arcs();
     let mut tol = Tolerances::of(g);
     tol.feasible_only = feasible_only;
@@ -153,6 +166,7 @@ fn search_with(
             }
         }
     }
+    tol.evaluations.get()
 }
 
 /// Solve one walk: `walk[0]` partial from `u0`, `walk[1..n-1]` full (their time
@@ -235,7 +249,10 @@ fn solve_walk_roots(
             continue;
         }
         let n = opts.samples.clamp(2, MAX_SAMPLES);
-        let f_of = |u: f64| resid(u).0;
+        let f_of = |u: f64| {
+            tol.evaluations.set(tol.evaluations.get() + 1);
+            resid(u).0
+        };
         // A lower bound of the arc time over start progress in [a, b]: the
         // rest of the first arc is shortest at b, the last arc's part at the
         // smaller of its ends (w1 is affine in u0).
@@ -371,6 +388,8 @@ struct Tolerances {
     feasible_only: Option<f64>,
     /// The goal's offset windows.
     windows: WindowGeometry,
+    /// Residual evaluations of the root scans so far ([`scan_evaluations`]).
+    evaluations: Cell<u64>,
 }
 
 impl Tolerances {
@@ -381,6 +400,7 @@ impl Tolerances {
             scan_slack: SCAN_SLACK * slack_scale(g),
             feasible_only: None,
             windows: WindowGeometry::of(g),
+            evaluations: Cell::new(0),
         }
     }
 }
