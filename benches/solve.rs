@@ -1,7 +1,9 @@
 //! Criterion bench: median time per exact solve on fixed seeded goal sets,
 //! 1,000 goals with |p| ≤ 8 and 1,000 with |p| in [20, 100], and a scale
 //! sweep of goals near the start (issue 13): per decade s = 1e-12 … 1, goals
-//! of size s in random directions with heading 0, tiny (|θ| ≤ s) or random.
+//! of size s in random directions with heading 0, tiny (|θ| ≤ s) or random;
+//! and the degenerate goals of issue 21, whose tangent walks meet a continuum
+//! of roots (one-segment rolls such as `(4, 4, −π/2)`).
 use criterion::{criterion_group, criterion_main, Criterion};
 use omnisynth::{solve_relative, Pose};
 use omnisynth_testkit::Rng;
@@ -110,5 +112,48 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, scale_sweep);
+/// The degenerate goals of issue 21 (`tests/integration/degenerate.rs`):
+/// rolls of `3π/2` and `π` that tie a zero-dwell tangent walk, and two goals
+/// whose flat walk is not the winner.
+pub fn degenerate_goals() -> Vec<(&'static str, Pose)> {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, FRAC_PI_6};
+    vec![
+        ("roll_4_4_m90", Pose::new(4.0, 4.0, -FRAC_PI_2)),
+        ("roll_4_m4_90", Pose::new(4.0, -4.0, FRAC_PI_2)),
+        ("roll_m4_0_60", Pose::new(-4.0, 0.0, FRAC_PI_3)),
+        ("roll_m4_0_m60", Pose::new(-4.0, 0.0, -FRAC_PI_3)),
+        ("flat_4_4_30", Pose::new(4.0, 4.0, FRAC_PI_6)),
+        ("flat_4_4_150", Pose::new(4.0, 4.0, 5.0 * FRAC_PI_6)),
+    ]
+}
+
+/// Rounds of the degenerate goals' per-goal medians.
+const DEGENERATE_ROUNDS: usize = 21;
+
+fn degenerate(c: &mut Criterion) {
+    let _ = solve_relative(&Pose::new(1.0, 1.0, 1.0));
+    let set = degenerate_goals();
+    println!("degenerate goals (issue 21): per-goal median of {DEGENERATE_ROUNDS} solves");
+    for (name, g) in &set {
+        let mut us: Vec<f64> = (0..DEGENERATE_ROUNDS)
+            .map(|_| {
+                let t0 = std::time::Instant::now();
+                black_box(solve_relative(g).unwrap());
+                t0.elapsed().as_secs_f64() * 1e6
+            })
+            .collect();
+        us.sort_by(|a, b| a.total_cmp(b));
+        println!("  {name:<14} median {:>9.1} µs", us[us.len() / 2]);
+    }
+    let mut g = c.benchmark_group("solve_degenerate");
+    g.sample_size(10);
+    for (name, goal) in &set {
+        g.bench_function(*name, |b| {
+            b.iter(|| black_box(solve_relative(black_box(goal)).unwrap().time()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, scale_sweep, degenerate);
 criterion_main!(benches);
