@@ -214,3 +214,56 @@ fn bisect(f: &dyn Fn(f64) -> f64, x0: f64, x1: f64, f0: f64, f1: f64) -> f64 {
 /// Width, in units of the root's ulp (`f64::EPSILON·|u|`), at which the root
 /// bracket of [`bisect`] counts as closed (each side at most this).
 const ROOT_ULPS: f64 = 2.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::Cell;
+
+    /// Scan `f` over `[0, 1]` with 16 samples (goal at the origin): the
+    /// roots reported and the evaluations taken.
+    fn scan_all(f: &dyn Fn(f64) -> f64) -> (Vec<f64>, u64) {
+        let calls = Cell::new(0u64);
+        let counted = |u: f64| {
+            calls.set(calls.get() + 1);
+            f(u)
+        };
+        let mut roots = Vec::new();
+        let g = Pose::new(0.0, 0.0, 0.0);
+        scan_interval(&counted, &|_, _| false, 0.0, 1.0, 16, &g, &mut |u| roots.push(u));
+        (roots, calls.get())
+    }
+
+    /// A residual that is rounding noise on `[0.3, 0.7]` and a line
+    /// elsewhere: the flat run is one root (besides the interval's ends and
+    /// the line's roots), found in few evaluations, not 2^18 per sample.
+    #[test]
+    fn a_flat_run_is_one_root() {
+        let f = |u: f64| {
+            let noise = 1e-16 * (1.0 + (1e3 * u).sin().abs());
+            if u < 0.3 {
+                0.3 - u + noise
+            } else if u > 0.7 {
+                u - 0.7 + noise
+            } else {
+                noise
+            }
+        };
+        let (roots, calls) = scan_all(&f);
+        let inner: Vec<f64> = roots.iter().copied().filter(|u| (0.3..=0.7).contains(u)).collect();
+        assert!(!inner.is_empty() && inner.len() <= 4, "{roots:?}");
+        assert!(calls < 20_000, "{calls} evaluations");
+    }
+
+    /// A double root that is not flat (`f = (u − ½)²`) is not taken for a
+    /// flat run: nothing is reported near it but what a sign change or an
+    /// exact zero gives, and the scan still splits near it.
+    #[test]
+    fn a_double_root_is_not_a_flat_run() {
+        let (roots, _) = scan_all(&|u: f64| (u - 0.5) * (u - 0.5) + 1e-30);
+        assert!(roots.iter().all(|&u| u == 0.0 || u == 1.0 || (u - 0.5).abs() < 1e-6), "{roots:?}");
+        let (flat_roots, _) = scan_all(&|_| 1e-17);
+        // Identically flat: one root for the whole run plus the two ends.
+        assert!(flat_roots.len() <= 3, "{flat_roots:?}");
+    }
+}
