@@ -58,6 +58,16 @@ pub trait Backend: Send + Sync {
         self.build_grid(spec, range, progress)
     }
 
+    /// Whether [`Backend::build_chunk`]'s records are already swept within
+    /// their chunk (the GPU kernels run their own neighbour sweeps), so that
+    /// a streaming build's f64 sweep need only start from the nodes with a
+    /// face neighbour in another chunk. `false` by default: the sweep
+    /// starts from every node (the exact [`Cpu`] backend's consistency
+    /// pass, and the GPU's `--verify`).
+    fn sweeps_within_chunks(&self) -> bool {
+        false
+    }
+
     /// The provenance's backend text for a finished build (by default
     /// [`Backend::name`]; the GPU backend adds what the CPU redid).
     fn provenance(&self, report: &BuildReport) -> String {

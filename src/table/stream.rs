@@ -3,7 +3,10 @@
 //! A streaming build writes the table's records into its temporary file
 //! (the *partial file*, [`partial`]) chunk by chunk as the backend computes
 //! them ([`Backend::build_chunk`]), then runs the f64 neighbour sweep over
-//! each grid's part on the mapped file ([`sweep`]), computes the payload
+//! each grid's part on the mapped file ([`sweep`]; from every node, or,
+//! for a backend whose chunks come swept within themselves
+//! ([`Backend::sweeps_within_chunks`], the GPU's), from the nodes with a
+//! neighbour in another chunk only), computes the payload
 //! checksum by streaming through the records, writes the finished header
 //! and renames the file over the target. Its memory does not grow with the
 //! table: one chunk of records ([`CHUNK_NODES`] by default, 16 bytes each),
@@ -346,6 +349,7 @@ impl TableBuilder<'_> {
                 first: local.start,
                 len: local.end - local.start,
                 at,
+                seams: backend.sweeps_within_chunks().then_some(chunk),
             };
             let t0 = Instant::now();
             let stats = sweep::sweep_part(&part, &mut state)?;

@@ -279,3 +279,64 @@ fn mapped_rss_probe() {
         assert_eq!(mem.cost_relative(g).to_bits(), c.to_bits(), "{g:?}");
     }
 }
+
+/// A backend whose chunks come already swept (as the GPU's do): the exact
+/// CPU build of each chunk, its own sweep included, with the nodes `lost`
+/// then given no time (`+∞`, a record any neighbour's seed replaces).
+struct ChunkSwept {
+    lost: Vec<u64>,
+}
+
+impl Backend for ChunkSwept {
+    fn name(&self) -> String {
+        Cpu.name()
+    }
+    fn build_grid(
+        &self,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> omnisynth::Result<(Vec<NodeRecord>, BuildReport)> {
+        let first = range.start;
+        let (mut recs, report) = Cpu.build_grid(spec, range.clone(), progress)?;
+        for &i in self.lost.iter().filter(|i| range.contains(i)) {
+            recs[(i - first) as usize].time = f32::INFINITY;
+        }
+        Ok((recs, report))
+    }
+    fn sweeps_within_chunks(&self) -> bool {
+        true
+    }
+}
+
+/// A streamed build from chunks swept within themselves sweeps from the
+/// chunks' seams only: a node lost on a seam (its chunk's first heading
+/// layer) is recovered from the next chunk's neighbour, while one lost in
+/// a chunk's interior stays lost — the backend vouched for it — until a
+/// full sweep over the same records, which recovers exactly that one.
+#[test]
+fn chunk_swept_backends_are_swept_from_their_seams_only() {
+    use omnisynth::internal::table::build::sweep_f64;
+    let spec = GridSpec::new(6.0, 12, 12).unwrap();
+    let n = spec.node_count();
+    let at = |ijk: (u32, u32, u32)| (0..n).find(|&x| spec.ijk(x) == ijk).unwrap();
+    // Chunks of four heading layers: layers 4 and 7 are seams of the second.
+    let chunk = 4 * spec.slice_len();
+    let (seam, interior) = (at((3, 3, 4)), at((9, 9, 5)));
+    let d = scratch("seams");
+    let p = d.join("seams.omt");
+    let b = TableBuilder::new(spec).command("seam test").chunk_nodes(chunk);
+    let backend = ChunkSwept { lost: vec![seam, interior] };
+    let s = b.write_to(&p, &backend).unwrap();
+    assert_eq!(s.report.improved, 1, "{:?}", s.report);
+    let data = omnisynth::table::TableData::from_bytes(&std::fs::read(&p).unwrap()).unwrap();
+    let mut recs = data.records.to_vec();
+    let exact = Cpu.build_grid(&spec, 0..n, &|_| {}).unwrap().0;
+    let (got, want) = (recs[seam as usize].time, exact[seam as usize].time);
+    assert!((got - want).abs() <= 1e-6 * want, "seam node: {got} vs the exact {want}");
+    assert!(recs[interior as usize].time.is_infinite(), "the interior node was swept");
+    let again = sweep_f64(&spec, 0, &mut recs, None);
+    assert_eq!(again.improved, 1, "{again:?}");
+    assert!(recs[interior as usize].time.is_finite());
+    let _ = std::fs::remove_dir_all(&d);
+}

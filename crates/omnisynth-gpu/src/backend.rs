@@ -81,6 +81,10 @@ impl Backend for Gpu {
         Ok((records, report))
     }
 
+    fn sweeps_within_chunks(&self) -> bool {
+        !self.verify
+    }
+
     fn provenance(&self, report: &BuildReport) -> String {
         format!(
             "{} (+ exact cpu for {} of {} nodes)",
@@ -126,6 +130,10 @@ impl Backend for Twin {
             pipeline_twin(spec, range, self.precision, self.verify).map_err(library_error)?;
         progress(n);
         Ok((records, r.to_build_report(n, None)))
+    }
+
+    fn sweeps_within_chunks(&self) -> bool {
+        !self.verify
     }
 }
 

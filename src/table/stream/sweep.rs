@@ -46,6 +46,11 @@ pub struct Part<'a> {
     pub len: u64,
     /// Record position of its first node in the file.
     pub at: u64,
+    /// `Some(chunk)` when the records are already swept within each chunk
+    /// of `chunk` records (from record position 0; [`Backend::sweeps_within_chunks`](crate::table::Backend::sweeps_within_chunks)):
+    /// the first sweep then steps only the nodes with a face neighbour in
+    /// another chunk instead of every node.
+    pub seams: Option<u64>,
 }
 
 impl Part<'_> {
@@ -120,6 +125,22 @@ impl Part<'_> {
         Ok(out)
     }
 
+    /// The nodes of window `w` with a face neighbour in the part that lies
+    /// in another chunk of `chunk` records.
+    fn seam_nodes(&self, w: &Range<u64>, chunk: u64) -> Vec<u64> {
+        let chunk = chunk.max(1);
+        let part = self.first..self.first + self.len;
+        let chunk_of = |i: u64| (self.at + (i - self.first)) / chunk;
+        w.clone()
+            .filter(|&i| {
+                (0..FACE_COUNT).any(|face| {
+                    neighbour(&self.spec, i, face)
+                        .is_some_and(|m| part.contains(&m) && chunk_of(m) != chunk_of(i))
+                })
+            })
+            .collect()
+    }
+
     /// Nodes of the part some sweep in `journal` improved, each counted once.
     fn distinct_improved(&self, journal: &[(u64, u64)], window: u64) -> Result<u64> {
         let mut n = 0;
@@ -179,9 +200,10 @@ pub fn sweep_part(part: &Part<'_>, state: &mut State) -> Result<SweepStats> {
             while state.cursor < part.len {
                 let w =
                     part.first + state.cursor..part.first + (state.cursor + window).min(part.len);
-                let active: Vec<u64> = match prev {
-                    None => w.clone().collect(),
-                    Some(p) => part.active_in(p, &w)?,
+                let active: Vec<u64> = match (prev, part.seams) {
+                    (None, None) => w.clone().collect(),
+                    (None, Some(chunk)) => part.seam_nodes(&w, chunk),
+                    (Some(p), _) => part.active_in(p, &w)?,
                 };
                 if !active.is_empty() {
                     state.active_seen = true;
