@@ -68,6 +68,15 @@ pub trait Backend: Send + Sync {
         false
     }
 
+    /// The chunk size this backend builds best with, for streaming builds
+    /// not given one ([`TableBuilder::chunk_nodes`]); `None` (the default)
+    /// takes the builder's own (`stream::CHUNK_NODES`). The GPU backends
+    /// ask for larger chunks: fewer kernel launches, and fewer seams to
+    /// sweep on the CPU.
+    fn chunk_nodes(&self) -> Option<u64> {
+        None
+    }
+
     /// The provenance's backend text for a finished build (by default
     /// [`Backend::name`]; the GPU backend adds what the CPU redid).
     fn provenance(&self, report: &BuildReport) -> String {

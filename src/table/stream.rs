@@ -195,7 +195,7 @@ impl TableBuilder<'_> {
         let grids = self.grids()?;
         let range = self.node_range()?;
         let n = range.end - range.start;
-        let chunk = self.chunk_size().unwrap_or(CHUNK_NODES);
+        let chunk = self.chunk_size().or(backend.chunk_nodes()).unwrap_or(CHUNK_NODES);
         if chunk == 0 {
             return Err(Error::invalid("chunk_nodes", "chunks must hold at least 1 node"));
         }

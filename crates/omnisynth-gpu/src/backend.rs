@@ -64,6 +64,13 @@ impl Gpu {
     }
 }
 
+/// Nodes per chunk of a streaming GPU build not given a chunk size
+/// (`Backend::chunk_nodes`): 2^19, so that a table up to the default
+/// table's size (428,016 nodes) is one chunk, swept on the device alone;
+/// the host holds about 0.8 KB per node of a chunk (about 420 MB at this
+/// size, measured on lavapipe).
+pub const GPU_CHUNK_NODES: u64 = 1 << 19;
+
 #[cfg(feature = "device")]
 impl Backend for Gpu {
     fn name(&self) -> String {
@@ -83,6 +90,10 @@ impl Backend for Gpu {
 
     fn sweeps_within_chunks(&self) -> bool {
         !self.verify
+    }
+
+    fn chunk_nodes(&self) -> Option<u64> {
+        Some(GPU_CHUNK_NODES)
     }
 
     fn provenance(&self, report: &BuildReport) -> String {

@@ -146,9 +146,9 @@ pub struct BuildArgs {
     #[arg(long)]
     pub resume: bool,
 
-    /// Nodes computed, written and checkpointed at a time
-    #[arg(long, value_name = "NODES", default_value_t = omnisynth::internal::table::stream::CHUNK_NODES, value_parser = clap::value_parser!(u64).range(1..))]
-    pub chunk_nodes: u64,
+    /// Nodes computed, written and checkpointed at a time [default: 262144; 524288 on the GPU]
+    #[arg(long, value_name = "NODES", value_parser = clap::value_parser!(u64).range(1..))]
+    pub chunk_nodes: Option<u64>,
 
     /// GPU kernels' precision: auto (f64 where the adapter has it), f32 or f64
     #[arg(long, value_enum, value_name = "auto|f32|f64", default_value_t = GpuPrecisionArg::Auto)]
@@ -173,12 +173,14 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
         GridSpec::new(args.extent, args.xy_cells, args.theta_cells).context("invalid grid")?;
     // --resume changes how the build runs, not what it writes.
     let command = command_line_except(&["--resume"]);
-    let builder = TableBuilder::new(spec)
+    let mut builder = TableBuilder::new(spec)
         .inner(args.inner)
         .shard(args.shard)
         .command(command)
-        .resume(args.resume)
-        .chunk_nodes(args.chunk_nodes);
+        .resume(args.resume);
+    if let Some(c) = args.chunk_nodes {
+        builder = builder.chunk_nodes(c);
+    }
     let grids = builder.grids().context("invalid --inner grid")?;
     let range = builder.node_range()?;
     let count = range.end - range.start;
