@@ -138,6 +138,15 @@ pub enum Error {
         /// Bytes free on its file system.
         available: u64,
     },
+    /// A table was asked about a wheel layout other than its own
+    /// ([`Table::check_layout`](crate::table::Table::check_layout)).
+    #[error("the table is for the layout {table}, not {given}")]
+    LayoutMismatch {
+        /// The table's layout.
+        table: String,
+        /// The layout asked about.
+        given: String,
+    },
     /// A wheel layout is not valid (too few or too many wheels, a row that is
     /// not finite or zero, rows that leave some twist unbounded).
     #[error("invalid wheel layout: {0}")]

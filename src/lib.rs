@@ -61,6 +61,7 @@
 #![deny(unsafe_code)]
 
 mod commands;
+pub mod compare;
 mod error;
 mod frame;
 mod layout;
@@ -156,6 +157,10 @@ pub mod internal {
         /// The operating-system calls (mapping, free space, memory).
         pub mod sys {
             pub use crate::table::sys::*;
+        }
+        /// A layout's canonical wedge and its tables' node positions.
+        pub mod wedge {
+            pub use crate::table::wedge::*;
         }
     }
 }

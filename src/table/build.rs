@@ -9,8 +9,11 @@
 
 use super::grid::GridSpec;
 use super::record::NodeRecord;
+use super::wedge::{Geometry, Wedge};
 use crate::error::{Error, Result};
+use crate::layout::Layout;
 use crate::model::{wrap_angle, Pose};
+use crate::solver::layouts::solve_relative_with;
 use crate::solver::newton;
 use crate::solver::solve::{solve_relative_detailed, unfold_owned};
 use crate::solver::tangent;
@@ -63,6 +66,53 @@ pub fn build_range(
             let b = (a + CHUNK as u64).min(range.end);
             let v: Result<Vec<NodeRecord>> = (a..b).map(|i| node_kernel(spec, i)).collect();
             done.fetch_add(b - a, Ordering::Relaxed);
+            progress(b - a);
+            v
+        })
+        .collect();
+    for p in parts? {
+        out.extend_from_slice(&p);
+    }
+    Ok(out)
+}
+
+/// The record of node `index` of grid `spec` of a table of `layout` (a
+/// layout other than the kiwi): the layout's exact optimum
+/// ([`solve_relative_with`]) at the node's goal ([`Geometry`]), with its
+/// family and the switching line of its certifying costate; no walk id, no
+/// reversal flag.
+pub fn layout_node_kernel(
+    layout: &Layout,
+    spec: &GridSpec,
+    geom: &Geometry,
+    index: u64,
+) -> Result<NodeRecord> {
+    let goal = geom.node_pose(spec, index);
+    let t = solve_relative_with(layout, &goal)?;
+    Ok(record_of(&t, false, None))
+}
+
+/// [`build_range`] for a table of `layout` ([`layout_node_kernel`]), on all
+/// cores. The nodes are the layout's own exact answers; there is no
+/// neighbour sweep (the layout solvers take no seeds).
+pub fn build_layout_range(
+    layout: &Layout,
+    spec: &GridSpec,
+    range: Range<u64>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<NodeRecord>> {
+    spec.validate()?;
+    spec.check_range(&range)?;
+    let geom = Geometry::new(spec, &Wedge::of(layout));
+    let mut out = reserve_records(range.end - range.start)?;
+    let chunks = (range.end - range.start).div_ceil(CHUNK as u64);
+    let parts: Result<Vec<Vec<NodeRecord>>> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let a = range.start + c * CHUNK as u64;
+            let b = (a + CHUNK as u64).min(range.end);
+            let v: Result<Vec<NodeRecord>> =
+                (a..b).map(|i| layout_node_kernel(layout, spec, &geom, i)).collect();
             progress(b - a);
             v
         })

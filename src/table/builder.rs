@@ -3,13 +3,14 @@
 //! any [`Backend`] — the exact CPU solver ([`Cpu`]) here, the GPU kernels in
 //! the crate `omnisynth-gpu` — over each grid's part of the node range.
 
-use super::build::{build_range, reserve_records, sweep_f64};
+use super::build::{build_layout_range, build_range, reserve_records, sweep_f64};
 use super::grid::GridSpec;
 use super::header::{Header, Provenance};
 use super::lookup::Table;
 use super::nested::TableGrids;
 use super::record::NodeRecord;
 use crate::error::{Error, Result};
+use crate::layout::Layout;
 use std::ops::Range;
 use std::path::Path;
 use std::str::FromStr;
@@ -64,6 +65,43 @@ pub trait Backend: Send + Sync {
         let _ = report;
         self.name()
     }
+
+    /// Whether this backend builds tables of `layout` (by default the kiwi
+    /// only: [`Backend::build_layout_grid`] is the kiwi's kernels'
+    /// refusal). Builders check it before any work.
+    fn builds_layout(&self, layout: &Layout) -> bool {
+        layout.is_kiwi()
+    }
+
+    /// [`Backend::build_grid`] for a table of `layout`, a layout other than
+    /// the kiwi (docs/MATH.md §11): the nodes of the layout's own wedge and
+    /// geometry (docs/format.md, version 3). By default
+    /// [`layout_refusal`]: only the [`Cpu`] backend builds other layouts
+    /// (the GPU kernels cover the kiwi).
+    fn build_layout_grid(
+        &self,
+        layout: &Layout,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(Vec<NodeRecord>, BuildReport)> {
+        let _ = (spec, range, progress);
+        Err(layout_refusal(self, layout))
+    }
+}
+
+/// The [`Error::Backend`] of a backend that does not build tables of
+/// `layout`: it names the backend and the layout, and says to use the cpu
+/// backend.
+pub fn layout_refusal(backend: &(impl Backend + ?Sized), layout: &Layout) -> Error {
+    Error::Backend {
+        backend: backend.name(),
+        message: format!(
+            "the {} backend's kernels cover the kiwi only, not the layout {}; build it with the cpu backend",
+            backend.name(),
+            layout.spec()
+        ),
+    }
 }
 
 /// The exact backend: every node solved by the exact solver on all CPU
@@ -114,6 +152,31 @@ impl Backend for Cpu {
             wall_s: secs,
             cpu_stage_s: secs,
             precision: "f64".to_string(),
+            ..BuildReport::default()
+        };
+        Ok((records, report))
+    }
+
+    fn builds_layout(&self, _layout: &Layout) -> bool {
+        true
+    }
+
+    fn build_layout_grid(
+        &self,
+        layout: &Layout,
+        spec: &GridSpec,
+        range: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(Vec<NodeRecord>, BuildReport)> {
+        let t0 = Instant::now();
+        let records = build_layout_range(layout, spec, range, progress)?;
+        let secs = t0.elapsed().as_secs_f64();
+        let report = BuildReport {
+            nodes: records.len() as u64,
+            wall_s: secs,
+            cpu_stage_s: secs,
+            precision: "f64".to_string(),
+            details: vec![format!("layout {}: every node solved exactly, no sweep", layout.spec())],
             ..BuildReport::default()
         };
         Ok((records, report))
@@ -358,6 +421,7 @@ pub struct TableBuilder<'a> {
     progress: Option<&'a (dyn Fn(u64) + Sync)>,
     resume: bool,
     chunk_nodes: Option<u64>,
+    layout: Layout,
 }
 
 impl<'a> TableBuilder<'a> {
@@ -372,6 +436,7 @@ impl<'a> TableBuilder<'a> {
             progress: None,
             resume: false,
             chunk_nodes: None,
+            layout: Layout::kiwi(),
         }
     }
 
@@ -410,6 +475,50 @@ impl<'a> TableBuilder<'a> {
     /// The chunk size asked for with [`TableBuilder::chunk_nodes`].
     pub(crate) fn chunk_size(&self) -> Option<u64> {
         self.chunk_nodes
+    }
+
+    /// The wheel layout (default: the kiwi). A layout solved as the kiwi
+    /// (the same polytope) builds the kiwi's table (format version 1 or 2);
+    /// any other builds a format version 3 table over the layout's own
+    /// wedge ([`Backend::build_layout_grid`]: the CPU backend only).
+    pub fn layout(mut self, layout: Layout) -> Self {
+        self.layout = layout;
+        self
+    }
+
+    /// The wheel layout asked for with [`TableBuilder::layout`].
+    pub(crate) fn layout_of(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// `Ok` when `backend` builds this builder's layout, its
+    /// [`layout_refusal`] otherwise.
+    pub(crate) fn check_backend(&self, backend: &dyn Backend) -> Result<()> {
+        if backend.builds_layout(&self.layout) {
+            Ok(())
+        } else {
+            Err(layout_refusal(backend, &self.layout))
+        }
+    }
+
+    /// The records of `range` of `spec` by `backend`: the kiwi's
+    /// ([`Backend::build_grid`], or per chunk [`Backend::build_chunk`]) or
+    /// another layout's ([`Backend::build_layout_grid`]).
+    pub(crate) fn build_part(
+        &self,
+        backend: &dyn Backend,
+        spec: &GridSpec,
+        range: Range<u64>,
+        chunk: bool,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(Vec<NodeRecord>, BuildReport)> {
+        if !self.layout.is_kiwi() {
+            backend.build_layout_grid(&self.layout, spec, range, progress)
+        } else if chunk {
+            backend.build_chunk(spec, range, progress)
+        } else {
+            backend.build_grid(spec, range, progress)
+        }
     }
 
     /// The inner grid near the start.
@@ -451,6 +560,7 @@ impl<'a> TableBuilder<'a> {
     /// command, never the build time, so that builds are reproducible.
     pub fn build(&self, backend: &dyn Backend) -> Result<Built> {
         let started = Instant::now();
+        self.check_backend(backend)?;
         let grids = self.grids()?;
         let range = self.node_range()?;
         let silent = |_: u64| {};
@@ -458,7 +568,7 @@ impl<'a> TableBuilder<'a> {
         let mut records = reserve_records(range.end - range.start)?;
         let mut report = BuildReport::default();
         for (_, spec, _, local) in grids.parts(&range) {
-            let (mut part, r) = backend.build_grid(&spec, local.clone(), progress)?;
+            let (mut part, r) = self.build_part(backend, &spec, local.clone(), false, progress)?;
             if part.len() as u64 != local.end - local.start {
                 return Err(Error::invalid(
                     "backend",
@@ -474,8 +584,8 @@ impl<'a> TableBuilder<'a> {
             records.append(&mut part);
         }
         report.wall_s = started.elapsed().as_secs_f64();
-        let mut header =
-            Header::nested(grids, Provenance::new(backend.provenance(&report), &self.command));
+        let prov = Provenance::new(backend.provenance(&report), &self.command);
+        let mut header = Header::for_layout(grids, prov, &self.layout);
         header.provenance.created_unix = 0;
         header.first_node = range.start;
         header.node_count = records.len() as u64;

@@ -507,7 +507,7 @@ struct Prepared<'a> {
 }
 
 fn prepare<'a>(header: &Header, records: &'a [NodeRecord]) -> Result<Prepared<'a>> {
-    let version = Header::version_for(&header.grids());
+    let version = header.expected_version();
     if header.format_version != version {
         return Err(table_err(format!(
             "header format version {} cannot be written for these grids (version {version} is)",

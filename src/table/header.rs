@@ -6,14 +6,26 @@
 use super::grid::GridSpec;
 use super::nested::TableGrids;
 use crate::error::{fmt_num, Error, Result};
+use crate::layout::{Layout, LayoutSpec};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
-/// The newest format version this build reads and writes: version 2, whose
-/// header may name an inner grid ([`TableGrids`]).
-pub const FORMAT_VERSION: u32 = 2;
-/// The format version of tables without an inner grid (written as such, so
-/// that older builds read them).
+/// The newest format version this build reads and writes: version 3, whose
+/// header names the wheel layout ([`LayoutRecord`]).
+pub const FORMAT_VERSION: u32 = 3;
+/// The format version of kiwi tables without an inner grid (written as
+/// such, so that older builds read them).
 pub const FLAT_FORMAT_VERSION: u32 = 1;
+/// The format version of kiwi tables with an inner grid ([`TableGrids`]).
+pub const NESTED_FORMAT_VERSION: u32 = 2;
+/// The format version of tables of any other wheel layout: version 2's
+/// header followed by the layout ([`LayoutRecord`]). Kiwi tables are never
+/// written in it (versions 1 and 2 are the kiwi's).
+pub const LAYOUT_FORMAT_VERSION: u32 = 3;
+
+/// Largest relative difference between a recorded layout's rows and the
+/// rows its spec gives on this platform (the spec's trigonometry may differ
+/// by an ulp between platforms' maths libraries).
+pub const LAYOUT_ROWS_REL: f64 = 1e-12;
 
 /// Largest encoded header accepted or produced, in bytes. Decoding is limited
 /// to this many bytes, so a corrupt string length cannot allocate more.
@@ -72,6 +84,47 @@ impl Provenance {
     }
 }
 
+/// The wheel layout a table was built for (format version 3): how it was
+/// given and its rows `m_i`, exactly (docs/MATH.md §11.1).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LayoutRecord {
+    /// How the layout was given ([`Layout::spec`]).
+    pub spec: LayoutSpec,
+    /// Its rows, as the builder used them ([`Layout::rows_of_m`]).
+    pub rows: Vec<[f64; 3]>,
+}
+
+impl LayoutRecord {
+    /// The record of a layout.
+    #[must_use]
+    pub fn of(layout: &Layout) -> LayoutRecord {
+        LayoutRecord { spec: layout.spec().clone(), rows: layout.rows_of_m().to_vec() }
+    }
+
+    /// The layout, rebuilt from its spec; an error when the spec is not a
+    /// layout or its rows differ from the recorded ones by more than
+    /// [`LAYOUT_ROWS_REL`] (relative to the largest row).
+    pub fn layout(&self) -> Result<Layout> {
+        let l = Layout::from_spec(&self.spec)
+            .map_err(|e| Error::table(format!("the recorded layout {}: {e}", self.spec)))?;
+        let scale = l.row_scale().max(1.0);
+        let same = l.rows_of_m().len() == self.rows.len()
+            && l.rows_of_m()
+                .iter()
+                .zip(&self.rows)
+                .all(|(a, b)| (0..3).all(|c| (a[c] - b[c]).abs() <= LAYOUT_ROWS_REL * scale));
+        if !same {
+            return Err(Error::table(format!(
+                "the recorded rows of layout {} are not the rows it gives ({:?} recorded, {:?} here)",
+                self.spec,
+                self.rows,
+                l.rows_of_m()
+            )));
+        }
+        Ok(l)
+    }
+}
+
 /// Everything in a table file besides the node records.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Header {
@@ -96,9 +149,39 @@ pub struct Header {
     /// records follow the main grid's. Format version 2; files of version 1
     /// have none.
     pub inner: Option<GridSpec>,
+    /// The wheel layout, for tables of layouts other than the kiwi (format
+    /// version 3); `None` is the kiwi (versions 1 and 2).
+    pub layout: Option<LayoutRecord>,
 }
 
-/// The header of format version 1: [`Header`] without `inner`.
+/// The header of format version 2: [`Header`] without `layout`.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct NestedHeader {
+    format_version: u32,
+    spec: GridSpec,
+    normalisation: Normalisation,
+    provenance: Provenance,
+    first_node: u64,
+    node_count: u64,
+    payload_checksum: u64,
+    inner: Option<GridSpec>,
+}
+
+/// The header of format version 3: [`Header`] with its layout present.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct LayoutHeader {
+    format_version: u32,
+    spec: GridSpec,
+    normalisation: Normalisation,
+    provenance: Provenance,
+    first_node: u64,
+    node_count: u64,
+    payload_checksum: u64,
+    inner: Option<GridSpec>,
+    layout: LayoutRecord,
+}
+
+/// The header of format version 1: [`Header`] without `inner` and `layout`.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct FlatHeader {
     format_version: u32,
@@ -118,8 +201,8 @@ impl Header {
         Header::nested(spec.into(), provenance)
     }
 
-    /// A header for a table's grids (see [`Header::new`]): format version 2
-    /// with an inner grid, 1 without.
+    /// A header for a kiwi table's grids (see [`Header::new`]): format
+    /// version 2 with an inner grid, 1 without.
     pub fn nested(grids: TableGrids, provenance: Provenance) -> Header {
         Header {
             format_version: Header::version_for(&grids),
@@ -130,18 +213,48 @@ impl Header {
             node_count: grids.node_count(),
             payload_checksum: 0,
             inner: grids.inner,
+            layout: None,
         }
     }
 
-    /// The format version a table of these grids is written in: the flat
-    /// version 1 (readable by older builds) unless there is an inner grid.
+    /// A header for a table of `layout`'s grids: [`Header::nested`] for the
+    /// kiwi (any layout solved as the kiwi: the same polytope), format
+    /// version 3 with the layout recorded otherwise.
+    pub fn for_layout(grids: TableGrids, provenance: Provenance, layout: &Layout) -> Header {
+        let mut h = Header::nested(grids, provenance);
+        if !layout.is_kiwi() {
+            h.layout = Some(LayoutRecord::of(layout));
+            h.format_version = LAYOUT_FORMAT_VERSION;
+        }
+        h
+    }
+
+    /// The format version a kiwi table of these grids is written in: the
+    /// flat version 1 (readable by older builds) unless there is an inner
+    /// grid (version 2).
     #[must_use]
     pub fn version_for(grids: &TableGrids) -> u32 {
         if grids.inner.is_some() {
-            FORMAT_VERSION
+            NESTED_FORMAT_VERSION
         } else {
             FLAT_FORMAT_VERSION
         }
+    }
+
+    /// The format version this header is written in: 3 with a layout,
+    /// otherwise [`Header::version_for`] its grids.
+    #[must_use]
+    pub fn expected_version(&self) -> u32 {
+        if self.layout.is_some() {
+            LAYOUT_FORMAT_VERSION
+        } else {
+            Header::version_for(&self.grids())
+        }
+    }
+
+    /// The table's wheel layout: the recorded one (version 3), the kiwi otherwise.
+    pub fn layout(&self) -> Result<Layout> {
+        self.layout.as_ref().map_or_else(|| Ok(Layout::kiwi()), LayoutRecord::layout)
     }
 
     /// The table's grids: the main grid and the inner one, if any.
@@ -161,17 +274,28 @@ impl Header {
     }
 
     /// Check the header's contents: the grids are valid (an inner grid only
-    /// in format version 2), the record range `first_node .. first_node +
-    /// node_count` lies inside them, and the normalisation is finite and
-    /// positive.
+    /// in format versions 2 and 3), the layout (version 3 only) is a layout
+    /// whose spec gives its recorded rows, the record range `first_node ..
+    /// first_node + node_count` lies inside the grids, and the normalisation
+    /// is finite and positive.
     pub fn validate(&self) -> Result<()> {
         self.grids().validate().map_err(|e| Error::table(format!("grid spec invalid: {e}")))?;
-        if self.format_version != Header::version_for(&self.grids()) {
-            return Err(Error::table(format!(
-                "format version {} with{} an inner grid",
-                self.format_version,
-                if self.inner.is_some() { "" } else { "out" }
-            )));
+        if self.format_version != self.expected_version() {
+            return Err(Error::table(if self.layout.is_some() {
+                format!(
+                    "format version {} with a layout (version {LAYOUT_FORMAT_VERSION} records one)",
+                    self.format_version
+                )
+            } else {
+                format!(
+                    "format version {} with{} an inner grid",
+                    self.format_version,
+                    if self.inner.is_some() { "" } else { "out" }
+                )
+            }));
+        }
+        if let Some(l) = &self.layout {
+            l.layout()?;
         }
         let want = self.grids().node_count();
         let end = self.first_node.checked_add(self.node_count);
@@ -217,32 +341,77 @@ pub fn encode(header: &Header) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Deserialise a header of the file's format `version` (1 or 2; version 1
-/// has no inner grid); every byte of `bytes` must be consumed. Does not
-/// [validate](Header::validate) the contents. Fails with [`Error::InvalidTable`].
+/// Deserialise a header of the file's format `version` (1, 2 or 3; version
+/// 1 has no inner grid, version 3 adds the layout); every byte of `bytes`
+/// must be consumed. Does not [validate](Header::validate) the contents.
+/// Fails with [`Error::InvalidTable`].
 pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
-    if version == FLAT_FORMAT_VERSION {
-        let f: FlatHeader = decode_as(bytes)?;
-        return Ok(Header {
-            format_version: f.format_version,
-            spec: f.spec,
-            normalisation: f.normalisation,
-            provenance: f.provenance,
-            first_node: f.first_node,
-            node_count: f.node_count,
-            payload_checksum: f.payload_checksum,
-            inner: None,
-        });
+    match version {
+        FLAT_FORMAT_VERSION => {
+            let f: FlatHeader = decode_as(bytes)?;
+            Ok(Header {
+                format_version: f.format_version,
+                spec: f.spec,
+                normalisation: f.normalisation,
+                provenance: f.provenance,
+                first_node: f.first_node,
+                node_count: f.node_count,
+                payload_checksum: f.payload_checksum,
+                inner: None,
+                layout: None,
+            })
+        }
+        NESTED_FORMAT_VERSION => {
+            let f: NestedHeader = decode_as(bytes)?;
+            Ok(Header {
+                format_version: f.format_version,
+                spec: f.spec,
+                normalisation: f.normalisation,
+                provenance: f.provenance,
+                first_node: f.first_node,
+                node_count: f.node_count,
+                payload_checksum: f.payload_checksum,
+                inner: f.inner,
+                layout: None,
+            })
+        }
+        _ => {
+            let f: LayoutHeader = decode_as(bytes)?;
+            Ok(Header {
+                format_version: f.format_version,
+                spec: f.spec,
+                normalisation: f.normalisation,
+                provenance: f.provenance,
+                first_node: f.first_node,
+                node_count: f.node_count,
+                payload_checksum: f.payload_checksum,
+                inner: f.inner,
+                layout: Some(f.layout),
+            })
+        }
     }
-    decode_as(bytes)
 }
 
-/// Serialise a header: in version 1's layout when it has no inner grid
-/// (whatever its `format_version` says; [`Header::validate`] checks that),
-/// in version 2's otherwise.
+/// Serialise a header: in version 3's layout when it has a layout, in
+/// version 1's when it has no inner grid either, in version 2's otherwise
+/// (whatever its `format_version` says; [`Header::validate`] checks that).
 fn encode_as(header: &Header) -> std::result::Result<Vec<u8>, bincode::error::EncodeError> {
-    if header.inner.is_none() {
-        let h = header.clone();
+    let h = header.clone();
+    if let Some(layout) = h.layout {
+        let f = LayoutHeader {
+            format_version: h.format_version,
+            spec: h.spec,
+            normalisation: h.normalisation,
+            provenance: h.provenance,
+            first_node: h.first_node,
+            node_count: h.node_count,
+            payload_checksum: h.payload_checksum,
+            inner: h.inner,
+            layout,
+        };
+        return bincode::serde::encode_to_vec(&f, config());
+    }
+    if h.inner.is_none() {
         let f = FlatHeader {
             format_version: h.format_version,
             spec: h.spec,
@@ -254,7 +423,17 @@ fn encode_as(header: &Header) -> std::result::Result<Vec<u8>, bincode::error::En
         };
         return bincode::serde::encode_to_vec(&f, config());
     }
-    bincode::serde::encode_to_vec(header, config())
+    let f = NestedHeader {
+        format_version: h.format_version,
+        spec: h.spec,
+        normalisation: h.normalisation,
+        provenance: h.provenance,
+        first_node: h.first_node,
+        node_count: h.node_count,
+        payload_checksum: h.payload_checksum,
+        inner: h.inner,
+    };
+    bincode::serde::encode_to_vec(&f, config())
 }
 
 /// Deserialise one header layout, consuming every byte.
@@ -344,17 +523,17 @@ mod tests {
         let outer = GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 };
         let grids = TableGrids::auto(outer);
         let mut h = Header::nested(grids, sample().provenance);
-        assert_eq!(h.format_version, FORMAT_VERSION);
+        assert_eq!(h.format_version, NESTED_FORMAT_VERSION);
         assert_eq!(h.grids(), grids);
         assert!(h.validate().is_ok() && h.is_whole());
         let b = encode(&h).unwrap();
-        assert_eq!(decode(&b, FORMAT_VERSION).unwrap(), h);
+        assert_eq!(decode(&b, NESTED_FORMAT_VERSION).unwrap(), h);
         assert!(decode(&b, FLAT_FORMAT_VERSION).is_err());
         let flat = encode(&sample()).unwrap();
-        assert!(decode(&flat, FORMAT_VERSION).is_err());
+        assert!(decode(&flat, NESTED_FORMAT_VERSION).is_err());
         h.format_version = FLAT_FORMAT_VERSION;
         assert!(h.validate().unwrap_err().to_string().contains("with an inner grid"));
-        h.format_version = FORMAT_VERSION;
+        h.format_version = NESTED_FORMAT_VERSION;
         h.node_count = outer.node_count();
         h.first_node = 0;
         assert!(!h.is_whole());
@@ -388,7 +567,16 @@ mod tests {
             TableGrids::auto(GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 }),
             sample().provenance,
         );
-        for (h, version) in [(sample(), FLAT_FORMAT_VERSION), (nested, FORMAT_VERSION)] {
+        let layout = Header::for_layout(
+            TableGrids::auto(GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 }),
+            sample().provenance,
+            &Layout::mecanum(0.5, 0.4).unwrap(),
+        );
+        for (h, version) in [
+            (sample(), FLAT_FORMAT_VERSION),
+            (nested, NESTED_FORMAT_VERSION),
+            (layout, LAYOUT_FORMAT_VERSION),
+        ] {
             let b = encode(&h).unwrap();
             let mut bad: Vec<Vec<u8>> = (0..b.len()).map(|n| b[..n].to_vec()).collect();
             for i in 0..b.len() {
@@ -411,6 +599,46 @@ mod tests {
             let m = decode(&c, version).unwrap_err().to_string();
             assert!(m.contains("cannot decode header: a text field is not valid UTF-8"), "{m}");
         }
+    }
+
+    /// A layout table's header is format version 3 and round-trips with
+    /// its layout, for every kind of spec; the kiwi (and a layout solved as
+    /// the kiwi) keeps versions 1 and 2; a recorded row that its spec does
+    /// not give, a spec that is no layout and a version that does not match
+    /// are refused with messages.
+    #[test]
+    fn layout_headers_roundtrip() {
+        let outer = GridSpec { extent: 6.0, xy_cells: 32, theta_cells: 24 };
+        for l in [
+            Layout::xdrive(),
+            Layout::mecanum(0.5, 0.4).unwrap(),
+            Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap(),
+            Layout::rows(&[[1.0, 0.0, 0.5], [0.0, 1.0, 0.5], [-1.0, -1.0, 0.5]]).unwrap(),
+        ] {
+            for grids in [TableGrids::from(outer), TableGrids::auto(outer)] {
+                let h = Header::for_layout(grids, sample().provenance, &l);
+                assert_eq!(h.format_version, LAYOUT_FORMAT_VERSION);
+                assert!(h.validate().is_ok(), "{:?}", l.spec());
+                let b = encode(&h).unwrap();
+                assert_eq!(decode(&b, LAYOUT_FORMAT_VERSION).unwrap(), h);
+                assert!(decode(&b, NESTED_FORMAT_VERSION).is_err());
+                assert_eq!(h.layout().unwrap(), l);
+            }
+        }
+        for l in [Layout::kiwi(), Layout::omni(&[0.0, 120.0, 240.0]).unwrap()] {
+            let h = Header::for_layout(TableGrids::auto(outer), sample().provenance, &l);
+            assert_eq!((h.format_version, h.layout.is_none()), (NESTED_FORMAT_VERSION, true));
+            assert!(h.layout().unwrap().is_kiwi());
+        }
+        let mut h = Header::for_layout(outer.into(), sample().provenance, &Layout::xdrive());
+        h.layout.as_mut().unwrap().rows[1][0] += 1e-6;
+        assert!(h.validate().unwrap_err().to_string().contains("not the rows it gives"));
+        let mut h = Header::for_layout(outer.into(), sample().provenance, &Layout::xdrive());
+        h.layout.as_mut().unwrap().spec = LayoutSpec::Mecanum { a: -1.0, b: 0.0 };
+        assert!(h.validate().unwrap_err().to_string().contains("recorded layout"));
+        let mut h = Header::for_layout(outer.into(), sample().provenance, &Layout::xdrive());
+        h.format_version = NESTED_FORMAT_VERSION;
+        assert!(h.validate().unwrap_err().to_string().contains("with a layout"));
     }
 
     #[test]

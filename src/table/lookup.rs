@@ -33,8 +33,10 @@ use super::nested::{TableGrids, BLEND_WIDTH};
 use super::normaliser::{fmax, node_ratio, normaliser, SQRT3_2};
 use super::pages::PagedRecords;
 use super::record::NodeRecord;
+use super::sector::LayoutLookup;
 use super::seeded;
 use crate::error::{Error, Result};
+use crate::layout::Layout;
 use crate::model::{wrap_angle, Pose};
 use crate::solver::limits::MAX_DISTANCE;
 use crate::solver::solve;
@@ -92,6 +94,11 @@ pub struct Table {
     blend_r2: f64,
     /// The lower bound's rounding slack, `LB_SLACK·(1 + R)`.
     slack: f64,
+    /// The wheel layout the table is for (the kiwi for format versions 1 and 2).
+    layout: Layout,
+    /// The lookups of a table of another layout (format version 3), which
+    /// answer every query in place of the kiwi's (whose arrays are then empty).
+    general: Option<Box<LayoutLookup>>,
 }
 
 /// The lookup arrays of one grid.
@@ -185,6 +192,12 @@ fn bound_value(t: f32, p: &Pose) -> f32 {
 }
 
 impl Level {
+    /// The placeholder a layout table's kiwi levels hold (never read: its
+    /// queries go to [`LayoutLookup`]): a one-cell grid with no arrays.
+    fn unused() -> Level {
+        Level::new(GridSpec { extent: 1.0, xy_cells: 1, theta_cells: 1 }, &[], 0, true)
+    }
+
     /// The lookup arrays of grid `spec` from its records (in its index
     /// order), which start at record `base` of the table; with `in_place`,
     /// none: the lookups read the records themselves.
@@ -224,6 +237,7 @@ impl std::fmt::Debug for Table {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let p = &self.data.header.provenance;
         f.debug_struct("Table")
+            .field("layout", self.layout.spec())
             .field("spec", &self.spec)
             .field("nodes", &self.spec.node_count())
             .field("backend", &p.backend)
@@ -375,6 +389,7 @@ impl Table {
             )));
         }
         let in_place = data.records.is_mapped();
+        let layout = data.header.layout()?;
         // Random reads of the records miss the TLB less on huge pages.
         if !in_place {
             if let Some(paged) = PagedRecords::copy_of(data.records()) {
@@ -382,9 +397,15 @@ impl Table {
             }
         }
         let n_outer = spec.node_count() as usize;
-        let (outer_recs, inner_recs) = data.records().split_at(n_outer);
-        let outer = Level::new(spec, outer_recs, 0, in_place);
-        let inner = grids.inner.map(|g| Level::new(g, inner_recs, n_outer, in_place));
+        let (outer, inner, general) = if data.header.layout.is_some() {
+            let general = LayoutLookup::new(layout.clone(), grids, data.records());
+            (Level::unused(), None, Some(Box::new(general)))
+        } else {
+            let (outer_recs, inner_recs) = data.records().split_at(n_outer);
+            let outer = Level::new(spec, outer_recs, 0, in_place);
+            let inner = grids.inner.map(|g| Level::new(g, inner_recs, n_outer, in_place));
+            (outer, inner, None)
+        };
         let r_in = grids.inner.map_or(-1.0, |g| g.extent);
         Ok(Table {
             loc: Locator::new(&spec),
@@ -397,6 +418,8 @@ impl Table {
             inner,
             data,
             spec,
+            layout,
+            general,
         })
     }
 
@@ -458,6 +481,68 @@ impl Table {
     #[must_use]
     pub fn spec(&self) -> &GridSpec {
         &self.spec
+    }
+
+    /// The goal of node `index` of the table's combined node index (main
+    /// grid, then inner grid): [`TableGrids::node_pose`] for the kiwi, the
+    /// layout's own node positions for format version 3 (docs/format.md).
+    #[must_use]
+    pub fn node_pose(&self, index: u64) -> Pose {
+        match &self.general {
+            Some(l) => l.node_pose(&self.data.grids(), index),
+            None => self.data.grids().node_pose(index),
+        }
+    }
+
+    /// The wheel layout the table is for: the kiwi for format versions 1
+    /// and 2, the recorded layout for version 3. Every lookup answers for
+    /// this layout; [`Table::check_layout`] and the `*_for` methods check a
+    /// caller's layout against it.
+    #[must_use]
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// `Ok` when `layout` is the table's layout (the same polytope: both
+    /// solved as the kiwi, or the same signed rows in any order within
+    /// 1e-12 of the larger row), [`Error::LayoutMismatch`] naming both
+    /// otherwise.
+    ///
+    /// ```
+    /// use omnisynth::table::Table;
+    /// use omnisynth::Layout;
+    /// let t = Table::embedded();
+    /// assert!(t.check_layout(&Layout::kiwi()).is_ok());
+    /// let e = t.check_layout(&Layout::xdrive()).unwrap_err().to_string();
+    /// assert!(e.contains("kiwi") && e.contains("xdrive"), "{e}");
+    /// ```
+    pub fn check_layout(&self, layout: &Layout) -> Result<()> {
+        if same_polytope(&self.layout, layout) {
+            return Ok(());
+        }
+        Err(Error::LayoutMismatch {
+            table: self.layout.spec().to_string(),
+            given: layout.spec().to_string(),
+        })
+    }
+
+    /// [`Table::cost`] for a caller's layout: an error naming both when it is
+    /// not the table's ([`Table::check_layout`]).
+    pub fn cost_for(&self, layout: &Layout, start: &Pose, goal: &Pose) -> Result<f64> {
+        self.check_layout(layout)?;
+        self.cost(start, goal)
+    }
+
+    /// [`Table::lower_bound`] for a caller's layout ([`Table::check_layout`]).
+    pub fn lower_bound_for(&self, layout: &Layout, start: &Pose, goal: &Pose) -> Result<f64> {
+        self.check_layout(layout)?;
+        self.lower_bound(start, goal)
+    }
+
+    /// [`Table::solve`] for a caller's layout ([`Table::check_layout`]).
+    pub fn solve_for(&self, layout: &Layout, start: &Pose, goal: &Pose) -> Result<Trajectory> {
+        self.check_layout(layout)?;
+        self.solve(start, goal)
     }
 
     /// The table's grids: the main grid and the inner grid near the start, if any.
@@ -558,6 +643,9 @@ impl Table {
     #[inline]
     #[must_use]
     pub fn cost_relative(&self, g: &Pose) -> f64 {
+        if let Some(l) = &self.general {
+            return Self::layout_cost(l, g);
+        }
         let r2 = g.x * g.x + g.y * g.y;
         if r2 <= self.extent2 {
             let th = if (-std::f64::consts::PI..=std::f64::consts::PI).contains(&g.theta) {
@@ -586,6 +674,26 @@ impl Table {
         solve::solve_relative(g).map_or(f64::NAN, |t| t.time())
     }
 
+    /// [`Table::cost_relative`] of a layout table, out of line.
+    #[inline(never)]
+    fn layout_cost(l: &LayoutLookup, g: &Pose) -> f64 {
+        l.cost_relative(g)
+    }
+
+    /// [`Table::lower_bound_relative`] of a layout table, out of line.
+    #[inline(never)]
+    fn layout_bound(l: &LayoutLookup, g: &Pose) -> f64 {
+        l.lower_bound_relative(g)
+    }
+
+    /// The exact optimal time of a relative goal for the table's layout.
+    fn exact_time(&self, g: &Pose) -> Result<f64> {
+        match &self.general {
+            Some(l) => Ok(crate::solver::layouts::solve_relative_with(l.layout(), g)?.time()),
+            None => Ok(solve::solve_relative(g)?.time()),
+        }
+    }
+
     /// Cost-to-go from `start` to `goal`: interpolated inside the extent, exact outside.
     ///
     /// # Examples
@@ -606,7 +714,7 @@ impl Table {
     pub fn cost(&self, start: &Pose, goal: &Pose) -> Result<f64> {
         let g = checked_relative(start, goal)?;
         if !self.covers(&g) {
-            return Ok(solve::solve_relative(&g)?.time());
+            return self.exact_time(&g);
         }
         Ok(self.cost_relative(&g))
     }
@@ -642,6 +750,9 @@ impl Table {
     #[inline]
     #[must_use]
     pub fn lower_bound_relative(&self, g: &Pose) -> f64 {
+        if let Some(l) = &self.general {
+            return Self::layout_bound(l, g);
+        }
         let th = if (-PI..=PI).contains(&g.theta) { g.theta } else { wrap_angle(g.theta) };
         let r2 = g.x * g.x + g.y * g.y;
         let global = fmax(th.abs(), 0.75 * r2.sqrt());
@@ -680,6 +791,10 @@ impl Table {
     /// # }
     /// ```
     pub fn solve(&self, start: &Pose, goal: &Pose) -> Result<Trajectory> {
+        if let Some(l) = &self.general {
+            checked_relative(start, goal)?;
+            return crate::solver::layouts::solve_with(l.layout(), start, goal);
+        }
         let g = checked_relative(start, goal)?;
         let mut t = match self.solve_seeded(&g) {
             Some(t) => t,
@@ -694,7 +809,7 @@ impl Table {
     /// where [`Table::solve`] calls the full solver (docs/MATH.md §10).
     #[must_use]
     pub fn solve_seeded(&self, g: &Pose) -> Option<Trajectory> {
-        if !g.is_finite() || !self.covers(g) {
+        if self.general.is_some() || !g.is_finite() || !self.covers(g) {
             return None;
         }
         seeded::solve_seeded(&self.loc, &self.spec, self.records(), g)
@@ -713,6 +828,9 @@ impl Table {
     /// The optimal family stored at the node nearest a relative goal (inside the extent).
     #[must_use]
     pub fn family_at(&self, g: &Pose) -> Option<Family> {
+        if let Some(l) = &self.general {
+            return l.family_at(self.records(), g);
+        }
         if !g.is_finite() || !self.covers(g) {
             return None;
         }
@@ -723,6 +841,27 @@ impl Table {
         let kk = if cell.ft > 0.5 { cell.k1 } else { cell.k };
         self.records()[self.spec.index(ii, jj, kk) as usize].family()
     }
+}
+
+/// Rows of two layouts within this (relative to the larger row) are the same row.
+const SAME_ROW_REL: f64 = 1e-12;
+
+/// True when two layouts bound the same polytope: both are solved as the
+/// kiwi, or each one's rows are, up to sign, rows of the other within
+/// [`SAME_ROW_REL`].
+pub(crate) fn same_polytope(a: &Layout, b: &Layout) -> bool {
+    if a.is_kiwi() || b.is_kiwi() {
+        return a.is_kiwi() && b.is_kiwi();
+    }
+    let tol = SAME_ROW_REL * a.row_scale().max(b.row_scale());
+    let within = |p: &Layout, q: &Layout| {
+        p.rows_of_m().iter().all(|r| {
+            q.rows_of_m().iter().any(|s| {
+                [1.0, -1.0].iter().any(|&sg| (0..3).all(|c| (r[c] - sg * s[c]).abs() <= tol))
+            })
+        })
+    };
+    within(a, b) && within(b, a)
 }
 
 /// `MAX_DISTANCE²` less a margin: relative goals with `|p|²` up to this are

@@ -13,10 +13,13 @@
 //! calls), `stream` (streaming, resumable builds to a file), `build` (the per-node
 //! kernel and the f64 neighbour sweep), `builder` ([`TableBuilder`] and the
 //! [`Backend`] trait), `normaliser` (the interpolation's `B`), `lookup`
-//! ([`Table`]) and `seeded` (the table-seeded exact solve).
+//! ([`Table`]) and `seeded` (the table-seeded exact solve); for layouts
+//! other than the kiwi (docs/MATH.md §11), `wedge` (a layout's canonical
+//! wedge and node positions) and `sector` (its lookups).
 
 pub(crate) mod build;
 mod builder;
+mod embedded;
 pub(crate) mod format;
 pub(crate) mod grid;
 pub(crate) mod header;
@@ -27,17 +30,20 @@ pub(crate) mod normaliser;
 #[allow(unsafe_code)]
 pub(crate) mod pages;
 pub(crate) mod record;
+pub(crate) mod sector;
 pub(crate) mod seeded;
 pub(crate) mod stream;
 #[allow(unsafe_code)]
 pub(crate) mod sys;
+pub(crate) mod wedge;
 
 pub use builder::{
-    Backend, BackendChoice, BuildReport, Built, Cpu, InnerGrid, Shard, TableBuilder,
+    layout_refusal, Backend, BackendChoice, BuildReport, Built, Cpu, InnerGrid, Shard, TableBuilder,
 };
+pub use embedded::MECANUM_DEFAULT;
 pub use format::{read, to_bytes, write_atomic, TableData};
 pub use grid::GridSpec;
-pub use header::{Header, Normalisation, Provenance};
+pub use header::{Header, LayoutRecord, Normalisation, Provenance};
 pub use lookup::Table;
 pub use nested::TableGrids;
 pub use record::NodeRecord;

@@ -189,6 +189,7 @@ impl TableBuilder<'_> {
         if cfg!(target_endian = "big") {
             return Err(Error::invalid("target", "streaming builds need a little-endian target"));
         }
+        self.check_backend(backend)?;
         let grids = self.grids()?;
         let range = self.node_range()?;
         let n = range.end - range.start;
@@ -199,9 +200,10 @@ impl TableBuilder<'_> {
         let sizes = (chunk, WINDOW_NODES);
         // The header as the partial file holds it: what finishing fills in is zero.
         let provisional = BuildReport { nodes: n, ..BuildReport::default() };
-        let mut header = Header::nested(
+        let mut header = Header::for_layout(
             grids,
             Provenance::new(backend.provenance(&provisional), self.command_text()),
+            self.layout_of(),
         );
         header.provenance.created_unix = 0;
         header.first_node = range.start;
@@ -289,7 +291,7 @@ impl TableBuilder<'_> {
             let a = range.start + state.solved;
             let b = (a + chunk).min(range.end);
             for (_, spec, base, local) in grids.parts(&(a..b)) {
-                let (recs, r) = backend.build_chunk(&spec, local.clone(), progress)?;
+                let (recs, r) = self.build_part(backend, &spec, local.clone(), true, progress)?;
                 if recs.len() as u64 != local.end - local.start {
                     return Err(Error::invalid(
                         "backend",
@@ -331,8 +333,9 @@ impl TableBuilder<'_> {
             pf.checkpoint(&mut state)?;
         }
 
-        // Sweep each grid's part on the file.
-        let parts = grids.parts(&range);
+        // Sweep each grid's part on the file (the kiwi's: other layouts'
+        // nodes are their solver's answers, with no sweep).
+        let parts = if self.layout_of().is_kiwi() { grids.parts(&range) } else { Vec::new() };
         while state.phase == Phase::Sweeping {
             let Some((_, spec, base, local)) = parts.get(state.part as usize) else {
                 state.phase = Phase::Done;

@@ -5,6 +5,7 @@ mod common;
 
 mod atlas;
 mod commands;
+mod compare;
 mod facts;
 mod layouts;
 mod lean;
@@ -14,6 +15,7 @@ mod robot;
 mod rotations;
 mod table_build;
 mod table_format;
+mod table_layouts;
 mod table_lookup;
 mod table_stream;
 mod tiny_goals;

@@ -631,7 +631,7 @@ fn grid_validation_errors() {
 /// prelude on a version-2 header is refused with a message.
 #[test]
 fn nested_tables_roundtrip_shard_and_look_up_in_the_inner_grid() {
-    use omnisynth::internal::table::header::FORMAT_VERSION;
+    use omnisynth::internal::table::header::NESTED_FORMAT_VERSION as FORMAT_VERSION;
     use omnisynth::table::{Table, TableGrids};
     let outer = GridSpec::new(2.0, 4, 8).unwrap();
     let inner = GridSpec::new(0.5, 4, 8).unwrap();

@@ -60,10 +60,17 @@ CPU, precision path, adapter) as JSON, atomically.";
 
 /// Extra help after the options of `build --help`.
 pub const AFTER_LONG_HELP: &str = "\
+Other wheel layouts (--layout, docs/MATH.md §11): the grid covers the wedge
+of the layout's own symmetry group (45 degrees for the X drive and mecanum,
+a half plane for a lone mirror, the full circle for none) with the same node
+counts, spread over the wedge's bounding box; the file is format version 3
+and records the layout. Only the cpu backend builds other layouts.
+
 Examples:
   omnisynth build --out tables/default.omt --extent 12 --xy-cells 96 --theta-cells 48 --inner auto --backend cpu
   omnisynth build --out small.omt --extent 2 --xy-cells 4 --theta-cells 6 --quiet
   omnisynth build --out big.omt --extent 200 --xy-cells 400 --theta-cells 72 --backend cpu --resume
+  omnisynth build --layout xdrive --out x.omt --extent 4 --xy-cells 32 --theta-cells 24 --backend cpu
 
   omnisynth build --out big.omt --extent 12 --xy-cells 240 --theta-cells 200 --backend gpu --report big.json";
 
@@ -162,6 +169,10 @@ pub struct BuildArgs {
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
 
+    /// Wheel layout: kiwi (default), xdrive, mecanum:A,B, omni:DEG,DEG,..., rows:FILE
+    #[arg(long, value_name = "SPEC")]
+    pub layout: Option<String>,
+
     /// No progress bar, notes or summary on stderr
     #[arg(long, short)]
     pub quiet: bool,
@@ -173,12 +184,18 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
         GridSpec::new(args.extent, args.xy_cells, args.theta_cells).context("invalid grid")?;
     // --resume changes how the build runs, not what it writes.
     let command = command_line_except(&["--resume"]);
+    let layout = match &args.layout {
+        Some(s) => super::layout::parse(s)?,
+        None => omnisynth::Layout::kiwi(),
+    };
+    let kiwi = layout.is_kiwi();
     let builder = TableBuilder::new(spec)
         .inner(args.inner)
         .shard(args.shard)
         .command(command)
         .resume(args.resume)
-        .chunk_nodes(args.chunk_nodes);
+        .chunk_nodes(args.chunk_nodes)
+        .layout(layout.clone());
     let grids = builder.grids().context("invalid --inner grid")?;
     let range = builder.node_range()?;
     let count = range.end - range.start;
@@ -195,9 +212,24 @@ pub fn run(args: BuildArgs) -> Result<ExitCode> {
             eprintln!("{msg}");
         }
     };
+    // The GPU kernels are the kiwi's: `auto` builds other layouts on the
+    // CPU, `gpu` is refused in one line.
+    let choice = match args.backend {
+        BackendArg::Auto if !kiwi => {
+            note(&format!(
+                "layout {}: building on the CPU (the GPU kernels cover the kiwi only)",
+                layout.spec()
+            ));
+            BackendArg::Cpu
+        }
+        BackendArg::Gpu if !kiwi => bail!(
+            "--backend gpu: the GPU kernels cover the kiwi only, not the layout {}; build it with --backend cpu",
+            layout.spec()
+        ),
+        b => b,
+    };
     let opts = GpuOptions { precision: args.gpu_precision.precision(), verify: args.verify };
-    let resolved =
-        omnisynth_gpu::resolve_with(args.backend.into(), opts).map_err(|e| anyhow!("{e}"))?;
+    let resolved = omnisynth_gpu::resolve_with(choice.into(), opts).map_err(|e| anyhow!("{e}"))?;
     if let Some(n) = &resolved.note {
         note(n);
     }

@@ -10,6 +10,8 @@
 
 pub mod batch;
 pub mod build;
+pub mod compare;
+pub mod design;
 pub mod diff;
 pub mod explore;
 pub mod goals;
@@ -93,6 +95,12 @@ pub enum Command {
     /// Compare two tables of the same grid node by node
     #[command(long_about = diff::LONG_ABOUT)]
     Diff(diff::DiffArgs),
+    /// Which wheel layout is fastest on a task distribution (exact times, per-layout statistics)
+    #[command(long_about = compare::LONG_ABOUT, after_long_help = compare::AFTER_LONG_HELP)]
+    Compare(compare::CompareArgs),
+    /// Search a family of wheel layouts for the fastest on a task distribution
+    #[command(long_about = design::LONG_ABOUT, after_long_help = design::AFTER_LONG_HELP)]
+    Design(design::DesignArgs),
     /// Draw an optimal path (SVG) or a synthesis map (PNG)
     Plot(plot::PlotArgs),
     /// Explore the synthesis map and optimal paths in the browser (a local web app)
@@ -116,6 +124,8 @@ pub fn main() -> ExitCode {
         Command::Merge(args) => merge::run(args),
         Command::Info(args) => info::run(args),
         Command::Diff(args) => diff::run(args),
+        Command::Compare(args) => compare::run(args),
+        Command::Design(args) => design::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Explore(args) => explore::run(args),
         Command::Lattice(args) => lattice::run(args),

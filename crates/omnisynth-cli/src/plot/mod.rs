@@ -8,10 +8,12 @@
 //!   iso-time contours, axes, legend and title drawn with the built-in
 //!   [`font`].
 
+pub mod compare;
 pub mod font;
 pub mod map;
 pub mod svg;
 
+pub use compare::compare_svg;
 pub use map::{
     contour_colour, evaluate_grid, family_colour, map_png, render_map, table_eval, write_map_png,
     Image, MapOptions, PixelRect, NONE_COLOUR,
