@@ -32,7 +32,8 @@ pub fn lib_err(e: omnisynth::Error, row: Row) -> PyErr {
         E::NonFinite { .. }
         | E::TooFar { .. }
         | E::InvalidArgument { .. }
-        | E::InvalidLayout(_) => PyValueError::new_err(msg),
+        | E::InvalidLayout(_)
+        | E::LayoutMismatch { .. } => PyValueError::new_err(msg),
         E::InvalidTable { .. }
         | E::UnsupportedVersion { .. }
         | E::IsShard { .. }

@@ -10,6 +10,7 @@
 
 mod batch;
 mod bench;
+mod compare;
 mod errors;
 mod layout;
 mod poses;
@@ -108,6 +109,7 @@ fn _omnisynth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_batch, m)?)?;
     m.add_function(wrap_pyfunction!(first_order_time, m)?)?;
     m.add_function(wrap_pyfunction!(gpu_adapter, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
     m.add_function(wrap_pyfunction!(table::build_table, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_bench_cost_slice, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_bench_cost_scalar, m)?)?;

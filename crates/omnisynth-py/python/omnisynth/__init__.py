@@ -10,7 +10,9 @@ independently. In model units (centre-to-wheel distance 1, speed bound 1):
   nanoseconds per query (NumPy ``(n, 3)`` batches with the GIL released),
   and a seeded exact :meth:`Table.solve`;
 * :func:`build_table` -- build a table of your own (CPU or GPU);
-* :class:`Robot` -- the same calls in metres and seconds.
+* :class:`Robot` -- the same calls in metres and seconds;
+* :func:`compare` -- which wheel :class:`Layout` is fastest on a task
+  distribution (exact times per layout per goal as NumPy arrays).
 
 Bad poses raise ``ValueError`` (a batch names the offending row); table files
 that are missing, corrupt or of another format version raise
@@ -35,6 +37,7 @@ from ._omnisynth import (
     Trajectory,
     __version__,
     build_table,
+    compare,
     first_order_time,
     gpu_adapter,
     solve,
@@ -51,6 +54,7 @@ __all__ = [
     "Trajectory",
     "__version__",
     "build_table",
+    "compare",
     "first_order_time",
     "gpu_adapter",
     "solve",

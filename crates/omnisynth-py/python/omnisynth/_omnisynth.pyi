@@ -211,6 +211,19 @@ def solve_batch(
     times: bool,
     layout: Optional[Layout] = None,
 ) -> Union[list[Trajectory], FloatArray]: ...
+def compare(
+    layouts: Sequence[Layout],
+    goals: Optional[PosesLike] = None,
+    starts: Optional[Union[PoseLike, PosesLike]] = None,
+    *,
+    radius: float = 3.0,
+    samples: int = 1000,
+    heading: Optional[float] = None,
+    seed: int = 1,
+    normalise: str = "footprint",
+    footprint: float = 1.0,
+) -> dict[str, object]:
+    """Exact optimal times of every layout on every pair (times: (layouts, pairs) array) and their summary."""
 def first_order_time(goal: PoseLike) -> float:
     """The closed-form time of the linearised problem."""
 def gpu_adapter() -> Optional[str]:
