@@ -8,6 +8,7 @@ mod cli;
 mod cli_table;
 mod commands;
 mod common;
+mod compare;
 mod explore;
 mod hardening;
 mod lattice;
