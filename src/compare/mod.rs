@@ -1,7 +1,7 @@
 //! Which wheel layout is fastest for a given distribution of tasks (the
 //! question Balkcom, Kavathekar & Mason end their paper with), answered with
 //! the exact solver: [`compare`] times every start/goal pair on every
-//! layout ([`solve_with`](crate::solve_with)) and reports the distribution
+//! layout ([`solve_with`]) and reports the distribution
 //! of optimal times and how often each layout is fastest; [`design`] searches
 //! a family of layouts for the one that minimises a statistic of it.
 //!
@@ -233,7 +233,7 @@ impl Entry {
     /// whether the answer is certified (the kiwi's solver; for other layouts
     /// a costate gap below [`CERTIFIED_GAP`]; a table's estimate never is).
     /// With `length` 1 the time is `time ·`
-    /// [`solve_with`](crate::solve_with)`(solved, start, goal)`, exactly.
+    /// [`solve_with`]`(solved, start, goal)`, exactly.
     pub fn time(&self, start: &Pose, goal: &Pose) -> Result<(f64, bool)> {
         if let Some(t) = &self.table {
             start.check()?;

@@ -21,7 +21,6 @@ use crate::symmetry::{reverse_segments, Sym};
 use crate::trajectory::{Family, SwitchingLine, Trajectory};
 use rayon::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Nodes handed to one rayon task (and progress granularity).
 const CHUNK: usize = 64;
@@ -54,18 +53,27 @@ pub fn build_range(
     range: Range<u64>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<NodeRecord>> {
+    solve_nodes(spec, range, progress, &|i| node_kernel(spec, i))
+}
+
+/// The records `kernel(i)` of the nodes `range` of `spec`, in index order,
+/// computed in chunks on all cores; `progress` gets each finished chunk's size.
+fn solve_nodes(
+    spec: &GridSpec,
+    range: Range<u64>,
+    progress: &(dyn Fn(u64) + Sync),
+    kernel: &(dyn Fn(u64) -> Result<NodeRecord> + Sync),
+) -> Result<Vec<NodeRecord>> {
     spec.validate()?;
     spec.check_range(&range)?;
     let mut out = reserve_records(range.end - range.start)?;
     let chunks = (range.end - range.start).div_ceil(CHUNK as u64);
-    let done = AtomicU64::new(0);
     let parts: Result<Vec<Vec<NodeRecord>>> = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let a = range.start + c * CHUNK as u64;
             let b = (a + CHUNK as u64).min(range.end);
-            let v: Result<Vec<NodeRecord>> = (a..b).map(|i| node_kernel(spec, i)).collect();
-            done.fetch_add(b - a, Ordering::Relaxed);
+            let v: Result<Vec<NodeRecord>> = (a..b).map(kernel).collect();
             progress(b - a);
             v
         })
@@ -101,26 +109,8 @@ pub fn build_layout_range(
     range: Range<u64>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<NodeRecord>> {
-    spec.validate()?;
-    spec.check_range(&range)?;
     let geom = Geometry::new(spec, &Wedge::of(layout));
-    let mut out = reserve_records(range.end - range.start)?;
-    let chunks = (range.end - range.start).div_ceil(CHUNK as u64);
-    let parts: Result<Vec<Vec<NodeRecord>>> = (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            let a = range.start + c * CHUNK as u64;
-            let b = (a + CHUNK as u64).min(range.end);
-            let v: Result<Vec<NodeRecord>> =
-                (a..b).map(|i| layout_node_kernel(layout, spec, &geom, i)).collect();
-            progress(b - a);
-            v
-        })
-        .collect();
-    for p in parts? {
-        out.extend_from_slice(&p);
-    }
-    Ok(out)
+    solve_nodes(spec, range, progress, &|i| layout_node_kernel(layout, spec, &geom, i))
 }
 
 /// An empty vector with room for `n` records, or an error (not an abort)

@@ -104,6 +104,24 @@ pub fn layout_refusal(backend: &(impl Backend + ?Sized), layout: &Layout) -> Err
     }
 }
 
+/// The report of records solved exactly on the CPU since `t0`, with no sweep.
+fn solved_only(
+    records: Vec<NodeRecord>,
+    t0: Instant,
+    details: Vec<String>,
+) -> (Vec<NodeRecord>, BuildReport) {
+    let secs = t0.elapsed().as_secs_f64();
+    let report = BuildReport {
+        nodes: records.len() as u64,
+        wall_s: secs,
+        cpu_stage_s: secs,
+        precision: "f64".to_string(),
+        details,
+        ..BuildReport::default()
+    };
+    (records, report)
+}
+
 /// The exact backend: every node solved by the exact solver on all CPU
 /// cores, then the f64 neighbour sweep as a consistency pass. Its tables are
 /// byte-reproducible.
@@ -146,15 +164,7 @@ impl Backend for Cpu {
     ) -> Result<(Vec<NodeRecord>, BuildReport)> {
         let t0 = Instant::now();
         let records = build_range(spec, range, progress)?;
-        let secs = t0.elapsed().as_secs_f64();
-        let report = BuildReport {
-            nodes: records.len() as u64,
-            wall_s: secs,
-            cpu_stage_s: secs,
-            precision: "f64".to_string(),
-            ..BuildReport::default()
-        };
-        Ok((records, report))
+        Ok(solved_only(records, t0, Vec::new()))
     }
 
     fn builds_layout(&self, _layout: &Layout) -> bool {
@@ -170,16 +180,9 @@ impl Backend for Cpu {
     ) -> Result<(Vec<NodeRecord>, BuildReport)> {
         let t0 = Instant::now();
         let records = build_layout_range(layout, spec, range, progress)?;
-        let secs = t0.elapsed().as_secs_f64();
-        let report = BuildReport {
-            nodes: records.len() as u64,
-            wall_s: secs,
-            cpu_stage_s: secs,
-            precision: "f64".to_string(),
-            details: vec![format!("layout {}: every node solved exactly, no sweep", layout.spec())],
-            ..BuildReport::default()
-        };
-        Ok((records, report))
+        let details =
+            vec![format!("layout {}: every node solved exactly, no sweep", layout.spec())];
+        Ok(solved_only(records, t0, details))
     }
 }
 

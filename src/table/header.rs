@@ -154,34 +154,8 @@ pub struct Header {
     pub layout: Option<LayoutRecord>,
 }
 
-/// The header of format version 2: [`Header`] without `layout`.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct NestedHeader {
-    format_version: u32,
-    spec: GridSpec,
-    normalisation: Normalisation,
-    provenance: Provenance,
-    first_node: u64,
-    node_count: u64,
-    payload_checksum: u64,
-    inner: Option<GridSpec>,
-}
-
-/// The header of format version 3: [`Header`] with its layout present.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct LayoutHeader {
-    format_version: u32,
-    spec: GridSpec,
-    normalisation: Normalisation,
-    provenance: Provenance,
-    first_node: u64,
-    node_count: u64,
-    payload_checksum: u64,
-    inner: Option<GridSpec>,
-    layout: LayoutRecord,
-}
-
-/// The header of format version 1: [`Header`] without `inner` and `layout`.
+/// The header of format version 1: [`Header`] without `inner` and `layout`
+/// (the first fields of versions 2 and 3).
 #[derive(serde::Serialize, serde::Deserialize)]
 struct FlatHeader {
     format_version: u32,
@@ -191,6 +165,46 @@ struct FlatHeader {
     first_node: u64,
     node_count: u64,
     payload_checksum: u64,
+}
+
+/// The header of format version 2: version 1's fields, then `inner` (a
+/// tuple struct of a struct and a field encodes as the fields in order,
+/// with nothing between them).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct NestedHeader(FlatHeader, Option<GridSpec>);
+
+/// The header of format version 3: version 2's fields, then the layout.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct LayoutHeader(FlatHeader, Option<GridSpec>, LayoutRecord);
+
+impl FlatHeader {
+    /// The version-1 fields of a header.
+    fn of(h: &Header) -> FlatHeader {
+        FlatHeader {
+            format_version: h.format_version,
+            spec: h.spec,
+            normalisation: h.normalisation,
+            provenance: h.provenance.clone(),
+            first_node: h.first_node,
+            node_count: h.node_count,
+            payload_checksum: h.payload_checksum,
+        }
+    }
+
+    /// The header with these fields, `inner` and `layout`.
+    fn with(self, inner: Option<GridSpec>, layout: Option<LayoutRecord>) -> Header {
+        Header {
+            format_version: self.format_version,
+            spec: self.spec,
+            normalisation: self.normalisation,
+            provenance: self.provenance,
+            first_node: self.first_node,
+            node_count: self.node_count,
+            payload_checksum: self.payload_checksum,
+            inner,
+            layout,
+        }
+    }
 }
 
 impl Header {
@@ -347,47 +361,14 @@ pub fn encode(header: &Header) -> Result<Vec<u8>> {
 /// Fails with [`Error::InvalidTable`].
 pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
     match version {
-        FLAT_FORMAT_VERSION => {
-            let f: FlatHeader = decode_as(bytes)?;
-            Ok(Header {
-                format_version: f.format_version,
-                spec: f.spec,
-                normalisation: f.normalisation,
-                provenance: f.provenance,
-                first_node: f.first_node,
-                node_count: f.node_count,
-                payload_checksum: f.payload_checksum,
-                inner: None,
-                layout: None,
-            })
-        }
+        FLAT_FORMAT_VERSION => Ok(decode_as::<FlatHeader>(bytes)?.with(None, None)),
         NESTED_FORMAT_VERSION => {
-            let f: NestedHeader = decode_as(bytes)?;
-            Ok(Header {
-                format_version: f.format_version,
-                spec: f.spec,
-                normalisation: f.normalisation,
-                provenance: f.provenance,
-                first_node: f.first_node,
-                node_count: f.node_count,
-                payload_checksum: f.payload_checksum,
-                inner: f.inner,
-                layout: None,
-            })
+            let NestedHeader(f, inner) = decode_as(bytes)?;
+            Ok(f.with(inner, None))
         }
         _ => {
-            let f: LayoutHeader = decode_as(bytes)?;
-            Ok(Header {
-                format_version: f.format_version,
-                spec: f.spec,
-                normalisation: f.normalisation,
-                provenance: f.provenance,
-                first_node: f.first_node,
-                node_count: f.node_count,
-                payload_checksum: f.payload_checksum,
-                inner: f.inner,
-                layout: Some(f.layout),
-            })
+            let LayoutHeader(f, inner, layout) = decode_as(bytes)?;
+            Ok(f.with(inner, Some(layout)))
         }
     }
 }
@@ -396,44 +377,14 @@ pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
 /// version 1's when it has no inner grid either, in version 2's otherwise
 /// (whatever its `format_version` says; [`Header::validate`] checks that).
 fn encode_as(header: &Header) -> std::result::Result<Vec<u8>, bincode::error::EncodeError> {
-    let h = header.clone();
-    if let Some(layout) = h.layout {
-        let f = LayoutHeader {
-            format_version: h.format_version,
-            spec: h.spec,
-            normalisation: h.normalisation,
-            provenance: h.provenance,
-            first_node: h.first_node,
-            node_count: h.node_count,
-            payload_checksum: h.payload_checksum,
-            inner: h.inner,
-            layout,
-        };
-        return bincode::serde::encode_to_vec(&f, config());
+    let f = FlatHeader::of(header);
+    match (&header.layout, header.inner) {
+        (Some(l), inner) => {
+            bincode::serde::encode_to_vec(LayoutHeader(f, inner, l.clone()), config())
+        }
+        (None, None) => bincode::serde::encode_to_vec(&f, config()),
+        (None, inner) => bincode::serde::encode_to_vec(NestedHeader(f, inner), config()),
     }
-    if h.inner.is_none() {
-        let f = FlatHeader {
-            format_version: h.format_version,
-            spec: h.spec,
-            normalisation: h.normalisation,
-            provenance: h.provenance,
-            first_node: h.first_node,
-            node_count: h.node_count,
-            payload_checksum: h.payload_checksum,
-        };
-        return bincode::serde::encode_to_vec(&f, config());
-    }
-    let f = NestedHeader {
-        format_version: h.format_version,
-        spec: h.spec,
-        normalisation: h.normalisation,
-        provenance: h.provenance,
-        first_node: h.first_node,
-        node_count: h.node_count,
-        payload_checksum: h.payload_checksum,
-        inner: h.inner,
-    };
-    bincode::serde::encode_to_vec(&f, config())
 }
 
 /// Deserialise one header layout, consuming every byte.

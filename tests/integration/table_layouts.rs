@@ -249,3 +249,22 @@ fn kiwi_only_backends_refuse_other_layouts() {
     let m = e.to_string();
     assert!(m.contains("kiwi-only") && m.contains("xdrive") && m.contains("cpu"), "{m}");
 }
+
+/// The shipped layout tables record the commands tables/README.md documents
+/// (so the documented command rebuilds them), and their layouts.
+#[test]
+fn shipped_tables_record_the_documented_commands() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/README.md")).unwrap();
+    for (name, t) in [("xdrive", xdrive()), ("mecanum", mecanum())] {
+        let out = format!("--out tables/{name}.omt");
+        let line = readme
+            .lines()
+            .find(|l| l.starts_with("cargo run --release -- build") && l.contains(&out))
+            .unwrap_or_else(|| panic!("tables/README.md has no build command for {name}"));
+        let want = format!("omnisynth {}", line.trim_start_matches("cargo run --release -- "));
+        assert_eq!(t.data().header.provenance.command, want, "{name}");
+        assert_eq!(t.data().header.format_version, 3);
+    }
+    assert!(mecanum().check_layout(&Layout::mecanum(0.5, 0.4).unwrap()).is_ok());
+}

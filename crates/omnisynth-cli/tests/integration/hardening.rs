@@ -428,6 +428,8 @@ fn help_points_to_a_reference_that_covers_every_flag() {
         &["plot", "path"],
         &["plot", "map"],
         &["lattice"],
+        &["compare"],
+        &["design"],
     ];
     for cmd in commands {
         let title = format!("## `omnisynth {}`", cmd.join(" "));
