@@ -176,7 +176,7 @@ fn bad_table_files() {
         (broken("truncated.omt", |b| b.truncate(b.len() - 16)), "truncated"),
         (broken("truncated_prelude.omt", |b| b.truncate(20)), "truncated"),
         (broken("trailing.omt", |b| b.extend_from_slice(&[0; 16])), "trailing"),
-        (broken("version.omt", |b| b[8..12].copy_from_slice(&3u32.to_le_bytes())), "version 3"),
+        (broken("version.omt", |b| b[8..12].copy_from_slice(&9u32.to_le_bytes())), "version 9"),
         (
             broken("endian.omt", |b| b[12..16].copy_from_slice(&0x0102_0304u32.to_be_bytes())),
             "big-endian",
