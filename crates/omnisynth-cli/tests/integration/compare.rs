@@ -114,48 +114,37 @@ fn design_is_reproducible() {
 }
 
 /// build --layout: a small X drive table builds on the CPU and records its
-/// layout (info shows format version 3); the GPU backend refuses it in one line.
+/// layout (format version 3); the GPU backend refuses it in one line.
 #[test]
 fn build_layout_tables() {
     let out = scratch("x.omt");
-    let o = run(&[
-        "build",
-        "--layout",
-        "xdrive",
-        "--out",
-        out.to_str().unwrap(),
-        "--extent",
-        "1",
-        "--xy-cells",
-        "2",
-        "--theta-cells",
-        "4",
-        "--inner",
-        "none",
-        "--backend",
-        "cpu",
-        "--quiet",
-    ]);
+    let path = out.to_str().unwrap();
+    let build = |backend: &str| {
+        run(&[
+            "build",
+            "--layout",
+            "xdrive",
+            "--out",
+            path,
+            "--extent",
+            "1",
+            "--xy-cells",
+            "2",
+            "--theta-cells",
+            "4",
+            "--inner",
+            "none",
+            "--backend",
+            backend,
+            "--quiet",
+        ])
+    };
+    let o = build("cpu");
     assert!(o.status.success(), "{}", stderr(&o));
     let t = omnisynth::table::Table::load(&out).unwrap();
     assert!(t.check_layout(&Layout::xdrive()).is_ok());
     assert_eq!(t.data().header.format_version, 3);
-    let o = run(&[
-        "build",
-        "--layout",
-        "xdrive",
-        "--out",
-        out.to_str().unwrap(),
-        "--extent",
-        "1",
-        "--xy-cells",
-        "2",
-        "--theta-cells",
-        "4",
-        "--backend",
-        "gpu",
-        "--quiet",
-    ]);
+    let o = build("gpu");
     let e = stderr(&o);
     assert!(!o.status.success() && e.lines().count() == 1, "{e}");
     assert!(e.contains("kiwi only") && e.contains("xdrive") && e.contains("--backend cpu"), "{e}");
