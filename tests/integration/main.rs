@@ -5,6 +5,7 @@ mod common;
 
 mod atlas;
 mod commands;
+mod compare;
 mod degenerate;
 mod facts;
 mod layouts;
@@ -15,6 +16,7 @@ mod robot;
 mod rotations;
 mod table_build;
 mod table_format;
+mod table_layouts;
 mod table_lookup;
 mod table_stream;
 mod tiny_goals;

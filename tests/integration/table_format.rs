@@ -269,7 +269,7 @@ fn named_errors() {
     let e = with(&|b| b[0] = b'X');
     assert!(e.contains("not an omnisynth table (bad magic)"), "{e}");
     let e = with(&|b| b[8..12].copy_from_slice(&7u32.to_le_bytes()));
-    assert!(e.contains("format version 7 not supported (this build reads versions 1 to 2)"), "{e}");
+    assert!(e.contains("format version 7 not supported (this build reads versions 1 to 3)"), "{e}");
     let e = with(&|b| b[12..16].copy_from_slice(&ENDIAN_MARKER.to_be_bytes()));
     assert!(e.contains("big-endian file"), "{e}");
     let e = with(&|b| b[12..16].copy_from_slice(&0xDEADu32.to_le_bytes()));
@@ -631,7 +631,7 @@ fn grid_validation_errors() {
 /// prelude on a version-2 header is refused with a message.
 #[test]
 fn nested_tables_roundtrip_shard_and_look_up_in_the_inner_grid() {
-    use omnisynth::internal::table::header::FORMAT_VERSION;
+    use omnisynth::internal::table::header::NESTED_FORMAT_VERSION as FORMAT_VERSION;
     use omnisynth::table::{Table, TableGrids};
     let outer = GridSpec::new(2.0, 4, 8).unwrap();
     let inner = GridSpec::new(0.5, 4, 8).unwrap();
