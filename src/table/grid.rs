@@ -443,15 +443,88 @@ const WEDGE_MARGIN_CELLS: f64 = 1.0;
 /// One cell row `j` of a [`WedgeLayout`] (u32 indices: a slice of a valid
 /// grid has fewer than 2^32 nodes, and index sums of u32s cannot overflow).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct WedgeRow {
+pub(crate) struct WedgeRow {
     /// Index in a slice of node `(lo, j)`, the row's first stored cell's low corner.
-    start: u32,
+    pub(crate) start: u32,
     /// Index distance from node `(i, j)` to node `(i, j + 1)`.
-    up: u32,
+    pub(crate) up: u32,
     /// First stored cell of the row.
-    lo: u32,
+    pub(crate) lo: u32,
     /// Last stored cell of the row.
-    hi: u32,
+    pub(crate) hi: u32,
+}
+
+/// The stored rows of a compact per-node array (the kiwi's wedge, a
+/// layout's sector), from the stored cells `(first i, last i)` of each
+/// cell row `j ≥ 1`.
+pub(crate) struct CompactRows {
+    /// The cell rows `0..J` (cell row 0, never reached by a canonical goal,
+    /// maps onto row 1).
+    pub(crate) rows: Vec<WedgeRow>,
+    /// The stored node rows `(j, first i, last i)`, `j = 1..=J`.
+    pub(crate) node_rows: Vec<(u32, u32, u32)>,
+    /// Stored nodes per heading slice.
+    pub(crate) slice: u32,
+}
+
+impl CompactRows {
+    /// The rows of `cj` cell rows of `n` cells whose stored cells are
+    /// `cells(j)` (called once per row `j = 1..J`).
+    pub(crate) fn new(n: u32, cj: u32, cells: impl Fn(u32) -> (u32, u32)) -> CompactRows {
+        let spans: Vec<(u32, u32)> =
+            (0..cj).map(|j| if j == 0 { (0, 0) } else { cells(j) }).collect();
+        // Node row j (1..=J) holds the nodes of cell rows j − 1 (as their
+        // top) and j, those of the two in 1..J (J ≥ 2, so one at least).
+        let mut node_rows = Vec::with_capacity(cj as usize);
+        let mut first = Vec::with_capacity(cj as usize);
+        let mut len = 0u64;
+        for j in 1..=cj {
+            let (mut lo, mut hi) = (n, 0);
+            for c in [j - 1, j].into_iter().filter(|c| (1..cj).contains(c)) {
+                let (l, h) = spans[c as usize];
+                (lo, hi) = (lo.min(l), hi.max(h + 1));
+            }
+            // (index of the row's first node, its i)
+            first.push((len, lo));
+            node_rows.push((j, lo, hi));
+            len += (hi - lo + 1) as u64;
+        }
+        // Index in a slice of node (i, j), i stored in row j.
+        let at = |i: u32, j: u32| -> u32 {
+            let (f, lo) = first[j as usize - 1];
+            u32::try_from(f + (i - lo) as u64).expect("a slice of a valid grid has < 2^32 nodes")
+        };
+        let rows = (0..cj)
+            .map(|j| {
+                let j = j.max(1);
+                let (lo, hi) = spans[j as usize];
+                WedgeRow { start: at(lo, j), up: at(lo, j + 1) - at(lo, j), lo, hi }
+            })
+            .collect();
+        let slice = u32::try_from(len).expect("a slice of a valid grid has < 2^32 nodes");
+        CompactRows { rows, node_rows, slice }
+    }
+
+    /// The grid node `(i, j, k)` of every stored index of `theta_cells`
+    /// heading slices of `node_rows`, in storage order.
+    ///
+    /// Plain loops rather than nested `flat_map`s: the optimised `FlatMap`
+    /// branches on its not-yet-written inner iterator in a way valgrind's
+    /// memcheck reports as a use of uninitialised memory (a false positive
+    /// in safe code, but it would hide real reports in the C ABI's valgrind
+    /// run).
+    pub(crate) fn nodes(node_rows: &[(u32, u32, u32)], theta_cells: u32) -> Vec<(u32, u32, u32)> {
+        let per_slice: usize = node_rows.iter().map(|&(_, lo, hi)| (hi - lo + 1) as usize).sum();
+        let mut out = Vec::with_capacity(per_slice * theta_cells as usize);
+        for k in 0..theta_cells {
+            for &(j, lo, hi) in node_rows {
+                for i in lo..=hi {
+                    out.push((i, j, k));
+                }
+            }
+        }
+        out
+    }
 }
 
 /// The record indices of a located cell's corners in a [`WedgeLayout`]
@@ -504,36 +577,7 @@ impl WedgeLayout {
             let hi = (hi.floor() as u32).min(n - 1);
             ((lo as u32).min(hi), hi)
         };
-        // Node row j (1..=J) holds the nodes of cell rows j − 1 (as their
-        // top) and j, those of the two in 1..J (J ≥ 2, so one at least).
-        let mut node_rows = Vec::with_capacity(cj as usize);
-        let mut first = Vec::with_capacity(cj as usize);
-        let mut len = 0u64;
-        for j in 1..=cj {
-            let (mut lo, mut hi) = (n, 0);
-            for c in [j - 1, j].into_iter().filter(|c| (1..cj).contains(c)) {
-                let (l, h) = cells(c);
-                (lo, hi) = (lo.min(l), hi.max(h + 1));
-            }
-            // (index of the row's first node, its i)
-            first.push((len, lo));
-            node_rows.push((j, lo, hi));
-            len += (hi - lo + 1) as u64;
-        }
-        // Index in a slice of node (i, j), i stored in row j.
-        let at = |i: u32, j: u32| -> u32 {
-            let (f, lo) = first[j as usize - 1];
-            u32::try_from(f + (i - lo) as u64).expect("a slice of a valid grid has < 2^32 nodes")
-        };
-        // Cell row 0 is never reached by a canonical goal (y ≥ 0); it maps onto row 1.
-        let rows = (0..cj)
-            .map(|j| {
-                let j = j.max(1);
-                let (lo, hi) = cells(j);
-                WedgeRow { start: at(lo, j), up: at(lo, j + 1) - at(lo, j), lo, hi }
-            })
-            .collect();
-        let slice = u32::try_from(len).expect("a slice of a valid grid has < 2^32 nodes");
+        let CompactRows { rows, node_rows, slice } = CompactRows::new(n, cj, cells);
         WedgeLayout {
             rows,
             slice,
@@ -546,24 +590,8 @@ impl WedgeLayout {
     }
 
     /// The grid node `(i, j, k)` of every stored index, in storage order.
-    ///
-    /// Plain loops rather than nested `flat_map`s: the optimised `FlatMap`
-    /// branches on its not-yet-written inner iterator in a way valgrind's
-    /// memcheck reports as a use of uninitialised memory (a false positive
-    /// in safe code, but it would hide real reports in the C ABI's valgrind
-    /// run).
     pub(crate) fn nodes(&self, s: &GridSpec) -> Vec<(u32, u32, u32)> {
-        let per_slice: usize =
-            self.node_rows.iter().map(|&(_, lo, hi)| (hi - lo + 1) as usize).sum();
-        let mut out = Vec::with_capacity(per_slice * s.theta_cells as usize);
-        for k in 0..s.theta_cells {
-            for &(j, lo, hi) in &self.node_rows {
-                for i in lo..=hi {
-                    out.push((i, j, k));
-                }
-            }
-        }
-        out
+        CompactRows::nodes(&self.node_rows, s.theta_cells)
     }
 
     /// The cell of a canonical goal (heading in `[−π, π]`, position in the

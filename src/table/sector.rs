@@ -16,7 +16,7 @@
 //! The kiwi's tables keep their own fast paths (src/table/lookup.rs: the
 //! trigonometry-free fold, the kiwi's closed-form normaliser and bound).
 
-use super::grid::{Cell, Corners, GridSpec};
+use super::grid::{Cell, CompactRows, Corners, GridSpec, WedgeRow};
 use super::nested::{TableGrids, BLEND_WIDTH};
 use super::normaliser::{fmax, layout_node_ratio, layout_normaliser};
 use super::record::NodeRecord;
@@ -58,26 +58,13 @@ fn half_cot(phi: f64) -> f64 {
     }
 }
 
-/// One cell row of a [`SectorCells`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Row {
-    /// Index in a slice of node `(lo, j)`.
-    start: u32,
-    /// Index distance from node `(i, j)` to node `(i, j + 1)`.
-    up: u32,
-    /// First stored cell of the row.
-    lo: u32,
-    /// Last stored cell of the row.
-    hi: u32,
-}
-
 /// The compact layout of a layout table's per-node lookup arrays: in each
 /// heading slice only the nodes of cells within [`MARGIN_CELLS`] of the
 /// wedge's sector, row after row from `j = 1` (as the kiwi's
 /// [`WedgeLayout`](super::grid::WedgeLayout), for any wedge and spacings).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct SectorCells {
-    rows: Vec<Row>,
+    rows: Vec<WedgeRow>,
     slice: u32,
     node_rows: Vec<(u32, u32, u32)>,
     x0: f64,
@@ -112,34 +99,10 @@ impl SectorCells {
                 (lo, hi)
             }
         };
-        let spans: Vec<(u32, u32)> = (0..cj).map(|j| cells(j.max(1))).collect();
-        let mut node_rows = Vec::with_capacity(cj as usize);
-        let mut first = Vec::with_capacity(cj as usize);
-        let mut len = 0u64;
-        for j in 1..=cj {
-            let (mut lo, mut hi) = (n, 0);
-            for c in [j - 1, j].into_iter().filter(|c| (1..cj).contains(c)) {
-                let (l, h) = spans[c as usize];
-                (lo, hi) = (lo.min(l), hi.max(h + 1));
-            }
-            first.push((len, lo));
-            node_rows.push((j, lo, hi));
-            len += (hi - lo + 1) as u64;
-        }
-        let at = |i: u32, j: u32| -> u32 {
-            let (f, lo) = first[j as usize - 1];
-            u32::try_from(f + (i - lo) as u64).expect("a slice of a valid grid has < 2^32 nodes")
-        };
-        let rows = (0..cj)
-            .map(|j| {
-                let j = j.max(1);
-                let (lo, hi) = spans[j as usize];
-                Row { start: at(lo, j), up: at(lo, j + 1) - at(lo, j), lo, hi }
-            })
-            .collect();
+        let CompactRows { rows, node_rows, slice } = CompactRows::new(n, cj, cells);
         SectorCells {
             rows,
-            slice: u32::try_from(len).expect("a slice of a valid grid has < 2^32 nodes"),
+            slice,
             node_rows,
             x0: g.x0,
             y0: g.y0,
@@ -153,15 +116,7 @@ impl SectorCells {
 
     /// The grid node `(i, j, k)` of every stored index, in storage order.
     pub(crate) fn nodes(&self, spec: &GridSpec) -> Vec<(u32, u32, u32)> {
-        let mut out = Vec::with_capacity(self.slice as usize * spec.theta_cells as usize);
-        for k in 0..spec.theta_cells {
-            for &(j, lo, hi) in &self.node_rows {
-                for i in lo..=hi {
-                    out.push((i, j, k));
-                }
-            }
-        }
-        out
+        CompactRows::nodes(&self.node_rows, spec.theta_cells)
     }
 
     /// The cell of a canonical goal (heading in `[−π, π]`) among the stored
