@@ -188,14 +188,8 @@ impl Octa {
         [l * (c * u[0] + s * u[1]), l * (c * u[1] - s * u[0])]
     }
 
-    /// The fastest candidate word reaching goal `g` (relative pose, heading
-    /// wrapped, `|p| > 0`).
-    #[must_use]
-    pub fn best(&self, g: &Pose) -> Option<Word> {
-        self.candidates(g).into_iter().next()
-    }
-
-    /// Every candidate word for goal `g`, fastest first (equal times in the
+    /// Every candidate word for goal `g` (relative pose, heading wrapped,
+    /// `|p| > 0`), fastest first (equal times in the
     /// order they were found). The caller takes the first that reaches the
     /// goal: far from the start (|p| ~ 10^5 and more) a word whose level
     /// sits on its time's pole can claim a time it does not reach.
