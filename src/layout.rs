@@ -20,8 +20,9 @@
 
 use crate::error::{LayoutError, Result};
 use crate::model::{Pose, Segment, Twist};
+use crate::solver::layouts::octa::Octa;
 use std::f64::consts::TAU;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// Most wheels a layout may have.
 pub const MAX_WHEELS: usize = 16;
@@ -211,6 +212,8 @@ struct LayoutData {
     row_scale: f64,
     /// Largest `|ξ|` over `P` (its vertices).
     size: f64,
+    /// The octahedral solver's tables, built on the first solve.
+    octa: OnceLock<Octa>,
 }
 
 /// The X drive's wheel angles, degrees.
@@ -302,8 +305,10 @@ impl Layout {
     /// `|m_i · ξ| ≤ 1`. For a wheel at body point `c` whose rim drives along
     /// the unit vector `d` (rollers at angle `γ` to the rim, so the wheel
     /// measures the velocity of `c` along `e`, `e` the unit vector normal to
-    /// the rollers, `e·d = cos γ`), with rim-speed bound `V` and model length
-    /// unit `L`: `m = (L/V)·(e_x, e_y, c × e)/cos γ` (docs/MATH.md §11.1).
+    /// the rollers, `e·d = cos γ`), in model units (lengths in the unit `L`,
+    /// rim speeds in their bound): `m = (e_x, e_y, (c × e)/L)/cos γ`
+    /// (docs/MATH.md §11.1); [`crate::Robot::layout`] computes these rows
+    /// from wheels given in metres.
     pub fn rows(rows: &[[f64; 3]]) -> Result<Layout> {
         Layout::build(LayoutSpec::Rows { rows: rows.to_vec() }, rows.to_vec())
     }
@@ -369,6 +374,7 @@ impl Layout {
             symmetries,
             row_scale,
             size,
+            octa: OnceLock::new(),
         };
         let mut layout = Layout { inner: Arc::new(data) };
         if layout.same_polytope_as_kiwi() {
@@ -436,6 +442,15 @@ impl Layout {
     #[must_use]
     pub fn class(&self) -> LayoutClass {
         self.inner.class
+    }
+
+    /// The octahedral solver's data and tables (docs/MATH.md §11.4), built
+    /// once per layout; `None` unless the class is octahedral.
+    pub(crate) fn octa(&self) -> Option<&Octa> {
+        let LayoutClass::Octahedral { spin, translations: [a, b] } = self.inner.class else {
+            return None;
+        };
+        Some(self.inner.octa.get_or_init(|| Octa::new(spin, a, b)))
     }
 
     /// True when this layout is solved as the kiwi.

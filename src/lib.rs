@@ -61,6 +61,7 @@
 #![deny(unsafe_code)]
 
 mod commands;
+pub mod compare;
 mod error;
 mod frame;
 mod layout;
@@ -78,7 +79,7 @@ pub use layout::{
     Facet, Layout, LayoutClass, LayoutSpec, LayoutSym, Translation, MAX_WHEELS, MIN_WHEELS,
 };
 pub use model::{Controls, Pose, Segment, SegmentKind, Twist};
-pub use robot::Robot;
+pub use robot::{Robot, Wheel, MIN_ROLLER_COS};
 pub use solver::layouts::{solve_relative_with, solve_with, Certificate};
 pub use solver::limits::{ENDPOINT_REL, IDENTITY_SIZE, MAX_DISTANCE};
 pub use solver::solve::{solve, solve_batch, solve_relative};
@@ -164,6 +165,10 @@ pub mod internal {
         /// The operating-system calls (mapping, free space, memory).
         pub mod sys {
             pub use crate::table::sys::*;
+        }
+        /// A layout's canonical wedge and its tables' node positions.
+        pub mod wedge {
+            pub use crate::table::wedge::*;
         }
     }
 }

@@ -27,7 +27,7 @@ use std::collections::HashMap;
 /// The version of the cells section's body that this build reads and writes.
 pub const CELLS_SECTION_VERSION: u32 = 1;
 
-/// The section kind of the cell candidate sets in a version-3 file: the
+/// The section kind of the cell candidate sets in a version-4 file: the
 /// bytes `CELL` read as a little-endian `u32`.
 pub const CELLS_SECTION_KIND: u32 = u32::from_le_bytes(*b"CELL");
 

@@ -16,7 +16,7 @@
 //! temporary file renamed over the target; [`output`] holds that policy, the
 //! temporary files' names and the removal of those that dead writers left.
 //!
-//! Format version 3 appends side sections after the records (framed here:
+//! Format version 4 appends side sections after the records (framed here:
 //! [`SECTION_HEADER_LEN`]); the only one so far is the cell candidate sets,
 //! whose body the `cells` module encodes, decodes and validates.
 
@@ -138,7 +138,7 @@ impl PartialEq for Records {
 }
 
 /// A validated table: its header, one record per grid node, and its side
-/// sections (format version 3).
+/// sections (format version 4).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TableData {
     /// The header (its `node_count` and `payload_checksum` match the records).
@@ -467,7 +467,7 @@ pub(crate) fn check_payload_checksum(header: &Header, computed: u64) -> Result<(
 
 /// Validate a whole file image up to the payload checksum (not the records);
 /// return the header, the payload bytes and the side sections' bytes (empty
-/// below format version 3).
+/// below format version 4).
 fn parse(bytes: &[u8]) -> Result<(Header, &[u8], &[u8])> {
     let flen = bytes.len() as u64;
     let (version, hlen, hsum) = parse_prelude(&bytes[..bytes.len().min(PRELUDE_LEN)], flen)?;
@@ -481,7 +481,7 @@ fn parse(bytes: &[u8]) -> Result<(Header, &[u8], &[u8])> {
 }
 
 // ---------------------------------------------------------------------------
-// Side sections (format version 3).
+// Side sections (format version 4).
 
 /// Bytes of a side section's own header: kind, version (u32 each), body
 /// length and XXH64 of the body (u64 each), and a reserved zero u64.
@@ -490,7 +490,7 @@ pub const SECTION_HEADER_LEN: usize = 32;
 /// many bytes, so that the next one starts aligned.
 pub const SECTION_ALIGN: usize = 16;
 
-/// The side sections of a version-3 file, `bytes` being everything after
+/// The side sections of a version-4 file, `bytes` being everything after
 /// its records: sections follow one another to the end of the file, at least
 /// one; a cells section (at most one, only in a whole table) is decoded and
 /// validated, sections of other kinds are skipped after their checksum.
@@ -619,7 +619,7 @@ fn prepare<'a>(
     cells: Option<&CellSets>,
 ) -> Result<Prepared<'a>> {
     let version =
-        if cells.is_some() { CELLS_FORMAT_VERSION } else { Header::version_for(&header.grids()) };
+        if cells.is_some() { CELLS_FORMAT_VERSION } else { header.version_without_sections() };
     if header.format_version != version {
         return Err(table_err(format!(
             "header format version {} cannot be written for these grids (version {version} is)",
@@ -683,7 +683,7 @@ pub fn to_bytes(header: &Header, records: &[NodeRecord]) -> Result<Vec<u8>> {
 }
 
 /// [`to_bytes`] with the cell candidate sets as a side section (format
-/// version 3: `header.format_version` must be
+/// version 4: `header.format_version` must be
 /// [`CELLS_FORMAT_VERSION`](header::CELLS_FORMAT_VERSION) when `cells` is
 /// given, and the table whole).
 pub fn to_bytes_with_cells(

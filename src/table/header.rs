@@ -6,22 +6,32 @@
 use super::grid::GridSpec;
 use super::nested::TableGrids;
 use crate::error::{fmt_num, Error, Result};
+use crate::layout::{Layout, LayoutSpec};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
-/// The newest format version this build reads and writes: version 3, a
-/// version-2 table followed by side sections (the cell candidate sets,
+/// The newest format version this build reads and writes: version 4, a
+/// table with side sections after its records (the cell candidate sets,
 /// `cells`).
 pub const FORMAT_VERSION: u32 = CELLS_FORMAT_VERSION;
-/// The format version of tables with side sections: the header in version
-/// 2's layout (with or without an inner grid), the records, then the
-/// sections (docs/format.md).
-pub const CELLS_FORMAT_VERSION: u32 = 3;
-/// The format version of tables with an inner grid ([`TableGrids`]) and no
-/// side sections.
-pub const NESTED_FORMAT_VERSION: u32 = 2;
-/// The format version of tables without an inner grid (written as such, so
-/// that older builds read them).
+/// The format version of kiwi tables without an inner grid (written as
+/// such, so that older builds read them).
 pub const FLAT_FORMAT_VERSION: u32 = 1;
+/// The format version of kiwi tables with an inner grid ([`TableGrids`]).
+pub const NESTED_FORMAT_VERSION: u32 = 2;
+/// The format version of tables of any other wheel layout: version 2's
+/// header followed by the layout ([`LayoutRecord`]). Kiwi tables are never
+/// written in it (versions 1 and 2 are the kiwi's).
+pub const LAYOUT_FORMAT_VERSION: u32 = 3;
+/// The format version of tables with side sections: version 2's header
+/// followed by an optional layout ([`LayoutRecord`]; none for the kiwi),
+/// the records, then the sections (docs/format.md). Tables without side
+/// sections are never written in it.
+pub const CELLS_FORMAT_VERSION: u32 = 4;
+
+/// Largest relative difference between a recorded layout's rows and the
+/// rows its spec gives on this platform (the spec's trigonometry may differ
+/// by an ulp between platforms' maths libraries).
+pub const LAYOUT_ROWS_REL: f64 = 1e-12;
 
 /// Largest encoded header accepted or produced, in bytes. Decoding is limited
 /// to this many bytes, so a corrupt string length cannot allocate more.
@@ -80,6 +90,47 @@ impl Provenance {
     }
 }
 
+/// The wheel layout a table was built for (format version 3): how it was
+/// given and its rows `m_i`, exactly (docs/MATH.md §11.1).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LayoutRecord {
+    /// How the layout was given ([`Layout::spec`]).
+    pub spec: LayoutSpec,
+    /// Its rows, as the builder used them ([`Layout::rows_of_m`]).
+    pub rows: Vec<[f64; 3]>,
+}
+
+impl LayoutRecord {
+    /// The record of a layout.
+    #[must_use]
+    pub fn of(layout: &Layout) -> LayoutRecord {
+        LayoutRecord { spec: layout.spec().clone(), rows: layout.rows_of_m().to_vec() }
+    }
+
+    /// The layout, rebuilt from its spec; an error when the spec is not a
+    /// layout or its rows differ from the recorded ones by more than
+    /// [`LAYOUT_ROWS_REL`] (relative to the largest row).
+    pub fn layout(&self) -> Result<Layout> {
+        let l = Layout::from_spec(&self.spec)
+            .map_err(|e| Error::table(format!("the recorded layout {}: {e}", self.spec)))?;
+        let scale = l.row_scale().max(1.0);
+        let same = l.rows_of_m().len() == self.rows.len()
+            && l.rows_of_m()
+                .iter()
+                .zip(&self.rows)
+                .all(|(a, b)| (0..3).all(|c| (a[c] - b[c]).abs() <= LAYOUT_ROWS_REL * scale));
+        if !same {
+            return Err(Error::table(format!(
+                "the recorded rows of layout {} are not the rows it gives ({:?} recorded, {:?} here)",
+                self.spec,
+                self.rows,
+                l.rows_of_m()
+            )));
+        }
+        Ok(l)
+    }
+}
+
 /// Everything in a table file besides the node records.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Header {
@@ -104,9 +155,13 @@ pub struct Header {
     /// records follow the main grid's. Format version 2; files of version 1
     /// have none.
     pub inner: Option<GridSpec>,
+    /// The wheel layout, for tables of layouts other than the kiwi (format
+    /// version 3); `None` is the kiwi (versions 1 and 2).
+    pub layout: Option<LayoutRecord>,
 }
 
-/// The header of format version 1: [`Header`] without `inner`.
+/// The header of format version 1: [`Header`] without `inner` and `layout`
+/// (the first fields of versions 2 and 3).
 #[derive(serde::Serialize, serde::Deserialize)]
 struct FlatHeader {
     format_version: u32,
@@ -118,6 +173,51 @@ struct FlatHeader {
     payload_checksum: u64,
 }
 
+/// The header of format version 2: version 1's fields, then `inner` (a
+/// tuple struct of a struct and a field encodes as the fields in order,
+/// with nothing between them).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct NestedHeader(FlatHeader, Option<GridSpec>);
+
+/// The header of format version 3: version 2's fields, then the layout.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct LayoutHeader(FlatHeader, Option<GridSpec>, LayoutRecord);
+
+/// The header of format version 4: version 2's fields, then the layout if
+/// any (the kiwi has none).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CellsHeader(FlatHeader, Option<GridSpec>, Option<LayoutRecord>);
+
+impl FlatHeader {
+    /// The version-1 fields of a header.
+    fn of(h: &Header) -> FlatHeader {
+        FlatHeader {
+            format_version: h.format_version,
+            spec: h.spec,
+            normalisation: h.normalisation,
+            provenance: h.provenance.clone(),
+            first_node: h.first_node,
+            node_count: h.node_count,
+            payload_checksum: h.payload_checksum,
+        }
+    }
+
+    /// The header with these fields, `inner` and `layout`.
+    fn with(self, inner: Option<GridSpec>, layout: Option<LayoutRecord>) -> Header {
+        Header {
+            format_version: self.format_version,
+            spec: self.spec,
+            normalisation: self.normalisation,
+            provenance: self.provenance,
+            first_node: self.first_node,
+            node_count: self.node_count,
+            payload_checksum: self.payload_checksum,
+            inner,
+            layout,
+        }
+    }
+}
+
 impl Header {
     /// A header for `spec` in model units, at the current format version, with
     /// `node_count` set from the spec and a zero payload checksum (the writer
@@ -126,8 +226,8 @@ impl Header {
         Header::nested(spec.into(), provenance)
     }
 
-    /// A header for a table's grids (see [`Header::new`]): format version 2
-    /// with an inner grid, 1 without.
+    /// A header for a kiwi table's grids (see [`Header::new`]): format
+    /// version 2 with an inner grid, 1 without.
     pub fn nested(grids: TableGrids, provenance: Provenance) -> Header {
         Header {
             format_version: Header::version_for(&grids),
@@ -138,13 +238,25 @@ impl Header {
             node_count: grids.node_count(),
             payload_checksum: 0,
             inner: grids.inner,
+            layout: None,
         }
     }
 
-    /// The format version a table of these grids without side sections is
-    /// written in: the flat version 1 (readable by older builds) unless
-    /// there is an inner grid. With side sections it is
-    /// [`CELLS_FORMAT_VERSION`].
+    /// A header for a table of `layout`'s grids: [`Header::nested`] for the
+    /// kiwi (any layout solved as the kiwi: the same polytope), format
+    /// version 3 with the layout recorded otherwise.
+    pub fn for_layout(grids: TableGrids, provenance: Provenance, layout: &Layout) -> Header {
+        let mut h = Header::nested(grids, provenance);
+        if !layout.is_kiwi() {
+            h.layout = Some(LayoutRecord::of(layout));
+            h.format_version = LAYOUT_FORMAT_VERSION;
+        }
+        h
+    }
+
+    /// The format version a kiwi table of these grids is written in: the
+    /// flat version 1 (readable by older builds) unless there is an inner
+    /// grid (version 2).
     #[must_use]
     pub fn version_for(grids: &TableGrids) -> u32 {
         if grids.inner.is_some() {
@@ -159,6 +271,36 @@ impl Header {
     #[must_use]
     pub fn has_sections(&self) -> bool {
         self.format_version == CELLS_FORMAT_VERSION
+    }
+
+    /// The format version this header is written in: 4 with side sections
+    /// (whatever its grids and layout), 3 with a layout, otherwise
+    /// [`Header::version_for`] its grids.
+    #[must_use]
+    pub fn expected_version(&self) -> u32 {
+        if self.has_sections() {
+            CELLS_FORMAT_VERSION
+        } else {
+            self.version_without_sections()
+        }
+    }
+
+    /// The format version a table of this header without side sections is
+    /// written in: 3 with a layout, otherwise [`Header::version_for`] its
+    /// grids.
+    #[must_use]
+    pub fn version_without_sections(&self) -> u32 {
+        if self.layout.is_some() {
+            LAYOUT_FORMAT_VERSION
+        } else {
+            Header::version_for(&self.grids())
+        }
+    }
+
+    /// The table's wheel layout: the recorded one (versions 3 and 4), the
+    /// kiwi otherwise.
+    pub fn layout(&self) -> Result<Layout> {
+        self.layout.as_ref().map_or_else(|| Ok(Layout::kiwi()), LayoutRecord::layout)
     }
 
     /// The table's grids: the main grid and the inner one, if any.
@@ -178,17 +320,28 @@ impl Header {
     }
 
     /// Check the header's contents: the grids are valid (an inner grid only
-    /// in format version 2), the record range `first_node .. first_node +
-    /// node_count` lies inside them, and the normalisation is finite and
-    /// positive.
+    /// in format versions 2 to 4), the layout (versions 3 and 4 only) is a layout
+    /// whose spec gives its recorded rows, the record range `first_node ..
+    /// first_node + node_count` lies inside the grids, and the normalisation
+    /// is finite and positive.
     pub fn validate(&self) -> Result<()> {
         self.grids().validate().map_err(|e| Error::table(format!("grid spec invalid: {e}")))?;
-        if self.format_version != Header::version_for(&self.grids()) && !self.has_sections() {
-            return Err(Error::table(format!(
-                "format version {} with{} an inner grid",
-                self.format_version,
-                if self.inner.is_some() { "" } else { "out" }
-            )));
+        if self.format_version != self.expected_version() {
+            return Err(Error::table(if self.layout.is_some() {
+                format!(
+                    "format version {} with a layout (version {LAYOUT_FORMAT_VERSION} records one)",
+                    self.format_version
+                )
+            } else {
+                format!(
+                    "format version {} with{} an inner grid",
+                    self.format_version,
+                    if self.inner.is_some() { "" } else { "out" }
+                )
+            }));
+        }
+        if let Some(l) = &self.layout {
+            l.layout()?;
         }
         let want = self.grids().node_count();
         let end = self.first_node.checked_add(self.node_count);
@@ -234,45 +387,48 @@ pub fn encode(header: &Header) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Deserialise a header of the file's format `version` (1, 2 or 3; version
-/// 1 has no inner grid, 3 has version 2's layout); every byte of `bytes`
-/// must be consumed. Does not
-/// [validate](Header::validate) the contents. Fails with [`Error::InvalidTable`].
+/// Deserialise a header of the file's format `version` (1 to 4; version 1
+/// has no inner grid, version 3 adds the layout, version 4 an optional
+/// one); every byte of `bytes`
+/// must be consumed. Does not [validate](Header::validate) the contents.
+/// Fails with [`Error::InvalidTable`].
 pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
-    if version == FLAT_FORMAT_VERSION {
-        let f: FlatHeader = decode_as(bytes)?;
-        return Ok(Header {
-            format_version: f.format_version,
-            spec: f.spec,
-            normalisation: f.normalisation,
-            provenance: f.provenance,
-            first_node: f.first_node,
-            node_count: f.node_count,
-            payload_checksum: f.payload_checksum,
-            inner: None,
-        });
+    match version {
+        FLAT_FORMAT_VERSION => Ok(decode_as::<FlatHeader>(bytes)?.with(None, None)),
+        NESTED_FORMAT_VERSION => {
+            let NestedHeader(f, inner) = decode_as(bytes)?;
+            Ok(f.with(inner, None))
+        }
+        LAYOUT_FORMAT_VERSION => {
+            let LayoutHeader(f, inner, layout) = decode_as(bytes)?;
+            Ok(f.with(inner, Some(layout)))
+        }
+        _ => {
+            let CellsHeader(f, inner, layout) = decode_as(bytes)?;
+            Ok(f.with(inner, layout))
+        }
     }
-    decode_as(bytes)
 }
 
-/// Serialise a header: in version 1's layout when it has no inner grid
-/// and no side sections (whatever its `format_version` says otherwise;
-/// [`Header::validate`] checks that), in version 2's otherwise.
+/// Serialise a header: in version 4's layout when it has side sections, in
+/// version 3's when it has a layout, in version 1's when it has no inner
+/// grid either, in version 2's otherwise (whatever its `format_version`
+/// says otherwise; [`Header::validate`] checks that).
 fn encode_as(header: &Header) -> std::result::Result<Vec<u8>, bincode::error::EncodeError> {
-    if header.inner.is_none() && !header.has_sections() {
-        let h = header.clone();
-        let f = FlatHeader {
-            format_version: h.format_version,
-            spec: h.spec,
-            normalisation: h.normalisation,
-            provenance: h.provenance,
-            first_node: h.first_node,
-            node_count: h.node_count,
-            payload_checksum: h.payload_checksum,
-        };
-        return bincode::serde::encode_to_vec(&f, config());
+    let f = FlatHeader::of(header);
+    if header.has_sections() {
+        return bincode::serde::encode_to_vec(
+            CellsHeader(f, header.inner, header.layout.clone()),
+            config(),
+        );
     }
-    bincode::serde::encode_to_vec(header, config())
+    match (&header.layout, header.inner) {
+        (Some(l), inner) => {
+            bincode::serde::encode_to_vec(LayoutHeader(f, inner, l.clone()), config())
+        }
+        (None, None) => bincode::serde::encode_to_vec(&f, config()),
+        (None, inner) => bincode::serde::encode_to_vec(NestedHeader(f, inner), config()),
+    }
 }
 
 /// Deserialise one header layout, consuming every byte.
@@ -378,23 +534,6 @@ mod tests {
         assert!(!h.is_whole());
     }
 
-    /// Version 3 (side sections) uses version 2's layout with or without an
-    /// inner grid, and validates for any grids.
-    #[test]
-    fn sections_version_roundtrip() {
-        for grids in [
-            TableGrids::from(sample().spec),
-            TableGrids::auto(GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 }),
-        ] {
-            let mut h = Header::nested(grids, sample().provenance);
-            h.format_version = CELLS_FORMAT_VERSION;
-            assert!(h.validate().is_ok() && h.has_sections());
-            let b = encode(&h).unwrap();
-            assert_eq!(decode(&b, CELLS_FORMAT_VERSION).unwrap(), h);
-            assert!(decode(&b, FLAT_FORMAT_VERSION).is_err());
-        }
-    }
-
     #[test]
     fn decode_rejects() {
         let b = encode(&sample()).unwrap();
@@ -415,6 +554,31 @@ mod tests {
         assert!(decode(&vec![0u8; MAX_HEADER_LEN + 1], 1).is_err());
     }
 
+    /// Version 4 (side sections) is version 2's header and an optional
+    /// layout, with or without an inner grid; it validates for any grids and
+    /// is the only version whose header may leave the layout out or record it.
+    #[test]
+    fn sections_version_roundtrip() {
+        let outer = GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 };
+        for grids in [TableGrids::from(sample().spec), TableGrids::auto(outer)] {
+            for layout in [None, Some(Layout::xdrive())] {
+                let mut h = match &layout {
+                    Some(l) => Header::for_layout(grids, sample().provenance, l),
+                    None => Header::nested(grids, sample().provenance),
+                };
+                h.format_version = CELLS_FORMAT_VERSION;
+                assert!(h.validate().is_ok() && h.has_sections());
+                let b = encode(&h).unwrap();
+                assert_eq!(&b[0..4], &CELLS_FORMAT_VERSION.to_le_bytes());
+                assert_eq!(decode(&b, CELLS_FORMAT_VERSION).unwrap(), h);
+                for v in [FLAT_FORMAT_VERSION, NESTED_FORMAT_VERSION, LAYOUT_FORMAT_VERSION] {
+                    assert!(decode(&b, v).is_err(), "version {v} read a version-4 header");
+                }
+                assert_eq!(h.layout().unwrap().is_kiwi(), layout.is_none());
+            }
+        }
+    }
+
     /// Every decoding failure is said in words: no debug dumps of the
     /// decoder's error values.
     #[test]
@@ -423,7 +587,16 @@ mod tests {
             TableGrids::auto(GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 }),
             sample().provenance,
         );
-        for (h, version) in [(sample(), FLAT_FORMAT_VERSION), (nested, FORMAT_VERSION)] {
+        let layout = Header::for_layout(
+            TableGrids::auto(GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 }),
+            sample().provenance,
+            &Layout::mecanum(0.5, 0.4).unwrap(),
+        );
+        for (h, version) in [
+            (sample(), FLAT_FORMAT_VERSION),
+            (nested, NESTED_FORMAT_VERSION),
+            (layout, LAYOUT_FORMAT_VERSION),
+        ] {
             let b = encode(&h).unwrap();
             let mut bad: Vec<Vec<u8>> = (0..b.len()).map(|n| b[..n].to_vec()).collect();
             for i in 0..b.len() {
@@ -446,6 +619,46 @@ mod tests {
             let m = decode(&c, version).unwrap_err().to_string();
             assert!(m.contains("cannot decode header: a text field is not valid UTF-8"), "{m}");
         }
+    }
+
+    /// A layout table's header is format version 3 and round-trips with
+    /// its layout, for every kind of spec; the kiwi (and a layout solved as
+    /// the kiwi) keeps versions 1 and 2; a recorded row that its spec does
+    /// not give, a spec that is no layout and a version that does not match
+    /// are refused with messages.
+    #[test]
+    fn layout_headers_roundtrip() {
+        let outer = GridSpec { extent: 6.0, xy_cells: 32, theta_cells: 24 };
+        for l in [
+            Layout::xdrive(),
+            Layout::mecanum(0.5, 0.4).unwrap(),
+            Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap(),
+            Layout::rows(&[[1.0, 0.0, 0.5], [0.0, 1.0, 0.5], [-1.0, -1.0, 0.5]]).unwrap(),
+        ] {
+            for grids in [TableGrids::from(outer), TableGrids::auto(outer)] {
+                let h = Header::for_layout(grids, sample().provenance, &l);
+                assert_eq!(h.format_version, LAYOUT_FORMAT_VERSION);
+                assert!(h.validate().is_ok(), "{:?}", l.spec());
+                let b = encode(&h).unwrap();
+                assert_eq!(decode(&b, LAYOUT_FORMAT_VERSION).unwrap(), h);
+                assert!(decode(&b, NESTED_FORMAT_VERSION).is_err());
+                assert_eq!(h.layout().unwrap(), l);
+            }
+        }
+        for l in [Layout::kiwi(), Layout::omni(&[0.0, 120.0, 240.0]).unwrap()] {
+            let h = Header::for_layout(TableGrids::auto(outer), sample().provenance, &l);
+            assert_eq!((h.format_version, h.layout.is_none()), (NESTED_FORMAT_VERSION, true));
+            assert!(h.layout().unwrap().is_kiwi());
+        }
+        let mut h = Header::for_layout(outer.into(), sample().provenance, &Layout::xdrive());
+        h.layout.as_mut().unwrap().rows[1][0] += 1e-6;
+        assert!(h.validate().unwrap_err().to_string().contains("not the rows it gives"));
+        let mut h = Header::for_layout(outer.into(), sample().provenance, &Layout::xdrive());
+        h.layout.as_mut().unwrap().spec = LayoutSpec::Mecanum { a: -1.0, b: 0.0 };
+        assert!(h.validate().unwrap_err().to_string().contains("recorded layout"));
+        let mut h = Header::for_layout(outer.into(), sample().provenance, &Layout::xdrive());
+        h.format_version = NESTED_FORMAT_VERSION;
+        assert!(h.validate().unwrap_err().to_string().contains("with a layout"));
     }
 
     #[test]

@@ -3,7 +3,10 @@
 //! A streaming build writes the table's records into its temporary file
 //! (the *partial file*, [`partial`]) chunk by chunk as the backend computes
 //! them ([`Backend::build_chunk`]), then runs the f64 neighbour sweep over
-//! each grid's part on the mapped file ([`sweep`]), computes the payload
+//! each grid's part on the mapped file ([`sweep`]; from every node, or,
+//! for a backend whose chunks come swept within themselves
+//! ([`Backend::sweeps_within_chunks`], the GPU's), from the nodes with a
+//! neighbour in another chunk only), computes the payload
 //! checksum by streaming through the records, writes the finished header
 //! and renames the file over the target. Its memory does not grow with the
 //! table: one chunk of records ([`CHUNK_NODES`] by default, 16 bytes each),
@@ -189,19 +192,21 @@ impl TableBuilder<'_> {
         if cfg!(target_endian = "big") {
             return Err(Error::invalid("target", "streaming builds need a little-endian target"));
         }
+        self.check_backend(backend)?;
         let grids = self.grids()?;
         let range = self.node_range()?;
         let n = range.end - range.start;
-        let chunk = self.chunk_size().unwrap_or(CHUNK_NODES);
+        let chunk = self.chunk_size().or(backend.chunk_nodes()).unwrap_or(CHUNK_NODES);
         if chunk == 0 {
             return Err(Error::invalid("chunk_nodes", "chunks must hold at least 1 node"));
         }
         let sizes = (chunk, WINDOW_NODES);
         // The header as the partial file holds it: what finishing fills in is zero.
         let provisional = BuildReport { nodes: n, ..BuildReport::default() };
-        let mut header = Header::nested(
+        let mut header = Header::for_layout(
             grids,
             Provenance::new(backend.provenance(&provisional), self.command_text()),
+            self.layout_of(),
         );
         header.provenance.created_unix = 0;
         header.first_node = range.start;
@@ -289,7 +294,7 @@ impl TableBuilder<'_> {
             let a = range.start + state.solved;
             let b = (a + chunk).min(range.end);
             for (_, spec, base, local) in grids.parts(&(a..b)) {
-                let (recs, r) = backend.build_chunk(&spec, local.clone(), progress)?;
+                let (recs, r) = self.build_part(backend, &spec, local.clone(), true, progress)?;
                 if recs.len() as u64 != local.end - local.start {
                     return Err(Error::invalid(
                         "backend",
@@ -331,8 +336,9 @@ impl TableBuilder<'_> {
             pf.checkpoint(&mut state)?;
         }
 
-        // Sweep each grid's part on the file.
-        let parts = grids.parts(&range);
+        // Sweep each grid's part on the file (the kiwi's: other layouts'
+        // nodes are their solver's answers, with no sweep).
+        let parts = if self.layout_of().is_kiwi() { grids.parts(&range) } else { Vec::new() };
         while state.phase == Phase::Sweeping {
             let Some((_, spec, base, local)) = parts.get(state.part as usize) else {
                 state.phase = Phase::Done;
@@ -346,6 +352,7 @@ impl TableBuilder<'_> {
                 first: local.start,
                 len: local.end - local.start,
                 at,
+                seams: backend.sweeps_within_chunks().then_some(chunk),
             };
             let t0 = Instant::now();
             let stats = sweep::sweep_part(&part, &mut state)?;

@@ -221,8 +221,10 @@ pub fn synthesize(
 }
 
 /// The cell candidate sets of a whole table (its main grid's records), for
-/// a table built without them: `data` with the sets and format version 3,
-/// ready to write. Errors for a shard ([`Error::IsShard`]).
+/// a table built without them: `data` with the sets and format version 4,
+/// ready to write. Errors for a shard ([`Error::IsShard`]) and for a table
+/// of another layout than the kiwi ([`Error::LayoutMismatch`]: the sets are
+/// the kiwi's walks and basins).
 pub fn with_cells(
     mut data: TableData,
     opts: &SynthesisOptions,
@@ -234,6 +236,12 @@ pub fn with_cells(
             first_node: h.first_node,
             node_count: h.node_count,
             total: h.grids().node_count(),
+        });
+    }
+    if let Some(l) = &h.layout {
+        return Err(Error::LayoutMismatch {
+            table: l.spec.to_string(),
+            given: "kiwi (cell candidate sets are synthesised for kiwi tables only)".into(),
         });
     }
     let spec = *data.spec();

@@ -5,6 +5,8 @@ mod common;
 
 mod atlas;
 mod commands;
+mod compare;
+mod degenerate;
 mod facts;
 mod layouts;
 mod lean;
@@ -15,6 +17,7 @@ mod rotations;
 mod table_build;
 mod table_cells;
 mod table_format;
+mod table_layouts;
 mod table_lookup;
 mod table_stream;
 mod tiny_goals;
