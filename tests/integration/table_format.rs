@@ -269,7 +269,7 @@ fn named_errors() {
     let e = with(&|b| b[0] = b'X');
     assert!(e.contains("not an omnisynth table (bad magic)"), "{e}");
     let e = with(&|b| b[8..12].copy_from_slice(&7u32.to_le_bytes()));
-    assert!(e.contains("format version 7 not supported (this build reads versions 1 to 3)"), "{e}");
+    assert!(e.contains("format version 7 not supported (this build reads versions 1 to 4)"), "{e}");
     let e = with(&|b| b[12..16].copy_from_slice(&ENDIAN_MARKER.to_be_bytes()));
     assert!(e.contains("big-endian file"), "{e}");
     let e = with(&|b| b[12..16].copy_from_slice(&0xDEADu32.to_le_bytes()));
