@@ -771,13 +771,15 @@ impl Table {
 
     /// The exact optimal trajectory from `start` to `goal`, re-solved from the
     /// table (docs/MATH.md §10). Where the table's cell candidate sets (the
-    /// embedded one has them) give the goal's cell a complete set of tangent
-    /// walks, it solves those walks and takes the best; elsewhere it
-    /// re-solves the candidate the cell's eight corners agree on (one tangent
-    /// walk, one roll switching line or one shuffle basin). The full solver
-    /// ([`solve`](crate::solve())) answers the rest: outside the extent, at
-    /// the start's position, where neither applies, and when no candidate
-    /// reaches the goal or the best is slower than the table predicts.
+    /// embedded one has them) give the goal's cell a complete set, it solves
+    /// its candidates (walks certified, roll and shuffle basins by seeded
+    /// refines) and takes the best; elsewhere it re-solves the candidate the
+    /// cell's eight corners agree on (one tangent walk, one roll switching
+    /// line or one shuffle basin). The full solver ([`solve`](crate::solve()))
+    /// answers the rest: outside the extent, at the start's position, where
+    /// neither applies, where a basin that could win does not converge, and
+    /// when no candidate reaches the goal or the best is slower than the
+    /// table predicts.
     ///
     /// # Examples
     /// ```

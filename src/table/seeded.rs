@@ -2,12 +2,13 @@
 //!
 //! A query is folded and located in the main grid. A table with cell
 //! candidate sets (the `cells` section, docs/MATH.md §10.1) solves the
-//! cell's candidates where its set is [`usable`] (complete, and for now
-//! tangent walks alone: [`SETS_WITH_BASINS`]) and takes the best
+//! cell's candidates where its set is complete and takes the best
 //! ([`solve_candidates`]: each walk by the certified one-walk solve, each
-//! roll or shuffle basin by a damped Newton refine from its corners'
-//! interpolated `(θ0, y0, T)` or its stored seed). Elsewhere, and without
-//! the section, as before: where the cell's eight
+//! roll or shuffle basin by damped Newton refines from its corners'
+//! interpolated `(θ0, y0, T)` or its stored seed, everywhere in the cell;
+//! a basin whose refines fail or leave it, and whose Lipschitz floor is
+//! below the answer, sends the goal to the full solver). Elsewhere, and
+//! without the section, as before: where the cell's eight
 //! corners agree on one candidate (all tangent with one walk id; all roll
 //! with lines within [`SEEDED_ROLL_AGREE`] of the nearest corner's; all
 //! shuffle with lines and times within [`SEEDED_AGREE`]), that candidate is
@@ -94,27 +95,11 @@ fn masked_seed(corner: &[NodeRecord; 8], weights: &[f64; 8], mask: u8) -> Option
     Some((t0 + dt0 / sw, y0 + dy0 / sw, time + dtime / sw))
 }
 
-/// Newton iterations of a basin's second refine (`refine_basin`) and of
+/// Newton iterations of a basin's second refine (with the solver's damping) and of
 /// each corner's refine after it: seeds that converge take three to five, and
 /// those that do not should cost little (they are most of a mixed cell's
 /// time).
 pub const SEEDED_RETRY_ITER: usize = 8;
-
-/// A roll or shuffle basin refined towards `c` from `seed`: with the small
-/// damping [`SEEDED_LM_MU0`] first (the seed is usually close), then, if
-/// that does not converge, with the solver's damping [`newton::LM_MU0`] for
-/// at most [`SEEDED_RETRY_ITER`] iterations (seeds a few tenths away in line
-/// space, where the small damping's first steps overshoot). Either gives up
-/// on a seed converging to a solution no faster than `beat`
-/// ([`newton::SLOWER_CONTRACTION`]: it cannot win).
-fn refine_basin(seed: (f64, f64, f64), c: &Pose, beat: f64) -> Close {
-    match newton::refine_close_beating(seed, c, SEEDED_MAX_ITER, SEEDED_LM_MU0, beat) {
-        Close::Failed => {
-            newton::refine_close_beating(seed, c, SEEDED_RETRY_ITER, newton::LM_MU0, beat)
-        }
-        done => done,
-    }
-}
 
 /// The best answer of a set's candidates so far: a walk root (its
 /// trajectory built only if it wins) or a refined extremal.
@@ -129,6 +114,159 @@ impl Best {
             Best::Walk(r) => r.time(),
             Best::Generic(t) => t.time(),
         }
+    }
+}
+
+/// A refined basin whose switching line ends farther than this (in `θ0`
+/// or in `y0`) from its seed's has left the seed's basin: a damped Newton
+/// step from a seed near a fold of the line-to-goal map can cross into a
+/// neighbouring basin (measured: the misses of docs/MATH.md §10.1 moved by
+/// 0.1–0.5, the refines that stayed in their basin by under 0.05).
+pub const SEEDED_OFF_BASIN: f64 = 0.08;
+
+/// Relative slack of a basin's time floor ([`BasinFloors`]) for the f32
+/// rounding of the stored times (2^-24 relative) and of the distances.
+pub const FLOOR_SLACK_REL: f64 = 1e-6;
+
+/// Lower bounds on a basin's time at the goal from where its time is known,
+/// by the Lipschitz bound along a branch (docs/MATH.md §10.1: an extremal's
+/// time moves by at most `|Δp| + |Δθ|` as the goal moves on one branch).
+struct BasinFloors {
+    /// `|Δp| + |Δθ|` from the goal to each corner.
+    to_corner: [f64; 8],
+    /// The largest `|Δp| + |Δθ|` from the goal to a point of its cell.
+    to_cell: f64,
+}
+
+impl BasinFloors {
+    /// The distances of the goal in cell `cc` of grid `spec`.
+    fn new(spec: &GridSpec, cc: &CellCorners) -> BasinFloors {
+        let c = &cc.cell;
+        let (h, dt) = (spec.h(), spec.dtheta());
+        let mut to_corner = [0.0; 8];
+        for (n, d) in to_corner.iter_mut().enumerate() {
+            let (ds, di, dj) = (n / 4, (n / 2) % 2, n % 2);
+            let off = |f: f64, one: usize| if one == 1 { 1.0 - f } else { f };
+            *d = h * off(c.fx, di).hypot(off(c.fy, dj)) + dt * off(c.ft, ds);
+        }
+        let far = |f: f64| f.max(1.0 - f);
+        let to_cell = h * far(c.fx).hypot(far(c.fy)) + dt * far(c.ft);
+        BasinFloors { to_corner, to_cell }
+    }
+
+    /// The floor of a basin held by the corners of `mask`: the least of
+    /// their stored times less their distances.
+    fn of_corners(&self, corner: &[NodeRecord; 8], mask: u8) -> f64 {
+        let mut floor = f64::INFINITY;
+        for (n, r) in corner.iter().enumerate() {
+            if mask >> n & 1 == 1 {
+                let t = r.time as f64;
+                // A corner without a finite time (no answer) bounds nothing.
+                if !t.is_finite() {
+                    return f64::NEG_INFINITY;
+                }
+                floor = floor.min(t - FLOOR_SLACK_REL * (1.0 + t) - self.to_corner[n]);
+            }
+        }
+        floor
+    }
+
+    /// The floor of a basin stored as a seed of time `t` found somewhere in
+    /// the cell.
+    fn of_seed(&self, t: f64) -> f64 {
+        if t.is_finite() {
+            t - FLOOR_SLACK_REL * (1.0 + t) - self.to_cell
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+}
+
+/// What refining one basin candidate gave.
+enum Basin {
+    /// A trajectory reaching the goal, the fastest of the basin's refines.
+    Reached(Trajectory),
+    /// Every refine that converged converged to no better than the time to
+    /// beat (it cannot win).
+    Slower,
+    /// No refine converged, or the one that did left its basin without a
+    /// better one: the basin's optimum is unknown here (the caller falls
+    /// back to the full solver unless the basin cannot win); the fastest
+    /// trajectory a refine found, if any (a genuine one, off its basin).
+    Unsure(Option<Trajectory>),
+}
+
+/// True when trajectory `t`'s switching line is within [`SEEDED_OFF_BASIN`]
+/// of `seed`'s `(θ0, y0)`.
+fn stays_in_basin(t: &Trajectory, seed: (f64, f64, f64)) -> bool {
+    t.line().is_some_and(|l| {
+        wrap_angle(l.theta0 - seed.0).abs() <= SEEDED_OFF_BASIN
+            && (l.y0 - seed.1).abs() <= SEEDED_OFF_BASIN
+    })
+}
+
+/// A basin candidate refined towards `c` from `seed`, so that its answer is
+/// the basin's own optimum or the caller knows it is not: with the small
+/// damping first; then, where that failed or left the basin
+/// ([`stays_in_basin`]), with the solver's damping [`newton::LM_MU0`] for
+/// at most [`SEEDED_RETRY_ITER`] iterations; then,
+/// for a shuffle basin held by several corners (`shuffle_mask`), from each
+/// of those corners' own lines, nearest first (a shuffle's basins of
+/// attraction are thin: a corner's own line can converge where a closer
+/// interpolation does not). Refines give up on solutions no faster than
+/// `beat`. A converged refine that left its basin is kept (it is a genuine
+/// trajectory) but, with no refine inside the basin, the answer is
+/// [`Basin::Unsure`].
+fn refine_basin_surely(
+    seed: (f64, f64, f64),
+    c: &Pose,
+    beat: f64,
+    corner: &[NodeRecord; 8],
+    cc: &CellCorners,
+    shuffle_mask: u8,
+) -> Basin {
+    let mut found: Option<Trajectory> = None;
+    let mut slower = false;
+    // `None` for a failed refine, else whether it stayed in its basin (a
+    // refine abandoned as slower counts as staying: it cannot win).
+    let mut take = |r: Close, from: (f64, f64, f64), found: &mut Option<Trajectory>| match r {
+        Close::Converged(t) => {
+            let inside = stays_in_basin(&t, from);
+            if found.as_ref().is_none_or(|f| t.time() < f.time()) {
+                *found = Some(t);
+            }
+            Some(inside)
+        }
+        Close::Slower => {
+            slower = true;
+            Some(true)
+        }
+        Close::Failed => None,
+    };
+    let first = newton::refine_close_beating(seed, c, SEEDED_MAX_ITER, SEEDED_LM_MU0, beat);
+    let mut done = take(first, seed, &mut found) == Some(true);
+    if !done {
+        // The solver's damping: where the small one failed or left the
+        // basin, its answer, wherever it converges, is the basin's (the
+        // two dampings' paths agree wherever the basin is wide).
+        let b = found.as_ref().map_or(beat, |f| f.time().min(beat));
+        let second = newton::refine_close_beating(seed, c, SEEDED_RETRY_ITER, newton::LM_MU0, b);
+        done = take(second, seed, &mut found).is_some();
+    }
+    let mut left = shuffle_mask;
+    while !done && left != 0 {
+        let n = cc.nearest_in(left);
+        left &= !(1 << n);
+        let r = corner[n];
+        let own = (r.theta0 as f64, r.y0 as f64, r.time as f64);
+        let b = found.as_ref().map_or(beat, |f| f.time().min(beat));
+        let again = newton::refine_close_beating(own, c, SEEDED_RETRY_ITER, newton::LM_MU0, b);
+        done = take(again, own, &mut found).is_some();
+    }
+    match found {
+        Some(t) if done => Basin::Reached(t),
+        None if done && slower => Basin::Slower,
+        found => Basin::Unsure(found),
     }
 }
 
@@ -155,6 +293,7 @@ pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
 /// genuine trajectory reaching `c`, so the best is the optimum whenever the
 /// set holds the candidate optimal at `c`.
 pub fn solve_candidates(
+    spec: &GridSpec,
     c: &Pose,
     cc: &CellCorners,
     corner: &[NodeRecord; 8],
@@ -185,49 +324,53 @@ pub fn solve_candidates(
             }
         }
     }
-    for cand in candidates {
-        let beat = best.as_ref().map_or(f64::INFINITY, Best::time);
-        match cand {
-            Candidate::Walk(_) => {}
-            Candidate::Corners { mask, boxes } => {
-                if boxes & here == 0 {
-                    continue;
+    // The basins, everywhere in the cell: the box masks record where the
+    // synthesis's lattice samples needed a basin, and a basin is optimal on
+    // slivers between samples too (docs/MATH.md §10.1), so they only order
+    // the work: the basins marked for the goal's box first (they are the
+    // likely winners, and a better time to beat makes the others cheaper).
+    let floors = BasinFloors::new(spec, cc);
+    let mut unsure_floor = f64::INFINITY;
+    for pass_here in [true, false] {
+        for cand in candidates.clone() {
+            let (seed, boxes, shuffle_mask, floor) = match cand {
+                Candidate::Walk(_) => continue,
+                Candidate::Corners { mask, boxes } => {
+                    let Some(seed) = masked_seed(corner, &cc.weights, mask) else { continue };
+                    let shuffle = corner[cc.nearest_in(mask)].family() == Some(Family::Shuffle);
+                    let m = if shuffle && mask.count_ones() > 1 { mask } else { 0 };
+                    (seed, boxes, m, floors.of_corners(corner, mask))
                 }
-                let Some(seed) = masked_seed(corner, &cc.weights, mask) else { continue };
-                // When the interpolated seed of a shuffle basin does not
-                // converge, each corner of the mask alone, nearest first (a
-                // shuffle's basins of attraction are thin: a corner's own
-                // line can converge where a closer interpolation does not).
-                let mut refined = refine_basin(seed, c, beat);
-                let shuffle = corner[cc.nearest_in(mask)].family() == Some(Family::Shuffle);
-                let mut left = if shuffle && mask.count_ones() > 1 { mask } else { 0 };
-                while matches!(refined, Close::Failed) && left != 0 {
-                    let n = cc.nearest_in(left);
-                    left &= !(1 << n);
-                    let r = corner[n];
-                    let own = (r.theta0 as f64, r.y0 as f64, r.time as f64);
-                    refined = newton::refine_close_beating(
-                        own,
-                        c,
-                        SEEDED_RETRY_ITER,
-                        newton::LM_MU0,
-                        beat,
-                    );
+                Candidate::Seed { theta0, y0, time, boxes } => {
+                    let seed = (theta0 as f64, y0 as f64, time as f64);
+                    (seed, boxes, 0, floors.of_seed(seed.2))
                 }
-                if let Close::Converged(t) = refined {
-                    keep(&mut best, Best::Generic(t));
-                }
+            };
+            if (boxes & here != 0) != pass_here {
+                continue;
             }
-            Candidate::Seed { theta0, y0, time, boxes } => {
-                if boxes & here == 0 {
-                    continue;
-                }
-                let seed = (theta0 as f64, y0 as f64, time as f64);
-                if let Close::Converged(t) = refine_basin(seed, c, beat) {
-                    keep(&mut best, Best::Generic(t));
+            let beat = best.as_ref().map_or(f64::INFINITY, Best::time);
+            // The basin's time here is at least `floor` (the Lipschitz bound
+            // from where its time is known): no refine can win.
+            if floor >= beat {
+                continue;
+            }
+            match refine_basin_surely(seed, c, beat, corner, cc, shuffle_mask) {
+                Basin::Reached(t) => keep(&mut best, Best::Generic(t)),
+                Basin::Slower => {}
+                Basin::Unsure(found) => {
+                    unsure_floor = unsure_floor.min(floor);
+                    if let Some(t) = found {
+                        keep(&mut best, Best::Generic(t));
+                    }
                 }
             }
         }
+    }
+    // A basin whose optimum here is unknown matters only if it could beat
+    // the answer.
+    if best.as_ref().is_some_and(|b| unsure_floor < b.time()) {
+        return None;
     }
     Some(match best? {
         Best::Walk(r) => r.trajectory(),
@@ -411,32 +554,16 @@ pub(crate) fn solve_seeded(
     let (sym, c) = fold(&g);
     let cc = CellCorners::of(loc, &c);
     let corner = cc.load(records);
-    // Only complete sets of tangent walks are used (see
-    // `SETS_WITH_BASINS`); other cells, and cells without a set (a table
-    // without the section, or a section covering only some cells), re-solve
-    // as tables did before the sets.
+    // Complete sets are solved; cells whose set is incomplete, and cells
+    // without a set (a table without the section, or a section covering
+    // only some cells), re-solve as tables did before the sets (the
+    // agreement rule, else the full solver).
     let set = cells.and_then(|sets| sets.set(cc.cell.i, cc.cell.j, cc.cell.k));
     let b = match set {
-        Some(set) if usable(&set) => solve_in_cell(spec, set, &cc, &corner, &c)?,
+        Some(set) if !set.incomplete() => solve_in_cell(spec, set, &cc, &corner, &c)?,
         _ => solve_agreed(spec, &cc, &corner, &c)?,
     };
     Some(solve::unfold_owned(b, sym))
-}
-
-/// Whether `Table::solve` uses sets holding roll or shuffle basins: not
-/// yet. Their refines (Newton from a corner's or a stored seed, in the
-/// boxes where the synthesis needed them) missed the optimum on 76 of 10^6
-/// random goals (7.6e-5; ~1e-5 with the box masks ignored), all of them
-/// with a roll or shuffle optimum whose basin the set holds; the sets of
-/// walks alone missed none (docs/MATH.md §10.1).
-pub const SETS_WITH_BASINS: bool = false;
-
-/// True when `Table::solve` answers from `set`: complete, and (unless
-/// [`SETS_WITH_BASINS`]) tangent walks only.
-#[must_use]
-pub fn usable(set: &CellSet<'_>) -> bool {
-    !set.incomplete()
-        && (SETS_WITH_BASINS || set.candidates().all(|c| matches!(c, Candidate::Walk(_))))
 }
 
 /// [`Table::solve`](super::Table::solve)'s answer at canonical goal `c` from
@@ -454,7 +581,7 @@ pub(crate) fn solve_in_cell(
     if set.incomplete() {
         return None;
     }
-    let b = solve_candidates(c, cc, corner, set.candidates(), set.lattice())?;
+    let b = solve_candidates(spec, c, cc, corner, set.candidates(), set.lattice())?;
     accept(spec, cc, corner, c, b)
 }
 

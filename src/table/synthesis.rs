@@ -395,8 +395,15 @@ pub fn synthesize_cell(
             // extremal here is within the margin.
             let cc = corners_at(&s.cell);
             let time_of = |c: &Candidate| {
-                seeded::solve_candidates(&s.goal, &cc, &corner, [everywhere(*c)].into_iter(), r)
-                    .map_or(f64::INFINITY, |b| b.time())
+                seeded::solve_candidates(
+                    spec,
+                    &s.goal,
+                    &cc,
+                    &corner,
+                    [everywhere(*c)].into_iter(),
+                    r,
+                )
+                .map_or(f64::INFINITY, |b| b.time())
             };
             let mut reached: Vec<f64> = Vec::new();
             let same = |u: f64, t: f64| (u - t).abs() <= VERIFY_REL * t.max(1.0);
@@ -413,6 +420,7 @@ pub fn synthesize_cell(
                     continue;
                 }
                 let own = seeded::solve_candidates(
+                    spec,
                     &s.goal,
                     &cc,
                     &corner,
@@ -882,7 +890,7 @@ fn check(
     lattice: u32,
 ) -> Check {
     let tol = VERIFY_REL * s.time.max(1.0);
-    let got = seeded::solve_candidates(&s.goal, cc, corner, set.iter().copied(), lattice)
+    let got = seeded::solve_candidates(spec, &s.goal, cc, corner, set.iter().copied(), lattice)
         .and_then(|t| seeded::accept(spec, cc, corner, &s.goal, t))
         .map_or(f64::INFINITY, |t| t.time());
     if got < s.time - tol {

@@ -1,5 +1,5 @@
 //! The cell candidate sets (docs/MATH.md §10, docs/format.md "Side
-//! sections"): a build with them round-trips as format version 3 and its
+//! sections"): a build with them round-trips as format version 4 and its
 //! `Table::solve` equals `solve`; tables without them load and solve as
 //! before; malformed sections are errors naming the problem; the embedded
 //! table has them and sends fewer goals to the full solver with them.
@@ -83,7 +83,7 @@ fn disagreements(t: &Table, gs: &[Pose]) -> Vec<String> {
         .collect()
 }
 
-/// A build with cell sets is format version 3, writes and reads back the
+/// A build with cell sets is format version 4, writes and reads back the
 /// same sets (as bytes and through a file), and its `Table::solve` equals
 /// `solve` on seeded goals in the extent (never answering fewer without the
 /// full solver than the same records without the sets), and every complete
@@ -117,7 +117,7 @@ fn a_build_with_cells_roundtrips_and_solves_exactly() {
     let bad = disagreements(&t, &gs);
     assert!(bad.is_empty(), "{} goals differ:\n{}", bad.len(), bad.join("\n"));
     // The sets are never worse than the agreement rule alone on the same
-    // records (only the sets of walks alone are used, docs/MATH.md §10.1).
+    // records.
     let plain = w.plain.clone().into_table().unwrap();
     let seeded = |t: &Table| gs.iter().filter(|g| t.solve_seeded(g).is_some()).count();
     let (with, without) = (seeded(&t), seeded(&plain));
@@ -144,8 +144,9 @@ fn a_build_with_cells_roundtrips_and_solves_exactly() {
         let corner = cc.load(t.records());
         // `None`: no candidate reached the goal, or the best was slower
         // than the interpolation (then the full solver answers).
-        let Some(got) = solve_candidates(&c, &cc, &corner, set.candidates(), set.lattice())
-            .and_then(|b| accept(t.spec(), &cc, &corner, &c, b))
+        let Some(got) =
+            solve_candidates(t.spec(), &c, &cc, &corner, set.candidates(), set.lattice())
+                .and_then(|b| accept(t.spec(), &cc, &corner, &c, b))
         else {
             continue;
         };
@@ -157,6 +158,22 @@ fn a_build_with_cells_roundtrips_and_solves_exactly() {
         solved += 1;
     }
     assert!(solved * 2 >= gs.len(), "only {solved} goals in complete sets");
+}
+
+/// The cell sets are the kiwi's: their synthesis refuses a table of another
+/// layout with an error naming it (a version-4 file may record a layout, but
+/// no builder gives one sets).
+#[test]
+fn synthesis_refuses_other_layouts() {
+    let spec = GridSpec::new(1.5, 4, 8).unwrap();
+    let built = TableBuilder::new(spec)
+        .inner(InnerGrid::None)
+        .layout(omnisynth::Layout::xdrive())
+        .build(&Cpu)
+        .unwrap();
+    let data = TableData::from_bytes(&to_bytes(&built.header, &built.records).unwrap()).unwrap();
+    let e = with_cells(data, &SynthesisOptions::for_grid(&spec), &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("xdrive") && e.to_string().contains("kiwi"), "{e}");
 }
 
 /// The records of a build with cells are those of a build without (the
@@ -190,7 +207,7 @@ fn tables_without_cells_load_and_solve_as_before() {
 
 /// The side section's framing and body are validated: a flipped body byte
 /// (checksum), a truncated section, nonzero padding or reserved field, a
-/// version-3 file without sections, a cells section written for another
+/// version-4 file without sections, a cells section written for another
 /// grid or on a shard, and a second cells section are errors naming the
 /// problem; a section of an unknown kind is skipped.
 #[test]
@@ -247,9 +264,9 @@ fn malformed_cells_sections_are_errors() {
 /// 10^4 seeded random goals uniform in its extent (those of
 /// `table_lookup.rs`'s seeded test, where `Table::solve` is checked against
 /// `solve`) the full solver answers fewer than half as many goals as on the
-/// same records without the sets, and at most 16% of them (13.6% measured on
-/// 10^6 goals: the cells whose sets hold roll or shuffle basins and whose
-/// corners disagree, docs/MATH.md §10.1).
+/// same records without the sets, and at most 10% of them (8.1% measured on
+/// 10^6 goals: goals where a basin that could win does not converge,
+/// docs/MATH.md §10.1).
 #[test]
 fn the_embedded_table_answers_more_goals_from_its_sets() {
     let t = Table::embedded();
@@ -264,5 +281,5 @@ fn the_embedded_table_answers_more_goals_from_its_sets() {
     let (with, without) = (full(t), full(&plain));
     println!("{c:?}; full solver on {with} of {} goals ({without} without the sets)", gs.len());
     assert!(with * 2 < without, "the full solver answers {with} goals, {without} without the sets");
-    assert!(with * 100 <= gs.len() * 16, "the full solver answers {with} of {} goals", gs.len());
+    assert!(with * 100 <= gs.len() * 10, "the full solver answers {with} of {} goals", gs.len());
 }
