@@ -131,6 +131,10 @@ impl Part<'_> {
         let chunk = chunk.max(1);
         let part = self.first..self.first + self.len;
         let chunk_of = |i: u64| (self.at + (i - self.first)) / chunk;
+        if self.len == 0 || chunk_of(self.first) == chunk_of(self.first + self.len - 1) {
+            // The part lies in one chunk: every face neighbour is in it too.
+            return Vec::new();
+        }
         w.clone()
             .filter(|&i| {
                 (0..FACE_COUNT).any(|face| {
