@@ -202,6 +202,32 @@ typedef struct omnisynth_command {
   double wheel_rate[3];
 } omnisynth_command;
 
+/**
+ * One wheel of a physical base, in metres and radians in the body frame
+ * (+x forward, +y left), as the library's `Wheel`: its contact point, the
+ * direction its rim drives the contact point, and the angle of its
+ * rollers' normal from that direction (0 for an omniwheel, ±π/4 for a 45°
+ * mecanum wheel).
+ */
+typedef struct omnisynth_wheel {
+  /**
+   * Contact point x (m).
+   */
+  double x;
+  /**
+   * Contact point y (m).
+   */
+  double y;
+  /**
+   * Drive direction (rad from body +x, counter-clockwise).
+   */
+  double drive;
+  /**
+   * Roller angle `γ` (rad from the drive direction).
+   */
+  double roller;
+} omnisynth_wheel;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -311,6 +337,29 @@ int omnisynth_layout_omni(const double *degrees, size_t n, struct omnisynth_layo
  * `rows` is NULL or readable for `3 n` doubles; `out` is NULL or writable.
  */
 int omnisynth_layout_rows(const double *rows, size_t n, struct omnisynth_layout **out);
+
+/**
+ * The layout of a base with the `n` wheels `wheels[0..n]` (metres), each
+ * rim speed bounded by `robot.rim_speed`, in `robot`'s model units
+ * (lengths in `robot.wheel_distance`): wheel `i` has the row
+ * `(e_x, e_y, (c × e)/L) / cos γ` (docs/MATH.md §11.1). Solve it with
+ * [`omnisynth_solve_with`] on poses divided by `L` (times come in units of
+ * `L / rim_speed`). Omniwheels on a circle of radius `L` driving
+ * tangentially give `omnisynth_layout_omni`'s layout.
+ *
+ * Errors: [`OMNISYNTH_ERR_NULL`] (`out`, or `wheels` with `n > 0`),
+ * [`OMNISYNTH_ERR_INVALID_ARGUMENT`] (a bad robot; a wheel with a
+ * non-finite entry or rollers parallel to its rim, named in the message),
+ * [`OMNISYNTH_ERR_INVALID_LAYOUT`] (fewer than 3 or more than 16 wheels,
+ * a rank below 3).
+ *
+ * # Safety
+ * `wheels` is NULL or readable for `n` wheels; `out` is NULL or writable.
+ */
+int omnisynth_robot_layout(struct omnisynth_robot robot,
+                           const struct omnisynth_wheel *wheels,
+                           size_t n,
+                           struct omnisynth_layout **out);
 
 /**
  * Free a layout (NULL is a no-op).

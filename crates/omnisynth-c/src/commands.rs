@@ -50,7 +50,7 @@ pub struct omnisynth_command {
 }
 
 /// The library's robot of `r`, or the failure naming the bad field.
-fn robot_of(r: &omnisynth_robot) -> Result<Robot, Failure> {
+pub(crate) fn robot_of(r: &omnisynth_robot) -> Result<Robot, Failure> {
     let radius = if r.wheel_radius == 0.0 { None } else { Some(r.wheel_radius) };
     Ok(Robot::new(r.wheel_distance, r.rim_speed)?.with_frame(Frame::new(r.forward, radius)?)?)
 }

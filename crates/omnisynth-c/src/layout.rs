@@ -1,6 +1,7 @@
 //! Wheel layouts (docs/MATH.md §11): a handle built from a preset, wheel
 //! angles or rows, solved with [`omnisynth_solve_with`].
 
+use crate::commands::{omnisynth_robot, robot_of};
 use crate::guard::{deref, or, status, Failure, Outcome};
 use crate::trajectory::{clear_out, hand_out};
 use crate::*;
@@ -111,6 +112,76 @@ pub unsafe extern "C" fn omnisynth_layout_rows(
     let r: Vec<[f64; 3]> = d.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
     // SAFETY: forwarded caller contract.
     unsafe { make(|| Layout::rows(&r), out) }
+}
+
+/// One wheel of a physical base, in metres and radians in the body frame
+/// (+x forward, +y left), as the library's `Wheel`: its contact point, the
+/// direction its rim drives the contact point, and the angle of its
+/// rollers' normal from that direction (0 for an omniwheel, ±π/4 for a 45°
+/// mecanum wheel).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct omnisynth_wheel {
+    /// Contact point x (m).
+    pub x: f64,
+    /// Contact point y (m).
+    pub y: f64,
+    /// Drive direction (rad from body +x, counter-clockwise).
+    pub drive: f64,
+    /// Roller angle `γ` (rad from the drive direction).
+    pub roller: f64,
+}
+
+/// The layout of a base with the `n` wheels `wheels[0..n]` (metres), each
+/// rim speed bounded by `robot.rim_speed`, in `robot`'s model units
+/// (lengths in `robot.wheel_distance`): wheel `i` has the row
+/// `(e_x, e_y, (c × e)/L) / cos γ` (docs/MATH.md §11.1). Solve it with
+/// [`omnisynth_solve_with`] on poses divided by `L` (times come in units of
+/// `L / rim_speed`). Omniwheels on a circle of radius `L` driving
+/// tangentially give `omnisynth_layout_omni`'s layout.
+///
+/// Errors: [`OMNISYNTH_ERR_NULL`] (`out`, or `wheels` with `n > 0`),
+/// [`OMNISYNTH_ERR_INVALID_ARGUMENT`] (a bad robot; a wheel with a
+/// non-finite entry or rollers parallel to its rim, named in the message),
+/// [`OMNISYNTH_ERR_INVALID_LAYOUT`] (fewer than 3 or more than 16 wheels,
+/// a rank below 3).
+///
+/// # Safety
+/// `wheels` is NULL or readable for `n` wheels; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn omnisynth_robot_layout(
+    robot: omnisynth_robot,
+    wheels: *const omnisynth_wheel,
+    n: usize,
+    out: *mut *mut omnisynth_layout,
+) -> c_int {
+    status(|| {
+        // SAFETY: forwarded caller contract on `out`.
+        unsafe { clear_out(out)? };
+        let r = robot_of(&robot)?;
+        if n > MAX_LAYOUT_DOUBLES {
+            return Err(Failure::new(
+                OMNISYNTH_ERR_INVALID_LAYOUT,
+                format!("{n} wheels: a layout has at most 16 wheels"),
+            ));
+        }
+        if n > 0 && wheels.is_null() {
+            return Err(Failure::null("wheels"));
+        }
+        let w: Vec<omnisynth::Wheel> = if n == 0 {
+            Vec::new()
+        } else {
+            // SAFETY: non-NULL and readable for n wheels by the caller's contract.
+            unsafe { std::slice::from_raw_parts(wheels, n) }
+                .iter()
+                .map(|w| omnisynth::Wheel { x: w.x, y: w.y, drive: w.drive, roller: w.roller })
+                .collect()
+        };
+        let raw = Box::into_raw(Box::new(omnisynth_layout { inner: r.layout(&w)? }));
+        // SAFETY: checked above.
+        unsafe { out.write(raw) };
+        Ok(())
+    })
 }
 
 /// `n` doubles from `p` (which may be NULL only when `n` is 0).

@@ -41,7 +41,7 @@ pub use layout::{
     omnisynth_layout, omnisynth_layout_certificate_gap, omnisynth_layout_free,
     omnisynth_layout_kiwi, omnisynth_layout_mecanum, omnisynth_layout_omni, omnisynth_layout_rows,
     omnisynth_layout_wheel_speeds, omnisynth_layout_wheels, omnisynth_layout_xdrive,
-    omnisynth_solve_with,
+    omnisynth_robot_layout, omnisynth_solve_with, omnisynth_wheel,
 };
 pub use table::{
     omnisynth_table, omnisynth_table_cost, omnisynth_table_embedded, omnisynth_table_free,

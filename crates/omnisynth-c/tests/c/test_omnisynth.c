@@ -569,6 +569,30 @@ static void test_layouts(void) {
     CHECK(omnisynth_layout_wheels(NULL) == 0);
     CHECK(strcmp(omnisynth_status_string(OMNISYNTH_ERR_INVALID_LAYOUT), "OMNISYNTH_ERR_INVALID_LAYOUT") == 0);
     omnisynth_layout_free(NULL);
+    /* A base given by its wheels in metres: mecanum at (±0.2, ±0.16) m on a
+     * robot with L = 0.4 m is mecanum (0.5, 0.4), whose times it gives. */
+    omnisynth_robot robot = {0.4, 1.5, 0.0, 0.0};
+    const double q = 0.7853981633974483; /* π/4 */
+    const omnisynth_wheel mec_wheels[4] = {
+        {0.2, 0.16, 0.0, -q}, {0.2, -0.16, 0.0, q}, {-0.2, 0.16, 0.0, q}, {-0.2, -0.16, 0.0, -q}};
+    omnisynth_layout *phys = NULL;
+    CHECK(omnisynth_robot_layout(robot, mec_wheels, 4, &phys) == OMNISYNTH_OK);
+    CHECK(omnisynth_layout_wheels(phys) == 4);
+    omnisynth_trajectory *tp = NULL;
+    CHECK(omnisynth_solve_with(phys, origin, refs[1].goal, &tp) == OMNISYNTH_OK);
+    CHECK(tp && fabs(omnisynth_trajectory_time(tp) - times[2]) <= 1e-9 * times[2]);
+    omnisynth_trajectory_free(tp);
+    omnisynth_layout_free(phys);
+    omnisynth_wheel broken[4];
+    memcpy(broken, mec_wheels, sizeof broken);
+    broken[2].roller = 2.0 * q; /* rollers parallel to the rim */
+    CHECK_ERR(omnisynth_robot_layout(robot, broken, 4, &bad), OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK(strstr(omnisynth_last_error(), "wheel 3") != NULL);
+    CHECK_ERR(omnisynth_robot_layout(robot, mec_wheels, 2, &bad), OMNISYNTH_ERR_INVALID_LAYOUT);
+    CHECK_ERR(omnisynth_robot_layout(robot, NULL, 4, &bad), OMNISYNTH_ERR_NULL);
+    omnisynth_robot no_size = {0.0, 1.5, 0.0, 0.0};
+    CHECK_ERR(omnisynth_robot_layout(no_size, mec_wheels, 4, &bad), OMNISYNTH_ERR_INVALID_ARGUMENT);
+    CHECK(bad == NULL);
     for (int k = 0; k < 5; k++) omnisynth_layout_free(l[k]);
 }
 

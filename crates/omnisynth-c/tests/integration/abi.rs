@@ -510,3 +510,91 @@ fn the_identity_is_a_spin() {
     // SAFETY: live trajectory.
     assert_eq!(unsafe { omnisynth_trajectory_segment_count(t.0) }, 0);
 }
+
+/// A base given by its wheels in metres through the C ABI: the layout's rows
+/// are the library's `Robot::layout` (checked through the times of seeded
+/// goals, which equal the library's for that layout, and the mecanum
+/// preset's), and bad wheels, robots and pointers give codes and messages.
+#[test]
+fn robot_layout_is_the_library_robot_layout() {
+    let robot =
+        omnisynth_robot { wheel_distance: 0.4, rim_speed: 1.5, forward: 0.0, wheel_radius: 0.0 };
+    let q = std::f64::consts::FRAC_PI_4;
+    let (a, b) = (0.2, 0.16);
+    let wheels = [(a, b, -q), (a, -b, q), (-a, b, q), (-a, -b, -q)]
+        .map(|(x, y, roller)| omnisynth_wheel { x, y, drive: 0.0, roller });
+    let mut l = ptr::null_mut();
+    // SAFETY: 4 readable wheels, writable `l`.
+    assert_eq!(unsafe { omnisynth_robot_layout(robot, wheels.as_ptr(), 4, &mut l) }, OMNISYNTH_OK);
+    let lib = omnisynth::Robot::new(0.4, 1.5)
+        .unwrap()
+        .layout(&wheels.map(|w| omnisynth::Wheel {
+            x: w.x,
+            y: w.y,
+            drive: w.drive,
+            roller: w.roller,
+        }))
+        .unwrap();
+    let preset = omnisynth::Layout::mecanum(0.5, 0.4).unwrap();
+    let mut rng = Rng(0x0c0a_1a70);
+    for _ in 0..40 {
+        let goal = pose(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), rng.range(-3.1, 3.1));
+        let mut t = ptr::null_mut();
+        // SAFETY: live layout, writable `t`.
+        let rc = unsafe { omnisynth_solve_with(l, pose(0.0, 0.0, 0.0), goal, &mut t) };
+        assert_eq!(rc, OMNISYNTH_OK, "{}", last());
+        let t = Owned(t);
+        // SAFETY: live trajectory.
+        let got = unsafe { omnisynth_trajectory_time(t.0) };
+        let g = omnisynth::Pose::new(goal.x, goal.y, goal.theta);
+        let want = omnisynth::solve_with(&lib, &omnisynth::Pose::IDENTITY, &g).unwrap().time();
+        let mec = omnisynth::solve_with(&preset, &omnisynth::Pose::IDENTITY, &g).unwrap().time();
+        assert_eq!(got, want, "goal {goal:?}");
+        assert!((got - mec).abs() <= 1e-9 * mec, "goal {goal:?}: {got} vs the preset's {mec}");
+    }
+    // SAFETY: from omnisynth_robot_layout, freed once.
+    unsafe { omnisynth_layout_free(l) };
+
+    let mut bad = ptr::null_mut();
+    let mut side = wheels;
+    side[2].roller = 2.0 * q;
+    // SAFETY: readable wheels (or NULL with the count stated), writable `bad`.
+    unsafe {
+        assert_eq!(
+            omnisynth_robot_layout(robot, side.as_ptr(), 4, &mut bad),
+            OMNISYNTH_ERR_INVALID_ARGUMENT
+        );
+        assert!(last().contains("wheel 3") && last().contains("parallel to the rim"), "{}", last());
+        let mut nan = wheels;
+        nan[1].y = f64::NAN;
+        assert_eq!(
+            omnisynth_robot_layout(robot, nan.as_ptr(), 4, &mut bad),
+            OMNISYNTH_ERR_INVALID_ARGUMENT
+        );
+        assert!(last().contains("wheel 2: y must be finite"), "{}", last());
+        assert_eq!(
+            omnisynth_robot_layout(robot, wheels.as_ptr(), 2, &mut bad),
+            OMNISYNTH_ERR_INVALID_LAYOUT
+        );
+        assert_eq!(omnisynth_robot_layout(robot, ptr::null(), 4, &mut bad), OMNISYNTH_ERR_NULL);
+        assert!(last().contains("wheels"), "{}", last());
+        assert_eq!(
+            omnisynth_robot_layout(robot, ptr::null(), 0, &mut bad),
+            OMNISYNTH_ERR_INVALID_LAYOUT
+        );
+        assert_eq!(
+            omnisynth_robot_layout(robot, ptr::null(), usize::MAX, &mut bad),
+            OMNISYNTH_ERR_INVALID_LAYOUT
+        );
+        let tiny = omnisynth_robot { wheel_distance: -1.0, ..robot };
+        assert_eq!(
+            omnisynth_robot_layout(tiny, wheels.as_ptr(), 4, &mut bad),
+            OMNISYNTH_ERR_INVALID_ARGUMENT
+        );
+        assert!(bad.is_null());
+        assert_eq!(
+            omnisynth_robot_layout(robot, wheels.as_ptr(), 4, ptr::null_mut()),
+            OMNISYNTH_ERR_NULL
+        );
+    }
+}
