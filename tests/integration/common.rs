@@ -28,3 +28,24 @@ pub fn build_cpu_grids(
     let built = b.build(&Cpu).unwrap();
     (built.header, built.records)
 }
+
+/// The goals of `gs` where `Table::solve` on `t` differs from `solve` (1e-9
+/// relative) or its trajectory misses the goal under the independent
+/// integrator (1e-7), described; every goal solved on all cores.
+pub fn table_solve_disagreements(
+    t: &omnisynth::table::Table,
+    gs: &[omnisynth::Pose],
+) -> Vec<String> {
+    use rayon::prelude::*;
+    gs.par_iter()
+        .filter_map(|g| {
+            let a = t.solve(&omnisynth::Pose::IDENTITY, g).unwrap();
+            let exact = omnisynth::solve_relative(g).unwrap().time();
+            let (x, y, th) = integrate_independent(a.segments());
+            let off = (x - g.x).hypot(y - g.y) + angle_diff(th, g.theta).abs();
+            ((a.time() - exact).abs() > 1e-9 * exact.max(1.0) || off > 1e-7).then(|| {
+                format!("{g:?}: Table::solve {} vs solve {exact}, off by {off:e}", a.time())
+            })
+        })
+        .collect()
+}

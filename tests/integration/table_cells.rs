@@ -4,7 +4,7 @@
 //! before; malformed sections are errors naming the problem; the embedded
 //! table has them and sends fewer goals to the full solver with them.
 
-use crate::common::{angle_diff, integrate_independent, Rng};
+use crate::common::{table_solve_disagreements, Rng};
 use omnisynth::internal::table::cells::{CellSets, CELLS_SECTION_KIND};
 use omnisynth::internal::table::format::{to_bytes_with_cells, SECTION_HEADER_LEN};
 use omnisynth::internal::table::grid::{fold, Locator};
@@ -66,23 +66,6 @@ fn goals(seed: u64, n: usize, r: f64) -> Vec<Pose> {
         .collect()
 }
 
-/// The goals among `gs` where `Table::solve` differs from `solve` (1e-9
-/// relative) or its trajectory misses the goal under the independent
-/// integrator (1e-7), described.
-fn disagreements(t: &Table, gs: &[Pose]) -> Vec<String> {
-    gs.par_iter()
-        .filter_map(|g| {
-            let a = t.solve(&Pose::IDENTITY, g).unwrap();
-            let exact = solve_relative(g).unwrap().time();
-            let (x, y, th) = integrate_independent(a.segments());
-            let off = (x - g.x).hypot(y - g.y) + angle_diff(th, g.theta).abs();
-            ((a.time() - exact).abs() > 1e-9 * exact.max(1.0) || off > 1e-7).then(|| {
-                format!("{g:?}: Table::solve {} vs solve {exact}, off by {off:e}", a.time())
-            })
-        })
-        .collect()
-}
-
 /// A build with cell sets is format version 4, writes and reads back the
 /// same sets (as bytes and through a file), and its `Table::solve` equals
 /// `solve` on seeded goals in the extent (never answering fewer without the
@@ -114,7 +97,7 @@ fn a_build_with_cells_roundtrips_and_solves_exactly() {
     let t = Table::from_data(data).unwrap();
     assert!(t.cells().is_some());
     let gs = goals(0xCE11_0001, 2000, SMALL_EXTENT);
-    let bad = disagreements(&t, &gs);
+    let bad = table_solve_disagreements(&t, &gs);
     assert!(bad.is_empty(), "{} goals differ:\n{}", bad.len(), bad.join("\n"));
     // The sets are never worse than the agreement rule alone on the same
     // records.
@@ -188,7 +171,7 @@ fn tables_without_cells_load_and_solve_as_before() {
     assert_eq!(plain.header.format_version, 1);
     let t = plain.into_table().unwrap();
     assert!(t.cells().is_none());
-    let bad = disagreements(&t, &goals(0xCE11_0002, 500, SMALL_EXTENT));
+    let bad = table_solve_disagreements(&t, &goals(0xCE11_0002, 500, SMALL_EXTENT));
     assert!(bad.is_empty(), "{} goals differ:\n{}", bad.len(), bad.join("\n"));
     // The embedded table's records written without the section: version 2.
     let e = Table::embedded().data();

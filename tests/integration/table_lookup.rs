@@ -289,18 +289,7 @@ fn seeded_solve_matches_the_exact_solver() {
     let t = table();
     let mut all = goals(0x7AB1_0003, 10_000, 0.0, t.spec().extent);
     all.extend(SEEDED_REGRESSIONS.iter().map(|&(x, y, th)| Pose::new(x, y, th)));
-    let bad: Vec<String> = all
-        .par_iter()
-        .filter_map(|g| {
-            let a = t.solve(&Pose::IDENTITY, g).unwrap();
-            let exact = solve_relative(g).unwrap().time();
-            let (x, y, th) = integrate_independent(a.segments());
-            let off = (x - g.x).hypot(y - g.y) + angle_diff(th, g.theta).abs();
-            ((a.time() - exact).abs() > 1e-9 * exact.max(1.0) || off > 1e-7).then(|| {
-                format!("{g:?}: Table::solve {} vs solve {exact}, off by {off:e}", a.time())
-            })
-        })
-        .collect();
+    let bad = crate::common::table_solve_disagreements(t, &all);
     println!("Table::solve vs solve on {} goals: {} differ", all.len(), bad.len());
     assert!(bad.is_empty(), "{} goals differ:\n{}", bad.len(), bad.join("\n"));
 }

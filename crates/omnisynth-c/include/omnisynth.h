@@ -494,8 +494,8 @@ int omnisynth_table_lower_bound(const struct omnisynth_table *t,
  * The exact optimal trajectory from `start` to `goal`, re-solved from the
  * table: the same optimal time as [`omnisynth_solve`] (to 1e-9 relative,
  * tested), in a few microseconds where the table answers: a complete cell
- * set of tangent walks (the embedded table has cell sets), or corners that
- * agree on one candidate; elsewhere, and outside its extent, it calls
+ * set (the embedded table has cell sets) whose basins are all settled, or
+ * corners that agree on one candidate; elsewhere, and outside its extent, it calls
  * [`omnisynth_solve`]'s solver. Errors as for [`omnisynth_solve`].
  *
  * # Safety
