@@ -430,6 +430,86 @@ fn far_goals_uncertified_by_the_search_are_rescued_by_short_words() {
     assert!((t - 7.620207201892).abs() < 1e-9, "{t}");
 }
 
+/// Goals of omniwheels at 60°/135°/225°/300° whose search answer (a spin,
+/// an off-centre rotation, a spin) did not certify, from `layout_sweep
+/// omni:60,135,225,300 1000 near|far|plane|random 11`, and `(brute-force
+/// time over every word of up to four vertices and translations, its word)`
+/// for three of them (`layout_sweep … brute GOAL 4`).
+const GENERAL_REGRESSIONS: [([f64; 3], Option<(f64, &str)>); 16] = [
+    (
+        [3.55365665323706e-2, -2.8862116073051978e-2, -1.136737090913139],
+        Some((1.173057346777, "V S V S")),
+    ),
+    ([2.8481878264924615e-1, 2.3634383252040558e-1, 1.66003047519742], None),
+    (
+        [3.5404524391596603, -4.087734538759285, -1.52451273715789],
+        Some((5.793616091997, "V S V S")),
+    ),
+    ([-4.577530211351145, 4.634524146592749, -1.5143178086650257], None),
+    ([-3.86801920974477, 4.692492836778999, -1.611150972396922], None),
+    (
+        [-2.9700937910373737, 1.2880564674213086, -2.0263401123277855],
+        Some((3.849632385768, "S V S V")),
+    ),
+    ([-2.052697201638358e-1, -3.675596457420445, -1.7294613053422503], None),
+    ([-2.369139991023584e-1, -3.200705091157995, -1.8473230473286868], None),
+    (
+        [-7.648676799401196, 3.3304355527987473, -3.1240568897086574e-1],
+        Some((7.385225381640, "S V V S")),
+    ),
+    ([-6.733460142206955, 4.357443304726641, -4.4087888427596544e-1], None),
+    (
+        [9.216595721045325, 1.1733365973660852, -2.941995674196267e-1],
+        Some((8.225897604096, "S V V S")),
+    ),
+    ([-3.104750318589863, -1.3299129838587789, -1.2761021371454935], None),
+    ([-8.450788856131405e-2, -3.160983870270192, -1.8733838362061856], None),
+    ([7.146377573505694e-3, -5.8041504612015085e-3, -1.136737090913139], None),
+    ([-3.786351225900918, -2.2622472413896924e-1, 1.5821206468515872], None),
+    ([-2.08315059954631, 3.2084626080468093, -2.6069534527689258], None),
+];
+
+/// Omniwheels at 60°/135°/225°/300° over scale × heading: seeded goals with
+/// `|p|` from 1e-6 to 10 (one bearing per cell) and headings over the whole
+/// turn, and the goals that did not certify before the four-vertex words
+/// (docs/MATH.md §11.5): every answer passes [`check_goal`] (reaches its goal
+/// under the testkit's integrator, certified by the testkit's check, within
+/// the bounds, invariant under reversal and the mirror), and those with a
+/// brute-force time match it.
+#[test]
+fn general_layout_is_certified_at_every_scale_and_heading() {
+    let layout = Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap();
+    let mut rng = Rng::new(0x6E4E_2A23);
+    let mut goals: Vec<(Pose, Option<f64>)> = GENERAL_REGRESSIONS
+        .iter()
+        .map(|(q, r)| (Pose::new(q[0], q[1], q[2]), r.map(|r| r.0)))
+        .collect();
+    for e in -6..=1 {
+        for k in 0..12 {
+            let r = 10f64.powf(f64::from(e) + rng.unit());
+            let b = rng.heading();
+            let th = -PI + TAU * (f64::from(k) + rng.unit()) / 12.0;
+            goals.push((Pose::new(r * b.cos(), r * b.sin(), th), None));
+        }
+    }
+    let bad: Vec<String> = goals
+        .par_iter()
+        .flat_map_iter(|(g, brute)| {
+            let size = g.x.hypot(g.y).max(g.theta.abs());
+            match check_goal("omni_60_135_225_300", &layout, g, REL * size) {
+                Err(e) => e,
+                Ok(t) => match brute {
+                    Some(b) if !((t - b).abs() <= 1e-9 * b) => {
+                        vec![format!("{g:?}: T = {t:.12}, brute force {b:.12}")]
+                    }
+                    _ => Vec::new(),
+                },
+            }
+        })
+        .collect();
+    assert!(bad.is_empty(), "{} failures:\n{}", bad.len(), bad.join("\n"));
+}
+
 /// Octahedral goals out to the solver's distance limit: every one solved,
 /// ending on its goal, certified, within the spin/translation bounds, and
 /// invariant under reversal and the symmetry group. Far from the start a

@@ -89,8 +89,11 @@ pub fn solve_relative_with(layout: &Layout, g: &Pose) -> Result<Trajectory> {
 /// [`word::short_words`] (the general solver's last resort for an answer
 /// that does not certify).
 fn short_word_rescue(layout: &Layout, g: &Pose, t: Trajectory) -> Trajectory {
+    let answer: Vec<(Twist, f64)> = t.segments.iter().map(|s| (s.twist(), s.duration())).collect();
     let mut best = t;
-    for (tw, d) in word::short_words(layout, g, best.time()) {
+    let mut words = word::short_words(layout, g, best.time());
+    words.extend(word::four_vertex_words(layout, g, &answer));
+    for (tw, d) in words {
         let segs = tw.iter().zip(&d).filter(|q| *q.1 > 0.0).map(|(w, &x)| segment(layout, *w, x));
         let Some(c) = finish(layout, segs.collect(), g) else { continue };
         let ok = c.end_pose_from_identity().distance(g) <= ENDPOINT_REL * goal_size(g);

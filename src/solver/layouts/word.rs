@@ -181,6 +181,71 @@ pub fn short_words(layout: &Layout, g: &Pose, bound: f64) -> Vec<(Vec<Twist>, Ve
     out
 }
 
+/// Every walk of four vertices along edges of `P` (where regular extremals
+/// switch, docs/MATH.md §11.2) solved for goal `g` as an extremal, from the
+/// durations of `answer` (twists and durations) aligned to the word where
+/// its letters appear in order, new letters at a small fraction of its
+/// time, and from an even split: the words that reach `g`. The general
+/// solver's rescue, with [`short_words`], of an answer that does not
+/// certify: on goals of omniwheels at 60°/135°/225°/300° the optimum is
+/// `S V S V'`, `V S V' S` or `S V V' S` where the search returned `S V S`.
+#[must_use]
+pub fn four_vertex_words(
+    layout: &Layout,
+    g: &Pose,
+    answer: &[(Twist, f64)],
+) -> Vec<(Vec<Twist>, Vec<f64>)> {
+    let v: Vec<Twist> =
+        layout.vertices().iter().map(|q| Twist { ux: q[0], uy: q[1], omega: q[2] }).collect();
+    let n = v.len();
+    let mut nbr = vec![Vec::new(); n];
+    for &[a, b] in layout.edges() {
+        nbr[a].push(b);
+        nbr[b].push(a);
+    }
+    let total: f64 = answer.iter().map(|a| a.1).sum();
+    let tol = 1e-12 * layout.size().max(1.0);
+    let same = |a: &Twist, b: &Twist| {
+        (a.ux - b.ux).abs() + (a.uy - b.uy).abs() + (a.omega - b.omega).abs() < tol
+    };
+    let mut out = Vec::new();
+    for a in 0..n {
+        for &b in &nbr[a] {
+            for &c in &nbr[b] {
+                for &d in &nbr[c] {
+                    let tw = [v[a], v[b], v[c], v[d]];
+                    // The answer's durations where its letters match in order.
+                    let mut aligned = [NEW_LETTER * total; 4];
+                    let mut k = 0;
+                    let mut matched = 0;
+                    for (t, dur) in answer {
+                        while k < 4 && !same(&tw[k], t) {
+                            k += 1;
+                        }
+                        if k < 4 {
+                            aligned[k] = *dur;
+                            matched += 1;
+                            k += 1;
+                        }
+                    }
+                    let even = [0.25 * total; 4];
+                    let seeds: &[[f64; 4]] = if matched >= 2 { &[aligned, even] } else { &[even] };
+                    for t0 in seeds {
+                        if let Some(t) = solve_extremal(&tw, t0, g) {
+                            out.push((tw.to_vec(), t));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A letter of a four-vertex word that the answer lacks starts at this
+/// fraction of the answer's time.
+const NEW_LETTER: f64 = 0.05;
+
 /// Two controls share a facet when both attain `±1` on one row within this.
 const FACET_TOL: f64 = 1e-9;
 
