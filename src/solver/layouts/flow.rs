@@ -67,13 +67,16 @@ impl Poly {
     #[must_use]
     pub fn control_at(&self, y: f64, th: f64) -> usize {
         let (st, ct) = th.sin_cos();
-        let vals: Vec<f64> = (0..self.v.len()).map(|i| self.value(i, y, st, ct)).collect();
-        let best = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let n = self.v.len();
+        let best = (0..n).map(|i| self.value(i, y, st, ct)).fold(f64::NEG_INFINITY, f64::max);
         let tol = TIE * (1.0 + best.abs());
-        let tied: Vec<usize> = (0..vals.len()).filter(|&i| vals[i] >= best - tol).collect();
-        if tied.len() == 1 {
-            return tied[0];
+        let is_tied = |i: &usize| self.value(*i, y, st, ct) >= best - tol;
+        let mut tied_iter = (0..n).filter(is_tied);
+        let first = tied_iter.next().unwrap_or(0);
+        if tied_iter.next().is_none() {
+            return first;
         }
+        let tied: Vec<usize> = (0..n).filter(is_tied).collect();
         // The tied vertex whose motion keeps every other tied vertex below.
         let mut pick = (f64::NEG_INFINITY, tied[0]);
         for &a in &tied {
@@ -92,7 +95,7 @@ impl Poly {
 
     /// `dψ_b/dt` at `t = 0` for `ψ_b = ⟨η, V_b − V_a⟩` under motion `m`.
     fn rate(&self, a: usize, b: usize, m: &Twist, y: f64, th: f64) -> f64 {
-        let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th);
+        let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th, th.sin_cos());
         s.rate(0.0)
     }
 
@@ -113,12 +116,17 @@ impl Poly {
         // payload of a `None` branch-free, which memcheck (the C ABI's CI
         // runs the solver under valgrind) reports as an undefined jump.
         let skip = skip.unwrap_or(usize::MAX);
+        let trig = th.sin_cos();
         for &b in &self.nbr[a] {
-            let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th);
+            let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th, trig);
             let floor = if skip == b { 1e-9 } else { 0.0 };
             if let Some(t) = s.first_rise(floor) {
+                // The rate only breaks ties: not computed for a later root.
+                if t > best.0 + 1e-15 {
+                    continue;
+                }
                 let r = s.rate(t);
-                if t < best.0 - 1e-15 || (t <= best.0 + 1e-15 && r > best.2) {
+                if t < best.0 - 1e-15 || r > best.2 {
                     best = (t, b, r);
                 }
             }
@@ -137,9 +145,9 @@ struct Sinusoid {
 }
 
 impl Sinusoid {
-    fn of(va: &Twist, vb: &Twist, m: &Twist, y: f64, th: f64) -> Sinusoid {
+    /// `ψ_b − ψ_a` under motion `m` from `(y, θ)`, `(st, ct)` = `θ.sin_cos()`.
+    fn of(va: &Twist, vb: &Twist, m: &Twist, y: f64, th: f64, (st, ct): (f64, f64)) -> Sinusoid {
         let (dx, dy, dw) = (vb.ux - va.ux, vb.uy - va.uy, vb.omega - va.omega);
-        let (st, ct) = th.sin_cos();
         if m.omega.abs() < STRAIGHT {
             // Affine: ψ0 + s·t with s = −dw·(sin θ m_x + cos θ m_y).
             let psi0 = -ct * dx + st * dy - y * dw;

@@ -754,6 +754,8 @@ fn search(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
     }
     seeds.sort_by(|a, b| a.t.total_cmp(&b.t));
     let mut found: Vec<(u32, [f64; 3])> = Vec::new();
+    // One buffer for every flow the refinements integrate.
+    let pieces = std::cell::RefCell::new(Vec::with_capacity(flow::MAX_PIECES));
     for s in seeds.iter().take(MAX_SEEDS) {
         if s.t > best.time + 0.5 * size.min(1.0) + 0.5 * side {
             break;
@@ -761,10 +763,7 @@ fn search(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
         if found.iter().any(|(f, z)| *f == s.fam && (0..3).all(|i| (z[i] - s.z[i]).abs() < 1e-3)) {
             continue;
         }
-        let end = |z: &[f64; 3]| {
-            let mut p = Vec::new();
-            eng.end(s.fam, z, &mut p)
-        };
+        let end = |z: &[f64; 3]| eng.end(s.fam, z, &mut pieces.borrow_mut());
         if let Some(z) = lm(end, s.z, c) {
             found.push((s.fam, z));
             best.offer(eng.segments(layout, s.fam, &z), c);

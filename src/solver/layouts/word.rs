@@ -27,26 +27,56 @@ const STEP_FLOOR: f64 = 1e-3;
 /// The position's scale is at least this fraction of the goal's size.
 const POSITION_FLOOR: f64 = 1e-15;
 
-/// The residuals of durations `t`: the goal's (its position relative to
-/// `scale[0]`, its heading relative to `scale[1]`) then, for four segments
-/// or more, the costate's `r_k·c − 1`.
-fn residual(tw: &[Twist], t: &[f64], g: &Pose, scale: [f64; 2], out: &mut Vec<f64>) {
-    out.clear();
-    let mut p = Pose::IDENTITY;
-    let mut rows = [[0.0; 3]; MAX_WORD];
-    for (k, (w, &d)) in tw.iter().zip(t).enumerate() {
-        rows[k] = h_row(w, &p);
-        p = p.compose(&w.exp(d));
+/// Residuals of a word: the goal's three, then one per segment (four or more).
+const MAX_RESIDUALS: usize = MAX_WORD + 3;
+
+/// The poses at the start of each segment of a word and its end, and each
+/// segment's costate row ([`h_row`]): what [`residual`] computes, kept so
+/// that a change of duration `j` recomputes only from segment `j` on.
+#[derive(Clone, Copy)]
+struct Chain {
+    frames: [Pose; MAX_WORD + 1],
+    rows: [[f64; 3]; MAX_WORD],
+}
+
+impl Chain {
+    const EMPTY: Chain =
+        Chain { frames: [Pose::IDENTITY; MAX_WORD + 1], rows: [[0.0; 3]; MAX_WORD] };
+}
+
+/// The residuals of durations `t` into `out` (their count returned): the
+/// goal's (its position relative to `scale[0]`, its heading relative to
+/// `scale[1]`) then, for four segments or more, the costate's `r_k·c − 1`.
+/// `chain` holds the frames and rows of segments before `from` (unchanged
+/// durations) and is completed from there.
+fn residual(
+    tw: &[Twist],
+    t: &[f64],
+    g: &Pose,
+    scale: [f64; 2],
+    chain: &mut Chain,
+    from: usize,
+    out: &mut [f64; MAX_RESIDUALS],
+) -> usize {
+    let n = tw.len();
+    let mut p = chain.frames[from];
+    for k in from..n {
+        chain.rows[k] = h_row(&tw[k], &p);
+        p = p.compose(&tw[k].exp(t[k]));
+        chain.frames[k + 1] = p;
     }
-    out.extend([
-        (p.x - g.x) / scale[0],
-        (p.y - g.y) / scale[0],
-        wrap_angle(p.theta - g.theta) / scale[1],
-    ]);
-    if tw.len() > 3 {
-        let rows = &rows[..tw.len()];
+    out[0] = (p.x - g.x) / scale[0];
+    out[1] = (p.y - g.y) / scale[0];
+    out[2] = wrap_angle(p.theta - g.theta) / scale[1];
+    if n > 3 {
+        let rows = &chain.rows[..n];
         let c = least_squares_ones(rows);
-        out.extend(rows.iter().map(|r| r[0] * c[0] + r[1] * c[1] + r[2] * c[2] - 1.0));
+        for (o, r) in out[3..3 + n].iter_mut().zip(rows) {
+            *o = r[0] * c[0] + r[1] * c[1] + r[2] * c[2] - 1.0;
+        }
+        n + 3
+    } else {
+        3
     }
 }
 
@@ -72,15 +102,18 @@ pub fn solve_extremal(tw: &[Twist], t0: &[f64], g: &Pose) -> Option<Vec<f64>> {
     // rotation it is far below the heading, and the pushes that reach it
     // are the word's structure.
     let scale = [g.x.hypot(g.y).clamp(POSITION_FLOOR * size, size), size];
-    let mut t: Vec<f64> = t0.iter().map(|&d| d.max(0.0)).collect();
-    let (mut r, mut rp) = (Vec::with_capacity(n + 3), Vec::with_capacity(n + 3));
-    residual(tw, &t, g, scale, &mut r);
-    let m = r.len();
-    let mut cost = norm2(&r);
-    let mut jac = vec![0.0; m * n];
+    let mut t = [0.0; MAX_WORD];
+    for (x, &d) in t.iter_mut().zip(t0) {
+        *x = d.max(0.0);
+    }
+    let (mut r, mut rp) = ([0.0; MAX_RESIDUALS], [0.0; MAX_RESIDUALS]);
+    let (mut chain, mut scratch) = (Chain::EMPTY, Chain::EMPTY);
+    let m = residual(tw, &t[..n], g, scale, &mut chain, 0, &mut r);
+    let mut cost = norm2(&r[..m]);
+    let mut jac = [0.0; MAX_RESIDUALS * MAX_WORD];
     let mut mu = 1e-6;
     let converged = |r: &[f64]| {
-        r[..3].iter().all(|x| x.abs() < GOAL_TOL) && r[3..].iter().all(|x| x.abs() < COSTATE_TOL)
+        r[..3].iter().all(|x| x.abs() < GOAL_TOL) && r[3..m].iter().all(|x| x.abs() < COSTATE_TOL)
     };
     for _ in 0..ITERS {
         if converged(&r) {
@@ -88,15 +121,16 @@ pub fn solve_extremal(tw: &[Twist], t0: &[f64], g: &Pose) -> Option<Vec<f64>> {
         }
         for j in 0..n {
             let h = STEP * t[j].max(STEP_FLOOR * scale[0]);
-            let mut tj = t.clone();
+            let mut tj = t;
             tj[j] += h;
-            residual(tw, &tj, g, scale, &mut rp);
+            scratch = chain;
+            residual(tw, &tj[..n], g, scale, &mut scratch, j, &mut rp);
             for i in 0..m {
                 jac[i * n + j] = (rp[i] - r[i]) / h;
             }
         }
-        let mut jtj = vec![0.0; n * n];
-        let mut jtr = vec![0.0; n];
+        let mut jtj = [0.0; MAX_WORD * MAX_WORD];
+        let mut jtr = [0.0; MAX_WORD];
         for a in 0..n {
             for b in 0..n {
                 jtj[a * n + b] = (0..m).map(|i| jac[i * n + a] * jac[i * n + b]).sum();
@@ -105,20 +139,24 @@ pub fn solve_extremal(tw: &[Twist], t0: &[f64], g: &Pose) -> Option<Vec<f64>> {
         }
         let mut stepped = false;
         for _ in 0..10 {
-            let mut a = jtj.clone();
+            let mut a = jtj;
             for k in 0..n {
                 a[k * n + k] += mu * (jtj[k * n + k] + 1e-30);
             }
-            let mut b = jtr.clone();
-            let Some(d) = crate::solver::words::solve_dense(&mut a, &mut b, n) else {
+            let mut b = jtr;
+            let Some(d) = crate::solver::words::solve_dense(&mut a[..n * n], &mut b[..n], n) else {
                 mu *= 10.0;
                 continue;
             };
-            let tn: Vec<f64> = t.iter().zip(&d).map(|(x, dx)| (x + dx).max(0.0)).collect();
-            residual(tw, &tn, g, scale, &mut rp);
-            let c = norm2(&rp);
+            let mut tn = [0.0; MAX_WORD];
+            for k in 0..n {
+                tn[k] = (t[k] + d[k]).max(0.0);
+            }
+            residual(tw, &tn[..n], g, scale, &mut scratch, 0, &mut rp);
+            let c = norm2(&rp[..m]);
             if c < cost {
                 t = tn;
+                chain = scratch;
                 std::mem::swap(&mut r, &mut rp);
                 cost = c;
                 mu = (mu * 0.2).max(1e-12);
@@ -127,11 +165,11 @@ pub fn solve_extremal(tw: &[Twist], t0: &[f64], g: &Pose) -> Option<Vec<f64>> {
             }
             mu *= 10.0;
         }
-        if !stepped || t.iter().any(|x| !x.is_finite()) {
+        if !stepped || t[..n].iter().any(|x| !x.is_finite()) {
             break;
         }
     }
-    (r[..3].iter().all(|x| x.abs() < ACCEPT)).then_some(t)
+    (r[..3].iter().all(|x| x.abs() < ACCEPT)).then(|| t[..n].to_vec())
 }
 
 /// Starting durations of the short-word search, as fractions of its bound:
