@@ -262,7 +262,15 @@ fn svd_ones_in(a: &mut [[f64; 3]]) -> ([f64; 3], Vec<[f64; 3]>) {
     for _ in 0..JACOBI_SWEEPS {
         let mut rotated = false;
         for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            let (alpha, beta, gamma) = (dot(a, p, p), dot(a, q, q), dot(a, p, q));
+            // The three sums in one pass over the rows, each in row order
+            // from −0 as `Iterator::sum` adds (the same values as three
+            // passes).
+            let (mut alpha, mut beta, mut gamma) = (-0.0, -0.0, -0.0);
+            for r in a.iter() {
+                alpha += r[p] * r[p];
+                beta += r[q] * r[q];
+                gamma += r[p] * r[q];
+            }
             if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
                 continue;
             }
