@@ -844,8 +844,11 @@ fn first_order_words(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
 /// The four-letter words over a facet's vertices: at first order every
 /// non-negative combination reaching `c` takes the first-order time `f`;
 /// the mean of the three-vertex ones starts the extremal solve of every
-/// order of four vertices (the second-order terms pick the order and the
-/// combination).
+/// order of four vertices that walks along edges of `P` (the second-order
+/// terms pick the order and the combination). An order with a diagonal
+/// step switches across the facet, which needs the costate on the facet's
+/// normal at that instant: a codimension-2 condition that generic goals'
+/// extremals miss (switches go along edges, docs/MATH.md §11.2).
 fn four_letter_words(
     layout: &Layout,
     eng: &Engine,
@@ -886,7 +889,14 @@ fn four_letter_words(
                         continue;
                     }
                     let t0 = t0.map(|x| x / count);
+                    let edge = |i: usize, j: usize| {
+                        let (a, b) = (quad[i], quad[j]);
+                        layout.edges().iter().any(|e| *e == [a, b] || *e == [b, a])
+                    };
                     for perm in PERMS4 {
+                        if !(0..3).all(|k| edge(perm[k], perm[k + 1])) {
+                            continue;
+                        }
                         let w: Vec<Twist> = perm.iter().map(|&i| tw[i]).collect();
                         let d: Vec<f64> = perm.iter().map(|&i| t0[i]).collect();
                         if let Some(t) = super::word::solve_extremal(&w, &d, c) {
