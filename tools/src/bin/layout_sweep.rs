@@ -10,7 +10,9 @@
 //! `near` (`|p|` log-uniform in `[1e-3, 1]`, any heading) and `far` (`|p|`
 //! uniform in `[2, 10]`, any heading): the solve-time figures. With
 //! `OMNISYNTH_SWEEP_DUMP=FILE` every goal's time (`x y θ T`, full
-//! precision) goes to `FILE`, to compare two builds' answers.
+//! precision) goes to `FILE`, to compare two builds' answers. With
+//! `OMNISYNTH_SWEEP_REPEAT=K` each goal is solved `K` times and its least
+//! time kept (timings on a loaded machine).
 use omnisynth::{solve_with, Layout, Pose};
 use omnisynth_testkit::Rng;
 use std::time::Instant;
@@ -169,6 +171,10 @@ fn main() {
         return;
     }
     let mut rng = Rng::new(seed);
+    let repeat: usize = std::env::var("OMNISYNTH_SWEEP_REPEAT")
+        .ok()
+        .map_or(1, |s| s.parse().expect("OMNISYNTH_SWEEP_REPEAT: a count"))
+        .max(1);
     let _ = solve_with(&l, &Pose::IDENTITY, &Pose::new(1.0, 1.0, 1.0));
     let (mut bad, mut times) = (0, Vec::new());
     let mut dump = std::env::var_os("OMNISYNTH_SWEEP_DUMP").map(|path| (String::new(), path));
@@ -204,7 +210,12 @@ fn main() {
         };
         let t0 = Instant::now();
         let t = solve_with(&l, &Pose::IDENTITY, &g);
-        let us = t0.elapsed().as_secs_f64() * 1e6;
+        let mut us = t0.elapsed().as_secs_f64() * 1e6;
+        for _ in 1..repeat {
+            let t0 = Instant::now();
+            let _ = solve_with(&l, &Pose::IDENTITY, &g);
+            us = us.min(t0.elapsed().as_secs_f64() * 1e6);
+        }
         times.push(us);
         let t = match t {
             Ok(t) => t,
