@@ -111,12 +111,24 @@ impl Poly {
         th: f64,
         skip: Option<usize>,
     ) -> (f64, usize) {
+        self.next_switch_trig(a, m, y, th, th.sin_cos(), skip)
+    }
+
+    /// [`Poly::next_switch`] with `trig = θ.sin_cos()` given.
+    fn next_switch_trig(
+        &self,
+        a: usize,
+        m: &Twist,
+        y: f64,
+        th: f64,
+        trig: (f64, f64),
+        skip: Option<usize>,
+    ) -> (f64, usize) {
         let mut best = (f64::INFINITY, usize::MAX, f64::NEG_INFINITY);
         // A plain index, not `skip == Some(b)`: the optimiser compares the
         // payload of a `None` branch-free, which memcheck (the C ABI's CI
         // runs the solver under valgrind) reports as an undefined jump.
         let skip = skip.unwrap_or(usize::MAX);
-        let trig = th.sin_cos();
         for &b in &self.nbr[a] {
             let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th, trig);
             let floor = if skip == b { 1e-9 } else { 0.0 };
@@ -221,11 +233,19 @@ pub fn run(
     let mut skip = skip;
     while t < t_total && pieces.len() < MAX_PIECES {
         let m = poly.v[a];
-        let (dt, b) = poly.next_switch(a, &m, p.y, p.theta, skip);
+        // One sine and cosine of the heading for the switch search and the
+        // step (`Pose::compose`'s own formula).
+        let (s, c) = p.theta.sin_cos();
+        let (dt, b) = poly.next_switch_trig(a, &m, p.y, p.theta, (s, c), skip);
         skip = None;
         let step = dt.min(t_total - t);
         pieces.push((a, step));
-        p = p.compose(&m.exp(step));
+        let e = m.exp(step);
+        p = Pose {
+            x: p.x + c * e.x - s * e.y,
+            y: p.y + s * e.x + c * e.y,
+            theta: p.theta + e.theta,
+        };
         t += step;
         if step == dt && b != usize::MAX {
             a = b;
