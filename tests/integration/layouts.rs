@@ -432,10 +432,11 @@ fn far_goals_uncertified_by_the_search_are_rescued_by_short_words() {
 
 /// Goals of omniwheels at 60°/135°/225°/300° whose search answer (a spin,
 /// an off-centre rotation, a spin) did not certify, from `layout_sweep
-/// omni:60,135,225,300 1000 near|far|plane|random 11`, and `(brute-force
+/// omni:60,135,225,300 1000 near|far|plane|random 11` and `… spin 12` (the
+/// last: a push of 9e-8 before the turn certifies it), and `(brute-force
 /// time over every word of up to four vertices and translations, its word)`
-/// for three of them (`layout_sweep … brute GOAL 4`).
-const GENERAL_REGRESSIONS: [([f64; 3], Option<(f64, &str)>); 16] = [
+/// for five of them (`layout_sweep … brute GOAL 4`).
+const GENERAL_REGRESSIONS: [([f64; 3], Option<(f64, &str)>); 17] = [
     (
         [3.55365665323706e-2, -2.8862116073051978e-2, -1.136737090913139],
         Some((1.173057346777, "V S V S")),
@@ -467,6 +468,7 @@ const GENERAL_REGRESSIONS: [([f64; 3], Option<(f64, &str)>); 16] = [
     ([7.146377573505694e-3, -5.8041504612015085e-3, -1.136737090913139], None),
     ([-3.786351225900918, -2.2622472413896924e-1, 1.5821206468515872], None),
     ([-2.08315059954631, 3.2084626080468093, -2.6069534527689258], None),
+    ([1.1692335896903495e-3, 9.492623264973695e-4, 1.3143448645921092], None),
 ];
 
 /// Omniwheels at 60°/135°/225°/300° over scale × heading: seeded goals with

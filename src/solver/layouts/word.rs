@@ -252,8 +252,9 @@ pub fn four_vertex_words(
             for &c in &nbr[b] {
                 for &d in &nbr[c] {
                     let tw = [v[a], v[b], v[c], v[d]];
-                    // The answer's durations where its letters match in order.
-                    let mut aligned = [NEW_LETTER * total; 4];
+                    // The answer's durations where its letters match in
+                    // order (`None` for the new letters).
+                    let mut aligned = [None; 4];
                     let mut k = 0;
                     let mut matched = 0;
                     for (t, dur) in answer {
@@ -261,14 +262,18 @@ pub fn four_vertex_words(
                             k += 1;
                         }
                         if k < 4 {
-                            aligned[k] = *dur;
+                            aligned[k] = Some(*dur);
                             matched += 1;
                             k += 1;
                         }
                     }
+                    let with_new = |f: f64| aligned.map(|x| x.unwrap_or(f * total));
                     let even = [0.25 * total; 4];
-                    let seeds: &[[f64; 4]] = if matched >= 2 { &[aligned, even] } else { &[even] };
-                    for t0 in seeds {
+                    let mut seeds = vec![even];
+                    if matched >= 2 {
+                        seeds.extend(NEW_LETTER.map(with_new));
+                    }
+                    for t0 in &seeds {
                         if let Some(t) = solve_extremal(&tw, t0, g) {
                             out.push((tw.to_vec(), t));
                         }
@@ -280,9 +285,11 @@ pub fn four_vertex_words(
     out
 }
 
-/// A letter of a four-vertex word that the answer lacks starts at this
-/// fraction of the answer's time.
-const NEW_LETTER: f64 = 0.05;
+/// A letter of a four-vertex word that the answer lacks starts at these
+/// fractions of the answer's time: a short push, and one that only tips
+/// the costate (next to a pure rotation the optimum's extra push can be
+/// 1e-5 of the turn).
+const NEW_LETTER: [f64; 2] = [0.05, 1e-5];
 
 /// Two controls share a facet when both attain `±1` on one row within this.
 const FACET_TOL: f64 = 1e-9;
