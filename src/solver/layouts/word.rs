@@ -201,6 +201,9 @@ pub fn short_words(layout: &Layout, g: &Pose, bound: f64) -> Vec<(Vec<Twist>, Ve
     let mut out = Vec::new();
     let mut try_word = |idx: &[usize]| {
         let tw: Vec<Twist> = idx.iter().map(|&i| ctl[i]).collect();
+        if lower_bound(&tw, g) >= bound {
+            return;
+        }
         for split in SPLITS {
             let t0: Vec<f64> = split[..idx.len()].iter().map(|f| f * bound).collect();
             if let Some(t) = solve_extremal(&tw, &t0, g) {
@@ -252,6 +255,9 @@ pub fn four_vertex_words(
             for &c in &nbr[b] {
                 for &d in &nbr[c] {
                     let tw = [v[a], v[b], v[c], v[d]];
+                    if lower_bound(&tw, g) >= total {
+                        continue;
+                    }
                     // The answer's durations where its letters match in
                     // order (`None` for the new letters).
                     let mut aligned = [None; 4];
@@ -290,6 +296,17 @@ pub fn four_vertex_words(
 /// the costate (next to a pure rotation the optimum's extra push can be
 /// 1e-5 of the turn).
 const NEW_LETTER: [f64; 2] = [0.05, 1e-5];
+
+/// A lower bound of the time of any trajectory to `g` using only the
+/// controls `tw`: the net turn is the goal's heading up to whole turns, so
+/// at least `|wrap θ|`, at most `max|ω|` per unit time; the position moves
+/// at most `max|u|` per unit time. A word whose bound is not below the
+/// time to beat cannot beat it and is not solved.
+fn lower_bound(tw: &[Twist], g: &Pose) -> f64 {
+    let w = tw.iter().map(|t| t.omega.abs()).fold(0.0, f64::max);
+    let u = tw.iter().map(|t| t.ux.hypot(t.uy)).fold(0.0, f64::max);
+    (wrap_angle(g.theta).abs() / w).max(g.x.hypot(g.y) / u)
+}
 
 /// Two controls share a facet when both attain `±1` on one row within this.
 const FACET_TOL: f64 = 1e-9;
