@@ -430,13 +430,16 @@ fn far_goals_uncertified_by_the_search_are_rescued_by_short_words() {
     assert!((t - 7.620207201892).abs() < 1e-9, "{t}");
 }
 
+/// A regression goal and, where a brute-force search was run, its time and word.
+type Regression = ([f64; 3], Option<(f64, &'static str)>);
+
 /// Goals of omniwheels at 60°/135°/225°/300° whose search answer (a spin,
 /// an off-centre rotation, a spin) did not certify, from `layout_sweep
 /// omni:60,135,225,300 1000 near|far|plane|random 11` and `… spin 12` (the
 /// last: a push of 9e-8 before the turn certifies it), and `(brute-force
 /// time over every word of up to four vertices and translations, its word)`
 /// for five of them (`layout_sweep … brute GOAL 4`).
-const GENERAL_REGRESSIONS: [([f64; 3], Option<(f64, &str)>); 17] = [
+const GENERAL_REGRESSIONS: [Regression; 17] = [
     (
         [3.55365665323706e-2, -2.8862116073051978e-2, -1.136737090913139],
         Some((1.173057346777, "V S V S")),
