@@ -9,9 +9,10 @@ use crate::error::{fmt_num, Error, Result};
 use crate::layout::{Layout, LayoutSpec};
 use bincode::config::{Configuration, Fixint, Limit, LittleEndian};
 
-/// The newest format version this build reads and writes: version 3, whose
-/// header names the wheel layout ([`LayoutRecord`]).
-pub const FORMAT_VERSION: u32 = 3;
+/// The newest format version this build reads and writes: version 4, a
+/// table with side sections after its records (the cell candidate sets,
+/// `cells`).
+pub const FORMAT_VERSION: u32 = CELLS_FORMAT_VERSION;
 /// The format version of kiwi tables without an inner grid (written as
 /// such, so that older builds read them).
 pub const FLAT_FORMAT_VERSION: u32 = 1;
@@ -21,6 +22,11 @@ pub const NESTED_FORMAT_VERSION: u32 = 2;
 /// header followed by the layout ([`LayoutRecord`]). Kiwi tables are never
 /// written in it (versions 1 and 2 are the kiwi's).
 pub const LAYOUT_FORMAT_VERSION: u32 = 3;
+/// The format version of tables with side sections: version 2's header
+/// followed by an optional layout ([`LayoutRecord`]; none for the kiwi),
+/// the records, then the sections (docs/format.md). Tables without side
+/// sections are never written in it.
+pub const CELLS_FORMAT_VERSION: u32 = 4;
 
 /// Largest relative difference between a recorded layout's rows and the
 /// rows its spec gives on this platform (the spec's trigonometry may differ
@@ -177,6 +183,11 @@ struct NestedHeader(FlatHeader, Option<GridSpec>);
 #[derive(serde::Serialize, serde::Deserialize)]
 struct LayoutHeader(FlatHeader, Option<GridSpec>, LayoutRecord);
 
+/// The header of format version 4: version 2's fields, then the layout if
+/// any (the kiwi has none).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CellsHeader(FlatHeader, Option<GridSpec>, Option<LayoutRecord>);
+
 impl FlatHeader {
     /// The version-1 fields of a header.
     fn of(h: &Header) -> FlatHeader {
@@ -255,10 +266,30 @@ impl Header {
         }
     }
 
-    /// The format version this header is written in: 3 with a layout,
-    /// otherwise [`Header::version_for`] its grids.
+    /// True when the file has side sections after its records (format
+    /// version [`CELLS_FORMAT_VERSION`]).
+    #[must_use]
+    pub fn has_sections(&self) -> bool {
+        self.format_version == CELLS_FORMAT_VERSION
+    }
+
+    /// The format version this header is written in: 4 with side sections
+    /// (whatever its grids and layout), 3 with a layout, otherwise
+    /// [`Header::version_for`] its grids.
     #[must_use]
     pub fn expected_version(&self) -> u32 {
+        if self.has_sections() {
+            CELLS_FORMAT_VERSION
+        } else {
+            self.version_without_sections()
+        }
+    }
+
+    /// The format version a table of this header without side sections is
+    /// written in: 3 with a layout, otherwise [`Header::version_for`] its
+    /// grids.
+    #[must_use]
+    pub fn version_without_sections(&self) -> u32 {
         if self.layout.is_some() {
             LAYOUT_FORMAT_VERSION
         } else {
@@ -266,7 +297,8 @@ impl Header {
         }
     }
 
-    /// The table's wheel layout: the recorded one (version 3), the kiwi otherwise.
+    /// The table's wheel layout: the recorded one (versions 3 and 4), the
+    /// kiwi otherwise.
     pub fn layout(&self) -> Result<Layout> {
         self.layout.as_ref().map_or_else(|| Ok(Layout::kiwi()), LayoutRecord::layout)
     }
@@ -288,7 +320,7 @@ impl Header {
     }
 
     /// Check the header's contents: the grids are valid (an inner grid only
-    /// in format versions 2 and 3), the layout (version 3 only) is a layout
+    /// in format versions 2 to 4), the layout (versions 3 and 4 only) is a layout
     /// whose spec gives its recorded rows, the record range `first_node ..
     /// first_node + node_count` lies inside the grids, and the normalisation
     /// is finite and positive.
@@ -355,8 +387,9 @@ pub fn encode(header: &Header) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Deserialise a header of the file's format `version` (1, 2 or 3; version
-/// 1 has no inner grid, version 3 adds the layout); every byte of `bytes`
+/// Deserialise a header of the file's format `version` (1 to 4; version 1
+/// has no inner grid, version 3 adds the layout, version 4 an optional
+/// one); every byte of `bytes`
 /// must be consumed. Does not [validate](Header::validate) the contents.
 /// Fails with [`Error::InvalidTable`].
 pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
@@ -366,18 +399,29 @@ pub fn decode(bytes: &[u8], version: u32) -> Result<Header> {
             let NestedHeader(f, inner) = decode_as(bytes)?;
             Ok(f.with(inner, None))
         }
-        _ => {
+        LAYOUT_FORMAT_VERSION => {
             let LayoutHeader(f, inner, layout) = decode_as(bytes)?;
             Ok(f.with(inner, Some(layout)))
+        }
+        _ => {
+            let CellsHeader(f, inner, layout) = decode_as(bytes)?;
+            Ok(f.with(inner, layout))
         }
     }
 }
 
-/// Serialise a header: in version 3's layout when it has a layout, in
-/// version 1's when it has no inner grid either, in version 2's otherwise
-/// (whatever its `format_version` says; [`Header::validate`] checks that).
+/// Serialise a header: in version 4's layout when it has side sections, in
+/// version 3's when it has a layout, in version 1's when it has no inner
+/// grid either, in version 2's otherwise (whatever its `format_version`
+/// says otherwise; [`Header::validate`] checks that).
 fn encode_as(header: &Header) -> std::result::Result<Vec<u8>, bincode::error::EncodeError> {
     let f = FlatHeader::of(header);
+    if header.has_sections() {
+        return bincode::serde::encode_to_vec(
+            CellsHeader(f, header.inner, header.layout.clone()),
+            config(),
+        );
+    }
     match (&header.layout, header.inner) {
         (Some(l), inner) => {
             bincode::serde::encode_to_vec(LayoutHeader(f, inner, l.clone()), config())
@@ -508,6 +552,31 @@ mod tests {
         big[off..off + 8].copy_from_slice(&(60_000u64).to_le_bytes());
         assert!(decode(&big, 1).is_err());
         assert!(decode(&vec![0u8; MAX_HEADER_LEN + 1], 1).is_err());
+    }
+
+    /// Version 4 (side sections) is version 2's header and an optional
+    /// layout, with or without an inner grid; it validates for any grids and
+    /// is the only version whose header may leave the layout out or record it.
+    #[test]
+    fn sections_version_roundtrip() {
+        let outer = GridSpec { extent: 12.0, xy_cells: 96, theta_cells: 48 };
+        for grids in [TableGrids::from(sample().spec), TableGrids::auto(outer)] {
+            for layout in [None, Some(Layout::xdrive())] {
+                let mut h = match &layout {
+                    Some(l) => Header::for_layout(grids, sample().provenance, l),
+                    None => Header::nested(grids, sample().provenance),
+                };
+                h.format_version = CELLS_FORMAT_VERSION;
+                assert!(h.validate().is_ok() && h.has_sections());
+                let b = encode(&h).unwrap();
+                assert_eq!(&b[0..4], &CELLS_FORMAT_VERSION.to_le_bytes());
+                assert_eq!(decode(&b, CELLS_FORMAT_VERSION).unwrap(), h);
+                for v in [FLAT_FORMAT_VERSION, NESTED_FORMAT_VERSION, LAYOUT_FORMAT_VERSION] {
+                    assert!(decode(&b, v).is_err(), "version {v} read a version-4 header");
+                }
+                assert_eq!(h.layout().unwrap().is_kiwi(), layout.is_none());
+            }
+        }
     }
 
     /// Every decoding failure is said in words: no debug dumps of the

@@ -13,12 +13,15 @@
 //! calls), `stream` (streaming, resumable builds to a file), `build` (the per-node
 //! kernel and the f64 neighbour sweep), `builder` ([`TableBuilder`] and the
 //! [`Backend`] trait), `normaliser` (the interpolation's `B`), `lookup`
-//! ([`Table`]) and `seeded` (the table-seeded exact solve); for layouts
-//! other than the kiwi (docs/MATH.md §11), `wedge` (a layout's canonical
-//! wedge and node positions) and `sector` (its lookups).
+//! ([`Table`]), `seeded` (the table-seeded exact solve), `cells` (the side
+//! section of per-cell candidate sets) and `synthesis` (the build step that
+//! finds those sets); for layouts other than the kiwi (docs/MATH.md §11),
+//! `wedge` (a layout's canonical wedge and node positions) and `sector`
+//! (its lookups).
 
 pub(crate) mod build;
 mod builder;
+pub(crate) mod cells;
 mod embedded;
 pub(crate) mod format;
 pub(crate) mod grid;
@@ -33,6 +36,7 @@ pub(crate) mod record;
 pub(crate) mod sector;
 pub(crate) mod seeded;
 pub(crate) mod stream;
+pub(crate) mod synthesis;
 #[allow(unsafe_code)]
 pub(crate) mod sys;
 pub(crate) mod wedge;

@@ -1,6 +1,14 @@
 //! The table-seeded exact re-solve behind [`Table::solve`](super::Table::solve).
 //!
-//! A query is folded and located in the main grid. Where the cell's eight
+//! A query is folded and located in the main grid. A table with cell
+//! candidate sets (the `cells` section, docs/MATH.md §10.1) solves the
+//! cell's candidates where its set is complete and takes the best
+//! ([`solve_candidates`]: each walk by the certified one-walk solve, each
+//! roll or shuffle basin by damped Newton refines from its corners'
+//! interpolated `(θ0, y0, T)` or its stored seed, everywhere in the cell;
+//! a basin whose refines fail or leave it, and whose Lipschitz floor is
+//! below the answer, sends the goal to the full solver). Elsewhere, and
+//! without the section, as before: where the cell's eight
 //! corners agree on one candidate (all tangent with one walk id; all roll
 //! with lines within [`SEEDED_ROLL_AGREE`] of the nearest corner's; all
 //! shuffle with lines and times within [`SEEDED_AGREE`]), that candidate is
@@ -13,13 +21,14 @@
 //! argument, and what is proved and what measured, is in docs/MATH.md §10;
 //! the rejected alternatives are in docs/design-notes.md.
 
+use super::cells::{mask_of, Candidate, CellSet, CellSets};
 use super::grid::{fold, Cell, GridSpec, Locator};
 use super::normaliser::{node_ratio, normaliser};
 use super::record::NodeRecord;
 use crate::model::{wrap_angle, Pose};
-use crate::solver::newton;
+use crate::solver::newton::{self, Close};
 use crate::solver::solve;
-use crate::solver::tangent::certified::{certify_walk, Certified};
+use crate::solver::tangent::certified::{certify_walk, Certified, WalkRoot};
 use crate::solver::tangent::{self};
 use crate::trajectory::{Family, Trajectory};
 
@@ -55,6 +64,320 @@ pub const SEEDED_ROLL_AGREE: f64 = 0.2;
 /// fraction is taken to be in the wrong basin (the full solver is used).
 pub const SEEDED_ACCEPT_REL: f64 = 0.05;
 
+/// Corner weights below this count as this in [`masked_seed`] (so that a
+/// query on the far face of the corners of a mask still gets their mean).
+const MIN_MASK_WEIGHT: f64 = 1e-9;
+
+/// The `(θ0, y0, T)` of the corners in `mask` (bit `n` for corner `n`),
+/// interpolated at the query with their trilinear weights renormalised,
+/// each `θ0` unwrapped next to the heaviest one's: the seed of a basin held
+/// by those corners, and of the walk search's Newton iteration (its `θ0`).
+/// `None` for an empty mask.
+fn masked_seed(corner: &[NodeRecord; 8], weights: &[f64; 8], mask: u8) -> Option<(f64, f64, f64)> {
+    let mut r: Option<(usize, f64)> = None;
+    for (n, w) in weights.iter().enumerate() {
+        if mask >> n & 1 == 1 && r.is_none_or(|(_, b)| *w > b) {
+            r = Some((n, *w));
+        }
+    }
+    let r = corner[r?.0];
+    let (t0, y0, time) = (r.theta0 as f64, r.y0 as f64, r.time as f64);
+    let (mut sw, mut dt0, mut dy0, mut dtime) = (0.0, 0.0, 0.0, 0.0);
+    for (n, (o, w)) in corner.iter().zip(weights).enumerate() {
+        if mask >> n & 1 == 1 {
+            let w = w.max(MIN_MASK_WEIGHT);
+            sw += w;
+            dt0 += w * wrap_angle(o.theta0 as f64 - t0);
+            dy0 += w * (o.y0 as f64 - y0);
+            dtime += w * (o.time as f64 - time);
+        }
+    }
+    Some((t0 + dt0 / sw, y0 + dy0 / sw, time + dtime / sw))
+}
+
+/// Newton iterations of a basin's second refine (with the solver's damping) and of
+/// each corner's refine after it: seeds that converge take three to five, and
+/// those that do not should cost little (they are most of a mixed cell's
+/// time).
+pub const SEEDED_RETRY_ITER: usize = 8;
+
+/// The best answer of a set's candidates so far: a walk root (its
+/// trajectory built only if it wins) or a refined extremal.
+enum Best {
+    Walk(WalkRoot),
+    Generic(Trajectory),
+}
+
+impl Best {
+    fn time(&self) -> f64 {
+        match self {
+            Best::Walk(r) => r.time(),
+            Best::Generic(t) => t.time(),
+        }
+    }
+}
+
+/// A refined basin whose switching line ends farther than this (in `θ0`
+/// or in `y0`) from its seed's has left the seed's basin: a damped Newton
+/// step from a seed near a fold of the line-to-goal map can cross into a
+/// neighbouring basin (measured: the misses of docs/MATH.md §10.1 moved by
+/// 0.1–0.5, the refines that stayed in their basin by under 0.05).
+pub const SEEDED_OFF_BASIN: f64 = 0.08;
+
+/// Relative slack of a basin's time floor ([`BasinFloors`]) for the f32
+/// rounding of the stored times (2^-24 relative) and of the distances.
+pub const FLOOR_SLACK_REL: f64 = 1e-6;
+
+/// Lower bounds on a basin's time at the goal from where its time is known,
+/// by the Lipschitz bound along a branch (docs/MATH.md §10.1: an extremal's
+/// time moves by at most `|Δp| + |Δθ|` as the goal moves on one branch).
+struct BasinFloors {
+    /// `|Δp| + |Δθ|` from the goal to each corner.
+    to_corner: [f64; 8],
+    /// The largest `|Δp| + |Δθ|` from the goal to a point of its cell.
+    to_cell: f64,
+}
+
+impl BasinFloors {
+    /// The distances of the goal in cell `cc` of grid `spec`.
+    fn new(spec: &GridSpec, cc: &CellCorners) -> BasinFloors {
+        let c = &cc.cell;
+        let (h, dt) = (spec.h(), spec.dtheta());
+        let mut to_corner = [0.0; 8];
+        for (n, d) in to_corner.iter_mut().enumerate() {
+            let (ds, di, dj) = (n / 4, (n / 2) % 2, n % 2);
+            let off = |f: f64, one: usize| if one == 1 { 1.0 - f } else { f };
+            *d = h * off(c.fx, di).hypot(off(c.fy, dj)) + dt * off(c.ft, ds);
+        }
+        let far = |f: f64| f.max(1.0 - f);
+        let to_cell = h * far(c.fx).hypot(far(c.fy)) + dt * far(c.ft);
+        BasinFloors { to_corner, to_cell }
+    }
+
+    /// The floor of a basin held by the corners of `mask`: the least of
+    /// their stored times less their distances.
+    fn of_corners(&self, corner: &[NodeRecord; 8], mask: u8) -> f64 {
+        let mut floor = f64::INFINITY;
+        for (n, r) in corner.iter().enumerate() {
+            if mask >> n & 1 == 1 {
+                let t = r.time as f64;
+                // A corner without a finite time (no answer) bounds nothing.
+                if !t.is_finite() {
+                    return f64::NEG_INFINITY;
+                }
+                floor = floor.min(t - FLOOR_SLACK_REL * (1.0 + t) - self.to_corner[n]);
+            }
+        }
+        floor
+    }
+
+    /// The floor of a basin stored as a seed of time `t` found somewhere in
+    /// the cell.
+    fn of_seed(&self, t: f64) -> f64 {
+        if t.is_finite() {
+            t - FLOOR_SLACK_REL * (1.0 + t) - self.to_cell
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+}
+
+/// What refining one basin candidate gave.
+enum Basin {
+    /// A trajectory reaching the goal, the fastest of the basin's refines.
+    Reached(Trajectory),
+    /// Every refine that converged converged to no better than the time to
+    /// beat (it cannot win).
+    Slower,
+    /// No refine converged, or the one that did left its basin without a
+    /// better one: the basin's optimum is unknown here (the caller falls
+    /// back to the full solver unless the basin cannot win); the fastest
+    /// trajectory a refine found, if any (a genuine one, off its basin).
+    Unsure(Option<Trajectory>),
+}
+
+/// True when trajectory `t`'s switching line is within [`SEEDED_OFF_BASIN`]
+/// of `seed`'s `(θ0, y0)`.
+fn stays_in_basin(t: &Trajectory, seed: (f64, f64, f64)) -> bool {
+    t.line().is_some_and(|l| {
+        wrap_angle(l.theta0 - seed.0).abs() <= SEEDED_OFF_BASIN
+            && (l.y0 - seed.1).abs() <= SEEDED_OFF_BASIN
+    })
+}
+
+/// A basin candidate refined towards `c` from `seed`, so that its answer is
+/// the basin's own optimum or the caller knows it is not: with the small
+/// damping first; then, where that failed or left the basin
+/// ([`stays_in_basin`]), with the solver's damping [`newton::LM_MU0`] for
+/// at most [`SEEDED_RETRY_ITER`] iterations; then,
+/// for a shuffle basin held by several corners (`shuffle_mask`), from each
+/// of those corners' own lines, nearest first (a shuffle's basins of
+/// attraction are thin: a corner's own line can converge where a closer
+/// interpolation does not). Refines give up on solutions no faster than
+/// `beat`. A converged refine that left its basin is kept (it is a genuine
+/// trajectory) but, with no refine inside the basin, the answer is
+/// [`Basin::Unsure`].
+fn refine_basin_surely(
+    seed: (f64, f64, f64),
+    c: &Pose,
+    beat: f64,
+    corner: &[NodeRecord; 8],
+    cc: &CellCorners,
+    shuffle_mask: u8,
+) -> Basin {
+    let mut found: Option<Trajectory> = None;
+    let mut slower = false;
+    // `None` for a failed refine, else whether it stayed in its basin (a
+    // refine abandoned as slower counts as staying: it cannot win).
+    let mut take = |r: Close, from: (f64, f64, f64), found: &mut Option<Trajectory>| match r {
+        Close::Converged(t) => {
+            let inside = stays_in_basin(&t, from);
+            if found.as_ref().is_none_or(|f| t.time() < f.time()) {
+                *found = Some(t);
+            }
+            Some(inside)
+        }
+        Close::Slower => {
+            slower = true;
+            Some(true)
+        }
+        Close::Failed => None,
+    };
+    let first = newton::refine_close_beating(seed, c, SEEDED_MAX_ITER, SEEDED_LM_MU0, beat);
+    let mut done = take(first, seed, &mut found) == Some(true);
+    if !done {
+        // The solver's damping: where the small one failed or left the
+        // basin, its answer, wherever it converges, is the basin's (the
+        // two dampings' paths agree wherever the basin is wide).
+        let b = found.as_ref().map_or(beat, |f| f.time().min(beat));
+        let second = newton::refine_close_beating(seed, c, SEEDED_RETRY_ITER, newton::LM_MU0, b);
+        done = take(second, seed, &mut found).is_some();
+    }
+    let mut left = shuffle_mask;
+    while !done && left != 0 {
+        let n = cc.nearest_in(left);
+        left &= !(1 << n);
+        let r = corner[n];
+        let own = (r.theta0 as f64, r.y0 as f64, r.time as f64);
+        let b = found.as_ref().map_or(beat, |f| f.time().min(beat));
+        let again = newton::refine_close_beating(own, c, SEEDED_RETRY_ITER, newton::LM_MU0, b);
+        done = take(again, own, &mut found).is_some();
+    }
+    match found {
+        Some(t) if done => Basin::Reached(t),
+        None if done && slower => Basin::Slower,
+        found => Basin::Unsure(found),
+    }
+}
+
+/// The box of a lattice of `lattice` samples per axis (at least 1) that a
+/// goal at the cell fractions of `cell` lies in: `bx + r·(by + r·bθ)`, each
+/// `⌊f·r⌋` clamped into `0..r` (the numbering of the seeds' box masks,
+/// docs/format.md).
+#[inline]
+#[must_use]
+pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
+    let r = lattice.max(1);
+    let at = |f: f64| ((f * r as f64) as u32).min(r - 1);
+    at(cell.fx) + r * (at(cell.fy) + r * at(cell.ft))
+}
+
+/// The fastest trajectory among `candidates` to the canonical goal `c` in
+/// the cell of `cc` (its corners' records `corner`), or `None` when none
+/// reaches it: each walk by `certify_walk` (by [`tangent::solve_walk_id`]
+/// where that is unsure), seeded with the `θ0` of the corners on that walk
+/// (of all corners if none is), each basin by a damped Newton refine from
+/// its corners' interpolated `(θ0, y0, T)` (`masked_seed`) or its stored
+/// seed, a basin only when the goal's box of the set's lattice (`lattice`
+/// samples per axis, [`box_of`]) is in its box mask. Every answer is a
+/// genuine trajectory reaching `c`, so the best is the optimum whenever the
+/// set holds the candidate optimal at `c`.
+pub fn solve_candidates(
+    spec: &GridSpec,
+    c: &Pose,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    candidates: impl Iterator<Item = Candidate> + Clone,
+    lattice: u32,
+) -> Option<Trajectory> {
+    let here = 1u32 << box_of(&cc.cell, lattice);
+    let mut best: Option<Best> = None;
+    let keep = |best: &mut Option<Best>, b: Best| {
+        if best.as_ref().is_none_or(|o| b.time() < o.time()) {
+            *best = Some(b);
+        }
+    };
+    // The walks first (a certified walk costs well under a microsecond),
+    // so that the basins' refines know the time to beat.
+    for cand in candidates.clone() {
+        let Candidate::Walk(id) = cand else { continue };
+        let on_walk = mask_of(corner, |r| r.family() == Some(Family::Tangent) && r.aux() == id);
+        let mask = if on_walk == 0 { 0xFF } else { on_walk };
+        let seed = masked_seed(corner, &cc.weights, mask).map_or(0.0, |s| s.0);
+        match certify_walk(c, id, seed) {
+            Certified::Root(root) => keep(&mut best, Best::Walk(root)),
+            Certified::NoRoot => {}
+            Certified::Unsure => {
+                if let Some(r) = tangent::solve_walk_id(c, id) {
+                    keep(&mut best, Best::Generic(r.trajectory()));
+                }
+            }
+        }
+    }
+    // The basins, everywhere in the cell: the box masks record where the
+    // synthesis's lattice samples needed a basin, and a basin is optimal on
+    // slivers between samples too (docs/MATH.md §10.1), so they only order
+    // the work: the basins marked for the goal's box first (they are the
+    // likely winners, and a better time to beat makes the others cheaper).
+    let floors = BasinFloors::new(spec, cc);
+    let mut unsure_floor = f64::INFINITY;
+    for pass_here in [true, false] {
+        for cand in candidates.clone() {
+            let (seed, boxes, shuffle_mask, floor) = match cand {
+                Candidate::Walk(_) => continue,
+                Candidate::Corners { mask, boxes } => {
+                    let Some(seed) = masked_seed(corner, &cc.weights, mask) else { continue };
+                    let shuffle = corner[cc.nearest_in(mask)].family() == Some(Family::Shuffle);
+                    let m = if shuffle && mask.count_ones() > 1 { mask } else { 0 };
+                    (seed, boxes, m, floors.of_corners(corner, mask))
+                }
+                Candidate::Seed { theta0, y0, time, boxes } => {
+                    let seed = (theta0 as f64, y0 as f64, time as f64);
+                    (seed, boxes, 0, floors.of_seed(seed.2))
+                }
+            };
+            if (boxes & here != 0) != pass_here {
+                continue;
+            }
+            let beat = best.as_ref().map_or(f64::INFINITY, Best::time);
+            // The basin's time here is at least `floor` (the Lipschitz bound
+            // from where its time is known): no refine can win.
+            if floor >= beat {
+                continue;
+            }
+            match refine_basin_surely(seed, c, beat, corner, cc, shuffle_mask) {
+                Basin::Reached(t) => keep(&mut best, Best::Generic(t)),
+                Basin::Slower => {}
+                Basin::Unsure(found) => {
+                    unsure_floor = unsure_floor.min(floor);
+                    if let Some(t) = found {
+                        keep(&mut best, Best::Generic(t));
+                    }
+                }
+            }
+        }
+    }
+    // A basin whose optimum here is unknown matters only if it could beat
+    // the answer.
+    if best.as_ref().is_some_and(|b| unsure_floor < b.time()) {
+        return None;
+    }
+    Some(match best? {
+        Best::Walk(r) => r.trajectory(),
+        Best::Generic(t) => t,
+    })
+}
+
 /// The corners' stored `(θ0, y0, T)`, interpolated trilinearly at the query
 /// (each `θ0` unwrapped next to the nearest corner's `r`): the seed of the
 /// walk's Newton iteration (its `θ0`) and of a roll or shuffle refinement.
@@ -89,9 +412,17 @@ pub struct CellCorners {
 
 impl CellCorners {
     /// The corners of canonical goal `c`'s cell in the main grid of `loc`.
+    #[inline]
     #[must_use]
     pub fn of(loc: &Locator, c: &Pose) -> CellCorners {
-        let cell = loc.locate(c.x, c.y, c.theta);
+        CellCorners::at(loc, &loc.locate(c.x, c.y, c.theta))
+    }
+
+    /// The corners of a located cell (its fractions give the weights).
+    #[inline]
+    #[must_use]
+    pub fn at(loc: &Locator, cell: &Cell) -> CellCorners {
+        let cell = *cell;
         let (b0, b1) = loc.bases(&cell);
         let sy = loc.stride_y();
         let mut out = CellCorners { cell, corners: [0; 8], weights: [0.0; 8], nearest_corner: 0 };
@@ -110,6 +441,22 @@ impl CellCorners {
             }
         }
         out
+    }
+
+    /// The position (in [`CellCorners::corners`]) of the corner of `mask`
+    /// nearest the goal (L1 distance in cell units); 0 for an empty mask.
+    #[must_use]
+    pub fn nearest_in(&self, mask: u8) -> usize {
+        let c = &self.cell;
+        let dist = |n: usize| {
+            let (ds, di, dj) = (n / 4, (n / 2) % 2, n % 2);
+            let d = |f: f64, one: usize| if one == 1 { 1.0 - f } else { f };
+            d(c.ft, ds) + d(c.fx, di) + d(c.fy, dj)
+        };
+        (0..8)
+            .filter(|n| mask >> n & 1 == 1)
+            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
+            .unwrap_or(0)
     }
 
     /// The record index of the nearest corner.
@@ -185,15 +532,19 @@ fn interpolated_cost(spec: &GridSpec, corner: &[NodeRecord; 8], cc: &CellCorners
 
 /// Seeded re-solve of a relative goal from the cell's stored parameters
 /// (`records` the table's, `loc` and `spec` its main grid's locator and
-/// spec); `None` sends the goal to the full solver.
+/// spec, `cells` its candidate sets if it has them); `None` sends the goal
+/// to the full solver.
 ///
-/// Only cells whose eight corners agree are re-solved from the table (see
-/// the module docs); a tangent walk is solved by [`solve_walk`], falling back
-/// to [`tangent::solve_walk_id`] where that is unsure.
+/// With candidate sets, the cell's set is solved ([`solve_in_cell`]).
+/// Without, only cells whose eight corners agree are re-solved from the
+/// table (see the module docs); a tangent walk is solved by
+/// [`certify_walk`], falling back to [`tangent::solve_walk_id`] where that
+/// is unsure.
 pub(crate) fn solve_seeded(
     loc: &Locator,
     spec: &GridSpec,
     records: &[NodeRecord],
+    cells: Option<&CellSets>,
     g: &Pose,
 ) -> Option<Trajectory> {
     let g = g.wrapped();
@@ -203,9 +554,62 @@ pub(crate) fn solve_seeded(
     let (sym, c) = fold(&g);
     let cc = CellCorners::of(loc, &c);
     let corner = cc.load(records);
-    let family = cc.agreed_family_of(&corner)?;
+    // Complete sets are solved; cells whose set is incomplete, and cells
+    // without a set (a table without the section, or a section covering
+    // only some cells), re-solve as tables did before the sets (the
+    // agreement rule, else the full solver).
+    let set = cells.and_then(|sets| sets.set(cc.cell.i, cc.cell.j, cc.cell.k));
+    let b = match set {
+        Some(set) if !set.incomplete() => solve_in_cell(spec, set, &cc, &corner, &c)?,
+        _ => solve_agreed(spec, &cc, &corner, &c)?,
+    };
+    Some(solve::unfold_owned(b, sym))
+}
+
+/// [`Table::solve`](super::Table::solve)'s answer at canonical goal `c` from
+/// the candidate set `set` of its cell (`cc`, with corner records `corner`):
+/// `None` (the full solver) for a set marked incomplete, when no candidate
+/// reaches `c`, or when the best is slower than the interpolated cost by
+/// more than [`SEEDED_ACCEPT_REL`] (a safeguard: a complete set never is).
+pub(crate) fn solve_in_cell(
+    spec: &GridSpec,
+    set: CellSet<'_>,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    c: &Pose,
+) -> Option<Trajectory> {
+    if set.incomplete() {
+        return None;
+    }
+    let b = solve_candidates(spec, c, cc, corner, set.candidates(), set.lattice())?;
+    accept(spec, cc, corner, c, b)
+}
+
+/// `b` unless it is slower than the main grid's interpolated cost by more
+/// than [`SEEDED_ACCEPT_REL`] (a different basin) or that cost is NaN.
+pub fn accept(
+    spec: &GridSpec,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    c: &Pose,
+    b: Trajectory,
+) -> Option<Trajectory> {
+    let limit = interpolated_cost(spec, corner, cc, c) * (1.0 + SEEDED_ACCEPT_REL);
+    (b.time() <= limit).then_some(b)
+}
+
+/// The seeded answer without candidate sets: cells whose eight corners
+/// agree on one candidate (see the module docs).
+fn solve_agreed(
+    spec: &GridSpec,
+    cc: &CellCorners,
+    corner: &[NodeRecord; 8],
+    c: &Pose,
+) -> Option<Trajectory> {
+    let family = cc.agreed_family_of(corner)?;
     let r = corner[cc.nearest_corner];
-    let seed = interpolated_seed(&corner, &cc.weights, r);
+    let seed = interpolated_seed(corner, &cc.weights, r);
+    let c = *c;
     let b = match family {
         Family::Tangent => match certify_walk(&c, r.aux(), seed.0) {
             Certified::Root(root) => root.trajectory(),
@@ -221,11 +625,7 @@ pub(crate) fn solve_seeded(
     };
     // A seeded answer much slower than the interpolation is a different basin.
     // (A NaN interpolation, from a corner without a time, rejects too.)
-    let limit = interpolated_cost(spec, &corner, &cc, &c) * (1.0 + SEEDED_ACCEPT_REL);
-    if !(b.time() <= limit) {
-        return None;
-    }
-    Some(solve::unfold_owned(b, sym))
+    accept(spec, cc, corner, &c, b)
 }
 
 #[cfg(test)]
@@ -233,6 +633,37 @@ mod tests {
     use super::*;
     use omnisynth_testkit::unit;
     use std::f64::consts::{FRAC_PI_3, PI};
+
+    /// A basin's seed is its corners' records interpolated with renormalised
+    /// weights (`θ0` unwrapped next to the heaviest), a single corner's own
+    /// record, the mean of the mask where its weights vanish, and nothing
+    /// for an empty mask; the nearest corner of a mask is by L1 distance.
+    #[test]
+    fn masked_seeds_and_nearest_corners() {
+        let rec = |t0: f32, y0: f32, t: f32| NodeRecord::new(t, Family::Roll, false, 0, t0, y0);
+        let mut corner = [rec(0.0, 0.0, 1.0); 8];
+        corner[1] = rec(3.1, 1.0, 2.0);
+        corner[3] = rec(-3.1, 0.5, 3.0);
+        let mut w = [0.0; 8];
+        (w[1], w[3]) = (0.75, 0.25);
+        let (t0, y0, t) = masked_seed(&corner, &w, 0b1010).unwrap();
+        let want_t0 = 3.1f32 as f64 + 0.25 * wrap_angle(-3.1f32 as f64 - 3.1f32 as f64);
+        assert!(
+            (t0 - want_t0).abs() < 1e-12 && (y0 - 0.875).abs() < 1e-7 && (t - 2.25).abs() < 1e-7
+        );
+        assert_eq!(masked_seed(&corner, &w, 0b10).unwrap(), (3.1f32 as f64, 1.0, 2.0));
+        let zero = [0.0; 8];
+        let (_, y0, t) = masked_seed(&corner, &zero, 0b1010).unwrap();
+        assert!((y0 - 0.75).abs() < 1e-7 && (t - 2.5).abs() < 1e-7);
+        assert!(masked_seed(&corner, &w, 0).is_none());
+        let cell = Cell { i: 0, j: 1, k: 0, k1: 1, fx: 0.9, fy: 0.2, ft: 0.6 };
+        let loc = Locator::new(&GridSpec::new(2.0, 4, 8).unwrap());
+        let cc = CellCorners::at(&loc, &cell);
+        // Corner n = 4·dk + 2·di + dj; (di, dj, dk) = (1, 0, 1) is nearest.
+        assert_eq!(cc.nearest_in(0xFF), 6);
+        assert_eq!(cc.nearest_in(0b0000_0011), 0);
+        assert_eq!(cc.nearest_corner, 6);
+    }
 
     /// The seeded solve's acceptance interpolation, from the corners'
     /// records, is the lookup's `cost` (up to the f32 rounding of the

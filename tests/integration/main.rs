@@ -15,6 +15,7 @@ mod properties;
 mod robot;
 mod rotations;
 mod table_build;
+mod table_cells;
 mod table_format;
 mod table_layouts;
 mod table_lookup;
