@@ -124,7 +124,7 @@ impl Best {
 /// 0.1–0.5, the refines that stayed in their basin by under 0.05).
 pub const SEEDED_OFF_BASIN: f64 = 0.08;
 
-/// Relative slack of a basin's time floor ([`BasinFloors`]) for the f32
+/// Relative slack of a basin's time floor (`BasinFloors`) for the f32
 /// rounding of the stored times (2^-24 relative) and of the distances.
 pub const FLOOR_SLACK_REL: f64 = 1e-6;
 
