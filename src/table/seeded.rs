@@ -6,8 +6,9 @@
 //! ([`solve_candidates`]: each walk by the certified one-walk solve, each
 //! roll or shuffle basin by damped Newton refines from its corners'
 //! interpolated `(θ0, y0, T)` or its stored seed, everywhere in the cell;
-//! a basin whose refines fail or leave it, and whose Lipschitz floor is
-//! below the answer, sends the goal to the full solver). Elsewhere, and
+//! a corner basin, or a stored seed in its own boxes, whose refines fail or
+//! leave it, and whose Lipschitz floor is below the answer, sends the goal
+//! to the full solver). Elsewhere, and
 //! without the section, as before: where the cell's eight
 //! corners agree on one candidate (all tangent with one walk id; all roll
 //! with lines within [`SEEDED_ROLL_AGREE`] of the nearest corner's; all
@@ -190,8 +191,9 @@ enum Basin {
     /// beat (it cannot win).
     Slower,
     /// No refine converged, or the one that did left its basin without a
-    /// better one: the basin's optimum is unknown here (the caller falls
-    /// back to the full solver unless the basin cannot win); the fastest
+    /// better one: the basin's optimum is unknown here (for a corner basin,
+    /// and a stored seed in its own boxes, the caller falls back to the
+    /// full solver unless the basin cannot win); the fastest
     /// trajectory a refine found, if any (a genuine one, off its basin).
     Unsure(Option<Trajectory>),
 }
@@ -288,10 +290,14 @@ pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
 /// where that is unsure), seeded with the `θ0` of the corners on that walk
 /// (of all corners if none is), each basin by a damped Newton refine from
 /// its corners' interpolated `(θ0, y0, T)` (`masked_seed`) or its stored
-/// seed, a basin only when the goal's box of the set's lattice (`lattice`
-/// samples per axis, [`box_of`]) is in its box mask. Every answer is a
-/// genuine trajectory reaching `c`, so the best is the optimum whenever the
-/// set holds the candidate optimal at `c`.
+/// seed, everywhere in the cell, those whose box mask holds the goal's box
+/// of the set's lattice (`lattice` samples per axis, [`box_of`]) first.
+/// `None` too when a corner basin, or a stored seed whose box mask holds the
+/// goal's box, is unsure ([`Basin::Unsure`]) and its Lipschitz floor is
+/// below the best time (a stored seed unsure outside its boxes does not
+/// count: docs/MATH.md §10.1). Every answer is a genuine trajectory reaching
+/// `c`, so the best is the optimum whenever the set holds the candidate
+/// optimal at `c` and its refine finds it.
 pub fn solve_candidates(
     spec: &GridSpec,
     c: &Pose,
@@ -349,6 +355,12 @@ pub fn solve_candidates(
             if (boxes & here != 0) != pass_here {
                 continue;
             }
+            // Whether this basin's being unsure can send the goal to the
+            // full solver: a corner basin's, and a stored seed's in its own
+            // boxes. A stored seed tried outside its boxes, where its refines
+            // mostly fail because the basin does not reach there, is only a
+            // chance of a better answer ([measured]: docs/MATH.md §10.1).
+            let may_be_unsure = matches!(cand, Candidate::Corners { .. }) || pass_here;
             let beat = best.as_ref().map_or(f64::INFINITY, Best::time);
             // The basin's time here is at least `floor` (the Lipschitz bound
             // from where its time is known): no refine can win.
@@ -359,7 +371,9 @@ pub fn solve_candidates(
                 Basin::Reached(t) => keep(&mut best, Best::Generic(t)),
                 Basin::Slower => {}
                 Basin::Unsure(found) => {
-                    unsure_floor = unsure_floor.min(floor);
+                    if may_be_unsure {
+                        unsure_floor = unsure_floor.min(floor);
+                    }
                     if let Some(t) = found {
                         keep(&mut best, Best::Generic(t));
                     }
