@@ -293,7 +293,7 @@ pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
 /// seed, everywhere in the cell, those whose box mask holds the goal's box
 /// of the set's lattice (`lattice` samples per axis, [`box_of`]) first.
 /// `None` too when a corner basin, or a stored seed whose box mask holds the
-/// goal's box, is unsure ([`Basin::Unsure`]) and its Lipschitz floor is
+/// goal's box, is unsure (`Basin::Unsure`) and its Lipschitz floor is
 /// below the best time (a stored seed unsure outside its boxes does not
 /// count: docs/MATH.md §10.1). Every answer is a genuine trajectory reaching
 /// `c`, so the best is the optimum whenever the set holds the candidate
