@@ -334,6 +334,14 @@ fn closed_form_durations(
 /// hair off `2√3` and whose basin in `(θ0, y0, T)` is far too thin for Newton.
 #[must_use]
 pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
+    refine_word_within(segs, g, WORD_ITERS)
+}
+
+/// [`refine_word`] with at most `max_iter` Newton iterations (a word seeded
+/// close to its solution converges in a few; one that does not is dropped
+/// sooner).
+#[must_use]
+pub fn refine_word_within(segs: &[Segment], g: &Pose, max_iter: usize) -> Option<Trajectory> {
     let n = segs.len();
     if !(3..=MAX_WORD).contains(&n) {
         return None;
@@ -379,7 +387,7 @@ pub fn refine_word(segs: &[Segment], g: &Pose) -> Option<Trajectory> {
     let unit = crate::model::goal_size(g).min(1.0);
     let tol = (WORD_TOL * unit).max(crate::solver::limits::PRECISION_FLOOR);
     let total: f64 = t.iter().sum();
-    for _ in 0..WORD_ITERS {
+    for _ in 0..max_iter {
         resid(&t, &mut r);
         let rn = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if rn < tol {

@@ -7,8 +7,10 @@
 //! roll or shuffle basin by damped Newton refines from its corners'
 //! interpolated `(θ0, y0, T)` or its stored seed, everywhere in the cell;
 //! a corner basin, or a stored seed in its own boxes, whose refines fail or
-//! leave it, and whose Lipschitz floor is below the answer, sends the goal
-//! to the full solver). Elsewhere, and
+//! leave it, and whose Lipschitz floor is below the answer, is refined in
+//! its word's durations: taken to be absent where that fails too, and
+//! sending the goal to the full solver where a word ties the answer).
+//! Elsewhere, and
 //! without the section, as before: where the cell's eight
 //! corners agree on one candidate (all tangent with one walk id; all roll
 //! with lines within [`SEEDED_ROLL_AGREE`] of the nearest corner's; all
@@ -26,11 +28,12 @@ use super::cells::{mask_of, Candidate, CellSet, CellSets};
 use super::grid::{fold, Cell, GridSpec, Locator};
 use super::normaliser::{node_ratio, normaliser};
 use super::record::NodeRecord;
-use crate::model::{wrap_angle, Pose};
+use crate::model::{wrap_angle, Pose, Segment};
 use crate::solver::newton::{self, Close};
 use crate::solver::solve;
 use crate::solver::tangent::certified::{certify_walk, Certified, WalkRoot};
 use crate::solver::tangent::{self};
+use crate::solver::words;
 use crate::trajectory::{Family, Trajectory};
 
 /// Goals nearer the start than this are left to the full solver by
@@ -192,9 +195,9 @@ enum Basin {
     Slower,
     /// No refine converged, or the one that did left its basin without a
     /// better one: the basin's optimum is unknown here (for a corner basin,
-    /// and a stored seed in its own boxes, the caller falls back to the
-    /// full solver unless the basin cannot win); the fastest
-    /// trajectory a refine found, if any (a genuine one, off its basin).
+    /// and a stored seed in its own boxes, the caller refines its word
+    /// unless the basin cannot win); the fastest trajectory a refine found,
+    /// if any (a genuine one, off its basin).
     Unsure(Option<Trajectory>),
 }
 
@@ -205,6 +208,60 @@ fn stays_in_basin(t: &Trajectory, seed: (f64, f64, f64)) -> bool {
         wrap_angle(l.theta0 - seed.0).abs() <= SEEDED_OFF_BASIN
             && (l.y0 - seed.1).abs() <= SEEDED_OFF_BASIN
     })
+}
+
+/// Newton iterations of each word of [`refine_basin_words`] (from a seed's own word,
+/// close to its solution: the solver's 30 cost about three times as much
+/// on the words that fail, and converged no more of them on the bench's
+/// goals).
+pub const SEEDED_WORD_ITER: usize = 10;
+
+/// An unsure basin's word that converges to within this fraction of the
+/// best time sends the goal to the full solver: the extremals with one
+/// switch more or fewer, or of the basins next to it, can be faster by
+/// 1e-5 to 1e-4 relative there (measured: docs/MATH.md §10.1).
+pub const WORD_TIE_REL: f64 = 1e-3;
+
+/// The first duration of the segment that [`refine_basin_words`] puts
+/// before a word, relative to `1 + T`.
+pub const WORD_PREPEND: f64 = 2e-3;
+
+/// The relative (and absolute) lengthening of a seed's extremal whose word
+/// [`refine_basin_words`] also tries: a segment about to begin at its end.
+pub const WORD_EXTEND: f64 = 0.03;
+
+/// The extremal `seed = (θ0, y0, T)`'s word (its bang-bang segments)
+/// refined in its durations to reach `c` ([`words::refine_word`]: the
+/// switching points kept on one line, the result certified as an extremal),
+/// where Newton in `(θ0, y0, T)` fails: a basin there can be far too thin
+/// for it (docs/MATH.md §10.1). Tried as it is, lengthened by
+/// [`WORD_EXTEND`] (a segment about to begin at the end) and with a short
+/// segment before it (each of the three controls one wheel away from its
+/// first: a segment just ended at the start); every word that converges is
+/// offered to `found`.
+fn refine_basin_words(seed: (f64, f64, f64), c: &Pose, mut found: impl FnMut(Trajectory)) {
+    let ext = (seed.0, seed.1, seed.2 * (1.0 + WORD_EXTEND) + WORD_EXTEND);
+    for z in [seed, ext] {
+        let t = newton::Solution { theta0: z.0, y0: z.1, t: z.2 }.trajectory();
+        if let Some(w) = words::refine_word_within(&t.segments, c, SEEDED_WORD_ITER) {
+            found(w);
+        }
+        if z != seed {
+            break;
+        }
+        let Some(first) = t.segments.first() else { return };
+        let mut word = Vec::with_capacity(t.segments.len() + 1);
+        for wheel in 0..3 {
+            let mut controls = first.controls;
+            controls[wheel] = -controls[wheel];
+            word.clear();
+            word.push(Segment::new(controls, WORD_PREPEND * (1.0 + seed.2)));
+            word.extend_from_slice(&t.segments);
+            if let Some(w) = words::refine_word_within(&word, c, SEEDED_WORD_ITER) {
+                found(w);
+            }
+        }
+    }
 }
 
 /// A basin candidate refined towards `c` from `seed`, so that its answer is
@@ -292,12 +349,17 @@ pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
 /// its corners' interpolated `(θ0, y0, T)` (`masked_seed`) or its stored
 /// seed, everywhere in the cell, those whose box mask holds the goal's box
 /// of the set's lattice (`lattice` samples per axis, [`box_of`]) first.
-/// `None` too when a corner basin, or a stored seed whose box mask holds the
-/// goal's box, is unsure (`Basin::Unsure`) and its Lipschitz floor is
-/// below the best time (a stored seed unsure outside its boxes does not
-/// count: docs/MATH.md §10.1). Every answer is a genuine trajectory reaching
-/// `c`, so the best is the optimum whenever the set holds the candidate
-/// optimal at `c` and its refine finds it.
+/// A corner basin, or a stored seed whose box mask holds the goal's box,
+/// that is unsure (`Basin::Unsure`) with its Lipschitz floor below the best
+/// time is refined in its word's durations from its seed and its nearest
+/// corner's line ([`refine_basin_words`]); where none of those converges
+/// either, the basin is taken to be absent at `c` (a stored seed unsure
+/// outside its boxes is not refined again), and where one converges to
+/// within [`WORD_TIE_REL`] of the best time, `None` (the full solver; all
+/// three rules are [measured]: docs/MATH.md §10.1).
+/// Every answer is a genuine trajectory reaching `c`, so the best is the
+/// optimum whenever the set holds the candidate optimal at `c` and its
+/// refine finds it.
 pub fn solve_candidates(
     spec: &GridSpec,
     c: &Pose,
@@ -308,6 +370,8 @@ pub fn solve_candidates(
 ) -> Option<Trajectory> {
     let here = 1u32 << box_of(&cc.cell, lattice);
     let mut best: Option<Best> = None;
+    // The times of the words that converged for unsure basins.
+    let mut word_times: Vec<f64> = Vec::new();
     let keep = |best: &mut Option<Best>, b: Best| {
         if best.as_ref().is_none_or(|o| b.time() < o.time()) {
             *best = Some(b);
@@ -336,28 +400,33 @@ pub fn solve_candidates(
     // the work: the basins marked for the goal's box first (they are the
     // likely winners, and a better time to beat makes the others cheaper).
     let floors = BasinFloors::new(spec, cc);
-    let mut unsure_floor = f64::INFINITY;
+    // Unsure basins that could win: their seeds, the nearest corner's own
+    // line for a corner basin (the seed again for a stored one), and their
+    // floors.
+    let mut unsure: Vec<([(f64, f64, f64); 2], f64)> = Vec::new();
     for pass_here in [true, false] {
         for cand in candidates.clone() {
-            let (seed, boxes, shuffle_mask, floor) = match cand {
+            let (seed, origin, boxes, shuffle_mask, floor) = match cand {
                 Candidate::Walk(_) => continue,
                 Candidate::Corners { mask, boxes } => {
                     let Some(seed) = masked_seed(corner, &cc.weights, mask) else { continue };
-                    let shuffle = corner[cc.nearest_in(mask)].family() == Some(Family::Shuffle);
+                    let near = corner[cc.nearest_in(mask)];
+                    let shuffle = near.family() == Some(Family::Shuffle);
                     let m = if shuffle && mask.count_ones() > 1 { mask } else { 0 };
-                    (seed, boxes, m, floors.of_corners(corner, mask))
+                    let origin = (near.theta0 as f64, near.y0 as f64, near.time as f64);
+                    (seed, origin, boxes, m, floors.of_corners(corner, mask))
                 }
                 Candidate::Seed { theta0, y0, time, boxes } => {
                     let seed = (theta0 as f64, y0 as f64, time as f64);
-                    (seed, boxes, 0, floors.of_seed(seed.2))
+                    (seed, seed, boxes, 0, floors.of_seed(seed.2))
                 }
             };
             if (boxes & here != 0) != pass_here {
                 continue;
             }
-            // Whether this basin's being unsure can send the goal to the
-            // full solver: a corner basin's, and a stored seed's in its own
-            // boxes. A stored seed tried outside its boxes, where its refines
+            // Whether this basin's being unsure matters: a corner basin's,
+            // and a stored seed's in its own boxes. A stored seed tried
+            // outside its boxes, where its refines
             // mostly fail because the basin does not reach there, is only a
             // chance of a better answer ([measured]: docs/MATH.md §10.1).
             let may_be_unsure = matches!(cand, Candidate::Corners { .. }) || pass_here;
@@ -372,7 +441,7 @@ pub fn solve_candidates(
                 Basin::Slower => {}
                 Basin::Unsure(found) => {
                     if may_be_unsure {
-                        unsure_floor = unsure_floor.min(floor);
+                        unsure.push(([seed, origin], floor));
                     }
                     if let Some(t) = found {
                         keep(&mut best, Best::Generic(t));
@@ -382,11 +451,30 @@ pub fn solve_candidates(
         }
     }
     // A basin whose optimum here is unknown matters only if it could beat
-    // the answer.
-    if best.as_ref().is_some_and(|b| unsure_floor < b.time()) {
+    // the answer. Its word (the seed's, and its nearest corner's) is
+    // refined in its durations, where the basin can be too thin for Newton
+    // in `(θ0, y0, T)`; what converges is a candidate, and a basin none of
+    // whose words converge is taken to be absent here ([measured]:
+    // docs/MATH.md §10.1).
+    for (origins, floor) in unsure {
+        if best.as_ref().is_none_or(|b| floor >= b.time()) {
+            continue;
+        }
+        let from = if origins[1] == origins[0] { &origins[..1] } else { &origins[..] };
+        for &o in from {
+            refine_basin_words(o, c, |w| {
+                word_times.push(w.time());
+                keep(&mut best, Best::Generic(w));
+            });
+        }
+    }
+    let b = best?;
+    // A word within a tie of the answer: its neighbours (a word with one
+    // switch more or fewer, or another basin's) may be faster still (measured).
+    if word_times.iter().any(|&w| w <= b.time() * (1.0 + WORD_TIE_REL)) {
         return None;
     }
-    Some(match best? {
+    Some(match b {
         Best::Walk(r) => r.trajectory(),
         Best::Generic(t) => t,
     })
