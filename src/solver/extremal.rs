@@ -96,6 +96,76 @@ pub const MAX_PIECES: usize = 24;
 /// from the computed time, not from the crossing's geometry.
 const TRIG_MAX_COS: f64 = 0.9;
 
+/// Crossings whose turns' pseudo-angles ([`turn_rank`]) are within this
+/// of each other, or of a full turn, are ranked by their exact switch
+/// times ([`earliest_switch_exact`]): far above the few `1e-15` by which
+/// the crossing's geometry and the switch-time formula can disagree, so
+/// every other ranking is the exact one.
+const RANK_MARGIN: f64 = 1e-9;
+
+/// A pseudo-angle of the unit vector `(c, s)`: increasing with its angle
+/// on `[0, 2π)`, onto `[0, 4)`, with slope between 1/2 and 1 (the
+/// "diamond angle", without branches or a library call).
+#[inline(always)]
+fn turn_rank(c: f64, s: f64) -> f64 {
+    // On (−π/2, 3π/2): s/(|c| + |s|) on the right half, 2 minus it on the left.
+    let r = s / (c.abs() + s.abs());
+    let p = if c >= 0.0 { r } else { 2.0 - r };
+    if p < 0.0 {
+        p + 4.0
+    } else {
+        p
+    }
+}
+
+/// One wheel's next crossing under a turning control, from the crossing's
+/// geometry (no library call): `cos γ` (`u`), the sign of `γ` in `β ± γ`,
+/// and the sine and cosine of `β ± γ`. `None` when the wheel never crosses.
+#[inline(always)]
+fn crossing(cy: f64, st: f64, ct: f64, v: &Controls, vd: &Vertex, i: usize) -> Option<Crossing> {
+    // d = R(θ)·e with e = b_i − ic fixed in the body: |d| = ρ_i and the
+    // angle of d from the y axis is β = π/2 − θ − α_i.
+    let rho = vd.rho[i];
+    if rho < ZERO_RHO || cy.abs() >= rho {
+        return None;
+    }
+    let u = -cy / rho;
+    // dφ/dt at ωt = β ± γ has the sign of ∓ω; we need the sign of v_i.
+    let sign = if vd.tw.omega * v[i] < 0.0 { 1.0 } else { -1.0 };
+    // sin β = cos(θ + α), cos β = sin(θ + α).
+    let (sa, ca) = vd.alpha_trig[i];
+    let (sin_b, cos_b) = (ct * ca - st * sa, st * ca + ct * sa);
+    let sin_g = ((1.0 - u) * (1.0 + u)).sqrt();
+    let s = sin_b * u + sign * cos_b * sin_g;
+    let c = cos_b * u - sign * sin_b * sin_g;
+    Some(Crossing { u, sign, s, c })
+}
+
+/// See [`crossing`].
+#[derive(Clone, Copy)]
+struct Crossing {
+    u: f64,
+    sign: f64,
+    s: f64,
+    c: f64,
+}
+
+/// The switch time of a crossing from heading `θ`: `((β ± γ)/ω) mod` the
+/// period, with `γ = acos u`, and whether it was snapped to now (due
+/// within [`PERIOD_EPS`] of a full turn).
+#[inline]
+fn switch_time(th: f64, vd: &Vertex, i: usize, cr: &Crossing, period: f64) -> (f64, bool) {
+    let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
+    let gamma = cr.u.acos();
+    let x = if cr.sign > 0.0 { beta + gamma } else { beta - gamma };
+    let dt = (x / vd.tw.omega).rem_euclid(period);
+    if dt > period - PERIOD_EPS {
+        (0.0, true)
+    } else {
+        (dt, false)
+    }
+}
+
 /// The earliest switch from line pose `(x, y)` with heading `θ` (sine and
 /// cosine `(st, ct)`) under control `v`: `(dt, wheel)`, or `(∞, 3)`.
 ///
@@ -103,6 +173,15 @@ const TRIG_MAX_COS: f64 = 0.9;
 /// centre `c`: `φ_i(t) = c_y + A cos ωt + B sin ωt = c_y + ρ cos(ωt − β)`,
 /// so the crossings are `ωt = β ± acos(−c_y/ρ)`; the sign of `dφ/dt` picks
 /// the one that leaves the side `sign(−v_i)`.
+///
+/// The wheels' crossings are ranked by the pseudo-angle ([`turn_rank`]) of
+/// their turns `|ω|·dt`, whose sine and cosine the crossing's geometry gives
+/// without a library call, and only the earliest one's switch time is
+/// computed (one `acos` and one `rem_euclid` instead of three: they were a
+/// seventh of the table-seeded solve's time). Near-ties and crossings
+/// within [`RANK_MARGIN`] of a full turn are ranked by their exact switch
+/// times ([`earliest_switch_exact`]), so the answer is that of
+/// [`earliest_switch_exact`] bit for bit.
 ///
 /// With `TRIG`, also the sine and cosine of the turn `ω·dt` up to the switch
 /// where the crossing's geometry gives them without a library call:
@@ -122,60 +201,100 @@ fn earliest_switch_with<const TRIG: bool>(
     vd: &Vertex,
 ) -> (f64, usize, Option<(f64, f64)>) {
     let tw = &vd.tw;
-    let mut best = (f64::INFINITY, 3);
     if tw.omega.abs() < STRAIGHT_OMEGA {
-        let rate = st * tw.ux + ct * tw.uy;
-        for i in 0..3 {
-            let (bx, by) = (-2.0 * WHEEL_COS[i], -2.0 * WHEEL_SIN[i]);
-            let sy = y + st * bx + ct * by;
-            if rate * v[i] > 0.0 {
-                let dt = (-sy / rate).max(0.0);
-                if dt < best.0 {
-                    best = (dt, i);
-                }
-            }
-        }
-        return (best.0, best.1, None);
+        let (dt, who) = straight_switch(y, st, ct, v, tw);
+        return (dt, who, None);
     }
     let cy = y + st * vd.icx + ct * vd.icy;
     let period = TAU / tw.omega.abs();
-    // The winner's cos γ and the sign of γ in β ± γ (0: snapped to now).
-    let mut geometry = (0.0, 0.0);
+    let omega_sign = if tw.omega > 0.0 { 1.0 } else { -1.0 };
+    let mut crossings = [None; 3];
+    let mut count = 0;
+    let mut only = 3;
+    for (i, slot) in crossings.iter_mut().enumerate() {
+        *slot = crossing(cy, st, ct, v, vd, i);
+        if slot.is_some() {
+            count += 1;
+            only = i;
+        }
+    }
+    if count < 2 {
+        // Nothing to rank: the one crossing's time (or none).
+        let Some(cr) = crossings.get(only).copied().flatten() else {
+            return (f64::INFINITY, 3, None);
+        };
+        let (dt, snapped) = switch_time(th, vd, only, &cr, period);
+        return (dt, only, switch_trig::<TRIG>(&cr, snapped));
+    }
+    // The two smallest ranks and the first one's wheel.
+    let (mut first, mut second, mut who) = (f64::INFINITY, f64::INFINITY, 3);
+    for (i, cr) in crossings.iter().enumerate() {
+        let Some(cr) = cr else { continue };
+        let rank = turn_rank(cr.c, omega_sign * cr.s);
+        if !(RANK_MARGIN..=4.0 - RANK_MARGIN).contains(&rank) {
+            // At a full turn (or NaN): the exact times decide.
+            return earliest_switch_exact::<TRIG>(th, &crossings, vd, period);
+        }
+        if rank < first {
+            (second, first, who) = (first, rank, i);
+        } else if rank < second {
+            second = rank;
+        }
+    }
+    if second - first <= RANK_MARGIN {
+        return earliest_switch_exact::<TRIG>(th, &crossings, vd, period);
+    }
+    let cr = crossings[who].expect("the earliest wheel crosses");
+    let (dt, snapped) = switch_time(th, vd, who, &cr, period);
+    (dt, who, switch_trig::<TRIG>(&cr, snapped))
+}
+
+/// The sine and cosine of the turn up to the switch of crossing `cr`
+/// where [`earliest_switch_with`] offers them.
+#[inline]
+fn switch_trig<const TRIG: bool>(cr: &Crossing, snapped: bool) -> Option<(f64, f64)> {
+    if !TRIG || snapped || cr.u.abs() > TRIG_MAX_COS {
+        return None;
+    }
+    Some((cr.s, cr.c))
+}
+
+/// [`earliest_switch_with`] on a straight control: `φ_i` is affine in time.
+#[inline]
+fn straight_switch(y: f64, st: f64, ct: f64, v: &Controls, tw: &Twist) -> (f64, usize) {
+    let mut best = (f64::INFINITY, 3);
+    let rate = st * tw.ux + ct * tw.uy;
     for i in 0..3 {
-        // d = R(θ)·e with e = b_i − ic fixed in the body: |d| = ρ_i and the
-        // angle of d from the y axis is β = π/2 − θ − α_i.
-        let rho = vd.rho[i];
-        if rho < ZERO_RHO || cy.abs() >= rho {
-            continue;
+        let (bx, by) = (-2.0 * WHEEL_COS[i], -2.0 * WHEEL_SIN[i]);
+        let sy = y + st * bx + ct * by;
+        if rate * v[i] > 0.0 {
+            let dt = (-sy / rate).max(0.0);
+            if dt < best.0 {
+                best = (dt, i);
+            }
         }
-        let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
-        let u = -cy / rho;
-        let gamma = u.acos();
-        // dφ/dt at ωt = β ± γ has the sign of ∓ω; we need the sign of v_i.
-        let sign = if tw.omega * v[i] < 0.0 { 1.0 } else { -1.0 };
-        let x = if sign > 0.0 { beta + gamma } else { beta - gamma };
-        let mut dt = (x / tw.omega).rem_euclid(period);
-        let mut snapped = false;
-        if dt > period - PERIOD_EPS {
-            dt = 0.0;
-            snapped = true;
-        }
+    }
+    best
+}
+
+/// [`earliest_switch_with`] on a turning control from every wheel's exact
+/// switch time ([`switch_time`]): the earliest, the first wheel on ties.
+#[inline(never)]
+fn earliest_switch_exact<const TRIG: bool>(
+    th: f64,
+    crossings: &[Option<Crossing>; 3],
+    vd: &Vertex,
+    period: f64,
+) -> (f64, usize, Option<(f64, f64)>) {
+    let mut best = (f64::INFINITY, 3, None);
+    for (i, cr) in crossings.iter().enumerate() {
+        let Some(cr) = cr else { continue };
+        let (dt, snapped) = switch_time(th, vd, i, cr, period);
         if dt < best.0 {
-            best = (dt, i);
-            geometry = (u, if snapped { 0.0 } else { sign });
+            best = (dt, i, switch_trig::<TRIG>(cr, snapped));
         }
     }
-    let (u, sign) = geometry;
-    if !TRIG || best.1 == 3 || sign == 0.0 || u.abs() > TRIG_MAX_COS {
-        return (best.0, best.1, None);
-    }
-    // sin β = cos(θ + α), cos β = sin(θ + α).
-    let (sa, ca) = vd.alpha_trig[best.1];
-    let (sin_b, cos_b) = (ct * ca - st * sa, st * ca + ct * sa);
-    let sin_g = ((1.0 - u) * (1.0 + u)).sqrt();
-    let s = sin_b * u + sign * cos_b * sin_g;
-    let c = cos_b * u - sign * sin_b * sin_g;
-    (best.0, best.1, Some((s, c)))
+    best
 }
 
 /// Body-frame constants of a bang-bang control: its instantaneous centre and,
@@ -447,6 +566,7 @@ pub fn endpoint(theta0: f64, y0: f64, t: f64) -> Option<Pose> {
 mod tests {
     use super::*;
     use omnisynth_testkit::unit;
+    use std::f64::consts::TAU;
 
     /// The turn's trigonometry from the crossing's geometry is that of the
     /// switch time, `sin_cos(ω·dt)`, to a few ulps, on seeded random states
@@ -478,6 +598,134 @@ mod tests {
             }
         }
         assert!(offered * 2 > switches, "trig offered for {offered} of {switches} switches");
+    }
+
+    /// The earliest switch as it was before the ranking by pseudo-angle:
+    /// every wheel's switch time computed and compared.
+    fn exhaustive_switch(
+        y: f64,
+        th: f64,
+        st: f64,
+        ct: f64,
+        v: &Controls,
+        vd: &Vertex,
+    ) -> (f64, usize, Option<(f64, f64)>) {
+        let tw = &vd.tw;
+        let mut best = (f64::INFINITY, 3);
+        let cy = y + st * vd.icx + ct * vd.icy;
+        let period = TAU / tw.omega.abs();
+        let mut geometry = (0.0, 0.0);
+        for i in 0..3 {
+            let rho = vd.rho[i];
+            if rho < ZERO_RHO || cy.abs() >= rho {
+                continue;
+            }
+            let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
+            let u = -cy / rho;
+            let gamma = u.acos();
+            let sign = if tw.omega * v[i] < 0.0 { 1.0 } else { -1.0 };
+            let x = if sign > 0.0 { beta + gamma } else { beta - gamma };
+            let mut dt = (x / tw.omega).rem_euclid(period);
+            let mut snapped = false;
+            if dt > period - PERIOD_EPS {
+                dt = 0.0;
+                snapped = true;
+            }
+            if dt < best.0 {
+                best = (dt, i);
+                geometry = (u, if snapped { 0.0 } else { sign });
+            }
+        }
+        let (u, sign) = geometry;
+        if best.1 == 3 || sign == 0.0 || u.abs() > TRIG_MAX_COS {
+            return (best.0, best.1, None);
+        }
+        let (sa, ca) = vd.alpha_trig[best.1];
+        let (sin_b, cos_b) = (ct * ca - st * sa, st * ca + ct * sa);
+        let sin_g = ((1.0 - u) * (1.0 + u)).sqrt();
+        let s = sin_b * u + sign * cos_b * sin_g;
+        let c = cos_b * u - sign * sin_b * sin_g;
+        (best.0, best.1, Some((s, c)))
+    }
+
+    /// Whether [`earliest_switch_with`] ranks the wheels by their exact
+    /// switch times at this state (a crossing at a full turn or a near-tie).
+    fn needs_exact(y: f64, st: f64, ct: f64, v: &Controls, vd: &Vertex) -> bool {
+        let cy = y + st * vd.icx + ct * vd.icy;
+        let mut ranks: Vec<f64> = (0..3)
+            .filter_map(|i| crossing(cy, st, ct, v, vd, i))
+            .map(|c| turn_rank(c.c, vd.tw.omega.signum() * c.s))
+            .collect();
+        ranks.sort_by(f64::total_cmp);
+        ranks.iter().any(|r| *r < RANK_MARGIN || *r > 4.0 - RANK_MARGIN)
+            || ranks.windows(2).any(|w| w[1] - w[0] <= RANK_MARGIN)
+    }
+
+    /// The earliest switch ranked by pseudo-angle is the exhaustive one
+    /// (every wheel's switch time compared) bit for bit, trigonometry
+    /// included: on seeded random states, and along seeded extremals, some
+    /// started exactly on a switch, where the wheels' crossings meet at a
+    /// full turn and near-ties are common (the exhaustive fallback must
+    /// have been taken there, or this test proves nothing about it).
+    #[test]
+    fn ranked_switch_is_the_exhaustive_one() {
+        let key = |r: (f64, usize, Option<(f64, f64)>)| {
+            (r.0.to_bits(), r.1, r.2.map(|(s, c)| (s.to_bits(), c.to_bits())))
+        };
+        let mut rng = 0x5EED_2727;
+        let (mut compared, mut at_full_turn, mut on_path) = (0, 0, 0);
+        for k in 0..100_000 {
+            let m = (unit(&mut rng) * 8.0) as usize % 8;
+            let v: Controls = [0, 1, 2].map(|i| if m >> i & 1 == 1 { 1.0 } else { -1.0 });
+            let th = 40.0 * (2.0 * unit(&mut rng) - 1.0);
+            let (st, ct) = th.sin_cos();
+            let y = if k % 4 == 0 {
+                // On wheel (k/4 mod 3)'s switch.
+                2.0 * (th + WHEEL_ANGLES[k / 4 % 3]).sin()
+            } else {
+                4.0 * (2.0 * unit(&mut rng) - 1.0)
+            };
+            let vd = vertex(&v);
+            let got = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
+            assert_eq!(key(got), key(exhaustive_switch(y, th, st, ct, &v, vd)), "y {y}, θ {th}");
+            compared += 1;
+            at_full_turn += usize::from(needs_exact(y, st, ct, &v, vd));
+        }
+        for _ in 0..20_000 {
+            let th0 = TAU * unit(&mut rng);
+            let wheel = (unit(&mut rng) * 4.0) as usize;
+            // A quarter start on no switch, the rest on one.
+            let y0 = if wheel < 3 {
+                2.0 * (th0 + WHEEL_ANGLES[wheel]).sin()
+            } else {
+                4.0 * unit(&mut rng) - 2.0
+            };
+            let (mut st, mut ct) = th0.sin_cos();
+            let (mut y, mut th) = (y0, th0);
+            let mut v = extremal_controls(y0, th0);
+            for _ in 0..MAX_PIECES {
+                let vd = vertex(&v);
+                let got = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
+                let want = exhaustive_switch(y, th, st, ct, &v, vd);
+                assert_eq!(key(got), key(want), "y {y}, θ {th}, v {v:?}");
+                compared += 1;
+                on_path += usize::from(needs_exact(y, st, ct, &v, vd));
+                let (dt, who, trig) = got;
+                if who == 3 {
+                    break;
+                }
+                let (d, sw, cw) = match trig {
+                    Some((sw, cw)) => (vd.tw.exp_with_trig(dt, sw, cw), sw, cw),
+                    None => vd.tw.exp_trig(dt),
+                };
+                y += st * d.x + ct * d.y;
+                th += d.theta;
+                (st, ct) = (st * cw + ct * sw, ct * cw - st * sw);
+                v[who] = -v[who];
+            }
+        }
+        eprintln!("{compared} switches compared, {at_full_turn} + {on_path} ranked exactly");
+        assert!(at_full_turn > 1000, "only {at_full_turn} random states ranked exactly");
     }
 
     /// Integrate the line-frame state and check v = −sign φ at every piece's middle
