@@ -45,13 +45,16 @@ pub const DONE_EPS: f64 = 1e-12;
 /// `√3`-related constant: `2√3`, the tangent level of `λ0`.
 pub const LAMBDA_TANGENT: f64 = 3.464_101_615_137_754_6;
 
-/// Derivative of `φ_i` along the flow; it does not depend on `v_i`.
-fn phi_rate(i: usize, theta: f64, v: &Controls) -> f64 {
-    let ci = (theta + WHEEL_ANGLES[i]).cos();
+/// Derivative of `φ_i` along the flow at a heading of sine and cosine
+/// `(st, ct)`; it does not depend on `v_i`.
+fn phi_rate(i: usize, st: f64, ct: f64, v: &Controls) -> f64 {
+    // cos(θ + a_j) from the heading's and the wheel's sines and cosines.
+    let cos_at = |j: usize| ct * WHEEL_COS[j] - st * WHEEL_SIN[j];
+    let ci = cos_at(i);
     let mut r = 0.0;
     for j in 0..3 {
         if j != i {
-            r += ((theta + WHEEL_ANGLES[j]).cos() - ci) * v[j];
+            r += (cos_at(j) - ci) * v[j];
         }
     }
     2.0 / 3.0 * r
@@ -61,14 +64,25 @@ fn phi_rate(i: usize, theta: f64, v: &Controls) -> f64 {
 /// takes the sign its derivative gives.
 #[must_use]
 pub fn extremal_controls(y: f64, theta: f64) -> Controls {
-    let phi = switching_functions(y, theta);
+    let (st, ct) = theta.sin_cos();
+    extremal_controls_trig(y, st, ct)
+}
+
+/// [`extremal_controls`] at a heading of sine and cosine `(st, ct)`: the
+/// switching functions `y − 2 sin(θ + a_i)` from them and the wheels'
+/// (no library call; the extremal flow has them already, and the three
+/// `sin` calls of [`switching_functions`] were a twentieth of the
+/// table-seeded solve's time).
+#[inline]
+fn extremal_controls_trig(y: f64, st: f64, ct: f64) -> Controls {
+    let phi = [0, 1, 2].map(|i| y - 2.0 * (st * WHEEL_COS[i] + ct * WHEEL_SIN[i]));
     let mut v = [0.0; 3];
     for i in 0..3 {
         v[i] = if phi[i] > 0.0 { -1.0 } else { 1.0 };
     }
     for i in 0..3 {
         if phi[i].abs() < ZERO_PHI {
-            let r = phi_rate(i, theta, &v);
+            let r = phi_rate(i, st, ct, &v);
             v[i] = if r > 0.0 { -1.0 } else { 1.0 };
         }
     }
@@ -346,7 +360,7 @@ fn run(
 ) -> (LinePose, usize, f64) {
     let (mut st, mut ct) = theta0.sin_cos();
     let (mut x, mut y, mut th) = (0.0, y0, theta0);
-    let mut v = extremal_controls(y0, theta0);
+    let mut v = extremal_controls_trig(y0, st, ct);
     let mut t = 0.0;
     let mut n = 0;
     while t < t_total && n < MAX_PIECES {
@@ -467,7 +481,7 @@ fn endpoint_and_jacobian_with(
     let (s0, c0) = theta0.sin_cos();
     let (mut st, mut ct) = (s0, c0);
     let (mut x, mut y, mut th) = (0.0, y0, theta0);
-    let mut v = extremal_controls(y0, theta0);
+    let mut v = extremal_controls_trig(y0, s0, c0);
     // Sensitivities of the line-frame (X, y, θ) to (θ0, y0).
     let mut sx = [0.0, 0.0];
     let mut sy = [0.0, 1.0];
@@ -522,7 +536,8 @@ fn endpoint_and_jacobian_with(
     }
     let yy = y - y0;
     let g = Pose::new(c0 * x + s0 * yy, -s0 * x + c0 * yy, th - theta0);
-    let (sg, cg) = g.theta.sin_cos();
+    // sin and cos of the goal's heading θ − θ0, from those of θ and θ0.
+    let (sg, cg) = (st * c0 - ct * s0, ct * c0 + st * s0);
     let rate = [cg * tw.ux - sg * tw.uy, sg * tw.ux + cg * tw.uy, tw.omega];
     let d_theta0 = [c0 * sx[0] + s0 * sy[0] + g.y, -s0 * sx[0] + c0 * sy[0] - g.x, sth[0] - 1.0];
     let d_y0 = [c0 * sx[1] + s0 * (sy[1] - 1.0), -s0 * sx[1] + c0 * (sy[1] - 1.0), sth[1]];
