@@ -168,11 +168,12 @@ struct Crossing {
 /// period, with `γ = acos u`, and whether it was snapped to now (due
 /// within [`PERIOD_EPS`] of a full turn).
 #[inline]
-fn switch_time(th: f64, vd: &Vertex, i: usize, cr: &Crossing, period: f64) -> (f64, bool) {
+fn switch_time(th: f64, vd: &Vertex, i: usize, cr: &Crossing) -> (f64, bool) {
     let beta = std::f64::consts::FRAC_PI_2 - th - vd.alpha[i];
     let gamma = cr.u.acos();
     let x = if cr.sign > 0.0 { beta + gamma } else { beta - gamma };
-    let dt = (x / vd.tw.omega).rem_euclid(period);
+    let period = vd.period;
+    let dt = rem_period(x / vd.tw.omega, x * vd.turns_per_x, vd);
     if dt > period - PERIOD_EPS {
         (0.0, true)
     } else {
@@ -220,7 +221,6 @@ fn earliest_switch_with<const TRIG: bool>(
         return (dt, who, None);
     }
     let cy = y + st * vd.icx + ct * vd.icy;
-    let period = TAU / tw.omega.abs();
     let omega_sign = if tw.omega > 0.0 { 1.0 } else { -1.0 };
     let mut crossings = [None; 3];
     let mut count = 0;
@@ -237,7 +237,7 @@ fn earliest_switch_with<const TRIG: bool>(
         let Some(cr) = crossings.get(only).copied().flatten() else {
             return (f64::INFINITY, 3, None);
         };
-        let (dt, snapped) = switch_time(th, vd, only, &cr, period);
+        let (dt, snapped) = switch_time(th, vd, only, &cr);
         return (dt, only, switch_trig::<TRIG>(&cr, snapped));
     }
     // The two smallest ranks and the first one's wheel.
@@ -247,7 +247,7 @@ fn earliest_switch_with<const TRIG: bool>(
         let rank = turn_rank(cr.c, omega_sign * cr.s);
         if !(RANK_MARGIN..=4.0 - RANK_MARGIN).contains(&rank) {
             // At a full turn (or NaN): the exact times decide.
-            return earliest_switch_exact::<TRIG>(th, &crossings, vd, period);
+            return earliest_switch_exact::<TRIG>(th, &crossings, vd);
         }
         if rank < first {
             (second, first, who) = (first, rank, i);
@@ -256,10 +256,10 @@ fn earliest_switch_with<const TRIG: bool>(
         }
     }
     if second - first <= RANK_MARGIN {
-        return earliest_switch_exact::<TRIG>(th, &crossings, vd, period);
+        return earliest_switch_exact::<TRIG>(th, &crossings, vd);
     }
     let cr = crossings[who].expect("the earliest wheel crosses");
-    let (dt, snapped) = switch_time(th, vd, who, &cr, period);
+    let (dt, snapped) = switch_time(th, vd, who, &cr);
     (dt, who, switch_trig::<TRIG>(&cr, snapped))
 }
 
@@ -298,12 +298,11 @@ fn earliest_switch_exact<const TRIG: bool>(
     th: f64,
     crossings: &[Option<Crossing>; 3],
     vd: &Vertex,
-    period: f64,
 ) -> (f64, usize, Option<(f64, f64)>) {
     let mut best = (f64::INFINITY, 3, None);
     for (i, cr) in crossings.iter().enumerate() {
         let Some(cr) = cr else { continue };
-        let (dt, snapped) = switch_time(th, vd, i, cr, period);
+        let (dt, snapped) = switch_time(th, vd, i, cr);
         if dt < best.0 {
             best = (dt, i, switch_trig::<TRIG>(cr, snapped));
         }
@@ -315,6 +314,8 @@ fn earliest_switch_exact<const TRIG: bool>(
 /// per wheel, the polar form `(ρ_i, α_i)` of `b_i − ic` (switching point
 /// relative to the centre).
 struct Vertex {
+    /// The control (each ±1).
+    controls: Controls,
     /// The control's twist ([`Twist::from_controls`]).
     tw: Twist,
     icx: f64,
@@ -323,11 +324,20 @@ struct Vertex {
     alpha: [f64; 3],
     /// `(sin α_i, cos α_i)`.
     alpha_trig: [(f64, f64); 3],
+    /// The time of a full turn, `2π/|ω|`, and its split for [`rem_period`]:
+    /// `period_hi` its leading 26 significant bits, `period_lo` the rest.
+    period: f64,
+    period_hi: f64,
+    period_lo: f64,
+    /// `1/(ω·period)`, `±1/2π`: the turns of a turn angle `x`, whose time
+    /// is `x/ω`, are about `x·turns_per_x`.
+    turns_per_x: f64,
 }
 
-fn vertex(v: &Controls) -> &'static Vertex {
+/// The eight bang-bang controls' [`Vertex`], indexed by [`vertex_index`].
+fn vertices() -> &'static [Vertex; 8] {
     static TABLE: std::sync::OnceLock<[Vertex; 8]> = std::sync::OnceLock::new();
-    let t = TABLE.get_or_init(|| {
+    TABLE.get_or_init(|| {
         std::array::from_fn(|m| {
             let c: Controls = [0, 1, 2].map(|i| if m >> i & 1 == 1 { 1.0 } else { -1.0 });
             let tw = Twist::from_controls(&c);
@@ -340,11 +350,77 @@ fn vertex(v: &Controls) -> &'static Vertex {
                 rho[i] = ex.hypot(ey);
                 alpha[i] = ey.atan2(ex);
             }
-            Vertex { tw, icx, icy, rho, alpha, alpha_trig: alpha.map(f64::sin_cos) }
+            let period = TAU / tw.omega.abs();
+            let period_hi = f64::from_bits(period.to_bits() & !PERIOD_LO_MASK);
+            Vertex {
+                controls: c,
+                tw,
+                icx,
+                icy,
+                rho,
+                alpha,
+                alpha_trig: alpha.map(f64::sin_cos),
+                period,
+                period_hi,
+                period_lo: period - period_hi,
+                turns_per_x: 1.0 / (tw.omega * period),
+            }
         })
-    });
-    let m = usize::from(v[0] > 0.0) | usize::from(v[1] > 0.0) << 1 | usize::from(v[2] > 0.0) << 2;
-    &t[m]
+    })
+}
+
+/// Index of a bang-bang control in [`vertices`]: bit `i` set when wheel
+/// `i` runs forward (flipping wheel `i` flips bit `i`).
+#[inline]
+fn vertex_index(v: &Controls) -> usize {
+    usize::from(v[0] > 0.0) | usize::from(v[1] > 0.0) << 1 | usize::from(v[2] > 0.0) << 2
+}
+
+/// The significand bits of a period left out of its leading part: a
+/// product of that part and an integer below 2^27 is exact.
+const PERIOD_LO_MASK: u64 = (1 << 27) - 1;
+
+/// Quotients up to this many periods take [`rem_period`]'s fast path.
+const REM_FAST_TURNS: f64 = 1_048_576.0;
+
+/// `a.rem_euclid(vd.period)` bit for bit, given `turns ≈ a/p` (to a few
+/// ulps: [`Vertex::turns_per_x`] gives it without waiting for the division
+/// that makes `a`), without `fmod`'s bitwise long division (a fiftieth of
+/// the table-seeded solve's time): `a − q·p` with `q` the truncated `turns`
+/// (corrected by one period where it rounded across an integer) is exact in
+/// two parts, `(a − q·p_hi) − q·p_lo` (the
+/// remainder and both products are multiples of `ulp(p)` below `2p`), as
+/// `fmod`'s is; then a negative remainder gets `p` added, as in
+/// `rem_euclid`. Beyond [`REM_FAST_TURNS`] periods, or not finite:
+/// `rem_euclid` itself.
+#[inline]
+fn rem_period(a: f64, turns: f64, vd: &Vertex) -> f64 {
+    let p = vd.period;
+    if !(a.abs() < REM_FAST_TURNS * p) {
+        return a.rem_euclid(p);
+    }
+    let q = turns as i64 as f64;
+    let mut r = (a - q * vd.period_hi) - q * vd.period_lo;
+    // `fmod(a, p)`: the sign of `a`, below `p` in size.
+    if a >= 0.0 {
+        if r < 0.0 {
+            r += p;
+        } else if r >= p {
+            r -= p;
+        }
+    } else if r > 0.0 {
+        r -= p;
+    } else if r <= -p {
+        r += p;
+    }
+    if r == 0.0 {
+        r = 0.0f64.copysign(a);
+    }
+    if r < 0.0 {
+        r + p
+    } else {
+        r
+    }
 }
 
 /// Integrate the extremal with switching line `(θ0, y0)` for `t_total`,
@@ -360,15 +436,16 @@ fn run(
 ) -> (LinePose, usize, f64) {
     let (mut st, mut ct) = theta0.sin_cos();
     let (mut x, mut y, mut th) = (0.0, y0, theta0);
-    let mut v = extremal_controls_trig(y0, st, ct);
+    let table = vertices();
+    let mut m = vertex_index(&extremal_controls_trig(y0, st, ct));
     let mut t = 0.0;
     let mut n = 0;
     while t < t_total && n < MAX_PIECES {
-        let vd = vertex(&v);
-        let tw = vd.tw;
-        let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
+        let vd = &table[m];
+        let (v, tw) = (&vd.controls, vd.tw);
+        let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, v, vd);
         let step = dt.min(t_total - t);
-        piece(&v, step);
+        piece(v, step);
         n += 1;
         // As in endpoint_and_jacobian (the two stay bit for bit the same).
         let (d, sw, cw) = match trig {
@@ -381,7 +458,7 @@ fn run(
         (st, ct) = (st * cw + ct * sw, ct * cw - st * sw);
         t += step;
         if who < 3 && step == dt {
-            v[who] = -v[who];
+            m ^= 1 << who;
         }
     }
     (LinePose::new(x, y, th), n, t)
@@ -481,20 +558,22 @@ fn endpoint_and_jacobian_with(
     let (s0, c0) = theta0.sin_cos();
     let (mut st, mut ct) = (s0, c0);
     let (mut x, mut y, mut th) = (0.0, y0, theta0);
-    let mut v = extremal_controls_trig(y0, s0, c0);
+    let table = vertices();
+    let mut m = vertex_index(&extremal_controls_trig(y0, s0, c0));
     // Sensitivities of the line-frame (X, y, θ) to (θ0, y0).
     let mut sx = [0.0, 0.0];
     let mut sy = [0.0, 1.0];
     let mut sth = [1.0, 0.0];
     let mut t = 0.0;
     let mut n = 0;
-    let mut tw = vertex(&v).tw;
+    let mut tw = table[m].tw;
     while t < t_total && n < MAX_PIECES {
-        let vd = vertex(&v);
+        let vd = &table[m];
+        let v = &vd.controls;
         tw = vd.tw;
-        let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, &v, vd);
+        let (dt, who, trig) = earliest_switch_with::<true>(y, th, st, ct, v, vd);
         let step = dt.min(t_total - t);
-        piece(&v, step);
+        piece(v, step);
         n += 1;
         // exp_trig is exp with the sine and cosine of its turn (bit for bit);
         // a piece that ends at a well-conditioned switch has them already.
@@ -516,8 +595,8 @@ fn endpoint_and_jacobian_with(
         t += step;
         if who < 3 && step == dt {
             let fm = line_velocity(&tw, st, ct);
-            v[who] = -v[who];
-            tw = vertex(&v).tw;
+            m ^= 1 << who;
+            tw = table[m].tw;
             let fp = line_velocity(&tw, st, ct);
             let gth = -2.0 * (ct * WHEEL_COS[who] - st * WHEEL_SIN[who]);
             let den = fm[1] + gth * fm[2];
@@ -582,6 +661,10 @@ mod tests {
     use super::*;
     use omnisynth_testkit::unit;
     use std::f64::consts::TAU;
+
+    fn vertex(v: &Controls) -> &'static Vertex {
+        &vertices()[vertex_index(v)]
+    }
 
     /// The turn's trigonometry from the crossing's geometry is that of the
     /// switch time, `sin_cos(ω·dt)`, to a few ulps, on seeded random states
@@ -741,6 +824,38 @@ mod tests {
         }
         eprintln!("{compared} switches compared, {at_full_turn} + {on_path} ranked exactly");
         assert!(at_full_turn > 1000, "only {at_full_turn} random states ranked exactly");
+    }
+
+    /// [`rem_period`] is `rem_euclid` bit for bit, for both periods, on
+    /// seeded random values of every size and sign, on values a few ulps
+    /// from multiples of the period (where the quotient rounds across an
+    /// integer), on zeros and beyond the fast path.
+    #[test]
+    fn rem_period_is_rem_euclid() {
+        let mut rng = 0x5EED_FD0D;
+        let mut checked = 0;
+        for vd in vertices() {
+            let p = vd.period;
+            let mut xs = vec![0.0, -0.0, p, -p, 1e-300, -1e-300, f64::MIN_POSITIVE];
+            xs.extend([1e7 * p, -3e9, f64::INFINITY, f64::NAN, REM_FAST_TURNS * p]);
+            for _ in 0..200_000 {
+                let mag = 10f64.powf(8.0 * unit(&mut rng) - 6.0);
+                xs.push(if unit(&mut rng) < 0.5 { -mag } else { mag });
+                let k = (400.0 * unit(&mut rng)) as i64 - 200;
+                let near = k as f64 * p;
+                let ulps = (unit(&mut rng) * 9.0) as i64 - 4;
+                xs.push(f64::from_bits((near.to_bits() as i64 + ulps) as u64));
+            }
+            for a in xs {
+                // The turns as switch_time gives them, rounded differently from a/p.
+                let turns = a * vd.tw.omega * vd.turns_per_x;
+                let (got, want) = (rem_period(a, turns, vd), a.rem_euclid(p));
+                let same = got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan());
+                assert!(same, "{a:e} mod {p}: {got:e}, rem_euclid {want:e}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 3_000_000);
     }
 
     /// Integrate the line-frame state and check v = −sign φ at every piece's middle
