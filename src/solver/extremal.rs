@@ -45,16 +45,13 @@ pub const DONE_EPS: f64 = 1e-12;
 /// `√3`-related constant: `2√3`, the tangent level of `λ0`.
 pub const LAMBDA_TANGENT: f64 = 3.464_101_615_137_754_6;
 
-/// Derivative of `φ_i` along the flow at a heading of sine and cosine
-/// `(st, ct)`; it does not depend on `v_i`.
-fn phi_rate(i: usize, st: f64, ct: f64, v: &Controls) -> f64 {
-    // cos(θ + a_j) from the heading's and the wheel's sines and cosines.
-    let cos_at = |j: usize| ct * WHEEL_COS[j] - st * WHEEL_SIN[j];
-    let ci = cos_at(i);
+/// Derivative of `φ_i` along the flow; it does not depend on `v_i`.
+fn phi_rate(i: usize, theta: f64, v: &Controls) -> f64 {
+    let ci = (theta + WHEEL_ANGLES[i]).cos();
     let mut r = 0.0;
     for j in 0..3 {
         if j != i {
-            r += (cos_at(j) - ci) * v[j];
+            r += ((theta + WHEEL_ANGLES[j]).cos() - ci) * v[j];
         }
     }
     2.0 / 3.0 * r
@@ -64,29 +61,38 @@ fn phi_rate(i: usize, st: f64, ct: f64, v: &Controls) -> f64 {
 /// takes the sign its derivative gives.
 #[must_use]
 pub fn extremal_controls(y: f64, theta: f64) -> Controls {
-    let (st, ct) = theta.sin_cos();
-    extremal_controls_trig(y, st, ct)
-}
-
-/// [`extremal_controls`] at a heading of sine and cosine `(st, ct)`: the
-/// switching functions `y − 2 sin(θ + a_i)` from them and the wheels'
-/// (no library call; the extremal flow has them already, and the three
-/// `sin` calls of [`switching_functions`] were a twentieth of the
-/// table-seeded solve's time).
-#[inline]
-fn extremal_controls_trig(y: f64, st: f64, ct: f64) -> Controls {
-    let phi = [0, 1, 2].map(|i| y - 2.0 * (st * WHEEL_COS[i] + ct * WHEEL_SIN[i]));
+    let phi = switching_functions(y, theta);
     let mut v = [0.0; 3];
     for i in 0..3 {
         v[i] = if phi[i] > 0.0 { -1.0 } else { 1.0 };
     }
     for i in 0..3 {
         if phi[i].abs() < ZERO_PHI {
-            let r = phi_rate(i, st, ct, &v);
+            let r = phi_rate(i, theta, &v);
             v[i] = if r > 0.0 { -1.0 } else { 1.0 };
         }
     }
     v
+}
+
+/// Switching functions at least this far from 0, computed from the
+/// heading's sine and cosine, have the sign [`switching_functions`] gives
+/// them (the two differ by rounding, ~1e-15).
+const PHI_SIGN_MARGIN: f64 = 1e-9;
+
+/// [`extremal_controls`] at heading `θ` of sine and cosine `(st, ct)`, bit
+/// for bit: the switching functions `y − 2 sin(θ + a_i)` from them and the
+/// wheels' (no library call; the three `sin` calls of
+/// [`switching_functions`] were a twentieth of the table-seeded solve's
+/// time), and [`extremal_controls`] itself where one is within
+/// [`PHI_SIGN_MARGIN`] of 0.
+#[inline]
+fn extremal_controls_trig(y: f64, theta: f64, st: f64, ct: f64) -> Controls {
+    let phi = [0, 1, 2].map(|i| y - 2.0 * (st * WHEEL_COS[i] + ct * WHEEL_SIN[i]));
+    if phi.iter().any(|p| p.abs() < PHI_SIGN_MARGIN) {
+        return extremal_controls(y, theta);
+    }
+    phi.map(|p| if p > 0.0 { -1.0 } else { 1.0 })
 }
 
 /// A pose in the switching-line frame: `(X, y, θ)`.
@@ -437,7 +443,7 @@ fn run(
     let (mut st, mut ct) = theta0.sin_cos();
     let (mut x, mut y, mut th) = (0.0, y0, theta0);
     let table = vertices();
-    let mut m = vertex_index(&extremal_controls_trig(y0, st, ct));
+    let mut m = vertex_index(&extremal_controls_trig(y0, theta0, st, ct));
     let mut t = 0.0;
     let mut n = 0;
     while t < t_total && n < MAX_PIECES {
@@ -559,7 +565,7 @@ fn endpoint_and_jacobian_with(
     let (mut st, mut ct) = (s0, c0);
     let (mut x, mut y, mut th) = (0.0, y0, theta0);
     let table = vertices();
-    let mut m = vertex_index(&extremal_controls_trig(y0, s0, c0));
+    let mut m = vertex_index(&extremal_controls_trig(y0, theta0, s0, c0));
     // Sensitivities of the line-frame (X, y, θ) to (θ0, y0).
     let mut sx = [0.0, 0.0];
     let mut sy = [0.0, 1.0];
@@ -856,6 +862,37 @@ mod tests {
             }
         }
         assert!(checked > 3_000_000);
+    }
+
+    /// The start's controls from the heading's sine and cosine are
+    /// [`extremal_controls`]' on seeded random lines, on lines through a
+    /// wheel's switch and on the atlas' grid headings (where switching
+    /// functions and their rates vanish exactly).
+    #[test]
+    fn start_controls_from_trig_are_extremal_controls() {
+        let mut rng = 0x5EED_C0DE;
+        let mut lines = Vec::new();
+        for k in 0..200_000 {
+            let th = 20.0 * (2.0 * unit(&mut rng) - 1.0);
+            let y = match k % 3 {
+                0 => 4.0 * unit(&mut rng) - 2.0,
+                1 => 2.0 * (th + WHEEL_ANGLES[k % 3]).sin(),
+                _ => 2.0 * (th + WHEEL_ANGLES[k % 3]).sin() + 1e-10 * (unit(&mut rng) - 0.5),
+            };
+            lines.push((th, y));
+        }
+        for i in 0..=12 {
+            let th = std::f64::consts::FRAC_PI_6 * i as f64;
+            lines.extend([(th, 0.0), (th, 1.0), (th, -1.0), (th, 2.0), (th, 3f64.sqrt())]);
+        }
+        for (th, y) in lines {
+            let (st, ct) = th.sin_cos();
+            assert_eq!(
+                extremal_controls_trig(y, th, st, ct),
+                extremal_controls(y, th),
+                "{th}, {y}"
+            );
+        }
     }
 
     /// Integrate the line-frame state and check v = −sign φ at every piece's middle
