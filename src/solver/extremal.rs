@@ -392,11 +392,13 @@ const REM_FAST_TURNS: f64 = 1_048_576.0;
 /// `a.rem_euclid(vd.period)` bit for bit, given `turns ≈ a/p` (to a few
 /// ulps: [`Vertex::turns_per_x`] gives it without waiting for the division
 /// that makes `a`), without `fmod`'s bitwise long division (a fiftieth of
-/// the table-seeded solve's time): `a − q·p` with `q` the truncated `turns`
-/// (corrected by one period where it rounded across an integer) is exact in
-/// two parts, `(a − q·p_hi) − q·p_lo` (the
-/// remainder and both products are multiples of `ulp(p)` below `2p`), as
-/// `fmod`'s is; then a negative remainder gets `p` added, as in
+/// the table-seeded solve's time). With `q` the truncated `turns`,
+/// `(a − q·p_hi) − q·p_lo` is `fmod`'s exact `a − q·p`: both products are
+/// exact (26- and 27-bit factors times `|q| < 2^20`) and so are both
+/// differences (multiples of `ulp(p)` below `2p` in size, `a` being in
+/// `p`'s binade or above when `q ≠ 0`); a `q` one off where `turns`
+/// rounded across an integer is corrected by one period (exactly, the
+/// result being `fmod`'s); then a negative remainder gets `p` added, as in
 /// `rem_euclid`. Beyond [`REM_FAST_TURNS`] periods, or not finite:
 /// `rem_euclid` itself.
 #[inline]
