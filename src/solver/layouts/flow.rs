@@ -226,16 +226,46 @@ pub fn run(
     skip: Option<usize>,
     pieces: &mut Vec<Piece>,
 ) -> Pose {
+    run_with::<false>(poly, start, t_total, first, skip, pieces).0
+}
+
+/// The sensitivities of the line-frame end `(X, y, θ)` of a flow to its
+/// start's `(θ, y)` (columns), and its last vertex.
+#[derive(Clone, Copy, Debug)]
+struct Sens {
+    x: [f64; 2],
+    y: [f64; 2],
+    th: [f64; 2],
+    last: usize,
+}
+
+/// [`run`], with the sensitivities of the end when `SENS` (the pose and
+/// pieces are the same bit for bit either way). Along a piece of vertex `a`
+/// a change of the start heading turns the piece's displacement; at a
+/// switch to `b` (where `ψ_b = ⟨η, V_b − V_a⟩` crosses 0) the switch time
+/// moves by `−∇ψ·δs / ∇ψ·f_a` (the implicit function theorem), which adds
+/// `(f_b − f_a)·∇ψ·δs / ∇ψ·f_a` to the sensitivity (the saltation, as in
+/// the kiwi's `endpoint_and_jacobian`, docs/MATH.md §4).
+fn run_with<const SENS: bool>(
+    poly: &Poly,
+    start: Pose,
+    t_total: f64,
+    first: Option<usize>,
+    skip: Option<usize>,
+    pieces: &mut Vec<Piece>,
+) -> (Pose, Sens) {
     pieces.clear();
     let mut p = start;
     let mut a = first.unwrap_or_else(|| poly.control_at(p.y, p.theta));
+    let mut sens = Sens { x: [0.0; 2], y: [0.0, 1.0], th: [1.0, 0.0], last: a };
     let mut t = 0.0;
     let mut skip = skip;
+    // One sine and cosine of the heading for the switch search and the
+    // step (`Pose::compose`'s own formula).
+    let mut trig = p.theta.sin_cos();
     while t < t_total && pieces.len() < MAX_PIECES {
         let m = poly.v[a];
-        // One sine and cosine of the heading for the switch search and the
-        // step (`Pose::compose`'s own formula).
-        let (s, c) = p.theta.sin_cos();
+        let (s, c) = trig;
         let (dt, b) = poly.next_switch_trig(a, &m, p.y, p.theta, (s, c), skip);
         skip = None;
         let step = dt.min(t_total - t);
@@ -247,14 +277,46 @@ pub fn run(
             theta: p.theta + e.theta,
         };
         t += step;
-        if step == dt && b != usize::MAX {
-            a = b;
-        } else {
+        let switch = step == dt && b != usize::MAX;
+        if SENS {
+            let (dx, dy) = (c * e.x - s * e.y, s * e.x + c * e.y);
+            for k in 0..2 {
+                sens.x[k] -= dy * sens.th[k];
+                sens.y[k] += dx * sens.th[k];
+            }
+        }
+        if !switch {
             break;
         }
+        trig = p.theta.sin_cos();
+        if SENS {
+            let (s, c) = trig;
+            let vel = |v: &Twist| [c * v.ux - s * v.uy, s * v.ux + c * v.uy, v.omega];
+            let (fa, fb) = (vel(&m), vel(&poly.v[b]));
+            let vb = poly.v[b];
+            let (ddx, ddy, ddw) = (vb.ux - m.ux, vb.uy - m.uy, vb.omega - m.omega);
+            // ∇ψ over (X, y, θ).
+            let (gy, gth) = (-ddw, s * ddx + c * ddy);
+            let den = gy * fa[1] + gth * fa[2];
+            if den.abs() > SALTATION_MIN_RATE {
+                for k in 0..2 {
+                    let q = (gy * sens.y[k] + gth * sens.th[k]) / den;
+                    sens.x[k] += (fb[0] - fa[0]) * q;
+                    sens.y[k] += (fb[1] - fa[1]) * q;
+                    sens.th[k] += (fb[2] - fa[2]) * q;
+                }
+            }
+            sens.last = b;
+        }
+        a = b;
     }
-    p
+    (p, sens)
 }
+
+/// A switching function crossing slower than this (per unit time, at unit
+/// costate) leaves the sensitivity without its switch's saltation (a
+/// grazing switch, where the flow is not differentiable).
+const SALTATION_MIN_RATE: f64 = 1e-12;
 
 /// The goal reached from the identity by the extremal `(θ0, y0)` after `t`
 /// (docs/MATH.md §4's map, `goal_θ = θ − θ0`, `goal_p = R(−θ0)(X, y − y0)`).
@@ -266,17 +328,54 @@ pub fn endpoint(
     t: f64,
     pieces: &mut Vec<Piece>,
 ) -> Option<Pose> {
+    endpoint_with::<false>(poly, theta0, y0, t, pieces).map(|q| q.0)
+}
+
+/// [`endpoint`] (the same pose, bit for bit) and its Jacobian: rows the
+/// goal's `(x, y, θ)`, columns `(θ0, y0, t)`.
+#[must_use]
+pub fn endpoint_and_jacobian(
+    poly: &Poly,
+    theta0: f64,
+    y0: f64,
+    t: f64,
+    pieces: &mut Vec<Piece>,
+) -> Option<(Pose, [[f64; 3]; 3])> {
+    endpoint_with::<true>(poly, theta0, y0, t, pieces)
+}
+
+fn endpoint_with<const SENS: bool>(
+    poly: &Poly,
+    theta0: f64,
+    y0: f64,
+    t: f64,
+    pieces: &mut Vec<Piece>,
+) -> Option<(Pose, [[f64; 3]; 3])> {
     if !(t >= 0.0) {
         return None;
     }
-    let e = run(poly, Pose::new(0.0, y0, theta0), t, None, None, pieces);
+    let (e, sn) = run_with::<SENS>(poly, Pose::new(0.0, y0, theta0), t, None, None, pieces);
     let done: f64 = pieces.iter().map(|p| p.1).sum();
     if done < t - 1e-12 * (1.0 + t) {
         return None;
     }
     let (s, c) = theta0.sin_cos();
     let dy = e.y - y0;
-    Some(Pose::new(c * e.x + s * dy, -s * e.x + c * dy, e.theta - theta0))
+    let g = Pose::new(c * e.x + s * dy, -s * e.x + c * dy, e.theta - theta0);
+    let mut jac = [[0.0; 3]; 3];
+    if SENS {
+        let v = poly.v[sn.last];
+        let (sg, cg) = g.theta.sin_cos();
+        let rate = [cg * v.ux - sg * v.uy, sg * v.ux + cg * v.uy, v.omega];
+        let d_theta0 =
+            [c * sn.x[0] + s * sn.y[0] + g.y, -s * sn.x[0] + c * sn.y[0] - g.x, sn.th[0] - 1.0];
+        let d_y0 =
+            [c * sn.x[1] + s * (sn.y[1] - 1.0), -s * sn.x[1] + c * (sn.y[1] - 1.0), sn.th[1]];
+        for (row, j) in jac.iter_mut().enumerate() {
+            *j = [d_theta0[row], d_y0[row], rate[row]];
+        }
+    }
+    Some((g, jac))
 }
 
 /// A node (docs/MATH.md §11.2): where the singular translation `u` of the
@@ -312,4 +411,78 @@ pub fn nodes(layout: &Layout, poly: &Poly) -> Vec<Node> {
         out.push(Node { u: tr.u, ends: tr.ends, y, theta });
     }
     out
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::*;
+    use omnisynth_testkit::Rng;
+
+    /// Central differences of `f` in each of three parameters, at steps
+    /// `h` and `h/2`: `None` where the two disagree (a switch or the end of
+    /// the flow within the step, where the map is not smooth).
+    pub(crate) fn difference_jacobian(
+        f: impl Fn(&[f64; 3]) -> Option<Pose>,
+        z: &[f64; 3],
+        h: f64,
+    ) -> Option<[[f64; 3]; 3]> {
+        let col = |c: usize, h: f64| -> Option<[f64; 3]> {
+            let (mut zp, mut zm) = (*z, *z);
+            zp[c] += h;
+            zm[c] -= h;
+            let (p, m) = (f(&zp)?, f(&zm)?);
+            Some([
+                (p.x - m.x) / (2.0 * h),
+                (p.y - m.y) / (2.0 * h),
+                (p.theta - m.theta) / (2.0 * h),
+            ])
+        };
+        let mut jac = [[0.0; 3]; 3];
+        for c in 0..3 {
+            let (a, b) = (col(c, h)?, col(c, 0.5 * h)?);
+            for row in 0..3 {
+                if (a[row] - b[row]).abs() > 1e-6 * (1.0 + a[row].abs()) {
+                    return None;
+                }
+                jac[row][c] = b[row];
+            }
+        }
+        Some(jac)
+    }
+
+    /// The flow's Jacobian of the 60°/135°/225°/300° layout, from random
+    /// starts and durations of up to 12 (tens of switches), matches central
+    /// differences wherever the map is smooth, and its pose is
+    /// [`endpoint`]'s bit for bit.
+    #[test]
+    fn the_flow_jacobian_matches_differences() {
+        let l = Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap();
+        let poly = Poly::new(&l);
+        let mut rng = Rng::new(23);
+        let mut pieces = Vec::new();
+        let (mut checked, mut switches) = (0, 0);
+        for _ in 0..400 {
+            let z = [rng.heading(), rng.range(-1.5, 1.5), rng.range(0.0, 12.0)];
+            let Some((g, jac)) = endpoint_and_jacobian(&poly, z[0], z[1], z[2], &mut pieces) else {
+                continue;
+            };
+            let n = pieces.len();
+            let plain = endpoint(&poly, z[0], z[1], z[2], &mut pieces).expect("the same flow");
+            assert_eq!((g.x, g.y, g.theta), (plain.x, plain.y, plain.theta));
+            let f = |q: &[f64; 3]| endpoint(&poly, q[0], q[1], q[2], &mut Vec::new());
+            let Some(fd) = difference_jacobian(f, &z, 1e-6) else { continue };
+            for row in 0..3 {
+                for c in 0..3 {
+                    let (a, b) = (jac[row][c], fd[row][c]);
+                    assert!(
+                        (a - b).abs() < 1e-5 * (1.0 + b.abs()),
+                        "{z:?} [{row}][{c}]: {a} vs {b}"
+                    );
+                }
+            }
+            checked += 1;
+            switches += n - 1;
+        }
+        assert!(checked > 300 && switches > 600, "{checked} flows, {switches} switches");
+    }
 }

@@ -89,6 +89,15 @@ impl Branch {
     }
 }
 
+impl Branch {
+    /// The vertex of the piece under way at time `t` (the later piece at a
+    /// switch, the last one at the end).
+    fn piece_at(&self, t: f64) -> usize {
+        let k = self.starts.partition_point(|q| q.0 <= t).max(1) - 1;
+        self.pieces[k].0
+    }
+}
+
 /// A layout's search data.
 struct Engine {
     poly: Poly,
@@ -304,6 +313,34 @@ impl Engine {
         Some(din.compose(&dwell).compose(&self.disp(l, z[2])))
     }
 
+    /// [`Engine::walk_end`] (the same pose, bit for bit) and its Jacobian
+    /// (rows the goal's `(x, y, θ)`, columns `(τ_in, D, τ_out)`). With `A`
+    /// the arriving branch's displacement over `τ_in`, `E = A⁻¹·W(D)·L(τ_out)`:
+    /// a longer `τ_in` composes `exp(−ε ξ_a)` on the left (`ξ_a` the arriving
+    /// piece's twist at `τ_in`), a longer dwell adds `R(θ_{A⁻¹}) u` to the
+    /// position, a longer `τ_out` composes `exp(ε ξ_l)` on the right.
+    fn walk_end_and_jacobian(&self, w: &Walk, z: &[f64; 3]) -> Option<(Pose, [[f64; 3]; 3])> {
+        let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
+        if !(z[0] >= 0.0 && z[0] <= a.len && z[1] >= 0.0 && z[2] >= 0.0 && z[2] <= l.len) {
+            return None;
+        }
+        let u = self.nodes[w.node].u;
+        let din = self.disp(a, z[0]).inverse();
+        let dwell = Pose::new(u[0] * z[1], u[1] * z[1], 0.0);
+        let e = din.compose(&dwell).compose(&self.disp(l, z[2]));
+        let (xa, xl) = (self.poly.v[a.piece_at(z[0])], self.poly.v[l.piece_at(z[2])]);
+        let (sa, ca) = din.theta.sin_cos();
+        let (se, ce) = e.theta.sin_cos();
+        let d_in = [-xa.ux + xa.omega * e.y, -xa.uy - xa.omega * e.x, -xa.omega];
+        let d_dwell = [ca * u[0] - sa * u[1], sa * u[0] + ca * u[1], 0.0];
+        let d_out = [ce * xl.ux - se * xl.uy, se * xl.ux + ce * xl.uy, xl.omega];
+        let mut jac = [[0.0; 3]; 3];
+        for (row, j) in jac.iter_mut().enumerate() {
+            *j = [d_in[row], d_dwell[row], d_out[row]];
+        }
+        Some((e, jac))
+    }
+
     /// Every `(τ_in, D, τ_out)` with which walk `w` reaches goal `g` within
     /// time `bound`: for each pair of pieces (one of the arriving branch,
     /// one of the leaving), the heading equation is linear (each piece turns
@@ -515,12 +552,17 @@ impl Engine {
         segs
     }
 
-    /// The end of seed family `fam` at `z`.
-    fn end(&self, fam: u32, z: &[f64; 3], pieces: &mut Vec<Piece>) -> Option<Pose> {
+    /// The end of seed family `fam` at `z` and its Jacobian in `z`.
+    fn end_and_jacobian(
+        &self,
+        fam: u32,
+        z: &[f64; 3],
+        pieces: &mut Vec<Piece>,
+    ) -> Option<(Pose, [[f64; 3]; 3])> {
         if fam == u32::MAX {
-            flow::endpoint(&self.poly, z[0], z[1], z[2], pieces)
+            flow::endpoint_and_jacobian(&self.poly, z[0], z[1], z[2], pieces)
         } else {
-            self.walk_end(&self.walks[fam as usize], z)
+            self.walk_end_and_jacobian(&self.walks[fam as usize], z)
         }
     }
 
@@ -576,34 +618,22 @@ fn norm(r: &[f64; 3]) -> f64 {
     (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
 }
 
-/// Damped Newton with a difference Jacobian: `end(z) = g`.
-fn lm(end: impl Fn(&[f64; 3]) -> Option<Pose>, z0: [f64; 3], g: &Pose) -> Option<[f64; 3]> {
+/// Damped Newton with the map's own Jacobian: `end(z) = (g, ∂g/∂z)`; each
+/// accepted step's evaluation gives the next iteration's Jacobian.
+fn lm(
+    end: impl Fn(&[f64; 3]) -> Option<(Pose, [[f64; 3]; 3])>,
+    z0: [f64; 3],
+    g: &Pose,
+) -> Option<[f64; 3]> {
     let size = goal_size(g);
     let mut z = z0;
-    let mut r = resid(&end(&z)?, g);
+    let (e, mut jac) = end(&z)?;
+    let mut r = resid(&e, g);
     let mut rn = norm(&r);
     let mut mu = 1e-3;
     for _ in 0..LM_ITERS {
         if rn < LM_TOL * size {
             break;
-        }
-        let mut jac = [[0.0; 3]; 3];
-        for c in 0..3 {
-            let h = 1e-7 * (1.0 + z[c].abs()) * size.clamp(1e-6, 1.0);
-            let mut zp = z;
-            zp[c] += h;
-            let rp = match end(&zp) {
-                Some(e) => resid(&e, g),
-                None => {
-                    zp[c] = z[c] - h;
-                    let e = end(&zp)?;
-                    let rm = resid(&e, g);
-                    [2.0 * r[0] - rm[0], 2.0 * r[1] - rm[1], 2.0 * r[2] - rm[2]]
-                }
-            };
-            for row in 0..3 {
-                jac[row][c] = (rp[row] - r[row]) / h;
-            }
         }
         let mut jtj = [[0.0; 3]; 3];
         let mut jtr = [0.0; 3];
@@ -626,11 +656,12 @@ fn lm(end: impl Fn(&[f64; 3]) -> Option<Pose>, z0: [f64; 3], g: &Pose) -> Option
             let cap = (0.5 * (1.0 + z[2].abs())).min(4.0 * size.max(1e-3) + 0.5);
             let sc = (cap / norm(&d)).min(1.0);
             let zn = [z[0] + d[0] * sc, z[1] + d[1] * sc, (z[2] + d[2] * sc).max(0.0)];
-            if let Some(e) = end(&zn) {
+            if let Some((e, jn)) = end(&zn) {
                 let rr = resid(&e, g);
                 let nn = norm(&rr);
                 if nn < rn {
                     z = zn;
+                    jac = jn;
                     r = rr;
                     rn = nn;
                     mu = (mu * 0.3).max(1e-12);
@@ -763,7 +794,7 @@ fn search(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
         if found.iter().any(|(f, z)| *f == s.fam && (0..3).all(|i| (z[i] - s.z[i]).abs() < 1e-3)) {
             continue;
         }
-        let end = |z: &[f64; 3]| eng.end(s.fam, z, &mut pieces.borrow_mut());
+        let end = |z: &[f64; 3]| eng.end_and_jacobian(s.fam, z, &mut pieces.borrow_mut());
         if let Some(z) = lm(end, s.z, c) {
             found.push((s.fam, z));
             best.offer(eng.segments(layout, s.fam, &z), c);
@@ -1009,5 +1040,47 @@ fn spin_word_spin(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use omnisynth_testkit::Rng;
+
+    /// Every node walk's Jacobian of the 60°/135°/225°/300° layout, at
+    /// random parameters, matches central differences wherever the map is
+    /// smooth, and its pose is [`Engine::walk_end`]'s bit for bit.
+    #[test]
+    fn the_walk_jacobian_matches_differences() {
+        let l = Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap();
+        let eng = engine(&l);
+        assert!(!eng.walks.is_empty());
+        let mut rng = Rng::new(23);
+        let mut checked = 0;
+        for w in &eng.walks {
+            let (la, ll) = (eng.branch(w.arrive).len, eng.branch(w.leave).len);
+            for _ in 0..20 {
+                let z = [rng.range(0.0, la), rng.range(0.0, 3.0), rng.range(0.0, ll)];
+                let (g, jac) = eng.walk_end_and_jacobian(w, &z).expect("within the branches");
+                let plain = eng.walk_end(w, &z).expect("within the branches");
+                assert_eq!((g.x, g.y, g.theta), (plain.x, plain.y, plain.theta));
+                let f = |q: &[f64; 3]| eng.walk_end(w, q);
+                let Some(fd) = super::super::flow::tests::difference_jacobian(f, &z, 1e-6) else {
+                    continue;
+                };
+                for row in 0..3 {
+                    for c in 0..3 {
+                        let (a, b) = (jac[row][c], fd[row][c]);
+                        assert!(
+                            (a - b).abs() < 1e-5 * (1.0 + b.abs()),
+                            "{z:?} [{row}][{c}]: {a} vs {b}"
+                        );
+                    }
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 10 * eng.walks.len(), "{checked} of {}", 20 * eng.walks.len());
     }
 }
