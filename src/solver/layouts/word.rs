@@ -30,18 +30,23 @@ const POSITION_FLOOR: f64 = 1e-15;
 /// Residuals of a word: the goal's three, then one per segment (four or more).
 const MAX_RESIDUALS: usize = MAX_WORD + 3;
 
-/// The poses at the start of each segment of a word and its end, and each
-/// segment's costate row ([`h_row`]): what [`residual`] computes, kept so
-/// that a change of duration `j` recomputes only from segment `j` on.
+/// The poses at the start of each segment of a word and its end, each
+/// segment's costate row ([`h_row`]) and their least-squares costate (four
+/// segments or more): what [`residual`] computes, kept so that a change of
+/// duration `j` recomputes only from segment `j` on, and for the Jacobian.
 #[derive(Clone, Copy)]
 struct Chain {
     frames: [Pose; MAX_WORD + 1],
     rows: [[f64; 3]; MAX_WORD],
+    costate: [f64; 3],
 }
 
 impl Chain {
-    const EMPTY: Chain =
-        Chain { frames: [Pose::IDENTITY; MAX_WORD + 1], rows: [[0.0; 3]; MAX_WORD] };
+    const EMPTY: Chain = Chain {
+        frames: [Pose::IDENTITY; MAX_WORD + 1],
+        rows: [[0.0; 3]; MAX_WORD],
+        costate: [0.0; 3],
+    };
 }
 
 /// The residuals of durations `t` into `out` (their count returned): the
@@ -71,6 +76,7 @@ fn residual(
     if n > 3 {
         let rows = &chain.rows[..n];
         let c = least_squares_ones(rows);
+        chain.costate = c;
         for (o, r) in out[3..3 + n].iter_mut().zip(rows) {
             *o = r[0] * c[0] + r[1] * c[1] + r[2] * c[2] - 1.0;
         }
@@ -78,6 +84,92 @@ fn residual(
     } else {
         3
     }
+}
+
+/// The normal matrix `RᵀR` of the costate rows counts as invertible for
+/// [`jacobian`] when its determinant is above this fraction of its trace
+/// cubed (then its condition number is below the inverse, far from the
+/// rank cut of [`least_squares_ones`], whose costate is then `(RᵀR)⁻¹Rᵀ1`).
+const NORMAL_DET_REL: f64 = 1e-10;
+
+/// The Jacobian of [`residual`] at the durations whose frames, rows and
+/// costate `chain` holds (`r` its residuals, `m` their count) into `jac`
+/// (row-major, `n` columns); `false` when the costate rows are too close to
+/// rank-deficient for it (the caller differences instead).
+///
+/// A longer segment `j` moves every later frame by the left action of its
+/// twist carried to the end of the segment: a point `p` moves at
+/// `R(θ_{j+1}) u_j + ω_j J (p − p_{j+1})` (`J` the quarter turn) and turns
+/// at `ω_j`. That gives the goal's columns and each later row's change
+/// `dr_k` ([`h_row`] is linear in the frame's position and rotates with its
+/// heading); the costate `c = (RᵀR)⁻¹Rᵀ1` changes by
+/// `dc = −(RᵀR)⁻¹(dRᵀρ + Rᵀ dR c)` (`ρ = Rc − 1`, the costate residuals),
+/// and `ρ` by `dR c + R dc`.
+fn jacobian(
+    tw: &[Twist],
+    chain: &Chain,
+    r: &[f64; MAX_RESIDUALS],
+    m: usize,
+    scale: [f64; 2],
+    jac: &mut [f64; MAX_RESIDUALS * MAX_WORD],
+) -> bool {
+    let n = tw.len();
+    let rows = &chain.rows[..n];
+    let mut normal = [[0.0; 3]; 3];
+    if n > 3 {
+        for row in rows {
+            for a in 0..3 {
+                for b in 0..3 {
+                    normal[a][b] += row[a] * row[b];
+                }
+            }
+        }
+        let trace = normal[0][0] + normal[1][1] + normal[2][2];
+        let det = normal[0][0] * (normal[1][1] * normal[2][2] - normal[1][2] * normal[2][1])
+            - normal[0][1] * (normal[1][0] * normal[2][2] - normal[1][2] * normal[2][0])
+            + normal[0][2] * (normal[1][0] * normal[2][1] - normal[1][1] * normal[2][0]);
+        if !(det > NORMAL_DET_REL * trace * trace * trace) {
+            return false;
+        }
+    }
+    let c = chain.costate;
+    let end = [chain.frames[n].x, chain.frames[n].y];
+    for j in 0..n {
+        let f = chain.frames[j + 1];
+        let (s, co) = f.theta.sin_cos();
+        let (w, om) = ([co * tw[j].ux - s * tw[j].uy, s * tw[j].ux + co * tw[j].uy], tw[j].omega);
+        let vel = |p: [f64; 2]| [w[0] - om * (p[1] - f.y), w[1] + om * (p[0] - f.x)];
+        let ve = vel(end);
+        jac[j] = ve[0] / scale[0];
+        jac[n + j] = ve[1] / scale[0];
+        jac[2 * n + j] = om / scale[1];
+        if n <= 3 {
+            continue;
+        }
+        let mut dr = [[0.0; 3]; MAX_WORD];
+        for k in j + 1..n {
+            let fk = chain.frames[k];
+            let dp = vel([fk.x, fk.y]);
+            let (sk, ck) = fk.theta.sin_cos();
+            let wk = [ck * tw[k].ux - sk * tw[k].uy, sk * tw[k].ux + ck * tw[k].uy];
+            dr[k] = [-wk[1] * om + tw[k].omega * dp[1], wk[0] * om - tw[k].omega * dp[0], 0.0];
+        }
+        let mut rhs = [0.0; 3];
+        for k in j + 1..n {
+            let drc = dr[k][0] * c[0] + dr[k][1] * c[1] + dr[k][2] * c[2];
+            for a in 0..3 {
+                rhs[a] -= dr[k][a] * r[3 + k] + rows[k][a] * drc;
+            }
+        }
+        let Some(dc) = crate::solver::newton::solve3(normal, rhs) else { return false };
+        for k in 0..n {
+            let drc = dr[k][0] * c[0] + dr[k][1] * c[1] + dr[k][2] * c[2];
+            jac[(3 + k) * n + j] =
+                drc + rows[k][0] * dc[0] + rows[k][1] * dc[1] + rows[k][2] * dc[2];
+        }
+    }
+    debug_assert_eq!(m, if n > 3 { n + 3 } else { 3 });
+    true
 }
 
 fn norm2(r: &[f64]) -> f64 {
@@ -119,14 +211,18 @@ pub fn solve_extremal(tw: &[Twist], t0: &[f64], g: &Pose) -> Option<Vec<f64>> {
         if converged(&r) {
             break;
         }
-        for j in 0..n {
-            let h = STEP * t[j].max(STEP_FLOOR * scale[0]);
-            let mut tj = t;
-            tj[j] += h;
-            scratch = chain;
-            residual(tw, &tj[..n], g, scale, &mut scratch, j, &mut rp);
-            for i in 0..m {
-                jac[i * n + j] = (rp[i] - r[i]) / h;
+        // The costate rows' own Jacobian, or differences where they are
+        // too close to rank-deficient for it.
+        if !jacobian(tw, &chain, &r, m, scale, &mut jac) {
+            for j in 0..n {
+                let h = STEP * t[j].max(STEP_FLOOR * scale[0]);
+                let mut tj = t;
+                tj[j] += h;
+                scratch = chain;
+                residual(tw, &tj[..n], g, scale, &mut scratch, j, &mut rp);
+                for i in 0..m {
+                    jac[i * n + j] = (rp[i] - r[i]) / h;
+                }
             }
         }
         let mut jtj = [0.0; MAX_WORD * MAX_WORD];
@@ -337,5 +433,50 @@ mod tests {
         }
         let again: Vec<_> = tw.iter().zip(&t).map(|(w, &d)| segment(&l, *w, d)).collect();
         assert!(certificate(&l, &again).gap < 1e-9);
+    }
+
+    /// [`jacobian`] matches central differences of [`residual`] on random
+    /// words of two to six vertices of the 60°/135°/225°/300° layout with
+    /// random durations (the goal's and the costate's rows).
+    #[test]
+    fn the_word_jacobian_matches_differences() {
+        let l = Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap();
+        let v: Vec<Twist> =
+            l.vertices().iter().map(|q| Twist { ux: q[0], uy: q[1], omega: q[2] }).collect();
+        let mut rng = omnisynth_testkit::Rng::new(23);
+        let (g, scale) = (Pose::new(0.3, -0.2, 0.7), [0.36, 0.7]);
+        let mut checked = 0;
+        for trial in 0..200 {
+            let n = 2 + trial % 5;
+            let tw: Vec<Twist> =
+                (0..n).map(|_| v[(rng.unit() * v.len() as f64) as usize % v.len()]).collect();
+            let t: Vec<f64> = (0..n).map(|_| rng.range(0.05, 1.0)).collect();
+            let (mut chain, mut r, mut jac) =
+                (Chain::EMPTY, [0.0; MAX_RESIDUALS], [0.0; MAX_RESIDUALS * MAX_WORD]);
+            let m = residual(&tw, &t, &g, scale, &mut chain, 0, &mut r);
+            if !jacobian(&tw, &chain, &r, m, scale, &mut jac) {
+                continue;
+            }
+            let h = 1e-6;
+            for j in 0..n {
+                let (mut tp, mut tm) = (t.clone(), t.clone());
+                tp[j] += h;
+                tm[j] -= h;
+                let (mut rp, mut rm) = ([0.0; MAX_RESIDUALS], [0.0; MAX_RESIDUALS]);
+                let mut scratch = Chain::EMPTY;
+                residual(&tw, &tp, &g, scale, &mut scratch, 0, &mut rp);
+                residual(&tw, &tm, &g, scale, &mut scratch, 0, &mut rm);
+                for i in 0..m {
+                    let fd = (rp[i] - rm[i]) / (2.0 * h);
+                    let a = jac[i * n + j];
+                    assert!(
+                        (a - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                        "{tw:?} {t:?} [{i}][{j}]: {a} vs {fd}"
+                    );
+                }
+            }
+            checked += 1;
+        }
+        assert!(checked > 150, "{checked} of 200 words checked");
     }
 }
