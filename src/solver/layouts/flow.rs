@@ -66,7 +66,11 @@ impl Poly {
     /// when moved along (its neighbours' switching functions not rising).
     #[must_use]
     pub fn control_at(&self, y: f64, th: f64) -> usize {
-        let (st, ct) = th.sin_cos();
+        self.control_at_trig(y, th, th.sin_cos())
+    }
+
+    /// [`Poly::control_at`] with `(st, ct) = θ.sin_cos()` given.
+    fn control_at_trig(&self, y: f64, th: f64, (st, ct): (f64, f64)) -> usize {
         let n = self.v.len();
         let best = (0..n).map(|i| self.value(i, y, st, ct)).fold(f64::NEG_INFINITY, f64::max);
         let tol = TIE * (1.0 + best.abs());
@@ -124,7 +128,10 @@ impl Poly {
         trig: (f64, f64),
         skip: Option<usize>,
     ) -> (f64, usize) {
-        let mut best = (f64::INFINITY, usize::MAX, f64::NEG_INFINITY);
+        // The earliest root, its neighbour and sinusoid, and its rate once
+        // a tie has needed it.
+        let mut best = (f64::INFINITY, usize::MAX);
+        let mut best_s: Option<(Sinusoid, Option<f64>)> = None;
         // A plain index, not `skip == Some(b)`: the optimiser compares the
         // payload of a `None` branch-free, which memcheck (the C ABI's CI
         // runs the solver under valgrind) reports as an undefined jump.
@@ -133,21 +140,32 @@ impl Poly {
             let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th, trig);
             let floor = if skip == b { 1e-9 } else { 0.0 };
             if let Some(t) = s.first_rise(floor) {
-                // The rate only breaks ties: not computed for a later root.
+                // The rates only break ties (the larger wins): computed
+                // for neither a later nor an earlier root.
                 if t > best.0 + 1e-15 {
                     continue;
                 }
+                if t < best.0 - 1e-15 {
+                    best = (t, b);
+                    best_s = Some((s, None));
+                    continue;
+                }
+                // A tie (or a NaN root, which never wins).
+                let Some(held) = best_s.as_mut() else { continue };
                 let r = s.rate(t);
-                if t < best.0 - 1e-15 || r > best.2 {
-                    best = (t, b, r);
+                let r_best = *held.1.get_or_insert_with(|| held.0.rate(best.0));
+                if r > r_best {
+                    best = (t, b);
+                    best_s = Some((s, Some(r)));
                 }
             }
         }
-        (best.0, best.1)
+        best
     }
 }
 
 /// `ψ(t) = K + P cos θ(t) + Q sin θ(t)`, `θ(t) = θ + w t` (or `ψ0 + s t` when `w = 0`).
+#[derive(Clone, Copy)]
 struct Sinusoid {
     k: f64,
     p: f64,
@@ -240,7 +258,8 @@ struct Sens {
 }
 
 /// [`run`], with the sensitivities of the end when `SENS` (the pose and
-/// pieces are the same bit for bit either way). Along a piece of vertex `a`
+/// pieces are the same bit for bit either way), and the start heading's
+/// sine and cosine. Along a piece of vertex `a`
 /// a change of the start heading turns the piece's displacement; at a
 /// switch to `b` (where `ψ_b = ⟨η, V_b − V_a⟩` crosses 0) the switch time
 /// moves by `−∇ψ·δs / ∇ψ·f_a` (the implicit function theorem), which adds
@@ -253,16 +272,17 @@ fn run_with<const SENS: bool>(
     first: Option<usize>,
     skip: Option<usize>,
     pieces: &mut Vec<Piece>,
-) -> (Pose, Sens) {
+) -> (Pose, Sens, (f64, f64)) {
     pieces.clear();
     let mut p = start;
-    let mut a = first.unwrap_or_else(|| poly.control_at(p.y, p.theta));
+    // One sine and cosine of the heading for the switch search and the
+    // step (`Pose::compose`'s own formula), and at the start the support.
+    let mut trig = p.theta.sin_cos();
+    let start_trig = trig;
+    let mut a = first.unwrap_or_else(|| poly.control_at_trig(p.y, p.theta, trig));
     let mut sens = Sens { x: [0.0; 2], y: [0.0, 1.0], th: [1.0, 0.0], last: a };
     let mut t = 0.0;
     let mut skip = skip;
-    // One sine and cosine of the heading for the switch search and the
-    // step (`Pose::compose`'s own formula).
-    let mut trig = p.theta.sin_cos();
     while t < t_total && pieces.len() < MAX_PIECES {
         let m = poly.v[a];
         let (s, c) = trig;
@@ -310,7 +330,7 @@ fn run_with<const SENS: bool>(
         }
         a = b;
     }
-    (p, sens)
+    (p, sens, start_trig)
 }
 
 /// A switching function crossing slower than this (per unit time, at unit
@@ -354,12 +374,12 @@ fn endpoint_with<const SENS: bool>(
     if !(t >= 0.0) {
         return None;
     }
-    let (e, sn) = run_with::<SENS>(poly, Pose::new(0.0, y0, theta0), t, None, None, pieces);
+    // `(s, c) = θ0.sin_cos()`, as the flow's start.
+    let (e, sn, (s, c)) = run_with::<SENS>(poly, Pose::new(0.0, y0, theta0), t, None, None, pieces);
     let done: f64 = pieces.iter().map(|p| p.1).sum();
     if done < t - 1e-12 * (1.0 + t) {
         return None;
     }
-    let (s, c) = theta0.sin_cos();
     let dy = e.y - y0;
     let g = Pose::new(c * e.x + s * dy, -s * e.x + c * dy, e.theta - theta0);
     let mut jac = [[0.0; 3]; 3];

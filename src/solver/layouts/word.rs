@@ -5,7 +5,7 @@
 //! equations. It is the general layouts' counterpart of the kiwi's words,
 //! whose condition is the collinearity of the switching points (§7 item 7).
 
-use super::costate::{h_row, least_squares_ones};
+use super::costate::least_squares_ones;
 use crate::layout::Layout;
 use crate::model::{goal_size, wrap_angle, Pose, Twist};
 
@@ -31,12 +31,14 @@ const POSITION_FLOOR: f64 = 1e-15;
 const MAX_RESIDUALS: usize = MAX_WORD + 3;
 
 /// The poses at the start of each segment of a word and its end, each
-/// segment's costate row ([`h_row`]) and their least-squares costate (four
+/// segment's costate row ([`super::costate::h_row`]) and their least-squares costate (four
 /// segments or more): what [`residual`] computes, kept so that a change of
 /// duration `j` recomputes only from segment `j` on, and for the Jacobian.
 #[derive(Clone, Copy)]
 struct Chain {
     frames: [Pose; MAX_WORD + 1],
+    /// `θ.sin_cos()` of each segment's start frame.
+    trig: [(f64, f64); MAX_WORD],
     rows: [[f64; 3]; MAX_WORD],
     costate: [f64; 3],
 }
@@ -44,6 +46,7 @@ struct Chain {
 impl Chain {
     const EMPTY: Chain = Chain {
         frames: [Pose::IDENTITY; MAX_WORD + 1],
+        trig: [(0.0, 1.0); MAX_WORD],
         rows: [[0.0; 3]; MAX_WORD],
         costate: [0.0; 3],
     };
@@ -66,8 +69,19 @@ fn residual(
     let n = tw.len();
     let mut p = chain.frames[from];
     for k in from..n {
-        chain.rows[k] = h_row(&tw[k], &p);
-        p = p.compose(&tw[k].exp(t[k]));
+        // `h_row` and `Pose::compose` (their formulas, bit for bit) on one
+        // sine and cosine of the frame's heading.
+        let (s, c) = p.theta.sin_cos();
+        let v = &tw[k];
+        let (wx, wy) = (c * v.ux - s * v.uy, s * v.ux + c * v.uy);
+        chain.trig[k] = (s, c);
+        chain.rows[k] = [wx + v.omega * p.y, wy - v.omega * p.x, v.omega];
+        let o = v.exp(t[k]);
+        p = Pose {
+            x: p.x + c * o.x - s * o.y,
+            y: p.y + s * o.x + c * o.y,
+            theta: p.theta + o.theta,
+        };
         chain.frames[k + 1] = p;
     }
     out[0] = (p.x - g.x) / scale[0];
@@ -101,7 +115,7 @@ const NORMAL_DET_REL: f64 = 1e-10;
 /// twist carried to the end of the segment: a point `p` moves at
 /// `R(θ_{j+1}) u_j + ω_j J (p − p_{j+1})` (`J` the quarter turn) and turns
 /// at `ω_j`. That gives the goal's columns and each later row's change
-/// `dr_k` ([`h_row`] is linear in the frame's position and rotates with its
+/// `dr_k` (the row is linear in the frame's position and rotates with its
 /// heading); the costate `c = (RᵀR)⁻¹Rᵀ1` changes by
 /// `dc = −(RᵀR)⁻¹(dRᵀρ + Rᵀ dR c)` (`ρ = Rc − 1`, the costate residuals),
 /// and `ρ` by `dR c + R dc`.
@@ -134,9 +148,10 @@ fn jacobian(
     }
     let c = chain.costate;
     let end = [chain.frames[n].x, chain.frames[n].y];
+    let end_trig = chain.frames[n].theta.sin_cos();
     for j in 0..n {
         let f = chain.frames[j + 1];
-        let (s, co) = f.theta.sin_cos();
+        let (s, co) = if j + 1 < n { chain.trig[j + 1] } else { end_trig };
         let (w, om) = ([co * tw[j].ux - s * tw[j].uy, s * tw[j].ux + co * tw[j].uy], tw[j].omega);
         let vel = |p: [f64; 2]| [w[0] - om * (p[1] - f.y), w[1] + om * (p[0] - f.x)];
         let ve = vel(end);
@@ -150,7 +165,7 @@ fn jacobian(
         for k in j + 1..n {
             let fk = chain.frames[k];
             let dp = vel([fk.x, fk.y]);
-            let (sk, ck) = fk.theta.sin_cos();
+            let (sk, ck) = chain.trig[k];
             let wk = [ck * tw[k].ux - sk * tw[k].uy, sk * tw[k].ux + ck * tw[k].uy];
             dr[k] = [-wk[1] * om + tw[k].omega * dp[1], wk[0] * om - tw[k].omega * dp[0], 0.0];
         }
@@ -454,6 +469,12 @@ mod tests {
             let (mut chain, mut r, mut jac) =
                 (Chain::EMPTY, [0.0; MAX_RESIDUALS], [0.0; MAX_RESIDUALS * MAX_WORD]);
             let m = residual(&tw, &t, &g, scale, &mut chain, 0, &mut r);
+            let mut f = Pose::IDENTITY;
+            for k in 0..n {
+                assert_eq!(chain.rows[k], crate::solver::layouts::costate::h_row(&tw[k], &f));
+                f = f.compose(&tw[k].exp(t[k]));
+                assert_eq!(chain.frames[k + 1], f);
+            }
             if !jacobian(&tw, &chain, &r, m, scale, &mut jac) {
                 continue;
             }
