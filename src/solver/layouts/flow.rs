@@ -12,6 +12,8 @@ use std::f64::consts::{PI, TAU};
 
 /// Most pieces of one integrated extremal or branch.
 pub const MAX_PIECES: usize = 32;
+/// Vertices whose support values [`Poly::control_at`] keeps on the stack.
+const VALUES: usize = 64;
 /// Two support values closer than this are a tie.
 pub const TIE: f64 = 1e-12;
 /// A turn rate below this is a straight motion.
@@ -72,9 +74,21 @@ impl Poly {
     /// [`Poly::control_at`] with `(st, ct) = θ.sin_cos()` given.
     fn control_at_trig(&self, y: f64, th: f64, (st, ct): (f64, f64)) -> usize {
         let n = self.v.len();
-        let best = (0..n).map(|i| self.value(i, y, st, ct)).fold(f64::NEG_INFINITY, f64::max);
+        // Each vertex's value once (on the stack for up to `VALUES`).
+        let mut stack = [0.0; VALUES];
+        let mut heap = Vec::new();
+        let values: &mut [f64] = if n <= VALUES {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, 0.0);
+            &mut heap
+        };
+        for (i, x) in values.iter_mut().enumerate() {
+            *x = self.value(i, y, st, ct);
+        }
+        let best = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let tol = TIE * (1.0 + best.abs());
-        let is_tied = |i: &usize| self.value(*i, y, st, ct) >= best - tol;
+        let is_tied = |i: &usize| values[*i] >= best - tol;
         let mut tied_iter = (0..n).filter(is_tied);
         let first = tied_iter.next().unwrap_or(0);
         if tied_iter.next().is_none() {

@@ -286,19 +286,21 @@ impl Engine {
         self.branches[n][k].as_ref().expect("walks use existing branches")
     }
 
-    /// The displacement of the first `t` of a branch.
+    /// The displacement of the first `t` of a branch: the pieces composed
+    /// from the identity, each for its duration or what is left of `t`.
+    /// The pieces before the last one are whole, so their composition is
+    /// the branch's stored start of the last one (the same products, bit
+    /// for bit); what is left is the same running difference.
     fn disp(&self, b: &Branch, t: f64) -> Pose {
-        let mut p = Pose::IDENTITY;
         let mut left = t;
-        for &(v, d) in &b.pieces {
+        for (k, &(v, d)) in b.pieces.iter().enumerate() {
             let s = d.min(left);
-            p = p.compose(&self.poly.v[v].exp(s));
             left -= s;
-            if left <= 0.0 {
-                break;
+            if left <= 0.0 || k + 1 == b.pieces.len() {
+                return b.starts[k].1.compose(&self.poly.v[v].exp(s));
             }
         }
-        p
+        Pose::IDENTITY
     }
 
     /// The goal of walk `w` with parameters `(τ_in, D, τ_out)`.
