@@ -9,7 +9,8 @@
 //!
 //! An atlas of both families (built once per layout, on first use) bins
 //! their endpoints by goal; a query refines its bins' seeds by damped Newton
-//! with a difference Jacobian and polishes the winners in their durations.
+//! on the families' own Jacobians ([`flow::endpoint_and_jacobian`] and the
+//! walks' closed form) and polishes the winners in their durations.
 //! Small goals also try the first-order words: the vertices of the facet of
 //! `P` that the goal, read as a twist, points at, in every order. The goal
 //! is folded by the layout's symmetry group first, and its time reversal is

@@ -20,7 +20,8 @@ const COSTATE_TOL: f64 = 1e-13;
 /// Accepted when the goal is met within this (relative): the layouts' polish
 /// finishes it.
 const ACCEPT: f64 = 1e-9;
-/// Difference step of the Jacobian, relative to the duration …
+/// Difference step of the Jacobian where the costate rows are too close to
+/// rank-deficient for [`jacobian`], relative to the duration …
 const STEP: f64 = 1e-7;
 /// … or to this fraction of the position's scale, if larger.
 const STEP_FLOOR: f64 = 1e-3;
