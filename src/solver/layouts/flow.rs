@@ -455,7 +455,7 @@ pub(super) mod tests {
     /// Central differences of `f` in each of three parameters, at steps
     /// `h` and `h/2`: `None` where the two disagree (a switch or the end of
     /// the flow within the step, where the map is not smooth).
-    pub(crate) fn difference_jacobian(
+    fn difference_jacobian(
         f: impl Fn(&[f64; 3]) -> Option<Pose>,
         z: &[f64; 3],
         h: f64,
@@ -484,6 +484,24 @@ pub(super) mod tests {
         Some(jac)
     }
 
+    /// Whether `jac` is `f`'s Jacobian at `z` within 1e-5 (relative to 1 +
+    /// the difference's size): asserts it where central differences are
+    /// smooth ([`difference_jacobian`]), `false` where they are not.
+    pub(crate) fn matches_differences(
+        f: impl Fn(&[f64; 3]) -> Option<Pose>,
+        jac: &[[f64; 3]; 3],
+        z: &[f64; 3],
+    ) -> bool {
+        let Some(fd) = difference_jacobian(f, z, 1e-6) else { return false };
+        for row in 0..3 {
+            for c in 0..3 {
+                let (a, b) = (jac[row][c], fd[row][c]);
+                assert!((a - b).abs() < 1e-5 * (1.0 + b.abs()), "{z:?} [{row}][{c}]: {a} vs {b}");
+            }
+        }
+        true
+    }
+
     /// The flow's Jacobian of the 60°/135°/225°/300° layout, from random
     /// starts and durations of up to 12 (tens of switches), matches central
     /// differences wherever the map is smooth, and its pose is
@@ -504,15 +522,8 @@ pub(super) mod tests {
             let plain = endpoint(&poly, z[0], z[1], z[2], &mut pieces).expect("the same flow");
             assert_eq!((g.x, g.y, g.theta), (plain.x, plain.y, plain.theta));
             let f = |q: &[f64; 3]| endpoint(&poly, q[0], q[1], q[2], &mut Vec::new());
-            let Some(fd) = difference_jacobian(f, &z, 1e-6) else { continue };
-            for row in 0..3 {
-                for c in 0..3 {
-                    let (a, b) = (jac[row][c], fd[row][c]);
-                    assert!(
-                        (a - b).abs() < 1e-5 * (1.0 + b.abs()),
-                        "{z:?} [{row}][{c}]: {a} vs {b}"
-                    );
-                }
+            if !matches_differences(f, &jac, &z) {
+                continue;
             }
             checked += 1;
             switches += n - 1;

@@ -306,6 +306,12 @@ impl Engine {
 
     /// The goal of walk `w` with parameters `(τ_in, D, τ_out)`.
     fn walk_end(&self, w: &Walk, z: &[f64; 3]) -> Option<Pose> {
+        self.walk_parts(w, z).map(|q| q.1)
+    }
+
+    /// The arriving branch's displacement over `τ_in`, inverted, and the
+    /// goal of walk `w` at `z`.
+    fn walk_parts(&self, w: &Walk, z: &[f64; 3]) -> Option<(Pose, Pose)> {
         let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
         if !(z[0] >= 0.0 && z[0] <= a.len && z[1] >= 0.0 && z[2] >= 0.0 && z[2] <= l.len) {
             return None;
@@ -313,7 +319,7 @@ impl Engine {
         let u = self.nodes[w.node].u;
         let din = self.disp(a, z[0]).inverse();
         let dwell = Pose::new(u[0] * z[1], u[1] * z[1], 0.0);
-        Some(din.compose(&dwell).compose(&self.disp(l, z[2])))
+        Some((din, din.compose(&dwell).compose(&self.disp(l, z[2]))))
     }
 
     /// [`Engine::walk_end`] (the same pose, bit for bit) and its Jacobian
@@ -323,14 +329,9 @@ impl Engine {
     /// piece's twist at `τ_in`), a longer dwell adds `R(θ_{A⁻¹}) u` to the
     /// position, a longer `τ_out` composes `exp(ε ξ_l)` on the right.
     fn walk_end_and_jacobian(&self, w: &Walk, z: &[f64; 3]) -> Option<(Pose, [[f64; 3]; 3])> {
+        let (din, e) = self.walk_parts(w, z)?;
         let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
-        if !(z[0] >= 0.0 && z[0] <= a.len && z[1] >= 0.0 && z[2] >= 0.0 && z[2] <= l.len) {
-            return None;
-        }
         let u = self.nodes[w.node].u;
-        let din = self.disp(a, z[0]).inverse();
-        let dwell = Pose::new(u[0] * z[1], u[1] * z[1], 0.0);
-        let e = din.compose(&dwell).compose(&self.disp(l, z[2]));
         let (xa, xl) = (self.poly.v[a.piece_at(z[0])], self.poly.v[l.piece_at(z[2])]);
         let (sa, ca) = din.theta.sin_cos();
         let (se, ce) = e.theta.sin_cos();
@@ -1069,19 +1070,9 @@ mod tests {
                 let plain = eng.walk_end(w, &z).expect("within the branches");
                 assert_eq!((g.x, g.y, g.theta), (plain.x, plain.y, plain.theta));
                 let f = |q: &[f64; 3]| eng.walk_end(w, q);
-                let Some(fd) = super::super::flow::tests::difference_jacobian(f, &z, 1e-6) else {
-                    continue;
-                };
-                for row in 0..3 {
-                    for c in 0..3 {
-                        let (a, b) = (jac[row][c], fd[row][c]);
-                        assert!(
-                            (a - b).abs() < 1e-5 * (1.0 + b.abs()),
-                            "{z:?} [{row}][{c}]: {a} vs {b}"
-                        );
-                    }
+                if super::super::flow::tests::matches_differences(f, &jac, &z) {
+                    checked += 1;
                 }
-                checked += 1;
             }
         }
         assert!(checked > 10 * eng.walks.len(), "{checked} of {}", 20 * eng.walks.len());
