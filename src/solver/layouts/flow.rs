@@ -28,6 +28,10 @@ pub struct Poly {
     pub nbr: Vec<Vec<usize>>,
     /// The vertex `−V_i`.
     pub anti: Vec<usize>,
+    /// For each neighbour `b` of `a` (as in `nbr`), the amplitude and phase
+    /// `(√(P² + Q²), atan2(Q, P))` of `ψ_b` under `a`'s own motion: they do
+    /// not depend on the state (`None` for a straight `a`).
+    phase: Vec<Vec<Option<(f64, f64)>>>,
 }
 
 impl Poly {
@@ -54,7 +58,18 @@ impl Poly {
                     .unwrap_or(0)
             })
             .collect();
-        Poly { v, nbr, anti }
+        let phase = (0..v.len())
+            .map(|a| {
+                nbr[a]
+                    .iter()
+                    .map(|&b| {
+                        let s = Sinusoid::of(&v[a], &v[b], &v[a], 0.0, 0.0, (0.0, 1.0));
+                        (s.w != 0.0).then(|| s.phase())
+                    })
+                    .collect()
+            })
+            .collect();
+        Poly { v, nbr, anti, phase }
     }
 
     /// `⟨η, V_i⟩` with `η = (−cos θ, sin θ, −y)`.
@@ -129,10 +144,12 @@ impl Poly {
         th: f64,
         skip: Option<usize>,
     ) -> (f64, usize) {
-        self.next_switch_trig(a, m, y, th, th.sin_cos(), skip)
+        self.next_switch_trig(a, m, y, th, th.sin_cos(), skip, false)
     }
 
-    /// [`Poly::next_switch`] with `trig = θ.sin_cos()` given.
+    /// [`Poly::next_switch`] with `trig = θ.sin_cos()` given; `own` when
+    /// `m` is `a`'s twist (then the sinusoids' phases are the stored ones).
+    #[allow(clippy::too_many_arguments)]
     fn next_switch_trig(
         &self,
         a: usize,
@@ -141,6 +158,7 @@ impl Poly {
         th: f64,
         trig: (f64, f64),
         skip: Option<usize>,
+        own: bool,
     ) -> (f64, usize) {
         // The earliest root, its neighbour and sinusoid, and its rate once
         // a tie has needed it.
@@ -150,10 +168,11 @@ impl Poly {
         // payload of a `None` branch-free, which memcheck (the C ABI's CI
         // runs the solver under valgrind) reports as an undefined jump.
         let skip = skip.unwrap_or(usize::MAX);
-        for &b in &self.nbr[a] {
+        for (i, &b) in self.nbr[a].iter().enumerate() {
             let s = Sinusoid::of(&self.v[a], &self.v[b], m, y, th, trig);
             let floor = if skip == b { 1e-9 } else { 0.0 };
-            if let Some(t) = s.first_rise(floor) {
+            let phase = if own { self.phase[a][i] } else { None };
+            if let Some(t) = s.first_rise(floor, phase) {
                 // The rates only break ties (the larger wins): computed
                 // for neither a later nor an earlier root.
                 if t > best.0 + 1e-15 {
@@ -211,8 +230,16 @@ impl Sinusoid {
         self.w * (-self.p * s + self.q * c)
     }
 
-    /// The first `t > floor` where `ψ` crosses 0 upwards (or is ≥ 0 and rising at `floor = 0`).
-    fn first_rise(&self, floor: f64) -> Option<f64> {
+    /// `(√(P² + Q²), atan2(Q, P))`: `P cos θ + Q sin θ = r cos(θ − β)`.
+    fn phase(&self) -> (f64, f64) {
+        // √(p² + q²) without hypot's cost (p, q are bounded by the layout's
+        // size and the line's offset, far from overflow).
+        ((self.p * self.p + self.q * self.q).sqrt(), self.q.atan2(self.p))
+    }
+
+    /// The first `t > floor` where `ψ` crosses 0 upwards (or is ≥ 0 and
+    /// rising at `floor = 0`); `phase` is [`Sinusoid::phase`] when known.
+    fn first_rise(&self, floor: f64, phase: Option<(f64, f64)>) -> Option<f64> {
         if self.w == 0.0 {
             if self.p <= 0.0 {
                 return None;
@@ -220,13 +247,10 @@ impl Sinusoid {
             let t = (-self.k / self.p).max(0.0);
             return (t > floor || (floor == 0.0 && t == 0.0)).then_some(t);
         }
-        // √(p² + q²) without hypot's cost (p, q are bounded by the layout's
-        // size and the line's offset, far from overflow).
-        let r = (self.p * self.p + self.q * self.q).sqrt();
+        let (r, beta) = phase.unwrap_or_else(|| self.phase());
         if r <= 1e-300 || self.k.abs() >= r {
             return None;
         }
-        let beta = self.q.atan2(self.p);
         let gamma = (-self.k / r).acos();
         // ψ = K + r cos(φ), φ = θ(t) − β; rising where w·sin φ < 0.
         let phi = if self.w > 0.0 { -gamma } else { gamma };
@@ -300,7 +324,7 @@ fn run_with<const SENS: bool>(
     while t < t_total && pieces.len() < MAX_PIECES {
         let m = poly.v[a];
         let (s, c) = trig;
-        let (dt, b) = poly.next_switch_trig(a, &m, p.y, p.theta, (s, c), skip);
+        let (dt, b) = poly.next_switch_trig(a, &m, p.y, p.theta, (s, c), skip, true);
         skip = None;
         let step = dt.min(t_total - t);
         pieces.push((a, step));
