@@ -9,7 +9,8 @@
 //!
 //! An atlas of both families (built once per layout, on first use) bins
 //! their endpoints by goal; a query refines its bins' seeds by damped Newton
-//! with a difference Jacobian and polishes the winners in their durations.
+//! on the families' own Jacobians ([`flow::endpoint_and_jacobian`] and the
+//! walks' closed form) and polishes the winners in their durations.
 //! Small goals also try the first-order words: the vertices of the facet of
 //! `P` that the goal, read as a twist, points at, in every order. The goal
 //! is folded by the layout's symmetry group first, and its time reversal is
@@ -86,6 +87,15 @@ impl Branch {
             t += d;
         }
         Branch { pieces: pieces.to_vec(), len: t, starts }
+    }
+}
+
+impl Branch {
+    /// The vertex of the piece under way at time `t` (the later piece at a
+    /// switch, the last one at the end).
+    fn piece_at(&self, t: f64) -> usize {
+        let k = self.starts.partition_point(|q| q.0 <= t).max(1) - 1;
+        self.pieces[k].0
     }
 }
 
@@ -277,23 +287,31 @@ impl Engine {
         self.branches[n][k].as_ref().expect("walks use existing branches")
     }
 
-    /// The displacement of the first `t` of a branch.
+    /// The displacement of the first `t` of a branch: the pieces composed
+    /// from the identity, each for its duration or what is left of `t`.
+    /// The pieces before the last one are whole, so their composition is
+    /// the branch's stored start of the last one (the same products, bit
+    /// for bit); what is left is the same running difference.
     fn disp(&self, b: &Branch, t: f64) -> Pose {
-        let mut p = Pose::IDENTITY;
         let mut left = t;
-        for &(v, d) in &b.pieces {
+        for (k, &(v, d)) in b.pieces.iter().enumerate() {
             let s = d.min(left);
-            p = p.compose(&self.poly.v[v].exp(s));
             left -= s;
-            if left <= 0.0 {
-                break;
+            if left <= 0.0 || k + 1 == b.pieces.len() {
+                return b.starts[k].1.compose(&self.poly.v[v].exp(s));
             }
         }
-        p
+        Pose::IDENTITY
     }
 
     /// The goal of walk `w` with parameters `(τ_in, D, τ_out)`.
     fn walk_end(&self, w: &Walk, z: &[f64; 3]) -> Option<Pose> {
+        self.walk_parts(w, z).map(|q| q.1)
+    }
+
+    /// The arriving branch's displacement over `τ_in`, inverted, and the
+    /// goal of walk `w` at `z`.
+    fn walk_parts(&self, w: &Walk, z: &[f64; 3]) -> Option<(Pose, Pose)> {
         let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
         if !(z[0] >= 0.0 && z[0] <= a.len && z[1] >= 0.0 && z[2] >= 0.0 && z[2] <= l.len) {
             return None;
@@ -301,7 +319,30 @@ impl Engine {
         let u = self.nodes[w.node].u;
         let din = self.disp(a, z[0]).inverse();
         let dwell = Pose::new(u[0] * z[1], u[1] * z[1], 0.0);
-        Some(din.compose(&dwell).compose(&self.disp(l, z[2])))
+        Some((din, din.compose(&dwell).compose(&self.disp(l, z[2]))))
+    }
+
+    /// [`Engine::walk_end`] (the same pose, bit for bit) and its Jacobian
+    /// (rows the goal's `(x, y, θ)`, columns `(τ_in, D, τ_out)`). With `A`
+    /// the arriving branch's displacement over `τ_in`, `E = A⁻¹·W(D)·L(τ_out)`:
+    /// a longer `τ_in` composes `exp(−ε ξ_a)` on the left (`ξ_a` the arriving
+    /// piece's twist at `τ_in`), a longer dwell adds `R(θ_{A⁻¹}) u` to the
+    /// position, a longer `τ_out` composes `exp(ε ξ_l)` on the right.
+    fn walk_end_and_jacobian(&self, w: &Walk, z: &[f64; 3]) -> Option<(Pose, [[f64; 3]; 3])> {
+        let (din, e) = self.walk_parts(w, z)?;
+        let (a, l) = (self.branch(w.arrive), self.branch(w.leave));
+        let u = self.nodes[w.node].u;
+        let (xa, xl) = (self.poly.v[a.piece_at(z[0])], self.poly.v[l.piece_at(z[2])]);
+        let (sa, ca) = din.theta.sin_cos();
+        let (se, ce) = e.theta.sin_cos();
+        let d_in = [-xa.ux + xa.omega * e.y, -xa.uy - xa.omega * e.x, -xa.omega];
+        let d_dwell = [ca * u[0] - sa * u[1], sa * u[0] + ca * u[1], 0.0];
+        let d_out = [ce * xl.ux - se * xl.uy, se * xl.ux + ce * xl.uy, xl.omega];
+        let mut jac = [[0.0; 3]; 3];
+        for (row, j) in jac.iter_mut().enumerate() {
+            *j = [d_in[row], d_dwell[row], d_out[row]];
+        }
+        Some((e, jac))
     }
 
     /// Every `(τ_in, D, τ_out)` with which walk `w` reaches goal `g` within
@@ -515,12 +556,17 @@ impl Engine {
         segs
     }
 
-    /// The end of seed family `fam` at `z`.
-    fn end(&self, fam: u32, z: &[f64; 3], pieces: &mut Vec<Piece>) -> Option<Pose> {
+    /// The end of seed family `fam` at `z` and its Jacobian in `z`.
+    fn end_and_jacobian(
+        &self,
+        fam: u32,
+        z: &[f64; 3],
+        pieces: &mut Vec<Piece>,
+    ) -> Option<(Pose, [[f64; 3]; 3])> {
         if fam == u32::MAX {
-            flow::endpoint(&self.poly, z[0], z[1], z[2], pieces)
+            flow::endpoint_and_jacobian(&self.poly, z[0], z[1], z[2], pieces)
         } else {
-            self.walk_end(&self.walks[fam as usize], z)
+            self.walk_end_and_jacobian(&self.walks[fam as usize], z)
         }
     }
 
@@ -576,34 +622,22 @@ fn norm(r: &[f64; 3]) -> f64 {
     (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
 }
 
-/// Damped Newton with a difference Jacobian: `end(z) = g`.
-fn lm(end: impl Fn(&[f64; 3]) -> Option<Pose>, z0: [f64; 3], g: &Pose) -> Option<[f64; 3]> {
+/// Damped Newton with the map's own Jacobian: `end(z) = (g, ∂g/∂z)`; each
+/// accepted step's evaluation gives the next iteration's Jacobian.
+fn lm(
+    end: impl Fn(&[f64; 3]) -> Option<(Pose, [[f64; 3]; 3])>,
+    z0: [f64; 3],
+    g: &Pose,
+) -> Option<[f64; 3]> {
     let size = goal_size(g);
     let mut z = z0;
-    let mut r = resid(&end(&z)?, g);
+    let (e, mut jac) = end(&z)?;
+    let mut r = resid(&e, g);
     let mut rn = norm(&r);
     let mut mu = 1e-3;
     for _ in 0..LM_ITERS {
         if rn < LM_TOL * size {
             break;
-        }
-        let mut jac = [[0.0; 3]; 3];
-        for c in 0..3 {
-            let h = 1e-7 * (1.0 + z[c].abs()) * size.clamp(1e-6, 1.0);
-            let mut zp = z;
-            zp[c] += h;
-            let rp = match end(&zp) {
-                Some(e) => resid(&e, g),
-                None => {
-                    zp[c] = z[c] - h;
-                    let e = end(&zp)?;
-                    let rm = resid(&e, g);
-                    [2.0 * r[0] - rm[0], 2.0 * r[1] - rm[1], 2.0 * r[2] - rm[2]]
-                }
-            };
-            for row in 0..3 {
-                jac[row][c] = (rp[row] - r[row]) / h;
-            }
         }
         let mut jtj = [[0.0; 3]; 3];
         let mut jtr = [0.0; 3];
@@ -626,11 +660,12 @@ fn lm(end: impl Fn(&[f64; 3]) -> Option<Pose>, z0: [f64; 3], g: &Pose) -> Option
             let cap = (0.5 * (1.0 + z[2].abs())).min(4.0 * size.max(1e-3) + 0.5);
             let sc = (cap / norm(&d)).min(1.0);
             let zn = [z[0] + d[0] * sc, z[1] + d[1] * sc, (z[2] + d[2] * sc).max(0.0)];
-            if let Some(e) = end(&zn) {
+            if let Some((e, jn)) = end(&zn) {
                 let rr = resid(&e, g);
                 let nn = norm(&rr);
                 if nn < rn {
                     z = zn;
+                    jac = jn;
                     r = rr;
                     rn = nn;
                     mu = (mu * 0.3).max(1e-12);
@@ -763,7 +798,7 @@ fn search(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
         if found.iter().any(|(f, z)| *f == s.fam && (0..3).all(|i| (z[i] - s.z[i]).abs() < 1e-3)) {
             continue;
         }
-        let end = |z: &[f64; 3]| eng.end(s.fam, z, &mut pieces.borrow_mut());
+        let end = |z: &[f64; 3]| eng.end_and_jacobian(s.fam, z, &mut pieces.borrow_mut());
         if let Some(z) = lm(end, s.z, c) {
             found.push((s.fam, z));
             best.offer(eng.segments(layout, s.fam, &z), c);
@@ -1009,5 +1044,37 @@ fn spin_word_spin(layout: &Layout, eng: &Engine, c: &Pose, best: &mut Best) {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use omnisynth_testkit::Rng;
+
+    /// Every node walk's Jacobian of the 60°/135°/225°/300° layout, at
+    /// random parameters, matches central differences wherever the map is
+    /// smooth, and its pose is [`Engine::walk_end`]'s bit for bit.
+    #[test]
+    fn the_walk_jacobian_matches_differences() {
+        let l = Layout::omni(&[60.0, 135.0, 225.0, 300.0]).unwrap();
+        let eng = engine(&l);
+        assert!(!eng.walks.is_empty());
+        let mut rng = Rng::new(23);
+        let mut checked = 0;
+        for w in &eng.walks {
+            let (la, ll) = (eng.branch(w.arrive).len, eng.branch(w.leave).len);
+            for _ in 0..20 {
+                let z = [rng.range(0.0, la), rng.range(0.0, 3.0), rng.range(0.0, ll)];
+                let (g, jac) = eng.walk_end_and_jacobian(w, &z).expect("within the branches");
+                let plain = eng.walk_end(w, &z).expect("within the branches");
+                assert_eq!((g.x, g.y, g.theta), (plain.x, plain.y, plain.theta));
+                let f = |q: &[f64; 3]| eng.walk_end(w, q);
+                if super::super::flow::tests::matches_differences(f, &jac, &z) {
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 10 * eng.walks.len(), "{checked} of {}", 20 * eng.walks.len());
     }
 }
