@@ -512,7 +512,7 @@ pub fn polish(segs: &[Segment], g: &Pose) -> Option<Vec<Segment>> {
 const POLISH_ITERS: usize = 12;
 
 /// Longest word [`refine_word`] takes.
-const MAX_WORD: usize = 12;
+pub const MAX_WORD: usize = 12;
 
 /// Gaussian elimination with partial pivoting on an `n × n` row-major matrix.
 pub(crate) fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {

@@ -28,7 +28,7 @@ use super::cells::{mask_of, Candidate, CellSet, CellSets};
 use super::grid::{fold, Cell, GridSpec, Locator};
 use super::normaliser::{node_ratio, normaliser};
 use super::record::NodeRecord;
-use crate::model::{wrap_angle, Pose, Segment};
+use crate::model::{wrap_angle, Pose};
 use crate::solver::newton::{self, Close};
 use crate::solver::solve;
 use crate::solver::tangent::certified::{certify_walk, Certified, WalkRoot};
@@ -104,6 +104,9 @@ fn masked_seed(corner: &[NodeRecord; 8], weights: &[f64; 8], mask: u8) -> Option
 /// those that do not should cost little (they are most of a mixed cell's
 /// time).
 pub const SEEDED_RETRY_ITER: usize = 8;
+
+/// An extremal's `(θ0, y0, T)`: a basin's seed.
+type Line = (f64, f64, f64);
 
 /// The best answer of a set's candidates so far: a walk root (its
 /// trajectory built only if it wins) or a refined extremal.
@@ -210,7 +213,7 @@ fn stays_in_basin(t: &Trajectory, seed: (f64, f64, f64)) -> bool {
     })
 }
 
-/// Newton iterations of each word of [`refine_basin_words`] (from a seed's own word,
+/// Newton iterations of each word of `refine_basin_words` (from a seed's own word,
 /// close to its solution: the solver's 30 cost about three times as much
 /// on the words that fail, and converged no more of them on the bench's
 /// goals).
@@ -222,46 +225,45 @@ pub const SEEDED_WORD_ITER: usize = 10;
 /// 1e-5 to 1e-4 relative there (measured: docs/MATH.md §10.1).
 pub const WORD_TIE_REL: f64 = 1e-3;
 
-/// The first duration of the segment that [`refine_basin_words`] puts
-/// before a word, relative to `1 + T`.
-pub const WORD_PREPEND: f64 = 2e-3;
-
 /// The relative (and absolute) lengthening of a seed's extremal whose word
-/// [`refine_basin_words`] also tries: a segment about to begin at its end.
+/// `refine_basin_words` also tries: a segment about to begin at its end.
 pub const WORD_EXTEND: f64 = 0.03;
 
 /// The extremal `seed = (θ0, y0, T)`'s word (its bang-bang segments)
 /// refined in its durations to reach `c` ([`words::refine_word`]: the
 /// switching points kept on one line, the result certified as an extremal),
 /// where Newton in `(θ0, y0, T)` fails: a basin there can be far too thin
-/// for it (docs/MATH.md §10.1). Tried as it is, lengthened by
-/// [`WORD_EXTEND`] (a segment about to begin at the end) and with a short
-/// segment before it (each of the three controls one wheel away from its
-/// first: a segment just ended at the start); every word that converges is
-/// offered to `found`.
-fn refine_basin_words(seed: (f64, f64, f64), c: &Pose, mut found: impl FnMut(Trajectory)) {
+/// for it (docs/MATH.md §10.1). Tried as it is and lengthened by
+/// [`WORD_EXTEND`] (a segment about to begin at the end); every word that
+/// converges is offered to `found`. False when the seed's word is not one the word solve
+/// takes (fewer than three segments, or more than [`words::MAX_WORD`]) or
+/// the seed's own end is farther than `near` (`|Δp| + |Δθ|`) from `c`: then
+/// nothing is known of the basin.
+fn refine_basin_words(
+    seed: (f64, f64, f64),
+    c: &Pose,
+    near: f64,
+    mut found: impl FnMut(Trajectory),
+) -> bool {
     let ext = (seed.0, seed.1, seed.2 * (1.0 + WORD_EXTEND) + WORD_EXTEND);
     for z in [seed, ext] {
         let t = newton::Solution { theta0: z.0, y0: z.1, t: z.2 }.trajectory();
+        if z == seed {
+            // The word must be one the word solve takes, and start next to
+            // the goal: a seed whose own end lies farther than the cell's
+            // size (a long extremal, whose end moves by whole radians as its
+            // line moves by 0.01) says nothing of the basin here.
+            let end = t.end_pose_from_identity();
+            let off = (end.x - c.x).hypot(end.y - c.y) + wrap_angle(end.theta - c.theta).abs();
+            if !(3..=words::MAX_WORD).contains(&t.segments.len()) || !(off <= near) {
+                return false;
+            }
+        }
         if let Some(w) = words::refine_word_within(&t.segments, c, SEEDED_WORD_ITER) {
             found(w);
         }
-        if z != seed {
-            break;
-        }
-        let Some(first) = t.segments.first() else { return };
-        let mut word = Vec::with_capacity(t.segments.len() + 1);
-        for wheel in 0..3 {
-            let mut controls = first.controls;
-            controls[wheel] = -controls[wheel];
-            word.clear();
-            word.push(Segment::new(controls, WORD_PREPEND * (1.0 + seed.2)));
-            word.extend_from_slice(&t.segments);
-            if let Some(w) = words::refine_word_within(&word, c, SEEDED_WORD_ITER) {
-                found(w);
-            }
-        }
     }
+    true
 }
 
 /// A basin candidate refined towards `c` from `seed`, so that its answer is
@@ -352,11 +354,12 @@ pub fn box_of(cell: &Cell, lattice: u32) -> u32 {
 /// A corner basin, or a stored seed whose box mask holds the goal's box,
 /// that is unsure (`Basin::Unsure`) with its Lipschitz floor below the best
 /// time is refined in its word's durations from its seed and its nearest
-/// corner's line ([`refine_basin_words`]); where none of those converges
+/// corner's line (`refine_basin_words`): where none of those converges
 /// either, the basin is taken to be absent at `c` (a stored seed unsure
-/// outside its boxes is not refined again), and where one converges to
-/// within [`WORD_TIE_REL`] of the best time, `None` (the full solver; all
-/// three rules are [measured]: docs/MATH.md §10.1).
+/// outside its boxes is not refined again); where one converges to within
+/// [`WORD_TIE_REL`] of the best time, or no word could be tried (too long,
+/// or a seed ending away from the cell), `None` (the full solver; the rules
+/// are measured: docs/MATH.md §10.1).
 /// Every answer is a genuine trajectory reaching `c`, so the best is the
 /// optimum whenever the set holds the candidate optimal at `c` and its
 /// refine finds it.
@@ -403,7 +406,7 @@ pub fn solve_candidates(
     // Unsure basins that could win: their seeds, the nearest corner's own
     // line for a corner basin (the seed again for a stored one), and their
     // floors.
-    let mut unsure: Vec<([(f64, f64, f64); 2], f64)> = Vec::new();
+    let mut unsure: Vec<([Line; 2], f64)> = Vec::new();
     for pass_here in [true, false] {
         for cand in candidates.clone() {
             let (seed, origin, boxes, shuffle_mask, floor) = match cand {
@@ -461,11 +464,16 @@ pub fn solve_candidates(
             continue;
         }
         let from = if origins[1] == origins[0] { &origins[..1] } else { &origins[..] };
+        let mut tried = false;
         for &o in from {
-            refine_basin_words(o, c, |w| {
+            tried |= refine_basin_words(o, c, floors.to_cell, |w| {
                 word_times.push(w.time());
                 keep(&mut best, Best::Generic(w));
             });
+        }
+        // A basin whose words the word solve does not take: unknown.
+        if !tried {
+            return None;
         }
     }
     let b = best?;

@@ -265,8 +265,9 @@ fn fold_matches_sym_canonicalize() {
 /// Goals on which an earlier `Table::solve` (trying each corner's candidate
 /// and keeping the best) returned a slower local optimum than `solve`: a
 /// shuffle basin 7e-5 slower, and walks 70/5 at the corners of cells where
-/// walk 6 (or another) is optimal on a sliver.
-const SEEDED_REGRESSIONS: [(f64, f64, f64); 9] = [
+/// walk 6 (or another) is optimal on a sliver; and goals that rules tried
+/// while the unsure basins' word refine was developed got wrong.
+const SEEDED_REGRESSIONS: [(f64, f64, f64); 19] = [
     (0.08452945925834003, -2.356216715630192, 0.11068183636907797),
     (-5.033514623343531, -7.769944271025353, 0.9700439717323011),
     (-5.314634797136953, 8.09440536389963, -0.988229553241374),
@@ -279,6 +280,24 @@ const SEEDED_REGRESSIONS: [(f64, f64, f64); 9] = [
     // differ by more than SEEDED_AGREE: refining from the nearest corner
     // finds a basin 5.4e-5 slower (2.136378 vs 2.136324).
     (-1.1195483289991568, -1.4535080755893919, 0.7724780970785462),
+    // Goals that rules for unsure basins tried before the word refine's
+    // (docs/MATH.md §10.1) got wrong, by 5e-5 to 1.7e-2: a shuffle basin
+    // too thin for Newton from its corner (its word converges); shuffle
+    // corner basins whose straight-path continuation stalled though they
+    // reach the goal; rolls whose seed's word converges to a neighbour with
+    // one switch fewer or more; rolls next to θ = ±π; a shuffle whose
+    // corner basin's refine lands on a neighbour 1.6e-5 slower; long rolls
+    // whose stored seeds end far from the goal.
+    (3.9523136898354103, 3.879202732487593, 0.5059592841492173),
+    (-2.1818551816466507, -1.4044583109360855, 0.4434067389557401),
+    (-2.5143878629170158, 1.6177655978687568, -0.30281165143002875),
+    (-1.844242335536499, 0.8455578637510358, 2.3426413559402324),
+    (2.538168170535777, -2.382748811327116, -2.578718598510168),
+    (-2.65219021765908, -0.9228048694217638, -3.1358783793686147),
+    (6.366101993316059, -7.383496806789417, 3.137788879901775),
+    (2.5034182541050005, -2.612740842265822, -0.4092678732552719),
+    (0.14780934432980128, -9.386637342855472, 3.1097971472460264),
+    (-1.0779672980979675, -9.193669366370917, 3.136257403008069),
 ];
 
 /// `Table::solve` is exact: the same time as `solve` (relative 1e-9) on 10^4
